@@ -1,0 +1,1 @@
+//! Geometry for V-RVO (work in progress).
