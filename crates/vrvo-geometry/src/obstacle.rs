@@ -1,0 +1,142 @@
+//! Static convex polygon obstacles, stored as `parry2d-f64` shapes.
+//!
+//! This module is the one place where this crate talks to parry: parry's 2-D `f64` build uses
+//! `glam::DVec2` as its vector type, so positions pass through unchanged (the workspace pins glam to
+//! the version parry uses).
+
+use glam::DVec2;
+use parry2d_f64::math::Pose;
+use parry2d_f64::query::{self, ClosestPoints, PointQuery};
+use parry2d_f64::shape::{self, Segment};
+
+use crate::{ConvexPolygon, GeometryError};
+
+/// A static convex polygon obstacle (m).
+#[derive(Debug, Clone)]
+pub struct StaticObstacle {
+    polygon: ConvexPolygon,
+    shape: shape::ConvexPolygon,
+}
+
+impl StaticObstacle {
+    /// An obstacle from the vertices of a convex polygon, in either orientation (it is stored
+    /// counter-clockwise). Errors: non-finite coordinates, fewer than three distinct vertices, zero
+    /// area, a non-convex or self-intersecting outline. Non-convex obstacles must be split into
+    /// convex parts by the caller.
+    pub fn new(vertices: &[DVec2]) -> Result<Self, GeometryError> {
+        let twice_area: f64 = (0..vertices.len())
+            .map(|i| vertices[i].perp_dot(vertices[(i + 1) % vertices.len()]))
+            .sum();
+        let polygon = if twice_area < 0.0 {
+            let ccw: Vec<DVec2> = vertices.iter().rev().copied().collect();
+            ConvexPolygon::new(&ccw)?
+        } else {
+            ConvexPolygon::new(vertices)?
+        };
+        let shape =
+            shape::ConvexPolygon::from_convex_polyline_unmodified(polygon.vertices().to_vec())
+                .ok_or(GeometryError::TooFewVertices {
+                    count: polygon.len(),
+                })?;
+        Ok(Self { polygon, shape })
+    }
+
+    /// The outline, counter-clockwise (m).
+    pub fn polygon(&self) -> &ConvexPolygon {
+        &self.polygon
+    }
+
+    /// The point of the obstacle (boundary or interior) closest to `p`, and whether `p` is inside.
+    pub fn closest_point(&self, p: DVec2) -> (DVec2, bool) {
+        let proj = self.shape.project_local_point(p, true);
+        (proj.point, proj.is_inside)
+    }
+
+    /// Distance from `p` to the obstacle (m); zero inside.
+    pub fn distance_to_point(&self, p: DVec2) -> f64 {
+        self.shape.distance_to_local_point(p, true)
+    }
+
+    /// The closest points of the segment `[a, b]` and the obstacle, or `None` when they touch or
+    /// intersect.
+    pub fn closest_to_segment(&self, a: DVec2, b: DVec2) -> Option<(DVec2, DVec2)> {
+        if a.distance_squared(b) == 0.0 {
+            let (c, inside) = self.closest_point(a);
+            return (!inside && c != a).then_some((a, c));
+        }
+        let seg = Segment::new(a, b);
+        match query::closest_points(
+            &Pose::IDENTITY,
+            &seg,
+            &Pose::IDENTITY,
+            &self.shape,
+            f64::MAX,
+        ) {
+            Ok(ClosestPoints::WithinMargin(p1, p2)) if p1 != p2 => Some((p1, p2)),
+            _ => None,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square() -> StaticObstacle {
+        StaticObstacle::new(&[DVec2::ZERO, DVec2::X, DVec2::ONE, DVec2::Y]).unwrap()
+    }
+
+    #[test]
+    fn clockwise_outline_is_stored_counter_clockwise() {
+        let o = StaticObstacle::new(&[DVec2::ZERO, DVec2::Y, DVec2::ONE, DVec2::X]).unwrap();
+        assert!(o.polygon().area() > 0.99);
+        assert_eq!(o.polygon().len(), 4);
+    }
+
+    #[test]
+    fn non_convex_or_tiny_outline_is_rejected() {
+        let l_shape = [
+            DVec2::ZERO,
+            DVec2::new(2.0, 0.0),
+            DVec2::new(2.0, 1.0),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(1.0, 2.0),
+            DVec2::new(0.0, 2.0),
+        ];
+        assert!(matches!(
+            StaticObstacle::new(&l_shape),
+            Err(GeometryError::NotConvex { .. })
+        ));
+        assert!(StaticObstacle::new(&[DVec2::ZERO, DVec2::X]).is_err());
+        assert!(StaticObstacle::new(&[]).is_err());
+    }
+
+    #[test]
+    fn closest_point_outside_and_inside() {
+        let o = square();
+        let (c, inside) = o.closest_point(DVec2::new(2.0, 0.5));
+        assert!(!inside);
+        assert!(c.distance(DVec2::new(1.0, 0.5)) < 1e-12);
+        assert!((o.distance_to_point(DVec2::new(2.0, 0.5)) - 1.0).abs() < 1e-12);
+        let (_, inside) = o.closest_point(DVec2::splat(0.5));
+        assert!(inside);
+    }
+
+    #[test]
+    fn segment_closest_points_and_crossing_segment() {
+        let o = square();
+        let (s, c) = o
+            .closest_to_segment(DVec2::new(2.0, -1.0), DVec2::new(2.0, 3.0))
+            .unwrap();
+        assert!((s.x - 2.0).abs() < 1e-9 && (c.x - 1.0).abs() < 1e-9);
+        assert!((s.y - c.y).abs() < 1e-9);
+        assert!(o
+            .closest_to_segment(DVec2::new(-1.0, 0.5), DVec2::new(2.0, 0.5))
+            .is_none());
+        let (s, c) = o
+            .closest_to_segment(DVec2::new(3.0, 0.5), DVec2::new(3.0, 0.5))
+            .unwrap();
+        assert_eq!(s, DVec2::new(3.0, 0.5));
+        assert!(c.distance(DVec2::new(1.0, 0.5)) < 1e-12);
+    }
+}
