@@ -1,0 +1,267 @@
+//! Braking, and the braking-aware plan of the paper (Eqs. 5–7, 10).
+
+use glam::DVec2;
+use vrvo_geometry::ConvexPolygon;
+
+use crate::{DoubleIntegrator, KinematicState, Limits, StepMotion, EPSILON};
+
+/// Distance travelled when braking from `speed` (m/s) at `max_accel` (m/s²): `speed² / (2 a)` (m).
+pub fn stopping_distance(speed: f64, max_accel: f64) -> f64 {
+    speed * speed / (2.0 * max_accel)
+}
+
+/// Where an agent in `state` stops when it brakes at `max_accel` now:
+/// `p + v |v| / (2 a)` (m). Braking is straight, against the velocity.
+pub fn stopping_point(state: &KinematicState, max_accel: f64) -> DVec2 {
+    state.position + state.velocity * state.velocity.length() / (2.0 * max_accel)
+}
+
+/// Eq. 7 on one axis: the velocity `v_int` (m/s) to reach after `horizon` seconds of constant
+/// acceleration from `v`, such that braking at `max_accel` from there stops after a total
+/// displacement `s` (m).
+///
+/// With `s_int = (v + v_int) t_h / 2` and `s_stop = v_int² / (2 a)`, `s = s_int + s_stop` gives
+/// `v_int² + a t_h v_int + a t_h v - 2 a s = 0` (the paper omits "= 0"). For `s >= 0` the root
+/// taken is the non-negative one; for `s < 0` the axis is mirrored. `None` when there is no such
+/// root: the agent is too fast to stop within `s` without reversing, and should brake.
+pub fn intermediate_velocity(s: f64, v: f64, max_accel: f64, horizon: f64) -> Option<f64> {
+    if s < 0.0 {
+        return intermediate_velocity(-s, -v, max_accel, horizon).map(|x| -x);
+    }
+    let at = max_accel * horizon;
+    let disc = at * at - 4.0 * (at * v - 2.0 * max_accel * s);
+    if disc < 0.0 {
+        return None;
+    }
+    let root = 0.5 * (disc.sqrt() - at);
+    if root < -EPSILON {
+        None
+    } else {
+        Some(root.max(0.0))
+    }
+}
+
+/// A braking-aware plan: accelerate with `accel` for `horizon` seconds to reach `p_int` with
+/// velocity `v_int`, then brake at `max_accel` to stop at `stop`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BrakingPlan {
+    /// Constant acceleration of the first phase (m/s²), `|accel| <= max_accel` (Eq. 10).
+    pub accel: DVec2,
+    /// Length of the first phase, `t_h` (s).
+    pub horizon: f64,
+    /// Position at the end of the first phase (m): `p_slow` of Algorithm 1.
+    pub p_int: DVec2,
+    /// Velocity at the end of the first phase (m/s): `v_slow` of Algorithm 1.
+    pub v_int: DVec2,
+    /// Where braking at `max_accel` from `p_int` stops (m).
+    pub stop: DVec2,
+}
+
+impl BrakingPlan {
+    /// The first phase as a motion.
+    pub fn first_phase(&self, state: &KinematicState) -> StepMotion {
+        StepMotion::ConstantAcceleration {
+            start: state.position,
+            velocity: state.velocity,
+            accel: self.accel,
+            duration: self.horizon,
+        }
+    }
+
+    /// The rollout check of the paper: every position of the first phase and of the braking that
+    /// follows lies in `cell` (up to `tolerance` m). Exact: the first phase is checked with
+    /// [`StepMotion::stays_in`], and the braking path is the straight segment `[p_int, stop]`,
+    /// inside the convex cell when both ends are.
+    pub fn stays_in(&self, state: &KinematicState, cell: &ConvexPolygon, tolerance: f64) -> bool {
+        self.first_phase(state).stays_in(cell, tolerance) && cell.contains(self.stop, tolerance)
+    }
+}
+
+/// Plans, per axis with Eq. 7, to stop at `target` (m) from `state` with first phase `horizon` (s).
+///
+/// `v_int` is clamped to `max_speed` and the acceleration `(v_int - v) / t_h` (Eq. 10) to
+/// `max_accel`; `v_int`, `p_int` and `stop` are then recomputed from the clamped acceleration, so
+/// they describe what the agent will really do. Eq. 7 assumes braking at `max_accel` on each axis;
+/// the agent brakes with `|u| <= max_accel` along its velocity, so `stop` can differ from `target`:
+/// always check the plan against the cell ([`BrakingPlan::stays_in`]). `None` when an axis has no
+/// root (see [`intermediate_velocity`]) or the inputs are not finite.
+pub fn plan_stop_at(
+    state: &KinematicState,
+    target: DVec2,
+    limits: &Limits,
+    horizon: f64,
+) -> Option<BrakingPlan> {
+    if !(horizon.is_finite() && horizon > 0.0 && target.is_finite()) {
+        return None;
+    }
+    let s = target - state.position;
+    let a = limits.max_accel;
+    let v_int = DVec2::new(
+        intermediate_velocity(s.x, state.velocity.x, a, horizon)?,
+        intermediate_velocity(s.y, state.velocity.y, a, horizon)?,
+    )
+    .clamp_length_max(limits.max_speed);
+    let accel = ((v_int - state.velocity) / horizon).clamp_length_max(a);
+    let v_int = state.velocity + accel * horizon;
+    let p_int = state.position + 0.5 * (state.velocity + v_int) * horizon;
+    let stop = stopping_point(&KinematicState::new(p_int, v_int), a);
+    Some(BrakingPlan {
+        accel,
+        horizon,
+        p_int,
+        v_int,
+        stop,
+    })
+}
+
+/// Factors applied to the nominal `t_h`, in order, when a plan leaves the cell.
+///
+/// The rule (the paper only says "`t_h` can be varied"): try `t_h`, then half of it (harder, shorter
+/// manoeuvre), twice it (gentler), a quarter and four times; each at least one step `dt`. The first
+/// plan that passes the rollout check is used; if none does, the agent brakes.
+pub const HORIZON_SCHEDULE: [f64; 5] = [1.0, 0.5, 2.0, 0.25, 4.0];
+
+/// [`plan_stop_at`] with the rollout check and the `t_h` schedule of [`HORIZON_SCHEDULE`].
+pub fn plan_with_rollout(
+    state: &KinematicState,
+    target: DVec2,
+    limits: &Limits,
+    horizon: f64,
+    dt: f64,
+    cell: &ConvexPolygon,
+    tolerance: f64,
+) -> Option<BrakingPlan> {
+    HORIZON_SCHEDULE.iter().find_map(|f| {
+        let plan = plan_stop_at(state, target, limits, (horizon * f).max(dt))?;
+        plan.stays_in(state, cell, tolerance).then_some(plan)
+    })
+}
+
+/// Whether applying `accel` (clamped as [`DoubleIntegrator`] does) for one step of `dt` seconds and
+/// then braking at `max_accel` keeps the agent in `cell`: the step's arc, and the straight braking
+/// segment from the state at the end of the step. This is the per-step condition of recursive
+/// feasibility for the braking-segment cells.
+pub fn step_then_brake_stays_in(
+    state: &KinematicState,
+    accel: DVec2,
+    limits: &Limits,
+    dt: f64,
+    cell: &ConvexPolygon,
+    tolerance: f64,
+) -> bool {
+    let motion = StepMotion::ConstantAcceleration {
+        start: state.position,
+        velocity: state.velocity,
+        accel: DoubleIntegrator::applied_accel(state.velocity, accel, limits, dt),
+        duration: dt,
+    };
+    motion.stays_in(cell, tolerance)
+        && cell.contains(
+            stopping_point(&motion.end_state(), limits.max_accel),
+            tolerance,
+        )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vrvo_geometry::Aabb;
+
+    fn limits() -> Limits {
+        Limits::new(2.0, 1.0).unwrap()
+    }
+
+    #[test]
+    fn stopping_distance_and_point_by_hand() {
+        assert!((stopping_distance(2.0, 1.0) - 2.0).abs() < 1e-15);
+        let s = KinematicState::new(DVec2::new(1.0, 1.0), DVec2::new(0.0, -1.0));
+        assert!(stopping_point(&s, 2.0).distance(DVec2::new(1.0, 0.75)) < 1e-15);
+    }
+
+    #[test]
+    fn eq7_from_rest_by_hand() {
+        // v = 0, a = 1, t_h = 1, s = 1.5: v² + v − 3 = 0, v = (−1 + √13)/2.
+        let v = intermediate_velocity(1.5, 0.0, 1.0, 1.0).unwrap();
+        assert!((v - (13f64.sqrt() - 1.0) / 2.0).abs() < 1e-15);
+        // And it satisfies s = (v0 + v) t_h / 2 + v² / (2a).
+        assert!((0.5 * v + 0.5 * v * v - 1.5).abs() < 1e-14);
+    }
+
+    #[test]
+    fn eq7_negative_displacement_mirrors_the_axis() {
+        let a = intermediate_velocity(1.5, 0.3, 1.0, 1.0).unwrap();
+        let b = intermediate_velocity(-1.5, -0.3, 1.0, 1.0).unwrap();
+        assert_eq!(a, -b);
+        assert!(b < 0.0);
+    }
+
+    #[test]
+    fn eq7_has_no_root_when_too_fast_to_stop() {
+        // Moving at 2 m/s towards a point 0.5 m ahead: even braking from now stops after 2 m.
+        assert_eq!(intermediate_velocity(0.5, 2.0, 1.0, 1.0), None);
+        // Zero displacement from rest: stay at rest.
+        assert_eq!(intermediate_velocity(0.0, 0.0, 1.0, 1.0), Some(0.0));
+    }
+
+    #[test]
+    fn plan_along_an_axis_stops_exactly_at_the_target() {
+        let s = KinematicState::new(DVec2::ZERO, DVec2::new(0.2, 0.0));
+        let plan = plan_stop_at(&s, DVec2::new(1.0, 0.0), &limits(), 1.0).unwrap();
+        assert!(plan.accel.length() <= 1.0 + 1e-15);
+        assert!(plan.stop.distance(DVec2::new(1.0, 0.0)) < 1e-12);
+    }
+
+    #[test]
+    fn plan_clamps_acceleration_and_stays_consistent() {
+        let s = KinematicState::new(DVec2::ZERO, DVec2::ZERO);
+        let plan = plan_stop_at(&s, DVec2::new(30.0, 0.0), &limits(), 0.5).unwrap();
+        assert!((plan.accel.length() - 1.0).abs() < 1e-15);
+        assert!((plan.v_int.x - 0.5).abs() < 1e-15);
+        assert!((plan.p_int.x - 0.125).abs() < 1e-15);
+        assert!(
+            plan.stop.x < 30.0,
+            "clamped acceleration stops short of the target"
+        );
+    }
+
+    #[test]
+    fn rollout_rejects_a_plan_whose_braking_leaves_the_cell_and_shortens_t_h() {
+        let cell = ConvexPolygon::from_aabb(&Aabb::around(DVec2::ZERO, 1.0).unwrap());
+        // Fast towards the right wall, with a target on it.
+        // At 1.8 m/s, 0.8 m short of it: even decelerating to zero over t_h overshoots.
+        let s = KinematicState::new(DVec2::new(0.2, 0.0), DVec2::new(1.8, 0.0));
+        assert!(plan_stop_at(&s, DVec2::new(1.0, 0.0), &limits(), 1.0).is_none());
+        // Near the left wall, moving away from the target: the nominal plan leaves the cell,
+        // t_h / 2 turns round in time.
+        let s = KinematicState::new(DVec2::new(-0.9, 0.5), DVec2::new(-0.4, 0.4));
+        let target = DVec2::new(0.9, 1.0);
+        let nominal = plan_stop_at(&s, target, &limits(), 1.0).unwrap();
+        assert!(!nominal.stays_in(&s, &cell, 1e-9));
+        let chosen = plan_with_rollout(&s, target, &limits(), 1.0, 0.1, &cell, 1e-9).unwrap();
+        assert_eq!(chosen.horizon, 0.5);
+        assert!(chosen.stays_in(&s, &cell, 1e-9));
+    }
+
+    #[test]
+    fn step_then_brake_detects_a_braking_path_through_the_wall() {
+        let cell = ConvexPolygon::from_aabb(&Aabb::around(DVec2::ZERO, 1.0).unwrap());
+        let s = KinematicState::new(DVec2::new(0.5, 0.0), DVec2::new(0.9, 0.0));
+        // Braking now stops at 0.905 m: fine. Accelerating first stops at 1.095 m, past the wall.
+        assert!(step_then_brake_stays_in(
+            &s,
+            DVec2::new(-1.0, 0.0),
+            &limits(),
+            0.1,
+            &cell,
+            1e-9
+        ));
+        assert!(!step_then_brake_stays_in(
+            &s,
+            DVec2::new(1.0, 0.0),
+            &limits(),
+            0.1,
+            &cell,
+            1e-9
+        ));
+    }
+}

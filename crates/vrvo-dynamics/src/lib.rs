@@ -1,0 +1,17 @@
+#![doc = include_str!("../README.md")]
+
+mod braking;
+mod model;
+mod motion;
+
+pub use braking::{
+    intermediate_velocity, plan_stop_at, plan_with_rollout, step_then_brake_stays_in,
+    stopping_distance, stopping_point, BrakingPlan, HORIZON_SCHEDULE,
+};
+pub use model::{
+    Command, DoubleIntegrator, Dynamics, DynamicsError, KinematicState, Limits, SingleIntegrator,
+};
+pub use motion::StepMotion;
+
+/// Numerical tolerance of this crate (m, or m/s where a speed is compared).
+pub const EPSILON: f64 = 1e-9;

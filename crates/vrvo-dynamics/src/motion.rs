@@ -1,0 +1,487 @@
+//! The exact motion of an agent within one step.
+
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
+use vrvo_geometry::ConvexPolygon;
+
+use crate::{KinematicState, EPSILON};
+
+/// How an agent moves during one step of `duration` seconds. Positions in m, velocities in m/s,
+/// accelerations in m/s², times in s from the start of the step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
+pub enum StepMotion {
+    /// Constant velocity: `p(t) = start + velocity t`.
+    Linear {
+        /// Position at the start of the step.
+        start: DVec2,
+        /// Constant velocity.
+        velocity: DVec2,
+        /// Step length.
+        duration: f64,
+    },
+    /// Constant acceleration: `p(t) = start + velocity t + accel t² / 2`.
+    ConstantAcceleration {
+        /// Position at the start of the step.
+        start: DVec2,
+        /// Velocity at the start of the step.
+        velocity: DVec2,
+        /// Constant acceleration.
+        accel: DVec2,
+        /// Step length.
+        duration: f64,
+    },
+    /// Deceleration at `decel` against the velocity until the agent stops, then rest: a straight
+    /// path that ends at the stopping point `start + velocity |velocity| / (2 decel)` or earlier.
+    Braking {
+        /// Position at the start of the step.
+        start: DVec2,
+        /// Velocity at the start of the step.
+        velocity: DVec2,
+        /// Deceleration magnitude (positive).
+        decel: f64,
+        /// Step length.
+        duration: f64,
+    },
+}
+
+/// A piece of motion with `p(t) = c0 + c1 t + c2 t²` for `t` in `[t0, t1]` (absolute step time).
+#[derive(Debug, Clone, Copy)]
+struct Piece {
+    t0: f64,
+    t1: f64,
+    c: [DVec2; 3],
+}
+
+impl StepMotion {
+    /// The step length (s).
+    pub fn duration(&self) -> f64 {
+        match *self {
+            StepMotion::Linear { duration, .. }
+            | StepMotion::ConstantAcceleration { duration, .. }
+            | StepMotion::Braking { duration, .. } => duration,
+        }
+    }
+
+    /// The state at the start of the step.
+    pub fn start_state(&self) -> KinematicState {
+        KinematicState::new(self.position_at(0.0), self.velocity_at(0.0))
+    }
+
+    /// The state at the end of the step.
+    pub fn end_state(&self) -> KinematicState {
+        let t = self.duration();
+        KinematicState::new(self.position_at(t), self.velocity_at(t))
+    }
+
+    /// Position at time `t` (clamped to `[0, duration]`).
+    pub fn position_at(&self, t: f64) -> DVec2 {
+        let t = t.clamp(0.0, self.duration());
+        match *self {
+            StepMotion::Linear {
+                start, velocity, ..
+            } => start + velocity * t,
+            StepMotion::ConstantAcceleration {
+                start,
+                velocity,
+                accel,
+                ..
+            } => start + velocity * t + 0.5 * accel * t * t,
+            StepMotion::Braking {
+                start,
+                velocity,
+                decel,
+                ..
+            } => {
+                let speed = velocity.length();
+                if speed == 0.0 {
+                    return start;
+                }
+                let t = t.min(speed / decel);
+                start + velocity * t - 0.5 * decel * (velocity / speed) * t * t
+            }
+        }
+    }
+
+    /// Velocity at time `t` (clamped to `[0, duration]`).
+    pub fn velocity_at(&self, t: f64) -> DVec2 {
+        let t = t.clamp(0.0, self.duration());
+        match *self {
+            StepMotion::Linear { velocity, .. } => velocity,
+            StepMotion::ConstantAcceleration {
+                velocity, accel, ..
+            } => velocity + accel * t,
+            StepMotion::Braking {
+                velocity, decel, ..
+            } => {
+                let speed = velocity.length();
+                if speed <= decel * t {
+                    DVec2::ZERO
+                } else {
+                    velocity * (1.0 - decel * t / speed)
+                }
+            }
+        }
+    }
+
+    /// The motion as at most two polynomial pieces.
+    fn pieces(&self) -> ([Piece; 2], usize) {
+        let d = self.duration();
+        let hold = |t0: f64, p: DVec2| Piece {
+            t0,
+            t1: d,
+            c: [p, DVec2::ZERO, DVec2::ZERO],
+        };
+        match *self {
+            StepMotion::Linear {
+                start, velocity, ..
+            } => (
+                [
+                    Piece {
+                        t0: 0.0,
+                        t1: d,
+                        c: [start, velocity, DVec2::ZERO],
+                    },
+                    hold(d, start),
+                ],
+                1,
+            ),
+            StepMotion::ConstantAcceleration {
+                start,
+                velocity,
+                accel,
+                ..
+            } => (
+                [
+                    Piece {
+                        t0: 0.0,
+                        t1: d,
+                        c: [start, velocity, 0.5 * accel],
+                    },
+                    hold(d, start),
+                ],
+                1,
+            ),
+            StepMotion::Braking {
+                start,
+                velocity,
+                decel,
+                ..
+            } => {
+                let speed = velocity.length();
+                let ts = if speed == 0.0 {
+                    0.0
+                } else {
+                    (speed / decel).min(d)
+                };
+                let dir = velocity.normalize_or_zero();
+                let moving = Piece {
+                    t0: 0.0,
+                    t1: ts,
+                    c: [start, velocity, -0.5 * decel * dir],
+                };
+                if ts < d {
+                    ([moving, hold(ts, self.position_at(ts))], 2)
+                } else {
+                    ([moving, hold(d, start)], 1)
+                }
+            }
+        }
+    }
+
+    /// Whether the whole motion stays in the convex polygon, up to `tolerance` m outside. Exact:
+    /// for each edge the signed distance along the motion is a quadratic in `t` whose maximum is
+    /// checked at the piece ends and at its vertex. A degenerate polygon contains only motions whose
+    /// positions at those instants all lie on it.
+    pub fn stays_in(&self, polygon: &ConvexPolygon, tolerance: f64) -> bool {
+        if polygon.is_empty() {
+            return false;
+        }
+        let (pieces, n) = self.pieces();
+        let degenerate = polygon.is_degenerate();
+        for piece in &pieces[..n] {
+            let mut instants = [piece.t0, piece.t1, f64::NAN, f64::NAN];
+            if degenerate {
+                // Extreme points along both axes.
+                for (k, axis) in [DVec2::X, DVec2::Y].into_iter().enumerate() {
+                    instants[2 + k] = vertex_time(piece, axis);
+                }
+                if instants
+                    .iter()
+                    .filter(|t| t.is_finite())
+                    .any(|&t| !polygon.contains(eval(piece, t), tolerance))
+                {
+                    return false;
+                }
+                continue;
+            }
+            for e in polygon.edges() {
+                let n = e.outward_normal();
+                if n == DVec2::ZERO {
+                    continue;
+                }
+                let limit = n.dot(e.start) + tolerance;
+                instants[2] = vertex_time(piece, n);
+                if instants[..3]
+                    .iter()
+                    .filter(|t| t.is_finite())
+                    .any(|&t| n.dot(eval(piece, t)) > limit)
+                {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// The closest approach of two motions of the same step: `(distance, time)`, centre to centre
+    /// (m, s). Exact up to rounding: on each polynomial piece the squared distance is a quartic in
+    /// `t`, minimised at the piece ends or at a real root of its cubic derivative.
+    pub fn closest_approach(&self, other: &StepMotion) -> (f64, f64) {
+        let (pa, na) = self.pieces();
+        let (pb, nb) = other.pieces();
+        let end = self.duration().min(other.duration());
+        let mut cuts = [0.0, end, end, end, end];
+        let mut k = 1;
+        for p in pa[..na].iter().chain(&pb[..nb]) {
+            if p.t0 > 0.0 && p.t0 < end {
+                cuts[k] = p.t0;
+                k += 1;
+            }
+        }
+        cuts[k] = end;
+        let cuts = &mut cuts[..=k];
+        cuts.sort_by(f64::total_cmp);
+        let mut best = (f64::INFINITY, 0.0);
+        for w in cuts.windows(2) {
+            let (t0, t1) = (w[0], w[1]);
+            let mid = 0.5 * (t0 + t1);
+            let a = piece_at(&pa[..na], mid);
+            let b = piece_at(&pb[..nb], mid);
+            let r = [a.c[0] - b.c[0], a.c[1] - b.c[1], a.c[2] - b.c[2]];
+            let dist2 = |t: f64| (r[0] + r[1] * t + r[2] * t * t).length_squared();
+            // d/dt |r|² / 2 = r · r' = c0 + c1 t + c2 t² + c3 t³.
+            let cubic = [
+                r[0].dot(r[1]),
+                r[1].dot(r[1]) + 2.0 * r[0].dot(r[2]),
+                3.0 * r[1].dot(r[2]),
+                2.0 * r[2].dot(r[2]),
+            ];
+            let mut consider = |t: f64| {
+                let d2 = dist2(t);
+                if d2 < best.0 {
+                    best = (d2, t);
+                }
+            };
+            consider(t0);
+            consider(t1);
+            for t in cubic_roots_in(cubic, t0, t1).into_iter().flatten() {
+                consider(t);
+            }
+        }
+        (best.0.sqrt(), best.1)
+    }
+
+    /// `n + 1` positions evenly spaced in time over the step, start and end included.
+    pub fn sample_positions(&self, n: usize) -> impl Iterator<Item = DVec2> + '_ {
+        let n = n.max(1);
+        let d = self.duration();
+        (0..=n).map(move |k| self.position_at(d * k as f64 / n as f64))
+    }
+}
+
+fn eval(p: &Piece, t: f64) -> DVec2 {
+    p.c[0] + p.c[1] * t + p.c[2] * t * t
+}
+
+/// The time in the piece where `n · p(t)` has its extremum, or NaN if none inside.
+fn vertex_time(p: &Piece, n: DVec2) -> f64 {
+    let (b, a) = (n.dot(p.c[1]), n.dot(p.c[2]));
+    if a.abs() <= EPSILON * EPSILON {
+        return f64::NAN;
+    }
+    let t = -b / (2.0 * a);
+    if t > p.t0 && t < p.t1 {
+        t
+    } else {
+        f64::NAN
+    }
+}
+
+fn piece_at(pieces: &[Piece], t: f64) -> Piece {
+    pieces
+        .iter()
+        .copied()
+        .find(|p| t >= p.t0 && t <= p.t1)
+        .unwrap_or(pieces[pieces.len() - 1])
+}
+
+/// The real roots in `(lo, hi)` of `c0 + c1 t + c2 t² + c3 t³`: the interval is split at the
+/// cubic's critical points into monotone parts, and each part with a sign change is bisected.
+fn cubic_roots_in(c: [f64; 4], lo: f64, hi: f64) -> [Option<f64>; 3] {
+    let f = |t: f64| c[0] + t * (c[1] + t * (c[2] + t * c[3]));
+    // Critical points: c1 + 2 c2 t + 3 c3 t² = 0.
+    let mut cuts = [lo, hi, hi, hi];
+    let mut k = 1;
+    let (qa, qb, qc) = (3.0 * c[3], 2.0 * c[2], c[1]);
+    if qa.abs() > 0.0 {
+        let disc = qb * qb - 4.0 * qa * qc;
+        if disc >= 0.0 {
+            let s = disc.sqrt();
+            for t in [(-qb - s) / (2.0 * qa), (-qb + s) / (2.0 * qa)] {
+                if t > lo && t < hi {
+                    cuts[k] = t;
+                    k += 1;
+                }
+            }
+        }
+    } else if qb.abs() > 0.0 {
+        let t = -qc / qb;
+        if t > lo && t < hi {
+            cuts[k] = t;
+            k += 1;
+        }
+    }
+    cuts[k] = hi;
+    let cuts = &mut cuts[..=k];
+    cuts.sort_by(f64::total_cmp);
+    let mut roots = [None; 3];
+    for (slot, w) in roots.iter_mut().zip(cuts.windows(2)) {
+        let (mut a, mut b) = (w[0], w[1]);
+        let (fa, fb) = (f(a), f(b));
+        if fa == 0.0 {
+            *slot = Some(a);
+            continue;
+        }
+        if fa.signum() == fb.signum() {
+            continue;
+        }
+        for _ in 0..100 {
+            let m = 0.5 * (a + b);
+            if m <= a || m >= b {
+                break;
+            }
+            if f(m).signum() == fa.signum() {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        *slot = Some(0.5 * (a + b));
+    }
+    roots
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vrvo_geometry::Aabb;
+
+    fn square(h: f64) -> ConvexPolygon {
+        ConvexPolygon::from_aabb(&Aabb::around(DVec2::ZERO, h).unwrap())
+    }
+
+    #[test]
+    fn parabola_bulging_out_between_inside_end_points_is_detected() {
+        // Starts and ends at y = 0 but reaches y = 0.5 at t = 1.
+        let m = StepMotion::ConstantAcceleration {
+            start: DVec2::new(-0.5, 0.0),
+            velocity: DVec2::new(0.5, 1.0),
+            accel: DVec2::new(0.0, -1.0),
+            duration: 2.0,
+        };
+        assert!((m.end_state().position - DVec2::new(0.5, 0.0)).length() < 1e-15);
+        assert!(m.stays_in(&square(0.6), 0.0));
+        assert!(!m.stays_in(&square(0.45), 0.0));
+    }
+
+    #[test]
+    fn braking_motion_holds_after_stopping() {
+        let m = StepMotion::Braking {
+            start: DVec2::ZERO,
+            velocity: DVec2::new(0.05, 0.0),
+            decel: 1.0,
+            duration: 0.1,
+        };
+        assert_eq!(m.velocity_at(0.06), DVec2::ZERO);
+        assert!((m.position_at(0.1).x - 0.00125).abs() < 1e-15);
+        assert_eq!(m.position_at(0.07), m.position_at(0.1));
+        let stays = StepMotion::Braking {
+            start: DVec2::ZERO,
+            velocity: DVec2::ZERO,
+            decel: 1.0,
+            duration: 0.1,
+        };
+        assert_eq!(stays.end_state().position, DVec2::ZERO);
+    }
+
+    #[test]
+    fn closest_approach_of_crossing_linear_motions() {
+        let a = StepMotion::Linear {
+            start: DVec2::new(-1.0, 0.0),
+            velocity: DVec2::new(1.0, 0.0),
+            duration: 2.0,
+        };
+        let b = StepMotion::Linear {
+            start: DVec2::new(0.0, -1.0),
+            velocity: DVec2::new(0.0, 1.0),
+            duration: 2.0,
+        };
+        let (d, t) = a.closest_approach(&b);
+        assert!(d.abs() < 1e-12 && (t - 1.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn closest_approach_between_samples_is_found() {
+        // Two agents pass each other mid-step: at both ends they are 2 m apart, at t = 0.05 s only 0.1 m.
+        let a = StepMotion::Linear {
+            start: DVec2::new(-1.0, 0.05),
+            velocity: DVec2::new(20.0, 0.0),
+            duration: 0.1,
+        };
+        let b = StepMotion::Linear {
+            start: DVec2::new(1.0, -0.05),
+            velocity: DVec2::new(-20.0, 0.0),
+            duration: 0.1,
+        };
+        let (d, t) = a.closest_approach(&b);
+        assert!((d - 0.1).abs() < 1e-12);
+        assert!((t - 0.05).abs() < 1e-9);
+    }
+
+    #[test]
+    fn closest_approach_with_braking_and_acceleration_matches_dense_sampling() {
+        let a = StepMotion::Braking {
+            start: DVec2::new(0.0, 0.0),
+            velocity: DVec2::new(0.3, 0.1),
+            decel: 1.0,
+            duration: 1.0,
+        };
+        let b = StepMotion::ConstantAcceleration {
+            start: DVec2::new(0.6, 0.4),
+            velocity: DVec2::new(-0.2, -0.5),
+            accel: DVec2::new(0.3, 0.9),
+            duration: 1.0,
+        };
+        let (d, _) = a.closest_approach(&b);
+        let sampled = (0..=100_000)
+            .map(|k| {
+                let t = k as f64 / 100_000.0;
+                a.position_at(t).distance(b.position_at(t))
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(d <= sampled + 1e-12);
+        assert!(sampled - d < 1e-8);
+    }
+
+    #[test]
+    fn cubic_roots_are_found_in_each_monotone_part() {
+        // (t - 0.2)(t - 0.5)(t - 0.9)
+        let c = [-0.09, 0.73, -1.6, 1.0];
+        let roots: Vec<f64> = cubic_roots_in(c, 0.0, 1.0).into_iter().flatten().collect();
+        assert_eq!(roots.len(), 3);
+        for (r, e) in roots.iter().zip([0.2, 0.5, 0.9]) {
+            assert!((r - e).abs() < 1e-12);
+        }
+    }
+}
