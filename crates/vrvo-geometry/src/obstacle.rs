@@ -4,6 +4,8 @@
 //! `glam::DVec2` as its vector type, so positions pass through unchanged (the workspace pins glam to
 //! the version parry uses).
 
+use std::sync::Arc;
+
 use glam::DVec2;
 use parry2d_f64::math::Pose;
 use parry2d_f64::query::{self, ClosestPoints, PointQuery};
@@ -12,8 +14,16 @@ use parry2d_f64::shape::{self, Segment};
 use crate::{ConvexPolygon, GeometryError};
 
 /// A static convex polygon obstacle (m).
+///
+/// Cloning is cheap (a shared reference), so a planner can keep a reused list of the obstacles in
+/// range without copying their geometry.
 #[derive(Debug, Clone)]
 pub struct StaticObstacle {
+    inner: Arc<Inner>,
+}
+
+#[derive(Debug)]
+struct Inner {
     polygon: ConvexPolygon,
     shape: shape::ConvexPolygon,
 }
@@ -38,23 +48,25 @@ impl StaticObstacle {
                 .ok_or(GeometryError::TooFewVertices {
                     count: polygon.len(),
                 })?;
-        Ok(Self { polygon, shape })
+        Ok(Self {
+            inner: Arc::new(Inner { polygon, shape }),
+        })
     }
 
     /// The outline, counter-clockwise (m).
     pub fn polygon(&self) -> &ConvexPolygon {
-        &self.polygon
+        &self.inner.polygon
     }
 
     /// The point of the obstacle (boundary or interior) closest to `p`, and whether `p` is inside.
     pub fn closest_point(&self, p: DVec2) -> (DVec2, bool) {
-        let proj = self.shape.project_local_point(p, true);
+        let proj = self.inner.shape.project_local_point(p, true);
         (proj.point, proj.is_inside)
     }
 
     /// Distance from `p` to the obstacle (m); zero inside.
     pub fn distance_to_point(&self, p: DVec2) -> f64 {
-        self.shape.distance_to_local_point(p, true)
+        self.inner.shape.distance_to_local_point(p, true)
     }
 
     /// The closest points of the segment `[a, b]` and the obstacle, or `None` when they touch or
@@ -69,7 +81,7 @@ impl StaticObstacle {
             &Pose::IDENTITY,
             &seg,
             &Pose::IDENTITY,
-            &self.shape,
+            &self.inner.shape,
             f64::MAX,
         ) {
             Ok(ClosestPoints::WithinMargin(p1, p2)) if p1 != p2 => Some((p1, p2)),
