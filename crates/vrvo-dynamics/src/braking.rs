@@ -1,9 +1,7 @@
 //! Braking, and the braking-aware plan of the paper (Eqs. 5–7, 10).
 
+use crate::{ConvexRegion, DoubleIntegrator, KinematicState, Limits, StepMotion, EPSILON};
 use glam::DVec2;
-use vrvo_geometry::ConvexPolygon;
-
-use crate::{DoubleIntegrator, KinematicState, Limits, StepMotion, EPSILON};
 
 /// Distance travelled when braking from `speed` (m/s) at `max_accel` (m/s²): `speed² / (2 a)` (m).
 pub fn stopping_distance(speed: f64, max_accel: f64) -> f64 {
@@ -72,8 +70,14 @@ impl BrakingPlan {
     /// follows lies in `cell` (up to `tolerance` m). Exact: the first phase is checked with
     /// [`StepMotion::stays_in`], and the braking path is the straight segment `[p_int, stop]`,
     /// inside the convex cell when both ends are.
-    pub fn stays_in(&self, state: &KinematicState, cell: &ConvexPolygon, tolerance: f64) -> bool {
-        self.first_phase(state).stays_in(cell, tolerance) && cell.contains(self.stop, tolerance)
+    pub fn stays_in<R: ConvexRegion + ?Sized>(
+        &self,
+        state: &KinematicState,
+        cell: &R,
+        tolerance: f64,
+    ) -> bool {
+        cell.contains_motion(&self.first_phase(state), tolerance)
+            && cell.contains_point(self.stop, tolerance)
     }
 }
 
@@ -122,13 +126,13 @@ pub fn plan_stop_at(
 pub const HORIZON_SCHEDULE: [f64; 5] = [1.0, 0.5, 2.0, 0.25, 4.0];
 
 /// [`plan_stop_at`] with the rollout check and the `t_h` schedule of [`HORIZON_SCHEDULE`].
-pub fn plan_with_rollout(
+pub fn plan_with_rollout<R: ConvexRegion + ?Sized>(
     state: &KinematicState,
     target: DVec2,
     limits: &Limits,
     horizon: f64,
     dt: f64,
-    cell: &ConvexPolygon,
+    cell: &R,
     tolerance: f64,
 ) -> Option<BrakingPlan> {
     HORIZON_SCHEDULE.iter().find_map(|f| {
@@ -137,35 +141,43 @@ pub fn plan_with_rollout(
     })
 }
 
-/// Whether applying `accel` (clamped as [`DoubleIntegrator`] does) for one step of `dt` seconds and
-/// then braking at `max_accel` keeps the agent in `cell`: the step's arc, and the straight braking
-/// segment from the state at the end of the step. This is the per-step condition of recursive
-/// feasibility for the braking-segment cells.
-pub fn step_then_brake_stays_in(
+/// One step of `accel` (clamped as [`DoubleIntegrator`] does) for `dt` seconds, and the point where
+/// braking at `max_accel` from the end of that step stops (m).
+pub fn step_then_brake(
     state: &KinematicState,
     accel: DVec2,
     limits: &Limits,
     dt: f64,
-    cell: &ConvexPolygon,
-    tolerance: f64,
-) -> bool {
+) -> (StepMotion, DVec2) {
     let motion = StepMotion::ConstantAcceleration {
         start: state.position,
         velocity: state.velocity,
         accel: DoubleIntegrator::applied_accel(state.velocity, accel, limits, dt),
         duration: dt,
     };
-    motion.stays_in(cell, tolerance)
-        && cell.contains(
-            stopping_point(&motion.end_state(), limits.max_accel),
-            tolerance,
-        )
+    let stop = stopping_point(&motion.end_state(), limits.max_accel);
+    (motion, stop)
+}
+
+/// Whether one step of `accel` and then braking keeps the agent in `cell`: the step's arc, and the
+/// straight braking segment from the state at the end of the step (see [`step_then_brake`]). This
+/// is the per-step condition of recursive feasibility for the braking-segment cells.
+pub fn step_then_brake_stays_in<R: ConvexRegion + ?Sized>(
+    state: &KinematicState,
+    accel: DVec2,
+    limits: &Limits,
+    dt: f64,
+    cell: &R,
+    tolerance: f64,
+) -> bool {
+    let (motion, stop) = step_then_brake(state, accel, limits, dt);
+    cell.contains_motion(&motion, tolerance) && cell.contains_point(stop, tolerance)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use vrvo_geometry::Aabb;
+    use vrvo_geometry::{Aabb, ConvexPolygon};
 
     fn limits() -> Limits {
         Limits::new(2.0, 1.0).unwrap()

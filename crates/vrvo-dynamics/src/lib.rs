@@ -3,15 +3,17 @@
 mod braking;
 mod model;
 mod motion;
+mod region;
 
 pub use braking::{
-    intermediate_velocity, plan_stop_at, plan_with_rollout, step_then_brake_stays_in,
-    stopping_distance, stopping_point, BrakingPlan, HORIZON_SCHEDULE,
+    intermediate_velocity, plan_stop_at, plan_with_rollout, step_then_brake,
+    step_then_brake_stays_in, stopping_distance, stopping_point, BrakingPlan, HORIZON_SCHEDULE,
 };
 pub use model::{
     Command, DoubleIntegrator, Dynamics, DynamicsError, KinematicState, Limits, SingleIntegrator,
 };
 pub use motion::StepMotion;
+pub use region::ConvexRegion;
 
 /// Numerical tolerance of this crate (m, or m/s where a speed is compared).
 pub const EPSILON: f64 = 1e-9;

@@ -2,7 +2,7 @@
 
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
-use vrvo_geometry::ConvexPolygon;
+use vrvo_geometry::{ConvexPolygon, HalfPlane};
 
 use crate::{KinematicState, EPSILON};
 
@@ -234,6 +234,31 @@ impl StepMotion {
         true
     }
 
+    /// The largest signed distance (m) from the boundary of `plane` over the whole motion: positive
+    /// when the motion leaves the half-plane somewhere. Exact (a quadratic per piece).
+    pub fn max_signed_distance(&self, plane: &HalfPlane) -> f64 {
+        let (pieces, n) = self.pieces();
+        let normal = plane.normal();
+        pieces[..n]
+            .iter()
+            .flat_map(|p| [p.t0, p.t1, vertex_time(p, normal)].map(|t| (p, t)))
+            .filter(|(_, t)| t.is_finite())
+            .map(|(p, t)| plane.signed_distance(eval(p, t)))
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// Whether the whole motion stays in every half-plane of `planes`, up to `tolerance` m outside.
+    /// Exact; use it with a cell's own constraints to avoid the polygon's vertex rounding.
+    pub fn stays_in_planes<'a>(
+        &self,
+        planes: impl IntoIterator<Item = &'a HalfPlane>,
+        tolerance: f64,
+    ) -> bool {
+        planes
+            .into_iter()
+            .all(|h| self.max_signed_distance(h) <= tolerance)
+    }
+
     /// The closest approach of two motions of the same step: `(distance, time)`, centre to centre
     /// (m, s). Exact up to rounding: on each polynomial piece the squared distance is a quartic in
     /// `t`, minimised at the piece ends or at a real root of its cubic derivative.
@@ -383,6 +408,7 @@ mod tests {
 
     #[test]
     fn parabola_bulging_out_between_inside_end_points_is_detected() {
+        let top = HalfPlane::new(DVec2::Y, 0.45).unwrap();
         // Starts and ends at y = 0 but reaches y = 0.5 at t = 1.
         let m = StepMotion::ConstantAcceleration {
             start: DVec2::new(-0.5, 0.0),
@@ -393,6 +419,9 @@ mod tests {
         assert!((m.end_state().position - DVec2::new(0.5, 0.0)).length() < 1e-15);
         assert!(m.stays_in(&square(0.6), 0.0));
         assert!(!m.stays_in(&square(0.45), 0.0));
+        assert!((m.max_signed_distance(&top) - 0.05).abs() < 1e-15);
+        assert!(!m.stays_in_planes([&top], 0.0));
+        assert!(m.stays_in_planes([&top.shrunk(-0.06)], 0.0));
     }
 
     #[test]
