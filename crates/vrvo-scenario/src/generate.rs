@@ -1,0 +1,386 @@
+//! The `[[generators]]`: starts and goals of many agents from a few numbers.
+
+use std::f64::consts::TAU;
+
+use glam::DVec2;
+use rand::distr::{Distribution, Uniform};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use toml::Spanned;
+use vrvo_geometry::StaticObstacle;
+
+use crate::check::{self, num, Unit};
+use crate::error::Source;
+use crate::raw::{GeneratorKind, RawGenerator, Xy};
+use crate::spatial::PointGrid;
+use crate::{AgentSpec, MovingObstacleSpec, ScenarioError, MAX_AGENTS};
+
+/// Attempts a random generator makes for each start and each goal before it gives up.
+pub const RANDOM_ATTEMPTS: usize = 1000;
+
+/// What a generator must keep clear of: the agents placed before it and the obstacles.
+pub(crate) struct Surroundings<'a> {
+    pub(crate) agents: &'a [AgentSpec],
+    pub(crate) obstacles: &'a [StaticObstacle],
+    pub(crate) moving_obstacles: &'a [MovingObstacleSpec],
+}
+
+/// One generator's task: its table, where it is, and what it draws from.
+pub(crate) struct Job<'a> {
+    pub(crate) raw: &'a Spanned<RawGenerator>,
+    /// Index of the generator in `[[generators]]`.
+    pub(crate) index: usize,
+    /// The parameters its agents get (radius, ...).
+    pub(crate) template: &'a AgentSpec,
+    /// Seed of the scenario (a generator's own `seed` takes precedence).
+    pub(crate) scenario_seed: u64,
+    /// How many more agents the scene may take.
+    pub(crate) room: usize,
+}
+
+impl Job<'_> {
+    fn g(&self) -> &RawGenerator {
+        self.raw.get_ref()
+    }
+
+    fn label(&self) -> String {
+        format!("generator {} ({})", self.index, self.g().kind.as_str())
+    }
+
+    fn header_error(&self, src: &Source<'_>, message: String) -> ScenarioError {
+        src.at(self.raw.span(), message)
+    }
+
+    fn required<'v, T>(
+        &self,
+        src: &Source<'_>,
+        key: &str,
+        v: &'v Option<Spanned<T>>,
+    ) -> Result<&'v Spanned<T>, ScenarioError> {
+        v.as_ref()
+            .ok_or_else(|| self.header_error(src, format!("{} needs `{key}`", self.label())))
+    }
+
+    fn point_or(
+        &self,
+        src: &Source<'_>,
+        key: &str,
+        v: &Option<Spanned<Xy>>,
+        default: DVec2,
+    ) -> Result<DVec2, ScenarioError> {
+        v.as_ref()
+            .map_or(Ok(default), |v| check::point(src, key, v))
+    }
+
+    fn required_point(
+        &self,
+        src: &Source<'_>,
+        key: &str,
+        v: &Option<Spanned<Xy>>,
+    ) -> Result<DVec2, ScenarioError> {
+        check::point(src, key, self.required(src, key, v)?)
+    }
+
+    fn required_positive(
+        &self,
+        src: &Source<'_>,
+        key: &str,
+        v: &Option<Spanned<f64>>,
+        unit: Unit,
+    ) -> Result<f64, ScenarioError> {
+        check::positive(src, key, self.required(src, key, v)?, unit)
+    }
+
+    fn angle(&self, src: &Source<'_>) -> Result<f64, ScenarioError> {
+        self.g()
+            .start_angle
+            .as_ref()
+            .map_or(Ok(0.0), |v| check::finite(src, "start_angle", v))
+    }
+
+    /// A count of at least 1 that fits in the scene.
+    fn count(
+        &self,
+        src: &Source<'_>,
+        key: &str,
+        v: &Option<Spanned<i64>>,
+    ) -> Result<usize, ScenarioError> {
+        let n = check::count(src, key, self.required(src, key, v)?, 1)?;
+        self.fits(src, Some(n))
+    }
+
+    /// `n` (`None`: overflowed) agents, if the scene has room for them.
+    fn fits(&self, src: &Source<'_>, n: Option<usize>) -> Result<usize, ScenarioError> {
+        match n {
+            Some(n) if n <= self.room => Ok(n),
+            _ => Err(self.header_error(
+                src,
+                format!(
+                    "{} makes more agents than a scene may have ({MAX_AGENTS} in all)",
+                    self.label()
+                ),
+            )),
+        }
+    }
+
+    /// The keys this kind takes besides the agent parameters.
+    fn keys(kind: GeneratorKind) -> &'static [&'static str] {
+        match kind {
+            GeneratorKind::Circle => &["count", "circle_radius", "center", "start_angle"],
+            GeneratorKind::Grid => &[
+                "rows",
+                "cols",
+                "spacing",
+                "origin",
+                "goal_origin",
+                "goal_offset",
+            ],
+            GeneratorKind::Random => &["count", "min", "max", "min_spacing", "seed"],
+            GeneratorKind::Line => &["count", "start", "end", "goal_offset"],
+            GeneratorKind::Crossing => &[
+                "flows",
+                "count",
+                "distance",
+                "spacing",
+                "center",
+                "start_angle",
+            ],
+        }
+    }
+
+    /// The starts and goals of the generator's agents (m), in order.
+    pub(crate) fn run(
+        &self,
+        src: &Source<'_>,
+        around: &Surroundings<'_>,
+    ) -> Result<Vec<(DVec2, DVec2)>, ScenarioError> {
+        let kind = self.g().kind;
+        let allowed = Self::keys(kind);
+        if let Some((key, at)) = self
+            .g()
+            .kind_keys()
+            .into_iter()
+            .find(|(key, _)| !allowed.contains(key))
+        {
+            return Err(src.at(
+                at..at,
+                format!(
+                    "`{key}` is not a key of a `{}` generator (its keys: {})",
+                    kind.as_str(),
+                    allowed.join(", ")
+                ),
+            ));
+        }
+        match kind {
+            GeneratorKind::Circle => self.circle(src),
+            GeneratorKind::Grid => self.grid(src),
+            GeneratorKind::Random => self.random(src, around),
+            GeneratorKind::Line => self.line(src),
+            GeneratorKind::Crossing => self.crossing(src),
+        }
+    }
+
+    /// Agent `i` at `center + R (cos(a0 + 2πi/N), sin(a0 + 2πi/N))`, its goal the antipode.
+    fn circle(&self, src: &Source<'_>) -> Result<Vec<(DVec2, DVec2)>, ScenarioError> {
+        let g = self.g();
+        let n = self.count(src, "count", &g.count)?;
+        let radius = self.required_positive(src, "circle_radius", &g.circle_radius, Unit::M)?;
+        let center = self.point_or(src, "center", &g.center, DVec2::ZERO)?;
+        let a0 = self.angle(src)?;
+        Ok((0..n)
+            .map(|i| {
+                let offset = radius * DVec2::from_angle(a0 + TAU * i as f64 / n as f64);
+                (center + offset, center - offset)
+            })
+            .collect())
+    }
+
+    /// Row-major from the lower-left `origin`: agent `r * cols + c` at `origin + spacing (c, r)`.
+    fn grid(&self, src: &Source<'_>) -> Result<Vec<(DVec2, DVec2)>, ScenarioError> {
+        let g = self.g();
+        let rows = check::count(src, "rows", self.required(src, "rows", &g.rows)?, 1)?;
+        let cols = check::count(src, "cols", self.required(src, "cols", &g.cols)?, 1)?;
+        self.fits(src, rows.checked_mul(cols))?;
+        let spacing = self.required_positive(src, "spacing", &g.spacing, Unit::M)?;
+        let origin = self.point_or(src, "origin", &g.origin, DVec2::ZERO)?;
+        let goal_shift = match (&g.goal_origin, &g.goal_offset) {
+            (Some(o), None) => check::point(src, "goal_origin", o)? - origin,
+            (None, Some(d)) => check::point(src, "goal_offset", d)?,
+            (Some(_), Some(d)) => {
+                return Err(src.at(
+                    d.span(),
+                    format!(
+                        "{} takes `goal_origin` or `goal_offset`, not both",
+                        self.label()
+                    ),
+                ))
+            }
+            (None, None) => {
+                return Err(self.header_error(
+                    src,
+                    format!("{} needs `goal_origin` or `goal_offset`", self.label()),
+                ))
+            }
+        };
+        Ok((0..rows)
+            .flat_map(|r| (0..cols).map(move |c| (r, c)))
+            .map(|(r, c)| {
+                let p = origin + spacing * DVec2::new(c as f64, r as f64);
+                (p, p + goal_shift)
+            })
+            .collect())
+    }
+
+    /// Evenly spaced on `[start, end]`, both included; goals shifted by `goal_offset`.
+    fn line(&self, src: &Source<'_>) -> Result<Vec<(DVec2, DVec2)>, ScenarioError> {
+        let g = self.g();
+        let n = self.count(src, "count", &g.count)?;
+        let start = self.required_point(src, "start", &g.start)?;
+        let end = self.required_point(src, "end", &g.end)?;
+        let offset = self.required_point(src, "goal_offset", &g.goal_offset)?;
+        let last = (n - 1).max(1) as f64;
+        Ok((0..n)
+            .map(|i| {
+                let p = start.lerp(end, i as f64 / last);
+                (p, p + offset)
+            })
+            .collect())
+    }
+
+    /// `flows` flows at angles `a0 + 2πk/flows` around `center`. Agent `j` of flow `k` starts at
+    /// `center + (distance + j spacing) u_k` and the whole flow moves by
+    /// `-(2 distance + (count - 1) spacing) u_k`: it crosses the centre and lands, in the same
+    /// order, at the same distances on the opposite side (no agent has to pass another of its
+    /// flow).
+    fn crossing(&self, src: &Source<'_>) -> Result<Vec<(DVec2, DVec2)>, ScenarioError> {
+        let g = self.g();
+        let flows_v = self.required(src, "flows", &g.flows)?;
+        let flows = check::count(src, "flows", flows_v, 2)?;
+        if flows > 8 {
+            return Err(src.at(
+                flows_v.span(),
+                format!("`flows` must be at most 8, got {flows}"),
+            ));
+        }
+        let n = check::count(src, "count", self.required(src, "count", &g.count)?, 1)?;
+        self.fits(src, n.checked_mul(flows))?;
+        let distance = self.required_positive(src, "distance", &g.distance, Unit::M)?;
+        let spacing = self.required_positive(src, "spacing", &g.spacing, Unit::M)?;
+        let center = self.point_or(src, "center", &g.center, DVec2::ZERO)?;
+        let a0 = self.angle(src)?;
+        let travel = 2.0 * distance + (n - 1) as f64 * spacing;
+        Ok((0..flows)
+            .flat_map(|k| (0..n).map(move |j| (k, j)))
+            .map(|(k, j)| {
+                let u = DVec2::from_angle(a0 + TAU * k as f64 / flows as f64);
+                let p = center + (distance + j as f64 * spacing) * u;
+                (p, p - travel * u)
+            })
+            .collect())
+    }
+
+    /// Uniform starts, then uniform goals, in the rectangle: each disc inside it, clear of the
+    /// obstacles, and at least `min_spacing` (and the sum of radii) from every start (goal) placed
+    /// before, this generator's or not.
+    fn random(
+        &self,
+        src: &Source<'_>,
+        around: &Surroundings<'_>,
+    ) -> Result<Vec<(DVec2, DVec2)>, ScenarioError> {
+        let g = self.g();
+        let r = self.template.radius;
+        let n = self.count(src, "count", &g.count)?;
+        let min = self.required_point(src, "min", &g.min)?;
+        let max_v = self.required(src, "max", &g.max)?;
+        let max = check::point(src, "max", max_v)?;
+        let spacing_v = self.required(src, "min_spacing", &g.min_spacing)?;
+        let spacing = check::positive(src, "min_spacing", spacing_v, Unit::M)?;
+        if spacing < 2.0 * r {
+            return Err(src.at(
+                spacing_v.span(),
+                format!(
+                    "`min_spacing` must be at least twice the agents' radius ({} m), got {} m",
+                    num(2.0 * r),
+                    num(spacing)
+                ),
+            ));
+        }
+        let size = max - min;
+        if size.x < 2.0 * r || size.y < 2.0 * r {
+            return Err(src.at(
+                max_v.span(),
+                format!(
+                    "`max` must exceed `min` by at least an agent's diameter ({} m) on both axes, got min {} and max {}",
+                    num(2.0 * r),
+                    check::pt(min),
+                    check::pt(max)
+                ),
+            ));
+        }
+        let range = |lo: f64, hi: f64| {
+            Uniform::new_inclusive(lo + r, hi - r)
+                .map_err(|e| src.at(max_v.span(), format!("cannot sample the rectangle: {e}")))
+        };
+        let (ux, uy) = (range(min.x, max.x)?, range(min.y, max.y)?);
+        let mut rng = match &g.seed {
+            Some(seed) => ChaCha8Rng::seed_from_u64(*seed.get_ref()),
+            None => {
+                // One stream per generator, so two unseeded generators do not repeat each other.
+                let mut rng = ChaCha8Rng::seed_from_u64(self.scenario_seed);
+                rng.set_stream(self.index as u64);
+                rng
+            }
+        };
+        let mut sample = |what: &str, others: &[(DVec2, f64)], clear: &dyn Fn(DVec2) -> bool| {
+            let max_other = others.iter().map(|o| o.1).fold(r, f64::max);
+            let mut grid = PointGrid::new(spacing.max(r + max_other));
+            for (i, o) in others.iter().enumerate() {
+                grid.insert(i, o.0);
+            }
+            let mut placed: Vec<(DVec2, f64)> = others.to_vec();
+            let mut out = Vec::with_capacity(n);
+            for k in 0..n {
+                let p = (0..RANDOM_ATTEMPTS)
+                    .map(|_| DVec2::new(ux.sample(&mut rng), uy.sample(&mut rng)))
+                    .find(|&p| {
+                        clear(p)
+                            && grid.near(p).all(|i| {
+                                let (q, rq) = placed[i];
+                                p.distance(q) >= spacing.max(r + rq)
+                            })
+                    });
+                let Some(p) = p else {
+                    return Err(self.header_error(
+                        src,
+                        format!(
+                            "{} could not place the {what} of its agent {k} of {n} after {RANDOM_ATTEMPTS} attempts: enlarge the rectangle, or lower `count` or `min_spacing`",
+                            self.label()
+                        ),
+                    ));
+                };
+                grid.insert(placed.len(), p);
+                placed.push((p, r));
+                out.push(p);
+            }
+            Ok(out)
+        };
+        let clear_of_obstacles =
+            |p: DVec2| around.obstacles.iter().all(|o| o.distance_to_point(p) >= r);
+        let starts_before: Vec<(DVec2, f64)> = around
+            .agents
+            .iter()
+            .map(|a| (a.position, a.radius))
+            .chain(
+                around
+                    .moving_obstacles
+                    .iter()
+                    .map(|m| (m.position, m.radius)),
+            )
+            .collect();
+        let goals_before: Vec<(DVec2, f64)> =
+            around.agents.iter().map(|a| (a.goal, a.radius)).collect();
+        let starts = sample("start", &starts_before, &clear_of_obstacles)?;
+        let goals = sample("goal", &goals_before, &clear_of_obstacles)?;
+        Ok(starts.into_iter().zip(goals).collect())
+    }
+}

@@ -1,0 +1,207 @@
+//! The validated scenario: plain data, ready for a simulator.
+
+use glam::DVec2;
+use serde::Serialize;
+
+use crate::{DiCellKind, DynamicsKind, PlannerKind, ScenarioError, SpeedRuleKind};
+
+/// Goal tolerance used when a file gives none (m).
+pub const DEFAULT_GOAL_TOLERANCE: f64 = 0.05;
+
+/// A validated scenario.
+///
+/// Every agent is fully resolved (no defaults left to apply), and the whole scene has passed the
+/// checks of [`Scenario::from_toml_str`]: finite and positive parameters, no overlapping starts or
+/// goals, no start or goal inside an obstacle or outside the bounds.
+///
+/// Agents are numbered from 0: first the `[[agents]]` entries in file order, then the agents of
+/// each `[[generators]]` entry in file order.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Scenario {
+    /// Name of the scenario, from the file.
+    pub name: String,
+    /// Free-text description, from the file.
+    pub description: Option<String>,
+    /// Time step (s), positive.
+    pub dt: f64,
+    /// Number of steps to run, at least 1 (from `max_steps`, or `ceil(duration / dt)`).
+    pub max_steps: u64,
+    /// An agent has arrived when its centre is within this distance of its goal (m), positive.
+    pub goal_tolerance: f64,
+    /// Seed of the random generators and of any randomness in a run (the file's `seed`, replaced
+    /// by [`LoadOptions::seed`](crate::LoadOptions::seed) when that is given).
+    pub seed: u64,
+    /// Workspace walls (m), if any: every start and goal disc lies inside them.
+    pub bounds: Option<Bounds>,
+    /// The agents, at least one.
+    pub agents: Vec<AgentSpec>,
+    /// Static obstacles: convex polygons, vertices counter-clockwise (m), at least 3 each.
+    pub obstacles: Vec<Vec<DVec2>>,
+    /// Non-reactive moving obstacles (discs).
+    pub moving_obstacles: Vec<MovingObstacleSpec>,
+}
+
+impl Scenario {
+    /// Length of a full run: `max_steps * dt` (s).
+    pub fn duration(&self) -> f64 {
+        self.max_steps as f64 * self.dt
+    }
+
+    /// Makes every agent use `planner` (for example from a `--planner` option).
+    pub fn set_planner(&mut self, planner: PlannerKind) {
+        self.agents.iter_mut().for_each(|a| a.planner = planner);
+    }
+
+    /// Makes every agent use `dynamics`.
+    pub fn set_dynamics(&mut self, dynamics: DynamicsKind) {
+        self.agents.iter_mut().for_each(|a| a.dynamics = dynamics);
+    }
+
+    /// Turns deadlock resolution on or off for every agent.
+    pub fn set_deadlock(&mut self, deadlock: bool) {
+        self.agents.iter_mut().for_each(|a| a.deadlock = deadlock);
+    }
+
+    /// Sets the number of steps to run. Errors (and leaves the scenario as it was) for 0.
+    pub fn set_max_steps(&mut self, max_steps: u64) -> Result<(), ScenarioError> {
+        if max_steps == 0 {
+            return Err(ScenarioError::Override {
+                setting: "max_steps",
+                message: "must be a positive integer, got 0".to_owned(),
+            });
+        }
+        self.max_steps = max_steps;
+        Ok(())
+    }
+}
+
+/// Workspace walls: the axis-aligned box `[min, max]` (m).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Bounds {
+    /// Lower-left corner (m).
+    pub min: DVec2,
+    /// Upper-right corner (m), above `min` on both axes.
+    pub max: DVec2,
+}
+
+impl Bounds {
+    /// Whether the disc of centre `center` (m) and radius `radius` (m) lies inside the walls
+    /// (touching counts as inside).
+    pub fn contains_disc(&self, center: DVec2, radius: f64) -> bool {
+        let lo = self.min + DVec2::splat(radius);
+        let hi = self.max - DVec2::splat(radius);
+        center.x >= lo.x && center.y >= lo.y && center.x <= hi.x && center.y <= hi.y
+    }
+}
+
+/// One agent, fully resolved.
+///
+/// [`AgentSpec::default`] has the paper's parameters (radius 0.25 m, 2 m/s, 1 m/s², V-RVO, single
+/// integrator) at the origin with its goal at the origin; the `[defaults]` table of a file starts
+/// from it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AgentSpec {
+    /// Start position (m).
+    pub position: DVec2,
+    /// Goal position (m).
+    pub goal: DVec2,
+    /// Initial velocity (m/s), at most `max_speed` long.
+    pub velocity: DVec2,
+    /// Disc radius (m), positive.
+    pub radius: f64,
+    /// Speed bound (m/s), positive.
+    pub max_speed: f64,
+    /// Acceleration bound (m/s²), positive; binds double integrators and the braking distances.
+    pub max_accel: f64,
+    /// Single or double integrator.
+    pub dynamics: DynamicsKind,
+    /// Collision-avoidance method.
+    pub planner: PlannerKind,
+    /// Neighbours are the agents whose centres are within this distance (m), positive.
+    pub neighbor_dist: f64,
+    /// At most this many neighbours are taken into account, nearest first.
+    pub max_neighbors: usize,
+    /// Time horizon of the velocity obstacles against agents (s), positive.
+    pub time_horizon: f64,
+    /// Time horizon of the velocity obstacles against static obstacles (s), positive.
+    pub time_horizon_obst: f64,
+    /// Braking horizon `t_h` of the braking-aware cell (s), positive.
+    pub braking_horizon: f64,
+    /// Whether deadlock resolution (the paper's Algorithm 2) is on.
+    pub deadlock: bool,
+    /// Single-integrator speed rule of V-RVO.
+    pub speed_rule: SpeedRuleKind,
+    /// Angular penalty on boundary points left of the goal direction (rad), in `[0, π]`: a small,
+    /// consistent preference for passing on the right that breaks mirror-symmetric ties.
+    pub right_preference: f64,
+    /// Cell of double-integrator V-RVO agents.
+    pub di_cell: DiCellKind,
+}
+
+impl Default for AgentSpec {
+    fn default() -> Self {
+        Self {
+            position: DVec2::ZERO,
+            goal: DVec2::ZERO,
+            velocity: DVec2::ZERO,
+            radius: 0.25,
+            max_speed: 2.0,
+            max_accel: 1.0,
+            dynamics: DynamicsKind::Single,
+            planner: PlannerKind::Vrvo,
+            neighbor_dist: 5.0,
+            max_neighbors: 20,
+            time_horizon: 2.0,
+            time_horizon_obst: 2.0,
+            braking_horizon: 1.0,
+            deadlock: false,
+            speed_rule: SpeedRuleKind::Fast,
+            right_preference: 0.1,
+            di_cell: DiCellKind::BrakingSegments,
+        }
+    }
+}
+
+/// A non-reactive moving obstacle: a disc that follows its own motion and avoids nothing.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MovingObstacleSpec {
+    /// Start position of the centre (m).
+    pub position: DVec2,
+    /// Disc radius (m), positive.
+    pub radius: f64,
+    /// Speed bound (m/s), positive.
+    pub max_speed: f64,
+    /// Acceleration bound (m/s²), positive; agents use it for the obstacle's stopping distance.
+    pub max_accel: f64,
+    /// How it moves.
+    pub motion: Motion,
+}
+
+impl MovingObstacleSpec {
+    /// Velocity at the start (m/s): the constant velocity, or zero for a waypoint follower, which
+    /// starts at rest.
+    pub fn initial_velocity(&self) -> DVec2 {
+        match &self.motion {
+            Motion::Constant { velocity } => *velocity,
+            Motion::Waypoints { .. } => DVec2::ZERO,
+        }
+    }
+}
+
+/// The motion of a moving obstacle.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub enum Motion {
+    /// A constant velocity (m/s), at most `max_speed` long.
+    Constant {
+        /// The velocity (m/s).
+        velocity: DVec2,
+    },
+    /// Waypoints followed in order within the obstacle's own `max_speed` and `max_accel` (the
+    /// simulator steers; the scenario only lists them).
+    Waypoints {
+        /// The waypoints (m), at least one.
+        points: Vec<DVec2>,
+        /// Whether to start again at the first waypoint after the last.
+        looped: bool,
+    },
+}
