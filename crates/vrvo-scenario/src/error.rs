@@ -115,7 +115,7 @@ impl Source<'_> {
     /// An error from the TOML parser or from serde (syntax, unknown key, wrong type), reduced to
     /// the first line of its message.
     pub(crate) fn toml(&self, error: &toml::de::Error) -> ScenarioError {
-        let message = error
+        let mut message = error
             .message()
             .lines()
             .next()
@@ -123,7 +123,16 @@ impl Source<'_> {
             .trim()
             .to_owned();
         match error.span() {
-            Some(span) => self.at(span, message),
+            // A missing top-level key is reported at the empty span 0..0: no place in the file.
+            Some(span) if span.is_empty() && span.start == 0 => self.scene(message),
+            Some(span) => {
+                if message == "duplicate key" {
+                    if let Some(key) = self.text.get(span.clone()) {
+                        message = format!("duplicate key `{key}`");
+                    }
+                }
+                self.at(span, message)
+            }
             None => self.scene(message),
         }
     }

@@ -353,7 +353,7 @@ impl Job<'_> {
                     return Err(self.header_error(
                         src,
                         format!(
-                            "{} could not place the {what} of its agent {k} of {n} after {RANDOM_ATTEMPTS} attempts: enlarge the rectangle, or lower `count` or `min_spacing`",
+                            "{} could not place the {what} of member {k} of its {n} agents after {RANDOM_ATTEMPTS} attempts: enlarge the rectangle, or lower `count` or `min_spacing`",
                             self.label()
                         ),
                     ));
