@@ -154,6 +154,7 @@ pub(crate) fn build(
         let mut spec = template.clone();
         g.get_ref().params().apply(src, &mut spec)?;
         let job = Job {
+            src,
             raw: g,
             index,
             template: &spec,
@@ -165,7 +166,7 @@ pub(crate) fn build(
             obstacles: &geometry,
             moving_obstacles: &moving_obstacles,
         };
-        let placed = job.run(src, &around)?;
+        let placed = job.run(&around)?;
         let kind = g.get_ref().kind.as_str();
         for (member, (position, goal)) in placed.into_iter().enumerate() {
             agents.specs.push(AgentSpec {

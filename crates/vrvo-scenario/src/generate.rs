@@ -27,6 +27,8 @@ pub(crate) struct Surroundings<'a> {
 
 /// One generator's task: its table, where it is, and what it draws from.
 pub(crate) struct Job<'a> {
+    /// The text it was read from, for errors.
+    pub(crate) src: &'a Source<'a>,
     pub(crate) raw: &'a Spanned<RawGenerator>,
     /// Index of the generator in `[[generators]]`.
     pub(crate) index: usize,
@@ -47,79 +49,63 @@ impl Job<'_> {
         format!("generator {} ({})", self.index, self.g().kind.as_str())
     }
 
-    fn header_error(&self, src: &Source<'_>, message: String) -> ScenarioError {
-        src.at(self.raw.span(), message)
+    fn header_error(&self, message: String) -> ScenarioError {
+        self.src.at(self.raw.span(), message)
     }
 
     fn required<'v, T>(
         &self,
-        src: &Source<'_>,
         key: &str,
         v: &'v Option<Spanned<T>>,
     ) -> Result<&'v Spanned<T>, ScenarioError> {
         v.as_ref()
-            .ok_or_else(|| self.header_error(src, format!("{} needs `{key}`", self.label())))
+            .ok_or_else(|| self.header_error(format!("{} needs `{key}`", self.label())))
     }
 
     fn point_or(
         &self,
-        src: &Source<'_>,
         key: &str,
         v: &Option<Spanned<Xy>>,
         default: DVec2,
     ) -> Result<DVec2, ScenarioError> {
         v.as_ref()
-            .map_or(Ok(default), |v| check::point(src, key, v))
+            .map_or(Ok(default), |v| check::point(self.src, key, v))
     }
 
-    fn required_point(
-        &self,
-        src: &Source<'_>,
-        key: &str,
-        v: &Option<Spanned<Xy>>,
-    ) -> Result<DVec2, ScenarioError> {
-        check::point(src, key, self.required(src, key, v)?)
+    fn required_point(&self, key: &str, v: &Option<Spanned<Xy>>) -> Result<DVec2, ScenarioError> {
+        check::point(self.src, key, self.required(key, v)?)
     }
 
     fn required_positive(
         &self,
-        src: &Source<'_>,
         key: &str,
         v: &Option<Spanned<f64>>,
         unit: Unit,
     ) -> Result<f64, ScenarioError> {
-        check::positive(src, key, self.required(src, key, v)?, unit)
+        check::positive(self.src, key, self.required(key, v)?, unit)
     }
 
-    fn angle(&self, src: &Source<'_>) -> Result<f64, ScenarioError> {
+    fn angle(&self) -> Result<f64, ScenarioError> {
         self.g()
             .start_angle
             .as_ref()
-            .map_or(Ok(0.0), |v| check::finite(src, "start_angle", v))
+            .map_or(Ok(0.0), |v| check::finite(self.src, "start_angle", v))
     }
 
     /// A count of at least 1 that fits in the scene.
-    fn count(
-        &self,
-        src: &Source<'_>,
-        key: &str,
-        v: &Option<Spanned<i64>>,
-    ) -> Result<usize, ScenarioError> {
-        let n = check::count(src, key, self.required(src, key, v)?, 1)?;
-        self.fits(src, Some(n))
+    fn count(&self, key: &str, v: &Option<Spanned<i64>>) -> Result<usize, ScenarioError> {
+        let n = check::count(self.src, key, self.required(key, v)?, 1)?;
+        self.fits(Some(n))
     }
 
     /// `n` (`None`: overflowed) agents, if the scene has room for them.
-    fn fits(&self, src: &Source<'_>, n: Option<usize>) -> Result<usize, ScenarioError> {
+    fn fits(&self, n: Option<usize>) -> Result<usize, ScenarioError> {
         match n {
             Some(n) if n <= self.room => Ok(n),
-            _ => Err(self.header_error(
-                src,
-                format!(
-                    "{} makes more agents than a scene may have ({MAX_AGENTS} in all)",
-                    self.label()
-                ),
-            )),
+            _ => Err(self.header_error(format!(
+                "{} makes more agents than a scene may have ({MAX_AGENTS} in all)",
+                self.label()
+            ))),
         }
     }
 
@@ -151,7 +137,6 @@ impl Job<'_> {
     /// The starts and goals of the generator's agents (m), in order.
     pub(crate) fn run(
         &self,
-        src: &Source<'_>,
         around: &Surroundings<'_>,
     ) -> Result<Vec<(DVec2, DVec2)>, ScenarioError> {
         let kind = self.g().kind;
@@ -162,7 +147,7 @@ impl Job<'_> {
             .into_iter()
             .find(|(key, _)| !allowed.contains(key))
         {
-            return Err(src.at(
+            return Err(self.src.at(
                 at..at,
                 format!(
                     "`{key}` is not a key of a `{}` generator (its keys: {})",
@@ -172,21 +157,21 @@ impl Job<'_> {
             ));
         }
         match kind {
-            GeneratorKind::Circle => self.circle(src),
-            GeneratorKind::Grid => self.grid(src),
-            GeneratorKind::Random => self.random(src, around),
-            GeneratorKind::Line => self.line(src),
-            GeneratorKind::Crossing => self.crossing(src),
+            GeneratorKind::Circle => self.circle(),
+            GeneratorKind::Grid => self.grid(),
+            GeneratorKind::Random => self.random(around),
+            GeneratorKind::Line => self.line(),
+            GeneratorKind::Crossing => self.crossing(),
         }
     }
 
     /// Agent `i` at `center + R (cos(a0 + 2πi/N), sin(a0 + 2πi/N))`, its goal the antipode.
-    fn circle(&self, src: &Source<'_>) -> Result<Vec<(DVec2, DVec2)>, ScenarioError> {
+    fn circle(&self) -> Result<Vec<(DVec2, DVec2)>, ScenarioError> {
         let g = self.g();
-        let n = self.count(src, "count", &g.count)?;
-        let radius = self.required_positive(src, "circle_radius", &g.circle_radius, Unit::M)?;
-        let center = self.point_or(src, "center", &g.center, DVec2::ZERO)?;
-        let a0 = self.angle(src)?;
+        let n = self.count("count", &g.count)?;
+        let radius = self.required_positive("circle_radius", &g.circle_radius, Unit::M)?;
+        let center = self.point_or("center", &g.center, DVec2::ZERO)?;
+        let a0 = self.angle()?;
         Ok((0..n)
             .map(|i| {
                 let offset = radius * DVec2::from_angle(a0 + TAU * i as f64 / n as f64);
@@ -196,18 +181,18 @@ impl Job<'_> {
     }
 
     /// Row-major from the lower-left `origin`: agent `r * cols + c` at `origin + spacing (c, r)`.
-    fn grid(&self, src: &Source<'_>) -> Result<Vec<(DVec2, DVec2)>, ScenarioError> {
+    fn grid(&self) -> Result<Vec<(DVec2, DVec2)>, ScenarioError> {
         let g = self.g();
-        let rows = check::count(src, "rows", self.required(src, "rows", &g.rows)?, 1)?;
-        let cols = check::count(src, "cols", self.required(src, "cols", &g.cols)?, 1)?;
-        self.fits(src, rows.checked_mul(cols))?;
-        let spacing = self.required_positive(src, "spacing", &g.spacing, Unit::M)?;
-        let origin = self.point_or(src, "origin", &g.origin, DVec2::ZERO)?;
+        let rows = check::count(self.src, "rows", self.required("rows", &g.rows)?, 1)?;
+        let cols = check::count(self.src, "cols", self.required("cols", &g.cols)?, 1)?;
+        self.fits(rows.checked_mul(cols))?;
+        let spacing = self.required_positive("spacing", &g.spacing, Unit::M)?;
+        let origin = self.point_or("origin", &g.origin, DVec2::ZERO)?;
         let goal_shift = match (&g.goal_origin, &g.goal_offset) {
-            (Some(o), None) => check::point(src, "goal_origin", o)? - origin,
-            (None, Some(d)) => check::point(src, "goal_offset", d)?,
+            (Some(o), None) => check::point(self.src, "goal_origin", o)? - origin,
+            (None, Some(d)) => check::point(self.src, "goal_offset", d)?,
             (Some(_), Some(d)) => {
-                return Err(src.at(
+                return Err(self.src.at(
                     d.span(),
                     format!(
                         "{} takes `goal_origin` or `goal_offset`, not both",
@@ -216,10 +201,10 @@ impl Job<'_> {
                 ))
             }
             (None, None) => {
-                return Err(self.header_error(
-                    src,
-                    format!("{} needs `goal_origin` or `goal_offset`", self.label()),
-                ))
+                return Err(self.header_error(format!(
+                    "{} needs `goal_origin` or `goal_offset`",
+                    self.label()
+                )))
             }
         };
         Ok((0..rows)
@@ -232,12 +217,12 @@ impl Job<'_> {
     }
 
     /// Evenly spaced on `[start, end]`, both included; goals shifted by `goal_offset`.
-    fn line(&self, src: &Source<'_>) -> Result<Vec<(DVec2, DVec2)>, ScenarioError> {
+    fn line(&self) -> Result<Vec<(DVec2, DVec2)>, ScenarioError> {
         let g = self.g();
-        let n = self.count(src, "count", &g.count)?;
-        let start = self.required_point(src, "start", &g.start)?;
-        let end = self.required_point(src, "end", &g.end)?;
-        let offset = self.required_point(src, "goal_offset", &g.goal_offset)?;
+        let n = self.count("count", &g.count)?;
+        let start = self.required_point("start", &g.start)?;
+        let end = self.required_point("end", &g.end)?;
+        let offset = self.required_point("goal_offset", &g.goal_offset)?;
         let last = (n - 1).max(1) as f64;
         Ok((0..n)
             .map(|i| {
@@ -252,22 +237,22 @@ impl Job<'_> {
     /// `-(2 distance + (count - 1) spacing) u_k`: it crosses the centre and lands, in the same
     /// order, at the same distances on the opposite side (no agent has to pass another of its
     /// flow).
-    fn crossing(&self, src: &Source<'_>) -> Result<Vec<(DVec2, DVec2)>, ScenarioError> {
+    fn crossing(&self) -> Result<Vec<(DVec2, DVec2)>, ScenarioError> {
         let g = self.g();
-        let flows_v = self.required(src, "flows", &g.flows)?;
-        let flows = check::count(src, "flows", flows_v, 2)?;
+        let flows_v = self.required("flows", &g.flows)?;
+        let flows = check::count(self.src, "flows", flows_v, 2)?;
         if flows > 8 {
-            return Err(src.at(
+            return Err(self.src.at(
                 flows_v.span(),
                 format!("`flows` must be at most 8, got {flows}"),
             ));
         }
-        let n = check::count(src, "count", self.required(src, "count", &g.count)?, 1)?;
-        self.fits(src, n.checked_mul(flows))?;
-        let distance = self.required_positive(src, "distance", &g.distance, Unit::M)?;
-        let spacing = self.required_positive(src, "spacing", &g.spacing, Unit::M)?;
-        let center = self.point_or(src, "center", &g.center, DVec2::ZERO)?;
-        let a0 = self.angle(src)?;
+        let n = check::count(self.src, "count", self.required("count", &g.count)?, 1)?;
+        self.fits(n.checked_mul(flows))?;
+        let distance = self.required_positive("distance", &g.distance, Unit::M)?;
+        let spacing = self.required_positive("spacing", &g.spacing, Unit::M)?;
+        let center = self.point_or("center", &g.center, DVec2::ZERO)?;
+        let a0 = self.angle()?;
         let travel = 2.0 * distance + (n - 1) as f64 * spacing;
         Ok((0..flows)
             .flat_map(|k| (0..n).map(move |j| (k, j)))
@@ -282,21 +267,17 @@ impl Job<'_> {
     /// Uniform starts, then uniform goals, in the rectangle: each disc inside it, clear of the
     /// obstacles, and at least `min_spacing` (and the sum of radii) from every start (goal) placed
     /// before, this generator's or not.
-    fn random(
-        &self,
-        src: &Source<'_>,
-        around: &Surroundings<'_>,
-    ) -> Result<Vec<(DVec2, DVec2)>, ScenarioError> {
+    fn random(&self, around: &Surroundings<'_>) -> Result<Vec<(DVec2, DVec2)>, ScenarioError> {
         let g = self.g();
         let r = self.template.radius;
-        let n = self.count(src, "count", &g.count)?;
-        let min = self.required_point(src, "min", &g.min)?;
-        let max_v = self.required(src, "max", &g.max)?;
-        let max = check::point(src, "max", max_v)?;
-        let spacing_v = self.required(src, "min_spacing", &g.min_spacing)?;
-        let spacing = check::positive(src, "min_spacing", spacing_v, Unit::M)?;
+        let n = self.count("count", &g.count)?;
+        let min = self.required_point("min", &g.min)?;
+        let max_v = self.required("max", &g.max)?;
+        let max = check::point(self.src, "max", max_v)?;
+        let spacing_v = self.required("min_spacing", &g.min_spacing)?;
+        let spacing = check::positive(self.src, "min_spacing", spacing_v, Unit::M)?;
         if spacing < 2.0 * r {
-            return Err(src.at(
+            return Err(self.src.at(
                 spacing_v.span(),
                 format!(
                     "`min_spacing` must be at least twice the agents' radius ({} m), got {} m",
@@ -307,7 +288,7 @@ impl Job<'_> {
         }
         let size = max - min;
         if size.x < 2.0 * r || size.y < 2.0 * r {
-            return Err(src.at(
+            return Err(self.src.at(
                 max_v.span(),
                 format!(
                     "`max` must exceed `min` by at least an agent's diameter ({} m) on both axes, got min {} and max {}",
@@ -318,8 +299,10 @@ impl Job<'_> {
             ));
         }
         let range = |lo: f64, hi: f64| {
-            Uniform::new_inclusive(lo + r, hi - r)
-                .map_err(|e| src.at(max_v.span(), format!("cannot sample the rectangle: {e}")))
+            Uniform::new_inclusive(lo + r, hi - r).map_err(|e| {
+                self.src
+                    .at(max_v.span(), format!("cannot sample the rectangle: {e}"))
+            })
         };
         let (ux, uy) = (range(min.x, max.x)?, range(min.y, max.y)?);
         let mut rng = match &g.seed {
@@ -350,9 +333,7 @@ impl Job<'_> {
                             })
                     });
                 let Some(p) = p else {
-                    return Err(self.header_error(
-                        src,
-                        format!(
+                    return Err(self.header_error(format!(
                             "{} could not place the {what} of member {k} of its {n} agents after {RANDOM_ATTEMPTS} attempts: enlarge the rectangle, or lower `count` or `min_spacing`",
                             self.label()
                         ),
