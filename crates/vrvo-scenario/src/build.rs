@@ -337,7 +337,8 @@ fn obstacle(src: &Source<'_>, i: usize, o: &RawObstacle) -> Result<StaticObstacl
             src.at(
                 span,
                 format!(
-                    "obstacle {i} is not convex: its outline turns the other way at vertex {} (decompose it into convex polygons)",
+                    "obstacle {i} is not convex: its outline turns the other way at vertex {} \
+                     (decompose it into convex polygons)",
                     pt(p)
                 ),
             )
@@ -491,7 +492,8 @@ fn check_overlaps(src: &Source<'_>, agents: &Agents, end: End) -> Result<(), Sce
     Err(src.at(
         end.span(&agents.origins[j]),
         format!(
-            "{end} of {} at {} overlaps the {end} of {} at {} by {} m (centres {} m apart, radii sum {} m)",
+            "{end} of {} at {} overlaps the {end} of {} at {} by {} m \
+             (centres {} m apart, radii sum {} m)",
             agents.name(j),
             pt(pj),
             agents.name(i),
@@ -519,7 +521,8 @@ fn check_moving_obstacles(
                 return Err(src.at(
                     at,
                     format!(
-                        "moving obstacle {i} at {} with radius {} m is not inside the bounds from {} to {}",
+                        "moving obstacle {i} at {} with radius {} m is not inside the bounds \
+                         from {} to {}",
                         pt(m.position),
                         num(m.radius),
                         pt(b.min),

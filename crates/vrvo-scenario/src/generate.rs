@@ -291,7 +291,8 @@ impl Job<'_> {
             return Err(self.src.at(
                 max_v.span(),
                 format!(
-                    "`max` must exceed `min` by at least an agent's diameter ({} m) on both axes, got min {} and max {}",
+                    "`max` must exceed `min` by at least an agent's diameter ({} m) on both axes, \
+                     got min {} and max {}",
                     num(2.0 * r),
                     check::pt(min),
                     check::pt(max)
@@ -314,7 +315,9 @@ impl Job<'_> {
                 rng
             }
         };
-        let mut sample = |what: &str, others: &[(DVec2, f64)], clear: &dyn Fn(DVec2) -> bool| {
+        let clear_of_obstacles =
+            |p: DVec2| around.obstacles.iter().all(|o| o.distance_to_point(p) >= r);
+        let mut sample = |what: &str, others: &[(DVec2, f64)]| {
             let max_other = others.iter().map(|o| o.1).fold(r, f64::max);
             let mut grid = PointGrid::new(spacing.max(r + max_other));
             for (i, o) in others.iter().enumerate() {
@@ -326,18 +329,19 @@ impl Job<'_> {
                 let p = (0..RANDOM_ATTEMPTS)
                     .map(|_| DVec2::new(ux.sample(&mut rng), uy.sample(&mut rng)))
                     .find(|&p| {
-                        clear(p)
+                        clear_of_obstacles(p)
                             && grid.near(p).all(|i| {
                                 let (q, rq) = placed[i];
                                 p.distance(q) >= spacing.max(r + rq)
                             })
                     });
                 let Some(p) = p else {
+                    let hint = "enlarge the rectangle, or lower `count` or `min_spacing`";
                     return Err(self.header_error(format!(
-                            "{} could not place the {what} of member {k} of its {n} agents after {RANDOM_ATTEMPTS} attempts: enlarge the rectangle, or lower `count` or `min_spacing`",
-                            self.label()
-                        ),
-                    ));
+                        "{} could not place the {what} of member {k} of its {n} agents \
+                         after {RANDOM_ATTEMPTS} attempts: {hint}",
+                        self.label()
+                    )));
                 };
                 grid.insert(placed.len(), p);
                 placed.push((p, r));
@@ -345,8 +349,6 @@ impl Job<'_> {
             }
             Ok(out)
         };
-        let clear_of_obstacles =
-            |p: DVec2| around.obstacles.iter().all(|o| o.distance_to_point(p) >= r);
         let starts_before: Vec<(DVec2, f64)> = around
             .agents
             .iter()
@@ -360,8 +362,8 @@ impl Job<'_> {
             .collect();
         let goals_before: Vec<(DVec2, f64)> =
             around.agents.iter().map(|a| (a.goal, a.radius)).collect();
-        let starts = sample("start", &starts_before, &clear_of_obstacles)?;
-        let goals = sample("goal", &goals_before, &clear_of_obstacles)?;
+        let starts = sample("start", &starts_before)?;
+        let goals = sample("goal", &goals_before)?;
         Ok(starts.into_iter().zip(goals).collect())
     }
 }
