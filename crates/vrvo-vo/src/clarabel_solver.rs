@@ -1,0 +1,271 @@
+//! The velocity program solved by the interior-point conic solver `clarabel`, as a cross-check of
+//! [`crate::IncrementalLp`].
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+use glam::DVec2;
+
+use crate::solver::{check_solve_args, Solution, VelocitySolver};
+use crate::{Line, VoError};
+
+/// One clarabel problem kept for reuse, with the number of half-plane rows it was built for.
+struct Cached {
+    solver: DefaultSolver<f64>,
+    num_lines: usize,
+}
+
+/// The velocity program as conic programs for `clarabel`:
+///
+/// * feasible case (QP): minimise `|v - v_pref|²` subject to every line (`NonnegativeConeT`) and
+///   `|v| <= max_speed` (`SecondOrderConeT(3)`);
+/// * when clarabel reports the QP primal infeasible (LP, RVO2's fallback): variables `(v, delta)`,
+///   minimise `delta` subject to `violation_i(v) <= delta` for the agent lines, `violation_i(v) <= 0`
+///   for the obstacle lines, `delta >= 0` and `|v| <= max_speed`. If that is infeasible too (the
+///   obstacle lines and the speed disc exclude each other), all lines are made soft.
+///
+/// The solver of each kind is kept and its data updated in place (`update_A/b/q`, presolve off)
+/// while the number of lines stays the same; otherwise it is rebuilt. It prints nothing. About two
+/// orders of magnitude slower than [`crate::IncrementalLp`]; it is the reference, not the default.
+///
+/// The fallback's minimiser need not be unique (any point with the least largest violation solves
+/// it), so only the largest violation is comparable with [`crate::IncrementalLp`], not the velocity.
+///
+/// ```
+/// use glam::DVec2;
+/// use vrvo_vo::{ClarabelSolver, Line, VelocitySolver};
+/// let lines = [Line { point: DVec2::new(0.0, 1.0), direction: DVec2::new(1.0, 0.0) }]; // y >= 1
+/// let sol = ClarabelSolver::new().solve(&lines, 0, 2.0, DVec2::new(1.0, 0.0))?;
+/// assert!(sol.feasible);
+/// assert!((sol.velocity - DVec2::new(1.0, 1.0)).length() < 1e-6);
+/// # Ok::<(), vrvo_vo::VoError>(())
+/// ```
+pub struct ClarabelSolver {
+    settings: DefaultSettings<f64>,
+    qp: Option<Cached>,
+    lp: Option<Cached>,
+    a_values: Vec<f64>,
+    b: Vec<f64>,
+    q: Vec<f64>,
+}
+
+impl std::fmt::Debug for ClarabelSolver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ClarabelSolver")
+            .field("qp_lines", &self.qp.as_ref().map(|c| c.num_lines))
+            .field("lp_lines", &self.lp.as_ref().map(|c| c.num_lines))
+            .finish_non_exhaustive()
+    }
+}
+
+impl Default for ClarabelSolver {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// The settings used: quiet, presolve off (so that data may be updated), structural zeros kept,
+/// and tolerances tighter than clarabel's defaults (1e-8) so that the optimum is accurate to well
+/// below 1e-6 m/s.
+fn settings() -> DefaultSettings<f64> {
+    let mut s = DefaultSettings::<f64>::default();
+    s.verbose = false;
+    s.presolve_enable = false;
+    s.input_sparse_dropzeros = false;
+    s.tol_gap_abs = 1e-10;
+    s.tol_gap_rel = 1e-10;
+    s.tol_feas = 1e-10;
+    s.max_iter = 100;
+    s
+}
+
+impl ClarabelSolver {
+    /// A solver with no problem built yet.
+    pub fn new() -> Self {
+        Self {
+            settings: settings(),
+            qp: None,
+            lp: None,
+            a_values: Vec::new(),
+            b: Vec::new(),
+            q: Vec::new(),
+        }
+    }
+
+    /// Fills `a_values` (CSC order) and `b` of the QP: rows `0..m` the lines, then the cone
+    /// `(max_speed, vx, vy)`.
+    fn fill_qp(&mut self, lines: &[Line], max_speed: f64) {
+        let m = lines.len();
+        self.a_values.clear();
+        self.a_values.extend(lines.iter().map(|l| l.direction.y));
+        self.a_values.push(-1.0);
+        self.a_values.extend(lines.iter().map(|l| -l.direction.x));
+        self.a_values.push(-1.0);
+        self.b.clear();
+        self.b.extend(lines.iter().map(rhs));
+        self.b.extend([max_speed, 0.0, 0.0]);
+        debug_assert_eq!(self.b.len(), m + 3);
+    }
+
+    /// Fills `a_values` and `b` of the fallback LP: rows `0..m` the lines (`-delta` on the soft
+    /// ones), row `m` `delta >= 0`, then the cone `(max_speed, vx, vy)`.
+    fn fill_lp(&mut self, lines: &[Line], num_hard: usize, max_speed: f64) {
+        let m = lines.len();
+        self.a_values.clear();
+        self.a_values.extend(lines.iter().map(|l| l.direction.y));
+        self.a_values.push(-1.0);
+        self.a_values.extend(lines.iter().map(|l| -l.direction.x));
+        self.a_values.push(-1.0);
+        self.a_values
+            .extend((0..m).map(|i| if i < num_hard { 0.0 } else { -1.0 }));
+        self.a_values.push(-1.0);
+        self.b.clear();
+        self.b.extend(lines.iter().map(rhs));
+        self.b.extend([0.0, max_speed, 0.0, 0.0]);
+    }
+
+    /// Runs the QP; `Ok(Some(v))` if solved, `Ok(None)` if primal infeasible.
+    fn run_qp(
+        &mut self,
+        lines: &[Line],
+        max_speed: f64,
+        pref: DVec2,
+    ) -> Result<Option<DVec2>, VoError> {
+        let m = lines.len();
+        self.fill_qp(lines, max_speed);
+        self.q.clear();
+        self.q.extend([-2.0 * pref.x, -2.0 * pref.y]);
+        let reuse = matches!(&self.qp, Some(c) if c.num_lines == m);
+        if reuse {
+            if let Some(cached) = self.qp.as_mut() {
+                let s = &mut cached.solver;
+                s.update_A(&self.a_values).map_err(setup_err)?;
+                s.update_b(&self.b).map_err(setup_err)?;
+                s.update_q(&self.q).map_err(setup_err)?;
+            }
+        } else {
+            let p = CscMatrix::new(2, 2, vec![0, 1, 2], vec![0, 1], vec![2.0, 2.0]);
+            let mut rows: Vec<usize> = (0..m).collect();
+            rows.push(m + 1);
+            rows.extend(0..m);
+            rows.push(m + 2);
+            let a = CscMatrix::new(m + 3, 2, vec![0, m + 1, 2 * m + 2], rows, self.a_values.clone());
+            let mut cones = Vec::with_capacity(2);
+            if m > 0 {
+                cones.push(SupportedConeT::NonnegativeConeT(m));
+            }
+            cones.push(SupportedConeT::SecondOrderConeT(3));
+            let solver =
+                DefaultSolver::new(&p, &self.q, &a, &self.b, &cones, self.settings.clone())
+                    .map_err(setup_err)?;
+            self.qp = Some(Cached {
+                solver,
+                num_lines: m,
+            });
+        }
+        let Some(cached) = self.qp.as_mut() else {
+            return Err(VoError::ClarabelSetup("no QP solver".into()));
+        };
+        cached.solver.solve();
+        classify(&cached.solver, 2)
+    }
+
+    /// Runs the fallback LP with the first `num_hard` lines hard.
+    fn run_lp(
+        &mut self,
+        lines: &[Line],
+        num_hard: usize,
+        max_speed: f64,
+    ) -> Result<Option<DVec2>, VoError> {
+        let m = lines.len();
+        self.fill_lp(lines, num_hard, max_speed);
+        let q = [0.0, 0.0, 1.0];
+        let reuse = matches!(&self.lp, Some(c) if c.num_lines == m);
+        if reuse {
+            if let Some(cached) = self.lp.as_mut() {
+                let s = &mut cached.solver;
+                s.update_A(&self.a_values).map_err(setup_err)?;
+                s.update_b(&self.b).map_err(setup_err)?;
+            }
+        } else {
+            let p = CscMatrix::new(3, 3, vec![0, 0, 0, 0], vec![], vec![]);
+            let mut rows: Vec<usize> = (0..m).collect();
+            rows.push(m + 2);
+            rows.extend(0..m);
+            rows.push(m + 3);
+            rows.extend(0..=m);
+            let colptr = vec![0, m + 1, 2 * m + 2, 3 * m + 3];
+            let a = CscMatrix::new(m + 4, 3, colptr, rows, self.a_values.clone());
+            let cones = [
+                SupportedConeT::NonnegativeConeT(m + 1),
+                SupportedConeT::SecondOrderConeT(3),
+            ];
+            let solver = DefaultSolver::new(&p, &q, &a, &self.b, &cones, self.settings.clone())
+                .map_err(setup_err)?;
+            self.lp = Some(Cached {
+                solver,
+                num_lines: m,
+            });
+        }
+        let Some(cached) = self.lp.as_mut() else {
+            return Err(VoError::ClarabelSetup("no LP solver".into()));
+        };
+        cached.solver.solve();
+        classify(&cached.solver, 3)
+    }
+}
+
+/// The right-hand side of a line's row: `[d.y, -d.x] v <= d.y p.x - d.x p.y`, which is
+/// `violation(v) <= 0`.
+fn rhs(l: &Line) -> f64 {
+    l.direction.y * l.point.x - l.direction.x * l.point.y
+}
+
+fn setup_err(e: impl std::fmt::Display) -> VoError {
+    VoError::ClarabelSetup(e.to_string())
+}
+
+/// `Ok(Some(v))` for a solved program, `Ok(None)` for a primal infeasible one, an error otherwise.
+fn classify(solver: &DefaultSolver<f64>, n: usize) -> Result<Option<DVec2>, VoError> {
+    match solver.solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => {
+            let x = &solver.solution.x;
+            if x.len() >= n {
+                Ok(Some(DVec2::new(x[0], x[1])))
+            } else {
+                Err(VoError::ClarabelStatus("solution vector too short".into()))
+            }
+        }
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Ok(None),
+        other => Err(VoError::ClarabelStatus(other.to_string())),
+    }
+}
+
+impl VelocitySolver for ClarabelSolver {
+    fn solve(
+        &mut self,
+        lines: &[Line],
+        num_obstacle_lines: usize,
+        max_speed: f64,
+        pref_velocity: DVec2,
+    ) -> Result<Solution, VoError> {
+        check_solve_args(lines, num_obstacle_lines, max_speed, pref_velocity)?;
+        if let Some(velocity) = self.run_qp(lines, max_speed, pref_velocity)? {
+            return Ok(Solution {
+                velocity,
+                feasible: true,
+            });
+        }
+        let velocity = match self.run_lp(lines, num_obstacle_lines, max_speed)? {
+            Some(v) => v,
+            None => self
+                .run_lp(lines, 0, max_speed)?
+                .ok_or_else(|| VoError::ClarabelStatus("fallback infeasible".into()))?,
+        };
+        Ok(Solution {
+            velocity,
+            feasible: false,
+        })
+    }
+}

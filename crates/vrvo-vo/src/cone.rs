@@ -1,0 +1,570 @@
+//! Truncated RVO cones (Eq. 2 of the V-RVO paper), the speed rule that turns a cell boundary point
+//! into a commanded velocity (Eq. 9), and the exact blocked parameter intervals of a cell edge.
+
+use glam::DVec2;
+use smallvec::SmallVec;
+
+use crate::error::{finite_vec, non_negative, positive, VoError};
+use crate::vecmath::det;
+
+/// A sorted list of disjoint closed parameter intervals `[t0, t1]` within `[0, 1]`.
+///
+/// Inline storage for four intervals; a buffer that once held more keeps its heap capacity, so a
+/// reused buffer does not allocate in the steady state.
+pub type IntervalBuf = SmallVec<[(f64, f64); 4]>;
+
+/// Breakpoints of one piece of an edge: at most 2 end points + 8 crossings + 1 closest approach.
+type Breakpoints = SmallVec<[f64; 16]>;
+
+/// The speed rule of the V-RVO controller: maps the offset `d = p - p_i` (m) of a cell boundary
+/// point `p` from the agent's position `p_i` to the commanded velocity (m/s).
+///
+/// `speed(|d|) = max_speed` if `|d| > saturation_distance`, else `min(max_speed, gain |d|)`; the
+/// direction is `d / |d|` (zero velocity at `d = 0`).
+///
+/// ```
+/// use glam::DVec2;
+/// use vrvo_vo::SpeedRule;
+/// // Eq. 9 of the paper: full speed beyond 1 m, speed = distance (in m/s per m) within 1 m.
+/// let paper = SpeedRule::paper(2.0)?;
+/// assert_eq!(paper.velocity(DVec2::new(0.5, 0.0)), DVec2::new(0.5, 0.0));
+/// assert_eq!(paper.velocity(DVec2::new(3.0, 0.0)), DVec2::new(2.0, 0.0));
+/// // The faster rule: reach the point within one step of 0.1 s, capped at 2 m/s.
+/// let fast = SpeedRule::fast(2.0, 0.1)?;
+/// assert!((fast.velocity(DVec2::new(0.05, 0.0)) - DVec2::new(0.5, 0.0)).length() < 1e-12);
+/// # Ok::<(), vrvo_vo::VoError>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedRule {
+    max_speed: f64,
+    gain: f64,
+    saturation_distance: f64,
+}
+
+impl SpeedRule {
+    /// A rule with maximum speed `max_speed` (m/s, finite, >= 0), proportional gain `gain` (1/s,
+    /// finite, > 0) and saturation distance `saturation_distance` (m, > 0, may be `f64::INFINITY`).
+    pub fn new(max_speed: f64, gain: f64, saturation_distance: f64) -> Result<Self, VoError> {
+        non_negative("max_speed", max_speed)?;
+        positive("gain", gain)?;
+        if saturation_distance.is_nan() || saturation_distance <= 0.0 {
+            return Err(VoError::NotPositive {
+                name: "saturation_distance",
+                value: saturation_distance,
+            });
+        }
+        Ok(Self {
+            max_speed,
+            gain,
+            saturation_distance,
+        })
+    }
+
+    /// The paper's rule (Eq. 9): gain 1 /s and saturation distance 1 m, so the agent moves at
+    /// `max_speed` towards points farther than 1 m and at `|d|` m/s (capped at `max_speed`) otherwise.
+    pub fn paper(max_speed: f64) -> Result<Self, VoError> {
+        Self::new(max_speed, 1.0, 1.0)
+    }
+
+    /// The faster rule `speed = min(max_speed, |d| / dt)`: gain `1/dt` (dt in s, > 0) and no
+    /// saturation distance. It reaches a point closer than `max_speed dt` in one step of `dt`.
+    pub fn fast(max_speed: f64, dt: f64) -> Result<Self, VoError> {
+        positive("dt", dt)?;
+        Self::new(max_speed, 1.0 / dt, f64::INFINITY)
+    }
+
+    /// The maximum speed (m/s).
+    pub fn max_speed(&self) -> f64 {
+        self.max_speed
+    }
+
+    /// The proportional gain (1/s).
+    pub fn gain(&self) -> f64 {
+        self.gain
+    }
+
+    /// The saturation distance (m); `f64::INFINITY` when there is none.
+    pub fn saturation_distance(&self) -> f64 {
+        self.saturation_distance
+    }
+
+    /// The distance (m) up to which the speed is `gain |d|` (linear); beyond it the speed is
+    /// `max_speed`. It is `min(saturation_distance, max_speed / gain)`.
+    pub fn linear_radius(&self) -> f64 {
+        (self.max_speed / self.gain).min(self.saturation_distance)
+    }
+
+    /// The commanded speed (m/s) towards a point at `distance` (m).
+    pub fn speed(&self, distance: f64) -> f64 {
+        if distance > self.saturation_distance {
+            self.max_speed
+        } else {
+            self.max_speed.min(self.gain * distance)
+        }
+    }
+
+    /// The commanded velocity (m/s) towards the offset `d` (m): `speed(|d|) d / |d|`, zero at `d = 0`.
+    pub fn velocity(&self, d: DVec2) -> DVec2 {
+        let len = d.length();
+        if len > 0.0 {
+            d * (self.speed(len) / len)
+        } else {
+            DVec2::ZERO
+        }
+    }
+}
+
+/// The geometry of the cone in relative-velocity space.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Shape {
+    /// `|p| > R`: the truncated cone `W ∩ (H ∪ D)` with the wedge `W` tangent to `D(p, R)`, the
+    /// half-plane `H = { w : axis·w >= chord }` beyond the chord through the tangent points of the
+    /// cut-off disc, and the cut-off disc `D = D(p/tau, R/tau)`.
+    Truncated {
+        /// `p / |p|`.
+        axis: DVec2,
+        /// Outward unit normal of the left leg (`W` has `left_normal·w <= 0`).
+        left_normal: DVec2,
+        /// Outward unit normal of the right leg (`W` has `right_normal·w <= 0`).
+        right_normal: DVec2,
+        /// `(|p|² - R²) / (tau |p|)` (m/s).
+        chord: f64,
+        /// `p / tau` (m/s).
+        center: DVec2,
+        /// `R / tau` (m/s).
+        radius: f64,
+    },
+    /// `|p| <= R`: the discs already overlap. Blocked: `p·w > 0` (open half-plane).
+    Overlapping {
+        /// `p` (m).
+        normal: DVec2,
+    },
+}
+
+/// The truncated RVO cone of one neighbour (Eq. 2 of the paper):
+/// `{ w : exists t in [0, tau] with t w in D(p_ji, R_ij) }`, the cone from the origin tangent to the
+/// disc `D(p_ji, R_ij)`, cut off by the disc `D(p_ji / tau, R_ij / tau)`. The set is closed and convex.
+///
+/// A candidate velocity `v` (m/s) of agent `i` is tested through the relative velocity
+/// `w = 2 v - v_i - v_j` for a neighbour that also avoids ([`RvoCone::reciprocal`], Van den Berg
+/// 2008), and `w = v - v_j` for a non-reactive moving obstacle ([`RvoCone::non_reactive`]).
+///
+/// **Overlapping discs.** When `|p_ji| <= R_ij`, Eq. 2 holds for every `w` (take `t = 0`), which
+/// would block every velocity. This crate blocks instead exactly the relative velocities that
+/// approach the neighbour, `w · p_ji > 0`, and permits every velocity that keeps the distance or
+/// increases it (an open half-plane; nothing is blocked when the centres coincide).
+///
+/// ```
+/// use glam::DVec2;
+/// use vrvo_vo::RvoCone;
+/// // A neighbour 2 m ahead on +x, combined radius 0.5 m, horizon 2 s, both at rest.
+/// let cone = RvoCone::reciprocal(DVec2::new(2.0, 0.0), 0.5, 2.0, DVec2::ZERO, DVec2::ZERO)?;
+/// assert!(cone.contains(DVec2::new(1.0, 0.0)));   // w = (2, 0): head-on
+/// assert!(!cone.contains(DVec2::new(0.0, 1.0)));  // sideways
+/// assert!(!cone.contains(DVec2::new(0.3, 0.0)));  // too slow to arrive within 2 s
+/// # Ok::<(), vrvo_vo::VoError>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RvoCone {
+    rel_pos: DVec2,
+    combined_radius: f64,
+    tau: f64,
+    /// `w = scale v - offset`.
+    scale: f64,
+    offset: DVec2,
+    shape: Shape,
+}
+
+impl RvoCone {
+    /// The reciprocal cone of a neighbour that also avoids: `w = 2 v - v_i - v_j`.
+    ///
+    /// `rel_pos = p_j - p_i` (m), `combined_radius = R_i + R_j` (m, >= 0), `tau` the time horizon
+    /// (s, > 0), `v_i` and `v_j` the current velocities (m/s). All finite.
+    pub fn reciprocal(
+        rel_pos: DVec2,
+        combined_radius: f64,
+        tau: f64,
+        v_i: DVec2,
+        v_j: DVec2,
+    ) -> Result<Self, VoError> {
+        finite_vec("v_i", v_i)?;
+        finite_vec("v_j", v_j)?;
+        Self::build(rel_pos, combined_radius, tau, 2.0, v_i + v_j)
+    }
+
+    /// The plain velocity obstacle of a non-reactive moving obstacle: `w = v - v_j`.
+    ///
+    /// `rel_pos = p_j - p_i` (m), `combined_radius` (m, >= 0), `tau` (s, > 0), `v_j` the obstacle's
+    /// velocity (m/s). All finite.
+    pub fn non_reactive(
+        rel_pos: DVec2,
+        combined_radius: f64,
+        tau: f64,
+        v_j: DVec2,
+    ) -> Result<Self, VoError> {
+        finite_vec("v_j", v_j)?;
+        Self::build(rel_pos, combined_radius, tau, 1.0, v_j)
+    }
+
+    fn build(
+        rel_pos: DVec2,
+        combined_radius: f64,
+        tau: f64,
+        scale: f64,
+        offset: DVec2,
+    ) -> Result<Self, VoError> {
+        finite_vec("rel_pos", rel_pos)?;
+        non_negative("combined_radius", combined_radius)?;
+        positive("tau", tau)?;
+        let dist_sq = rel_pos.length_squared();
+        let r_sq = combined_radius * combined_radius;
+        let shape = if dist_sq <= r_sq {
+            Shape::Overlapping { normal: rel_pos }
+        } else {
+            let dist = dist_sq.sqrt();
+            let leg = (dist_sq - r_sq).sqrt();
+            let (p, r) = (rel_pos, combined_radius);
+            // The legs rotated by +-alpha from p, sin(alpha) = R/|p|, as RVO2 writes them.
+            let left = DVec2::new(p.x * leg - p.y * r, p.x * r + p.y * leg) / dist_sq;
+            let right = DVec2::new(p.x * leg + p.y * r, -p.x * r + p.y * leg) / dist_sq;
+            Shape::Truncated {
+                axis: rel_pos / dist,
+                left_normal: DVec2::new(-left.y, left.x),
+                right_normal: DVec2::new(right.y, -right.x),
+                chord: (dist_sq - r_sq) / (tau * dist),
+                center: rel_pos / tau,
+                radius: combined_radius / tau,
+            }
+        };
+        Ok(Self {
+            rel_pos,
+            combined_radius,
+            tau,
+            scale,
+            offset,
+            shape,
+        })
+    }
+
+    /// The relative position `p_j - p_i` (m).
+    pub fn rel_pos(&self) -> DVec2 {
+        self.rel_pos
+    }
+
+    /// The combined radius `R_i + R_j` (m).
+    pub fn combined_radius(&self) -> f64 {
+        self.combined_radius
+    }
+
+    /// The time horizon (s).
+    pub fn tau(&self) -> f64 {
+        self.tau
+    }
+
+    /// Whether the discs already overlap (`|p_ji| <= R_ij`); see the type's docs for what is blocked then.
+    pub fn is_overlapping(&self) -> bool {
+        matches!(self.shape, Shape::Overlapping { .. })
+    }
+
+    /// The relative velocity `w` (m/s) that a candidate velocity `v` (m/s) of agent `i` is tested with.
+    pub fn relative_velocity(&self, v: DVec2) -> DVec2 {
+        self.scale * v - self.offset
+    }
+
+    /// Whether the relative velocity `w` (m/s) lies in the closed truncated cone (or, for overlapping
+    /// discs, approaches the neighbour).
+    pub fn contains_relative(&self, w: DVec2) -> bool {
+        match self.shape {
+            Shape::Truncated {
+                axis,
+                left_normal,
+                right_normal,
+                chord,
+                center,
+                radius,
+            } => {
+                left_normal.dot(w) <= 0.0
+                    && right_normal.dot(w) <= 0.0
+                    && (axis.dot(w) >= chord || (w - center).length_squared() <= radius * radius)
+            }
+            Shape::Overlapping { normal } => normal.dot(w) > 0.0,
+        }
+    }
+
+    /// Whether the candidate velocity `v` (m/s) of agent `i` is blocked by this cone.
+    pub fn contains(&self, v: DVec2) -> bool {
+        self.contains_relative(self.relative_velocity(v))
+    }
+
+    /// The exact parameter intervals of an edge where the commanded velocity lies in the cone.
+    ///
+    /// The edge has end points `a` and `b` (m) given **relative to `p_i`**, so the offset of the
+    /// point at parameter `t` is `d(t) = a + t (b - a)`, `t in [0, 1]`. `out` is cleared and receives
+    /// the sorted, merged, disjoint closed intervals `[t0, t1]` of `[0, 1]` on which
+    /// `self.contains(rule.velocity(d(t)))` holds.
+    ///
+    /// Closed form, no sampling: the edge is split where `|d(t)|` crosses
+    /// [`SpeedRule::linear_radius`] (a quadratic). Where the speed is linear the relative velocity
+    /// runs along a segment, and its crossings with the two legs, the chord and the cut-off circle
+    /// are linear or quadratic in `t`. Where the speed is saturated it runs on a circle; its crossings
+    /// with the same curves are directions `u` with `n·u = gamma`, mapped back to `t` by the (monotone)
+    /// direction of `d(t)`. Between consecutive crossings membership is constant and is decided at
+    /// the midpoint. Reported intervals are closures: an interval whose end is a jump of the paper's
+    /// rule, or an open boundary (overlapping discs), includes its end point; isolated tangency
+    /// points (zero length) are not reported.
+    ///
+    /// Edges of zero length are blocked everywhere or nowhere. Errors if `a` or `b` is not finite.
+    ///
+    /// ```
+    /// use glam::DVec2;
+    /// use vrvo_vo::{IntervalBuf, RvoCone, SpeedRule};
+    /// // A static obstacle 2 m ahead (combined radius 1 m): the cone's half-angle is 30 degrees.
+    /// let cone = RvoCone::non_reactive(DVec2::new(2.0, 0.0), 1.0, 2.0, DVec2::ZERO)?;
+    /// let rule = SpeedRule::fast(2.0, 0.1)?;
+    /// let mut out = IntervalBuf::new();
+    /// // A vertical edge 1 m ahead: blocked where the direction is within 30 degrees of +x.
+    /// cone.blocked_intervals(DVec2::new(1.0, -1.0), DVec2::new(1.0, 1.0), &rule, &mut out)?;
+    /// let half = 0.5 * (30f64).to_radians().tan();
+    /// assert_eq!(out.len(), 1);
+    /// assert!((out[0].0 - (0.5 - half)).abs() < 1e-12 && (out[0].1 - (0.5 + half)).abs() < 1e-12);
+    /// # Ok::<(), vrvo_vo::VoError>(())
+    /// ```
+    pub fn blocked_intervals(
+        &self,
+        a: DVec2,
+        b: DVec2,
+        rule: &SpeedRule,
+        out: &mut IntervalBuf,
+    ) -> Result<(), VoError> {
+        out.clear();
+        finite_vec("a", a)?;
+        finite_vec("b", b)?;
+        let e = b - a;
+        let ee = e.length_squared();
+        if ee == 0.0 {
+            if self.contains(rule.velocity(a)) {
+                out.push((0.0, 1.0));
+            }
+            return Ok(());
+        }
+
+        // Split [0, 1] where |a + t e| = rho: linear speed inside, saturated outside.
+        let rho = rule.linear_radius();
+        let mut pieces: SmallVec<[(f64, f64, bool); 3]> = SmallVec::new();
+        if rho.is_infinite() {
+            pieces.push((0.0, 1.0, true));
+        } else {
+            let half_b = a.dot(e);
+            let c = a.length_squared() - rho * rho;
+            let disc = half_b * half_b - ee * c;
+            if disc <= 0.0 {
+                pieces.push((0.0, 1.0, false));
+            } else {
+                let q = -(half_b + half_b.signum() * disc.sqrt());
+                let (r1, r2) = (q / ee, c / q);
+                let (t1, t2) = (r1.min(r2), r1.max(r2));
+                if t1 > 0.0 {
+                    pieces.push((0.0, t1.min(1.0), false));
+                }
+                let (lo, hi) = (t1.max(0.0), t2.min(1.0));
+                if lo < hi {
+                    pieces.push((lo, hi, true));
+                }
+                if t2 < 1.0 {
+                    pieces.push((t2.max(0.0), 1.0, false));
+                }
+            }
+        }
+
+        let mut ts = Breakpoints::new();
+        for &(lo, hi, linear) in &pieces {
+            if hi <= lo {
+                continue;
+            }
+            ts.clear();
+            ts.push(lo);
+            ts.push(hi);
+            if linear {
+                self.linear_breakpoints(a, e, rule.gain(), lo, hi, &mut ts);
+            } else {
+                self.saturated_breakpoints(a, e, rule.max_speed(), lo, hi, &mut ts);
+            }
+            ts.sort_unstable_by(f64::total_cmp);
+            for pair in ts.windows(2) {
+                let (t0, t1) = (pair[0], pair[1]);
+                if t1 <= t0 {
+                    continue;
+                }
+                let d = a + 0.5 * (t0 + t1) * e;
+                let v = if linear {
+                    rule.gain() * d
+                } else {
+                    let len = d.length();
+                    if len > 0.0 {
+                        d * (rule.max_speed() / len)
+                    } else {
+                        DVec2::ZERO
+                    }
+                };
+                if self.contains(v) {
+                    push_merged(out, t0, t1);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Crossings of the segment `w(t) = scale gain (a + t e) - offset` with the cone's boundary
+    /// curves (full lines and the full cut-off circle; extra crossings only refine the split).
+    fn linear_breakpoints(&self, a: DVec2, e: DVec2, gain: f64, lo: f64, hi: f64, ts: &mut Breakpoints) {
+        let w0 = self.scale * gain * a - self.offset;
+        let w1 = self.scale * gain * e;
+        let mut add = |t: f64| {
+            if t > lo && t < hi {
+                ts.push(t);
+            }
+        };
+        let mut line = |n: DVec2, h: f64| {
+            let den = n.dot(w1);
+            if den != 0.0 {
+                add((h - n.dot(w0)) / den);
+            }
+        };
+        match self.shape {
+            Shape::Truncated {
+                axis,
+                left_normal,
+                right_normal,
+                chord,
+                center,
+                radius,
+            } => {
+                line(left_normal, 0.0);
+                line(right_normal, 0.0);
+                line(axis, chord);
+                // |w0 - c + t w1|² = r²
+                let f = w0 - center;
+                let qa = w1.length_squared();
+                let half_b = f.dot(w1);
+                let qc = f.length_squared() - radius * radius;
+                let disc = half_b * half_b - qa * qc;
+                if qa > 0.0 && disc >= 0.0 {
+                    let q = -(half_b + half_b.signum() * disc.sqrt());
+                    if q != 0.0 {
+                        add(q / qa);
+                        add(qc / q);
+                    } else {
+                        add(0.0);
+                    }
+                }
+            }
+            Shape::Overlapping { normal } => line(normal, 0.0),
+        }
+    }
+
+    /// Crossings of the circle `w(u) = scale max_speed u - offset` (u the unit direction of `d(t)`)
+    /// with the cone's boundary curves, mapped back to `t`, plus the closest approach of the edge's
+    /// line to the origin (where the direction flips if the line passes through it).
+    fn saturated_breakpoints(
+        &self,
+        a: DVec2,
+        e: DVec2,
+        max_speed: f64,
+        lo: f64,
+        hi: f64,
+        ts: &mut Breakpoints,
+    ) {
+        let t_closest = -a.dot(e) / e.length_squared();
+        if t_closest > lo && t_closest < hi {
+            ts.push(t_closest);
+        }
+        let s = self.scale * max_speed;
+        if s <= 0.0 {
+            return;
+        }
+        // The t at which d(t) = a + t e points along the unit direction u (at most one on a piece
+        // that does not contain the origin).
+        let mut add_direction = |u: DVec2| {
+            let den = det(u, e);
+            if den != 0.0 {
+                let t = -det(u, a) / den;
+                if t > lo && t < hi && u.dot(a + t * e) > 0.0 {
+                    ts.push(t);
+                }
+            }
+        };
+        // The unit directions u with n·u = gamma (n a unit vector).
+        let mut directions = |n: DVec2, gamma: f64| {
+            if gamma.abs() <= 1.0 {
+                let side = (1.0 - gamma * gamma).max(0.0).sqrt();
+                let perp = DVec2::new(-n.y, n.x);
+                add_direction(gamma * n + side * perp);
+                add_direction(gamma * n - side * perp);
+            }
+        };
+        match self.shape {
+            Shape::Truncated {
+                axis,
+                left_normal,
+                right_normal,
+                chord,
+                center,
+                radius,
+            } => {
+                // n·(s u - offset) = h  =>  n·u = (h + n·offset) / s
+                for (n, h) in [(left_normal, 0.0), (right_normal, 0.0), (axis, chord)] {
+                    directions(n, (h + n.dot(self.offset)) / s);
+                }
+                // |s u - q|² = r², q = offset + center  =>  u·q = (s² + |q|² - r²) / (2 s)
+                let q = self.offset + center;
+                let q_len = q.length();
+                if q_len > 0.0 {
+                    let gamma = (s * s + q_len * q_len - radius * radius) / (2.0 * s * q_len);
+                    directions(q / q_len, gamma);
+                }
+            }
+            Shape::Overlapping { normal } => {
+                let len = normal.length();
+                if len > 0.0 {
+                    let n = normal / len;
+                    directions(n, n.dot(self.offset) / s);
+                }
+            }
+        }
+    }
+}
+
+/// Appends `[t0, t1]` to a sorted interval list, merging it with the last interval if they touch.
+fn push_merged(out: &mut IntervalBuf, t0: f64, t1: f64) {
+    if let Some(last) = out.last_mut() {
+        if t0 <= last.1 {
+            last.1 = last.1.max(t1);
+            return;
+        }
+    }
+    out.push((t0, t1));
+}
+
+/// Sorts intervals by start and merges overlapping or touching ones, in place. Use it to form the
+/// union of the blocked intervals of several cones on one edge.
+///
+/// ```
+/// use vrvo_vo::{merge_intervals, IntervalBuf};
+/// let mut buf: IntervalBuf = [(0.5, 0.7), (0.1, 0.2), (0.15, 0.3), (0.7, 0.8)].into_iter().collect();
+/// merge_intervals(&mut buf);
+/// assert_eq!(buf.as_slice(), &[(0.1, 0.3), (0.5, 0.8)]);
+/// ```
+pub fn merge_intervals(buf: &mut IntervalBuf) {
+    buf.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
+    let mut write = 0;
+    for read in 0..buf.len() {
+        let (t0, t1) = buf[read];
+        if write > 0 && t0 <= buf[write - 1].1 {
+            buf[write - 1].1 = buf[write - 1].1.max(t1);
+        } else {
+            buf[write] = (t0, t1);
+            write += 1;
+        }
+    }
+    buf.truncate(write);
+}

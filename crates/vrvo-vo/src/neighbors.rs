@@ -1,0 +1,324 @@
+//! RVO2's choice of agent neighbours: at most `max_neighbors` agents strictly within range,
+//! nearest first, with the range shrinking to the farthest kept once the list is full; and a port of
+//! RVO2's agent kd-tree, whose traversal order decides ties between equally distant agents.
+
+use glam::DVec2;
+
+/// RVO2's `MAX_LEAF_SIZE` of the agent kd-tree.
+pub const MAX_LEAF_SIZE: usize = 10;
+
+/// An agent's neighbour list, filled as RVO2's `Agent::insertAgentNeighbor` fills it.
+///
+/// ```
+/// use glam::DVec2;
+/// use vrvo_vo::AgentNeighbors;
+/// let positions = [DVec2::ZERO, DVec2::new(3.0, 0.0), DVec2::new(1.0, 0.0), DVec2::new(2.0, 0.0)];
+/// let mut nb = AgentNeighbors::new(2);
+/// nb.query_brute_force(&positions, 0, 25.0);
+/// assert_eq!(nb.indices().collect::<Vec<_>>(), vec![2, 3]); // the two nearest, nearest first
+/// ```
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct AgentNeighbors {
+    max_neighbors: usize,
+    list: Vec<(f64, usize)>,
+}
+
+impl AgentNeighbors {
+    /// An empty list that keeps at most `max_neighbors` neighbours.
+    pub fn new(max_neighbors: usize) -> Self {
+        Self {
+            max_neighbors,
+            list: Vec::with_capacity(max_neighbors),
+        }
+    }
+
+    /// The capacity `max_neighbors`.
+    pub fn max_neighbors(&self) -> usize {
+        self.max_neighbors
+    }
+
+    /// Empties the list (keeps its memory).
+    pub fn clear(&mut self) {
+        self.list.clear();
+    }
+
+    /// RVO2's insertion of agent `index` at squared distance `dist_sq` (m²): kept if
+    /// `dist_sq < *range_sq` (strict), inserted after every neighbour at a distance `<= dist_sq`
+    /// (so ties keep insertion order), and once the list is full `*range_sq` shrinks to the squared
+    /// distance of the farthest kept. The caller skips the agent itself.
+    pub fn insert(&mut self, dist_sq: f64, index: usize, range_sq: &mut f64) {
+        if self.max_neighbors == 0 || dist_sq >= *range_sq || dist_sq.is_nan() {
+            return;
+        }
+        if self.list.len() < self.max_neighbors {
+            self.list.push((dist_sq, index));
+        }
+        let mut i = self.list.len() - 1;
+        while i != 0 && dist_sq < self.list[i - 1].0 {
+            self.list[i] = self.list[i - 1];
+            i -= 1;
+        }
+        self.list[i] = (dist_sq, index);
+        if self.list.len() == self.max_neighbors {
+            *range_sq = self.list[self.list.len() - 1].0;
+        }
+    }
+
+    /// Clears the list and fills it by brute force for agent `me` among `positions` (m), visiting
+    /// the others in index order, within `range_sq` (m², RVO2: `neighborDist²`).
+    pub fn query_brute_force(&mut self, positions: &[DVec2], me: usize, range_sq: f64) {
+        self.clear();
+        let Some(&p) = positions.get(me) else {
+            return;
+        };
+        let mut range_sq = range_sq;
+        for (j, &q) in positions.iter().enumerate() {
+            if j != me {
+                self.insert((p - q).length_squared(), j, &mut range_sq);
+            }
+        }
+    }
+
+    /// The neighbours as `(squared distance in m², index)`, nearest first.
+    pub fn as_slice(&self) -> &[(f64, usize)] {
+        &self.list
+    }
+
+    /// The neighbours' indices, nearest first.
+    pub fn indices(&self) -> impl ExactSizeIterator<Item = usize> + '_ {
+        self.list.iter().map(|&(_, j)| j)
+    }
+
+    /// The number of neighbours.
+    pub fn len(&self) -> usize {
+        self.list.len()
+    }
+
+    /// Whether the list is empty.
+    pub fn is_empty(&self) -> bool {
+        self.list.is_empty()
+    }
+}
+
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Node {
+    begin: usize,
+    end: usize,
+    left: usize,
+    right: usize,
+    min_x: f64,
+    max_x: f64,
+    min_y: f64,
+    max_y: f64,
+}
+
+/// A port of RVO2's agent kd-tree (`KdTree::buildAgentTree` / `computeAgentNeighbors`), so that a
+/// simulator can visit candidates in RVO2's order. As in RVO2, the permutation of the agents is
+/// kept from one build to the next (each build starts from the previous order), so build it once
+/// per step from the same agent set.
+///
+/// ```
+/// use glam::DVec2;
+/// use vrvo_vo::{AgentKdTree, AgentNeighbors};
+/// let positions: Vec<DVec2> = (0..30).map(|i| DVec2::new(i as f64, 0.0)).collect();
+/// let mut tree = AgentKdTree::new();
+/// tree.build(&positions);
+/// let mut nb = AgentNeighbors::new(3);
+/// tree.query(&positions, 10, 100.0, &mut nb);
+/// let got: Vec<usize> = nb.indices().collect();
+/// assert_eq!(got.len(), 3);
+/// assert!(got[..2].contains(&9) && got[..2].contains(&11));
+/// assert!(got[2] == 8 || got[2] == 12); // the tie at 2 m goes to the agent visited first
+/// ```
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct AgentKdTree {
+    order: Vec<usize>,
+    nodes: Vec<Node>,
+}
+
+impl AgentKdTree {
+    /// An empty tree.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Builds the tree over `positions` (m). New agents are appended to the kept order, as RVO2
+    /// appends agents added since the last build; if the set shrank, the order restarts from
+    /// the identity.
+    pub fn build(&mut self, positions: &[DVec2]) {
+        let n = positions.len();
+        if self.order.len() > n {
+            self.order.clear();
+        }
+        if self.order.len() < n {
+            let start = self.order.len();
+            self.order.extend(start..n);
+            self.nodes.resize(2 * n - 1, Node::default());
+        }
+        if n > 0 {
+            self.build_recursive(positions, 0, n, 0);
+        }
+    }
+
+    fn build_recursive(&mut self, positions: &[DVec2], begin: usize, end: usize, node: usize) {
+        let first = positions[self.order[begin]];
+        let (mut min_x, mut max_x, mut min_y, mut max_y) = (first.x, first.x, first.y, first.y);
+        for &agent in &self.order[begin + 1..end] {
+            let p = positions[agent];
+            max_x = max_x.max(p.x);
+            min_x = min_x.min(p.x);
+            max_y = max_y.max(p.y);
+            min_y = min_y.min(p.y);
+        }
+        let nd = &mut self.nodes[node];
+        nd.begin = begin;
+        nd.end = end;
+        (nd.min_x, nd.max_x, nd.min_y, nd.max_y) = (min_x, max_x, min_y, max_y);
+
+        if end - begin > MAX_LEAF_SIZE {
+            // No leaf node.
+            let is_vertical = max_x - min_x > max_y - min_y;
+            let split_value = if is_vertical {
+                0.5 * (max_x + min_x)
+            } else {
+                0.5 * (max_y + min_y)
+            };
+            let coord = |p: DVec2| if is_vertical { p.x } else { p.y };
+
+            let mut left = begin;
+            let mut right = end;
+            while left < right {
+                while left < right && coord(positions[self.order[left]]) < split_value {
+                    left += 1;
+                }
+                while right > left && coord(positions[self.order[right - 1]]) >= split_value {
+                    right -= 1;
+                }
+                if left < right {
+                    self.order.swap(left, right - 1);
+                    left += 1;
+                    right -= 1;
+                }
+            }
+            if left == begin {
+                left += 1;
+            }
+
+            let left_node = node + 1;
+            let right_node = node + 2 * (left - begin);
+            self.nodes[node].left = left_node;
+            self.nodes[node].right = right_node;
+            self.build_recursive(positions, begin, left, left_node);
+            self.build_recursive(positions, left, end, right_node);
+        }
+    }
+
+    /// Clears `out` and fills it with the neighbours of agent `me` within `range_sq` (m²), visiting
+    /// candidates in RVO2's kd-tree order. `positions` must be the ones the tree was built from.
+    pub fn query(&self, positions: &[DVec2], me: usize, range_sq: f64, out: &mut AgentNeighbors) {
+        out.clear();
+        if self.nodes.is_empty() || self.order.len() != positions.len() || me >= positions.len() {
+            return;
+        }
+        let mut range_sq = range_sq;
+        self.query_recursive(positions, me, &mut range_sq, 0, out);
+    }
+
+    fn query_recursive(
+        &self,
+        positions: &[DVec2],
+        me: usize,
+        range_sq: &mut f64,
+        node: usize,
+        out: &mut AgentNeighbors,
+    ) {
+        let nd = &self.nodes[node];
+        let p = positions[me];
+        if nd.end - nd.begin <= MAX_LEAF_SIZE {
+            for &agent in &self.order[nd.begin..nd.end] {
+                if agent != me {
+                    out.insert((p - positions[agent]).length_squared(), agent, range_sq);
+                }
+            }
+        } else {
+            let dist_sq = |n: &Node| {
+                sqr((n.min_x - p.x).max(0.0))
+                    + sqr((p.x - n.max_x).max(0.0))
+                    + sqr((n.min_y - p.y).max(0.0))
+                    + sqr((p.y - n.max_y).max(0.0))
+            };
+            let dist_sq_left = dist_sq(&self.nodes[nd.left]);
+            let dist_sq_right = dist_sq(&self.nodes[nd.right]);
+            if dist_sq_left < dist_sq_right {
+                if dist_sq_left < *range_sq {
+                    self.query_recursive(positions, me, range_sq, nd.left, out);
+                    if dist_sq_right < *range_sq {
+                        self.query_recursive(positions, me, range_sq, nd.right, out);
+                    }
+                }
+            } else if dist_sq_right < *range_sq {
+                self.query_recursive(positions, me, range_sq, nd.right, out);
+                if dist_sq_left < *range_sq {
+                    self.query_recursive(positions, me, range_sq, nd.left, out);
+                }
+            }
+        }
+    }
+}
+
+#[inline]
+fn sqr(x: f64) -> f64 {
+    x * x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn full_list_shrinks_range_and_rejects_equally_distant_newcomers() {
+        let mut nb = AgentNeighbors::new(2);
+        let mut range_sq = 100.0;
+        nb.insert(4.0, 1, &mut range_sq);
+        nb.insert(1.0, 2, &mut range_sq);
+        assert_eq!(range_sq, 4.0);
+        nb.insert(4.0, 3, &mut range_sq); // not strictly closer than the farthest kept
+        assert_eq!(nb.as_slice(), &[(1.0, 2), (4.0, 1)]);
+        nb.insert(2.0, 4, &mut range_sq);
+        assert_eq!(nb.as_slice(), &[(1.0, 2), (2.0, 4)]);
+        assert_eq!(range_sq, 2.0);
+    }
+
+    #[test]
+    fn ties_keep_insertion_order() {
+        let mut nb = AgentNeighbors::new(5);
+        let mut range_sq = 100.0;
+        for j in [7, 3, 5] {
+            nb.insert(1.0, j, &mut range_sq);
+        }
+        assert_eq!(nb.indices().collect::<Vec<_>>(), vec![7, 3, 5]);
+    }
+
+    #[test]
+    fn kd_tree_finds_the_same_neighbour_set_as_brute_force() {
+        // A deterministic scatter of 200 points (a low-discrepancy sequence).
+        let positions: Vec<DVec2> = (0..200)
+            .map(|i| {
+                let f = i as f64;
+                DVec2::new((f * 0.618_034).fract() * 20.0, (f * 0.414_214).fract() * 20.0)
+            })
+            .collect();
+        let mut tree = AgentKdTree::new();
+        tree.build(&positions);
+        let (mut a, mut b) = (AgentNeighbors::new(20), AgentNeighbors::new(20));
+        for me in 0..positions.len() {
+            tree.query(&positions, me, 25.0, &mut a);
+            b.query_brute_force(&positions, me, 25.0);
+            let mut x: Vec<_> = a.as_slice().to_vec();
+            let mut y: Vec<_> = b.as_slice().to_vec();
+            x.sort_by(|p, q| p.0.total_cmp(&q.0).then(p.1.cmp(&q.1)));
+            y.sort_by(|p, q| p.0.total_cmp(&q.0).then(p.1.cmp(&q.1)));
+            assert_eq!(x, y, "agent {me}");
+        }
+    }
+}
