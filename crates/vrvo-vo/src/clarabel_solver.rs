@@ -2,9 +2,7 @@
 //! [`crate::IncrementalLp`].
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
-};
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use glam::DVec2;
 
 use crate::solver::{check_solve_args, Solution, VelocitySolver};
@@ -150,7 +148,13 @@ impl ClarabelSolver {
             rows.push(m + 1);
             rows.extend(0..m);
             rows.push(m + 2);
-            let a = CscMatrix::new(m + 3, 2, vec![0, m + 1, 2 * m + 2], rows, self.a_values.clone());
+            let a = CscMatrix::new(
+                m + 3,
+                2,
+                vec![0, m + 1, 2 * m + 2],
+                rows,
+                self.a_values.clone(),
+            );
             let mut cones = Vec::with_capacity(2);
             if m > 0 {
                 cones.push(SupportedConeT::NonnegativeConeT(m));

@@ -416,7 +416,15 @@ impl RvoCone {
 
     /// Crossings of the segment `w(t) = scale gain (a + t e) - offset` with the cone's boundary
     /// curves (full lines and the full cut-off circle; extra crossings only refine the split).
-    fn linear_breakpoints(&self, a: DVec2, e: DVec2, gain: f64, lo: f64, hi: f64, ts: &mut Breakpoints) {
+    fn linear_breakpoints(
+        &self,
+        a: DVec2,
+        e: DVec2,
+        gain: f64,
+        lo: f64,
+        hi: f64,
+        ts: &mut Breakpoints,
+    ) {
         let w0 = self.scale * gain * a - self.offset;
         let w1 = self.scale * gain * e;
         let mut add = |t: f64| {

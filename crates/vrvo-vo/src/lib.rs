@@ -29,3 +29,10 @@ pub use solver::{Solution, VelocitySolver};
 /// `linearProgram1/3` and the "already covered" test of obstacle lines. It is part of the ported
 /// algorithm, not a tolerance of this crate.
 pub const RVO_EPSILON: f64 = 1e-5;
+
+/// The tolerance (m) of this crate's conformance with RVO2: on the antipodal circles that
+/// deadlock (N = 4 and 10, 2000 steps each), every position of the f64 port stays within this
+/// distance of RVO2's f32 trajectory, and from any recorded RVO2 state one step of the port lands
+/// within it of RVO2's next position. The measured worst cases are about 1e-6 m; the bound leaves a
+/// factor 10 for f32 rounding of RVO2 (its positions of 2-3 m have a resolution of 2.4e-7 m).
+pub const CONFORMANCE_TOLERANCE: f64 = 1e-5;

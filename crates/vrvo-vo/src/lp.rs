@@ -281,7 +281,10 @@ mod tests {
             .unwrap();
         assert!(!s.feasible);
         assert!(s.velocity.x.abs() < 1e-12);
-        let worst = lines.iter().map(|l| l.violation(s.velocity)).fold(f64::MIN, f64::max);
+        let worst = lines
+            .iter()
+            .map(|l| l.violation(s.velocity))
+            .fold(f64::MIN, f64::max);
         assert!((worst - 1.0).abs() < 1e-12);
     }
 

@@ -305,7 +305,10 @@ mod tests {
         let positions: Vec<DVec2> = (0..200)
             .map(|i| {
                 let f = i as f64;
-                DVec2::new((f * 0.618_034).fract() * 20.0, (f * 0.414_214).fract() * 20.0)
+                DVec2::new(
+                    (f * 0.618_034).fract() * 20.0,
+                    (f * 0.414_214).fract() * 20.0,
+                )
             })
             .collect();
         let mut tree = AgentKdTree::new();

@@ -161,8 +161,7 @@ impl ObstacleSet {
             let p1 = vertex.point;
             let p2 = self.vertices[vertex.next].point;
             let agent_left_of_line = left_of(p1, p2, position);
-            let dist_sq_line =
-                agent_left_of_line * agent_left_of_line / (p2 - p1).length_squared();
+            let dist_sq_line = agent_left_of_line * agent_left_of_line / (p2 - p1).length_squared();
             if dist_sq_line < range_sq && agent_left_of_line < 0.0 {
                 let dist_sq = dist_sq_point_segment(p1, p2, position);
                 if dist_sq < range_sq {

@@ -123,13 +123,19 @@ pub fn agent_orca_line(
             direction = if det(relative_position, w) > 0.0 {
                 // Left leg.
                 div(
-                    DVec2::new(p.x * leg - p.y * combined_radius, p.x * combined_radius + p.y * leg),
+                    DVec2::new(
+                        p.x * leg - p.y * combined_radius,
+                        p.x * combined_radius + p.y * leg,
+                    ),
                     dist_sq,
                 )
             } else {
                 // Right leg.
                 -div(
-                    DVec2::new(p.x * leg + p.y * combined_radius, -p.x * combined_radius + p.y * leg),
+                    DVec2::new(
+                        p.x * leg + p.y * combined_radius,
+                        -p.x * combined_radius + p.y * leg,
+                    ),
                     dist_sq,
                 )
             };
@@ -197,11 +203,15 @@ pub fn obstacle_orca_lines(
 
         // Is the velocity obstacle of this edge already covered by earlier obstacle lines?
         let already_covered = lines.iter().any(|l| {
-            det(inv_time_horizon_obst * relative_position1 - l.point, l.direction)
-                - inv_time_horizon_obst * radius
+            det(
+                inv_time_horizon_obst * relative_position1 - l.point,
+                l.direction,
+            ) - inv_time_horizon_obst * radius
                 >= -RVO_EPSILON
-                && det(inv_time_horizon_obst * relative_position2 - l.point, l.direction)
-                    - inv_time_horizon_obst * radius
+                && det(
+                    inv_time_horizon_obst * relative_position2 - l.point,
+                    l.direction,
+                ) - inv_time_horizon_obst * radius
                     >= -RVO_EPSILON
         });
         if already_covered {
@@ -340,8 +350,10 @@ pub fn obstacle_orca_lines(
         }
         if t > 1.0 && t_right < 0.0 {
             // Project on right cut-off circle.
-            let unit_w =
-                normalize_or(velocity - right_cutoff, normalize_or(-right_cutoff, DVec2::X));
+            let unit_w = normalize_or(
+                velocity - right_cutoff,
+                normalize_or(-right_cutoff, DVec2::X),
+            );
             lines.push(Line {
                 direction: DVec2::new(unit_w.y, -unit_w.x),
                 point: right_cutoff + radius * inv_time_horizon_obst * unit_w,
