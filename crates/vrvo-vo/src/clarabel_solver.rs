@@ -8,6 +8,11 @@ use glam::DVec2;
 use crate::solver::{check_solve_args, Solution, VelocitySolver};
 use crate::{Line, VoError};
 
+/// How close (m/s) a constraint must be to clarabel's optimum to take part in the polish.
+const ACTIVE_BAND: f64 = 1e-5;
+/// How far (m/s) the polished optimum may lie from clarabel's.
+const POLISH_RADIUS: f64 = 1e-4;
+
 /// One clarabel problem kept for reuse, with the number of half-plane rows it was built for.
 struct Cached {
     solver: DefaultSolver<f64>,
@@ -22,6 +27,13 @@ struct Cached {
 ///   minimise `delta` subject to `violation_i(v) <= delta` for the agent lines, `violation_i(v) <= 0`
 ///   for the obstacle lines, `delta >= 0` and `|v| <= max_speed`. If that is infeasible too (the
 ///   obstacle lines and the speed disc exclude each other), all lines are made soft.
+///
+/// **Polish.** Where the preferred velocity lies almost on a constraint, that constraint is active
+/// with a near-zero multiplier and the interior-point optimum is only accurate to about the square
+/// root of the duality gap (measured: up to 3e-5 m/s with clarabel's defaults, 2e-6 m/s at a gap
+/// of 1e-14). So, as OSQP does, the optimum of a feasible program is polished on the constraints
+/// that clarabel finds (nearly) active: see [`ClarabelSolver::set_polish`]. The fallback is not
+/// polished (its largest violation is accurate to ~1e-9 m/s).
 ///
 /// The solver of each kind is kept and its data updated in place (`update_A/b/q`, presolve off)
 /// while the number of lines stays the same; otherwise it is rebuilt. It prints nothing. About two
@@ -41,6 +53,8 @@ struct Cached {
 /// ```
 pub struct ClarabelSolver {
     settings: DefaultSettings<f64>,
+    polish: bool,
+    near: Vec<usize>,
     qp: Option<Cached>,
     lp: Option<Cached>,
     a_values: Vec<f64>,
@@ -64,16 +78,27 @@ impl Default for ClarabelSolver {
 }
 
 /// The settings used: quiet, presolve off (so that data may be updated), structural zeros kept,
-/// and tolerances tighter than clarabel's defaults (1e-8) so that the optimum is accurate to well
-/// below 1e-6 m/s.
+/// no equilibration, and tolerances tighter than clarabel's defaults (1e-8) so that the optimum is
+/// accurate to well below 1e-6 m/s.
 fn settings() -> DefaultSettings<f64> {
     let mut s = DefaultSettings::<f64>::default();
     s.verbose = false;
     s.presolve_enable = false;
     s.input_sparse_dropzeros = false;
-    s.tol_gap_abs = 1e-10;
-    s.tol_gap_rel = 1e-10;
-    s.tol_feas = 1e-10;
+    s.tol_gap_abs = 1e-13;
+    s.tol_gap_rel = 1e-13;
+    s.tol_feas = 1e-12;
+    s.tol_ktratio = 1e-10;
+    // Every row already has unit norm. With clarabel's equilibration some programs stalled at a
+    // relative gap of ~1e-8 (AlmostSolved, 3e-5 m/s off).
+    s.equilibrate_enable = false;
+    // Where the preferred velocity lies almost on a constraint the multiplier is nearly zero and
+    // the interior-point error is about the square root of the gap, so the gap must reach ~1e-14:
+    // a smaller static regularisation and more iterative refinement let it get there.
+    s.static_regularization_constant = 1e-13;
+    s.iterative_refinement_reltol = 1e-15;
+    s.iterative_refinement_abstol = 1e-15;
+    s.iterative_refinement_max_iter = 10;
     s.max_iter = 100;
     s
 }
@@ -83,11 +108,82 @@ impl ClarabelSolver {
     pub fn new() -> Self {
         Self {
             settings: settings(),
+            polish: true,
+            near: Vec::new(),
             qp: None,
             lp: None,
             a_values: Vec::new(),
             b: Vec::new(),
             q: Vec::new(),
+        }
+    }
+
+    /// Turns the polishing of feasible optima on (the default) or off; see the type's docs.
+    pub fn set_polish(&mut self, on: bool) {
+        self.polish = on;
+    }
+
+    /// Refines clarabel's optimum `x` of a feasible program: every point that the constraints
+    /// within [`ACTIVE_BAND`] of `x` define exactly (the preferred velocity, its projections on
+    /// those lines and on the speed circle, their pairwise intersections) is a candidate; the
+    /// feasible candidate with the least objective, if it lies within [`POLISH_RADIUS`] of `x`,
+    /// replaces `x`. The optimum is unique, so if its active set is among the candidates it is
+    /// that least feasible candidate; otherwise `x` is kept.
+    fn polish(&mut self, lines: &[Line], max_speed: f64, pref: DVec2, x: DVec2) -> DVec2 {
+        self.near.clear();
+        self.near.extend(
+            lines
+                .iter()
+                .enumerate()
+                .filter(|(_, l)| l.violation(x).abs() <= ACTIVE_BAND)
+                .map(|(i, _)| i),
+        );
+        let on_circle = (x.length() - max_speed).abs() <= ACTIVE_BAND;
+        let feasible = |v: DVec2| {
+            v.length() <= max_speed * (1.0 + 1e-12)
+                && lines
+                    .iter()
+                    .all(|l| l.violation(v) <= 1e-12 * (1.0 + l.point.length()))
+        };
+        let objective = |v: DVec2| (v - pref).length_squared();
+        let mut best: Option<(f64, DVec2)> = None;
+        let mut consider = |v: DVec2| {
+            if v.is_finite() && feasible(v) {
+                let f = objective(v);
+                if best.is_none_or(|(g, _)| f < g) {
+                    best = Some((f, v));
+                }
+            }
+        };
+        consider(pref);
+        if on_circle && pref.length() > 0.0 {
+            consider(pref * (max_speed / pref.length()));
+        }
+        for (k, &i) in self.near.iter().enumerate() {
+            let li = lines[i];
+            consider(li.point + li.direction * li.direction.dot(pref - li.point));
+            if on_circle {
+                // |p + t d|² = r²
+                let b = li.point.dot(li.direction);
+                let disc = b * b - (li.point.length_squared() - max_speed * max_speed);
+                if disc >= 0.0 {
+                    let s = disc.sqrt();
+                    consider(li.point + (-b - s) * li.direction);
+                    consider(li.point + (-b + s) * li.direction);
+                }
+            }
+            for &j in &self.near[..k] {
+                let lj = lines[j];
+                let den = li.direction.perp_dot(lj.direction);
+                if den != 0.0 {
+                    let t = lj.direction.perp_dot(li.point - lj.point) / den;
+                    consider(li.point + t * li.direction);
+                }
+            }
+        }
+        match best {
+            Some((_, v)) if (v - x).length() <= POLISH_RADIUS => v,
+            _ => x,
         }
     }
 
@@ -255,7 +351,12 @@ impl VelocitySolver for ClarabelSolver {
         pref_velocity: DVec2,
     ) -> Result<Solution, VoError> {
         check_solve_args(lines, num_obstacle_lines, max_speed, pref_velocity)?;
-        if let Some(velocity) = self.run_qp(lines, max_speed, pref_velocity)? {
+        if let Some(x) = self.run_qp(lines, max_speed, pref_velocity)? {
+            let velocity = if self.polish {
+                self.polish(lines, max_speed, pref_velocity, x)
+            } else {
+                x
+            };
             return Ok(Solution {
                 velocity,
                 feasible: true,
