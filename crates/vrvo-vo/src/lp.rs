@@ -15,6 +15,13 @@ use crate::{Line, VoError, RVO_EPSILON};
 /// It keeps one scratch buffer (the projected lines of `linearProgram3`), so a reused solver does
 /// not allocate in the steady state. This is the default solver.
 ///
+/// RVO2's behaviour is kept where it is questionable, for conformance: lines within
+/// `|det| <= RVO_EPSILON` of parallel are treated as parallel; where several lines meet exactly
+/// at the optimum, rounding can make `linearProgram1` call a feasible program infeasible (the
+/// fallback then still returns the optimum when those are agent lines); and when that happens
+/// among *obstacle* lines, `linearProgram3` cannot recover and keeps a point that violates one
+/// of them (see the unit tests of this module).
+///
 /// ```
 /// use glam::DVec2;
 /// use vrvo_vo::{IncrementalLp, Line, VelocitySolver};
@@ -324,6 +331,158 @@ mod tests {
         let v0 = lines[0].violation(s.velocity);
         assert!(v0 > 8e-7 && v0 < 1e-6, "violation of line 0: {v0}");
         assert!(lines[1].violation(s.velocity).abs() < 1e-12);
+    }
+
+    /// A feasible program (drawn by the cross-check) whose lines 0, 5, 11 and 15 pass exactly
+    /// through one point, with lines 0..16 obstacle lines. linearProgram2 fails on obstacle line 15
+    /// through rounding; linearProgram3 keeps the obstacle lines hard, its projected program fails
+    /// on the same rounding, and RVO2 keeps the point where linearProgram2 stopped, which violates
+    /// line 15 by 0.14 m/s. The port reproduces this; clarabel solves the program.
+    #[test]
+    fn rounding_infeasible_concurrent_obstacle_lines_defeat_the_fallback_as_in_rvo2() {
+        let raw = [
+            [
+                0.6642826690127126,
+                0.7922979835305971,
+                0.08286640871029284,
+                0.9965606646398696,
+            ],
+            [
+                0.6890843367038383,
+                -0.7799892429153922,
+                0.6923253506206816,
+                -0.7215854827308753,
+            ],
+            [
+                0.6012046995741609,
+                1.9928910874982413,
+                -0.9309305894067056,
+                -0.3651961633244299,
+            ],
+            [
+                0.6576015954350496,
+                -0.22141469253843596,
+                0.9307040498076382,
+                -0.3657731150203104,
+            ],
+            [
+                -0.37799931836629247,
+                -0.1894304674808995,
+                0.05373159727631324,
+                -0.9985554143131647,
+            ],
+            [
+                -0.236024171476754,
+                0.7259700603602087,
+                0.9914188866546527,
+                -0.13072333833118244,
+            ],
+            [
+                0.11756714655665554,
+                0.25835074647023704,
+                0.3000027619279515,
+                -0.9539383328263944,
+            ],
+            [
+                -1.3637272319405525,
+                1.0067343259230377,
+                0.58426922805686,
+                -0.811559898680215,
+            ],
+            [
+                1.5614564460042595,
+                0.04301687865799314,
+                0.9413789062257856,
+                -0.33735108553722415,
+            ],
+            [
+                0.7816896848031494,
+                0.1838320999068883,
+                -0.26281549654317976,
+                0.9648461093753562,
+            ],
+            [
+                0.67466288043452,
+                -1.753822642812093,
+                0.4446825625691239,
+                -0.895688237361057,
+            ],
+            [
+                1.1195709826776221,
+                -0.27508191411569677,
+                0.46969809317716593,
+                -0.8828271072331968,
+            ],
+            [
+                1.1814790707718175,
+                -0.006094243486783113,
+                -0.5994956904102917,
+                0.8003779839422669,
+            ],
+            [
+                0.704471496732567,
+                0.7848282084697458,
+                -0.6867709478197731,
+                0.726873899126066,
+            ],
+            [
+                0.5452878674429127,
+                -1.058202626528371,
+                0.18344384129625552,
+                0.9830301913422976,
+            ],
+            [
+                -0.09919571441474906,
+                1.2279656427106502,
+                -0.7706725698902216,
+                0.637231347329054,
+            ],
+            [
+                0.8818733550603104,
+                1.022665094888432,
+                0.49069947253606155,
+                0.8713288860429401,
+            ],
+            [
+                1.0367593609998098,
+                0.4715452824144864,
+                -0.942311136175739,
+                0.3347382897715584,
+            ],
+            [
+                1.0943660296669886,
+                1.2679845786418216,
+                -0.8065427990294978,
+                0.5911757042822914,
+            ],
+            [
+                -0.07873008728493358,
+                1.3539115509440407,
+                -0.75886588126779,
+                0.6512469379948442,
+            ],
+        ];
+        let lines: Vec<Line> = raw
+            .iter()
+            .map(|r| Line {
+                point: DVec2::new(r[0], r[1]),
+                direction: DVec2::new(r[2], r[3]),
+            })
+            .collect();
+        let (max_speed, pref) = (
+            2.919306373962629,
+            DVec2::new(-0.34978019376151714, 4.443734718641602),
+        );
+        let s = IncrementalLp::new()
+            .solve(&lines, 16, max_speed, pref)
+            .unwrap();
+        assert!(!s.feasible);
+        assert!(lines[15].violation(s.velocity) > 0.1);
+        let c = crate::ClarabelSolver::new()
+            .solve(&lines, 16, max_speed, pref)
+            .unwrap();
+        assert!(c.feasible);
+        assert!(lines.iter().all(|l| l.violation(c.velocity) <= 1e-9));
     }
 
     #[test]
