@@ -81,26 +81,27 @@ impl Default for ClarabelSolver {
 /// no equilibration, and tolerances tighter than clarabel's defaults (1e-8) so that the optimum is
 /// accurate to well below 1e-6 m/s.
 fn settings() -> DefaultSettings<f64> {
-    let mut s = DefaultSettings::<f64>::default();
-    s.verbose = false;
-    s.presolve_enable = false;
-    s.input_sparse_dropzeros = false;
-    s.tol_gap_abs = 1e-13;
-    s.tol_gap_rel = 1e-13;
-    s.tol_feas = 1e-12;
-    s.tol_ktratio = 1e-10;
-    // Every row already has unit norm. With clarabel's equilibration some programs stalled at a
-    // relative gap of ~1e-8 (AlmostSolved, 3e-5 m/s off).
-    s.equilibrate_enable = false;
-    // Where the preferred velocity lies almost on a constraint the multiplier is nearly zero and
-    // the interior-point error is about the square root of the gap, so the gap must reach ~1e-14:
-    // a smaller static regularisation and more iterative refinement let it get there.
-    s.static_regularization_constant = 1e-13;
-    s.iterative_refinement_reltol = 1e-15;
-    s.iterative_refinement_abstol = 1e-15;
-    s.iterative_refinement_max_iter = 10;
-    s.max_iter = 100;
-    s
+    DefaultSettings::<f64> {
+        verbose: false,
+        presolve_enable: false,
+        input_sparse_dropzeros: false,
+        tol_gap_abs: 1e-13,
+        tol_gap_rel: 1e-13,
+        tol_feas: 1e-12,
+        tol_ktratio: 1e-10,
+        // Every row already has unit norm. With clarabel's equilibration some programs stalled at
+        // a relative gap of ~1e-8 (AlmostSolved, 3e-5 m/s off).
+        equilibrate_enable: false,
+        // Where the preferred velocity lies almost on a constraint the multiplier is nearly zero
+        // and the interior-point error is about the square root of the gap, so the gap must reach
+        // ~1e-14: a smaller static regularisation and more iterative refinement let it get there.
+        static_regularization_constant: 1e-13,
+        iterative_refinement_reltol: 1e-15,
+        iterative_refinement_abstol: 1e-15,
+        iterative_refinement_max_iter: 10,
+        max_iter: 100,
+        ..DefaultSettings::default()
+    }
 }
 
 impl ClarabelSolver {

@@ -401,11 +401,12 @@ fn check_dense_circle_until_first_infeasible_lp(n: usize) {
     let twin = run(n, sub_ulp_perturbed_start(n), rvo2_first);
     assert_eq!(ours.first_infeasible_step, Some(rvo2_first), "N = {n}");
     let mut within_free_run_tolerance = 0;
-    for k in 1..=rvo2_first {
-        let dev = max_deviation(&ours.trajectory[k], &reference[k]);
-        let sensitivity = ours.trajectory[k]
+    let steps = ours.trajectory.iter().zip(&twin.trajectory).zip(&reference);
+    for (k, ((pos, twin_pos), frame)) in steps.enumerate().take(rvo2_first + 1).skip(1) {
+        let dev = max_deviation(pos, frame);
+        let sensitivity = pos
             .iter()
-            .zip(&twin.trajectory[k])
+            .zip(twin_pos)
             .map(|(a, b)| (*a - *b).length())
             .fold(0.0, f64::max);
         println!("N = {n}, step {k}: {dev:.3e} m from RVO2, sub-ulp twin {sensitivity:.3e} m");
