@@ -12,6 +12,9 @@ use crate::{Line, VoError};
 const ACTIVE_BAND: f64 = 1e-5;
 /// How far (m/s) the polished optimum may lie from clarabel's.
 const POLISH_RADIUS: f64 = 1e-4;
+/// Relative slack with which a polish candidate counts as feasible (rounding of the candidate's
+/// own construction, ~1e-16 relative, with margin).
+const POLISH_FEASIBILITY: f64 = 1e-12;
 
 /// One clarabel problem kept for reuse, with the number of half-plane rows it was built for.
 struct Cached {
