@@ -144,10 +144,10 @@ impl ClarabelSolver {
         );
         let on_circle = (x.length() - max_speed).abs() <= ACTIVE_BAND;
         let feasible = |v: DVec2| {
-            v.length() <= max_speed * (1.0 + 1e-12)
+            v.length() <= max_speed * (1.0 + POLISH_FEASIBILITY)
                 && lines
                     .iter()
-                    .all(|l| l.violation(v) <= 1e-12 * (1.0 + l.point.length()))
+                    .all(|l| l.violation(v) <= POLISH_FEASIBILITY * (1.0 + l.point.length()))
         };
         let objective = |v: DVec2| (v - pref).length_squared();
         let mut best: Option<(f64, DVec2)> = None;

@@ -3,6 +3,7 @@
 //! RVO2's agent kd-tree, whose traversal order decides ties between equally distant agents.
 
 use glam::DVec2;
+use smallvec::SmallVec;
 
 /// RVO2's `MAX_LEAF_SIZE` of the agent kd-tree.
 pub const MAX_LEAF_SIZE: usize = 10;
@@ -156,11 +157,29 @@ impl AgentKdTree {
             self.nodes.resize(2 * n - 1, Node::default());
         }
         if n > 0 {
-            self.build_recursive(positions, 0, n, 0);
+            // RVO2 recurses; an explicit stack gives the same tree without deep recursion when many
+            // agents coincide (each split then peels off one agent).
+            let mut stack: SmallVec<[(usize, usize, usize); 32]> = SmallVec::new();
+            stack.push((0, n, 0));
+            while let Some((begin, end, node)) = stack.pop() {
+                if let Some((left, right)) = self.build_node(positions, begin, end, node) {
+                    stack.push(right);
+                    stack.push(left);
+                }
+            }
         }
     }
 
-    fn build_recursive(&mut self, positions: &[DVec2], begin: usize, end: usize, node: usize) {
+    /// Fills node `node` over `order[begin..end]`, partitions it as RVO2 does, and returns the
+    /// children's `(begin, end, node)` unless it is a leaf.
+    #[allow(clippy::type_complexity)]
+    fn build_node(
+        &mut self,
+        positions: &[DVec2],
+        begin: usize,
+        end: usize,
+        node: usize,
+    ) -> Option<((usize, usize, usize), (usize, usize, usize))> {
         let first = positions[self.order[begin]];
         let (mut min_x, mut max_x, mut min_y, mut max_y) = (first.x, first.x, first.y, first.y);
         for &agent in &self.order[begin + 1..end] {
@@ -208,8 +227,9 @@ impl AgentKdTree {
             let right_node = node + 2 * (left - begin);
             self.nodes[node].left = left_node;
             self.nodes[node].right = right_node;
-            self.build_recursive(positions, begin, left, left_node);
-            self.build_recursive(positions, left, end, right_node);
+            Some(((begin, left, left_node), (left, end, right_node)))
+        } else {
+            None
         }
     }
 
@@ -221,26 +241,35 @@ impl AgentKdTree {
             return;
         }
         let mut range_sq = range_sq;
-        self.query_recursive(positions, me, &mut range_sq, 0, out);
-    }
-
-    fn query_recursive(
-        &self,
-        positions: &[DVec2],
-        me: usize,
-        range_sq: &mut f64,
-        node: usize,
-        out: &mut AgentNeighbors,
-    ) {
-        let nd = &self.nodes[node];
         let p = positions[me];
-        if nd.end - nd.begin <= MAX_LEAF_SIZE {
-            for &agent in &self.order[nd.begin..nd.end] {
-                if agent != me {
-                    out.insert((p - positions[agent]).length_squared(), agent, range_sq);
+        // RVO2's recursion, with an explicit stack: the nearer child is searched completely before
+        // the farther one is tested against the (possibly shrunk) range.
+        let mut stack: SmallVec<[Visit; 32]> = SmallVec::new();
+        stack.push(Visit::Node(0));
+        while let Some(visit) = stack.pop() {
+            let node = match visit {
+                Visit::Node(node) => node,
+                Visit::IfInRange(node, dist_sq) => {
+                    if dist_sq < range_sq {
+                        node
+                    } else {
+                        continue;
+                    }
                 }
+            };
+            let nd = &self.nodes[node];
+            if nd.end - nd.begin <= MAX_LEAF_SIZE {
+                for &agent in &self.order[nd.begin..nd.end] {
+                    if agent != me {
+                        out.insert(
+                            (p - positions[agent]).length_squared(),
+                            agent,
+                            &mut range_sq,
+                        );
+                    }
+                }
+                continue;
             }
-        } else {
             let dist_sq = |n: &Node| {
                 sqr((n.min_x - p.x).max(0.0))
                     + sqr((p.x - n.max_x).max(0.0))
@@ -249,21 +278,26 @@ impl AgentKdTree {
             };
             let dist_sq_left = dist_sq(&self.nodes[nd.left]);
             let dist_sq_right = dist_sq(&self.nodes[nd.right]);
-            if dist_sq_left < dist_sq_right {
-                if dist_sq_left < *range_sq {
-                    self.query_recursive(positions, me, range_sq, nd.left, out);
-                    if dist_sq_right < *range_sq {
-                        self.query_recursive(positions, me, range_sq, nd.right, out);
-                    }
-                }
-            } else if dist_sq_right < *range_sq {
-                self.query_recursive(positions, me, range_sq, nd.right, out);
-                if dist_sq_left < *range_sq {
-                    self.query_recursive(positions, me, range_sq, nd.left, out);
-                }
+            let (near, near_sq, far, far_sq) = if dist_sq_left < dist_sq_right {
+                (nd.left, dist_sq_left, nd.right, dist_sq_right)
+            } else {
+                (nd.right, dist_sq_right, nd.left, dist_sq_left)
+            };
+            if near_sq < range_sq {
+                stack.push(Visit::IfInRange(far, far_sq));
+                stack.push(Visit::Node(near));
             }
         }
     }
+}
+
+/// A pending step of the kd-tree search.
+#[derive(Debug, Clone, Copy)]
+enum Visit {
+    /// Search this node.
+    Node(usize),
+    /// Search this node if its box distance² (m²) is still within range.
+    IfInRange(usize, f64),
 }
 
 #[inline]
@@ -297,6 +331,77 @@ mod tests {
             nb.insert(1.0, j, &mut range_sq);
         }
         assert_eq!(nb.indices().collect::<Vec<_>>(), vec![7, 3, 5]);
+    }
+
+    /// RVO2's `queryAgentTreeRecursive`, written as recursion, as the reference for the stack.
+    fn query_rvo2_recursive(
+        tree: &AgentKdTree,
+        positions: &[DVec2],
+        me: usize,
+        range_sq: &mut f64,
+        node: usize,
+        out: &mut AgentNeighbors,
+    ) {
+        let nd = tree.nodes[node];
+        let p = positions[me];
+        if nd.end - nd.begin <= MAX_LEAF_SIZE {
+            for &agent in &tree.order[nd.begin..nd.end] {
+                if agent != me {
+                    out.insert((p - positions[agent]).length_squared(), agent, range_sq);
+                }
+            }
+            return;
+        }
+        let d = |n: &Node| {
+            sqr((n.min_x - p.x).max(0.0))
+                + sqr((p.x - n.max_x).max(0.0))
+                + sqr((n.min_y - p.y).max(0.0))
+                + sqr((p.y - n.max_y).max(0.0))
+        };
+        let (dl, dr) = (d(&tree.nodes[nd.left]), d(&tree.nodes[nd.right]));
+        if dl < dr {
+            if dl < *range_sq {
+                query_rvo2_recursive(tree, positions, me, range_sq, nd.left, out);
+                if dr < *range_sq {
+                    query_rvo2_recursive(tree, positions, me, range_sq, nd.right, out);
+                }
+            }
+        } else if dr < *range_sq {
+            query_rvo2_recursive(tree, positions, me, range_sq, nd.right, out);
+            if dl < *range_sq {
+                query_rvo2_recursive(tree, positions, me, range_sq, nd.left, out);
+            }
+        }
+    }
+
+    #[test]
+    fn kd_tree_query_keeps_rvo2_order_on_ties() {
+        // A grid has many equal distances; the list (ties included) must be RVO2's.
+        let positions: Vec<DVec2> = (0..400)
+            .map(|i| DVec2::new((i % 20) as f64 * 0.5, (i / 20) as f64 * 0.5))
+            .collect();
+        let mut tree = AgentKdTree::new();
+        tree.build(&positions);
+        let (mut a, mut b) = (AgentNeighbors::new(20), AgentNeighbors::new(20));
+        for me in 0..positions.len() {
+            tree.query(&positions, me, 25.0, &mut a);
+            b.clear();
+            let mut range_sq = 25.0;
+            query_rvo2_recursive(&tree, &positions, me, &mut range_sq, 0, &mut b);
+            assert_eq!(a.as_slice(), b.as_slice(), "agent {me}");
+        }
+    }
+
+    #[test]
+    fn kd_tree_of_coincident_agents_is_built_and_searched() {
+        // Each split peels off one agent (a chain as deep as the agent count; the build is
+        // quadratic, as RVO2's); the explicit stacks keep it off the call stack.
+        let positions = vec![DVec2::new(1.0, 2.0); 3000];
+        let mut tree = AgentKdTree::new();
+        tree.build(&positions);
+        let mut nb = AgentNeighbors::new(5);
+        tree.query(&positions, 7, 1.0, &mut nb);
+        assert_eq!(nb.len(), 5);
     }
 
     #[test]
