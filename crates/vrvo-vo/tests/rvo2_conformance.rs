@@ -15,7 +15,8 @@
 //!   stored them), one step of this port lands within [`CONFORMANCE_TOLERANCE`] of RVO2's next
 //!   position: all 2000 steps for N = 4 and 10, and up to and including the first infeasible LP
 //!   (step 12) for N = 25 and 70. This checks every decision of the port against RVO2 without
-//!   accumulated drift.
+//!   accumulated drift. Measured worst: 5.8e-8, 1.2e-7, 2.4e-7 and 3.4e-7 m, the resolution of
+//!   RVO2's f32 positions.
 //! * N = 25 and N = 70, free run up to the first infeasible LP: the scene amplifies rounding noise
 //!   (about ten-fold per step at N = 70 in steps 1-5). A second run of this port whose start differs
 //!   from the first by at most 0.4 f32 ulp per coordinate (a difference RVO2, storing f32, cannot
@@ -358,6 +359,7 @@ fn check_deadlock_circle(n: usize) {
     );
 
     // Every single step from RVO2's own state.
+    let mut worst_replay = 0.0_f64;
     for (k, (dev, infeasible)) in replay(n, &reference, MAX_STEPS).into_iter().enumerate() {
         assert!(
             dev <= CONFORMANCE_TOLERANCE,
@@ -365,7 +367,9 @@ fn check_deadlock_circle(n: usize) {
             k + 1
         );
         assert!(!infeasible);
+        worst_replay = worst_replay.max(dev);
     }
+    println!("N = {n}: worst one-step replay deviation {worst_replay:.3e} m");
 }
 
 #[test]
@@ -383,6 +387,7 @@ fn check_dense_circle_until_first_infeasible_lp(n: usize) {
     let rvo2_first = summary(n)["first_lp_infeasible_step"].as_u64().unwrap() as usize;
 
     // Every decision, without accumulated drift.
+    let mut worst_replay = 0.0_f64;
     for (k, (dev, infeasible)) in replay(n, &reference, rvo2_first).into_iter().enumerate() {
         let step = k + 1;
         assert!(
@@ -394,7 +399,9 @@ fn check_dense_circle_until_first_infeasible_lp(n: usize) {
             step == rvo2_first,
             "N = {n}, replayed step {step}"
         );
+        worst_replay = worst_replay.max(dev);
     }
+    println!("N = {n}: worst one-step replay deviation {worst_replay:.3e} m");
 
     // The free run, against the scene's own sensitivity to sub-ulp changes of the start.
     let ours = run(n, start_positions(n), rvo2_first);
