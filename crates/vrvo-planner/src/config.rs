@@ -1,0 +1,168 @@
+//! Options shared by the planners.
+
+use serde::{Deserialize, Serialize};
+use vrvo_geometry::Bounds;
+use vrvo_vo::SpeedRule;
+
+use crate::PlanError;
+
+/// Which dynamics the agent has, so which command the planner emits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+pub enum DynamicsKind {
+    /// Single integrator: the command is a velocity.
+    #[default]
+    Single,
+    /// Double integrator: the command is an acceleration (or a brake).
+    Double,
+}
+
+/// How V-RVO turns a boundary point into a commanded speed (single integrator; the same velocity
+/// is what the RVO cones are tested with).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+pub enum SpeedRuleKind {
+    /// `speed = min(v_max, |p - p_i| / dt)`: full speed until the point is one step away. Keeps the
+    /// next position on the segment to the point, so inside the cell.
+    #[default]
+    Fast,
+    /// The paper's Eq. 9: `v_max` beyond 1 m, and `u = p - p_i` (speed equal to the distance in m)
+    /// within 1 m. Measured to stall on the antipodal circle (see the crate docs).
+    Paper,
+}
+
+impl SpeedRuleKind {
+    /// The rule for an agent with `max_speed` (m/s) and time step `dt` (s).
+    pub fn rule(self, max_speed: f64, dt: f64) -> Result<SpeedRule, PlanError> {
+        Ok(match self {
+            SpeedRuleKind::Fast => SpeedRule::fast(max_speed, dt)?,
+            SpeedRuleKind::Paper => SpeedRule::paper(max_speed)?,
+        })
+    }
+}
+
+/// Which velocity an RVO cone is tested with for a boundary point `p` (the paper leaves it open).
+///
+/// Measured on the antipodal circle (single integrator, `tau` = 2 s, right preference 0.1 rad;
+/// `cargo run --release -p vrvo-planner --example circle`): steps to arrival for N = 10 / 25 / 70,
+/// all collision-free: `Preferred` 42 / 257 / 301, `Commanded` 675 / 650 / 755, `Overlay`
+/// 69 / 180 / 342. Testing with the commanded speed lets agents creep towards nearby boundary
+/// points at low speed, which looks safe to the cones, and they jam in a slowly turning ring.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+pub enum ConeSpeed {
+    /// `v_max (p - p_i)/|p - p_i|`: the direction at full speed, what the agent would like to do
+    /// in that direction. The speed rule only decides how far it goes this step.
+    #[default]
+    Preferred,
+    /// The velocity the speed rule commands towards `p`.
+    Commanded,
+    /// `p - p_i` read as a velocity (1 m ↔ 1 m/s): the paper's literal superposition of velocity
+    /// space on the cell with `p_i` as origin.
+    Overlay,
+}
+
+impl ConeSpeed {
+    /// The rule that maps a boundary offset to the velocity the cones are tested with.
+    pub fn rule(self, commanded: &SpeedRule, max_speed: f64) -> Result<SpeedRule, PlanError> {
+        Ok(match self {
+            // Gains this large make the linear part of the rule shorter than EPSILON.
+            ConeSpeed::Preferred => {
+                SpeedRule::new(max_speed, max_speed / crate::EPSILON, f64::INFINITY)?
+            }
+            ConeSpeed::Commanded => *commanded,
+            ConeSpeed::Overlay => SpeedRule::new(1.0 / crate::EPSILON, 1.0, f64::INFINITY)?,
+        })
+    }
+}
+
+/// Which cell a double-integrator V-RVO agent plans in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+pub enum DiCell {
+    /// Separating lines between the agents' braking segments
+    /// ([`vrvo_geometry::braking_cell`]), and every step checked so that braking from the end of
+    /// the step stays in the cell: passive safety by construction (recursive feasibility).
+    #[default]
+    BrakingSegments,
+    /// The paper's reading: cells from positions ([`vrvo_geometry::babvc`]), Eq. 7 plans checked
+    /// over `[0, t_h]` in today's cell only.
+    Paper,
+}
+
+/// What V-RVO does when every boundary point of its cell is blocked by some RVO cone (the paper
+/// says nothing).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+pub enum BlockedFallback {
+    /// Head for the point of the cell closest to the goal (the pure BVC rule): the cell keeps the
+    /// agent safe, and it keeps making progress.
+    #[default]
+    ClosestToGoal,
+    /// Stop (single integrator) or brake (double integrator).
+    Stop,
+}
+
+/// Parameters of [`crate::VRvo`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VRvoConfig {
+    /// Single or double integrator.
+    pub dynamics: DynamicsKind,
+    /// Horizon of the RVO cones, `tau` (s).
+    pub time_horizon: f64,
+    /// Speed rule towards a boundary point.
+    pub speed_rule: SpeedRuleKind,
+    /// The velocity the RVO cones are tested with.
+    pub cone_speed: ConeSpeed,
+    /// Extra angular cost of boundary points left of the goal direction (rad): the documented
+    /// tie-break that makes agents pass on the right. Zero disables it (exact ties still go right).
+    pub right_preference: f64,
+    /// First-phase horizon `t_h` of the braking-aware plan (s), double integrator.
+    pub braking_horizon: f64,
+    /// Cell construction for double integrators.
+    pub di_cell: DiCell,
+    /// What to do when the whole boundary is blocked.
+    pub blocked_fallback: BlockedFallback,
+    /// What closes the cell off: workspace walls or a box around the agent.
+    pub bounds: Bounds,
+    /// Static obstacles farther than this from the agent are ignored (m).
+    pub obstacle_range: f64,
+}
+
+impl Default for VRvoConfig {
+    /// The paper's parameters where it gives them, and the notes' choices where it does not:
+    /// `tau` 2 s, `t_h` 1 s, the fast speed rule, cones tested at the preferred speed, 0.1 rad right
+    /// preference, braking-segment cells,
+    /// a 5 m box around the agent and a 5 m obstacle range.
+    fn default() -> Self {
+        Self {
+            dynamics: DynamicsKind::Single,
+            time_horizon: 2.0,
+            speed_rule: SpeedRuleKind::Fast,
+            cone_speed: ConeSpeed::Preferred,
+            right_preference: 0.1,
+            braking_horizon: 1.0,
+            di_cell: DiCell::BrakingSegments,
+            blocked_fallback: BlockedFallback::ClosestToGoal,
+            bounds: Bounds::Local { half_extent: 5.0 },
+            obstacle_range: 5.0,
+        }
+    }
+}
+
+impl VRvoConfig {
+    /// Checks the numeric parameters.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        for (what, v) in [
+            ("time_horizon", self.time_horizon),
+            ("braking_horizon", self.braking_horizon),
+            ("obstacle_range", self.obstacle_range),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(PlanError::BadParameter { what, value: v });
+            }
+        }
+        if !(self.right_preference.is_finite() && self.right_preference >= 0.0) {
+            return Err(PlanError::BadParameter {
+                what: "right_preference",
+                value: self.right_preference,
+            });
+        }
+        Ok(())
+    }
+}

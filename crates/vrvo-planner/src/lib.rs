@@ -1,0 +1,44 @@
+#![doc = include_str!("../README.md")]
+
+mod arcs;
+mod bvc;
+mod config;
+mod orca;
+mod types;
+mod vrvo;
+
+pub use arcs::{angular_cost, free_arcs, select_p_rvo, ANGLE_TIE, MIN_TARGET_DISTANCE};
+pub use bvc::Bvc;
+pub use config::{BlockedFallback, ConeSpeed, DiCell, DynamicsKind, SpeedRuleKind, VRvoConfig};
+pub use orca::{preferred_velocity, Orca, OrcaConfig, OrcaSolverKind};
+pub use types::{
+    AgentState, Fallback, FreeArc, FreeArcs, MovingObstacle, Neighbour, PlanError, PlanReport,
+    StaticObstacles,
+};
+pub use vrvo::VRvo;
+pub use vrvo_dynamics::Command;
+
+/// The numerical tolerance of this crate (m).
+pub const EPSILON: f64 = 1e-9;
+
+/// A per-agent planner: from the agent's state, what it senses, and the time step `dt` (s), the
+/// command for the next step, and a report of how it was chosen.
+///
+/// Pure apart from the planner's own reused buffers: the same inputs give the same output, and
+/// nothing of one agent's call leaks into another's. A robot can call it on board; the simulator
+/// only composes these calls.
+///
+/// Errors are for invalid input (NaN, non-positive radius, ...). Situations of a valid run in which
+/// the main rule cannot be used (overlaps, a blocked boundary) return a safe command (stop or
+/// brake) with [`PlanReport::fallback`] set.
+pub trait Planner: Send {
+    /// Plans one step.
+    fn plan(
+        &mut self,
+        agent: &AgentState,
+        neighbours: &[Neighbour],
+        static_obstacles: &StaticObstacles,
+        moving_obstacles: &[MovingObstacle],
+        dt: f64,
+    ) -> Result<(Command, PlanReport), PlanError>;
+}

@@ -1,0 +1,172 @@
+//! ORCA, the baseline: RVO2's velocity computation from `vrvo-vo`.
+
+use glam::DVec2;
+use vrvo_vo::{
+    compute_new_velocity, obstacle_range_sq, ClarabelSolver, IncrementalLp, Line, ObstacleNeighbor,
+    OrcaAgent, OrcaParams, VelocitySolver,
+};
+
+use crate::types::{check_dt, check_others};
+use crate::{
+    AgentState, Command, DynamicsKind, Fallback, MovingObstacle, Neighbour, PlanError, PlanReport,
+    Planner, StaticObstacles,
+};
+
+/// Which solver ORCA's velocity program goes to.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
+)]
+pub enum OrcaSolverKind {
+    /// RVO2's incremental 2-D LP with its 3-D fallback (the default; what RVO2 runs).
+    #[default]
+    Incremental,
+    /// The same program as a conic program solved by `clarabel` (about 100 times slower; the
+    /// cross-check).
+    Clarabel,
+}
+
+/// Parameters of [`Orca`].
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct OrcaConfig {
+    /// Single or double integrator.
+    pub dynamics: DynamicsKind,
+    /// Horizon against agents (s): RVO2's `timeHorizon`.
+    pub time_horizon: f64,
+    /// Horizon against static obstacles (s): RVO2's `timeHorizonObst`.
+    pub time_horizon_obst: f64,
+    /// The solver.
+    pub solver: OrcaSolverKind,
+}
+
+impl Default for OrcaConfig {
+    /// The paper's comparison: 2 s horizons, incremental LP, single integrator.
+    fn default() -> Self {
+        Self {
+            dynamics: DynamicsKind::Single,
+            time_horizon: 2.0,
+            time_horizon_obst: 2.0,
+            solver: OrcaSolverKind::Incremental,
+        }
+    }
+}
+
+/// ORCA (van den Berg et al. 2011) exactly as RVO2 computes it, behind the [`Planner`] trait.
+///
+/// The preferred velocity is RVO2's example rule towards the goal: `v_max` towards it when it is
+/// farther than `v_max dt`, else `(g - p)/dt`. Neighbours must be given in RVO2's order (nearest
+/// first) for the trajectories to match RVO2; moving obstacles count as agents (ORCA assumes every
+/// one avoids half). Single integrator: the ORCA velocity is the command. Double integrator (the
+/// paper's DI comparison): the ORCA velocity is tracked with bounded acceleration,
+/// `u = clamp((v_orca - v)/dt, a_max)`.
+#[derive(Debug)]
+pub struct Orca {
+    config: OrcaConfig,
+    lines: Vec<Line>,
+    lp: IncrementalLp,
+    clarabel: Option<ClarabelSolver>,
+    obstacle_neighbors: Vec<ObstacleNeighbor>,
+}
+
+impl Orca {
+    /// A planner with `config` (checked).
+    pub fn new(config: OrcaConfig) -> Result<Self, PlanError> {
+        for (what, v) in [
+            ("time_horizon", config.time_horizon),
+            ("time_horizon_obst", config.time_horizon_obst),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(PlanError::BadParameter { what, value: v });
+            }
+        }
+        Ok(Self {
+            config,
+            lines: Vec::new(),
+            lp: IncrementalLp::new(),
+            clarabel: (config.solver == OrcaSolverKind::Clarabel).then(ClarabelSolver::new),
+            obstacle_neighbors: Vec::new(),
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &OrcaConfig {
+        &self.config
+    }
+}
+
+/// RVO2's preferred velocity towards `goal` (m/s): `max_speed` towards it when it is farther than
+/// `max_speed dt`, else the velocity that reaches it in one step.
+pub fn preferred_velocity(position: DVec2, goal: DVec2, max_speed: f64, dt: f64) -> DVec2 {
+    let d = goal - position;
+    let dist = d.length();
+    if dist > max_speed * dt {
+        d * (max_speed / dist)
+    } else {
+        d / dt
+    }
+}
+
+impl Planner for Orca {
+    fn plan(
+        &mut self,
+        agent: &AgentState,
+        neighbours: &[Neighbour],
+        obstacles: &StaticObstacles,
+        moving: &[MovingObstacle],
+        dt: f64,
+    ) -> Result<(Command, PlanReport), PlanError> {
+        agent.validate()?;
+        check_dt(dt)?;
+        check_others(neighbours, moving)?;
+        let me = OrcaAgent {
+            position: agent.position,
+            velocity: agent.velocity,
+            radius: agent.radius,
+            max_speed: agent.max_speed,
+            pref_velocity: preferred_velocity(agent.position, agent.goal, agent.max_speed, dt),
+        };
+        let params = OrcaParams {
+            time_horizon: self.config.time_horizon,
+            time_horizon_obst: self.config.time_horizon_obst,
+            time_step: dt,
+        };
+        let set = obstacles.orca_set();
+        let range = obstacle_range_sq(params.time_horizon_obst, agent.max_speed, agent.radius);
+        set.query_neighbors(agent.position, range, &mut self.obstacle_neighbors);
+        let others = neighbours
+            .iter()
+            .map(|n| (n.position, n.velocity, n.radius))
+            .chain(moving.iter().map(|m| (m.position, m.velocity, m.radius)))
+            .map(|(position, velocity, radius)| vrvo_vo::AgentState {
+                position,
+                velocity,
+                radius,
+            });
+        let solver: &mut dyn VelocitySolver = match self.clarabel.as_mut() {
+            Some(c) => c,
+            None => &mut self.lp,
+        };
+        let solution = compute_new_velocity(
+            &me,
+            others,
+            set,
+            &self.obstacle_neighbors,
+            &params,
+            &mut self.lines,
+            solver,
+        )?;
+        let mut report = PlanReport {
+            target: Some(agent.position + solution.velocity * dt),
+            ..PlanReport::default()
+        };
+        if !solution.feasible {
+            report.fallback = Some(Fallback::OrcaInfeasible);
+        }
+        let command = match self.config.dynamics {
+            DynamicsKind::Single => Command::Velocity(solution.velocity),
+            DynamicsKind::Double => Command::Acceleration(
+                ((solution.velocity - agent.velocity) / dt).clamp_length_max(agent.max_accel),
+            ),
+        };
+        Ok((command, report))
+    }
+}

@@ -1,0 +1,300 @@
+//! The plain data every planner reads and writes.
+
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
+use smallvec::SmallVec;
+use thiserror::Error;
+use vrvo_geometry::{ConvexPolygon, GeometryError, MovingDisc, StaticObstacle};
+use vrvo_vo::{ObstacleSet, VoError};
+
+/// The agent that plans: its state, limits and goal.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct AgentState {
+    /// Position of the centre (m).
+    pub position: DVec2,
+    /// Velocity (m/s).
+    pub velocity: DVec2,
+    /// Radius (m), positive.
+    pub radius: f64,
+    /// Largest speed (m/s), positive.
+    pub max_speed: f64,
+    /// Largest acceleration (m/s²), positive; also the braking deceleration.
+    pub max_accel: f64,
+    /// Goal position (m).
+    pub goal: DVec2,
+}
+
+impl AgentState {
+    /// The agent as a braking disc.
+    pub fn moving_disc(&self) -> MovingDisc {
+        MovingDisc {
+            center: self.position,
+            velocity: self.velocity,
+            radius: self.radius,
+            max_accel: self.max_accel,
+        }
+    }
+
+    /// Checks every field: finite, and positive radius and limits.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        for (what, v) in [
+            ("agent position", self.position),
+            ("agent velocity", self.velocity),
+            ("agent goal", self.goal),
+        ] {
+            if !v.is_finite() {
+                return Err(PlanError::NonFinite { what });
+            }
+        }
+        for (what, v) in [
+            ("agent radius", self.radius),
+            ("agent max_speed", self.max_speed),
+            ("agent max_accel", self.max_accel),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(PlanError::BadParameter { what, value: v });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A neighbouring agent that also avoids collisions (it runs a planner of its own).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Neighbour {
+    /// Position of the centre (m).
+    pub position: DVec2,
+    /// Velocity (m/s).
+    pub velocity: DVec2,
+    /// Radius (m).
+    pub radius: f64,
+    /// Its acceleration bound (m/s²): the braking-segment cells need it.
+    pub max_accel: f64,
+}
+
+impl Neighbour {
+    /// The neighbour as a braking disc.
+    pub fn moving_disc(&self) -> MovingDisc {
+        MovingDisc {
+            center: self.position,
+            velocity: self.velocity,
+            radius: self.radius,
+            max_accel: self.max_accel,
+        }
+    }
+}
+
+/// A moving obstacle: a disc with known position and velocity but unknown plans, which does not
+/// avoid anyone (a person, a robot running something else). V-RVO gives it a plain velocity
+/// obstacle and keeps its stopping distance free (passive-friendly).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MovingObstacle {
+    /// Position of the centre (m).
+    pub position: DVec2,
+    /// Velocity (m/s).
+    pub velocity: DVec2,
+    /// Radius (m).
+    pub radius: f64,
+    /// Its braking deceleration (m/s²), positive.
+    pub max_accel: f64,
+}
+
+impl MovingObstacle {
+    /// The obstacle as a braking disc.
+    pub fn moving_disc(&self) -> MovingDisc {
+        MovingDisc {
+            center: self.position,
+            velocity: self.velocity,
+            radius: self.radius,
+            max_accel: self.max_accel,
+        }
+    }
+}
+
+/// The static polygon obstacles of a world, kept in the two forms the planners use: convex shapes
+/// for the cells (`vrvo-geometry`) and RVO2's linked vertices for ORCA (`vrvo-vo`). Build once,
+/// share between all planners.
+#[derive(Debug, Clone, Default)]
+pub struct StaticObstacles {
+    shapes: Vec<StaticObstacle>,
+    orca: ObstacleSet,
+}
+
+impl StaticObstacles {
+    /// No obstacles.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Obstacles from convex polygons (m), each in either orientation. Errors name the polygon.
+    pub fn from_polygons<P: AsRef<[DVec2]>>(polygons: &[P]) -> Result<Self, PlanError> {
+        let mut shapes = Vec::with_capacity(polygons.len());
+        let mut orca = ObstacleSet::new();
+        for (index, poly) in polygons.iter().enumerate() {
+            let shape = StaticObstacle::new(poly.as_ref())
+                .map_err(|source| PlanError::Obstacle { index, source })?;
+            // RVO2 wants obstacles counter-clockwise, as the shape stores them.
+            orca.add_polygon(shape.polygon().vertices())
+                .map_err(|source| PlanError::OrcaObstacle { index, source })?;
+            shapes.push(shape);
+        }
+        Ok(Self { shapes, orca })
+    }
+
+    /// The convex shapes, in the order given.
+    pub fn shapes(&self) -> &[StaticObstacle] {
+        &self.shapes
+    }
+
+    /// RVO2's form of the same obstacles.
+    pub fn orca_set(&self) -> &ObstacleSet {
+        &self.orca
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.shapes.is_empty()
+    }
+}
+
+/// Why a planner did something other than its main rule. Each is counted by the simulator.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Fallback {
+    /// Every boundary point of the cell is blocked by some RVO cone: the configured fallback rule
+    /// was used (V-RVO).
+    AllBlocked,
+    /// The cell has no interior (neighbours press from opposite sides): the agent holds still.
+    DegenerateCell,
+    /// No cell could be built: the agent overlaps a neighbour or an obstacle, or (baBVC,
+    /// braking-segment cells) a moving obstacle or a braking path is too close. The agent brakes.
+    NoCell(GeometryError),
+    /// No braking-aware plan stays in the cell (double integrator): the agent brakes.
+    NoSafePlan,
+    /// ORCA's 2-D linear program was infeasible and RVO2's 3-D fallback was used.
+    OrcaInfeasible,
+}
+
+/// A boundary arc of the cell whose points are outside every RVO cone: from `start` to `end`
+/// counter-clockwise along edge `edge`, at edge parameters `t0 <= t1`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FreeArc {
+    /// Index of the cell edge.
+    pub edge: usize,
+    /// Edge parameter of the start, in `[0, 1]`.
+    pub t0: f64,
+    /// Edge parameter of the end, in `[0, 1]`.
+    pub t1: f64,
+    /// Start point (m).
+    pub start: DVec2,
+    /// End point (m).
+    pub end: DVec2,
+}
+
+/// Free arcs, stored inline for the usual counts.
+pub type FreeArcs = SmallVec<[FreeArc; 16]>;
+
+/// What a planner computed on the way to its command, for plots, tests and metrics.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PlanReport {
+    /// The cell the agent planned in (empty for ORCA, or when no cell could be built).
+    pub cell: ConvexPolygon,
+    /// Where the ray from the agent towards its goal leaves the cell (m), if it was needed.
+    pub p_goal: Option<DVec2>,
+    /// The free boundary point of least angular deviation from the goal direction (m).
+    pub p_rvo: Option<DVec2>,
+    /// Double integrator: the end of the plan's constant-acceleration phase, `p_int` (m).
+    pub p_int: Option<DVec2>,
+    /// The point the agent headed for (m): the goal, `p_rvo`, or the fallback's point.
+    pub target: Option<DVec2>,
+    /// Whether the goal was inside the cell (then it is the target).
+    pub goal_in_cell: bool,
+    /// The free boundary set `∂V_CF` as exact arcs (V-RVO).
+    pub free_arcs: FreeArcs,
+    /// Why the main rule was not used, if it was not.
+    pub fallback: Option<Fallback>,
+}
+
+/// Bad input to a planner. Situations that arise in a valid run (overlaps, blocked cells) are not
+/// errors: they are [`Fallback`]s with a safe command.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum PlanError {
+    /// A position, velocity or goal is NaN or infinite.
+    #[error("{what} is not finite")]
+    NonFinite {
+        /// Which input.
+        what: &'static str,
+    },
+    /// A radius, limit, horizon or time step is not finite and positive.
+    #[error("{what} must be finite and positive, got {value}")]
+    BadParameter {
+        /// Which parameter.
+        what: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// A neighbour or moving obstacle is invalid.
+    #[error("invalid neighbour or obstacle: {0}")]
+    Geometry(#[from] GeometryError),
+    /// A static obstacle polygon is invalid.
+    #[error("static obstacle {index}: {source}")]
+    Obstacle {
+        /// Index of the polygon.
+        index: usize,
+        /// What is wrong with it.
+        source: GeometryError,
+    },
+    /// A static obstacle polygon could not be turned into RVO2's form.
+    #[error("static obstacle {index}: {source}")]
+    OrcaObstacle {
+        /// Index of the polygon.
+        index: usize,
+        /// What is wrong with it.
+        source: VoError,
+    },
+    /// The velocity-obstacle computation rejected its input.
+    #[error("velocity obstacles: {0}")]
+    Vo(#[from] VoError),
+}
+
+/// Checks a time step.
+pub(crate) fn check_dt(dt: f64) -> Result<(), PlanError> {
+    if dt.is_finite() && dt > 0.0 {
+        Ok(())
+    } else {
+        Err(PlanError::BadParameter {
+            what: "dt",
+            value: dt,
+        })
+    }
+}
+
+/// Checks the neighbours and moving obstacles for non-finite or non-positive values.
+pub(crate) fn check_others(
+    neighbours: &[Neighbour],
+    moving: &[MovingObstacle],
+) -> Result<(), PlanError> {
+    let bodies = neighbours
+        .iter()
+        .map(|n| (n.position, n.velocity, n.radius, n.max_accel, "neighbour"))
+        .chain(moving.iter().map(|m| {
+            (
+                m.position,
+                m.velocity,
+                m.radius,
+                m.max_accel,
+                "moving obstacle",
+            )
+        }));
+    for (p, v, r, a, what) in bodies {
+        if !(p.is_finite() && v.is_finite()) {
+            return Err(PlanError::NonFinite { what });
+        }
+        if !(r.is_finite() && r > 0.0) {
+            return Err(PlanError::BadParameter { what, value: r });
+        }
+        if !(a.is_finite() && a > 0.0) {
+            return Err(PlanError::BadParameter { what, value: a });
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,298 @@
+//! V-RVO: Algorithm 1 of the paper, as a per-agent planner.
+
+use glam::DVec2;
+use vrvo_dynamics::{plan_with_rollout, step_then_brake_stays_in, KinematicState, Limits};
+use vrvo_geometry::{
+    babvc, braking_cell, bvc, Cell, Disc, GeometryError, MovingDisc, StaticObstacle,
+};
+use vrvo_vo::{IntervalBuf, RvoCone, SpeedRule};
+
+use crate::arcs::{free_arcs, select_p_rvo};
+use crate::types::{check_dt, check_others};
+use crate::{
+    AgentState, BlockedFallback, Command, DiCell, DynamicsKind, Fallback, MovingObstacle,
+    Neighbour, PlanError, PlanReport, Planner, StaticObstacles, VRvoConfig, EPSILON,
+};
+
+/// The V-RVO planner (Algorithm 1), for one agent. Keep one per agent and call
+/// [`Planner::plan`] every step: it reuses its buffers, so planning does not allocate in the
+/// steady state.
+///
+/// One call:
+/// 1. **Cell.** Single integrator: the BVC ([`vrvo_geometry::bvc`]), or the baBVC
+///    ([`vrvo_geometry::babvc`]) when moving obstacles are near. Double integrator: the
+///    braking-segment cell ([`vrvo_geometry::braking_cell`], default) or the paper's baBVC
+///    ([`DiCell`]). No cell (overlap, a moving obstacle within its stopping distance, lost braking
+///    room) or a degenerate one: brake, [`Fallback::NoCell`] / [`Fallback::DegenerateCell`].
+/// 2. **Target.** The goal itself when it is in the cell. Otherwise `p_rvo`: the RVO cones of the
+///    neighbours (reciprocal, `w = 2v - v_i - v_j`) and of the moving obstacles (plain,
+///    `w = v - v_j`) are superimposed on the cell boundary, the free arcs `∂V_CF` are computed
+///    exactly ([`crate::free_arcs`]), and the free point of least angular deviation from the goal
+///    direction is taken ([`crate::select_p_rvo`], with the right-hand preference as tie-break).
+///    All blocked: [`Fallback::AllBlocked`] and the [`BlockedFallback`] rule.
+/// 3. **Control.** Single integrator: the speed rule towards the target, never stepping past it,
+///    and the step clamped to the cell's exact half-planes, so the next position is in the cell.
+///    Double integrator: the braking-aware plan of Eq. 7/10 with the rollout check over `[0, t_h]`
+///    ([`vrvo_dynamics::plan_with_rollout`]); with braking-segment cells also the check that the
+///    step and the braking after it stay in the cell. No plan passes: brake,
+///    [`Fallback::NoSafePlan`].
+#[derive(Debug, Clone)]
+pub struct VRvo {
+    config: VRvoConfig,
+    discs: Vec<Disc>,
+    movers: Vec<MovingDisc>,
+    obstacle_movers: Vec<MovingDisc>,
+    near_obstacles: Vec<StaticObstacle>,
+    cones: Vec<RvoCone>,
+    scratch: IntervalBuf,
+    buf: IntervalBuf,
+}
+
+impl VRvo {
+    /// A planner with `config` (checked).
+    pub fn new(config: VRvoConfig) -> Result<Self, PlanError> {
+        config.validate()?;
+        Ok(Self {
+            config,
+            discs: Vec::new(),
+            movers: Vec::new(),
+            obstacle_movers: Vec::new(),
+            near_obstacles: Vec::new(),
+            cones: Vec::new(),
+            scratch: IntervalBuf::new(),
+            buf: IntervalBuf::new(),
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &VRvoConfig {
+        &self.config
+    }
+
+    fn cell(
+        &mut self,
+        agent: &AgentState,
+        neighbours: &[Neighbour],
+        obstacles: &StaticObstacles,
+        moving: &[MovingObstacle],
+    ) -> Result<Cell, GeometryError> {
+        let range = self.config.obstacle_range;
+        self.near_obstacles.clear();
+        self.near_obstacles.extend(
+            obstacles
+                .shapes()
+                .iter()
+                .filter(|o| o.distance_to_point(agent.position) <= range)
+                .cloned(),
+        );
+        self.obstacle_movers.clear();
+        self.obstacle_movers
+            .extend(moving.iter().map(MovingObstacle::moving_disc));
+        let bounds = &self.config.bounds;
+        if self.config.dynamics == DynamicsKind::Double
+            && self.config.di_cell == DiCell::BrakingSegments
+        {
+            self.movers.clear();
+            self.movers
+                .extend(neighbours.iter().map(Neighbour::moving_disc));
+            return braking_cell(
+                &agent.moving_disc(),
+                &self.movers,
+                &self.near_obstacles,
+                &self.obstacle_movers,
+                bounds,
+            );
+        }
+        self.discs.clear();
+        self.discs
+            .extend(neighbours.iter().map(|n| Disc::new(n.position, n.radius)));
+        let me = Disc::new(agent.position, agent.radius);
+        if moving.is_empty() {
+            bvc(&me, &self.discs, &self.near_obstacles, bounds)
+        } else {
+            babvc(
+                &me,
+                &self.discs,
+                &self.near_obstacles,
+                &self.obstacle_movers,
+                bounds,
+            )
+        }
+    }
+
+    /// Step 2: the point to head for, or `None` to stop.
+    fn target(
+        &mut self,
+        agent: &AgentState,
+        cell: &Cell,
+        neighbours: &[Neighbour],
+        moving: &[MovingObstacle],
+        rule: &SpeedRule,
+        report: &mut PlanReport,
+    ) -> Result<Option<DVec2>, PlanError> {
+        if cell.contains(agent.goal, 0.0) {
+            report.goal_in_cell = true;
+            return Ok(Some(agent.goal));
+        }
+        let p = agent.position;
+        let goal_dir = agent.goal - p;
+        let hit = cell.polygon.ray_exit(p, goal_dir);
+        report.p_goal = hit.map(|h| h.point);
+        let tau = self.config.time_horizon;
+        self.cones.clear();
+        for n in neighbours {
+            self.cones.push(RvoCone::reciprocal(
+                n.position - p,
+                agent.radius + n.radius,
+                tau,
+                agent.velocity,
+                n.velocity,
+            )?);
+        }
+        for m in moving {
+            self.cones.push(RvoCone::non_reactive(
+                m.position - p,
+                agent.radius + m.radius,
+                tau,
+                m.velocity,
+            )?);
+        }
+        let cone_rule = self.config.cone_speed.rule(rule, agent.max_speed)?;
+        free_arcs(
+            &cell.polygon,
+            p,
+            &self.cones,
+            &cone_rule,
+            &mut report.free_arcs,
+            &mut self.scratch,
+            &mut self.buf,
+        )?;
+        let p_goal = hit.map(|h| (h.edge, h.edge_t, h.point));
+        if let Some(p_rvo) = select_p_rvo(
+            &report.free_arcs,
+            p,
+            goal_dir,
+            p_goal,
+            self.config.right_preference,
+        ) {
+            report.p_rvo = Some(p_rvo);
+            return Ok(Some(p_rvo));
+        }
+        report.fallback = Some(Fallback::AllBlocked);
+        Ok(match self.config.blocked_fallback {
+            BlockedFallback::ClosestToGoal => cell.polygon.closest_point(agent.goal),
+            BlockedFallback::Stop => None,
+        })
+    }
+
+    /// Step 3, double integrator: the acceleration towards `target`, or `None` to brake.
+    fn double_integrator_accel(
+        &self,
+        agent: &AgentState,
+        cell: &Cell,
+        target: DVec2,
+        dt: f64,
+        report: &mut PlanReport,
+    ) -> Option<DVec2> {
+        let state = KinematicState::new(agent.position, agent.velocity);
+        let limits = Limits {
+            max_speed: agent.max_speed,
+            max_accel: agent.max_accel,
+        };
+        // Checked against the cell's exact half-planes, with no tolerance.
+        let plan = plan_with_rollout(
+            &state,
+            target,
+            &limits,
+            self.config.braking_horizon,
+            dt,
+            cell,
+            0.0,
+        )?;
+        report.p_int = Some(plan.p_int);
+        // Recursive feasibility: the step and the braking after it stay in the cell.
+        if self.config.di_cell == DiCell::BrakingSegments
+            && !step_then_brake_stays_in(&state, plan.accel, &limits, dt, cell, 0.0)
+        {
+            return None;
+        }
+        Some(plan.accel)
+    }
+}
+
+/// The single-integrator velocity towards `target`: the speed rule, never past the target, and
+/// the step shortened so that it satisfies every half-plane of the cell exactly.
+fn single_integrator_velocity(
+    p: DVec2,
+    target: DVec2,
+    rule: &SpeedRule,
+    cell: &Cell,
+    dt: f64,
+) -> DVec2 {
+    let d = target - p;
+    let dist = d.length();
+    if dist <= EPSILON {
+        return DVec2::ZERO;
+    }
+    let step = d * (rule.speed(dist) * dt / dist).min(1.0);
+    let mut s: f64 = 1.0;
+    for c in &cell.constraints {
+        let rate = c.plane.normal().dot(step);
+        if rate > 0.0 {
+            s = s.min((-c.plane.signed_distance(p) / rate).max(0.0));
+        }
+    }
+    step * s / dt
+}
+
+impl Planner for VRvo {
+    fn plan(
+        &mut self,
+        agent: &AgentState,
+        neighbours: &[Neighbour],
+        obstacles: &StaticObstacles,
+        moving: &[MovingObstacle],
+        dt: f64,
+    ) -> Result<(Command, PlanReport), PlanError> {
+        agent.validate()?;
+        check_dt(dt)?;
+        check_others(neighbours, moving)?;
+        let rule = self.config.speed_rule.rule(agent.max_speed, dt)?;
+        let mut report = PlanReport::default();
+        let cell = match self.cell(agent, neighbours, obstacles, moving) {
+            Ok(cell) => cell,
+            Err(e) => {
+                report.fallback = Some(Fallback::NoCell(e));
+                return Ok((Command::Brake, report));
+            }
+        };
+        if cell.polygon.is_degenerate() {
+            report.fallback = Some(Fallback::DegenerateCell);
+            report.cell = cell.polygon;
+            return Ok((Command::Brake, report));
+        }
+        let target = self.target(agent, &cell, neighbours, moving, &rule, &mut report)?;
+        report.target = target;
+        let command = match (target, self.config.dynamics) {
+            (None, _) => Command::Brake,
+            (Some(q), DynamicsKind::Single) => Command::Velocity(single_integrator_velocity(
+                agent.position,
+                q,
+                &rule,
+                &cell,
+                dt,
+            )),
+            (Some(q), DynamicsKind::Double) => {
+                match self.double_integrator_accel(agent, &cell, q, dt, &mut report) {
+                    Some(u) => Command::Acceleration(u),
+                    None => {
+                        report.fallback.get_or_insert(Fallback::NoSafePlan);
+                        Command::Brake
+                    }
+                }
+            }
+        };
+        report.cell = cell.polygon;
+        Ok((command, report))
+    }
+}

@@ -1,0 +1,104 @@
+//! Planning is allocation-free in the steady state: after a first pass over a sequence of inputs
+//! has sized the planner's buffers, a second pass over the same inputs allocates nothing (counted
+//! by a global allocator that wraps the system one).
+#![allow(clippy::unwrap_used, clippy::expect_used, unsafe_code)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use vrvo_geometry::DVec2;
+use vrvo_planner::{
+    AgentState, DynamicsKind, Neighbour, Orca, OrcaConfig, Planner, StaticObstacles, VRvo,
+    VRvoConfig,
+};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards to the system allocator; only counts calls.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// An agent in a crowd: 20 neighbours on two rings, moving.
+fn crowd() -> (AgentState, Vec<Neighbour>) {
+    let agent = AgentState {
+        position: DVec2::ZERO,
+        velocity: DVec2::new(1.0, 0.2),
+        radius: 0.25,
+        max_speed: 2.0,
+        max_accel: 1.0,
+        goal: DVec2::new(8.0, 1.0),
+    };
+    let nbs = (0..20)
+        .map(|k| {
+            let ring = if k % 2 == 0 { 0.9 } else { 1.7 };
+            let u = DVec2::from_angle(k as f64 * 0.7);
+            Neighbour {
+                position: ring * u,
+                velocity: -0.8 * u.perp(),
+                radius: 0.25,
+                max_accel: 1.0,
+            }
+        })
+        .collect();
+    (agent, nbs)
+}
+
+fn allocations_of(planner: &mut dyn Planner) -> usize {
+    let (agent, nbs) = crowd();
+    let obstacles = StaticObstacles::from_polygons(&[vec![
+        DVec2::new(3.0, -1.0),
+        DVec2::new(4.0, -1.0),
+        DVec2::new(4.0, 1.0),
+        DVec2::new(3.0, 1.0),
+    ]])
+    .unwrap();
+    let pass = |planner: &mut dyn Planner| {
+        for k in 0..100 {
+            let mut a = agent;
+            a.velocity = DVec2::from_angle(k as f64 * 0.1) * 1.2;
+            let (_, report) = planner.plan(&a, &nbs, &obstacles, &[], 0.1).unwrap();
+            std::hint::black_box(report);
+        }
+    };
+    pass(planner);
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    pass(planner);
+    ALLOCATIONS.load(Ordering::Relaxed) - before
+}
+
+#[test]
+fn vrvo_and_orca_plan_without_allocating_in_the_steady_state() {
+    for dynamics in [DynamicsKind::Single, DynamicsKind::Double] {
+        let mut v = VRvo::new(VRvoConfig {
+            dynamics,
+            ..VRvoConfig::default()
+        })
+        .unwrap();
+        assert_eq!(allocations_of(&mut v), 0, "V-RVO {dynamics:?}");
+        let mut o = Orca::new(OrcaConfig {
+            dynamics,
+            ..OrcaConfig::default()
+        })
+        .unwrap();
+        assert_eq!(allocations_of(&mut o), 0, "ORCA {dynamics:?}");
+    }
+}

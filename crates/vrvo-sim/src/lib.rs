@@ -1,0 +1,24 @@
+#![doc = include_str!("../README.md")]
+
+mod agent;
+mod error;
+mod grid;
+mod metrics;
+mod monitor;
+mod moving;
+mod scenario;
+mod world;
+
+pub use agent::{make_planner, orca_config, vrvo_config};
+pub use error::SimError;
+pub use metrics::Metrics;
+pub use monitor::{
+    check_pair, obstacle_clearance, PairCheck, COLLISION_TOLERANCE, FAULT_SPEED, OBSTACLE_SAMPLES,
+};
+pub use moving::{MovingObstacleState, WAYPOINT_TOLERANCE};
+pub use world::{fallback_name, AgentId, AgentView, Other, SimEvent, World, WorldConfig};
+
+pub use vrvo_scenario::{AgentSpec, DynamicsKind, Motion, MovingObstacleSpec, PlannerKind};
+
+/// `glam`'s double-precision vector, re-exported.
+pub use glam::DVec2;

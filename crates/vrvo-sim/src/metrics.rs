@@ -1,0 +1,66 @@
+//! The figures of a run.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+/// What a run measured. Written by the CLI as `metrics.json`. Lengths in m, times in s, speeds in
+/// m/s; `None` is written as `null`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Metrics {
+    /// Scenario name.
+    pub scenario: String,
+    /// Planner of the agents (`vrvo`, `orca`, `bvc`, `none`), or `mixed`.
+    pub planner: String,
+    /// Dynamics of the agents (`single`, `double`), or `mixed`.
+    pub dynamics: String,
+    /// Number of agents at the end.
+    pub agents: usize,
+    /// Steps run.
+    pub steps: u64,
+    /// Simulated time (s).
+    pub sim_time_s: f64,
+    /// Whether every agent is within the goal tolerance at the end.
+    pub all_arrived: bool,
+    /// Agents within the goal tolerance at the end.
+    pub arrived: usize,
+    /// Time at which the last agent first reached its goal, when all have (s).
+    pub makespan_s: Option<f64>,
+    /// Agent–agent pair-steps whose clearance fell below `-1e-9` m at some instant.
+    pub collisions: u64,
+    /// Distinct agent pairs that collided.
+    pub colliding_pairs: usize,
+    /// Collisions (with agents or moving obstacles) in which a planning agent moved towards the
+    /// other at the first instant of contact. Passive safety says these are zero.
+    pub at_fault_collisions: u64,
+    /// Agent–static-obstacle pair-steps below `-1e-9` m clearance.
+    pub obstacle_collisions: u64,
+    /// Agent–moving-obstacle pair-steps below `-1e-9` m clearance.
+    pub moving_obstacle_collisions: u64,
+    /// Least agent–agent clearance `|p_i - p_j| - R_i - R_j` over the run, over the pairs the
+    /// monitor checked (those that could touch within a step) (m).
+    pub min_clearance_m: Option<f64>,
+    /// Least clearance to a static or moving obstacle (m).
+    pub min_obstacle_clearance_m: Option<f64>,
+    /// Deadlocks detected (deadlock resolution).
+    pub deadlocks_detected: u64,
+    /// Swaps completed (deadlock resolution).
+    pub swaps_completed: u64,
+    /// Agent-steps in which a planner used a fallback.
+    pub fallbacks: u64,
+    /// The fallbacks by kind.
+    pub fallbacks_by_kind: BTreeMap<String, u64>,
+    /// Mean path length of the agents (m).
+    pub mean_path_length_m: f64,
+    /// Mean speed: total path length over agent time (m/s).
+    pub mean_speed_mps: f64,
+    /// Mean over agents of path length over start-to-goal distance (agents whose goal is their
+    /// start are left out).
+    pub path_length_ratio: Option<f64>,
+    /// Planning time per agent-step (µs): the wall time of the planner calls alone.
+    pub us_per_agent_step: f64,
+    /// Planning threads.
+    pub threads: usize,
+    /// Whether the run was stopped before its end (set by the CLI).
+    pub interrupted: bool,
+}
