@@ -1,0 +1,55 @@
+#![doc = include_str!("../README.md")]
+
+mod atomic;
+mod error;
+mod event;
+mod palette;
+mod plot;
+mod recording;
+mod replay;
+mod tables;
+
+use std::io::Write;
+use std::path::Path;
+
+use serde::Serialize;
+
+pub use error::OutputError;
+pub use event::{Event, EventKind};
+pub use palette::{agent_colour, COLLISION_COLOUR, OBSTACLE_COLOUR, PALETTE};
+pub use plot::write_svg_plot;
+pub use recording::{
+    AgentFrame, AgentInfo, Collider, Collision, Frame, Mode, MovingObstacleFrame, Recording,
+    RecordingError, MIN_EXTENT,
+};
+pub use replay::{
+    write_replay_html, REPLAY_FLASH_SECONDS, REPLAY_MARGIN_PX, REPLAY_TOOLBAR_PX,
+    REPLAY_TRAIL_FRAMES,
+};
+pub use tables::{
+    format_number, format_time, write_events_csv, write_trajectory_csv, EVENTS_HEADER,
+    TRAJECTORY_HEADER,
+};
+
+/// `glam`'s double-precision vector, re-exported so users need not depend on the same glam.
+pub use glam::DVec2;
+
+/// Writes `value` as pretty-printed JSON (two-space indents, a final newline), for `metrics.json`
+/// and `compare.json`.
+///
+/// Like every writer of this crate it writes atomically: the text goes to a temporary file in the
+/// same directory, which is synced and then renamed over `path`, so an interrupted run leaves the
+/// old file or none, never half a file. The directory must exist. Non-finite numbers are written as
+/// `null`, as `serde_json` does.
+///
+/// # Errors
+/// [`OutputError::Json`] if `value` cannot be encoded, otherwise an I/O error.
+pub fn write_json(path: impl AsRef<Path>, value: &impl Serialize) -> Result<(), OutputError> {
+    let path = path.as_ref();
+    let mut text = serde_json::to_string_pretty(value).map_err(|source| OutputError::Json {
+        path: path.to_owned(),
+        source,
+    })?;
+    text.push('\n');
+    atomic::write_atomically(path, |out| Ok(out.write_all(text.as_bytes())?))
+}

@@ -1,0 +1,486 @@
+//! The recording of one run: what the writers take, in plain data.
+
+use std::collections::{HashMap, HashSet};
+use std::fmt;
+
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
+
+/// The smallest width and height (m) of [`Recording::extent`], so a recording of one agent standing
+/// still still has a visible scale.
+pub const MIN_EXTENT: f64 = 1.0;
+
+/// One run, as the writers see it: the scene, the agents and one [`Frame`] per recorded step.
+///
+/// Agents are identified by [`AgentInfo::id`], not by their place in a list: a frame lists the
+/// agents present at that step ([`Frame::agents`], each with its `id`), so agents can join or leave
+/// between frames. An agent absent from a frame is not in the scene at that step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Recording {
+    /// The scenario's name (the `name` of its file).
+    pub scenario: String,
+    /// The planner's name, for example `"vrvo"` or `"orca"`.
+    pub planner: String,
+    /// The dynamics' name, for example `"single_integrator"`.
+    pub dynamics: String,
+    /// The simulation time step (s).
+    pub dt: f64,
+    /// The static obstacles: one polygon each, vertices (m) in order (counter-clockwise in
+    /// scenario files), the last vertex joined back to the first.
+    pub obstacles: Vec<Vec<DVec2>>,
+    /// Every agent that appears in any frame, each once.
+    pub agents: Vec<AgentInfo>,
+    /// The recorded frames in time order; the first one (step 0) is the initial state.
+    pub frames: Vec<Frame>,
+    /// The collisions of the run, in time order.
+    pub collisions: Vec<Collision>,
+}
+
+/// What does not change about an agent during a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AgentInfo {
+    /// The agent's identifier, unique in the recording (agents are numbered from 0 in scenario
+    /// files).
+    pub id: usize,
+    /// The agent's radius (m).
+    pub radius: f64,
+    /// Where the agent starts (m).
+    pub start: DVec2,
+    /// Where the agent is going (m).
+    pub goal: DVec2,
+    /// The agent's colour: an index into [`crate::PALETTE`], taken modulo its length.
+    pub colour: usize,
+}
+
+/// The state of the scene at one recorded step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Frame {
+    /// The simulation step (0 for the initial state).
+    pub step: u64,
+    /// The simulation time (s), usually `step * dt`.
+    pub time: f64,
+    /// The agents present at this step, each once, in the order the CSV lists them.
+    pub agents: Vec<AgentFrame>,
+    /// The moving obstacles at this step. An obstacle's place in this list is its identity (the
+    /// index a [`Collider::MovingObstacle`] names), the same in every frame.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub moving_obstacles: Vec<MovingObstacleFrame>,
+}
+
+/// The state of one agent at one recorded step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AgentFrame {
+    /// The agent's [`AgentInfo::id`].
+    pub id: usize,
+    /// The agent's centre (m).
+    pub position: DVec2,
+    /// The agent's velocity (m/s).
+    pub velocity: DVec2,
+    /// The cell (buffered Voronoi cell, a convex polygon with vertices in m) the planner used at
+    /// this step, if it used one and the run recorded it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cell: Option<Vec<DVec2>>,
+    /// The agent's planner mode at this step, if the planner has modes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mode: Option<Mode>,
+}
+
+/// A planner mode of V-RVO's deadlock handling. Serialised as `"default"`, `"hold"` or
+/// `"deadlock"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// Moving towards the goal.
+    Default,
+    /// Holding position to let a partner pass.
+    Hold,
+    /// Resolving a detected deadlock.
+    Deadlock,
+}
+
+impl Mode {
+    /// The mode's name as written in files: `"default"`, `"hold"` or `"deadlock"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Mode::Default => "default",
+            Mode::Hold => "hold",
+            Mode::Deadlock => "deadlock",
+        }
+    }
+}
+
+impl fmt::Display for Mode {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// A moving obstacle (a disc) at one recorded step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MovingObstacleFrame {
+    /// The obstacle's centre (m).
+    pub position: DVec2,
+    /// The obstacle's radius (m).
+    pub radius: f64,
+}
+
+/// What an agent collided with.
+///
+/// Serialised as `{"agent": 3}`, `{"static_obstacle": 1}` or `{"moving_obstacle": 0}`; displayed
+/// (and written in the `other` column of the events CSV) as `3`, `static:1` or `moving:0`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Collider {
+    /// Another agent, by its [`AgentInfo::id`].
+    Agent(usize),
+    /// A static obstacle, by its index in [`Recording::obstacles`].
+    StaticObstacle(usize),
+    /// A moving obstacle, by its index in [`Frame::moving_obstacles`].
+    MovingObstacle(usize),
+}
+
+impl fmt::Display for Collider {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Collider::Agent(id) => write!(f, "{id}"),
+            Collider::StaticObstacle(index) => write!(f, "static:{index}"),
+            Collider::MovingObstacle(index) => write!(f, "moving:{index}"),
+        }
+    }
+}
+
+/// A contact found during a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Collision {
+    /// The step at which the contact was found.
+    pub step: u64,
+    /// The time of that step (s).
+    pub time: f64,
+    /// The agent in contact, by its [`AgentInfo::id`].
+    pub agent: usize,
+    /// What it touched.
+    pub other: Collider,
+    /// Where the contact is (m): a point between the two shapes.
+    pub position: DVec2,
+    /// The clearance (m): the distance between the two shapes, negative when they overlap.
+    pub clearance: f64,
+}
+
+/// Why a [`Recording`] cannot be written: its parts do not fit together.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum RecordingError {
+    /// Two entries of [`Recording::agents`] have the same id.
+    #[error("agent {id} is listed twice in the recording's agents")]
+    DuplicateAgent {
+        /// The repeated id.
+        id: usize,
+    },
+    /// A frame names an agent that [`Recording::agents`] does not list.
+    #[error("step {step}: agent {id} is not in the recording's agents")]
+    UnknownAgent {
+        /// The frame's step.
+        step: u64,
+        /// The unknown id.
+        id: usize,
+    },
+    /// A frame lists the same agent twice.
+    #[error("step {step}: agent {id} appears twice in the frame")]
+    AgentTwiceInFrame {
+        /// The frame's step.
+        step: u64,
+        /// The repeated id.
+        id: usize,
+    },
+    /// A collision names an agent or static obstacle that the recording does not have.
+    #[error("the collision at step {step} names {what}, which the recording does not have")]
+    UnknownCollider {
+        /// The collision's step.
+        step: u64,
+        /// What it names, for example `agent 7` or `static obstacle 2`.
+        what: String,
+    },
+}
+
+impl Recording {
+    /// Checks that the parts fit together: agent ids are unique, every frame lists only known
+    /// agents and each at most once, and collisions name known agents and static obstacles.
+    /// Every writer of a recording checks this first.
+    pub fn validate(&self) -> Result<(), RecordingError> {
+        let mut known = HashSet::with_capacity(self.agents.len());
+        for agent in &self.agents {
+            if !known.insert(agent.id) {
+                return Err(RecordingError::DuplicateAgent { id: agent.id });
+            }
+        }
+        let mut seen = HashSet::new();
+        for frame in &self.frames {
+            seen.clear();
+            for state in &frame.agents {
+                if !known.contains(&state.id) {
+                    return Err(RecordingError::UnknownAgent {
+                        step: frame.step,
+                        id: state.id,
+                    });
+                }
+                if !seen.insert(state.id) {
+                    return Err(RecordingError::AgentTwiceInFrame {
+                        step: frame.step,
+                        id: state.id,
+                    });
+                }
+            }
+        }
+        for collision in &self.collisions {
+            let unknown = |what: String| RecordingError::UnknownCollider {
+                step: collision.step,
+                what,
+            };
+            if !known.contains(&collision.agent) {
+                return Err(unknown(format!("agent {}", collision.agent)));
+            }
+            match collision.other {
+                Collider::Agent(id) if !known.contains(&id) => {
+                    return Err(unknown(format!("agent {id}")));
+                }
+                Collider::StaticObstacle(index) if index >= self.obstacles.len() => {
+                    return Err(unknown(format!("static obstacle {index}")));
+                }
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// The agents by id.
+    pub(crate) fn agents_by_id(&self) -> HashMap<usize, &AgentInfo> {
+        self.agents.iter().map(|a| (a.id, a)).collect()
+    }
+
+    /// The region the plot and the replay show, as `(min, max)` corners (m): the smallest
+    /// axis-aligned box that holds every agent's disc at its start, its goal and every recorded
+    /// position, every moving obstacle's disc in every frame and every static obstacle vertex,
+    /// widened about its centre to at least [`MIN_EXTENT`] in each direction. Cells and collision
+    /// points do not count. Non-finite numbers are left out; with nothing left it is
+    /// `(-1, -1)`–`(1, 1)`.
+    pub fn extent(&self) -> (DVec2, DVec2) {
+        let mut min = DVec2::splat(f64::INFINITY);
+        let mut max = DVec2::splat(f64::NEG_INFINITY);
+        let mut add = |centre: DVec2, radius: f64| {
+            let radius = if radius.is_finite() {
+                radius.max(0.0)
+            } else {
+                0.0
+            };
+            if centre.is_finite() {
+                min = min.min(centre - radius);
+                max = max.max(centre + radius);
+            }
+        };
+        let radii: HashMap<usize, f64> = self.agents.iter().map(|a| (a.id, a.radius)).collect();
+        for agent in &self.agents {
+            add(agent.start, agent.radius);
+            add(agent.goal, agent.radius);
+        }
+        for frame in &self.frames {
+            for state in &frame.agents {
+                add(state.position, radii.get(&state.id).copied().unwrap_or(0.0));
+            }
+            for obstacle in &frame.moving_obstacles {
+                add(obstacle.position, obstacle.radius);
+            }
+        }
+        for vertex in self.obstacles.iter().flatten() {
+            add(*vertex, 0.0);
+        }
+        if min.x > max.x || min.y > max.y {
+            return (DVec2::splat(-1.0), DVec2::splat(1.0));
+        }
+        let centre = (min + max) / 2.0;
+        let half = ((max - min) / 2.0).max(DVec2::splat(MIN_EXTENT / 2.0));
+        (centre - half, centre + half)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn agent(id: usize) -> AgentInfo {
+        AgentInfo {
+            id,
+            radius: 0.5,
+            start: DVec2::ZERO,
+            goal: DVec2::new(4.0, 0.0),
+            colour: id,
+        }
+    }
+
+    fn state(id: usize, x: f64) -> AgentFrame {
+        AgentFrame {
+            id,
+            position: DVec2::new(x, 0.0),
+            velocity: DVec2::ZERO,
+            cell: None,
+            mode: None,
+        }
+    }
+
+    fn recording(agents: Vec<AgentInfo>, frames: Vec<Vec<AgentFrame>>) -> Recording {
+        Recording {
+            scenario: "s".into(),
+            planner: "p".into(),
+            dynamics: "d".into(),
+            dt: 0.1,
+            obstacles: vec![],
+            agents,
+            frames: frames
+                .into_iter()
+                .enumerate()
+                .map(|(k, agents)| Frame {
+                    step: k as u64,
+                    time: k as f64 * 0.1,
+                    agents,
+                    moving_obstacles: vec![],
+                })
+                .collect(),
+            collisions: vec![],
+        }
+    }
+
+    #[test]
+    fn agents_may_join_and_leave_between_frames() {
+        let r = recording(
+            vec![agent(0), agent(1)],
+            vec![
+                vec![state(0, 0.0)],
+                vec![state(0, 0.1), state(1, 2.0)],
+                vec![state(1, 2.1)],
+            ],
+        );
+        assert_eq!(r.validate(), Ok(()));
+    }
+
+    #[test]
+    fn duplicate_agent_ids_are_rejected() {
+        let r = recording(vec![agent(3), agent(3)], vec![]);
+        assert_eq!(r.validate(), Err(RecordingError::DuplicateAgent { id: 3 }));
+    }
+
+    #[test]
+    fn frame_with_unknown_agent_is_rejected() {
+        let r = recording(
+            vec![agent(0)],
+            vec![vec![state(0, 0.0)], vec![state(5, 0.0)]],
+        );
+        assert_eq!(
+            r.validate(),
+            Err(RecordingError::UnknownAgent { step: 1, id: 5 })
+        );
+    }
+
+    #[test]
+    fn agent_twice_in_a_frame_is_rejected() {
+        let r = recording(vec![agent(0)], vec![vec![state(0, 0.0), state(0, 1.0)]]);
+        assert_eq!(
+            r.validate(),
+            Err(RecordingError::AgentTwiceInFrame { step: 0, id: 0 })
+        );
+    }
+
+    #[test]
+    fn collision_with_unknown_agent_or_obstacle_is_rejected() {
+        let mut r = recording(vec![agent(0), agent(1)], vec![vec![state(0, 0.0)]]);
+        let collision = |other| Collision {
+            step: 4,
+            time: 0.4,
+            agent: 0,
+            other,
+            position: DVec2::ZERO,
+            clearance: -0.01,
+        };
+        r.collisions = vec![collision(Collider::Agent(1))];
+        assert_eq!(r.validate(), Ok(()));
+        r.collisions = vec![collision(Collider::Agent(9))];
+        assert_eq!(
+            r.validate(),
+            Err(RecordingError::UnknownCollider {
+                step: 4,
+                what: "agent 9".into()
+            })
+        );
+        r.collisions = vec![collision(Collider::StaticObstacle(0))];
+        assert_eq!(
+            r.validate(),
+            Err(RecordingError::UnknownCollider {
+                step: 4,
+                what: "static obstacle 0".into()
+            })
+        );
+    }
+
+    #[test]
+    fn extent_holds_every_disc_and_obstacle() {
+        let mut r = recording(vec![agent(0)], vec![vec![state(0, -3.0)]]);
+        r.obstacles = vec![vec![
+            DVec2::new(1.0, 1.0),
+            DVec2::new(2.0, 1.0),
+            DVec2::new(2.0, 3.0),
+        ]];
+        // Start (0, 0) and goal (4, 0) with radius 0.5, position (-3, 0), obstacle up to y = 3.
+        let (min, max) = r.extent();
+        assert_eq!(min, DVec2::new(-3.5, -0.5));
+        assert_eq!(max, DVec2::new(4.5, 3.0));
+    }
+
+    #[test]
+    fn extent_of_an_empty_recording_is_the_unit_square_about_the_origin() {
+        let r = recording(vec![], vec![]);
+        assert_eq!(r.extent(), (DVec2::splat(-1.0), DVec2::splat(1.0)));
+    }
+
+    #[test]
+    fn extent_is_widened_to_the_minimum_and_ignores_non_finite_positions() {
+        let mut a = agent(0);
+        a.radius = 0.1;
+        a.goal = DVec2::ZERO;
+        let r = recording(
+            vec![a],
+            vec![vec![AgentFrame {
+                position: DVec2::new(f64::NAN, 1.0),
+                ..state(0, 0.0)
+            }]],
+        );
+        let (min, max) = r.extent();
+        assert_eq!(min, DVec2::splat(-MIN_EXTENT / 2.0));
+        assert_eq!(max, DVec2::splat(MIN_EXTENT / 2.0));
+    }
+
+    #[test]
+    fn mode_and_collider_serialise_as_documented() {
+        let json = serde_json::to_string(&[Mode::Default, Mode::Hold, Mode::Deadlock]).ok();
+        assert_eq!(json.as_deref(), Some(r#"["default","hold","deadlock"]"#));
+        let json = serde_json::to_string(&[
+            Collider::Agent(3),
+            Collider::StaticObstacle(1),
+            Collider::MovingObstacle(0),
+        ])
+        .ok();
+        assert_eq!(
+            json.as_deref(),
+            Some(r#"[{"agent":3},{"static_obstacle":1},{"moving_obstacle":0}]"#)
+        );
+        assert_eq!(Collider::StaticObstacle(1).to_string(), "static:1");
+        assert_eq!(Collider::MovingObstacle(0).to_string(), "moving:0");
+        assert_eq!(Collider::Agent(3).to_string(), "3");
+    }
+
+    #[test]
+    fn recording_round_trips_through_json() {
+        let mut r = recording(vec![agent(0)], vec![vec![state(0, 1.5)]]);
+        r.frames[0].agents[0].cell = Some(vec![DVec2::ZERO, DVec2::X, DVec2::Y]);
+        r.frames[0].agents[0].mode = Some(Mode::Hold);
+        let json = serde_json::to_string(&r).unwrap_or_default();
+        let back: Option<Recording> = serde_json::from_str(&json).ok();
+        assert_eq!(back, Some(r));
+    }
+}

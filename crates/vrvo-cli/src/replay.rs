@@ -1,0 +1,204 @@
+//! The self-contained HTML replay of a run.
+
+use std::io::Write;
+use std::path::Path;
+
+use glam::DVec2;
+use serde::Serialize;
+
+use crate::atomic::write_atomically;
+use crate::error::{Failure, OutputError};
+use crate::palette::{hex, COLLISION_COLOUR, OBSTACLE_COLOUR, PALETTE};
+use crate::recording::Recording;
+
+/// The height (CSS px) of the replay's control bar, above the canvas.
+pub const REPLAY_TOOLBAR_PX: f64 = 40.0;
+/// The smallest blank border (CSS px) between the replay's canvas edge and the scene.
+pub const REPLAY_MARGIN_PX: f64 = 20.0;
+/// How many past frames an agent's trail in the replay spans.
+pub const REPLAY_TRAIL_FRAMES: usize = 40;
+/// How long (s of simulation time) a collision flashes in the replay.
+pub const REPLAY_FLASH_SECONDS: f64 = 0.5;
+
+/// The page, with the placeholders [`TITLE_SLOT`] and [`DATA_SLOT`], each once.
+const TEMPLATE: &str = include_str!("replay.html");
+const TITLE_SLOT: &str = "__VRVO_TITLE__";
+const DATA_SLOT: &str = "__VRVO_DATA__";
+
+/// What the page's script reads.
+#[derive(Serialize)]
+struct ReplayData<'a> {
+    recording: &'a Recording,
+    view: View,
+    palette: Vec<String>,
+    collision_colour: String,
+    obstacle_colour: String,
+    constants: Constants,
+}
+
+#[derive(Serialize)]
+struct View {
+    min: DVec2,
+    max: DVec2,
+}
+
+#[derive(Serialize)]
+struct Constants {
+    toolbar_px: f64,
+    margin_px: f64,
+    trail_frames: usize,
+    flash_seconds: f64,
+    flash_dot_px: f64,
+    flash_ring_px: f64,
+    goal_cross_px: f64,
+}
+
+/// Writes a replay of a recording: one self-contained HTML file (no network access, no external
+/// script, style or font) with the recording embedded as JSON and a small player, written
+/// atomically (see [`crate::write_json`]).
+///
+/// The page has a control bar [`REPLAY_TOOLBAR_PX`] high with a play/pause button (`#play`), a
+/// frame slider (`#slider`), a speed selector (`#speed`, 0.25× to 4× real time), a checkbox to show
+/// the agents' cells when the recording has them (`#cells`) and the current time; below it a canvas
+/// (`#canvas`) filling the rest of the window. The canvas shows the static obstacles, the goals as
+/// crosses, the moving obstacles, the agents as discs of their radius in their colours with their
+/// last [`REPLAY_TRAIL_FRAMES`] positions as a trail, an outline for the `hold` (dashed) and
+/// `deadlock` modes, and a red flash for [`REPLAY_FLASH_SECONDS`] after each collision. It plays
+/// when opened; the space bar toggles playing.
+///
+/// World to screen: with the canvas `W` × `H` CSS px (the window's inner width, and its inner
+/// height less [`REPLAY_TOOLBAR_PX`]), `(min, max)` = [`Recording::extent`] and `c` its centre, the
+/// scale is `s = min((W − 2m) / (max.x − min.x), (H − 2m) / (max.y − min.y))` px/m with
+/// `m` = [`REPLAY_MARGIN_PX`], and the point `(x, y)` (m) is drawn at
+/// `(W/2 + (x − c.x)·s, REPLAY_TOOLBAR_PX + H/2 − (y − c.y)·s)` px from the window's top left
+/// corner, y up.
+///
+/// The page's address can carry `?frame=K` (show frame K, paused), `cells=1` (cells shown) and
+/// `speed=S` (one of the selector's values), and the hash `#test`, with which the page writes its
+/// state as JSON into the hidden `<pre id="status">`: `frame`, `frames`, `playing`, `cells`,
+/// `speed`, `canvas` (`[left, top, W, H]`), `dpr`, `scale`, `centre` and `errors`. Script errors are
+/// recorded in `errors` (and the status written) with or without `#test`.
+///
+/// # Errors
+/// [`OutputError::InvalidRecording`] if [`Recording::validate`] fails, otherwise an I/O error.
+pub fn write_replay_html(path: impl AsRef<Path>, recording: &Recording) -> Result<(), OutputError> {
+    let path = path.as_ref();
+    recording
+        .validate()
+        .map_err(|source| OutputError::InvalidRecording {
+            path: path.to_owned(),
+            source,
+        })?;
+    let page = replay_page(recording).map_err(|failure| failure.at(path.to_owned()))?;
+    write_atomically(path, |out| Ok(out.write_all(page.as_bytes())?))
+}
+
+/// The page's text.
+fn replay_page(recording: &Recording) -> Result<String, Failure> {
+    let (min, max) = recording.extent();
+    let data = ReplayData {
+        recording,
+        view: View { min, max },
+        palette: PALETTE.iter().map(|&c| hex(c)).collect(),
+        collision_colour: hex(COLLISION_COLOUR),
+        obstacle_colour: hex(OBSTACLE_COLOUR),
+        constants: Constants {
+            toolbar_px: REPLAY_TOOLBAR_PX,
+            margin_px: REPLAY_MARGIN_PX,
+            trail_frames: REPLAY_TRAIL_FRAMES,
+            flash_seconds: REPLAY_FLASH_SECONDS,
+            flash_dot_px: 6.0,
+            flash_ring_px: 14.0,
+            goal_cross_px: 6.0,
+        },
+    };
+    // Inside <script>, `</script>` or `<!--` in a string would end or confuse the element; JSON
+    // never has `<` outside strings, and `\u003c` reads back as `<`.
+    let json = serde_json::to_string(&data)?.replace('<', "\\u003c");
+    let (head, rest) = TEMPLATE
+        .split_once(TITLE_SLOT)
+        .ok_or_else(|| std::io::Error::other("the replay template has no title slot"))?;
+    let (middle, tail) = rest
+        .split_once(DATA_SLOT)
+        .ok_or_else(|| std::io::Error::other("the replay template has no data slot"))?;
+    let title = escape_html(&format!(
+        "{} ({}, {})",
+        recording.scenario, recording.planner, recording.dynamics
+    ));
+    Ok([head, &title, middle, &json, tail].concat())
+}
+
+/// Text made safe for HTML element content.
+fn escape_html(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn empty(name: &str) -> Recording {
+        Recording {
+            scenario: name.into(),
+            planner: "vrvo".into(),
+            dynamics: "single_integrator".into(),
+            dt: 0.1,
+            obstacles: vec![],
+            agents: vec![],
+            frames: vec![],
+            collisions: vec![],
+        }
+    }
+
+    #[test]
+    fn template_has_each_slot_once() {
+        assert_eq!(TEMPLATE.matches(TITLE_SLOT).count(), 1);
+        assert_eq!(TEMPLATE.matches(DATA_SLOT).count(), 1);
+    }
+
+    #[test]
+    fn script_closing_tag_in_a_name_cannot_end_the_data_script() {
+        let page = replay_page(&empty("evil</script><script>alert(1)</script><!--")).unwrap();
+        // The template's own scripts: the error hook, the data and the player.
+        assert_eq!(page.matches("</script>").count(), 3);
+        assert!(!page.contains("<!--"));
+        assert!(page.contains("evil\\u003c/script>"));
+        assert!(page.contains("<title>vrvo replay: evil&lt;/script&gt;"));
+    }
+
+    #[test]
+    fn embedded_data_reads_back_as_the_recording() {
+        let recording = empty("a <b> & \"c\"");
+        let page = replay_page(&recording).unwrap();
+        let start = page.find(r#"id="recording">"#).unwrap() + r#"id="recording">"#.len();
+        let end = start + page[start..].find("</script>").unwrap();
+        let data: serde_json::Value = serde_json::from_str(&page[start..end]).unwrap();
+        let back: Recording = serde_json::from_value(data["recording"].clone()).unwrap();
+        assert_eq!(back, recording);
+        assert_eq!(data["view"]["min"], serde_json::json!([-1.0, -1.0]));
+        assert_eq!(data["palette"][0], "#0072B2");
+    }
+
+    #[test]
+    fn page_loads_nothing_from_outside() {
+        let page = replay_page(&empty("x")).unwrap();
+        for needle in ["http:", "https:", "//", "src=", "<link", "@import", "url("] {
+            let found = page
+                .lines()
+                .filter(|l| !l.trim_start().starts_with("//"))
+                .any(|l| l.contains(needle));
+            assert!(!found, "the page contains {needle:?}");
+        }
+    }
+}
