@@ -99,6 +99,7 @@ mod tests {
         write_atomically(&path, |w| Ok(w.write_all(b"new")?)).unwrap();
         assert_eq!(fs::read_to_string(&path).unwrap(), "new");
         assert_eq!(entries(&dir), vec!["out.txt".to_string()]);
+        fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
@@ -115,6 +116,7 @@ mod tests {
         assert!(err.to_string().contains("out.txt"), "{err}");
         assert_eq!(fs::read_to_string(&path).unwrap(), "old");
         assert_eq!(entries(&dir), vec!["out.txt".to_string()]);
+        fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
@@ -124,6 +126,7 @@ mod tests {
         let err = write_atomically(&path, |w| Ok(w.write_all(b"x")?)).unwrap_err();
         assert!(matches!(err, OutputError::Io { .. }), "{err:?}");
         assert!(err.to_string().contains("no-such-dir"), "{err}");
+        fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

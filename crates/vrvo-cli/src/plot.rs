@@ -157,6 +157,8 @@ fn draw<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc("x (m)")
         .y_desc("y (m)")
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
         .light_line_style(RGBColor(235, 235, 235))
         .bold_line_style(RGBColor(215, 215, 215))
         .draw()?;
@@ -166,6 +168,9 @@ fn draw<DB: DrawingBackend>(
     let obstacle_fill = RGBColor(r, g, b);
     for polygon in &recording.obstacles {
         let vertices: Vec<(f64, f64)> = polygon.iter().filter_map(|&p| point(p)).collect();
+        if vertices.is_empty() {
+            continue;
+        }
         chart.draw_series(std::iter::once(Polygon::new(
             vertices,
             obstacle_fill.filled(),

@@ -51,6 +51,7 @@ struct Constants {
     flash_dot_px: f64,
     flash_ring_px: f64,
     goal_cross_px: f64,
+    tick_ms: f64,
 }
 
 /// Writes a replay of a recording: one self-contained HTML file (no network access, no external
@@ -73,8 +74,9 @@ struct Constants {
 /// `(W/2 + (x − c.x)·s, REPLAY_TOOLBAR_PX + H/2 − (y − c.y)·s)` px from the window's top left
 /// corner, y up.
 ///
-/// The page's address can carry `?frame=K` (show frame K, paused), `cells=1` (cells shown) and
-/// `speed=S` (one of the selector's values), and the hash `#test`, with which the page writes its
+/// The page's address can carry `?frame=K` (show frame K, paused), `cells=1` (cells shown),
+/// `speed=S` (one of the selector's values) and `canvas=WxH` (a canvas of `W` × `H` CSS px whatever
+/// the window's size, for screenshots), and the hash `#test`, with which the page writes its
 /// state as JSON into the hidden `<pre id="status">`: `frame`, `frames`, `playing`, `cells`,
 /// `speed`, `canvas` (`[left, top, W, H]`), `dpr`, `scale`, `centre` and `errors`. Script errors are
 /// recorded in `errors` (and the status written) with or without `#test`.
@@ -110,6 +112,7 @@ fn replay_page(recording: &Recording) -> Result<String, Failure> {
             flash_dot_px: 6.0,
             flash_ring_px: 14.0,
             goal_cross_px: 6.0,
+            tick_ms: 1000.0 / 60.0,
         },
     };
     // Inside <script>, `</script>` or `<!--` in a string would end or confuse the element; JSON

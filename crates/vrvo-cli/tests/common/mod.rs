@@ -1,0 +1,144 @@
+//! Recordings shared by the integration tests.
+
+#![allow(dead_code)]
+
+use vrvo_cli::{
+    AgentFrame, AgentInfo, Collider, Collision, DVec2, Frame, Mode, MovingObstacleFrame, Recording,
+};
+
+/// A fresh, empty directory for one test.
+pub fn fresh_dir(test: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("vrvo-cli-test-{test}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The names of the files in `dir`, sorted.
+pub fn file_names(dir: &std::path::Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+pub fn info(id: usize, radius: f64, start: DVec2, goal: DVec2, colour: usize) -> AgentInfo {
+    AgentInfo {
+        id,
+        radius,
+        start,
+        goal,
+        colour,
+    }
+}
+
+pub fn at(id: usize, position: DVec2, velocity: DVec2) -> AgentFrame {
+    AgentFrame {
+        id,
+        position,
+        velocity,
+        cell: None,
+        mode: None,
+    }
+}
+
+pub fn empty_recording() -> Recording {
+    Recording {
+        scenario: "empty".into(),
+        planner: "vrvo".into(),
+        dynamics: "single_integrator".into(),
+        dt: 0.1,
+        obstacles: vec![],
+        agents: vec![],
+        frames: vec![],
+        collisions: vec![],
+    }
+}
+
+/// Three agents on straight lines at constant velocity, `frames` frames of `dt` = 0.1 s: agent 0
+/// from (-4, 0) to the east at 1 m/s, agent 1 from (4, 1) to the west at 1 m/s, agent 2 from
+/// (0, -3) to the north at 0.5 m/s; radii 0.5, 0.4, 0.3; colours 0, 1, 2. A square obstacle at
+/// (1..2, -2..-1), a moving obstacle going from (-3, 3) east, cells around each agent and modes.
+pub fn three_agents(frames: usize) -> Recording {
+    let dt = 0.1;
+    let starts = [
+        DVec2::new(-4.0, 0.0),
+        DVec2::new(4.0, 1.0),
+        DVec2::new(0.0, -3.0),
+    ];
+    let velocities = [
+        DVec2::new(1.0, 0.0),
+        DVec2::new(-1.0, 0.0),
+        DVec2::new(0.0, 0.5),
+    ];
+    let radii = [0.5, 0.4, 0.3];
+    let goals = [
+        DVec2::new(4.0, 0.0),
+        DVec2::new(-4.0, 1.0),
+        DVec2::new(0.0, 3.0),
+    ];
+    let agents = (0..3)
+        .map(|i| info(i, radii[i], starts[i], goals[i], i))
+        .collect();
+    let frames = (0..frames)
+        .map(|k| {
+            let t = k as f64 * dt;
+            Frame {
+                step: k as u64,
+                time: t,
+                agents: (0..3)
+                    .map(|i| {
+                        let p = starts[i] + velocities[i] * t;
+                        AgentFrame {
+                            cell: Some(vec![
+                                p + DVec2::new(-1.0, -1.0),
+                                p + DVec2::new(1.0, -1.0),
+                                p + DVec2::new(1.0, 1.0),
+                                p + DVec2::new(-1.0, 1.0),
+                            ]),
+                            mode: Some(if i == 2 && k > 3 {
+                                Mode::Hold
+                            } else {
+                                Mode::Default
+                            }),
+                            ..at(i, p, velocities[i])
+                        }
+                    })
+                    .collect(),
+                moving_obstacles: vec![MovingObstacleFrame {
+                    position: DVec2::new(-3.0 + 0.8 * t, 3.0),
+                    radius: 0.3,
+                }],
+            }
+        })
+        .collect();
+    Recording {
+        scenario: "three".into(),
+        planner: "vrvo".into(),
+        dynamics: "single_integrator".into(),
+        dt,
+        obstacles: vec![vec![
+            DVec2::new(1.0, -2.0),
+            DVec2::new(2.0, -2.0),
+            DVec2::new(2.0, -1.0),
+            DVec2::new(1.0, -1.0),
+        ]],
+        agents,
+        frames,
+        collisions: vec![],
+    }
+}
+
+/// A collision of agent `agent` with agent `other` at `position`.
+pub fn collision(step: u64, agent: usize, other: usize, position: DVec2) -> Collision {
+    Collision {
+        step,
+        time: step as f64 * 0.1,
+        agent,
+        other: Collider::Agent(other),
+        position,
+        clearance: -0.02,
+    }
+}

@@ -1,0 +1,505 @@
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+//! The HTML replay in a real browser: headless Chromium loads the page, the test reads back the
+//! DOM (the page's status line) and the screenshot's pixels.
+//!
+//! Chromium must be installed (`apt-get install chromium`; `.ci/run` does it): without it these
+//! tests fail rather than pass silently. `CHROMIUM=/path/to/binary` overrides the search.
+
+mod common;
+
+use std::fs::{self, File};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+use common::*;
+use vrvo_cli::*;
+
+/// The browser window (px) for every run.
+const WINDOW: (u32, u32) = (800, 600);
+/// The fixed canvas (CSS px) asked for with `?canvas=WxH`; it fits below the toolbar in the window.
+const CANVAS: (f64, f64) = (760.0, 480.0);
+/// How long one browser run may take before the test gives up.
+const BROWSER_TIMEOUT: Duration = Duration::from_secs(90);
+
+/// One browser at a time: the machine has two cores.
+static BROWSER: Mutex<()> = Mutex::new(());
+
+fn chromium() -> PathBuf {
+    if let Some(path) = std::env::var_os("CHROMIUM") {
+        return PathBuf::from(path);
+    }
+    let names = ["chromium", "chromium-browser"];
+    let found = std::env::var_os("PATH").and_then(|paths| {
+        std::env::split_paths(&paths)
+            .flat_map(|dir| names.iter().map(move |n| dir.join(n)))
+            .find(|p| p.is_file())
+    });
+    found.unwrap_or_else(|| {
+        panic!(
+            "headless Chromium is needed for the replay tests but no `chromium` is on PATH: \
+             install it with `apt-get install -y chromium` (as .ci/run does), or set CHROMIUM"
+        )
+    })
+}
+
+/// What one page load gave.
+struct PageRun {
+    /// The page's `<pre id="status">` JSON.
+    status: serde_json::Value,
+    /// The screenshot, RGB, row-major.
+    pixels: Vec<[u8; 3]>,
+    width: u32,
+    height: u32,
+    elapsed: Duration,
+}
+
+impl PageRun {
+    fn pixel(&self, x: f64, y: f64) -> [u8; 3] {
+        let (x, y) = (x.round() as i64, y.round() as i64);
+        assert!(
+            (0..i64::from(self.width)).contains(&x) && (0..i64::from(self.height)).contains(&y),
+            "pixel ({x}, {y}) is outside the {}x{} screenshot",
+            self.width,
+            self.height
+        );
+        self.pixels[(y as usize) * self.width as usize + x as usize]
+    }
+
+    fn errors(&self) -> &Vec<serde_json::Value> {
+        self.status["errors"]
+            .as_array()
+            .expect("the status has an error list")
+    }
+}
+
+/// Loads `page` with `query` (and `#test`) in headless Chromium, for 3 s of virtual time, and
+/// returns the dumped status and the screenshot of the same load.
+fn load(page: &Path, query: &str) -> PageRun {
+    let _one_at_a_time = BROWSER.lock().unwrap_or_else(|e| e.into_inner());
+    let work = page
+        .parent()
+        .unwrap()
+        .join(format!("browser-{}", query.replace(['?', '&', '='], "_")));
+    let _ = fs::remove_dir_all(&work);
+    fs::create_dir_all(work.join("profile")).unwrap();
+    let screenshot = work.join("screenshot.png");
+    let dom = work.join("dom.html");
+    let log = work.join("stderr.txt");
+    let url = format!("file://{}{query}#test", page.display());
+
+    let started = Instant::now();
+    let mut child = Command::new(chromium())
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--hide-scrollbars",
+            "--force-device-scale-factor=1",
+            "--virtual-time-budget=3000",
+        ])
+        .arg(format!(
+            "--user-data-dir={}",
+            work.join("profile").display()
+        ))
+        .arg(format!("--window-size={},{}", WINDOW.0, WINDOW.1))
+        .arg(format!("--screenshot={}", screenshot.display()))
+        .arg("--dump-dom")
+        .arg(&url)
+        .stdin(Stdio::null())
+        .stdout(File::create(&dom).unwrap())
+        .stderr(File::create(&log).unwrap())
+        .spawn()
+        .unwrap_or_else(|e| panic!("cannot start {}: {e}", chromium().display()));
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if started.elapsed() > BROWSER_TIMEOUT {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!(
+                "chromium did not finish within {BROWSER_TIMEOUT:?}; see {}",
+                log.display()
+            );
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let elapsed = started.elapsed();
+    assert!(
+        status.success(),
+        "chromium failed ({status}): {}",
+        fs::read_to_string(&log).unwrap_or_default()
+    );
+
+    let dom = fs::read_to_string(&dom).unwrap();
+    let open = "<pre id=\"status\" hidden=\"\">";
+    let start = dom
+        .find(open)
+        .unwrap_or_else(|| panic!("no status element in the dumped DOM:\n{dom}"))
+        + open.len();
+    let end = start + dom[start..].find("</pre>").unwrap();
+    let text = dom[start..end]
+        .replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&quot;", "\"")
+        .replace("&amp;", "&");
+    let status: serde_json::Value = serde_json::from_str(&text)
+        .unwrap_or_else(|e| panic!("the status is not JSON ({e}): {text:?}"));
+
+    let decoder = png::Decoder::new(std::io::BufReader::new(File::open(&screenshot).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buffer = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buffer).unwrap();
+    let channels = match info.color_type {
+        png::ColorType::Rgb => 3,
+        png::ColorType::Rgba => 4,
+        other => panic!("unexpected screenshot colour type {other:?}"),
+    };
+    assert_eq!(info.bit_depth, png::BitDepth::Eight);
+    let pixels = buffer[..info.buffer_size()]
+        .chunks_exact(channels)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
+    PageRun {
+        status,
+        pixels,
+        width: info.width,
+        height: info.height,
+        elapsed,
+    }
+}
+
+/// The documented world-to-screen transform of the replay (see `write_replay_html`), for a canvas
+/// of `CANVAS` CSS px: computed here from the recording without the crate's help.
+struct Transform {
+    centre: DVec2,
+    scale: f64,
+}
+
+impl Transform {
+    fn of(recording: &Recording) -> Self {
+        let mut min = DVec2::splat(f64::INFINITY);
+        let mut max = DVec2::splat(f64::NEG_INFINITY);
+        let mut add = |p: DVec2, r: f64| {
+            min = min.min(p - r);
+            max = max.max(p + r);
+        };
+        for a in &recording.agents {
+            add(a.start, a.radius);
+            add(a.goal, a.radius);
+        }
+        for f in &recording.frames {
+            for s in &f.agents {
+                add(s.position, recording.agents[s.id].radius);
+            }
+        }
+        for v in recording.obstacles.iter().flatten() {
+            add(*v, 0.0);
+        }
+        let span = max - min;
+        let m = REPLAY_MARGIN_PX;
+        Transform {
+            centre: (min + max) / 2.0,
+            scale: ((CANVAS.0 - 2.0 * m) / span.x).min((CANVAS.1 - 2.0 * m) / span.y),
+        }
+    }
+
+    /// The window pixel (px) at which the world point `p` (m) is drawn.
+    fn screen(&self, p: DVec2) -> (f64, f64) {
+        (
+            CANVAS.0 / 2.0 + (p.x - self.centre.x) * self.scale,
+            REPLAY_TOOLBAR_PX + CANVAS.1 / 2.0 - (p.y - self.centre.y) * self.scale,
+        )
+    }
+}
+
+/// The frame the tests look at.
+const K: usize = 12;
+
+/// Three agents of radius 0.5 m on straight lines over 21 frames, far apart at frame K: agent 0
+/// (blue) from (-4, -2) going east at 0.5 m/s, agent 1 (orange) from (4, -2) going west at
+/// 0.5 m/s, agent 2 (green) from (0, 3) going south at 1 m/s; a static obstacle; a collision at
+/// frame K at (-3, 2.5), away from everything.
+fn scene() -> Recording {
+    let starts = [
+        DVec2::new(-4.0, -2.0),
+        DVec2::new(4.0, -2.0),
+        DVec2::new(0.0, 3.0),
+    ];
+    let velocities = [
+        DVec2::new(0.5, 0.0),
+        DVec2::new(-0.5, 0.0),
+        DVec2::new(0.0, -1.0),
+    ];
+    let mut recording = empty_recording();
+    recording.scenario = "browser".into();
+    recording.agents = (0..3)
+        .map(|i| info(i, 0.5, starts[i], starts[i] + velocities[i] * 4.0, i))
+        .collect();
+    recording.frames = (0..=20)
+        .map(|k| {
+            let t = k as f64 * 0.1;
+            Frame {
+                step: k as u64,
+                time: t,
+                agents: (0..3)
+                    .map(|i| at(i, starts[i] + velocities[i] * t, velocities[i]))
+                    .collect(),
+                moving_obstacles: vec![],
+            }
+        })
+        .collect();
+    recording.obstacles = vec![vec![
+        DVec2::new(2.5, 1.5),
+        DVec2::new(4.0, 1.5),
+        DVec2::new(4.0, 3.0),
+        DVec2::new(2.5, 3.0),
+    ]];
+    recording.collisions = vec![Collision {
+        step: K as u64,
+        time: K as f64 * 0.1,
+        agent: 0,
+        other: Collider::StaticObstacle(0),
+        position: DVec2::new(-3.0, 2.5),
+        clearance: -0.01,
+    }];
+    recording
+}
+
+fn write_page(test: &str, recording: &Recording) -> (PathBuf, PathBuf) {
+    let dir = fresh_dir(test);
+    let page = dir.join("replay.html");
+    write_replay_html(&page, recording).unwrap();
+    (dir, page)
+}
+
+fn close(actual: [u8; 3], expected: [u8; 3]) -> bool {
+    actual
+        .iter()
+        .zip(expected)
+        .all(|(&a, e)| a.abs_diff(e) <= 2)
+}
+
+fn numbers(value: &serde_json::Value) -> Vec<f64> {
+    value
+        .as_array()
+        .unwrap_or_else(|| panic!("not a list: {value}"))
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect()
+}
+
+const WHITE: [u8; 3] = [255, 255, 255];
+
+#[test]
+fn replay_at_frame_k_draws_each_agent_in_its_colour_where_the_transform_puts_it() {
+    let recording = scene();
+    let (dir, page) = write_page("browser-frame", &recording);
+    let run = load(
+        &page,
+        &format!("?frame={K}&canvas={}x{}", CANVAS.0, CANVAS.1),
+    );
+    eprintln!("chromium took {:?}", run.elapsed);
+
+    assert_eq!(
+        run.errors(),
+        &Vec::<serde_json::Value>::new(),
+        "script errors"
+    );
+    assert_eq!(run.status["frame"], K);
+    assert_eq!(run.status["frames"], 21);
+    assert_eq!(run.status["playing"], false);
+    assert_eq!(run.status["dpr"], 1);
+    assert_eq!(
+        numbers(&run.status["canvas"]),
+        vec![0.0, REPLAY_TOOLBAR_PX, CANVAS.0, CANVAS.1]
+    );
+    let transform = Transform::of(&recording);
+    let scale = run.status["scale"].as_f64().unwrap();
+    assert!(
+        (scale - transform.scale).abs() < 1e-9,
+        "{scale} vs {}",
+        transform.scale
+    );
+    assert_eq!(
+        numbers(&run.status["centre"]),
+        vec![transform.centre.x, transform.centre.y]
+    );
+    assert_eq!((run.width, run.height), WINDOW);
+
+    let radius_px = 0.5 * transform.scale;
+    assert!(
+        radius_px > 10.0,
+        "discs large enough to sample: {radius_px} px"
+    );
+    for state in &recording.frames[K].agents {
+        let colour = agent_colour(recording.agents[state.id].colour);
+        let (x, y) = transform.screen(state.position);
+        // The centre and points well inside the disc, off the trail through its centre.
+        for (dx, dy) in [
+            (0.0, 0.0),
+            (0.0, 0.6),
+            (0.0, -0.6),
+            (-0.6, 0.4),
+            (0.6, -0.4),
+        ] {
+            let p = run.pixel(x + dx * radius_px, y + dy * radius_px);
+            assert!(
+                close(p, colour),
+                "agent {} at ({x:.1}, {y:.1}) + ({dx}, {dy}) r: {p:?}, expected {colour:?}",
+                state.id
+            );
+        }
+        // Just outside the disc, across the direction of motion: background.
+        let across = if state.velocity.x != 0.0 {
+            (0.0, 1.4)
+        } else {
+            (1.4, 0.0)
+        };
+        let p = run.pixel(x + across.0 * radius_px, y + across.1 * radius_px);
+        assert_eq!(p, WHITE, "beside agent {}", state.id);
+        // Where the agent was at frame 0 there is only its trail, no disc.
+        let (x0, y0) = transform.screen(recording.frames[0].agents[state.id].position);
+        let p = run.pixel(
+            x0 + across.0 * 0.6 * radius_px,
+            y0 + across.1 * 0.6 * radius_px,
+        );
+        assert_eq!(p, WHITE, "agent {}'s start at frame {K}", state.id);
+    }
+
+    // The collision at frame K flashes red; the obstacle is grey; empty ground is white.
+    let (x, y) = transform.screen(recording.collisions[0].position);
+    assert!(
+        close(run.pixel(x, y), COLLISION_COLOUR),
+        "{:?}",
+        run.pixel(x, y)
+    );
+    let (x, y) = transform.screen(DVec2::new(3.25, 2.25));
+    assert!(
+        close(run.pixel(x, y), OBSTACLE_COLOUR),
+        "{:?}",
+        run.pixel(x, y)
+    );
+    for p in [
+        DVec2::new(-2.0, 1.0),
+        DVec2::new(2.0, 0.5),
+        DVec2::new(0.0, -2.2),
+    ] {
+        let (x, y) = transform.screen(p);
+        assert_eq!(run.pixel(x, y), WHITE, "ground at {p}");
+    }
+    // Below the fixed canvas the page is blank.
+    assert_eq!(run.pixel(400.0, REPLAY_TOOLBAR_PX + CANVAS.1 + 20.0), WHITE);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn replay_plays_when_opened_and_honours_the_speed() {
+    let recording = scene();
+    let (dir, page) = write_page("browser-play", &recording);
+    // 3 s of virtual time at 1x covers the 2 s recording: it ends on the last frame, paused.
+    let run = load(&page, "");
+    assert_eq!(
+        run.errors(),
+        &Vec::<serde_json::Value>::new(),
+        "script errors"
+    );
+    assert_eq!(run.status["frame"], 20);
+    assert_eq!(run.status["playing"], false);
+    // At 0.25x, 3 s show 0.75 s of the run: somewhere in the middle, still playing.
+    let run = load(&page, "?speed=0.25");
+    assert_eq!(
+        run.errors(),
+        &Vec::<serde_json::Value>::new(),
+        "script errors"
+    );
+    assert_eq!(run.status["speed"], 0.25);
+    let frame = run.status["frame"].as_u64().unwrap();
+    assert!(
+        (3..=9).contains(&frame),
+        "frame {frame} after 0.75 s of simulated time"
+    );
+    assert_eq!(run.status["playing"], true);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn replay_of_an_empty_recording_shows_nothing_and_raises_no_error() {
+    let (dir, page) = write_page("browser-empty", &empty_recording());
+    let run = load(&page, "?frame=3&cells=1");
+    assert_eq!(
+        run.errors(),
+        &Vec::<serde_json::Value>::new(),
+        "script errors"
+    );
+    assert_eq!(run.status["frames"], 0);
+    assert_eq!(run.status["frame"], 0);
+    // The canvas, below the toolbar (whose checkbox and slider are blue).
+    let agent_coloured = run.pixels[(REPLAY_TOOLBAR_PX as usize + 1) * WINDOW.0 as usize..]
+        .iter()
+        .filter(|p| PALETTE.iter().any(|c| close(**p, *c)))
+        .count();
+    assert_eq!(agent_coloured, 0);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn replay_draws_cells_only_when_asked_and_copes_with_agents_without_cells() {
+    let mut recording = scene();
+    // Agent 0 has a cell at frame K, a square of 3 m around it; the others have none.
+    let p = recording.frames[K].agents[0].position;
+    recording.frames[K].agents[0].cell = Some(vec![
+        p + DVec2::new(-1.5, -1.5),
+        p + DVec2::new(1.5, -1.5),
+        p + DVec2::new(1.5, 1.5),
+        p + DVec2::new(-1.5, 1.5),
+    ]);
+    let (dir, page) = write_page("browser-cells", &recording);
+    let transform = Transform::of(&recording);
+    // Inside the cell, outside the disc and off the trail.
+    let (x, y) = transform.screen(p + DVec2::new(0.0, 1.0));
+
+    let size = format!("canvas={}x{}", CANVAS.0, CANVAS.1);
+    let off = load(&page, &format!("?frame={K}&{size}"));
+    assert_eq!(
+        off.errors(),
+        &Vec::<serde_json::Value>::new(),
+        "script errors"
+    );
+    assert_eq!(off.status["cells"], false);
+    assert_eq!(off.pixel(x, y), WHITE);
+
+    let on = load(&page, &format!("?frame={K}&cells=1&{size}"));
+    assert_eq!(
+        on.errors(),
+        &Vec::<serde_json::Value>::new(),
+        "script errors"
+    );
+    assert_eq!(on.status["cells"], true);
+    let tinted = on.pixel(x, y);
+    assert_ne!(tinted, WHITE, "the cell is drawn");
+    // A light tint of the agent's blue: more blue than red.
+    assert!(tinted[2] > tinted[0], "{tinted:?}");
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn script_errors_are_reported_in_the_status() {
+    // The error hook must work, or an empty error list above proves nothing: a recording whose
+    // agent list is not a list makes the player throw.
+    let (dir, page) = write_page("browser-error", &scene());
+    let text = fs::read_to_string(&page).unwrap();
+    let broken = text.replacen("\"agents\":[", "\"agents\":7,\"x\":[", 1);
+    assert_ne!(broken, text);
+    fs::write(&page, broken).unwrap();
+    let run = load(&page, "?frame=1");
+    assert_eq!(run.errors().len(), 1, "{:?}", run.status);
+    fs::remove_dir_all(&dir).unwrap();
+}
