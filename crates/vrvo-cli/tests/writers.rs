@@ -516,13 +516,3 @@ fn replay_is_one_file_with_the_controls_and_the_recording() {
     fs::remove_dir_all(&dir).unwrap();
 }
 
-/// Not a test: writes the sample outputs to `$VRVO_CLI_SAMPLES` for a person to look at.
-#[test]
-#[ignore = "writes sample files for inspection"]
-fn write_samples() {
-    let dir = std::path::PathBuf::from(std::env::var("VRVO_CLI_SAMPLES").unwrap());
-    let mut recording = three_agents(60);
-    recording.collisions = vec![collision(30, 0, 1, DVec2::new(-1.0, 0.5))];
-    write_svg_plot(dir.join("plot.svg"), &recording).unwrap();
-    write_replay_html(dir.join("replay.html"), &recording).unwrap();
-}
