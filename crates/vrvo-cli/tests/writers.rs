@@ -515,4 +515,3 @@ fn replay_is_one_file_with_the_controls_and_the_recording() {
     assert_eq!(file_names(&dir), vec!["replay.html".to_string()]);
     fs::remove_dir_all(&dir).unwrap();
 }
-
