@@ -20,6 +20,12 @@ pub const COLLISION_COLOUR: [u8; 3] = [0xFF, 0x00, 0x00];
 pub const OBSTACLE_COLOUR: [u8; 3] = [0xA0, 0xA0, 0xA0];
 
 /// The colour (sRGB) of an agent with colour index `colour`: `PALETTE[colour % PALETTE.len()]`.
+///
+/// ```
+/// use vrvo_cli::{agent_colour, PALETTE};
+/// assert_eq!(agent_colour(0), [0x00, 0x72, 0xB2]);
+/// assert_eq!(agent_colour(PALETTE.len() + 1), agent_colour(1));
+/// ```
 pub fn agent_colour(colour: usize) -> [u8; 3] {
     PALETTE[colour % PALETTE.len()]
 }

@@ -16,6 +16,14 @@ pub const EVENTS_HEADER: [&str; 6] = ["step", "time", "kind", "agent", "other", 
 /// Formats a number as the CSV files do: the shortest decimal that reads back as the same `f64`,
 /// without a trailing `.0` (`2`, `0.5`, `-0.25`), in exponent notation below 1e-5 and from 1e16 on
 /// (`1.2246467991473532e-16`), `NaN`, `inf` and `-inf` for the non-finite ones.
+///
+/// ```
+/// use vrvo_cli::format_number;
+/// assert_eq!(format_number(2.0), "2");
+/// assert_eq!(format_number(-0.25), "-0.25");
+/// assert_eq!(format_number(2.0_f64.sqrt()), "1.4142135623730951");
+/// assert_eq!(format_number(1e-7), "1e-7");
+/// ```
 pub fn format_number(x: f64) -> String {
     let s = format!("{x:?}");
     match s.strip_suffix(".0") {
