@@ -2,7 +2,7 @@
 
 use glam::DVec2;
 use vrvo_geometry::ConvexPolygon;
-use vrvo_vo::{merge_intervals, IntervalBuf, RvoCone, SpeedRule};
+use vrvo_vo::{diamond_angle, diamond_direction, merge_intervals, IntervalBuf, RvoCone, SpeedRule};
 
 use crate::{FreeArc, FreeArcs, PlanError, EPSILON};
 
@@ -44,6 +44,100 @@ pub fn free_arcs(
         }
     }
     Ok(())
+}
+
+/// [`free_arcs`] for cones tested with velocities of one magnitude `speed` in every direction
+/// ([`crate::ConeSpeed::Preferred`]): the same arcs, computed faster.
+///
+/// Each cone's blocked directions are computed once ([`RvoCone::blocked_sectors`]), merged over
+/// all cones, and mapped onto each edge through the direction of its points, which is monotone
+/// along an edge that does not pass through the agent. Edges on a line through the agent (it
+/// touches its boundary) are left to [`free_arcs`]' per-edge computation with the same rule.
+/// `blocked`, `scratch` and `buf` are reused buffers.
+#[allow(clippy::too_many_arguments)]
+pub fn free_arcs_by_direction(
+    cell: &ConvexPolygon,
+    origin: DVec2,
+    cones: &[RvoCone],
+    speed: f64,
+    out: &mut FreeArcs,
+    blocked: &mut IntervalBuf,
+    scratch: &mut IntervalBuf,
+    buf: &mut IntervalBuf,
+) -> Result<(), PlanError> {
+    out.clear();
+    blocked.clear();
+    for cone in cones {
+        cone.blocked_sectors(speed, buf)?;
+        blocked.extend_from_slice(buf);
+    }
+    merge_intervals(blocked);
+    // The rule of the per-edge fallback: full speed at any distance beyond EPSILON.
+    let rule = SpeedRule::new(speed, speed / EPSILON, f64::INFINITY)?;
+    for e in cell.edges() {
+        if e.length() <= EPSILON {
+            continue;
+        }
+        let (a, b) = (e.start - origin, e.end - origin);
+        scratch.clear();
+        if a.length() <= EPSILON
+            || b.length() <= EPSILON
+            || a.perp_dot(b) <= EPSILON * a.length() * b.length()
+        {
+            for cone in cones {
+                cone.blocked_intervals(a, b, &rule, buf)?;
+                scratch.extend_from_slice(buf);
+            }
+            merge_intervals(scratch);
+        } else {
+            // Directions in diamond angles: from `base` over `span` (< 2, less than half a turn).
+            let base = diamond_angle(a);
+            let span = wrap4(diamond_angle(b) - base);
+            let d = b - a;
+            let t_of = |rho: f64| {
+                if rho <= 0.0 {
+                    return 0.0;
+                }
+                if rho >= span {
+                    return 1.0;
+                }
+                let u = diamond_direction(base + rho);
+                (-u.perp_dot(a) / u.perp_dot(d)).clamp(0.0, 1.0)
+            };
+            for &(s0, s1) in blocked.iter() {
+                let r0 = wrap4(s0 - base);
+                for shift in [0.0, -4.0] {
+                    let (lo, hi) = ((r0 + shift).max(0.0), (r0 + shift + (s1 - s0)).min(span));
+                    if lo <= hi {
+                        scratch.push((t_of(lo), t_of(hi)));
+                    }
+                }
+            }
+            merge_intervals(scratch);
+        }
+        let mut from = 0.0;
+        for &(b0, b1) in scratch.iter() {
+            if b0 > from {
+                out.push(arc(&e, from, b0));
+            }
+            from = from.max(b1);
+        }
+        if from < 1.0 {
+            out.push(arc(&e, from, 1.0));
+        }
+    }
+    Ok(())
+}
+
+/// `x` (in `(-4, 8)`) brought into `[0, 4)`: a diamond-angle difference.
+fn wrap4(x: f64) -> f64 {
+    if x < 0.0 {
+        x + 4.0
+    } else if x >= 4.0 {
+        x - 4.0
+    } else {
+        x
+    }
 }
 
 fn arc(e: &vrvo_geometry::Edge, t0: f64, t1: f64) -> FreeArc {

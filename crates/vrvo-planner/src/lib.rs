@@ -7,7 +7,9 @@ mod orca;
 mod types;
 mod vrvo;
 
-pub use arcs::{angular_cost, free_arcs, select_p_rvo, ANGLE_TIE, MIN_TARGET_DISTANCE};
+pub use arcs::{
+    angular_cost, free_arcs, free_arcs_by_direction, select_p_rvo, ANGLE_TIE, MIN_TARGET_DISTANCE,
+};
 pub use bvc::Bvc;
 pub use config::{BlockedFallback, ConeSpeed, DiCell, DynamicsKind, SpeedRuleKind, VRvoConfig};
 pub use orca::{preferred_velocity, Orca, OrcaConfig, OrcaSolverKind};

@@ -7,11 +7,12 @@ use vrvo_geometry::{
 };
 use vrvo_vo::{IntervalBuf, RvoCone, SpeedRule};
 
-use crate::arcs::{free_arcs, select_p_rvo};
+use crate::arcs::{free_arcs, free_arcs_by_direction, select_p_rvo};
 use crate::types::{check_dt, check_others};
 use crate::{
-    AgentState, BlockedFallback, Command, DiCell, DynamicsKind, Fallback, MovingObstacle,
-    Neighbour, PlanError, PlanReport, Planner, StaticObstacles, VRvoConfig, EPSILON,
+    AgentState, BlockedFallback, Command, ConeSpeed, DiCell, DynamicsKind, Fallback,
+    MovingObstacle, Neighbour, PlanError, PlanReport, Planner, StaticObstacles, VRvoConfig,
+    EPSILON,
 };
 
 /// The V-RVO planner (Algorithm 1), for one agent. Keep one per agent and call
@@ -44,6 +45,7 @@ pub struct VRvo {
     obstacle_movers: Vec<MovingDisc>,
     near_obstacles: Vec<StaticObstacle>,
     cones: Vec<RvoCone>,
+    blocked: IntervalBuf,
     scratch: IntervalBuf,
     buf: IntervalBuf,
 }
@@ -59,6 +61,7 @@ impl VRvo {
             obstacle_movers: Vec::new(),
             near_obstacles: Vec::new(),
             cones: Vec::new(),
+            blocked: IntervalBuf::new(),
             scratch: IntervalBuf::new(),
             buf: IntervalBuf::new(),
         })
@@ -157,16 +160,29 @@ impl VRvo {
                 m.velocity,
             )?);
         }
-        let cone_rule = self.config.cone_speed.rule(rule, agent.max_speed)?;
-        free_arcs(
-            &cell.polygon,
-            p,
-            &self.cones,
-            &cone_rule,
-            &mut report.free_arcs,
-            &mut self.scratch,
-            &mut self.buf,
-        )?;
+        if self.config.cone_speed == ConeSpeed::Preferred {
+            free_arcs_by_direction(
+                &cell.polygon,
+                p,
+                &self.cones,
+                agent.max_speed,
+                &mut report.free_arcs,
+                &mut self.blocked,
+                &mut self.scratch,
+                &mut self.buf,
+            )?;
+        } else {
+            let cone_rule = self.config.cone_speed.rule(rule, agent.max_speed)?;
+            free_arcs(
+                &cell.polygon,
+                p,
+                &self.cones,
+                &cone_rule,
+                &mut report.free_arcs,
+                &mut self.scratch,
+                &mut self.buf,
+            )?;
+        }
         let p_goal = hit.map(|h| (h.edge, h.edge_t, h.point));
         if let Some(p_rvo) = select_p_rvo(
             &report.free_arcs,

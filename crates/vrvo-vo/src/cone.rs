@@ -414,6 +414,121 @@ impl RvoCone {
         Ok(())
     }
 
+    /// The directions in which a velocity of magnitude `speed` (m/s) is blocked: the sorted,
+    /// merged, disjoint angle intervals `[θ0, θ1]` within `[-π, π]` (rad, from +x, counter-clockwise)
+    /// of the unit directions `u` with `self.contains(speed u)`. An interval that wraps around `±π`
+    /// comes as two, one ending at `π` and one starting at `-π`.
+    ///
+    /// Closed form, as the saturated part of [`RvoCone::blocked_intervals`]: the velocities lie on a
+    /// circle, whose crossings with the legs, the chord and the cut-off circle are directions with
+    /// `n·u = γ`; membership between consecutive crossings is decided at the midpoint. Isolated
+    /// tangency points are not reported. [`RvoCone::blocked_sectors`] gives the same set in
+    /// [`diamond_angle`]s, without trigonometry.
+    ///
+    /// ```
+    /// use glam::DVec2;
+    /// use vrvo_vo::{IntervalBuf, RvoCone};
+    /// // A static obstacle 2 m ahead (combined radius 1 m): 30° either side of +x is blocked at 2 m/s.
+    /// let cone = RvoCone::non_reactive(DVec2::new(2.0, 0.0), 1.0, 2.0, DVec2::ZERO)?;
+    /// let mut out = IntervalBuf::new();
+    /// cone.blocked_directions(2.0, &mut out)?;
+    /// let half = 30f64.to_radians();
+    /// assert_eq!(out.len(), 1);
+    /// assert!((out[0].0 + half).abs() < 1e-12 && (out[0].1 - half).abs() < 1e-12);
+    /// # Ok::<(), vrvo_vo::VoError>(())
+    /// ```
+    pub fn blocked_directions(&self, speed: f64, out: &mut IntervalBuf) -> Result<(), VoError> {
+        use std::f64::consts::PI;
+        let mut sectors = IntervalBuf::new();
+        self.blocked_sectors(speed, &mut sectors)?;
+        out.clear();
+        let rad = |d: f64| {
+            let u = diamond_direction(d);
+            u.y.atan2(u.x)
+        };
+        // Diamond angles run from +x (0) through -x (2) back to +x (4); radians from -pi at -x.
+        for &(d0, d1) in &sectors {
+            if d0 < 2.0 && d1 > 2.0 {
+                out.push((rad(d0), PI));
+                out.push((-PI, rad(d1)));
+            } else if d1 <= 2.0 {
+                out.push((rad(d0), if d1 == 2.0 { PI } else { rad(d1) }));
+            } else {
+                out.push((
+                    if d0 == 2.0 { -PI } else { rad(d0) },
+                    if d1 == 4.0 { 0.0 } else { rad(d1) },
+                ));
+            }
+        }
+        merge_intervals(out);
+        Ok(())
+    }
+
+    /// The directions in which a velocity of magnitude `speed` (m/s) is blocked, as sorted, merged,
+    /// disjoint intervals of [`diamond_angle`] within `[0, 4]` (a monotone stand-in for the angle
+    /// from +x, counter-clockwise; [`diamond_direction`] inverts it). An interval that wraps around
+    /// +x comes as two, one ending at 4 and one starting at 0. The same set as
+    /// [`RvoCone::blocked_directions`], computed without trigonometry.
+    pub fn blocked_sectors(&self, speed: f64, out: &mut IntervalBuf) -> Result<(), VoError> {
+        out.clear();
+        non_negative("speed", speed)?;
+        let mut angles: SmallVec<[f64; 16]> = SmallVec::new();
+        angles.push(0.0);
+        angles.push(4.0);
+        let s = self.scale * speed;
+        if s > 0.0 {
+            let mut directions = |n: DVec2, gamma: f64| {
+                if gamma.abs() <= 1.0 {
+                    let side = (1.0 - gamma * gamma).max(0.0).sqrt();
+                    let perp = DVec2::new(-n.y, n.x);
+                    angles.push(diamond_angle(gamma * n + side * perp));
+                    angles.push(diamond_angle(gamma * n - side * perp));
+                }
+            };
+            match self.shape {
+                // The chord is inside the cone, not on its boundary: its crossings would only split
+                // an interval of constant membership, so they are left out.
+                Shape::Truncated {
+                    left_normal,
+                    right_normal,
+                    center,
+                    radius,
+                    ..
+                } => {
+                    for n in [left_normal, right_normal] {
+                        directions(n, n.dot(self.offset) / s);
+                    }
+                    let q = self.offset + center;
+                    let q_len = q.length();
+                    if q_len > 0.0 {
+                        let gamma = (s * s + q_len * q_len - radius * radius) / (2.0 * s * q_len);
+                        directions(q / q_len, gamma);
+                    }
+                }
+                Shape::Overlapping { normal } => {
+                    let len = normal.length();
+                    if len > 0.0 {
+                        let n = normal / len;
+                        directions(n, n.dot(self.offset) / s);
+                    }
+                }
+            }
+        }
+        angles.sort_unstable_by(f64::total_cmp);
+        let s_over = |u: DVec2| self.scale * speed / u.length();
+        for pair in angles.windows(2) {
+            let (t0, t1) = (pair[0], pair[1]);
+            if t1 <= t0 {
+                continue;
+            }
+            let u = diamond_direction(0.5 * (t0 + t1));
+            if self.contains_relative(s_over(u) * u - self.offset) {
+                push_merged(out, t0, t1);
+            }
+        }
+        Ok(())
+    }
+
     /// Crossings of the segment `w(t) = scale gain (a + t e) - offset` with the cone's boundary
     /// curves (full lines and the full cut-off circle; extra crossings only refine the split).
     fn linear_breakpoints(
@@ -575,4 +690,70 @@ pub fn merge_intervals(buf: &mut IntervalBuf) {
         }
     }
     buf.truncate(write);
+}
+
+/// A monotone stand-in for the angle of `v` from +x, counter-clockwise, in `[0, 4)`: the position of
+/// `v / (|v.x| + |v.y|)` along the unit diamond (0 at +x, 1 at +y, 2 at -x, 3 at -y). Cheap and
+/// exact to invert ([`diamond_direction`]); zero for the zero vector.
+pub fn diamond_angle(v: DVec2) -> f64 {
+    let l1 = v.x.abs() + v.y.abs();
+    if l1 == 0.0 {
+        return 0.0;
+    }
+    let (x, y) = (v.x / l1, v.y / l1);
+    if y >= 0.0 {
+        if x >= 0.0 {
+            y
+        } else {
+            1.0 - x
+        }
+    } else if x < 0.0 {
+        2.0 - y
+    } else {
+        3.0 + x
+    }
+}
+
+/// The direction (a vector on the unit diamond `|x| + |y| = 1`, not of unit length) whose
+/// [`diamond_angle`] is `d` (taken modulo 4).
+pub fn diamond_direction(d: f64) -> DVec2 {
+    let d = if (0.0..4.0).contains(&d) {
+        d
+    } else {
+        d.rem_euclid(4.0)
+    };
+    if d < 1.0 {
+        DVec2::new(1.0 - d, d)
+    } else if d < 2.0 {
+        DVec2::new(1.0 - d, 2.0 - d)
+    } else if d < 3.0 {
+        DVec2::new(d - 3.0, 2.0 - d)
+    } else {
+        DVec2::new(d - 3.0, d - 4.0)
+    }
+}
+
+#[cfg(test)]
+mod diamond_tests {
+    use super::*;
+
+    #[test]
+    fn diamond_angle_inverts_and_orders_like_the_angle() {
+        let mut last = -1.0;
+        for k in 0..3600 {
+            let a = (k as f64 / 10.0).to_radians();
+            let v = DVec2::new(a.cos(), a.sin()) * 3.7;
+            let d = diamond_angle(v);
+            assert!(d > last && (0.0..4.0).contains(&d), "{a}: {d} after {last}");
+            last = d;
+            let u = diamond_direction(d);
+            assert!((u.x.abs() + u.y.abs() - 1.0).abs() < 1e-12);
+            assert!(
+                u.perp_dot(v).abs() < 1e-9 && u.dot(v) > 0.0,
+                "same direction at {a}"
+            );
+        }
+        assert_eq!(diamond_angle(DVec2::ZERO), 0.0);
+        assert_eq!(diamond_direction(4.5), diamond_direction(0.5));
+    }
 }

@@ -13,7 +13,9 @@ mod solver;
 mod vecmath;
 
 pub use clarabel_solver::ClarabelSolver;
-pub use cone::{merge_intervals, IntervalBuf, RvoCone, SpeedRule};
+pub use cone::{
+    diamond_angle, diamond_direction, merge_intervals, IntervalBuf, RvoCone, SpeedRule,
+};
 pub use error::VoError;
 pub use line::Line;
 pub use lp::IncrementalLp;

@@ -1,4 +1,5 @@
-//! Property test of `RvoCone::blocked_intervals` against dense sampling of `contains`.
+//! Property tests of `RvoCone::blocked_intervals` and `RvoCone::blocked_directions` against
+//! dense sampling of `contains`.
 //!
 //! Random cones (reciprocal and non-reactive, some with overlapping discs), both speed rules with
 //! random parameters, and random edges (some of zero length, some through the agent's position).
@@ -86,6 +87,39 @@ proptest! {
             }
             if far_outside {
                 prop_assert!(!blocked, "t = {t} outside {:?} but blocked", out);
+            }
+        }
+    }
+}
+
+fn cone() -> impl Strategy<Value = RvoCone> {
+    case().prop_map(|c| c.cone)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(1000))]
+
+    #[test]
+    fn blocked_directions_agree_with_dense_sampling_of_contains(cone in cone(), speed in 0.0..3.0f64) {
+        use std::f64::consts::PI;
+        let mut out = IntervalBuf::new();
+        cone.blocked_directions(speed, &mut out).unwrap();
+        for (k, &(a0, a1)) in out.iter().enumerate() {
+            prop_assert!((-PI..=PI).contains(&a0) && (-PI..=PI).contains(&a1) && a0 <= a1);
+            if k > 0 {
+                prop_assert!(out[k - 1].1 < a0, "not sorted and disjoint: {:?}", out);
+            }
+        }
+        for i in 0..=SAMPLES {
+            let angle = -PI + 2.0 * PI * i as f64 / SAMPLES as f64;
+            let blocked = cone.contains(speed * DVec2::new(angle.cos(), angle.sin()));
+            let deep_inside = out.iter().any(|&(a0, a1)| angle > a0 + MARGIN && angle < a1 - MARGIN);
+            let far_outside = out.iter().all(|&(a0, a1)| angle < a0 - MARGIN || angle > a1 + MARGIN);
+            if deep_inside {
+                prop_assert!(blocked, "{angle} inside {:?} but free", out);
+            }
+            if far_outside {
+                prop_assert!(!blocked, "{angle} outside {:?} but blocked", out);
             }
         }
     }

@@ -1,0 +1,423 @@
+//! The commands of the `vrvo` binary, as functions (the binary only parses arguments and maps
+//! errors to exit codes).
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde::Serialize;
+use vrvo_scenario::{DynamicsKind, LoadOptions, PlannerKind, Scenario, ScenarioError};
+use vrvo_sim::{Metrics, Other, SimError, SimEvent, World};
+
+use crate::{
+    write_events_csv, write_json, write_replay_html, write_svg_plot, write_trajectory_csv,
+    AgentFrame, AgentInfo, Collider, Collision, Event, EventKind, Frame, MovingObstacleFrame,
+    OutputError, Recording,
+};
+
+/// Why a command failed, and so its exit code.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// The scenario file is invalid (its message has `file:line:col`). Exit code 2.
+    #[error("{0}")]
+    Scenario(#[from] ScenarioError),
+    /// Invalid command-line use. Exit code 2.
+    #[error("{0}")]
+    Usage(String),
+    /// The simulation failed. Exit code 1.
+    #[error("simulation: {0}")]
+    Sim(#[from] SimError),
+    /// An output could not be written. Exit code 1.
+    #[error("{0}")]
+    Output(#[from] OutputError),
+    /// A directory could not be created. Exit code 1.
+    #[error("cannot create {path}: {source}")]
+    Io {
+        /// The directory.
+        path: PathBuf,
+        /// The error.
+        source: std::io::Error,
+    },
+}
+
+impl CliError {
+    /// The process exit code: 2 for invalid input or usage, 1 for other failures.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            CliError::Scenario(_) | CliError::Usage(_) => 2,
+            _ => 1,
+        }
+    }
+}
+
+/// Options of `vrvo run` (and of each run of `vrvo compare`): `None` keeps the file's value.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Planner for every agent.
+    pub planner: Option<PlannerKind>,
+    /// Dynamics for every agent.
+    pub dynamics: Option<DynamicsKind>,
+    /// Deadlock resolution for every agent.
+    pub deadlock: Option<bool>,
+    /// Step limit.
+    pub max_steps: Option<u64>,
+    /// Planning threads (default 1).
+    pub threads: Option<usize>,
+    /// Seed of the random generators.
+    pub seed: Option<u64>,
+    /// Output directory (default `runs/<scenario>-<planner>-<dynamics>/`).
+    pub out: Option<PathBuf>,
+    /// No progress bar and no summary.
+    pub quiet: bool,
+}
+
+/// What `run` did.
+#[derive(Debug, Clone)]
+pub struct RunOutcome {
+    /// The metrics (as written to `metrics.json`).
+    pub metrics: Metrics,
+    /// Where the outputs are.
+    pub dir: PathBuf,
+}
+
+/// Loads a scenario and applies the options that change it.
+pub fn load(path: &Path, options: &RunOptions) -> Result<Scenario, CliError> {
+    let mut s = Scenario::load_with(path, &LoadOptions { seed: options.seed })?;
+    if let Some(p) = options.planner {
+        s.set_planner(p);
+    }
+    if let Some(d) = options.dynamics {
+        s.set_dynamics(d);
+    }
+    if let Some(d) = options.deadlock {
+        s.set_deadlock(d);
+    }
+    if let Some(n) = options.max_steps {
+        s.set_max_steps(n)?;
+    }
+    Ok(s)
+}
+
+/// The label of a choice over all agents: its name when all agree, else `mixed`.
+fn label<T: ToString>(values: impl Iterator<Item = T>) -> String {
+    let mut names: Vec<String> = values.map(|v| v.to_string()).collect();
+    names.sort();
+    names.dedup();
+    match names.as_slice() {
+        [one] => one.clone(),
+        _ => "mixed".into(),
+    }
+}
+
+/// Frames with more agent entries than this carry no cells in the replay (it stays small).
+pub const MAX_CELL_ENTRIES: usize = 200_000;
+
+/// Runs a scenario file and writes `trajectory.csv`, `metrics.json`, `events.csv`, `plot.svg` and
+/// `replay.html` into the output directory. Stops early, writes everything it has with
+/// `"interrupted": true`, when `interrupt` becomes true (the binary sets it on Ctrl-C).
+pub fn run(
+    path: &Path,
+    options: &RunOptions,
+    interrupt: &AtomicBool,
+) -> Result<RunOutcome, CliError> {
+    let scenario = load(path, options)?;
+    let planner = label(scenario.agents.iter().map(|a| a.planner));
+    let dynamics = label(scenario.agents.iter().map(|a| a.dynamics));
+    let dir = options.out.clone().unwrap_or_else(|| {
+        PathBuf::from("runs").join(format!("{}-{planner}-{dynamics}", scenario.name))
+    });
+    std::fs::create_dir_all(&dir).map_err(|source| CliError::Io {
+        path: dir.clone(),
+        source,
+    })?;
+    let mut world = World::from_scenario(&scenario, options.threads.unwrap_or(1))?;
+    let with_cells =
+        scenario.agents.len() as u64 * (scenario.max_steps + 1) <= MAX_CELL_ENTRIES as u64;
+    let mut recording = Recording {
+        scenario: scenario.name.clone(),
+        planner,
+        dynamics,
+        dt: scenario.dt,
+        obstacles: scenario.obstacles.clone(),
+        agents: world
+            .agents()
+            .enumerate()
+            .map(|(k, a)| AgentInfo {
+                id: a.id.0 as usize,
+                radius: a.spec.radius,
+                start: a.spec.position,
+                goal: a.spec.goal,
+                colour: k,
+            })
+            .collect(),
+        frames: vec![frame(&world)],
+        collisions: Vec::new(),
+    };
+    let mut events: Vec<Event> = Vec::new();
+    let bar = progress(scenario.max_steps, options.quiet);
+    let mut interrupted = false;
+    while world.step_count() < scenario.max_steps && !world.all_arrived() {
+        if interrupt.load(Ordering::SeqCst) {
+            interrupted = true;
+            break;
+        }
+        world.step()?;
+        if with_cells {
+            // The cell an agent planned in belongs to the state it planned from.
+            if let Some(last) = recording.frames.last_mut() {
+                for (f, a) in last.agents.iter_mut().zip(world.agents()) {
+                    f.cell = (!a.report.cell.is_empty()).then(|| a.report.cell.vertices().to_vec());
+                }
+            }
+        }
+        recording.frames.push(frame(&world));
+        for e in world.take_events() {
+            convert_event(e, world.config().dt, &mut events, &mut recording.collisions);
+        }
+        bar.set_position(world.step_count());
+    }
+    bar.finish_and_clear();
+    let mut metrics = world.metrics();
+    metrics.interrupted = interrupted;
+    write_json(dir.join("metrics.json"), &metrics)?;
+    write_trajectory_csv(dir.join("trajectory.csv"), &recording)?;
+    write_events_csv(dir.join("events.csv"), &events)?;
+    write_svg_plot(dir.join("plot.svg"), &recording)?;
+    write_replay_html(dir.join("replay.html"), &recording)?;
+    Ok(RunOutcome { metrics, dir })
+}
+
+fn progress(steps: u64, quiet: bool) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(steps), ProgressDrawTarget::stderr());
+    if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} steps {elapsed}") {
+        bar.set_style(style);
+    }
+    bar
+}
+
+fn frame(world: &World) -> Frame {
+    Frame {
+        step: world.step_count(),
+        time: world.time(),
+        agents: world
+            .agents()
+            .map(|a| AgentFrame {
+                id: a.id.0 as usize,
+                position: a.position,
+                velocity: a.velocity,
+                cell: None,
+                mode: None,
+            })
+            .collect(),
+        moving_obstacles: world
+            .moving_obstacles()
+            .iter()
+            .map(|m| MovingObstacleFrame {
+                position: m.position,
+                radius: m.spec.radius,
+            })
+            .collect(),
+    }
+}
+
+fn collider(o: Other) -> Collider {
+    match o {
+        Other::Agent(id) => Collider::Agent(id.0 as usize),
+        Other::StaticObstacle(k) => Collider::StaticObstacle(k),
+        Other::MovingObstacle(k) => Collider::MovingObstacle(k),
+    }
+}
+
+fn convert_event(e: SimEvent, dt: f64, events: &mut Vec<Event>, collisions: &mut Vec<Collision>) {
+    match e {
+        SimEvent::Collision {
+            step,
+            time,
+            agent,
+            other,
+            clearance,
+            point,
+            at_fault,
+        } => {
+            collisions.push(Collision {
+                step,
+                time,
+                agent: agent.0 as usize,
+                other: collider(other),
+                position: point,
+                clearance,
+            });
+            events.push(Event {
+                step,
+                time,
+                kind: EventKind::Collision {
+                    a: agent.0 as usize,
+                    b: collider(other),
+                    clearance,
+                    at_fault,
+                },
+            });
+        }
+        SimEvent::Fallback { step, agent, kind } => events.push(Event {
+            step,
+            time: step as f64 * dt,
+            kind: EventKind::Fallback {
+                agent: agent.0 as usize,
+                kind: kind.to_owned(),
+            },
+        }),
+    }
+}
+
+/// The one-line summary `vrvo run` prints.
+pub fn summary(m: &Metrics) -> String {
+    let clearance = m
+        .min_clearance_m
+        .map_or("-".to_owned(), |c| format!("{c:.4} m"));
+    let makespan = m
+        .makespan_s
+        .map_or(String::new(), |t| format!(" in {t:.1} s"));
+    format!(
+        "{} ({}, {}): {}/{} arrived{makespan}, {} steps, {} collisions ({} at fault, {} with obstacles), min clearance {clearance}, {} fallbacks, {:.2} µs/agent-step{}",
+        m.scenario,
+        m.planner,
+        m.dynamics,
+        m.arrived,
+        m.agents,
+        m.steps,
+        m.collisions,
+        m.at_fault_collisions,
+        m.obstacle_collisions + m.moving_obstacle_collisions,
+        m.fallbacks,
+        m.us_per_agent_step,
+        if m.interrupted { " (interrupted)" } else { "" },
+    )
+}
+
+/// One row of `vrvo compare`.
+#[derive(Debug, Clone, Serialize)]
+pub struct CompareRow {
+    /// The run's metrics.
+    pub metrics: Metrics,
+    /// Its output directory.
+    pub dir: PathBuf,
+}
+
+/// Runs the scenario once per planner (same options otherwise), writes `compare.md` and
+/// `compare.json` into `out` (default `runs/<scenario>-compare/`) and each run into a subdirectory,
+/// and returns the rows and the Markdown table.
+pub fn compare(
+    path: &Path,
+    planners: &[PlannerKind],
+    options: &RunOptions,
+    interrupt: &AtomicBool,
+) -> Result<(Vec<CompareRow>, String), CliError> {
+    if planners.is_empty() {
+        return Err(CliError::Usage(
+            "--planners needs at least one planner".into(),
+        ));
+    }
+    let scenario = load(path, options)?;
+    let out = options
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-compare", scenario.name)));
+    let mut rows = Vec::new();
+    for &planner in planners {
+        let dynamics = label(
+            scenario
+                .agents
+                .iter()
+                .map(|a| options.dynamics.unwrap_or(a.dynamics)),
+        );
+        let opts = RunOptions {
+            planner: Some(planner),
+            out: Some(out.join(format!("{planner}-{dynamics}"))),
+            ..options.clone()
+        };
+        let o = run(path, &opts, interrupt)?;
+        rows.push(CompareRow {
+            metrics: o.metrics,
+            dir: o.dir,
+        });
+        if interrupt.load(Ordering::SeqCst) {
+            break;
+        }
+    }
+    let table = compare_table(&rows);
+    std::fs::create_dir_all(&out).map_err(|source| CliError::Io {
+        path: out.clone(),
+        source,
+    })?;
+    crate::atomic::write_atomically(&out.join("compare.md"), |w| {
+        Ok(w.write_all(table.as_bytes())?)
+    })?;
+    let json: BTreeMap<String, &Metrics> = rows
+        .iter()
+        .map(|r| {
+            (
+                format!("{}-{}", r.metrics.planner, r.metrics.dynamics),
+                &r.metrics,
+            )
+        })
+        .collect();
+    write_json(out.join("compare.json"), &json)?;
+    Ok((rows, table))
+}
+
+use std::io::Write as _;
+
+/// The Markdown table of a comparison.
+pub fn compare_table(rows: &[CompareRow]) -> String {
+    let mut t = String::from(
+        "| planner | dynamics | arrived | makespan (s) | collisions | at fault | min clearance (m) | µs/agent-step |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        let m = &r.metrics;
+        let _ = writeln!(
+            t,
+            "| {} | {} | {}/{} | {} | {} | {} | {} | {:.2} |",
+            m.planner,
+            m.dynamics,
+            m.arrived,
+            m.agents,
+            m.makespan_s.map_or("-".into(), |x| format!("{x:.1}")),
+            m.collisions,
+            m.at_fault_collisions,
+            m.min_clearance_m.map_or("-".into(), |x| format!("{x:.4}")),
+            m.us_per_agent_step,
+        );
+    }
+    t
+}
+
+/// Validates scenario files without running them; returns one line per valid file, or the first
+/// error.
+pub fn check(paths: &[PathBuf]) -> Result<Vec<String>, CliError> {
+    if paths.is_empty() {
+        return Err(CliError::Usage(
+            "check needs at least one scenario file".into(),
+        ));
+    }
+    paths
+        .iter()
+        .map(|p| {
+            let s = Scenario::load(p)?;
+            Ok(format!(
+                "{}: ok ({} agents, {} obstacles, {} moving obstacles, {} steps of {} s)",
+                p.display(),
+                s.agents.len(),
+                s.obstacles.len(),
+                s.moving_obstacles.len(),
+                s.max_steps,
+                s.dt
+            ))
+        })
+        .collect()
+}

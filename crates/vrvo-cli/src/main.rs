@@ -1,0 +1,169 @@
+//! `vrvo`: run, compare and check V-RVO scenario files.
+//!
+//! Exit codes: 0 when the run finished (whatever the agents did), 2 for invalid input or usage
+//! (message on stderr, `file:line:col: ...` for a scenario file), 1 for other errors, 130 when
+//! interrupted by Ctrl-C (after writing everything recorded so far).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use vrvo_cli::app::{self, CliError, RunOptions};
+use vrvo_scenario::{DynamicsKind, PlannerKind};
+
+#[derive(Parser)]
+#[command(
+    name = "vrvo",
+    version,
+    about = "V-RVO multi-agent collision avoidance: run, compare and check scenarios"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum OnOff {
+    On,
+    Off,
+}
+
+#[derive(clap::Args)]
+struct Common {
+    /// Dynamics of every agent.
+    #[arg(long, value_parser = parse_kind::<DynamicsKind>)]
+    dynamics: Option<DynamicsKind>,
+    /// Deadlock resolution for every agent.
+    #[arg(long, value_enum)]
+    deadlock: Option<OnOff>,
+    /// Stop after this many steps.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    max_steps: Option<u64>,
+    /// Planning threads.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..1025))]
+    threads: Option<u64>,
+    /// Seed of the scenario's random generators.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Output directory.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// No progress bar and no summary.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario and write trajectory.csv, metrics.json, events.csv, plot.svg and replay.html.
+    Run {
+        /// The scenario file (TOML).
+        scenario: PathBuf,
+        /// Planner of every agent.
+        #[arg(long, value_parser = parse_kind::<PlannerKind>)]
+        planner: Option<PlannerKind>,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Run a scenario with several planners and print a table (also compare.md, compare.json).
+    Compare {
+        /// The scenario file (TOML).
+        scenario: PathBuf,
+        /// Planners to compare, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "vrvo,orca", value_parser = parse_kind::<PlannerKind>)]
+        planners: Vec<PlannerKind>,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Validate scenario files without running them.
+    Check {
+        /// The scenario files.
+        #[arg(required = true)]
+        scenarios: Vec<PathBuf>,
+    },
+}
+
+fn parse_kind<T: std::str::FromStr>(s: &str) -> Result<T, String>
+where
+    T::Err: std::fmt::Display,
+{
+    s.parse().map_err(|e: T::Err| e.to_string())
+}
+
+fn options(common: Common, planner: Option<PlannerKind>) -> RunOptions {
+    RunOptions {
+        planner,
+        dynamics: common.dynamics,
+        deadlock: common.deadlock.map(|d| matches!(d, OnOff::On)),
+        max_steps: common.max_steps,
+        threads: common.threads.map(|t| t as usize),
+        seed: common.seed,
+        out: common.out,
+        quiet: common.quiet,
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+        }
+    };
+    let interrupt = Arc::new(AtomicBool::new(false));
+    {
+        let flag = Arc::clone(&interrupt);
+        // Without a handler Ctrl-C still ends the process, only without the outputs.
+        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    }
+    let result = match cli.command {
+        Command::Run {
+            scenario,
+            planner,
+            common,
+        } => {
+            let opts = options(common, planner);
+            app::run(&scenario, &opts, &interrupt).map(|o| {
+                if !opts.quiet {
+                    println!("{}", app::summary(&o.metrics));
+                    println!("outputs in {}/", o.dir.display());
+                }
+            })
+        }
+        Command::Compare {
+            scenario,
+            planners,
+            common,
+        } => {
+            let opts = options(common, None);
+            app::compare(&scenario, &planners, &opts, &interrupt).map(|(rows, table)| {
+                print!("{table}");
+                if let Some(first) = rows.first() {
+                    if let Some(parent) = first.dir.parent() {
+                        println!("outputs in {}/", parent.display());
+                    }
+                }
+            })
+        }
+        Command::Check { scenarios } => app::check(&scenarios).map(|lines| {
+            for l in lines {
+                println!("{l}");
+            }
+        }),
+    };
+    match result {
+        Ok(()) if interrupt.load(Ordering::SeqCst) => ExitCode::from(130),
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            // A scenario error starts with `file:line:col:`, as a compiler's does.
+            match e {
+                CliError::Scenario(_) => eprintln!("{e}"),
+                _ => eprintln!("vrvo: {e}"),
+            }
+            ExitCode::from(e.exit_code() as u8)
+        }
+    }
+}
