@@ -112,3 +112,49 @@ proptest! {
         }
     }
 }
+
+/// A random convex cell around the origin (the agent), touching it sometimes.
+fn cell_around_origin() -> impl Strategy<Value = vrvo_geometry::ConvexPolygon> {
+    prop::collection::vec((0.0..std::f64::consts::TAU, 0.0..3.0f64), 0..8).prop_map(|cuts| {
+        let mut poly = vrvo_geometry::ConvexPolygon::from_aabb(&vrvo_geometry::Aabb::around(DVec2::ZERO, 4.0).unwrap());
+        for (angle, offset) in cuts {
+            poly.clip(&vrvo_geometry::HalfPlane::new(DVec2::from_angle(angle), offset).unwrap());
+        }
+        poly
+    })
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    /// The fast path (blocked directions mapped onto edges) finds the same free arcs as the per-edge
+    /// closed form with the same full-speed rule.
+    #[test]
+    fn free_arcs_by_direction_match_the_per_edge_computation(
+        cell in cell_around_origin(),
+        (a, nbs) in scene(),
+    ) {
+        use vrvo_vo::{IntervalBuf, RvoCone, SpeedRule};
+        use vrvo_planner::{free_arcs, free_arcs_by_direction, FreeArcs};
+        prop_assume!(!cell.is_degenerate());
+        let cones: Vec<RvoCone> = nbs
+            .iter()
+            .map(|n| RvoCone::reciprocal(n.position, a.radius + n.radius, 2.0, a.velocity, n.velocity).unwrap())
+            .collect();
+        let (mut fast, mut slow) = (FreeArcs::new(), FreeArcs::new());
+        let (mut b1, mut b2, mut b3) = (IntervalBuf::new(), IntervalBuf::new(), IntervalBuf::new());
+        free_arcs_by_direction(&cell, DVec2::ZERO, &cones, 2.0, &mut fast, &mut b1, &mut b2, &mut b3).unwrap();
+        let rule = SpeedRule::new(2.0, 2.0 / 1e-9, f64::INFINITY).unwrap();
+        free_arcs(&cell, DVec2::ZERO, &cones, &rule, &mut slow, &mut b1, &mut b2).unwrap();
+        // Compare as sets of edge parameters: sample every edge densely.
+        for e in cell.edges() {
+            for k in 0..=400 {
+                let t = k as f64 / 400.0;
+                let inside = |arcs: &FreeArcs, m: f64| arcs.iter().any(|x| x.edge == e.index && x.t0 + m < t && t < x.t1 - m);
+                let outside = |arcs: &FreeArcs, m: f64| arcs.iter().all(|x| x.edge != e.index || t < x.t0 - m || t > x.t1 + m);
+                prop_assert!(!(inside(&fast, 1e-6) && outside(&slow, 1e-6)), "edge {} t {t}: fast free, slow blocked", e.index);
+                prop_assert!(!(inside(&slow, 1e-6) && outside(&fast, 1e-6)), "edge {} t {t}: slow free, fast blocked", e.index);
+            }
+        }
+    }
+}
