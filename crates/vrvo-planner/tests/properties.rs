@@ -116,7 +116,9 @@ proptest! {
 /// A random convex cell around the origin (the agent), touching it sometimes.
 fn cell_around_origin() -> impl Strategy<Value = vrvo_geometry::ConvexPolygon> {
     prop::collection::vec((0.0..std::f64::consts::TAU, 0.0..3.0f64), 0..8).prop_map(|cuts| {
-        let mut poly = vrvo_geometry::ConvexPolygon::from_aabb(&vrvo_geometry::Aabb::around(DVec2::ZERO, 4.0).unwrap());
+        let mut poly = vrvo_geometry::ConvexPolygon::from_aabb(
+            &vrvo_geometry::Aabb::around(DVec2::ZERO, 4.0).unwrap(),
+        );
         for (angle, offset) in cuts {
             poly.clip(&vrvo_geometry::HalfPlane::new(DVec2::from_angle(angle), offset).unwrap());
         }

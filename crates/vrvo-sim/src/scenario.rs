@@ -28,9 +28,7 @@ impl World {
         for m in &scenario.moving_obstacles {
             world.add_moving_obstacle(m.clone())?;
         }
-        for a in &scenario.agents {
-            world.add_agent(a.clone())?;
-        }
+        world.add_agents(scenario.agents.clone())?;
         Ok(world)
     }
 }

@@ -227,7 +227,6 @@ struct Tally {
     fallbacks: BTreeMap<String, u64>,
     plan_ns: u128,
     agent_steps: u64,
-    removed_path_length: f64,
 }
 
 fn min_opt(a: Option<f64>, b: Option<f64>) -> Option<f64> {
@@ -306,25 +305,72 @@ impl World {
         self.insert(spec, Some(planner))
     }
 
+    /// Adds many agents at once, each with the planner its spec names, checking overlaps with a
+    /// grid (O(N), where repeated [`World::add_agent`] calls are O(N²)). Either all are added or,
+    /// on an error, none.
+    pub fn add_agents(&mut self, specs: Vec<AgentSpec>) -> Result<Vec<AgentId>, SimError> {
+        let first = self.agents.len();
+        let positions: Vec<DVec2> = self
+            .agents
+            .iter()
+            .map(|a| a.position)
+            .chain(specs.iter().map(|s| s.position))
+            .collect();
+        let radii: Vec<f64> = self
+            .agents
+            .iter()
+            .map(|a| a.spec.radius)
+            .chain(specs.iter().map(|s| s.radius))
+            .collect();
+        let max_radius = radii.iter().copied().fold(0.0, f64::max);
+        if positions.iter().all(|p| p.is_finite()) && max_radius.is_finite() {
+            let mut grid = Grid::default();
+            grid.build(&positions, (2.0 * max_radius).max(0.1));
+            for k in first..positions.len() {
+                let mut clash = None;
+                grid.for_each_near(positions[k], radii[k] + max_radius, |j| {
+                    let overlap = positions[j].distance(positions[k])
+                        < radii[j] + radii[k] - vrvo_geometry::EPSILON;
+                    if j < k && overlap && clash.is_none() {
+                        clash = Some(j);
+                    }
+                });
+                if let Some(j) = clash {
+                    return Err(SimError::Overlap {
+                        new: self.next_id + (k - first) as u64,
+                        existing: if j < first {
+                            self.agents[j].id.0
+                        } else {
+                            self.next_id + (j - first) as u64
+                        },
+                        position: positions[k].to_array(),
+                    });
+                }
+            }
+        }
+        let mut planners = Vec::with_capacity(specs.len());
+        for (k, spec) in specs.iter().enumerate() {
+            let agent = self.next_id + k as u64;
+            planners.push(
+                make_planner(spec, self.config.bounds)
+                    .map_err(|source| SimError::Plan { agent, source })?,
+            );
+            check_spec(spec)?;
+        }
+        Ok(specs
+            .into_iter()
+            .zip(planners)
+            .map(|(spec, planner)| self.push(spec, planner))
+            .collect())
+    }
+
     fn insert(
         &mut self,
         spec: AgentSpec,
         planner: Option<Box<dyn Planner>>,
     ) -> Result<AgentId, SimError> {
         let id = AgentId(self.next_id);
-        for (what, v) in [
-            ("agent position", spec.position),
-            ("agent goal", spec.goal),
-            ("agent velocity", spec.velocity),
-        ] {
-            if !v.is_finite() {
-                return Err(SimError::NonFinite { what: what.into() });
-            }
-        }
-        positive("agent radius", spec.radius)?;
-        positive("agent max_speed", spec.max_speed)?;
-        positive("agent max_accel", spec.max_accel)?;
-        positive("agent neighbor_dist", spec.neighbor_dist)?;
+        check_spec(&spec)?;
         if let Some(other) = self.agents.iter().find(|a| {
             a.position.distance(spec.position)
                 < a.spec.radius + spec.radius - vrvo_geometry::EPSILON
@@ -335,6 +381,11 @@ impl World {
                 position: spec.position.to_array(),
             });
         }
+        Ok(self.push(spec, planner))
+    }
+
+    fn push(&mut self, spec: AgentSpec, planner: Option<Box<dyn Planner>>) -> AgentId {
+        let id = AgentId(self.next_id);
         self.next_id += 1;
         self.agents.push(Agent {
             id,
@@ -359,19 +410,18 @@ impl World {
             arrived_at: None,
             spec,
         });
-        Ok(id)
+        id
     }
 
-    /// Removes an agent; its path still counts in the metrics' mean path length... of the agents
-    /// present at the end only (see [`Metrics`]).
+    /// Removes an agent. The per-agent metrics (arrivals, path lengths) then cover the agents
+    /// present; its collisions so far stay counted.
     pub fn remove_agent(&mut self, id: AgentId) -> Result<(), SimError> {
         let k = self
             .agents
             .iter()
             .position(|a| a.id == id)
             .ok_or(SimError::UnknownAgent(id.0))?;
-        let a = self.agents.remove(k);
-        self.tally.removed_path_length += a.path_length;
+        self.agents.remove(k);
         Ok(())
     }
 
@@ -707,6 +757,23 @@ impl World {
             interrupted: false,
         }
     }
+}
+
+/// Checks the values of an agent's description.
+fn check_spec(spec: &AgentSpec) -> Result<(), SimError> {
+    for (what, v) in [
+        ("agent position", spec.position),
+        ("agent goal", spec.goal),
+        ("agent velocity", spec.velocity),
+    ] {
+        if !v.is_finite() {
+            return Err(SimError::NonFinite { what: what.into() });
+        }
+    }
+    positive("agent radius", spec.radius)?;
+    positive("agent max_speed", spec.max_speed)?;
+    positive("agent max_accel", spec.max_accel)?;
+    positive("agent neighbor_dist", spec.neighbor_dist)
 }
 
 fn snap(a: &Agent, dt: f64) -> Snap {

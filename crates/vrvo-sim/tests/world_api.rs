@@ -1,0 +1,144 @@
+//! Building and changing a world: adding and removing agents between steps, mixing planners,
+//! moving obstacles, invalid input.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use glam::DVec2;
+use vrvo_scenario::{AgentSpec, Motion, MovingObstacleSpec, PlannerKind};
+use vrvo_sim::{AgentId, SimError, SimEvent, World, WorldConfig};
+
+fn agent(x: f64, y: f64, gx: f64, gy: f64) -> AgentSpec {
+    AgentSpec {
+        position: DVec2::new(x, y),
+        goal: DVec2::new(gx, gy),
+        ..AgentSpec::default()
+    }
+}
+
+#[test]
+fn agents_join_and_leave_between_steps_with_stable_ids() {
+    let mut w = World::new(WorldConfig::default()).unwrap();
+    let a = w.add_agent(agent(-3.0, 0.0, 3.0, 0.0)).unwrap();
+    let b = w.add_agent(agent(3.0, 0.0, -3.0, 0.0)).unwrap();
+    for _ in 0..5 {
+        w.step().unwrap();
+    }
+    w.remove_agent(a).unwrap();
+    let c = w.add_agent(agent(0.0, 3.0, 0.0, -3.0)).unwrap();
+    assert_eq!((a, b, c), (AgentId(0), AgentId(1), AgentId(2)));
+    assert_eq!(w.agents().map(|v| v.id).collect::<Vec<_>>(), vec![b, c]);
+    assert!(matches!(w.remove_agent(a), Err(SimError::UnknownAgent(0))));
+    let m = w.run(400).unwrap();
+    assert!(m.all_arrived && m.agents == 2 && m.collisions == 0, "{m:?}");
+}
+
+#[test]
+fn overlapping_or_invalid_agents_are_refused() {
+    let mut w = World::new(WorldConfig::default()).unwrap();
+    w.add_agent(agent(0.0, 0.0, 1.0, 0.0)).unwrap();
+    assert!(matches!(
+        w.add_agent(agent(0.3, 0.0, 1.0, 0.0)),
+        Err(SimError::Overlap { existing: 0, .. })
+    ));
+    // Touching is fine.
+    w.add_agent(agent(0.5, 0.0, 1.0, 1.0)).unwrap();
+    let mut bad = agent(5.0, 0.0, 1.0, 0.0);
+    bad.radius = -1.0;
+    assert!(matches!(
+        w.add_agent(bad),
+        Err(SimError::BadParameter { .. })
+    ));
+    let mut bad = agent(5.0, 0.0, 1.0, 0.0);
+    bad.goal.x = f64::NAN;
+    assert!(matches!(w.add_agent(bad), Err(SimError::NonFinite { .. })));
+    // In bulk: nothing is added when one overlaps.
+    let before = w.agents().len();
+    let err = w.add_agents(vec![agent(5.0, 5.0, 0.0, 0.0), agent(5.2, 5.0, 0.0, 0.0)]);
+    assert!(matches!(err, Err(SimError::Overlap { .. })), "{err:?}");
+    assert_eq!(w.agents().len(), before);
+    assert!(World::new(WorldConfig {
+        dt: 0.0,
+        ..WorldConfig::default()
+    })
+    .is_err());
+    assert!(World::new(WorldConfig {
+        threads: 0,
+        ..WorldConfig::default()
+    })
+    .is_err());
+}
+
+#[test]
+fn bulk_add_checks_every_pair_as_single_adds_do() {
+    let specs: Vec<AgentSpec> = (0..400)
+        .map(|k| agent((k % 20) as f64 * 0.6, (k / 20) as f64 * 0.6, 0.0, 0.0))
+        .collect();
+    let mut w = World::new(WorldConfig::default()).unwrap();
+    assert_eq!(w.add_agents(specs.clone()).unwrap().len(), 400);
+    let mut crowded = specs;
+    crowded.push(agent(11.5, 11.5, 0.0, 0.0));
+    let mut w = World::new(WorldConfig::default()).unwrap();
+    assert!(matches!(
+        w.add_agents(crowded),
+        Err(SimError::Overlap {
+            new: 400,
+            existing: 399,
+            ..
+        })
+    ));
+}
+
+#[test]
+fn a_moving_obstacle_that_hits_a_standing_agent_is_not_the_agent_s_fault() {
+    let mut w = World::new(WorldConfig::default()).unwrap();
+    // The agent is at its goal and stays; the obstacle drives straight through it.
+    w.add_agent(agent(0.0, 0.0, 0.0, 0.0)).unwrap();
+    w.add_moving_obstacle(MovingObstacleSpec {
+        position: DVec2::new(-4.0, 0.0),
+        radius: 0.25,
+        max_speed: 1.0,
+        max_accel: 1.0,
+        motion: Motion::Constant {
+            velocity: DVec2::new(1.0, 0.0),
+        },
+    })
+    .unwrap();
+    // `run` would stop at once (the agent has arrived); step on.
+    for _ in 0..80 {
+        w.step().unwrap();
+    }
+    let m = w.metrics();
+    assert!(m.moving_obstacle_collisions > 0, "{m:?}");
+    assert_eq!(m.at_fault_collisions, 0);
+    let events = w.take_events();
+    assert!(events.iter().any(|e| matches!(
+        e,
+        SimEvent::Collision {
+            at_fault: false,
+            ..
+        }
+    )));
+}
+
+#[test]
+fn mixed_planners_share_one_world() {
+    let mut w = World::new(WorldConfig::default()).unwrap();
+    for (k, planner) in [
+        PlannerKind::Vrvo,
+        PlannerKind::Orca,
+        PlannerKind::Bvc,
+        PlannerKind::None,
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let a = std::f64::consts::TAU * k as f64 / 4.0 + 0.3;
+        let p = 3.0 * DVec2::from_angle(a);
+        let mut s = agent(p.x, p.y, -p.x, -p.y);
+        s.planner = planner;
+        w.add_agent(s).unwrap();
+    }
+    let m = w.run(600).unwrap();
+    assert_eq!(m.planner, "mixed");
+    assert_eq!(m.agents, 4);
+    assert!(m.steps > 0);
+}
