@@ -477,39 +477,52 @@ impl RvoCone {
         angles.push(4.0);
         let s = self.scale * speed;
         if s > 0.0 {
-            let mut directions = |n: DVec2, gamma: f64| {
+            // The directions u with n·u = gamma whose relative velocity w = s u - offset passes
+            // `keep` (a boundary crossing rather than a crossing of the curve's extension).
+            let offset = self.offset;
+            let mut directions = |n: DVec2, gamma: f64, keep: &dyn Fn(DVec2) -> bool| {
                 if gamma.abs() <= 1.0 {
                     let side = (1.0 - gamma * gamma).max(0.0).sqrt();
                     let perp = DVec2::new(-n.y, n.x);
-                    angles.push(diamond_angle(gamma * n + side * perp));
-                    angles.push(diamond_angle(gamma * n - side * perp));
+                    for u in [gamma * n + side * perp, gamma * n - side * perp] {
+                        if keep(s * u - offset) {
+                            angles.push(diamond_angle(u));
+                        }
+                    }
                 }
             };
             match self.shape {
-                // The chord is inside the cone, not on its boundary: its crossings would only split
-                // an interval of constant membership, so they are left out.
+                // The boundary is the two legs beyond the chord and the cut-off arc before it. The
+                // chord itself is inside the cone, and crossings of the legs' and the circle's
+                // extensions do not change membership: both are left out, with a margin that keeps
+                // crossings near the tangent points (an extra split is harmless: every interval is
+                // classified at its midpoint).
                 Shape::Truncated {
+                    axis,
                     left_normal,
                     right_normal,
+                    chord,
                     center,
                     radius,
-                    ..
                 } => {
+                    let margin = 1e-6 * (chord + radius + s);
+                    let on_leg = |w: DVec2| axis.dot(w) >= chord - margin;
+                    let on_arc = |w: DVec2| axis.dot(w) <= chord + margin;
                     for n in [left_normal, right_normal] {
-                        directions(n, n.dot(self.offset) / s);
+                        directions(n, n.dot(offset) / s, &on_leg);
                     }
-                    let q = self.offset + center;
+                    let q = offset + center;
                     let q_len = q.length();
                     if q_len > 0.0 {
                         let gamma = (s * s + q_len * q_len - radius * radius) / (2.0 * s * q_len);
-                        directions(q / q_len, gamma);
+                        directions(q / q_len, gamma, &on_arc);
                     }
                 }
                 Shape::Overlapping { normal } => {
                     let len = normal.length();
                     if len > 0.0 {
                         let n = normal / len;
-                        directions(n, n.dot(self.offset) / s);
+                        directions(n, n.dot(offset) / s, &|_| true);
                     }
                 }
             }
