@@ -124,22 +124,63 @@ pub fn run(
     interrupt: &AtomicBool,
 ) -> Result<RunOutcome, CliError> {
     let scenario = load(path, options)?;
-    let planner = label(scenario.agents.iter().map(|a| a.planner));
-    let dynamics = label(scenario.agents.iter().map(|a| a.dynamics));
     let dir = options.out.clone().unwrap_or_else(|| {
+        let planner = label(scenario.agents.iter().map(|a| a.planner));
+        let dynamics = label(scenario.agents.iter().map(|a| a.dynamics));
         PathBuf::from("runs").join(format!("{}-{planner}-{dynamics}", scenario.name))
     });
-    std::fs::create_dir_all(&dir).map_err(|source| CliError::Io {
-        path: dir.clone(),
+    create_dir(&dir)?;
+    let run = simulate(
+        &scenario,
+        options.threads.unwrap_or(1),
+        !options.quiet,
+        interrupt,
+    )?;
+    write_json(dir.join("metrics.json"), &run.metrics)?;
+    write_trajectory_csv(dir.join("trajectory.csv"), &run.recording)?;
+    write_events_csv(dir.join("events.csv"), &run.events)?;
+    write_svg_plot(dir.join("plot.svg"), &run.recording)?;
+    write_replay_html(dir.join("replay.html"), &run.recording)?;
+    Ok(RunOutcome {
+        metrics: run.metrics,
+        dir,
+    })
+}
+
+/// Creates a directory and its parents.
+pub(crate) fn create_dir(dir: &Path) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir).map_err(|source| CliError::Io {
+        path: dir.to_owned(),
         source,
-    })?;
-    let mut world = World::from_scenario(&scenario, options.threads.unwrap_or(1))?;
+    })
+}
+
+/// Everything one run produced.
+#[derive(Debug, Clone)]
+pub struct Simulated {
+    /// The metrics (`interrupted` set when the run was stopped early).
+    pub metrics: Metrics,
+    /// Every frame, with the cells when the run is small enough (see [`MAX_CELL_ENTRIES`]).
+    pub recording: Recording,
+    /// Fallbacks, collisions and mode changes.
+    pub events: Vec<Event>,
+}
+
+/// Runs a loaded scenario to its end (all arrived, or `max_steps`), recording every step; a
+/// progress bar on a terminal when `progress` is set. Stops early when `interrupt` becomes true.
+pub fn simulate(
+    scenario: &Scenario,
+    threads: usize,
+    progress_bar: bool,
+    interrupt: &AtomicBool,
+) -> Result<Simulated, CliError> {
+    let mut world = World::from_scenario(scenario, threads)?;
     let with_cells =
         scenario.agents.len() as u64 * (scenario.max_steps + 1) <= MAX_CELL_ENTRIES as u64;
     let mut recording = Recording {
         scenario: scenario.name.clone(),
-        planner,
-        dynamics,
+        planner: label(scenario.agents.iter().map(|a| a.planner)),
+        dynamics: label(scenario.agents.iter().map(|a| a.dynamics)),
         dt: scenario.dt,
         obstacles: scenario.obstacles.clone(),
         agents: world
@@ -157,7 +198,7 @@ pub fn run(
         collisions: Vec::new(),
     };
     let mut events: Vec<Event> = Vec::new();
-    let bar = progress(scenario.max_steps, options.quiet);
+    let bar = progress(scenario.max_steps, !progress_bar);
     let mut interrupted = false;
     while world.step_count() < scenario.max_steps && !world.all_arrived() {
         if interrupt.load(Ordering::SeqCst) {
@@ -182,12 +223,11 @@ pub fn run(
     bar.finish_and_clear();
     let mut metrics = world.metrics();
     metrics.interrupted = interrupted;
-    write_json(dir.join("metrics.json"), &metrics)?;
-    write_trajectory_csv(dir.join("trajectory.csv"), &recording)?;
-    write_events_csv(dir.join("events.csv"), &events)?;
-    write_svg_plot(dir.join("plot.svg"), &recording)?;
-    write_replay_html(dir.join("replay.html"), &recording)?;
-    Ok(RunOutcome { metrics, dir })
+    Ok(Simulated {
+        metrics,
+        recording,
+        events,
+    })
 }
 
 fn progress(steps: u64, quiet: bool) -> ProgressBar {
@@ -351,10 +391,7 @@ pub fn compare(
         }
     }
     let table = compare_table(&rows);
-    std::fs::create_dir_all(&out).map_err(|source| CliError::Io {
-        path: out.clone(),
-        source,
-    })?;
+    create_dir(&out)?;
     crate::atomic::write_atomically(&out.join("compare.md"), |w| {
         Ok(w.write_all(table.as_bytes())?)
     })?;

@@ -2,12 +2,14 @@
 
 pub mod app;
 mod atomic;
+mod chart;
 mod error;
 mod event;
 mod palette;
 mod plot;
 mod recording;
 mod replay;
+pub mod report;
 mod tables;
 
 use std::io::Write;
@@ -15,6 +17,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
+pub use chart::{write_line_chart, Series};
 pub use error::OutputError;
 pub use event::{Event, EventKind};
 pub use palette::{agent_colour, COLLISION_COLOUR, OBSTACLE_COLOUR, PALETTE};

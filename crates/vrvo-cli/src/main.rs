@@ -77,6 +77,21 @@ enum Command {
         #[command(flatten)]
         common: Common,
     },
+    /// Run every experiment of the paper and write results.md, performance.md and figures/.
+    Report {
+        /// Where to write (the repository's docs/).
+        #[arg(long, default_value = "docs")]
+        out: PathBuf,
+        /// The scenario folder.
+        #[arg(long, default_value = "scenarios")]
+        scenarios: PathBuf,
+        /// A short run (under 3 minutes) with fewer steps, repeats and sizes.
+        #[arg(long)]
+        quick: bool,
+        /// No progress lines.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Validate scenario files without running them.
     Check {
         /// The scenario files.
@@ -145,6 +160,31 @@ fn main() -> ExitCode {
                     if let Some(parent) = first.dir.parent() {
                         println!("outputs in {}/", parent.display());
                     }
+                }
+            })
+        }
+        Command::Report {
+            out,
+            scenarios,
+            quick,
+            quiet,
+        } => {
+            let opts = vrvo_cli::report::ReportOptions {
+                out,
+                scenarios,
+                quick,
+            };
+            let mut log = |line: &str| {
+                if !quiet {
+                    eprintln!("{line}");
+                }
+            };
+            vrvo_cli::report::report(&opts, &interrupt, &mut log).map(|()| {
+                if !quiet {
+                    println!(
+                        "wrote {0}/results.md, {0}/performance.md and {0}/figures/",
+                        opts.out.display()
+                    );
                 }
             })
         }

@@ -37,10 +37,10 @@ pub struct Metrics {
     pub obstacle_collisions: u64,
     /// Agent–moving-obstacle pair-steps below `-1e-9` m clearance.
     pub moving_obstacle_collisions: u64,
-    /// Least agent–agent clearance `|p_i - p_j| - R_i - R_j` over the run, over the pairs the
-    /// monitor checked (those that could touch within a step) (m).
+    /// Least agent–agent clearance `|p_i - p_j| - R_i - R_j` over the run, at any instant (m);
+    /// `None` when no pair came within [`crate::MONITOR_MARGIN`] of touching.
     pub min_clearance_m: Option<f64>,
-    /// Least clearance to a static or moving obstacle (m).
+    /// Least clearance to a static or moving obstacle (m), likewise.
     pub min_obstacle_clearance_m: Option<f64>,
     /// Deadlocks detected (deadlock resolution).
     pub deadlocks_detected: u64,

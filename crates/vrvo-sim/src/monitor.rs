@@ -13,6 +13,11 @@ pub const COLLISION_TOLERANCE: f64 = 1e-9;
 /// the other disc faster than this (m/s).
 pub const FAULT_SPEED: f64 = 1e-6;
 
+/// Pairs are checked exactly when they could come within this clearance (m) during the step, not
+/// only when they could touch: the least clearance of the run ([`crate::Metrics::min_clearance_m`])
+/// is exact whenever it is below this margin, and `None` when no pair ever came that close.
+pub const MONITOR_MARGIN: f64 = 0.25;
+
 /// Samples per step for the distance of a constant-acceleration motion to a static obstacle
 /// (linear and braking motions are checked exactly).
 pub const OBSTACLE_SAMPLES: usize = 32;

@@ -20,7 +20,7 @@ use vrvo_vo::{AgentKdTree, AgentNeighbors};
 use crate::agent::{cooperates, make_planner};
 use crate::error::positive;
 use crate::grid::Grid;
-use crate::monitor::{check_pair, obstacle_clearance, PairCheck};
+use crate::monitor::{check_pair, obstacle_clearance, PairCheck, MONITOR_MARGIN};
 use crate::moving::MovingObstacleState;
 use crate::{Metrics, SimError};
 
@@ -931,13 +931,15 @@ fn monitor_agent(i: usize, a: &mut Agent, f: &CheckFrame<'_>) {
     let mut checks = Checks::default();
     let reactive = |k: usize| snaps[k].planner != PlannerKind::None;
     let p = snaps[i].position;
-    f.grid
-        .for_each_near(p, r + f.max_radius + travel + f.max_travel, |j| {
+    f.grid.for_each_near(
+        p,
+        r + f.max_radius + travel + f.max_travel + MONITOR_MARGIN,
+        |j| {
             if j <= i {
                 return;
             }
             let o = &f.motions[j];
-            if p.distance(snaps[j].position) > r + o.radius + travel + o.travel {
+            if p.distance(snaps[j].position) > r + o.radius + travel + o.travel + MONITOR_MARGIN {
                 return;
             }
             let (mj, rj) = (o.motion, o.radius);
@@ -949,9 +951,10 @@ fn monitor_agent(i: usize, a: &mut Agent, f: &CheckFrame<'_>) {
                     .collisions
                     .push((Other::Agent(f.ids[j]), c, at_fault));
             }
-        });
+        },
+    );
     for (k, (o, om)) in f.moving.iter().zip(f.obstacle_motions).enumerate() {
-        if p.distance(o.position) > r + o.spec.radius + travel + self::travel(om) {
+        if p.distance(o.position) > r + o.spec.radius + travel + self::travel(om) + MONITOR_MARGIN {
             continue;
         }
         let c = check_pair(&m, r, om, o.spec.radius);
@@ -963,7 +966,7 @@ fn monitor_agent(i: usize, a: &mut Agent, f: &CheckFrame<'_>) {
         }
     }
     for (k, o) in f.obstacles.shapes().iter().enumerate() {
-        if o.distance_to_point(p) > r + travel {
+        if o.distance_to_point(p) > r + travel + MONITOR_MARGIN {
             continue;
         }
         let (clearance, point) = obstacle_clearance(&m, r, o);
