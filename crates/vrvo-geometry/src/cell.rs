@@ -470,6 +470,35 @@ mod tests {
     }
 
     #[test]
+    fn regression_tiny_squeezed_cell_still_contains_its_agent() {
+        // Random scene seed 54 (N = 56): three neighbours leave a triangle 3e-5 m across. It is
+        // degenerate for planning, yet the agent inside it is in it.
+        let p = DVec2::new(-1.979268299465464, 0.3900682010846233);
+        let planes = [
+            (
+                DVec2::new(-0.9429103330307463, 0.3330466992237679),
+                6.171220688022672e-6,
+            ),
+            (
+                DVec2::new(0.9347849866889676, 0.35521406033673114),
+                1.6396339595825538e-5,
+            ),
+            (
+                DVec2::new(-0.6048347160101222, -0.7963510320888364),
+                2.7105148152628544e-6,
+            ),
+        ];
+        let mut poly = ConvexPolygon::from_aabb(&Aabb::around(p, 5.0).unwrap());
+        for (n, slack) in planes {
+            poly.clip(&HalfPlane::new(n, n.dot(p) + slack).unwrap());
+        }
+        assert_eq!(poly.len(), 3);
+        assert!(poly.is_degenerate());
+        assert!(poly.contains(p, 0.0));
+        assert!(!poly.contains(p + DVec2::new(1e-4, 0.0), 1e-7));
+    }
+
+    #[test]
     fn collinear_neighbours_only_the_nearest_cuts() {
         let cell = bvc(
             &disc(0.0, 0.0),

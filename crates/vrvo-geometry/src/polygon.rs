@@ -282,12 +282,13 @@ impl ConvexPolygon {
 
     /// Whether `p` is in the closed polygon, allowing it to be up to `tolerance` metres outside.
     ///
-    /// A degenerate polygon contains only the points within `tolerance` of its segment or point.
+    /// A polygon without area (a point, a segment, collinear vertices) contains only the points
+    /// within `tolerance` of it; a tiny or thin one with area is tested edge by edge like any other.
     pub fn contains(&self, p: DVec2, tolerance: f64) -> bool {
         if self.vertices.is_empty() || !p.is_finite() {
             return false;
         }
-        if self.is_degenerate() {
+        if self.vertices.len() < 3 || self.area() <= EPSILON * EPSILON {
             return self.boundary_distance(p) <= tolerance;
         }
         self.edges().all(|e| {
@@ -312,7 +313,7 @@ impl ConvexPolygon {
     /// boundary), positive outside. Infinite for the empty polygon.
     pub fn signed_distance(&self, p: DVec2) -> f64 {
         let d = self.boundary_distance(p);
-        if !self.is_degenerate() && self.contains(p, 0.0) {
+        if self.area() > EPSILON * EPSILON && self.contains(p, 0.0) {
             -d
         } else {
             d
@@ -324,7 +325,7 @@ impl ConvexPolygon {
         match self.vertices.len() {
             0 => None,
             1 => Some(self.vertices[0]),
-            _ if !self.is_degenerate() && self.contains(p, 0.0) => Some(p),
+            _ if self.area() > EPSILON * EPSILON && self.contains(p, 0.0) => Some(p),
             _ => self
                 .edges()
                 .map(|e| closest_on_segment(p, e.start, e.end))
