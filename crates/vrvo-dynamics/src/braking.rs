@@ -81,7 +81,20 @@ impl BrakingPlan {
     }
 }
 
-/// Plans, per axis with Eq. 7, to stop at `target` (m) from `state` with first phase `horizon` (s).
+/// The axes Eq. 7 is solved on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PlanAxes {
+    /// The paper's reading: the world's x and y axes, each solved on its own.
+    World,
+    /// The displacement's own frame: Eq. 7 along `target - p`, and the velocity across it brought to
+    /// zero over `t_h`. Unlike the world axes, it does not depend on how the world is rotated, and
+    /// an agent at rest heads straight for the target and stops on it; a lateral velocity makes it
+    /// drift by up to `v⊥ t_h / 2`, which the rollout check sees.
+    Displacement,
+}
+
+/// Plans, per axis with Eq. 7, to stop at `target` (m) from `state` with first phase `horizon` (s),
+/// on the world axes (the paper's reading; see [`plan_stop_in`] for the other frame).
 ///
 /// `v_int` is clamped to `max_speed` and the acceleration `(v_int - v) / t_h` (Eq. 10) to
 /// `max_accel`; `v_int`, `p_int` and `stop` are then recomputed from the clamped acceleration, so
@@ -95,15 +108,37 @@ pub fn plan_stop_at(
     limits: &Limits,
     horizon: f64,
 ) -> Option<BrakingPlan> {
+    plan_stop_in(state, target, limits, horizon, PlanAxes::World)
+}
+
+/// [`plan_stop_at`] with Eq. 7 solved on the given axes.
+pub fn plan_stop_in(
+    state: &KinematicState,
+    target: DVec2,
+    limits: &Limits,
+    horizon: f64,
+    axes: PlanAxes,
+) -> Option<BrakingPlan> {
     if !(horizon.is_finite() && horizon > 0.0 && target.is_finite()) {
         return None;
     }
     let s = target - state.position;
     let a = limits.max_accel;
-    let v_int = DVec2::new(
-        intermediate_velocity(s.x, state.velocity.x, a, horizon)?,
-        intermediate_velocity(s.y, state.velocity.y, a, horizon)?,
-    )
+    let v_int = match axes {
+        PlanAxes::World => DVec2::new(
+            intermediate_velocity(s.x, state.velocity.x, a, horizon)?,
+            intermediate_velocity(s.y, state.velocity.y, a, horizon)?,
+        ),
+        PlanAxes::Displacement => {
+            let dist = s.length();
+            if dist == 0.0 {
+                DVec2::ZERO
+            } else {
+                let e = s / dist;
+                e * intermediate_velocity(dist, state.velocity.dot(e), a, horizon)?
+            }
+        }
+    }
     .clamp_length_max(limits.max_speed);
     let accel = ((v_int - state.velocity) / horizon).clamp_length_max(a);
     let v_int = state.velocity + accel * horizon;
@@ -125,7 +160,9 @@ pub fn plan_stop_at(
 /// plan that passes the rollout check is used; if none does, the agent brakes.
 pub const HORIZON_SCHEDULE: [f64; 5] = [1.0, 0.5, 2.0, 0.25, 4.0];
 
-/// [`plan_stop_at`] with the rollout check and the `t_h` schedule of [`HORIZON_SCHEDULE`].
+/// [`plan_stop_at`] with the rollout check and the `t_h` schedule of [`HORIZON_SCHEDULE`]: for
+/// each `t_h` of the schedule, the world axes (the paper's reading) and then the displacement's
+/// frame ([`PlanAxes`]); the first plan that stays in the cell is returned.
 pub fn plan_with_rollout<R: ConvexRegion + ?Sized>(
     state: &KinematicState,
     target: DVec2,
@@ -136,8 +173,13 @@ pub fn plan_with_rollout<R: ConvexRegion + ?Sized>(
     tolerance: f64,
 ) -> Option<BrakingPlan> {
     HORIZON_SCHEDULE.iter().find_map(|f| {
-        let plan = plan_stop_at(state, target, limits, (horizon * f).max(dt))?;
-        plan.stays_in(state, cell, tolerance).then_some(plan)
+        let h = (horizon * f).max(dt);
+        [PlanAxes::World, PlanAxes::Displacement]
+            .into_iter()
+            .find_map(|axes| {
+                let plan = plan_stop_in(state, target, limits, h, axes)?;
+                plan.stays_in(state, cell, tolerance).then_some(plan)
+            })
     })
 }
 
@@ -221,6 +263,22 @@ mod tests {
         let plan = plan_stop_at(&s, DVec2::new(1.0, 0.0), &limits(), 1.0).unwrap();
         assert!(plan.accel.length() <= 1.0 + 1e-15);
         assert!(plan.stop.distance(DVec2::new(1.0, 0.0)) < 1e-12);
+    }
+
+    #[test]
+    fn from_rest_the_displacement_frame_stops_on_a_diagonal_target() {
+        let s = KinematicState::new(DVec2::ZERO, DVec2::ZERO);
+        let target = DVec2::new(0.3, 0.4);
+        let along = plan_stop_in(&s, target, &limits(), 1.0, PlanAxes::Displacement).unwrap();
+        assert!(along.stop.distance(target) < 1e-12);
+        // On the world axes, per-axis braking assumptions overshoot the diagonal target.
+        let world = plan_stop_in(&s, target, &limits(), 1.0, PlanAxes::World).unwrap();
+        assert!(world.stop.length() > 0.5 + 0.05, "{:?}", world.stop);
+        // Rotating the world rotates the displacement-frame plan with it.
+        let r = DVec2::from_angle(0.7);
+        let rotated =
+            plan_stop_in(&s, r.rotate(target), &limits(), 1.0, PlanAxes::Displacement).unwrap();
+        assert!(rotated.accel.distance(r.rotate(along.accel)) < 1e-12);
     }
 
     #[test]

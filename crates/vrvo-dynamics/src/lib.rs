@@ -6,8 +6,9 @@ mod motion;
 mod region;
 
 pub use braking::{
-    intermediate_velocity, plan_stop_at, plan_with_rollout, step_then_brake,
-    step_then_brake_stays_in, stopping_distance, stopping_point, BrakingPlan, HORIZON_SCHEDULE,
+    intermediate_velocity, plan_stop_at, plan_stop_in, plan_with_rollout, step_then_brake,
+    step_then_brake_stays_in, stopping_distance, stopping_point, BrakingPlan, PlanAxes,
+    HORIZON_SCHEDULE,
 };
 pub use model::{
     Command, DoubleIntegrator, Dynamics, DynamicsError, KinematicState, Limits, SingleIntegrator,

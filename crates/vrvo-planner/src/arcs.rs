@@ -153,10 +153,10 @@ fn arc(e: &vrvo_geometry::Edge, t0: f64, t1: f64) -> FreeArc {
 /// Free boundary points closer than this to the agent (m) give no usable direction and are not
 /// candidates for `p_rvo`: they arise where the agent touches its own boundary, and heading for one
 /// would stand the agent still without counting a fallback.
-pub const MIN_TARGET_DISTANCE: f64 = 1e-6;
+pub const MIN_TARGET_DISTANCE: f64 = 1e-4;
 
 /// Angles (rad) closer than this count as equal in [`select_p_rvo`].
-pub const ANGLE_TIE: f64 = 1e-12;
+pub const ANGLE_TIE: f64 = 1e-6;
 
 /// The cost of heading for a boundary point in direction `d` (from the agent) when the goal is in
 /// direction `goal_dir`: the absolute angle between them (rad), plus `right_preference` (rad) when

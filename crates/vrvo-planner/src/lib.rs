@@ -17,7 +17,7 @@ pub use types::{
     AgentState, Fallback, FreeArc, FreeArcs, MovingObstacle, Neighbour, PlanError, PlanReport,
     StaticObstacles,
 };
-pub use vrvo::VRvo;
+pub use vrvo::{VRvo, AIM_INSIDE};
 pub use vrvo_dynamics::Command;
 
 /// The numerical tolerance of this crate (m).

@@ -215,7 +215,14 @@ impl VRvo {
             max_speed: agent.max_speed,
             max_accel: agent.max_accel,
         };
-        // Checked against the cell's exact half-planes, with no tolerance.
+        // A boundary point is aimed at from just inside: the plans are checked against the cell's
+        // exact half-planes with no tolerance, and a stop exactly on the line fails by rounding.
+        let d = target - agent.position;
+        let target = if d.length() > AIM_INSIDE {
+            target - d * (AIM_INSIDE / d.length())
+        } else {
+            target
+        };
         let plan = plan_with_rollout(
             &state,
             target,
@@ -235,6 +242,9 @@ impl VRvo {
         Some(plan.accel)
     }
 }
+
+/// How far inside the cell a double integrator aims when its target is on the boundary (m).
+pub const AIM_INSIDE: f64 = 1e-6;
 
 /// The single-integrator velocity towards `target`: the speed rule, never past the target, and
 /// the step shortened so that it satisfies every half-plane of the cell exactly.
