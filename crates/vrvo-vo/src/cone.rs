@@ -476,6 +476,14 @@ impl RvoCone {
         angles.push(0.0);
         angles.push(4.0);
         let s = self.scale * speed;
+        if let Shape::Truncated { axis, .. } = self.shape {
+            // The cone starts (|p| - R)/tau along its axis; a circle that does not reach that far
+            // along the axis blocks nothing.
+            let near = (self.rel_pos.length() - self.combined_radius) / self.tau;
+            if s - axis.dot(self.offset) < near {
+                return Ok(());
+            }
+        }
         if s > 0.0 {
             // The directions u with n·u = gamma whose relative velocity w = s u - offset passes
             // `keep` (a boundary crossing rather than a crossing of the curve's extension).
