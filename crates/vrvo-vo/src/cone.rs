@@ -488,12 +488,25 @@ impl RvoCone {
             // The directions u with n·u = gamma whose relative velocity w = s u - offset passes
             // `keep` (a boundary crossing rather than a crossing of the curve's extension).
             let offset = self.offset;
-            let mut directions = |n: DVec2, gamma: f64, keep: &dyn Fn(DVec2) -> bool| {
+            // `keep` is `None` for every crossing, or `Some((axis, chord, beyond))` for those on
+            // the far (`beyond`) or near side of the chord line, with a margin.
+            let mut directions = |n: DVec2, gamma: f64, keep: Option<(DVec2, f64, bool)>| {
                 if gamma.abs() <= 1.0 {
                     let side = (1.0 - gamma * gamma).max(0.0).sqrt();
                     let perp = DVec2::new(-n.y, n.x);
                     for u in [gamma * n + side * perp, gamma * n - side * perp] {
-                        if keep(s * u - offset) {
+                        let kept = match keep {
+                            None => true,
+                            Some((axis, limit, beyond)) => {
+                                let along = axis.dot(s * u - offset);
+                                if beyond {
+                                    along >= limit
+                                } else {
+                                    along <= limit
+                                }
+                            }
+                        };
+                        if kept {
                             angles.push(diamond_angle(u));
                         }
                     }
@@ -514,23 +527,21 @@ impl RvoCone {
                     radius,
                 } => {
                     let margin = 1e-6 * (chord + radius + s);
-                    let on_leg = |w: DVec2| axis.dot(w) >= chord - margin;
-                    let on_arc = |w: DVec2| axis.dot(w) <= chord + margin;
                     for n in [left_normal, right_normal] {
-                        directions(n, n.dot(offset) / s, &on_leg);
+                        directions(n, n.dot(offset) / s, Some((axis, chord - margin, true)));
                     }
                     let q = offset + center;
                     let q_len = q.length();
                     if q_len > 0.0 {
                         let gamma = (s * s + q_len * q_len - radius * radius) / (2.0 * s * q_len);
-                        directions(q / q_len, gamma, &on_arc);
+                        directions(q / q_len, gamma, Some((axis, chord + margin, false)));
                     }
                 }
                 Shape::Overlapping { normal } => {
                     let len = normal.length();
                     if len > 0.0 {
                         let n = normal / len;
-                        directions(n, n.dot(offset) / s, &|_| true);
+                        directions(n, n.dot(offset) / s, None);
                     }
                 }
             }
@@ -721,17 +732,16 @@ pub fn diamond_angle(v: DVec2) -> f64 {
     if l1 == 0.0 {
         return 0.0;
     }
-    let (x, y) = (v.x / l1, v.y / l1);
-    if y >= 0.0 {
-        if x >= 0.0 {
-            y
+    if v.y >= 0.0 {
+        if v.x >= 0.0 {
+            v.y / l1
         } else {
-            1.0 - x
+            1.0 - v.x / l1
         }
-    } else if x < 0.0 {
-        2.0 - y
+    } else if v.x < 0.0 {
+        2.0 - v.y / l1
     } else {
-        3.0 + x
+        3.0 + v.x / l1
     }
 }
 
