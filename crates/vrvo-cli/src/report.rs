@@ -700,7 +700,7 @@ fn crowd_scaling(ctx: &mut Ctx<'_>) -> Result<Vec<CrowdRow>, CliError> {
 /// A table of criterion's estimates (mean, µs) found under `dir`, or a note that there are none.
 fn criterion_section(dir: &Path) -> String {
     let mut rows: Vec<(String, f64)> = Vec::new();
-    for group in ["plan", "orca_velocity", "cell", "neighbours", "step"] {
+    for group in ["plan", "orca_velocity", "orca_agent_step", "cell", "neighbours", "step", "velocity", "run"] {
         let mut benches = Vec::new();
         collect_estimates(&dir.join(group), group, &mut benches);
         rows.extend(benches);
@@ -785,6 +785,6 @@ fn performance_md(
             a * 10_000.0 / 1e3
         );
     }
-    let _ = write!(s, "\n## Criterion benchmarks\n\nRead from criterion's files (`target/criterion/*/new/estimates.json`), produced by `cargo bench -p vrvo-benches -- --quick`; each is the mean time of one iteration: a planner call (`plan/<planner>/<neighbours>`, one agent of RVO2's circle-25 run at step 25), an ORCA velocity (`orca_velocity`), a cell (`cell`), a neighbour search over 10,000 agents (`neighbours`), or a whole step of the crowd above (`step/<planner>_<threads>t/<agents>`).\n\n{criterion}");
+    let _ = write!(s, "\n## Criterion benchmarks\n\nRead from criterion's files (`target/criterion/*/new/estimates.json`), produced by `cargo bench -p vrvo-benches -- --quick`; each is the mean time of one iteration: a planner call (`plan/<planner>/<neighbours>`, one agent of RVO2's circle-25 run at step 25), an ORCA velocity (`orca_velocity`), a cell (`cell`), a neighbour search over 10,000 agents (`neighbours`), a whole step of the crowd above (`step/<planner>_<threads>t/<agents>`), and, beside the Rust port `dodgy_2d` 0.5 (not RVO2-conformant, f32): one velocity on identical inputs (`velocity/<who>/<neighbours>`, agent 4 of the same state) and 100 whole steps of the 25-agent circle, each with its own trajectories (`run/<who>/circle25x100`, our world including its continuous safety monitor; a plain brute-force loop for dodgy_2d).\n\n{criterion}");
     s
 }
