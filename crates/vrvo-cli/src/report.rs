@@ -12,7 +12,8 @@ use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use glam::DVec2;
-use vrvo_scenario::{AgentSpec, DynamicsKind, PlannerKind, Scenario};
+use vrvo_planner::{ConeSpeed, VRvo, VRvoConfig};
+use vrvo_scenario::{AgentSpec, DiCellKind, DynamicsKind, PlannerKind, Scenario, SpeedRuleKind};
 use vrvo_sim::{Metrics, World, WorldConfig};
 
 use crate::app::{create_dir, simulate, CliError, Simulated};
@@ -157,6 +158,9 @@ pub fn report(
         three_agents(&mut ctx)?,
         formation(&mut ctx)?,
         jittered_circle(&mut ctx)?,
+        speed_rules(&mut ctx)?,
+        cone_speeds(&mut ctx)?,
+        di_cells(&mut ctx)?,
     ];
     let header = header(opts);
     write_text(
@@ -518,6 +522,127 @@ fn jittered_circle(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
     })
 }
 
+/// The paper's circles, for the ablations (shorter in quick mode).
+fn ablation_circles(ctx: &Ctx<'_>) -> Result<Vec<Scenario>, CliError> {
+    let sizes: &[usize] = if ctx.opts.quick {
+        &[10, 25]
+    } else {
+        &[4, 10, 25, 70]
+    };
+    sizes
+        .iter()
+        .map(|n| {
+            let mut s = ctx.scenario(&format!("paper/circle-{n}.toml"))?;
+            ctx.max_steps(&mut s, 300)?;
+            Ok(s)
+        })
+        .collect()
+}
+
+fn speed_rules(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
+    (ctx.log)("speed rules");
+    let mut rows = Vec::new();
+    for base in ablation_circles(ctx)? {
+        for rule in [SpeedRuleKind::Fast, SpeedRuleKind::Paper] {
+            let mut s = with(&base, PlannerKind::Vrvo, DynamicsKind::Single);
+            s.agents.iter_mut().for_each(|a| a.speed_rule = rule);
+            let r = ctx.run(&s)?;
+            rows.push(Row::new(
+                r.metrics,
+                Some(COLLISION_FREE),
+                Some(rule.to_string()),
+            ));
+        }
+    }
+    Ok(Experiment {
+        title: "Ablation: the single-integrator speed rule".into(),
+        paper: "V-RVO SI with the paper's Eq. 9 (`v_max` beyond 1 m, speed equal to the distance within it) and with the fast rule `min(v_max, |p_rvo - p_i| / dt)` (the default). Both keep the next position in the cell; the paper's rule slows agents near the boundary. The claim checked is the paper's collision-free one.".into(),
+        extra_column: Some("speed rule"),
+        rows,
+        notes: Vec::new(),
+        figures: Vec::new(),
+    })
+}
+
+fn cone_speeds(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
+    (ctx.log)("cone speeds");
+    let mut rows = Vec::new();
+    for base in ablation_circles(ctx)? {
+        for cone_speed in [
+            ConeSpeed::Preferred,
+            ConeSpeed::Commanded,
+            ConeSpeed::Overlay,
+        ] {
+            let s = with(&base, PlannerKind::Vrvo, DynamicsKind::Single);
+            let mut w = World::new(WorldConfig {
+                name: s.name.clone(),
+                dt: s.dt,
+                goal_tolerance: s.goal_tolerance,
+                ..WorldConfig::default()
+            })?;
+            for a in &s.agents {
+                let config = VRvoConfig {
+                    cone_speed,
+                    ..vrvo_sim::vrvo_config(a, None)
+                };
+                let planner = VRvo::new(config).map_err(|source| {
+                    CliError::Sim(vrvo_sim::SimError::Plan { agent: 0, source })
+                })?;
+                w.add_agent_with(a.clone(), Box::new(planner))?;
+            }
+            let m = w.run(s.max_steps)?;
+            (ctx.log)(&format!(
+                "  {} {cone_speed:?}: {}/{} arrived, {} steps",
+                s.name, m.arrived, m.agents, m.steps
+            ));
+            rows.push(Row::new(
+                m,
+                Some(COLLISION_FREE),
+                Some(format!("{cone_speed:?}").to_lowercase()),
+            ));
+        }
+    }
+    Ok(Experiment {
+        title: "Ablation: which velocity the RVO cones test".into(),
+        paper: "The paper superimposes the cones on the cell with the agent as the origin of velocity space, and leaves open which velocity a boundary point stands for. *preferred*: full speed in the point's direction (the default); *commanded*: the velocity the speed rule commands towards the point; *overlay*: the offset `p - p_i` read as a velocity (1 m ↔ 1 m/s). V-RVO SI, fast speed rule.".into(),
+        extra_column: Some("cones test"),
+        rows,
+        notes: Vec::new(),
+        figures: Vec::new(),
+    })
+}
+
+fn di_cells(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
+    (ctx.log)("double-integrator cells");
+    let mut scenes = ablation_circles(ctx)?;
+    for extra in ["paper/head-on-4-pairs.toml", "paper/three-agents.toml"] {
+        let mut s = ctx.scenario(extra)?;
+        ctx.max_steps(&mut s, 300)?;
+        scenes.push(s);
+    }
+    let mut rows = Vec::new();
+    for base in scenes {
+        for cell in [DiCellKind::BrakingSegments, DiCellKind::Paper] {
+            let mut s = with(&base, PlannerKind::Vrvo, DynamicsKind::Double);
+            s.agents.iter_mut().for_each(|a| a.di_cell = cell);
+            let r = ctx.run(&s)?;
+            rows.push(Row::new(
+                r.metrics,
+                Some(COLLISION_FREE),
+                Some(cell.to_string()),
+            ));
+        }
+    }
+    Ok(Experiment {
+        title: "Ablation: the double-integrator cell".into(),
+        paper: "V-RVO DI in the paper's cells (cells from positions, the braking-aware cell of Eq. 8, Eq. 7 plans checked in today's cell) and in the braking-segment cells (separating lines between the agents' braking segments, every step checked so that braking from its end stays in the cell: passive safety by construction). The default is the one that measures safer without stalling more.".into(),
+        extra_column: Some("cell"),
+        rows,
+        notes: Vec::new(),
+        figures: Vec::new(),
+    })
+}
+
 /// The circle radius for `n` agents: the paper data's radii at 4, 10, 25 and 70 agents, linear in
 /// between (m).
 pub fn circle_radius(n: usize) -> f64 {
@@ -700,7 +825,16 @@ fn crowd_scaling(ctx: &mut Ctx<'_>) -> Result<Vec<CrowdRow>, CliError> {
 /// A table of criterion's estimates (mean, µs) found under `dir`, or a note that there are none.
 fn criterion_section(dir: &Path) -> String {
     let mut rows: Vec<(String, f64)> = Vec::new();
-    for group in ["plan", "orca_velocity", "orca_agent_step", "cell", "neighbours", "step", "velocity", "run"] {
+    for group in [
+        "plan",
+        "orca_velocity",
+        "orca_agent_step",
+        "cell",
+        "neighbours",
+        "step",
+        "velocity",
+        "run",
+    ] {
         let mut benches = Vec::new();
         collect_estimates(&dir.join(group), group, &mut benches);
         rows.extend(benches);

@@ -41,11 +41,11 @@ impl SpeedRuleKind {
 
 /// Which velocity an RVO cone is tested with for a boundary point `p` (the paper leaves it open).
 ///
-/// Measured on the antipodal circle (single integrator, `tau` = 2 s, right preference 0.1 rad;
-/// `cargo run --release -p vrvo-planner --example circle`): steps to arrival for N = 10 / 25 / 70,
-/// all collision-free: `Preferred` 42 / 257 / 301, `Commanded` 675 / 650 / 755, `Overlay`
-/// 69 / 180 / 342. Testing with the commanded speed lets agents creep towards nearby boundary
-/// points at low speed, which looks safe to the cones, and they jam in a slowly turning ring.
+/// The three readings are measured side by side on the paper's circles by `vrvo report`
+/// (`docs/results.md`, "Ablation: which velocity the RVO cones test"). Testing with the commanded
+/// speed lets agents creep towards nearby boundary points at low speed, which looks safe to the
+/// cones, and on the 25-agent circle they jam in a slowly turning ring; full speed in the point's
+/// direction does not.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 pub enum ConeSpeed {
     /// `v_max (p - p_i)/|p - p_i|`: the direction at full speed, what the agent would like to do
