@@ -14,12 +14,12 @@ fn cells(c: &mut Criterion) {
         let (agent, nbs) = crowd_neighbours(k);
         let discs: Vec<Disc> = nbs.iter().map(MovingDisc::disc).collect();
         // Time the full construction, not an early error exit.
-        assert!(braking_cell(&agent, &nbs, &[], &[], &bounds).is_ok());
+        assert!(braking_cell(&agent, &nbs, &[], &[], 0.0, &bounds).is_ok());
         group.bench_with_input(BenchmarkId::new("bvc", k), &k, |b, _| {
             b.iter(|| bvc(black_box(&agent.disc()), black_box(&discs), &[], &bounds))
         });
         group.bench_with_input(BenchmarkId::new("braking_cell", k), &k, |b, _| {
-            b.iter(|| braking_cell(black_box(&agent), black_box(&nbs), &[], &[], &bounds))
+            b.iter(|| braking_cell(black_box(&agent), black_box(&nbs), &[], &[], 0.0, &bounds))
         });
     }
     group.finish();

@@ -323,52 +323,72 @@ pub fn babvc(
 
 /// The passive-safe cell of a double-integrator agent, built from braking segments.
 ///
-/// Each disc `k` brakes along the straight segment `S_k = [p_k, p_k + v_k |v_k| / (2 a_k)]`. For each
+/// Each agent `k` brakes along the straight segment `S_k = [p_k, p_k + v_k |v_k| / (2 a_k)]`. For each
 /// neighbour the separating line is the perpendicular bisector of the closest points `c_i`, `c_j` of
-/// `S_i` and `S_j`, shifted by the radii (half of the gap `|c_j - c_i| - R_i - R_j` each); for a
-/// moving obstacle and a static obstacle the agent gets the whole gap, since they keep no cell.
+/// `S_i` and `S_j`, shifted by the radii (half of the gap `|c_j - c_i| - R_i - R_j` each).
 ///
-/// Because `c_i`, `c_j` are the closest points of two convex sets, `S_i` lies entirely on the agent's
-/// side, so **the agent's whole braking path is in its cell**, and the two cells are `R_i + R_j`
+/// A moving obstacle does not brake for anyone: it may keep going for as long as the agent needs to
+/// stop. Over `obstacle_horizon` seconds `T` (the caller's bound on the time until the agent stands
+/// still, for example a step plus its stopping time), an obstacle with velocity `v_o` and
+/// acceleration bound `a_o` stays within `a_o T² / 2` of the segment `[p_o, p_o + v_o T]`; the agent's
+/// braking segment is separated from that region with the whole gap on the agent's side (the
+/// obstacle keeps no cell). A static obstacle likewise gets the whole gap.
+///
+/// Because the closest points are those of two convex sets, `S_i` lies entirely on the agent's
+/// side, so **the agent's whole braking path is in its cell**; cells of two agents are `R_i + R_j`
 /// apart. If every agent keeps its next step and its next braking segment inside this cell, the
 /// next cells again contain the braking segments: full braking stays collision-free forever
-/// (recursive feasibility). With zero velocities this is exactly [`bvc`].
+/// (recursive feasibility), and an obstacle can only reach an agent once it stands still (passive
+/// safety). With zero velocities and no moving obstacles this is exactly [`bvc`].
 ///
-/// Errors as [`bvc`], and [`GeometryError::EmptyCell`] when a braking path already comes closer than
-/// the radii allow (the reason names the neighbour or obstacle): the guarantee was lost before this
-/// step, and the agent should brake.
+/// Errors as [`bvc`] (and for a negative or non-finite `obstacle_horizon`), and
+/// [`GeometryError::EmptyCell`] when a braking path already comes closer than that allows (the
+/// reason names the neighbour or obstacle): the guarantee was lost before this step, and the agent
+/// should brake.
 pub fn braking_cell(
     agent: &MovingDisc,
     neighbours: &[MovingDisc],
     obstacles: &[StaticObstacle],
     moving: &[MovingDisc],
+    obstacle_horizon: f64,
     bounds: &Bounds,
 ) -> Result<Cell, GeometryError> {
     agent.validate(|| "agent".into())?;
+    if !(obstacle_horizon.is_finite() && obstacle_horizon >= 0.0) {
+        return Err(GeometryError::NonFinite {
+            what: format!(
+                "obstacle horizon {obstacle_horizon} s (must be finite and non-negative)"
+            ),
+        });
+    }
     let (pi, si) = (agent.center, agent.stopping_point());
     let mut b = Builder::new(pi, agent.radius, bounds)?;
-    let mut segment_pair = |other: &MovingDisc, share: f64, source, reason| {
-        let (ci, cj) = closest_points_segments(pi, si, other.center, other.stopping_point());
-        b.push_pair(ci, cj, agent.radius + other.radius, share, source, |_| {
-            GeometryError::EmptyCell(reason)
-        })
-    };
     for (k, nb) in neighbours.iter().enumerate() {
         nb.validate(|| format!("neighbour {k}"))?;
-        segment_pair(
-            nb,
+        let (ci, cj) = closest_points_segments(pi, si, nb.center, nb.stopping_point());
+        let reason = EmptyCellReason::BrakingPathsTooClose { neighbour: k };
+        b.push_pair(
+            ci,
+            cj,
+            agent.radius + nb.radius,
             0.5,
             ConstraintSource::Neighbour(k),
-            EmptyCellReason::BrakingPathsTooClose { neighbour: k },
+            |_| GeometryError::EmptyCell(reason),
         )?;
     }
+    let t = obstacle_horizon;
     for (k, o) in moving.iter().enumerate() {
         o.validate(|| format!("moving obstacle {k}"))?;
-        segment_pair(
-            o,
+        let (ci, co) = closest_points_segments(pi, si, o.center, o.center + o.velocity * t);
+        let reach = agent.radius + o.radius + 0.5 * o.max_accel * t * t;
+        let reason = EmptyCellReason::BrakingPathObstacleTooClose { obstacle: k };
+        b.push_pair(
+            ci,
+            co,
+            reach,
             1.0,
             ConstraintSource::MovingObstacle(k),
-            EmptyCellReason::BrakingPathObstacleTooClose { obstacle: k },
+            |_| GeometryError::EmptyCell(reason),
         )?;
     }
     for (k, o) in obstacles.iter().enumerate() {
@@ -660,7 +680,7 @@ mod tests {
     fn braking_cell_with_zero_velocities_is_the_bvc() {
         let agent = still(0.0, 0.0);
         let nbs = [still(1.0, 0.2), still(-0.7, 0.9), still(0.1, -1.3)];
-        let a = braking_cell(&agent, &nbs, &[], &[], &LOCAL).unwrap();
+        let a = braking_cell(&agent, &nbs, &[], &[], 0.0, &LOCAL).unwrap();
         let discs: Vec<Disc> = nbs.iter().map(MovingDisc::disc).collect();
         let b = bvc(&agent.disc(), &discs, &[], &LOCAL).unwrap();
         assert_eq!(a.polygon, b.polygon);
@@ -680,7 +700,7 @@ mod tests {
             radius: R,
             max_accel: 1.0,
         };
-        let cell = braking_cell(&agent, &[oncoming], &[], &[], &LOCAL).unwrap();
+        let cell = braking_cell(&agent, &[oncoming], &[], &[], 0.0, &LOCAL).unwrap();
         assert!(cell.contains(agent.center, 1e-12));
         assert!(cell.contains(agent.stopping_point(), 1e-12));
         let plain = bvc(&agent.disc(), &[oncoming.disc()], &[], &LOCAL).unwrap();
@@ -705,13 +725,13 @@ mod tests {
             max_accel: 1.0,
         };
         assert_eq!(
-            braking_cell(&agent, &[crossing], &[], &[], &LOCAL),
+            braking_cell(&agent, &[crossing], &[], &[], 0.0, &LOCAL),
             Err(GeometryError::EmptyCell(
                 EmptyCellReason::BrakingPathsTooClose { neighbour: 0 }
             ))
         );
         assert_eq!(
-            braking_cell(&agent, &[], &[], &[crossing], &LOCAL),
+            braking_cell(&agent, &[], &[], &[crossing], 2.0, &LOCAL),
             Err(GeometryError::EmptyCell(
                 EmptyCellReason::BrakingPathObstacleTooClose { obstacle: 0 }
             ))
@@ -724,7 +744,7 @@ mod tests {
         ])
         .unwrap();
         assert_eq!(
-            braking_cell(&agent, &[], &[wall], &[], &LOCAL),
+            braking_cell(&agent, &[], &[wall], &[], 0.0, &LOCAL),
             Err(GeometryError::EmptyCell(
                 EmptyCellReason::BrakingPathHitsStaticObstacle { obstacle: 0 }
             ))
@@ -732,17 +752,47 @@ mod tests {
     }
 
     #[test]
+    fn braking_cell_keeps_clear_of_where_a_moving_obstacle_can_be_before_the_agent_stops() {
+        let agent = still(0.0, 0.0);
+        // An obstacle 4 m away coming at 1 m/s (it may accelerate at 0.5 m/s²).
+        let o = MovingDisc {
+            center: DVec2::new(4.0, 0.0),
+            velocity: DVec2::new(-1.0, 0.0),
+            radius: R,
+            max_accel: 0.5,
+        };
+        let right = |cell: &Cell| {
+            cell.polygon
+                .vertices()
+                .iter()
+                .map(|v| v.x)
+                .fold(f64::MIN, f64::max)
+        };
+        // Over 2 s it gets to x = 2, give or take 0.5 · 0.5 · 2² = 1 m.
+        let cell = braking_cell(&agent, &[], &[], &[o], 2.0, &LOCAL).unwrap();
+        assert!((right(&cell) - (2.0 - 1.0 - 2.0 * R)).abs() < 1e-12);
+        // Had it to keep going for 4 s, it could already be here: no room is left.
+        assert_eq!(
+            braking_cell(&agent, &[], &[], &[o], 4.0, &LOCAL),
+            Err(GeometryError::EmptyCell(
+                EmptyCellReason::BrakingPathObstacleTooClose { obstacle: 0 }
+            ))
+        );
+        assert!(braking_cell(&agent, &[], &[], &[o], f64::NAN, &LOCAL).is_err());
+    }
+
+    #[test]
     fn braking_cell_rejects_bad_acceleration() {
         let mut agent = still(0.0, 0.0);
         agent.max_accel = 0.0;
         assert!(matches!(
-            braking_cell(&agent, &[], &[], &[], &LOCAL),
+            braking_cell(&agent, &[], &[], &[], 0.0, &LOCAL),
             Err(GeometryError::NonPositiveAcceleration { .. })
         ));
         agent.max_accel = 1.0;
         agent.velocity = DVec2::new(f64::NAN, 0.0);
         assert!(matches!(
-            braking_cell(&agent, &[], &[], &[], &LOCAL),
+            braking_cell(&agent, &[], &[], &[], 0.0, &LOCAL),
             Err(GeometryError::NonFinite { .. })
         ));
     }

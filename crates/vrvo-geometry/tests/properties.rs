@@ -219,7 +219,7 @@ proptest! {
         let cells: Vec<Option<Cell>> = (0..movers.len())
             .map(|i| {
                 let others: Vec<MovingDisc> = movers.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, m)| *m).collect();
-                braking_cell(&movers[i], &others, &[], &[], &LOCAL).ok()
+                braking_cell(&movers[i], &others, &[], &[], 0.0, &LOCAL).ok()
             })
             .collect();
         for (i, c) in cells.iter().enumerate() {

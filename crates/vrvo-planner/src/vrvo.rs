@@ -78,6 +78,7 @@ impl VRvo {
         neighbours: &[Neighbour],
         obstacles: &StaticObstacles,
         moving: &[MovingObstacle],
+        dt: f64,
     ) -> Result<Cell, GeometryError> {
         let range = self.config.obstacle_range;
         self.near_obstacles.clear();
@@ -98,11 +99,17 @@ impl VRvo {
             self.movers.clear();
             self.movers
                 .extend(neighbours.iter().map(Neighbour::moving_disc));
+            // Moving obstacles may keep going until the agent stands still: one step, and the
+            // braking from the fastest speed it can have after it.
+            let speed = (agent.velocity.length() + agent.max_accel * dt)
+                .min(agent.max_speed.max(agent.velocity.length()));
+            let horizon = dt + speed / agent.max_accel;
             return braking_cell(
                 &agent.moving_disc(),
                 &self.movers,
                 &self.near_obstacles,
                 &self.obstacle_movers,
+                horizon,
                 bounds,
             );
         }
@@ -285,7 +292,7 @@ impl Planner for VRvo {
         check_others(neighbours, moving)?;
         let rule = self.config.speed_rule.rule(agent.max_speed, dt)?;
         let mut report = PlanReport::default();
-        let cell = match self.cell(agent, neighbours, obstacles, moving) {
+        let cell = match self.cell(agent, neighbours, obstacles, moving, dt) {
             Ok(cell) => cell,
             Err(e) => {
                 report.fallback = Some(Fallback::NoCell(e));

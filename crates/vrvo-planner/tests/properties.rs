@@ -98,7 +98,7 @@ proptest! {
         let mut p = VRvo::new(VRvoConfig { dynamics: DynamicsKind::Double, di_cell: DiCell::BrakingSegments, ..VRvoConfig::default() }).unwrap();
         let (cmd, _) = p.plan(&a, &nbs, &StaticObstacles::new(), &[], DT).unwrap();
         let movers: Vec<MovingDisc> = nbs.iter().map(Neighbour::moving_disc).collect();
-        if let Ok(cell) = braking_cell(&a.moving_disc(), &movers, &[], &[], &LOCAL) {
+        if let Ok(cell) = braking_cell(&a.moving_disc(), &movers, &[], &[], 0.2, &LOCAL) {
             let l = Limits::new(2.0, 1.0).unwrap();
             let motion = DoubleIntegrator.motion(&KinematicState::new(a.position, a.velocity), &cmd, &l, DT).unwrap();
             let end = motion.end_state();
