@@ -146,7 +146,10 @@ impl Default for VRvoConfig {
 }
 
 impl VRvoConfig {
-    /// Checks the numeric parameters.
+    /// Checks the numeric parameters: horizons and the obstacle range finite and positive, the
+    /// right preference finite and non-negative, the bounds finite and positive; horizons, range
+    /// and local bounds within [[`crate::MIN_POSITIVE`], [`crate::MAX_MAGNITUDE`]], workspace
+    /// corners within [`crate::MAX_MAGNITUDE`].
     pub fn validate(&self) -> Result<(), PlanError> {
         for (what, v) in [
             ("time_horizon", self.time_horizon),
@@ -156,12 +159,28 @@ impl VRvoConfig {
             if !(v.is_finite() && v > 0.0) {
                 return Err(PlanError::BadParameter { what, value: v });
             }
+            crate::types::check_range(what, v)?;
         }
         if !(self.right_preference.is_finite() && self.right_preference >= 0.0) {
             return Err(PlanError::BadParameter {
                 what: "right_preference",
                 value: self.right_preference,
             });
+        }
+        match self.bounds {
+            Bounds::Local { half_extent } => {
+                if !(half_extent.is_finite() && half_extent > 0.0) {
+                    return Err(PlanError::BadParameter {
+                        what: "bounds half_extent",
+                        value: half_extent,
+                    });
+                }
+                crate::types::check_range("bounds half_extent", half_extent)?;
+            }
+            Bounds::Workspace(b) => {
+                crate::types::check_magnitude("bounds min", b.min())?;
+                crate::types::check_magnitude("bounds max", b.max())?;
+            }
         }
         Ok(())
     }

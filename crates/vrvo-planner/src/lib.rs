@@ -23,6 +23,18 @@ pub use vrvo_dynamics::Command;
 /// The numerical tolerance of this crate (m).
 pub const EPSILON: f64 = 1e-9;
 
+/// The largest magnitude the planners accept for any number they are given: coordinates and radii
+/// (m), velocities (m/s), accelerations (m/s²), time steps and horizons (s). Larger finite values
+/// are refused with [`PlanError::OutOfRange`]: their squares and products overflow to infinity and
+/// NaN, and near 1e7 m the spacing of `f64` already exceeds [`EPSILON`].
+pub const MAX_MAGNITUDE: f64 = 1e6;
+
+/// The smallest value the planners accept for a quantity that must be positive (radius, speed and
+/// acceleration limits, time step, horizons): `1 / MAX_MAGNITUDE`. Smaller ones are refused with
+/// [`PlanError::OutOfRange`]: ORCA divides by the time step and squares radii, and below this the
+/// quotients overflow and the squares vanish.
+pub const MIN_POSITIVE: f64 = 1.0 / MAX_MAGNITUDE;
+
 /// A per-agent planner: from the agent's state, what it senses, and the time step `dt` (s), the
 /// command for the next step, and a report of how it was chosen.
 ///

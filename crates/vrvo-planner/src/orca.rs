@@ -77,6 +77,7 @@ impl Orca {
             if !(v.is_finite() && v > 0.0) {
                 return Err(PlanError::BadParameter { what, value: v });
             }
+            crate::types::check_range(what, v)?;
         }
         Ok(Self {
             config,
@@ -102,18 +103,6 @@ pub fn preferred_velocity(position: DVec2, goal: DVec2, max_speed: f64, dt: f64)
         d * (max_speed / dist)
     } else {
         d / dt
-    }
-}
-
-/// The acceleration that tracks a velocity change `dv` (m/s) over `dt` (s): `clamp(dv/dt, a_max)`.
-/// When `dv/dt` overflows (a time step so small that any change needs an unbounded acceleration),
-/// full `a_max` along `dv`, rather than the NaN that clamping an infinite vector gives.
-fn tracking_accel(dv: DVec2, dt: f64, max_accel: f64) -> DVec2 {
-    let u = dv / dt;
-    if u.length_squared().is_finite() {
-        u.clamp_length_max(max_accel)
-    } else {
-        dv.normalize_or_zero() * max_accel
     }
 }
 
@@ -175,11 +164,9 @@ impl Planner for Orca {
         }
         let command = match self.config.dynamics {
             DynamicsKind::Single => Command::Velocity(solution.velocity),
-            DynamicsKind::Double => Command::Acceleration(tracking_accel(
-                solution.velocity - agent.velocity,
-                dt,
-                agent.max_accel,
-            )),
+            DynamicsKind::Double => Command::Acceleration(
+                ((solution.velocity - agent.velocity) / dt).clamp_length_max(agent.max_accel),
+            ),
         };
         Ok((command, report))
     }

@@ -7,6 +7,8 @@ use thiserror::Error;
 use vrvo_geometry::{ConvexPolygon, GeometryError, MovingDisc, StaticObstacle};
 use vrvo_vo::{ObstacleSet, VoError};
 
+use crate::{MAX_MAGNITUDE, MIN_POSITIVE};
+
 /// The agent that plans: its state, limits and goal.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct AgentState {
@@ -35,7 +37,8 @@ impl AgentState {
         }
     }
 
-    /// Checks every field: finite, and positive radius and limits.
+    /// Checks every field: finite; coordinates within [`crate::MAX_MAGNITUDE`]; radius and limits
+    /// positive, within [[`crate::MIN_POSITIVE`], [`crate::MAX_MAGNITUDE`]].
     pub fn validate(&self) -> Result<(), PlanError> {
         for (what, v) in [
             ("agent position", self.position),
@@ -54,6 +57,20 @@ impl AgentState {
             if !(v.is_finite() && v > 0.0) {
                 return Err(PlanError::BadParameter { what, value: v });
             }
+        }
+        for (what, v) in [
+            ("agent position", self.position),
+            ("agent velocity", self.velocity),
+            ("agent goal", self.goal),
+        ] {
+            check_magnitude(what, v)?;
+        }
+        for (what, v) in [
+            ("agent radius", self.radius),
+            ("agent max_speed", self.max_speed),
+            ("agent max_accel", self.max_accel),
+        ] {
+            check_range(what, v)?;
         }
         Ok(())
     }
@@ -131,6 +148,19 @@ impl StaticObstacles {
         let mut shapes = Vec::with_capacity(polygons.len());
         let mut orca = ObstacleSet::new();
         for (index, poly) in polygons.iter().enumerate() {
+            if let Some(v) = poly
+                .as_ref()
+                .iter()
+                .map(|v| v.abs().max_element())
+                .find(|x| x.is_finite() && *x > MAX_MAGNITUDE)
+            {
+                return Err(PlanError::OutOfRange {
+                    what: format!("static obstacle {index} vertex"),
+                    value: v,
+                    min: 0.0,
+                    max: MAX_MAGNITUDE,
+                });
+            }
             let shape = StaticObstacle::new(poly.as_ref())
                 .map_err(|source| PlanError::Obstacle { index, source })?;
             // RVO2 wants obstacles counter-clockwise, as the shape stores them.
@@ -254,12 +284,55 @@ pub enum PlanError {
     /// The velocity-obstacle computation rejected its input.
     #[error("velocity obstacles: {0}")]
     Vo(#[from] VoError),
+    /// A finite number outside the range the planners work in: a coordinate beyond
+    /// [`MAX_MAGNITUDE`], or a radius, limit, time step or horizon outside
+    /// [[`MIN_POSITIVE`], [`MAX_MAGNITUDE`]]. Planning with it would overflow or underflow.
+    #[error("{what} is {value}, outside the range the planners accept [{min}, {max}]")]
+    OutOfRange {
+        /// Which input.
+        what: String,
+        /// The value (for a vector, its largest absolute coordinate).
+        value: f64,
+        /// The smallest value accepted (0 for coordinates).
+        min: f64,
+        /// The largest value accepted.
+        max: f64,
+    },
+}
+
+/// Checks that a finite vector's coordinates are within [`MAX_MAGNITUDE`].
+pub(crate) fn check_magnitude(what: &str, v: DVec2) -> Result<(), PlanError> {
+    let value = v.abs().max_element();
+    if value > MAX_MAGNITUDE {
+        Err(PlanError::OutOfRange {
+            what: what.to_owned(),
+            value,
+            min: 0.0,
+            max: MAX_MAGNITUDE,
+        })
+    } else {
+        Ok(())
+    }
+}
+
+/// Checks that a finite positive quantity is within [[`MIN_POSITIVE`], [`MAX_MAGNITUDE`]].
+pub(crate) fn check_range(what: &str, value: f64) -> Result<(), PlanError> {
+    if (MIN_POSITIVE..=MAX_MAGNITUDE).contains(&value) {
+        Ok(())
+    } else {
+        Err(PlanError::OutOfRange {
+            what: what.to_owned(),
+            value,
+            min: MIN_POSITIVE,
+            max: MAX_MAGNITUDE,
+        })
+    }
 }
 
 /// Checks a time step.
 pub(crate) fn check_dt(dt: f64) -> Result<(), PlanError> {
     if dt.is_finite() && dt > 0.0 {
-        Ok(())
+        check_range("dt", dt)
     } else {
         Err(PlanError::BadParameter {
             what: "dt",
@@ -295,6 +368,10 @@ pub(crate) fn check_others(
         if !(a.is_finite() && a > 0.0) {
             return Err(PlanError::BadParameter { what, value: a });
         }
+        check_magnitude(what, p)?;
+        check_magnitude(what, v)?;
+        check_range(what, r)?;
+        check_range(what, a)?;
     }
     Ok(())
 }
