@@ -6,6 +6,7 @@ mod grid;
 mod metrics;
 mod monitor;
 mod moving;
+pub mod safety;
 mod scenario;
 mod world;
 

@@ -1,0 +1,67 @@
+//! The single-integrator guarantees of V-RVO, measured over seeded random dense scenes
+//! (`vrvo_sim::safety`): no collision with another agent or a static obstacle (the world's
+//! continuous-time monitor checks every pair over every whole step), and no agent-step that
+//! leaves the cell the planner reported (within `CELL_TOLERANCE`, 1e-9 m: the snapping of the cell
+//! polygon, see its docs). The default run takes 120 scenes; the full 1,000 are `#[ignore]`d
+//! (`cargo test --release -p vrvo-sim --test safety_si -- --ignored`, run by `.ci/run`).
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use vrvo_sim::safety::{run_suite, summarise, Suite};
+
+fn assert_single_integrator_guarantees(scenes: u64) {
+    let outcomes = run_suite(Suite::SingleIntegrator, 0..scenes, 2).unwrap();
+    for o in &outcomes {
+        let m = &o.metrics;
+        assert_eq!(m.collisions, 0, "seed {}: {:?}", o.seed, o.collisions);
+        assert_eq!(
+            m.obstacle_collisions, 0,
+            "seed {}: {:?}",
+            o.seed, o.collisions
+        );
+        assert_eq!(m.at_fault_collisions, 0, "seed {}", o.seed);
+        assert!(
+            o.cell_violations.is_empty(),
+            "seed {}: {} agent-steps left their cell, first {:?}",
+            o.seed,
+            o.cell_violations.len(),
+            o.cell_violations[0]
+        );
+        // Without collisions every cell can be built: an empty one would mean an overlap.
+        assert_eq!(o.cell_less_steps, 0, "seed {}", o.seed);
+        assert_eq!(o.cell_checks, o.agent_steps, "seed {}", o.seed);
+    }
+    let s = summarise(&outcomes);
+    assert_eq!(s.scenes as u64, scenes);
+    assert!(
+        s.scenes_with_obstacles.0 > 0,
+        "some scenes have static obstacles"
+    );
+    println!(
+        "V-RVO SI: {} scenes ({} with static obstacles), {} agents, {} agent-steps, all arrived \
+         in {}; collisions {}, obstacle collisions {}, cell violations {}, worst excess {:e} m, \
+         min clearance {:?} m, min obstacle clearance {:?} m; fallbacks {:?}",
+        s.scenes,
+        s.scenes_with_obstacles.0,
+        s.agents,
+        s.agent_steps,
+        s.all_arrived,
+        s.collisions,
+        s.obstacle_collisions,
+        s.cell_violations,
+        s.worst_cell_excess,
+        s.min_clearance,
+        s.min_obstacle_clearance,
+        s.fallbacks
+    );
+}
+
+#[test]
+fn vrvo_single_integrator_never_collides_nor_leaves_its_cell_on_120_random_scenes() {
+    assert_single_integrator_guarantees(120);
+}
+
+#[test]
+#[ignore = "1,000 scenes, minutes in release: cargo test --release -p vrvo-sim --test safety_si -- --ignored"]
+fn vrvo_single_integrator_never_collides_nor_leaves_its_cell_on_1000_random_scenes() {
+    assert_single_integrator_guarantees(1000);
+}
