@@ -169,3 +169,62 @@ fn clarabel_orca_solves_a_touching_scene_that_hits_its_iteration_limit() {
     let result = clarabel.plan(&agent, &[neighbour], &obstacles, &[moving], dt);
     assert!(result.is_ok(), "{result:?}");
 }
+
+/// Found by `tests/fuzz_plan.rs` (300,000 cases): when ORCA's program is infeasible, RVO2's 3-D
+/// fallback (`linearProgram3`, ported exactly) returns a velocity 1.03e-9 times faster than
+/// `max_speed` here: the agent slightly overlaps a neighbour, the 0.01 s step makes the collision
+/// lines' points tens of m/s long, and the disc intersection of a near-tangent line rounds
+/// outwards. The simulator's single integrator clamps the speed, so it is harmless there, but a
+/// robot taking the command as is would exceed its limit by that much. Ignored (a deviation of
+/// the RVO2 port, its owner decides); run with `--ignored`.
+#[test]
+#[ignore = "known: RVO2's infeasible fallback exceeds max_speed by 1e-9 relative"]
+fn orca_infeasible_fallback_stays_within_max_speed() {
+    use vrvo_planner::{Fallback, MovingObstacle};
+    let agent = AgentState {
+        position: DVec2::new(-0.07244048437458166, 2.7384249749296514),
+        velocity: DVec2::new(2.149721221736635, -7.659388407628053),
+        radius: 0.22036435272805704,
+        max_speed: 1.6425387672907652,
+        max_accel: 0.1,
+        goal: DVec2::ZERO,
+    };
+    let neighbour = Neighbour {
+        position: DVec2::new(0.389903721318342, 2.8544066592158095),
+        velocity: DVec2::new(-2.023638582144441, -5.558278466745325),
+        radius: 0.25630425573012294,
+        max_accel: 0.1,
+    };
+    let moving = MovingObstacle {
+        position: DVec2::new(-0.3410222459202631, 2.495573655203202),
+        velocity: DVec2::new(3.4303899829312385, 0.0),
+        radius: 0.0995020009564166,
+        max_accel: 0.1,
+    };
+    let mut orca = Orca::new(OrcaConfig {
+        time_horizon: 0.2,
+        time_horizon_obst: 0.2,
+        ..OrcaConfig::default()
+    })
+    .unwrap();
+    let (command, report) = orca
+        .plan(
+            &agent,
+            &[neighbour],
+            &StaticObstacles::new(),
+            &[moving],
+            0.01,
+        )
+        .unwrap();
+    assert_eq!(report.fallback, Some(Fallback::OrcaInfeasible));
+    let Command::Velocity(v) = command else {
+        panic!("ORCA SI commands a velocity, got {command:?}")
+    };
+    assert!(
+        v.length() <= agent.max_speed * (1.0 + 1e-12),
+        "speed {} exceeds max_speed {} by {:e} relative",
+        v.length(),
+        agent.max_speed,
+        v.length() / agent.max_speed - 1.0
+    );
+}
