@@ -34,10 +34,14 @@ impl Unit {
 }
 
 /// A number for a message: at most 6 decimals, without trailing zeros (`0.1`, not
-/// `0.09999999999999998`), and never `0` for a small non-zero value.
+/// `0.09999999999999998`), never `0` for a small non-zero value, and in exponent notation from
+/// 1e15 on (not 309 digits for `1e308`).
 pub(crate) fn num(x: f64) -> String {
     if !x.is_finite() {
         return x.to_string();
+    }
+    if x.abs() >= 1e15 {
+        return format!("{x:e}");
     }
     let fixed = format!("{x:.6}");
     let trimmed = fixed.trim_end_matches('0').trim_end_matches('.');

@@ -461,3 +461,15 @@ proptest! {
         load(&text)?;
     }
 }
+
+/// Found by `loader_accepts_only_valid_scenarios_of_scenario_shaped_input`: a value of -1e308
+/// was written into the message in full, 309 digits.
+#[test]
+fn huge_numbers_in_messages_are_written_in_exponent_notation() {
+    let text =
+        "name = \"h\"\ndt = -1e308\nmax_steps = 5\n[[agents]]\nposition = [0, 0]\ngoal = [1, 0]\n";
+    let e = Scenario::from_toml_str(text, "fuzz.toml")
+        .unwrap_err()
+        .to_string();
+    assert_eq!(e, "fuzz.toml:2:6: `dt` must be positive, got -1e308 s");
+}
