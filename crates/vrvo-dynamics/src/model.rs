@@ -115,12 +115,21 @@ pub trait Dynamics: Send + Sync + std::fmt::Debug {
     }
 }
 
-fn check_inputs(state: &KinematicState, command: &Command, dt: f64) -> Result<(), DynamicsError> {
-    if !(dt.is_finite() && dt > 0.0) {
-        return Err(DynamicsError::BadParameter {
-            what: "dt",
-            value: dt,
-        });
+fn check_inputs(
+    state: &KinematicState,
+    command: &Command,
+    limits: &Limits,
+    dt: f64,
+) -> Result<(), DynamicsError> {
+    // `Limits` can be built as plain data, so its checks are repeated here.
+    for (what, value) in [
+        ("dt", dt),
+        ("max_speed", limits.max_speed),
+        ("max_accel", limits.max_accel),
+    ] {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(DynamicsError::BadParameter { what, value });
+        }
     }
     if !state.position.is_finite() {
         return Err(DynamicsError::NonFinite { what: "position" });
@@ -152,7 +161,7 @@ impl Dynamics for SingleIntegrator {
         limits: &Limits,
         dt: f64,
     ) -> Result<StepMotion, DynamicsError> {
-        check_inputs(state, command, dt)?;
+        check_inputs(state, command, limits, dt)?;
         let velocity = match *command {
             Command::Velocity(u) => u.clamp_length_max(limits.max_speed),
             Command::Brake => DVec2::ZERO,
@@ -204,7 +213,7 @@ impl Dynamics for DoubleIntegrator {
         limits: &Limits,
         dt: f64,
     ) -> Result<StepMotion, DynamicsError> {
-        check_inputs(state, command, dt)?;
+        check_inputs(state, command, limits, dt)?;
         let u = match *command {
             Command::Brake => {
                 return Ok(StepMotion::Braking {
