@@ -63,7 +63,11 @@ impl MovingDisc {
     fn validate(&self, what: impl Fn() -> String) -> Result<(), GeometryError> {
         self.disc().validate(&what)?;
         check_finite(self.velocity, || format!("{} velocity", what()))?;
-        check_accel(self.max_accel, || format!("{} max acceleration", what()))
+        check_accel(self.max_accel, || format!("{} max acceleration", what()))?;
+        // A tiny deceleration (5e-324 m/s², say) puts the stopping point at infinity.
+        check_finite(self.stopping_point(), || {
+            format!("{} stopping point", what())
+        })
     }
 }
 
@@ -185,12 +189,18 @@ impl Builder {
         Ok(())
     }
 
-    fn finish(self) -> Cell {
-        debug_assert!(self.polygon.contains(self.position, 1e-7));
-        Cell {
+    /// The cell; every half-plane contains the agent's position, so the polygon does too unless
+    /// rounding or overflow broke the construction (input far beyond the scales of a robot).
+    fn finish(self) -> Result<Cell, GeometryError> {
+        if !self.polygon.contains(self.position, 1e-7) {
+            return Err(GeometryError::AgentOutsideCell {
+                position: self.position.to_array(),
+            });
+        }
+        Ok(Cell {
             polygon: self.polygon,
             constraints: self.constraints,
-        }
+        })
     }
 }
 
@@ -275,7 +285,7 @@ pub fn bvc(
     let mut b = Builder::new(agent.center, agent.radius, bounds)?;
     push_neighbours(&mut b, agent, neighbours)?;
     push_static(&mut b, agent, obstacles)?;
-    Ok(b.finish())
+    b.finish()
 }
 
 /// The braking-aware buffered Voronoi cell (baBVC) of the paper's reading (Eq. 8).
@@ -318,7 +328,7 @@ pub fn babvc(
             ConstraintSource::MovingObstacle(k),
         );
     }
-    Ok(b.finish())
+    b.finish()
 }
 
 /// The passive-safe cell of a double-integrator agent, built from braking segments.
@@ -385,7 +395,7 @@ pub fn braking_cell(
             |_| hit,
         )?;
     }
-    Ok(b.finish())
+    b.finish()
 }
 
 #[cfg(test)]

@@ -90,6 +90,22 @@ pub enum GeometryError {
     /// The cell came out empty; the reason says which constraint removed the agent's position.
     #[error("cell is empty: {0}")]
     EmptyCell(EmptyCellReason),
+    /// A finite number too large to compute with (beyond [`crate::MAX_COORDINATE`]).
+    #[error("{what} is {value}, beyond the largest coordinate accepted ({max} m)", max = crate::MAX_COORDINATE)]
+    TooLarge {
+        /// Which input.
+        what: String,
+        /// Its magnitude (for a point, its largest absolute coordinate).
+        value: f64,
+    },
+    /// The computed cell does not contain the agent's position, which every one of its half-planes
+    /// does: rounding or overflow broke the construction, for input far beyond the scales of a
+    /// robot (bounds of 1e300 m, say, whose area overflows). No usable cell; the agent should brake.
+    #[error("the cell computed for the agent at {position:?} does not contain it (input too large to compute with)")]
+    AgentOutsideCell {
+        /// Agent centre (m).
+        position: [f64; 2],
+    },
 }
 
 /// Why a braking-aware cell is empty even though the input was valid.

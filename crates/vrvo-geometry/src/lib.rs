@@ -22,5 +22,10 @@ pub use segment::closest_points_segments;
 /// closer than their radii by less than this count as touching, not overlapping.
 pub const EPSILON: f64 = 1e-9;
 
+/// The largest coordinate (m) the obstacle constructions accept: squared distances of points this
+/// far out still fit in an `f64`. Obstacle vertices beyond it are refused
+/// ([`GeometryError::TooLarge`]); robots work some 140 orders of magnitude below it.
+pub const MAX_COORDINATE: f64 = 1e150;
+
 /// `glam`'s double-precision vector, re-exported so users need not depend on the same glam.
 pub use glam::DVec2;

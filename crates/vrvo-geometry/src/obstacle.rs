@@ -11,7 +11,7 @@ use parry2d_f64::math::Pose;
 use parry2d_f64::query::{self, ClosestPoints, PointQuery};
 use parry2d_f64::shape::{self, Segment};
 
-use crate::{ConvexPolygon, GeometryError};
+use crate::{ConvexPolygon, GeometryError, MAX_COORDINATE};
 
 /// A static convex polygon obstacle (m).
 ///
@@ -34,6 +34,15 @@ impl StaticObstacle {
     /// area, a non-convex or self-intersecting outline. Non-convex obstacles must be split into
     /// convex parts by the caller.
     pub fn new(vertices: &[DVec2]) -> Result<Self, GeometryError> {
+        for (i, v) in vertices.iter().enumerate() {
+            let value = v.abs().max_element();
+            if value.is_finite() && value > MAX_COORDINATE {
+                return Err(GeometryError::TooLarge {
+                    what: format!("obstacle vertex {i}"),
+                    value,
+                });
+            }
+        }
         let twice_area: f64 = (0..vertices.len())
             .map(|i| vertices[i].perp_dot(vertices[(i + 1) % vertices.len()]))
             .sum();
@@ -70,8 +79,13 @@ impl StaticObstacle {
     }
 
     /// The closest points of the segment `[a, b]` and the obstacle, or `None` when they touch or
-    /// intersect.
+    /// intersect. End points beyond [`MAX_COORDINATE`] are not given to parry (whose GJK asserts
+    /// that its bounds are finite): the answer is computed edge by edge, without a panic but also
+    /// without meaning for points whose squared coordinates overflow.
     pub fn closest_to_segment(&self, a: DVec2, b: DVec2) -> Option<(DVec2, DVec2)> {
+        if a.abs().max(b.abs()).max_element() > MAX_COORDINATE {
+            return self.closest_to_segment_by_edges(a, b);
+        }
         if a.distance_squared(b) == 0.0 {
             let (c, inside) = self.closest_point(a);
             return (!inside && c != a).then_some((a, c));
@@ -87,6 +101,30 @@ impl StaticObstacle {
             Ok(ClosestPoints::WithinMargin(p1, p2)) if p1 != p2 => Some((p1, p2)),
             _ => None,
         }
+    }
+}
+
+impl StaticObstacle {
+    /// [`StaticObstacle::closest_to_segment`] without parry: the nearest pair of points over the
+    /// obstacle's edges, `None` if the segment crosses an edge or lies inside.
+    fn closest_to_segment_by_edges(&self, a: DVec2, b: DVec2) -> Option<(DVec2, DVec2)> {
+        if self.closest_point(a).1 || self.closest_point(b).1 {
+            return None;
+        }
+        let v = self.polygon().vertices();
+        let mut best: Option<(f64, DVec2, DVec2)> = None;
+        for (k, &p) in v.iter().enumerate() {
+            let q = v[(k + 1) % v.len()];
+            let (on_segment, on_edge) = crate::closest_points_segments(a, b, p, q);
+            let d = on_segment.distance_squared(on_edge);
+            if d == 0.0 {
+                return None;
+            }
+            if best.is_none_or(|(bd, _, _)| d < bd) {
+                best = Some((d, on_segment, on_edge));
+            }
+        }
+        best.map(|(_, s, o)| (s, o))
     }
 }
 
