@@ -83,17 +83,14 @@ proptest! {
 
     #[test]
     fn obstacles_and_their_queries_never_panic(vertices in polygon(), p in point(), q in point()) {
-        match StaticObstacle::new(&vertices) {
-            Ok(o) => {
-                prop_assert!(vertices.iter().all(|v| v.is_finite()));
-                prop_assert!(o.polygon().vertices().iter().all(|v| v.is_finite()));
-                if p.is_finite() && q.is_finite() {
-                    let _ = o.distance_to_point(p);
-                    let _ = o.closest_point(p);
-                    let _ = o.closest_to_segment(p, q);
-                }
+        if let Ok(o) = StaticObstacle::new(&vertices) {
+            prop_assert!(vertices.iter().all(|v| v.is_finite()));
+            prop_assert!(o.polygon().vertices().iter().all(|v| v.is_finite()));
+            if p.is_finite() && q.is_finite() {
+                let _ = o.distance_to_point(p);
+                let _ = o.closest_point(p);
+                let _ = o.closest_to_segment(p, q);
             }
-            Err(_) => {}
         }
     }
 
@@ -130,12 +127,9 @@ proptest! {
         .into_iter()
         .zip(reads_finite)
         {
-            match cell {
-                Ok(c) => {
-                    prop_assert!(inputs_finite, "non-finite input accepted");
-                    prop_assert!(c.polygon.vertices().iter().all(|v| v.is_finite()), "{c:?}");
-                }
-                Err(_) => {}
+            if let Ok(c) = cell {
+                prop_assert!(inputs_finite, "non-finite input accepted");
+                prop_assert!(c.polygon.vertices().iter().all(|v| v.is_finite()), "{c:?}");
             }
         }
     }
@@ -195,7 +189,10 @@ fn obstacle_queries_with_points_at_f64_max_do_not_panic() {
     let (s, c) = o
         .closest_to_segment(DVec2::new(0.0, -2e150), DVec2::new(0.0, 2e150))
         .unwrap();
-    assert!(s.x == 0.0 && (c.x - -4.080658902152993).abs() < 1e-12, "{s:?} {c:?}");
+    assert!(
+        s.x == 0.0 && (c.x - -4.080658902152993).abs() < 1e-12,
+        "{s:?} {c:?}"
+    );
     assert!(matches!(
         StaticObstacle::new(&[DVec2::ZERO, DVec2::new(1e151, 0.0), DVec2::ONE]),
         Err(vrvo_geometry::GeometryError::TooLarge { .. })
