@@ -283,19 +283,14 @@ impl ConvexPolygon {
 
     /// Whether `p` is in the closed polygon, allowing it to be up to `tolerance` metres outside.
     ///
-    /// A degenerate polygon contains only the points within `tolerance` of its segment or point, and
-    /// (when it is a tiny polygon of positive area, which [`ConvexPolygon::is_degenerate`] also
-    /// counts as degenerate) the points inside it.
+    /// A polygon without area (a point, a segment, collinear vertices) contains only the points
+    /// within `tolerance` of it; a tiny or thin one with area is tested edge by edge like any other.
     pub fn contains(&self, p: DVec2, tolerance: f64) -> bool {
         if self.vertices.is_empty() || !p.is_finite() {
             return false;
         }
-        if self.is_degenerate() {
-            // The edge test alone would accept the whole line of a zero-area polygon, and with a
-            // tolerance it widens a sliver's sharp corners without bound: inside means inside
-            // exactly, and the tolerance is measured from the boundary.
-            return self.boundary_distance(p) <= tolerance
-                || (self.area() > 0.0 && self.inside_edges(p, 0.0));
+        if self.vertices.len() < 3 || self.area() <= EPSILON * EPSILON {
+            return self.boundary_distance(p) <= tolerance;
         }
         self.inside_edges(p, tolerance)
     }
@@ -324,7 +319,7 @@ impl ConvexPolygon {
     /// boundary), positive outside. Infinite for the empty polygon.
     pub fn signed_distance(&self, p: DVec2) -> f64 {
         let d = self.boundary_distance(p);
-        if !self.is_degenerate() && self.contains(p, 0.0) {
+        if self.area() > EPSILON * EPSILON && self.contains(p, 0.0) {
             -d
         } else {
             d
@@ -336,7 +331,7 @@ impl ConvexPolygon {
         match self.vertices.len() {
             0 => None,
             1 => Some(self.vertices[0]),
-            _ if !self.is_degenerate() && self.contains(p, 0.0) => Some(p),
+            _ if self.area() > EPSILON * EPSILON && self.contains(p, 0.0) => Some(p),
             _ => self
                 .edges()
                 .map(|e| closest_on_segment(p, e.start, e.end))

@@ -102,6 +102,7 @@ proptest! {
         polygons in prop::collection::vec(polygon(), 0..3),
         workspace in prop::option::of((point(), point())),
         half_extent in number(1.0, 10.0),
+        obstacle_horizon in number(0.0, 3.0),
     ) {
         let obstacles: Vec<StaticObstacle> =
             polygons.iter().filter_map(|p| StaticObstacle::new(p).ok()).collect();
@@ -117,12 +118,16 @@ proptest! {
         let reads_finite = [
             discs_finite,
             discs_finite && moving.iter().all(finite),
-            finite(&agent) && neighbours.iter().all(finite) && moving.iter().all(finite) && bounds_finite,
+            finite(&agent)
+                && neighbours.iter().all(finite)
+                && moving.iter().all(finite)
+                && bounds_finite
+                && obstacle_horizon.is_finite(),
         ];
         for (cell, inputs_finite) in [
             bvc(&agent.disc(), &discs, &obstacles, &bounds),
             babvc(&agent.disc(), &discs, &obstacles, &moving, &bounds),
-            braking_cell(&agent, &neighbours, &obstacles, &moving, &bounds),
+            braking_cell(&agent, &neighbours, &obstacles, &moving, obstacle_horizon, &bounds),
         ]
         .into_iter()
         .zip(reads_finite)
@@ -168,7 +173,7 @@ fn braking_cell_with_a_subnormal_deceleration_is_an_error_not_a_panic() {
     .unwrap();
     let local = Bounds::Local { half_extent: 1.0 };
     assert!(matches!(
-        braking_cell(&agent, &[], &[wall], &[], &local),
+        braking_cell(&agent, &[], &[wall], &[], 1.0, &local),
         Err(vrvo_geometry::GeometryError::NonFinite { .. })
     ));
 }

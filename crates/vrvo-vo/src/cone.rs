@@ -476,40 +476,72 @@ impl RvoCone {
         angles.push(0.0);
         angles.push(4.0);
         let s = self.scale * speed;
+        if let Shape::Truncated { axis, .. } = self.shape {
+            // The cone starts (|p| - R)/tau along its axis; a circle that does not reach that far
+            // along the axis blocks nothing.
+            let near = (self.rel_pos.length() - self.combined_radius) / self.tau;
+            if s - axis.dot(self.offset) < near {
+                return Ok(());
+            }
+        }
         if s > 0.0 {
-            let mut directions = |n: DVec2, gamma: f64| {
+            // The directions u with n·u = gamma whose relative velocity w = s u - offset passes
+            // `keep` (a boundary crossing rather than a crossing of the curve's extension).
+            let offset = self.offset;
+            // `keep` is `None` for every crossing, or `Some((axis, chord, beyond))` for those on
+            // the far (`beyond`) or near side of the chord line, with a margin.
+            let mut directions = |n: DVec2, gamma: f64, keep: Option<(DVec2, f64, bool)>| {
                 if gamma.abs() <= 1.0 {
                     let side = (1.0 - gamma * gamma).max(0.0).sqrt();
                     let perp = DVec2::new(-n.y, n.x);
-                    angles.push(diamond_angle(gamma * n + side * perp));
-                    angles.push(diamond_angle(gamma * n - side * perp));
+                    for u in [gamma * n + side * perp, gamma * n - side * perp] {
+                        let kept = match keep {
+                            None => true,
+                            Some((axis, limit, beyond)) => {
+                                let along = axis.dot(s * u - offset);
+                                if beyond {
+                                    along >= limit
+                                } else {
+                                    along <= limit
+                                }
+                            }
+                        };
+                        if kept {
+                            angles.push(diamond_angle(u));
+                        }
+                    }
                 }
             };
             match self.shape {
-                // The chord is inside the cone, not on its boundary: its crossings would only split
-                // an interval of constant membership, so they are left out.
+                // The boundary is the two legs beyond the chord and the cut-off arc before it. The
+                // chord itself is inside the cone, and crossings of the legs' and the circle's
+                // extensions do not change membership: both are left out, with a margin that keeps
+                // crossings near the tangent points (an extra split is harmless: every interval is
+                // classified at its midpoint).
                 Shape::Truncated {
+                    axis,
                     left_normal,
                     right_normal,
+                    chord,
                     center,
                     radius,
-                    ..
                 } => {
+                    let margin = 1e-6 * (chord + radius + s);
                     for n in [left_normal, right_normal] {
-                        directions(n, n.dot(self.offset) / s);
+                        directions(n, n.dot(offset) / s, Some((axis, chord - margin, true)));
                     }
-                    let q = self.offset + center;
+                    let q = offset + center;
                     let q_len = q.length();
                     if q_len > 0.0 {
                         let gamma = (s * s + q_len * q_len - radius * radius) / (2.0 * s * q_len);
-                        directions(q / q_len, gamma);
+                        directions(q / q_len, gamma, Some((axis, chord + margin, false)));
                     }
                 }
                 Shape::Overlapping { normal } => {
                     let len = normal.length();
                     if len > 0.0 {
                         let n = normal / len;
-                        directions(n, n.dot(self.offset) / s);
+                        directions(n, n.dot(offset) / s, None);
                     }
                 }
             }
@@ -700,17 +732,16 @@ pub fn diamond_angle(v: DVec2) -> f64 {
     if l1 == 0.0 {
         return 0.0;
     }
-    let (x, y) = (v.x / l1, v.y / l1);
-    if y >= 0.0 {
-        if x >= 0.0 {
-            y
+    if v.y >= 0.0 {
+        if v.x >= 0.0 {
+            v.y / l1
         } else {
-            1.0 - x
+            1.0 - v.x / l1
         }
-    } else if x < 0.0 {
-        2.0 - y
+    } else if v.x < 0.0 {
+        2.0 - v.y / l1
     } else {
-        3.0 + x
+        3.0 + v.x / l1
     }
 }
 
