@@ -58,11 +58,13 @@ fn metres(x: Option<f64>) -> String {
     }
 }
 
+/// A list of seeds, or its length and first ten when it is long.
 fn seeds(s: &[u64]) -> String {
-    if s.is_empty() {
-        "none".into()
-    } else {
-        s.iter().map(u64::to_string).collect::<Vec<_>>().join(", ")
+    let list = |s: &[u64]| s.iter().map(u64::to_string).collect::<Vec<_>>().join(", ");
+    match s.len() {
+        0 => "none".into(),
+        1..=20 => list(s),
+        n => format!("{n} scenes (the first ten: {})", list(&s[..10])),
     }
 }
 
@@ -81,13 +83,13 @@ fn section(scenes: u64, si: &SuiteSummary, di: &SuiteSummary, command: &str) -> 
          in the cell its planner reported, within {CELL_TOLERANCE:e} m.\n"
     );
     t.push_str(
-        "| suite | scenes | all arrived | agents | scenes with obstacles (static / moving) | agent-steps | agent collisions | at fault | static-obstacle collisions | moving-obstacle collisions (at fault) | min agent clearance (m) | min obstacle clearance (m) | cell checks | cell violations | worst excess (m) |\n\
+        "| suite | scenes | all arrived | agents | scenes with obstacles (static / moving) | agent-steps | agent collisions | at fault | static-obstacle collisions | moving-obstacle collisions (at fault) | min agent clearance (m) | min obstacle clearance (m) | cell checks | cell violations (holding still in a degenerate cell) | worst excess (m) |\n\
          |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for (name, s) in [("single integrator", si), ("double integrator", di)] {
         let _ = writeln!(
             t,
-            "| {name} | {} | {} | {} | {} / {} | {} | {} | {} | {} | {} ({}) | {} | {} | {} | {} | {:.1e} |",
+            "| {name} | {} | {} | {} | {} / {} | {} | {} | {} | {} | {} ({}) | {} | {} | {} | {} ({}) | {:.1e} |",
             s.scenes,
             s.all_arrived,
             s.agents,
@@ -103,6 +105,7 @@ fn section(scenes: u64, si: &SuiteSummary, di: &SuiteSummary, command: &str) -> 
             metres(s.min_obstacle_clearance),
             s.cell_checks,
             s.cell_violations,
+            s.cell_violations_holding_still,
             s.worst_cell_excess,
         );
     }

@@ -221,6 +221,19 @@ pub struct CellViolation {
     pub from: DVec2,
     /// The position after the step (m).
     pub to: DVec2,
+    /// The command the agent applied.
+    pub command: Command,
+    /// Whether the reported cell was degenerate (a point or a segment: the agent held still).
+    pub degenerate: bool,
+}
+
+impl CellViolation {
+    /// Whether the agent held still (it did not move) in a degenerate cell: then it is not the
+    /// command that left the cell, but the polygon, snapped at `vrvo_geometry::EPSILON`, that lies
+    /// beside the agent's own position.
+    pub fn held_still_in_a_degenerate_cell(&self) -> bool {
+        self.degenerate && self.from == self.to
+    }
 }
 
 /// An at-fault collision, with what the agent's planner did in that step: the evidence for its
@@ -350,6 +363,8 @@ pub fn run_world(world: &mut World, seed: u64, steps: u64) -> Result<SceneOutcom
                     excess,
                     from,
                     to: a.position,
+                    command: a.command,
+                    degenerate: cell.is_degenerate(),
                 });
             }
         }
@@ -423,6 +438,9 @@ pub struct SuiteSummary {
     pub cell_less_steps: u64,
     /// Agent-steps that left their cell.
     pub cell_violations: u64,
+    /// Of those, the ones in which the agent held still in a degenerate cell
+    /// ([`CellViolation::held_still_in_a_degenerate_cell`]).
+    pub cell_violations_holding_still: u64,
     /// The largest excess of a new position outside its cell (m).
     pub worst_cell_excess: f64,
     /// Fallbacks by kind over all scenes.
@@ -467,6 +485,11 @@ impl SuiteSummary {
         self.cell_checks += o.cell_checks;
         self.cell_less_steps += o.cell_less_steps;
         self.cell_violations += o.cell_violations.len() as u64;
+        self.cell_violations_holding_still += o
+            .cell_violations
+            .iter()
+            .filter(|v| v.held_still_in_a_degenerate_cell())
+            .count() as u64;
         self.worst_cell_excess = self.worst_cell_excess.max(o.worst_cell_excess);
         for (k, v) in &m.fallbacks_by_kind {
             *self.fallbacks.entry(k.clone()).or_default() += v;
@@ -564,6 +587,7 @@ mod tests {
         // 0.1 m per step out of a box of half-side 0.01 m.
         assert!((outcome.worst_cell_excess - 0.09).abs() < 1e-12);
         assert_eq!(outcome.cell_violations[0].to, DVec2::new(0.1, 0.0));
+        assert!(!outcome.cell_violations[0].held_still_in_a_degenerate_cell());
     }
 
     #[test]
