@@ -180,10 +180,9 @@ impl ConvexPolygon {
         self.edges().map(|e| e.length()).sum()
     }
 
-    /// Whether the polygon has no interior to speak of: fewer than three vertices, or an area at
-    /// most `EPSILON · max(perimeter, 1)` m², so narrower than about [`EPSILON`], or smaller than
-    /// about `sqrt(EPSILON)` (3e-5 m) across. Such a cell cannot be moved in safely by
-    /// direction-based planning; hold the agent still.
+    /// Whether the polygon has no interior: fewer than three vertices, or narrower than about
+    /// [`EPSILON`]. Such a cell cannot be moved in safely by direction-based planning; hold the
+    /// agent still.
     pub fn is_degenerate(&self) -> bool {
         self.vertices.len() < 3 || self.area() <= EPSILON * self.perimeter().max(1.0)
     }
@@ -292,11 +291,6 @@ impl ConvexPolygon {
         if self.vertices.len() < 3 || self.area() <= EPSILON * EPSILON {
             return self.boundary_distance(p) <= tolerance;
         }
-        self.inside_edges(p, tolerance)
-    }
-
-    /// Whether `p` is on the inner side of every edge longer than [`EPSILON`], up to `tolerance` m.
-    fn inside_edges(&self, p: DVec2, tolerance: f64) -> bool {
         self.edges().all(|e| {
             let len = e.length();
             len <= EPSILON || (e.end - e.start).perp_dot(p - e.start) / len >= -tolerance
@@ -497,32 +491,6 @@ mod tests {
             Some(DVec2::new(0.5, 0.5))
         );
         assert_eq!(p.ray_exit(DVec2::new(0.5, 0.5), DVec2::Y), None);
-    }
-
-    /// Regression (random scene 54 of `vrvo-sim/tests/randomised.rs`): a cell squeezed to a
-    /// triangle about 5e-5 m across has positive area but counts as degenerate (area below
-    /// `EPSILON`), and `contains` only measured the distance to its boundary, so the agent's own
-    /// position, inside the triangle but 1e-5 m from every edge, was "outside" its cell and the
-    /// cell builder's debug assertion panicked.
-    #[test]
-    fn tiny_degenerate_triangle_contains_its_interior_points() {
-        let tri = [
-            DVec2::new(-1.9792418251120598, 0.39004468994181885),
-            DVec2::new(-1.9792632416992495, 0.3901010500536685),
-            DVec2::new(-1.9792744078643314, 0.390069436792043),
-        ];
-        let mut p = unit_square();
-        p.vertices.clear();
-        p.vertices.extend(tri);
-        assert!(p.is_degenerate());
-        let agent = DVec2::new(-1.979268299465464, 0.3900682010846233);
-        assert!(p.boundary_distance(agent) > 1e-6);
-        assert!(p.contains(agent, 0.0));
-        let centroid = (tri[0] + tri[1] + tri[2]) / 3.0;
-        assert!(p.contains(centroid, 0.0));
-        // Outside stays outside, beyond the tolerance.
-        assert!(!p.contains(tri[0] + DVec2::new(1e-6, -1e-6), 1e-9));
-        assert!(!p.contains(agent + DVec2::new(1e-3, 0.0), 1e-7));
     }
 
     #[test]

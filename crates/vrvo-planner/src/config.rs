@@ -148,8 +148,8 @@ impl Default for VRvoConfig {
 impl VRvoConfig {
     /// Checks the numeric parameters: horizons and the obstacle range finite and positive, the
     /// right preference finite and non-negative, the bounds finite and positive; horizons, range
-    /// and local bounds within [[`crate::MIN_POSITIVE`], [`crate::MAX_MAGNITUDE`]], workspace
-    /// corners within [`crate::MAX_MAGNITUDE`].
+    /// and local bounds in the range from [`crate::MIN_POSITIVE`] to [`crate::MAX_MAGNITUDE`],
+    /// workspace corners within [`crate::MAX_MAGNITUDE`].
     pub fn validate(&self) -> Result<(), PlanError> {
         for (what, v) in [
             ("time_horizon", self.time_horizon),

@@ -38,7 +38,7 @@ impl AgentState {
     }
 
     /// Checks every field: finite; coordinates within [`crate::MAX_MAGNITUDE`]; radius and limits
-    /// positive, within [[`crate::MIN_POSITIVE`], [`crate::MAX_MAGNITUDE`]].
+    /// positive, from [`crate::MIN_POSITIVE`] to [`crate::MAX_MAGNITUDE`].
     pub fn validate(&self) -> Result<(), PlanError> {
         for (what, v) in [
             ("agent position", self.position),
@@ -285,8 +285,8 @@ pub enum PlanError {
     #[error("velocity obstacles: {0}")]
     Vo(#[from] VoError),
     /// A finite number outside the range the planners work in: a coordinate beyond
-    /// [`MAX_MAGNITUDE`], or a radius, limit, time step or horizon outside
-    /// [[`MIN_POSITIVE`], [`MAX_MAGNITUDE`]]. Planning with it would overflow or underflow.
+    /// [`MAX_MAGNITUDE`], or a radius, limit, time step or horizon outside the range from
+    /// [`MIN_POSITIVE`] to [`MAX_MAGNITUDE`]. Planning with it would overflow or underflow.
     #[error("{what} is {value}, outside the range the planners accept [{min}, {max}]")]
     OutOfRange {
         /// Which input.
@@ -315,7 +315,8 @@ pub(crate) fn check_magnitude(what: &str, v: DVec2) -> Result<(), PlanError> {
     }
 }
 
-/// Checks that a finite positive quantity is within [[`MIN_POSITIVE`], [`MAX_MAGNITUDE`]].
+/// Checks that a finite positive quantity is in the range from [`MIN_POSITIVE`] to
+/// [`MAX_MAGNITUDE`].
 pub(crate) fn check_range(what: &str, value: f64) -> Result<(), PlanError> {
     if (MIN_POSITIVE..=MAX_MAGNITUDE).contains(&value) {
         Ok(())

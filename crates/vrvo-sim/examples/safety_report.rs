@@ -79,8 +79,13 @@ fn section(scenes: u64, si: &SuiteSummary, di: &SuiteSummary, command: &str) -> 
          obstacles at up to 1 m/s in about three of four. Every pair is checked over the whole \
          step by the world's continuous-time monitor; a collision is a clearance below −1e-9 m; \
          it is *at fault* when an agent of the pair moved towards the other faster than 1e-6 m/s \
-         at the first instant of contact. Every agent-step checks that the agent's new position is \
-         in the cell its planner reported, within {CELL_TOLERANCE:e} m.\n"
+         at the first instant of contact. Moving obstacles do not avoid anyone: their collisions \
+         with agents that stand still are counted and allowed, only at-fault ones break passive \
+         safety. Every agent-step checks that the agent's new position is in the cell its planner \
+         reported, within {CELL_TOLERANCE:e} m; a *cell violation* is one beyond that, and in \
+         parentheses are those in which the agent held still in a degenerate (point or segment) \
+         cell whose polygon, snapped at 1e-9 m, lies beside it: the polygon misplaces the cell, no \
+         command left it (`tests/safety_known_failures.rs`).\n"
     );
     t.push_str(
         "| suite | scenes | all arrived | agents | scenes with obstacles (static / moving) | agent-steps | agent collisions | at fault | static-obstacle collisions | moving-obstacle collisions (at fault) | min agent clearance (m) | min obstacle clearance (m) | cell checks | cell violations (holding still in a degenerate cell) | worst excess (m) |\n\
@@ -116,14 +121,20 @@ fn section(scenes: u64, si: &SuiteSummary, di: &SuiteSummary, command: &str) -> 
             .iter()
             .map(|(k, v)| format!("{k} {v}"))
             .collect();
+        let braking = if s.at_fault > 0 {
+            format!(
+                "At-fault collisions in which the agent was braking because its braking path came \
+                 too close to a moving obstacle's: {} of {}. ",
+                s.at_fault_braking_for_moving, s.at_fault
+            )
+        } else {
+            String::new()
+        };
         let _ = writeln!(
             t,
-            "- {name}: at-fault collisions in which the agent was braking because its braking \
-             path came too close to a moving obstacle's: {} of {}. Seeds with an at-fault \
-             collision: {}; with any collision: {}; with a cell violation: {}. Agent-steps without \
-             a cell (the agent braked): {}. Fallback agent-steps: {}.",
-            s.at_fault_braking_for_moving,
-            s.at_fault,
+            "- {name}: {braking}Seeds with an at-fault collision: {}; with any collision: {}; \
+             with a cell violation: {}. Agent-steps without a cell (the agent braked): {}. \
+             Fallback agent-steps: {}.",
             seeds(&s.at_fault_seeds),
             seeds(&s.collision_seeds),
             seeds(&s.cell_violation_seeds),
