@@ -14,7 +14,8 @@ pub use agent::{make_planner, orca_config, vrvo_config};
 pub use error::SimError;
 pub use metrics::Metrics;
 pub use monitor::{
-    check_pair, obstacle_clearance, PairCheck, COLLISION_TOLERANCE, FAULT_SPEED, OBSTACLE_SAMPLES,
+    check_pair, obstacle_clearance, PairCheck, COLLISION_TOLERANCE, FAULT_SPEED, MONITOR_MARGIN,
+    OBSTACLE_SAMPLES,
 };
 pub use moving::{MovingObstacleState, WAYPOINT_TOLERANCE};
 pub use world::{fallback_name, AgentId, AgentView, Other, SimEvent, World, WorldConfig};
