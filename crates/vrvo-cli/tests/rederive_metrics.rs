@@ -25,7 +25,7 @@ use std::sync::atomic::AtomicBool;
 use vrvo_cli::app::{run, RunOptions};
 use vrvo_cli::DVec2;
 use vrvo_scenario::{DynamicsKind, PlannerKind, Scenario};
-use vrvo_sim::{Metrics, COLLISION_TOLERANCE, FAULT_SPEED};
+use vrvo_sim::{Metrics, COLLISION_TOLERANCE, FAULT_SPEED, MONITOR_MARGIN};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -204,7 +204,7 @@ fn derive(frames: &[Vec<Sample>], scenario: &Scenario, dynamics: DynamicsKind) -
             let (pi, vi, ri) = (now[i].position, next[i].velocity, spec(now[i].agent).radius);
             for j in i + 1..now.len() {
                 let (pj, vj, rj) = (now[j].position, next[j].velocity, spec(now[j].agent).radius);
-                if pi.distance(pj) > ri + rj + travel[i] + travel[j] {
+                if pi.distance(pj) > ri + rj + travel[i] + travel[j] + MONITOR_MARGIN {
                     continue;
                 }
                 let (dist, t) = closest_linear(pj - pi, vj - vi, dt);
@@ -234,7 +234,7 @@ fn derive(frames: &[Vec<Sample>], scenario: &Scenario, dynamics: DynamicsKind) -
                 }
             }
             for o in &scenario.obstacles {
-                if segment_polygon(pi, pi, o) > ri + travel[i] {
+                if segment_polygon(pi, pi, o) > ri + travel[i] + MONITOR_MARGIN {
                     continue;
                 }
                 // Touching or crossing gives -radius, as the monitor counts it.
