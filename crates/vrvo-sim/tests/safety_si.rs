@@ -6,11 +6,11 @@
 //!
 //! What is measured beyond that bound: rarely, an agent squeezed into a *degenerate* cell (a point)
 //! holds still (`Command::Brake`, `Fallback::DegenerateCell`) while the reported point, snapped at
-//! 1e-9 m, lies slightly more than 1e-9 m beside it (1.27e-9 m in seed 26, step 220, agent 6; at most 2.3e-9 m over 1,000 scenes). The
-//! agent did not move, so no command left its cell; the polygon misplaces the cell. These tests
-//! assert exactly that structure; the strict assertion (nothing beyond 1e-9 m) is kept, with the
-//! seeds, in the ignored tests of `tests/safety_known_failures.rs`. Figures: `docs/results.md`,
-//! section "Safety".
+//! 1e-9 m, lies slightly more than 1e-9 m beside it (1.27e-9 m in seed 26, step 220, agent 6; at
+//! most 2.3e-9 m, in 498 agent-steps of three of 1,000 scenes). The agent did not move, so no
+//! command left its cell; the polygon misplaces the cell. These tests assert exactly that
+//! structure; the strict assertion (nothing beyond 1e-9 m) is kept, with the seeds, in the ignored
+//! tests of `tests/safety_known_failures.rs`. Figures: `docs/results.md`, section "Safety".
 //!
 //! The default run takes 120 scenes; the full 1,000 are `#[ignore]`d
 //! (`cargo test --release -p vrvo-sim --test safety_si -- --ignored`, run by `.ci/run`).
