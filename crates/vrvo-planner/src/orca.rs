@@ -77,6 +77,7 @@ impl Orca {
             if !(v.is_finite() && v > 0.0) {
                 return Err(PlanError::BadParameter { what, value: v });
             }
+            crate::types::check_range(what, v)?;
         }
         Ok(Self {
             config,
