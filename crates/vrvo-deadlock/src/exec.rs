@@ -1,0 +1,148 @@
+//! Carrying out a swap plan step by step: the commands of each phase, pausing and stopping.
+
+use glam::DVec2;
+use vrvo_dynamics::{Command, KinematicState};
+
+use crate::plan::{phase_profile, Mover, Profile, SwapPlan, MIN_LEG};
+use crate::{Cause, DynamicsKind};
+
+/// Below this speed a double integrator counts as at rest (m/s): the rest-to-rest legs end with
+/// rounding-level velocities.
+pub(crate) const REST_SPEED: f64 = 1e-9;
+
+/// Whether an agent is at rest for a swap: a single integrator always is (it stops at once).
+pub(crate) fn at_rest(dynamics: DynamicsKind, velocity: DVec2) -> bool {
+    dynamics == DynamicsKind::Single || velocity.length() <= REST_SPEED
+}
+
+/// Where an agent stops when it brakes now (m).
+pub(crate) fn stopping_point(
+    dynamics: DynamicsKind,
+    state: &KinematicState,
+    max_accel: f64,
+) -> DVec2 {
+    match dynamics {
+        DynamicsKind::Single => state.position,
+        DynamicsKind::Double => {
+            state.position + state.velocity * state.velocity.length() / (2.0 * max_accel)
+        }
+    }
+}
+
+/// The phase under way: where it started, its profile, steps done.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Leg {
+    pub from: [DVec2; 2],
+    pub profile: Profile,
+    pub done: u32,
+}
+
+/// Where a swap is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Stage {
+    /// Both agents brake to rest before the first phase (double integrators).
+    Settling,
+    /// Phase `phase` is under way (`leg`), or starts from the current positions (`None`).
+    Moving { phase: usize, leg: Option<Leg> },
+    /// A body that is not held came too close: both brake; the phase restarts from rest.
+    Paused { phase: usize },
+    /// Stopped for `cause`: both brake; when at rest everyone is released.
+    Stopping { cause: Cause },
+    /// The last phase is done.
+    Finished,
+}
+
+/// The command of agent `who` for step `leg.done` of its phase, from `state`.
+pub(crate) fn leg_command(
+    mover: &Mover,
+    state: &KinematicState,
+    leg: &Leg,
+    to: DVec2,
+    dt: f64,
+    who: usize,
+) -> Command {
+    let from = leg.from[who];
+    let d = to - from;
+    let len = d.length();
+    if len <= MIN_LEG || leg.profile.steps == 0 {
+        return Command::Brake;
+    }
+    match mover.dynamics {
+        DynamicsKind::Single => {
+            let next = leg.done + 1;
+            let target = if next >= leg.profile.steps {
+                to
+            } else {
+                from + d * (f64::from(next) / f64::from(leg.profile.steps))
+            };
+            Command::Velocity((target - state.position) / dt)
+        }
+        DynamicsKind::Double => {
+            let dir = d / len;
+            if leg.done < leg.profile.half {
+                Command::Acceleration(dir * leg.profile.accel)
+            } else if leg.done + 1 == leg.profile.steps {
+                // The last braking step cancels the velocity left by rounding exactly.
+                Command::Acceleration(-state.velocity / dt)
+            } else {
+                Command::Acceleration(-dir * leg.profile.accel)
+            }
+        }
+    }
+}
+
+/// Braking of the two agents that keeps them symmetric when they move at once: single
+/// integrators stop; double integrators decelerate straight back along their velocity at the
+/// smaller of their two accelerations, stopping exactly when they can within the step.
+pub(crate) fn pair_brake(
+    movers: &[Mover; 2],
+    states: &[KinematicState; 2],
+    dt: f64,
+) -> [Command; 2] {
+    let decel = movers[0].limits.max_accel.min(movers[1].limits.max_accel);
+    let brake = |m: &Mover, s: &KinematicState| match m.dynamics {
+        DynamicsKind::Single => Command::Brake,
+        DynamicsKind::Double => {
+            let speed = s.velocity.length();
+            if speed == 0.0 {
+                Command::Brake
+            } else if speed <= decel * dt {
+                Command::Acceleration(-s.velocity / dt)
+            } else {
+                Command::Acceleration(-s.velocity / speed * decel)
+            }
+        }
+    };
+    [brake(&movers[0], &states[0]), brake(&movers[1], &states[1])]
+}
+
+/// Enters phase `phase` from `positions`, skipping phases with nothing to do: the stage to be in.
+pub(crate) fn enter(
+    plan: &SwapPlan,
+    movers: &[Mover; 2],
+    mut phase: usize,
+    positions: [DVec2; 2],
+    dt: f64,
+) -> Stage {
+    while let Some(to) = plan.waypoints.get(phase) {
+        match phase_profile(movers, positions, *to, dt) {
+            Some(profile) if profile.steps > 0 => {
+                return Stage::Moving {
+                    phase,
+                    leg: Some(Leg {
+                        from: positions,
+                        profile,
+                        done: 0,
+                    }),
+                }
+            }
+            Some(_) => phase += 1,
+            None => {
+                return Stage::Stopping {
+                    cause: Cause::Aborted,
+                }
+            }
+        }
+    }
+    Stage::Finished
+}

@@ -1,0 +1,21 @@
+#![doc = include_str!("../README.md")]
+
+mod error;
+mod exec;
+mod geometry;
+mod input;
+mod mode;
+mod params;
+mod plan;
+mod resolver;
+
+pub use error::DeadlockError;
+pub use geometry::{motion_in_union, segment_in_union, Capsule};
+pub use input::{AgentInput, Directive, DynamicsKind, Environment, ObstacleInput};
+pub use mode::{Cause, Counts, Mode, ModeChange};
+pub use params::DeadlockParams;
+pub use plan::{PlanKind, SwapPlan};
+pub use resolver::{Resolver, SwapView, GUARD_MARGIN};
+
+/// The numerical tolerance of this crate (m): clearances and containment are checked up to it.
+pub const EPSILON: f64 = 1e-9;

@@ -1,0 +1,113 @@
+//! The parameters of deadlock detection and resolution, with their defaults.
+
+use serde::{Deserialize, Serialize};
+
+use crate::DeadlockError;
+
+/// Parameters of the [`crate::Resolver`]. The paper gives none of them; the defaults are ours,
+/// chosen for the paper's agents (radius 0.25 m, 2 m/s, 1 m/s², 0.1 s steps).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DeadlockParams {
+    /// `eps_p` of Algorithm 2 (m): an agent within this distance of its goal is never deadlocked.
+    /// Default 0.05 m, the simulator's default goal tolerance (the simulator passes its own).
+    pub eps_p: f64,
+    /// `eps_v` of Algorithm 2 (m/s): an agent faster than this is not deadlocked, and a swap
+    /// partner must be at most this fast. Default 0.05 m/s.
+    pub eps_v: f64,
+    /// An agent is "on the boundary of its cell" when its centre is within this distance of the
+    /// boundary of the cell its planner used this step (m). Default 0.02 m.
+    pub boundary_tolerance: f64,
+    /// Consecutive steps an agent must be stuck (not at its goal, slow, on its cell boundary)
+    /// before it is in `Deadlock` mode. Default 10 (1 s at 0.1 s steps).
+    pub detect_steps: u32,
+    /// Only neighbours within this angle of the goal direction are swap partners (rad): a swap
+    /// with a neighbour behind the agent would move it away from its goal. Default π/2.
+    pub max_goal_angle: f64,
+    /// Steps an agent in `Deadlock` mode waits for a partner (all candidates moving, or the
+    /// claim overlapping another swap's) before it gives the attempt up. Default 50 (5 s).
+    pub max_wait_steps: u32,
+    /// After an attempt that ended without a swap, the agent is not detected again for this many
+    /// steps. Default 20 (2 s).
+    pub retry_steps: u32,
+    /// Attempts without a swap after which the agent is never detected again (it gave up; the
+    /// count is reported). Default 5.
+    pub max_attempts: u32,
+    /// Swaps an agent may initiate; after that it is never detected again (a limit on agents that
+    /// keep swapping, such as two agents trading places back and forth). Default 5.
+    pub max_swaps: u32,
+    /// A swap that has not finished after `timeout_factor` times its planned duration plus
+    /// `timeout_margin` is stopped and reported. Default 2.
+    pub timeout_factor: f64,
+    /// See `timeout_factor` (s). Default 2 s.
+    pub timeout_margin: f64,
+    /// Vertices of the polygon the two agents rotate on (per half turn); more vertices keep the
+    /// path closer to the circle of the pair. Default 8.
+    pub rotation_vertices: u32,
+    /// Bodies within this distance of the pair's midpoint are obstacles for planning a swap (m).
+    /// Default 6 m.
+    pub plan_range: f64,
+}
+
+impl Default for DeadlockParams {
+    fn default() -> Self {
+        Self {
+            eps_p: 0.05,
+            eps_v: 0.05,
+            boundary_tolerance: 0.02,
+            detect_steps: 10,
+            max_goal_angle: std::f64::consts::FRAC_PI_2,
+            max_wait_steps: 50,
+            retry_steps: 20,
+            max_attempts: 5,
+            max_swaps: 5,
+            timeout_factor: 2.0,
+            timeout_margin: 2.0,
+            rotation_vertices: 8,
+            plan_range: 6.0,
+        }
+    }
+}
+
+impl DeadlockParams {
+    /// Checks the parameters: tolerances and times finite and positive (the margin may be zero),
+    /// the angle in `(0, π]`, counts at least 1 (two for the rotation's vertices).
+    pub fn validate(&self) -> Result<(), DeadlockError> {
+        for (what, v) in [
+            ("eps_p", self.eps_p),
+            ("eps_v", self.eps_v),
+            ("boundary_tolerance", self.boundary_tolerance),
+            ("timeout_factor", self.timeout_factor),
+            ("plan_range", self.plan_range),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(DeadlockError::BadParameter { what, value: v });
+            }
+        }
+        if !(self.timeout_margin.is_finite() && self.timeout_margin >= 0.0) {
+            return Err(DeadlockError::BadParameter {
+                what: "timeout_margin",
+                value: self.timeout_margin,
+            });
+        }
+        if !(self.max_goal_angle > 0.0 && self.max_goal_angle <= std::f64::consts::PI) {
+            return Err(DeadlockError::BadParameter {
+                what: "max_goal_angle",
+                value: self.max_goal_angle,
+            });
+        }
+        for (what, v, min) in [
+            ("detect_steps", self.detect_steps, 1),
+            ("max_attempts", self.max_attempts, 1),
+            ("max_swaps", self.max_swaps, 1),
+            ("rotation_vertices", self.rotation_vertices, 2),
+        ] {
+            if v < min {
+                return Err(DeadlockError::BadParameter {
+                    what,
+                    value: f64::from(v),
+                });
+            }
+        }
+        Ok(())
+    }
+}
