@@ -44,7 +44,11 @@ pub(crate) enum Stage {
     Settling,
     /// Phase `phase` is under way (`leg`), or starts from the current positions (`None`).
     Moving { phase: usize, leg: Option<Leg> },
-    /// A body that is not held came too close: both brake; the phase restarts from rest.
+    /// A body that is not held came too close: both brake (`Command::Brake`, straight back along
+    /// their legs); the phase restarts from rest. Braking along the legs keeps the pair apart:
+    /// in a rotation phase their distance is twice the distance from the midpoint to the mean of
+    /// their two positions on the edge, at least the start distance; in a staged phase one of
+    /// them stands still.
     Paused { phase: usize },
     /// Stopped for `cause`: both brake; when at rest everyone is released.
     Stopping { cause: Cause },
@@ -78,42 +82,17 @@ pub(crate) fn leg_command(
             Command::Velocity((target - state.position) / dt)
         }
         DynamicsKind::Double => {
-            let dir = d / len;
+            let accel = d / len * (leg.profile.accel * len / leg.profile.length.max(len));
             if leg.done < leg.profile.half {
-                Command::Acceleration(dir * leg.profile.accel)
+                Command::Acceleration(accel)
             } else if leg.done + 1 == leg.profile.steps {
-                // The last braking step cancels the velocity left by rounding exactly.
+                // The last braking step also cancels the velocity left by rounding.
                 Command::Acceleration(-state.velocity / dt)
             } else {
-                Command::Acceleration(-dir * leg.profile.accel)
+                Command::Acceleration(-accel)
             }
         }
     }
-}
-
-/// Braking of the two agents that keeps them symmetric when they move at once: single
-/// integrators stop; double integrators decelerate straight back along their velocity at the
-/// smaller of their two accelerations, stopping exactly when they can within the step.
-pub(crate) fn pair_brake(
-    movers: &[Mover; 2],
-    states: &[KinematicState; 2],
-    dt: f64,
-) -> [Command; 2] {
-    let decel = movers[0].limits.max_accel.min(movers[1].limits.max_accel);
-    let brake = |m: &Mover, s: &KinematicState| match m.dynamics {
-        DynamicsKind::Single => Command::Brake,
-        DynamicsKind::Double => {
-            let speed = s.velocity.length();
-            if speed == 0.0 {
-                Command::Brake
-            } else if speed <= decel * dt {
-                Command::Acceleration(-s.velocity / dt)
-            } else {
-                Command::Acceleration(-s.velocity / speed * decel)
-            }
-        }
-    };
-    [brake(&movers[0], &states[0]), brake(&movers[1], &states[1])]
 }
 
 /// Enters phase `phase` from `positions`, skipping phases with nothing to do: the stage to be in.

@@ -15,7 +15,9 @@ pub struct DeadlockParams {
     /// partner must be at most this fast. Default 0.05 m/s.
     pub eps_v: f64,
     /// An agent is "on the boundary of its cell" when its centre is within this distance of the
-    /// boundary of the cell its planner used this step (m). Default 0.02 m.
+    /// boundary of the cell its planner used this step (m). Default 0.05 m: double-integrator
+    /// V-RVO agents stall 2-4 cm short of their cell boundary (no braking-aware plan passes its
+    /// checks for the last centimetres).
     pub boundary_tolerance: f64,
     /// Consecutive steps an agent must be stuck (not at its goal, slow, on its cell boundary)
     /// before it is in `Deadlock` mode. Default 10 (1 s at 0.1 s steps).
@@ -53,7 +55,7 @@ impl Default for DeadlockParams {
         Self {
             eps_p: 0.05,
             eps_v: 0.05,
-            boundary_tolerance: 0.02,
+            boundary_tolerance: 0.05,
             detect_steps: 10,
             max_goal_angle: std::f64::consts::FRAC_PI_2,
             max_wait_steps: 50,

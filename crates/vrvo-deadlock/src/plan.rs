@@ -12,7 +12,7 @@ use crate::geometry::{
 use crate::{DynamicsKind, EPSILON};
 
 /// Legs shorter than this are no motion (m).
-pub(crate) const MIN_LEG: f64 = 1e-12;
+pub(crate) const MIN_LEG: f64 = EPSILON;
 
 /// Which family a swap plan is from. Index 0 is the initiator (the deadlocked agent), 1 its
 /// partner.
@@ -74,11 +74,14 @@ pub(crate) struct Mover {
 
 /// The time profile of one phase: `steps` steps; single integrator: constant velocity; double
 /// integrator: `half` steps at `accel` along the leg, then `half` steps at `-accel` (rest to rest).
+/// `length` is the leg it was made for (m); an agent with a shorter leg in the same phase scales
+/// the acceleration by its length, so both cover the same fraction of their legs at every instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Profile {
     pub steps: u32,
     pub half: u32,
     pub accel: f64,
+    pub length: f64,
 }
 
 /// The profile of a leg of `length` m for one agent (or two alike) with `limits`, step `dt`.
@@ -93,6 +96,7 @@ pub(crate) fn leg_profile(
             steps: 0,
             half: 0,
             accel: 0.0,
+            length: 0.0,
         };
     }
     let (v, a) = (limits.max_speed, limits.max_accel);
@@ -106,6 +110,7 @@ pub(crate) fn leg_profile(
                 steps: n as u32,
                 half: 0,
                 accel: 0.0,
+                length,
             }
         }
         DynamicsKind::Double => {
@@ -121,6 +126,7 @@ pub(crate) fn leg_profile(
                 steps: 2 * n as u32,
                 half: n as u32,
                 accel: length / (n * dt * n * dt),
+                length,
             }
         }
     }

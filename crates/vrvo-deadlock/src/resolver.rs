@@ -6,10 +6,10 @@ use glam::DVec2;
 use vrvo_dynamics::{Command, StepMotion};
 use vrvo_geometry::{bvc, Bounds, Cell, ConstraintSource, Disc, StaticObstacle};
 
-use crate::exec::{at_rest, enter, leg_command, pair_brake, stopping_point, Stage};
+use crate::exec::{at_rest, enter, leg_command, stopping_point, Stage};
 use crate::geometry::{
     motion_in_union, motion_segment_distance_lower, point_segment_distance, segment_distance,
-    Capsule,
+    segment_in_union, Capsule,
 };
 use crate::plan::{Mover, PlanContext, SwapPlan};
 use crate::{
@@ -151,7 +151,11 @@ impl Frame<'_, '_> {
 /// How an attempt to start a swap ended.
 enum Attempt {
     Started,
-    Wait,
+    /// Waiting: for a partner at rest (counted against `max_wait_steps`), or for a claim held by
+    /// another swap (not counted: that swap has a time-out of its own).
+    Wait {
+        counted: bool,
+    },
     Infeasible,
 }
 
@@ -551,10 +555,10 @@ impl Resolver {
             }
             match self.try_start(frame, i) {
                 Attempt::Started => {}
-                Attempt::Wait => {
+                Attempt::Wait { counted } => {
                     let max_wait = self.params.max_wait_steps;
                     let over = self.records.get_mut(&id).is_some_and(|r| {
-                        r.waited += 1;
+                        r.waited += u32::from(counted);
                         r.waited > max_wait
                     });
                     if over {
@@ -724,14 +728,14 @@ impl Resolver {
                 .iter()
                 .any(|s| s.zone.iter().any(|z| zone.iter().any(|y| !z.clear_of(y))));
             if conflict {
-                return Attempt::Wait;
+                return Attempt::Wait { counted: false };
             }
             let steps = ctx.steps(&plan);
             self.start(frame, i, k, ctx, plan, zone, held, steps);
             return Attempt::Started;
         }
         if blocked || moving {
-            Attempt::Wait
+            Attempt::Wait { counted: !blocked }
         } else {
             Attempt::Infeasible
         }
@@ -864,10 +868,10 @@ impl Resolver {
                         leg_command(&swap.movers[0], &states[0], &leg, to[0], dt, 0),
                         leg_command(&swap.movers[1], &states[1], &leg, to[1], dt, 1),
                     ],
-                    None => pair_brake(&swap.movers, &states, dt),
+                    None => [Command::Brake, Command::Brake],
                 },
                 Stage::Settling => [Command::Brake, Command::Brake],
-                _ => pair_brake(&swap.movers, &states, dt),
+                _ => [Command::Brake, Command::Brake],
             };
             for (w, &i) in pair.iter().enumerate() {
                 self.directives[i] = Directive::Swap(cmd[w]);
@@ -918,6 +922,33 @@ impl Resolver {
         let clear = |m: &StepMotion, r: f64, o: &StepMotion, ro: f64| {
             m.closest_approach(o).0 >= r + ro - EPSILON
         };
+        // Where each body goes if it brakes after this step (a swap that pauses or stops brakes
+        // its agents with `Command::Brake`, straight back along their legs).
+        let after: Vec<Capsule> = frame
+            .agents
+            .iter()
+            .zip(&motions)
+            .map(|(b, m)| {
+                let end = m.end_state();
+                Capsule {
+                    a: end.position,
+                    b: stopping_point(b.dynamics, &end, b.limits.max_accel),
+                    radius: b.radius,
+                }
+            })
+            .collect();
+        let obstacles_after: Vec<Capsule> = frame
+            .obstacles
+            .iter()
+            .map(|o| {
+                let end = o.motion.end_state();
+                Capsule {
+                    a: end.position,
+                    b: end.position + end.velocity * end.velocity.length() / (2.0 * o.max_accel),
+                    radius: o.radius,
+                }
+            })
+            .collect();
         for swap in &mut self.swaps {
             let Some(pair) = Self::pair_indices(frame, swap) else {
                 continue;
@@ -934,25 +965,38 @@ impl Resolver {
             };
             let pm = [motions[pair[0]], motions[pair[1]]];
             let radii = [frame.agents[pair[0]].radius, frame.agents[pair[1]].radius];
+            let brake_after = |w: usize| after[pair[w]];
+            let ours = [brake_after(0), brake_after(1)];
             let held: Vec<usize> = swap
                 .held
                 .iter()
                 .filter_map(|id| frame.index.get(id).copied())
                 .collect();
             let own_ok = clear(&pm[0], radii[0], &pm[1], radii[1])
-                && (0..2).all(|w| motion_in_union(&swap.cells, &pm[w], EPSILON))
+                && ours[0].clear_of(&ours[1])
+                && (0..2).all(|w| {
+                    motion_in_union(&swap.cells, &pm[w], EPSILON)
+                        && segment_in_union(&swap.cells, ours[w].a, ours[w].b, EPSILON)
+                })
                 && held.iter().all(|&h| {
-                    (0..2).all(|w| clear(&pm[w], radii[w], &motions[h], frame.agents[h].radius))
+                    (0..2).all(|w| {
+                        clear(&pm[w], radii[w], &motions[h], frame.agents[h].radius)
+                            && ours[w].clear_of(&after[h])
+                    })
                 });
             let others_ok = (0..frame.agents.len())
                 .filter(|j| !pair.contains(j) && !held.contains(j))
                 .all(|j| {
-                    (0..2).all(|w| clear(&pm[w], radii[w], &motions[j], frame.agents[j].radius))
+                    (0..2).all(|w| {
+                        clear(&pm[w], radii[w], &motions[j], frame.agents[j].radius)
+                            && ours[w].clear_of(&after[j])
+                    })
                 })
-                && frame
-                    .obstacles
-                    .iter()
-                    .all(|o| (0..2).all(|w| clear(&pm[w], radii[w], &o.motion, o.radius)));
+                && frame.obstacles.iter().zip(&obstacles_after).all(|(o, oa)| {
+                    (0..2).all(|w| {
+                        clear(&pm[w], radii[w], &o.motion, o.radius) && ours[w].clear_of(oa)
+                    })
+                });
             if own_ok && others_ok {
                 leg.done += 1;
                 swap.stage = if leg.done < leg.profile.steps {
@@ -978,10 +1022,8 @@ impl Resolver {
                     cause: Cause::Aborted,
                 }
             };
-            let states = pair.map(|i| frame.agents[i].state());
-            let brake = pair_brake(&swap.movers, &states, dt);
-            for (w, &i) in pair.iter().enumerate() {
-                self.directives[i] = Directive::Swap(brake[w]);
+            for &i in &pair {
+                self.directives[i] = Directive::Swap(Command::Brake);
             }
         }
         Ok(())

@@ -1,6 +1,7 @@
 //! The errors of the simulator.
 
 use thiserror::Error;
+use vrvo_deadlock::DeadlockError;
 use vrvo_dynamics::DynamicsError;
 use vrvo_planner::PlanError;
 
@@ -50,6 +51,9 @@ pub enum SimError {
         /// The model's error.
         source: DynamicsError,
     },
+    /// The deadlock resolver rejected its input or parameters.
+    #[error("deadlock resolution: {0}")]
+    Deadlock(#[from] DeadlockError),
     /// The thread pool could not be built.
     #[error("cannot start {threads} planning threads: {message}")]
     Threads {

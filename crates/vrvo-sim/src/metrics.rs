@@ -42,8 +42,22 @@ pub struct Metrics {
     pub min_clearance_m: Option<f64>,
     /// Least clearance to a static or moving obstacle (m).
     pub min_obstacle_clearance_m: Option<f64>,
-    /// Deadlocks detected (deadlock resolution).
+    /// Deadlocks detected (deadlock resolution): agents that entered `Deadlock` mode, each the
+    /// start of an episode that ends resolved, cleared or unresolved (see `vrvo_deadlock::Counts`).
     pub deadlocks_detected: u64,
+    /// Deadlock episodes ended by a completed swap.
+    #[serde(default)]
+    pub deadlocks_resolved: u64,
+    /// Deadlock episodes in which the agent moved on by itself before a swap started.
+    #[serde(default)]
+    pub deadlocks_cleared: u64,
+    /// Deadlock episodes ended without a swap (no feasible swap, waited too long, pre-empted by
+    /// another swap, timed out, aborted, gave up).
+    #[serde(default)]
+    pub deadlocks_unresolved: u64,
+    /// Swaps started (deadlock resolution).
+    #[serde(default)]
+    pub swaps_started: u64,
     /// Swaps completed (deadlock resolution).
     pub swaps_completed: u64,
     /// Agent-steps in which a planner used a fallback.

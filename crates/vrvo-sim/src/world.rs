@@ -9,6 +9,9 @@ use vrvo_dynamics::{
     stopping_distance, Command, DoubleIntegrator, Dynamics, KinematicState, Limits,
     SingleIntegrator, StepMotion,
 };
+use vrvo_deadlock::{
+    AgentInput, Cause, DeadlockParams, Directive, Environment, Mode, ObstacleInput, Resolver,
+};
 use vrvo_geometry::Aabb;
 use vrvo_planner::{
     preferred_velocity, AgentState, Fallback, MovingObstacle, Neighbour, PlanReport, Planner,
@@ -89,6 +92,23 @@ pub enum SimEvent {
         point: DVec2,
         /// Whether a planning agent of the pair was moving towards the other at first contact.
         at_fault: bool,
+    },
+    /// Deadlock resolution changed an agent's mode (see `vrvo_deadlock::ModeChange`). A swap's
+    /// start is also recorded for its initiator (`Deadlock → Deadlock`, with the partner), and an
+    /// agent that gives up as `Default → Default` with cause `GaveUp`.
+    Mode {
+        /// Step number.
+        step: u64,
+        /// The agent.
+        agent: AgentId,
+        /// Mode before.
+        from: Mode,
+        /// Mode after.
+        to: Mode,
+        /// The other agent of the swap (for a held agent: the swap's initiator), if any.
+        partner: Option<AgentId>,
+        /// Why.
+        cause: Cause,
     },
     /// A planner used a fallback.
     Fallback {
@@ -195,9 +215,12 @@ struct Frame<'a> {
 ///    another's new state): its neighbours are the `max_neighbors` nearest within `neighbor_dist`
 ///    (RVO2's rule and order); V-RVO and BVC agents also get every agent that could reach their
 ///    cell within the step (so the neighbour relation is symmetric where safety depends on it).
-/// 3. Every agent and moving obstacle moves by its exact in-step motion (for ORCA with single
+/// 3. Deadlock resolution, when some agent has `deadlock = true` (`vrvo-deadlock`): from the
+///    planned commands, the resolver decides per agent to keep its command, hold (brake), or take
+///    this step of a swap.
+/// 4. Every agent and moving obstacle moves by its exact in-step motion (for ORCA with single
 ///    integrators this is RVO2's `velocity = new velocity; position += velocity dt`).
-/// 4. The safety monitor checks every pair that could touch over the whole step, exactly.
+/// 5. The safety monitor checks every pair that could touch over the whole step, exactly.
 pub struct World {
     config: WorldConfig,
     agents: Vec<Agent>,
@@ -212,6 +235,8 @@ pub struct World {
     time: f64,
     events: Vec<SimEvent>,
     tally: Tally,
+    /// Deadlock resolution: created when the first agent with `deadlock = true` is added.
+    deadlock: Option<Resolver>,
 }
 
 /// Run totals.
@@ -277,6 +302,7 @@ impl World {
             time: 0.0,
             events: Vec::new(),
             tally: Tally::default(),
+            deadlock: None,
         })
     }
 
@@ -334,6 +360,12 @@ impl World {
                 existing: other.id.0,
                 position: spec.position.to_array(),
             });
+        }
+        if spec.deadlock && self.deadlock.is_none() {
+            self.deadlock = Some(Resolver::new(DeadlockParams {
+                eps_p: self.config.goal_tolerance,
+                ..DeadlockParams::default()
+            })?);
         }
         self.next_id += 1;
         self.agents.push(Agent {
@@ -511,8 +543,13 @@ impl World {
                 .unwrap_or(SimError::UnknownAgent(self.agents[k].id.0)));
         }
 
-        // Move.
         let obstacle_motions: Vec<StepMotion> = self.moving.iter().map(|m| m.motion(dt)).collect();
+
+        // Deadlock resolution: after planning, before moving. Held agents brake, swapping agents
+        // take the swap's command; the monitor below checks every motion as before.
+        self.resolve_deadlocks(&obstacle_motions)?;
+
+        // Move.
         self.for_each_agent(|_, a| {
             let state = KinematicState::new(a.position, a.velocity);
             let limits = Limits {
@@ -597,6 +634,98 @@ impl World {
         Ok(())
     }
 
+    // ---- Deadlock resolution (vrvo-deadlock) ----
+
+    /// The deadlock resolver, when some agent has `deadlock = true`: modes, swaps under way and
+    /// counts.
+    pub fn deadlock(&self) -> Option<&Resolver> {
+        self.deadlock.as_ref()
+    }
+
+    /// Replaces the deadlock resolver by a new one with `params` (checked), whether or not an
+    /// agent asked for it; call it before the first step (modes and counts start afresh).
+    pub fn set_deadlock_params(&mut self, params: DeadlockParams) -> Result<(), SimError> {
+        self.deadlock = Some(Resolver::new(params)?);
+        Ok(())
+    }
+
+    /// Runs the resolver on the planned commands and applies its directives. Agents take part
+    /// when their `deadlock` flag is on and they plan with V-RVO or BVC.
+    fn resolve_deadlocks(&mut self, obstacle_motions: &[StepMotion]) -> Result<(), SimError> {
+        let Some(resolver) = self.deadlock.as_mut() else {
+            return Ok(());
+        };
+        let mut neighbours: Vec<usize> = Vec::new();
+        let mut spans = Vec::with_capacity(self.agents.len());
+        for a in &self.agents {
+            let start = neighbours.len();
+            if a.planner.is_some() {
+                neighbours.extend(a.nearest.indices().chain(a.extra.iter().map(|&(_, j)| j)));
+            }
+            spans.push(start..neighbours.len());
+        }
+        let inputs: Vec<AgentInput<'_>> = self
+            .agents
+            .iter()
+            .zip(&spans)
+            .map(|(a, span)| AgentInput {
+                id: a.id.0,
+                position: a.position,
+                velocity: a.velocity,
+                goal: a.spec.goal,
+                radius: a.spec.radius,
+                limits: Limits {
+                    max_speed: a.spec.max_speed,
+                    max_accel: a.spec.max_accel,
+                },
+                dynamics: match a.spec.dynamics {
+                    DynamicsKind::Single => vrvo_deadlock::DynamicsKind::Single,
+                    DynamicsKind::Double => vrvo_deadlock::DynamicsKind::Double,
+                },
+                takes_part: a.spec.deadlock
+                    && matches!(a.spec.planner, PlannerKind::Vrvo | PlannerKind::Bvc),
+                cell: &a.report.cell,
+                neighbours: &neighbours[span.clone()],
+                command: a.command,
+            })
+            .collect();
+        let obstacles: Vec<ObstacleInput> = self
+            .moving
+            .iter()
+            .zip(obstacle_motions)
+            .map(|(m, &motion)| ObstacleInput {
+                position: m.position,
+                velocity: m.velocity,
+                radius: m.spec.radius,
+                max_accel: m.spec.max_accel,
+                motion,
+            })
+            .collect();
+        let env = Environment {
+            static_obstacles: self.obstacles.shapes(),
+            walls: self.config.bounds,
+            dt: self.config.dt,
+        };
+        let directives: Vec<Directive> = resolver
+            .step(self.step, &inputs, &obstacles, &env)?
+            .to_vec();
+        drop(inputs);
+        for (a, d) in self.agents.iter_mut().zip(directives) {
+            a.command = d.apply(a.command);
+        }
+        for e in resolver.take_events() {
+            self.events.push(SimEvent::Mode {
+                step: e.step,
+                agent: AgentId(e.agent),
+                from: e.from,
+                to: e.to,
+                partner: e.partner.map(AgentId),
+                cause: e.cause,
+            });
+        }
+        Ok(())
+    }
+
     /// Adds this step's checks, fallbacks and timings to the run totals and the event log.
     fn record(&mut self) {
         let step = self.step;
@@ -663,6 +792,11 @@ impl World {
                 .fold(0.0, f64::max)
         });
         let total_path: f64 = self.agents.iter().map(|a| a.path_length).sum();
+        let deadlock = self
+            .deadlock
+            .as_ref()
+            .map(Resolver::counts)
+            .unwrap_or_default();
         let ratios: Vec<f64> = self
             .agents
             .iter()
@@ -686,8 +820,12 @@ impl World {
             moving_obstacle_collisions: self.tally.moving_obstacle_collisions,
             min_clearance_m: self.tally.min_clearance,
             min_obstacle_clearance_m: self.tally.min_obstacle_clearance,
-            deadlocks_detected: 0,
-            swaps_completed: 0,
+            deadlocks_detected: deadlock.detected,
+            deadlocks_resolved: deadlock.resolved,
+            deadlocks_cleared: deadlock.cleared,
+            deadlocks_unresolved: deadlock.unresolved,
+            swaps_started: deadlock.swaps_started,
+            swaps_completed: deadlock.swaps_completed,
             fallbacks: self.tally.fallbacks.values().sum(),
             fallbacks_by_kind: self.tally.fallbacks.clone(),
             mean_path_length_m: if n > 0 { total_path / n as f64 } else { 0.0 },
