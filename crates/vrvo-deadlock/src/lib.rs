@@ -13,7 +13,7 @@ pub use error::DeadlockError;
 pub use geometry::{motion_in_union, segment_in_union, Capsule};
 pub use input::{AgentInput, Directive, DynamicsKind, Environment, ObstacleInput};
 pub use mode::{Cause, Counts, Mode, ModeChange};
-pub use params::DeadlockParams;
+pub use params::{DeadlockParams, SpeedTest};
 pub use plan::{PlanKind, SwapPlan};
 pub use resolver::{Resolver, SwapView, GUARD_MARGIN};
 

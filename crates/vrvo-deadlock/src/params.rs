@@ -4,6 +4,20 @@ use serde::{Deserialize, Serialize};
 
 use crate::DeadlockError;
 
+/// How detection tests that an agent is slow (Algorithm 2, line 1: `|v_i| <= eps_v`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+pub enum SpeedTest {
+    /// The paper's test on the speed itself, in each of `detect_steps` consecutive steps.
+    Instantaneous,
+    /// The mean speed over the last `detect_steps` steps: the distance between the positions at
+    /// both ends of the window over its duration. Measured, V-RVO agents that are blocked by
+    /// arrived neighbours rarely come to rest: they oscillate in place (single integrator: up to
+    /// full speed, with a period of a few steps; double integrator: about 0.1 m/s), so the speed
+    /// test never fires while the mean speed is near zero.
+    #[default]
+    WindowMean,
+}
+
 /// Parameters of the [`crate::Resolver`]. The paper gives none of them; the defaults are ours,
 /// chosen for the paper's agents (radius 0.25 m, 2 m/s, 1 m/s², 0.1 s steps).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -20,8 +34,11 @@ pub struct DeadlockParams {
     /// checks for the last centimetres).
     pub boundary_tolerance: f64,
     /// Consecutive steps an agent must be stuck (not at its goal, slow, on its cell boundary)
-    /// before it is in `Deadlock` mode. Default 10 (1 s at 0.1 s steps).
+    /// before it is in `Deadlock` mode: the length of the window of the mean speed test. Default 10
+    /// (1 s at 0.1 s steps).
     pub detect_steps: u32,
+    /// How "slow" is tested. Default [`SpeedTest::WindowMean`].
+    pub speed_test: SpeedTest,
     /// Only neighbours within this angle of the goal direction are swap partners (rad): a swap
     /// with a neighbour behind the agent would move it away from its goal. Default π/2.
     pub max_goal_angle: f64,
@@ -57,6 +74,7 @@ impl Default for DeadlockParams {
             eps_v: 0.05,
             boundary_tolerance: 0.05,
             detect_steps: 10,
+            speed_test: SpeedTest::WindowMean,
             max_goal_angle: std::f64::consts::FRAC_PI_2,
             max_wait_steps: 50,
             retry_steps: 20,

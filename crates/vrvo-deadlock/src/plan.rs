@@ -334,10 +334,12 @@ impl PlanContext {
         self.plan_ok(&plan).then_some(plan)
     }
 
-    /// The sample points of the staged planner: the two starts, then rings around the pair's
-    /// midpoint (0.3 to 3 times the sum of the radii, 24 directions) and around each start (0.5,
-    /// 1 and 1.5 times, 16 directions).
-    fn sample_points(&self) -> Vec<DVec2> {
+    /// The sample points of the staged planner: the two starts, rings around the pair's midpoint
+    /// and around each start (0.5 to 3 times the sum of the radii), and a grid of spacing
+    /// `spacing` (coarser if that would give more than about 600 points) over the bounding box of
+    /// the two cells, within 3 times the sum of the radii of the midpoint. Only points where agent
+    /// 0 or 1 could stand are kept.
+    fn sample_points(&self, spacing: f64) -> Vec<DVec2> {
         let [p0, p1] = self.start;
         let reach = self.movers[0].radius + self.movers[1].radius;
         let m = 0.5 * (p0 + p1);
@@ -349,7 +351,7 @@ impl PlanContext {
                 points.push(c + f * reach * DVec2::from_angle(a));
             }
         };
-        for f in [0.3, 0.55, 0.8, 1.05, 1.5, 2.0, 2.5, 3.0] {
+        for f in [0.55, 1.05, 1.5, 2.0, 3.0] {
             ring(&mut points, m, f, 24);
         }
         for c in [p0, p1] {
@@ -357,7 +359,34 @@ impl PlanContext {
                 ring(&mut points, c, f, 16);
             }
         }
-        points
+        let extent = 3.0 * reach + 0.5 * p0.distance(p1);
+        let (mut lo, mut hi) = (m - DVec2::splat(extent), m + DVec2::splat(extent));
+        let (mut clo, mut chi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+        for v in self.cells.iter().flat_map(|c| c.polygon.vertices()) {
+            clo = clo.min(*v);
+            chi = chi.max(*v);
+        }
+        lo = lo.max(clo);
+        hi = hi.min(chi);
+        // At most about 600 grid points.
+        let area = ((hi.x - lo.x) * (hi.y - lo.y)).max(0.0);
+        let spacing = spacing.max((area / 600.0).sqrt());
+        let n = ((hi - lo) / spacing).ceil();
+        if n.x.is_finite() && n.y.is_finite() && n.x >= 0.0 && n.y >= 0.0 {
+            for ix in 0..=(n.x as u32) {
+                for iy in 0..=(n.y as u32) {
+                    points.push(lo + spacing * DVec2::new(f64::from(ix), f64::from(iy)));
+                }
+            }
+        }
+        let mut kept = vec![p0, p1];
+        kept.extend(
+            points
+                .into_iter()
+                .skip(2)
+                .filter(|&p| self.leg_ok(0, p, p) || self.leg_ok(1, p, p)),
+        );
+        kept
     }
 
     /// The roadmap of agent `who`: between every two sample points at most `link` apart (or
@@ -382,18 +411,39 @@ impl PlanContext {
         adj
     }
 
+    /// Shortens a path of agent `who` with the other agent standing at `other`: from each point,
+    /// straight to the farthest later point the leg allows.
+    fn shortcut(&self, who: usize, path: &[DVec2], other: DVec2) -> Vec<DVec2> {
+        let reach = self.movers[0].radius + self.movers[1].radius;
+        let ok = |a: DVec2, b: DVec2| {
+            point_segment_distance(other, a, b) >= reach - EPSILON && self.leg_ok(who, a, b)
+        };
+        let mut out = Vec::with_capacity(path.len());
+        let mut i = 0;
+        while i < path.len() {
+            out.push(path[i]);
+            let next = (i + 1..path.len())
+                .rev()
+                .find(|&j| ok(path[i], path[j]))
+                .unwrap_or(i + 1);
+            i = next;
+        }
+        out
+    }
+
     /// The staged plan: agent `first` moves first. One agent moves at a time along roadmap
     /// paths: the first to a staging point `s_a` (the other at its start), the other to a staging
     /// point `s_b` or straight to the first's start, the first on to the other's start, the other
     /// to the first's start. Pairs of staging points are tried in order of total steps; the first
-    /// plan that passes the phase checks is taken.
+    /// plan that passes the phase checks is taken, with its paths shortened.
     pub(crate) fn staged(&self, first: usize) -> Option<SwapPlan> {
         let (fa, fb) = (first, 1 - first);
         let (ia, ib) = (fa, fb); // sample index of each start (0 and 1)
         let (pa, pb) = (self.start[fa], self.start[fb]);
         let reach = self.movers[0].radius + self.movers[1].radius;
-        let points = self.sample_points();
-        let link = 1.2 * reach;
+        let spacing = 0.4 * self.movers[0].radius.min(self.movers[1].radius);
+        let points = self.sample_points(spacing);
+        let link = 2.5 * spacing.max(0.1 * reach);
         let adj_a = self.roadmap(fa, &points, link);
         let adj_b = self.roadmap(fb, &points, link);
         let avoid = |at: DVec2| {
@@ -427,24 +477,40 @@ impl PlanContext {
         }
         pairs.sort_unstable();
         let pair = |a: DVec2, b: DVec2| if fa == 0 { [a, b] } else { [b, a] };
-        for &(_, sa, sb) in pairs.iter().take(200) {
+        let pts = |idx: Vec<usize>| idx.into_iter().map(|v| points[v]).collect::<Vec<DVec2>>();
+        for &(_, sa, sb) in pairs.iter().take(100) {
+            let (a, b) = (points[sa], points[sb]);
+            let legs = [
+                (fa, self.shortcut(fa, &pts(t1.path(sa)), pb)),
+                (fb, self.shortcut(fb, &pts(t2.path(sb)), a)),
+                (
+                    fa,
+                    self.shortcut(
+                        fa,
+                        &pts(t3.path(sa)).into_iter().rev().collect::<Vec<_>>(),
+                        b,
+                    ),
+                ),
+                (
+                    fb,
+                    self.shortcut(
+                        fb,
+                        &pts(t4.path(sb)).into_iter().rev().collect::<Vec<_>>(),
+                        pb,
+                    ),
+                ),
+            ];
             let mut waypoints = Vec::new();
             let (mut at_a, mut at_b) = (pa, pb);
-            for v in t1.path(sa).into_iter().skip(1) {
-                at_a = points[v];
-                waypoints.push(pair(at_a, at_b));
-            }
-            for v in t2.path(sb).into_iter().skip(1) {
-                at_b = points[v];
-                waypoints.push(pair(at_a, at_b));
-            }
-            for v in t3.path(sa).into_iter().rev().skip(1) {
-                at_a = points[v];
-                waypoints.push(pair(at_a, at_b));
-            }
-            for v in t4.path(sb).into_iter().rev().skip(1) {
-                at_b = points[v];
-                waypoints.push(pair(at_a, at_b));
+            for (who, path) in &legs {
+                for &q in path.iter().skip(1) {
+                    if *who == fa {
+                        at_a = q;
+                    } else {
+                        at_b = q;
+                    }
+                    waypoints.push(pair(at_a, at_b));
+                }
             }
             let plan = SwapPlan {
                 kind: PlanKind::Staged { first },

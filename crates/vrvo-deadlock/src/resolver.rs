@@ -1,6 +1,6 @@
 //! The resolver: per-agent modes, detection, the choice of a partner, and the swaps under way.
 
-use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::collections::{BTreeMap, BTreeSet, HashMap, VecDeque};
 
 use glam::DVec2;
 use vrvo_dynamics::{Command, StepMotion};
@@ -14,7 +14,7 @@ use crate::geometry::{
 use crate::plan::{Mover, PlanContext, SwapPlan};
 use crate::{
     AgentInput, Cause, Counts, DeadlockError, DeadlockParams, Directive, Environment, Mode,
-    ModeChange, ObstacleInput, EPSILON,
+    ModeChange, ObstacleInput, SpeedTest, EPSILON,
 };
 
 /// A free agent must keep this much more than the radii from a swap's paths, or it is held (m).
@@ -27,8 +27,11 @@ const TOUCH_TOLERANCE: f64 = 1e-7;
 #[derive(Debug, Clone, Default)]
 struct Record {
     mode: Mode,
-    /// Consecutive stuck steps.
+    /// Consecutive stuck steps (instantaneous speed test).
     stuck: u32,
+    /// Positions of the last steps in which it was away from its goal, at most `detect_steps + 1`
+    /// (mean speed test).
+    trail: VecDeque<DVec2>,
     /// Steps before it may be detected again.
     cooldown: u32,
     /// Steps waited in `Deadlock` mode for the current episode.
@@ -43,6 +46,14 @@ struct Record {
     episode: bool,
     /// The swap that claims it (pair or held).
     claimed: Option<u64>,
+}
+
+impl Record {
+    /// Forgets how long it has been stuck.
+    fn reset(&mut self) {
+        self.stuck = 0;
+        self.trail.clear();
+    }
 }
 
 /// A swap under way.
@@ -377,7 +388,7 @@ impl Resolver {
                 self.counts.unresolved += 1;
             }
             r.cooldown = retry;
-            r.stuck = 0;
+            r.reset();
             if r.attempts >= max_attempts && !r.exhausted {
                 r.exhausted = true;
                 self.counts.gave_up += 1;
@@ -397,7 +408,7 @@ impl Resolver {
                 continue;
             };
             r.claimed = None;
-            r.stuck = 0;
+            r.reset();
             let open = r.episode;
             if cause == Cause::SwapCompleted || !open {
                 if open {
@@ -415,7 +426,7 @@ impl Resolver {
         for &id in &swap.held {
             if let Some(r) = self.records.get_mut(&id) {
                 r.claimed = None;
-                r.stuck = 0;
+                r.reset();
                 self.set_mode(step, id, Mode::Default, Some(swap.pair[0]), cause);
             }
         }
@@ -484,26 +495,53 @@ impl Resolver {
     /// Detection, and the end of episodes whose agent moved on.
     fn detect(&mut self, frame: &Frame<'_, '_>) {
         let p = self.params;
+        let k = p.detect_steps as usize;
         for &i in &frame.order {
             let a = &frame.agents[i];
             let Some(r) = self.records.get_mut(&a.id) else {
                 continue;
             };
             if !a.takes_part {
-                r.stuck = 0;
+                r.reset();
                 continue;
             }
             if r.claimed.is_some() {
                 continue;
             }
             let away = a.position.distance(a.goal) >= p.eps_p;
-            let slow = a.velocity.length() <= p.eps_v;
             let on_boundary =
                 !a.cell.is_empty() && a.cell.boundary_distance(a.position) <= p.boundary_tolerance;
+            // Slow for the whole window (`detected`), and still slow (`still`, for an agent that
+            // waits in `Deadlock` mode): by the speed itself (the paper's test), or by the mean
+            // speed over the window.
+            let (detected, still) = match p.speed_test {
+                SpeedTest::Instantaneous => {
+                    let slow = a.velocity.length() <= p.eps_v;
+                    r.stuck = if away && slow { r.stuck + 1 } else { 0 };
+                    (r.stuck as usize >= k, away && slow)
+                }
+                SpeedTest::WindowMean => {
+                    if away {
+                        r.trail.push_back(a.position);
+                        while r.trail.len() > k + 1 {
+                            r.trail.pop_front();
+                        }
+                    } else {
+                        r.trail.clear();
+                    }
+                    let mean_slow = match (r.trail.front(), r.trail.back()) {
+                        (Some(first), Some(last)) if r.trail.len() == k + 1 => {
+                            Some(first.distance(*last) <= p.eps_v * k as f64 * frame.env.dt)
+                        }
+                        _ => None,
+                    };
+                    (mean_slow == Some(true), away && mean_slow != Some(false))
+                }
+            };
             let change = match r.mode {
-                Mode::Deadlock if !(away && slow) => {
+                Mode::Deadlock if !still => {
                     r.episode = false;
-                    r.stuck = 0;
+                    r.reset();
                     self.counts.cleared += 1;
                     Some((Mode::Default, Cause::Cleared))
                 }
@@ -516,25 +554,16 @@ impl Resolver {
                 Mode::Default if r.exhausted => None,
                 Mode::Default if r.cooldown > 0 => {
                     r.cooldown -= 1;
-                    r.stuck = 0;
+                    r.reset();
                     None
                 }
-                Mode::Default => {
-                    r.stuck = if away && slow && on_boundary {
-                        r.stuck + 1
-                    } else {
-                        0
-                    };
-                    if r.stuck >= p.detect_steps {
-                        r.stuck = 0;
-                        r.waited = 0;
-                        r.episode = true;
-                        self.counts.detected += 1;
-                        Some((Mode::Deadlock, Cause::Detected))
-                    } else {
-                        None
-                    }
+                Mode::Default if detected && on_boundary => {
+                    r.waited = 0;
+                    r.episode = true;
+                    self.counts.detected += 1;
+                    Some((Mode::Deadlock, Cause::Detected))
                 }
+                Mode::Default => None,
             };
             if let Some((to, cause)) = change {
                 self.set_mode(frame.step, a.id, to, None, cause);
@@ -812,7 +841,7 @@ impl Resolver {
             return;
         };
         r.claimed = Some(swap);
-        r.stuck = 0;
+        r.reset();
         let pre_empted = r.mode == Mode::Deadlock;
         if pre_empted && r.episode {
             r.episode = false;
