@@ -15,7 +15,7 @@ pub use input::{AgentInput, Directive, DynamicsKind, Environment, ObstacleInput}
 pub use mode::{Cause, Counts, Mode, ModeChange};
 pub use params::{DeadlockParams, SpeedTest};
 pub use plan::{PlanKind, SwapPlan};
-pub use resolver::{Resolver, SwapView, GUARD_MARGIN};
+pub use resolver::{Resolver, SwapView, GUARD_MARGIN, WAIT_RETRY_STEPS};
 
 /// The numerical tolerance of this crate (m): clearances and containment are checked up to it.
 pub const EPSILON: f64 = 1e-9;

@@ -4,18 +4,24 @@ use serde::{Deserialize, Serialize};
 
 use crate::DeadlockError;
 
-/// How detection tests that an agent is slow (Algorithm 2, line 1: `|v_i| <= eps_v`).
+/// How detection tests that an agent is not getting anywhere (Algorithm 2, line 1:
+/// `|v_i| <= eps_v`), over a window of steps (`detect_steps`, or `progress_steps` for the progress
+/// test) in which it is never within `eps_p` of its goal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 pub enum SpeedTest {
-    /// The paper's test on the speed itself, in each of `detect_steps` consecutive steps.
+    /// The paper's test: speed at most `eps_v` in every step of the window.
     Instantaneous,
-    /// The mean speed over the last `detect_steps` steps: the distance between the positions at
-    /// both ends of the window over its duration. Measured, V-RVO agents that are blocked by
-    /// arrived neighbours rarely come to rest: they oscillate in place (single integrator: up to
-    /// full speed, with a period of a few steps; double integrator: about 0.1 m/s), so the speed
-    /// test never fires while the mean speed is near zero.
-    #[default]
+    /// The mean velocity over the window: the distance between the positions at its two ends,
+    /// over its duration, at most `eps_v`.
     WindowMean,
+    /// Progress towards the goal over a window of `progress_steps`: the agent got closer to its
+    /// goal during the window than it had been before it (in this stretch away from the goal) by
+    /// at most `eps_v` times the window's duration. Measured, V-RVO agents blocked by arrived neighbours rarely come to rest: they
+    /// oscillate in place (single integrator: at up to full speed, with a period of about four
+    /// steps; double integrator: at about 0.1 m/s), which neither speed test sees, while their
+    /// distance to the goal stops improving.
+    #[default]
+    NoProgress,
 }
 
 /// Parameters of the [`crate::Resolver`]. The paper gives none of them; the defaults are ours,
@@ -25,8 +31,9 @@ pub struct DeadlockParams {
     /// `eps_p` of Algorithm 2 (m): an agent within this distance of its goal is never deadlocked.
     /// Default 0.05 m, the simulator's default goal tolerance (the simulator passes its own).
     pub eps_p: f64,
-    /// `eps_v` of Algorithm 2 (m/s): an agent faster than this is not deadlocked, and a swap
-    /// partner must be at most this fast. Default 0.05 m/s.
+    /// `eps_v` of Algorithm 2 (m/s): the speed (or mean speed, or rate of progress towards the
+    /// goal; see [`SpeedTest`]) above which an agent is not deadlocked. A swap partner must be at
+    /// most this fast. Default 0.05 m/s.
     pub eps_v: f64,
     /// An agent is "on the boundary of its cell" when its centre is within this distance of the
     /// boundary of the cell its planner used this step (m). Default 0.05 m: double-integrator
@@ -37,8 +44,21 @@ pub struct DeadlockParams {
     /// before it is in `Deadlock` mode: the length of the window of the mean speed test. Default 10
     /// (1 s at 0.1 s steps).
     pub detect_steps: u32,
-    /// How "slow" is tested. Default [`SpeedTest::WindowMean`].
-    pub speed_test: SpeedTest,
+    /// Window of the progress test (steps). Default 30 (3 s): with 10 it also fires on agents
+    /// that wait a second in a crowd; on the paper's formation (single integrator) its swaps then
+    /// delay the last arrival from 82 to 133 steps (87 with 30).
+    pub progress_steps: u32,
+    /// How "not getting anywhere" is tested for single integrators. Default
+    /// [`SpeedTest::NoProgress`]: measured, blocked single-integrator V-RVO agents oscillate in
+    /// place instead of stopping, and on 20 random dense scenes this test left the fewest agents
+    /// short of their goals (29 of 590, against 41 with the paper's speed test and 44 without
+    /// resolution).
+    pub single_integrator_test: SpeedTest,
+    /// The same for double integrators. Default [`SpeedTest::Instantaneous`] (the paper's):
+    /// blocked double-integrator agents come to rest, while the progress test also fires on agents
+    /// that are slowly working their way out, and the swaps it starts left more agents short on
+    /// the same 20 scenes (224 of 590, against 164 with the speed test and 209 without).
+    pub double_integrator_test: SpeedTest,
     /// Only neighbours within this angle of the goal direction are swap partners (rad): a swap
     /// with a neighbour behind the agent would move it away from its goal. Default π/2.
     pub max_goal_angle: f64,
@@ -74,7 +94,9 @@ impl Default for DeadlockParams {
             eps_v: 0.05,
             boundary_tolerance: 0.05,
             detect_steps: 10,
-            speed_test: SpeedTest::WindowMean,
+            progress_steps: 30,
+            single_integrator_test: SpeedTest::NoProgress,
+            double_integrator_test: SpeedTest::Instantaneous,
             max_goal_angle: std::f64::consts::FRAC_PI_2,
             max_wait_steps: 50,
             retry_steps: 20,
@@ -117,6 +139,7 @@ impl DeadlockParams {
         }
         for (what, v, min) in [
             ("detect_steps", self.detect_steps, 1),
+            ("progress_steps", self.progress_steps, 1),
             ("max_attempts", self.max_attempts, 1),
             ("max_swaps", self.max_swaps, 1),
             ("rotation_vertices", self.rotation_vertices, 2),

@@ -197,16 +197,6 @@ impl Tree {
         path.reverse();
         path
     }
-
-    /// Whether the path to `v` keeps at least `reach` from `p`.
-    fn path_clear_of(&self, points: &[DVec2], v: usize, p: DVec2, reach: f64) -> bool {
-        let path = self.path(v);
-        path.windows(2)
-            .all(|w| point_segment_distance(p, points[w[0]], points[w[1]]) >= reach - EPSILON)
-            && path
-                .first()
-                .is_some_and(|&s| points[s].distance(p) >= reach - EPSILON)
-    }
 }
 
 /// Dijkstra from `source` over the edges that `allowed` admits (ties: lower index first).
@@ -462,23 +452,42 @@ impl PlanContext {
             .collect();
         firsts.sort_unstable();
         seconds.sort_unstable();
-        let mut pairs: Vec<(u64, usize, usize)> = Vec::new();
-        for &(ca, sa) in &firsts {
-            for &(cb, sb) in &seconds {
-                let (a, b) = (points[sa], points[sb]);
-                // Quick necessary conditions: the second's way out keeps clear of `a`, the
-                // first's way in keeps clear of `b`.
-                if t2.path_clear_of(&points, sb, a, reach)
-                    && t3.path_clear_of(&points, sa, b, reach)
-                {
-                    pairs.push((ca + cb, sa, sb));
+        let path2: Vec<Vec<usize>> = seconds.iter().map(|&(_, s)| t2.path(s)).collect();
+        let path3: Vec<Vec<usize>> = firsts.iter().map(|&(_, s)| t3.path(s)).collect();
+        let clear_of = |path: &[usize], p: DVec2| {
+            path.first()
+                .is_some_and(|&s| points[s].distance(p) >= reach - EPSILON)
+                && path.windows(2).all(|w| {
+                    point_segment_distance(p, points[w[0]], points[w[1]]) >= reach - EPSILON
+                })
+        };
+        // The cheapest pairs that pass the quick necessary conditions (the second's way out keeps
+        // clear of the first's staging point, the first's way in of the second's), cheapest first;
+        // both lists are sorted, so the inner loop stops at the first pair too dear to be kept.
+        const KEEP: usize = 64;
+        let mut pairs: std::collections::BinaryHeap<(u64, usize, usize)> =
+            std::collections::BinaryHeap::new();
+        for (ia_, &(ca, sa)) in firsts.iter().enumerate() {
+            if pairs.len() >= KEEP && pairs.peek().is_some_and(|t| ca >= t.0) {
+                break;
+            }
+            for (ib_, &(cb, sb)) in seconds.iter().enumerate() {
+                let c = ca + cb;
+                if pairs.len() >= KEEP && pairs.peek().is_some_and(|t| c >= t.0) {
+                    break;
+                }
+                if clear_of(&path2[ib_], points[sa]) && clear_of(&path3[ia_], points[sb]) {
+                    pairs.push((c, sa, sb));
+                    if pairs.len() > KEEP {
+                        pairs.pop();
+                    }
                 }
             }
         }
-        pairs.sort_unstable();
+        let pairs = pairs.into_sorted_vec();
         let pair = |a: DVec2, b: DVec2| if fa == 0 { [a, b] } else { [b, a] };
         let pts = |idx: Vec<usize>| idx.into_iter().map(|v| points[v]).collect::<Vec<DVec2>>();
-        for &(_, sa, sb) in pairs.iter().take(100) {
+        for &(_, sa, sb) in &pairs {
             let (a, b) = (points[sa], points[sb]);
             let legs = [
                 (fa, self.shortcut(fa, &pts(t1.path(sa)), pb)),

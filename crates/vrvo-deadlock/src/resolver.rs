@@ -13,25 +13,31 @@ use crate::geometry::{
 };
 use crate::plan::{Mover, PlanContext, SwapPlan};
 use crate::{
-    AgentInput, Cause, Counts, DeadlockError, DeadlockParams, Directive, Environment, Mode,
-    ModeChange, ObstacleInput, SpeedTest, EPSILON,
+    AgentInput, Cause, Counts, DeadlockError, DeadlockParams, Directive, DynamicsKind, Environment,
+    Mode, ModeChange, ObstacleInput, SpeedTest, EPSILON,
 };
 
 /// A free agent must keep this much more than the radii from a swap's paths, or it is held (m).
 pub const GUARD_MARGIN: f64 = 0.01;
 
+/// An agent waiting in `Deadlock` mode tries again every this many steps (planning a swap is the
+/// expensive part of the resolver).
+pub const WAIT_RETRY_STEPS: u64 = 5;
+
 /// Tolerance of the `touching` test that finds the Voronoi neighbours of a cell (m).
 const TOUCH_TOLERANCE: f64 = 1e-7;
 
 /// What the resolver keeps about one agent.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 struct Record {
     mode: Mode,
     /// Consecutive stuck steps (instantaneous speed test).
     stuck: u32,
-    /// Positions of the last steps in which it was away from its goal, at most `detect_steps + 1`
-    /// (mean speed test).
-    trail: VecDeque<DVec2>,
+    /// Positions and distances to the goal of the last steps in which it was away from its goal,
+    /// at most `detect_steps + 1` (window tests).
+    trail: VecDeque<(DVec2, f64)>,
+    /// The least distance to its goal before the window, in this stretch away from it (m).
+    best_before: f64,
     /// Steps before it may be detected again.
     cooldown: u32,
     /// Steps waited in `Deadlock` mode for the current episode.
@@ -46,6 +52,27 @@ struct Record {
     episode: bool,
     /// The swap that claims it (pair or held).
     claimed: Option<u64>,
+    /// While waiting: the step of the next attempt.
+    next_try: u64,
+}
+
+impl Default for Record {
+    fn default() -> Self {
+        Self {
+            mode: Mode::Default,
+            stuck: 0,
+            trail: VecDeque::new(),
+            best_before: f64::INFINITY,
+            cooldown: 0,
+            waited: 0,
+            attempts: 0,
+            swaps: 0,
+            exhausted: false,
+            episode: false,
+            claimed: None,
+            next_try: 0,
+        }
+    }
 }
 
 impl Record {
@@ -53,6 +80,21 @@ impl Record {
     fn reset(&mut self) {
         self.stuck = 0;
         self.trail.clear();
+        self.best_before = f64::INFINITY;
+    }
+
+    /// Adds this step to the window (or empties it when the agent is at its goal).
+    fn push(&mut self, position: DVec2, distance: f64, away: bool, len: usize) {
+        if !away {
+            self.reset();
+            return;
+        }
+        self.trail.push_back((position, distance));
+        while self.trail.len() > len {
+            if let Some((_, d)) = self.trail.pop_front() {
+                self.best_before = self.best_before.min(d);
+            }
+        }
     }
 }
 
@@ -514,28 +556,38 @@ impl Resolver {
             // Slow for the whole window (`detected`), and still slow (`still`, for an agent that
             // waits in `Deadlock` mode): by the speed itself (the paper's test), or by the mean
             // speed over the window.
-            let (detected, still) = match p.speed_test {
+            let test = match a.dynamics {
+                DynamicsKind::Single => p.single_integrator_test,
+                DynamicsKind::Double => p.double_integrator_test,
+            };
+            let (detected, still) = match test {
                 SpeedTest::Instantaneous => {
                     let slow = a.velocity.length() <= p.eps_v;
                     r.stuck = if away && slow { r.stuck + 1 } else { 0 };
                     (r.stuck as usize >= k, away && slow)
                 }
-                SpeedTest::WindowMean => {
-                    if away {
-                        r.trail.push_back(a.position);
-                        while r.trail.len() > k + 1 {
-                            r.trail.pop_front();
-                        }
+                SpeedTest::WindowMean | SpeedTest::NoProgress => {
+                    let k = if test == SpeedTest::NoProgress {
+                        p.progress_steps as usize
                     } else {
-                        r.trail.clear();
-                    }
-                    let mean_slow = match (r.trail.front(), r.trail.back()) {
+                        k
+                    };
+                    r.push(a.position, a.position.distance(a.goal), away, k + 1);
+                    let budget = p.eps_v * k as f64 * frame.env.dt;
+                    let within = match (r.trail.front(), r.trail.back()) {
                         (Some(first), Some(last)) if r.trail.len() == k + 1 => {
-                            Some(first.distance(*last) <= p.eps_v * k as f64 * frame.env.dt)
+                            Some(if test == SpeedTest::WindowMean {
+                                first.0.distance(last.0) <= budget
+                            } else {
+                                let best =
+                                    r.trail.iter().map(|t| t.1).fold(f64::INFINITY, f64::min);
+                                let before = r.best_before.min(first.1);
+                                before - best <= budget
+                            })
                         }
                         _ => None,
                     };
-                    (mean_slow == Some(true), away && mean_slow != Some(false))
+                    (within == Some(true), away && within != Some(false))
                 }
             };
             let change = match r.mode {
@@ -559,6 +611,7 @@ impl Resolver {
                 }
                 Mode::Default if detected && on_boundary => {
                     r.waited = 0;
+                    r.next_try = frame.step;
                     r.episode = true;
                     self.counts.detected += 1;
                     Some((Mode::Deadlock, Cause::Detected))
@@ -575,10 +628,10 @@ impl Resolver {
     fn start_swaps(&mut self, frame: &Frame<'_, '_>) {
         for &i in &frame.order {
             let id = frame.agents[i].id;
-            let waiting = self
-                .records
-                .get(&id)
-                .is_some_and(|r| r.mode == Mode::Deadlock && r.claimed.is_none());
+            let step = frame.step;
+            let waiting = self.records.get(&id).is_some_and(|r| {
+                r.mode == Mode::Deadlock && r.claimed.is_none() && r.next_try <= step
+            });
             if !waiting {
                 continue;
             }
@@ -587,7 +640,8 @@ impl Resolver {
                 Attempt::Wait { counted } => {
                     let max_wait = self.params.max_wait_steps;
                     let over = self.records.get_mut(&id).is_some_and(|r| {
-                        r.waited += u32::from(counted);
+                        r.waited += if counted { WAIT_RETRY_STEPS as u32 } else { 0 };
+                        r.next_try = step + WAIT_RETRY_STEPS;
                         r.waited > max_wait
                     });
                     if over {

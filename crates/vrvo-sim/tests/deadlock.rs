@@ -1,0 +1,494 @@
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+//! Deadlock resolution (the paper's Algorithm 2, `vrvo-deadlock`) in the world: the formation
+//! benchmark, the paper's Fig. 4 situation, and the decisions on what the paper leaves open.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use glam::DVec2;
+use vrvo_deadlock::{Cause, DeadlockParams, Mode};
+use vrvo_geometry::Aabb;
+use vrvo_scenario::{AgentSpec, DynamicsKind, PlannerKind, Scenario};
+use vrvo_sim::{AgentId, Metrics, SimEvent, World, WorldConfig};
+
+fn scenario(name: &str) -> Scenario {
+    let path = format!(
+        "{}/../../scenarios/paper/{name}.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    Scenario::load(&path).unwrap()
+}
+
+/// A mode change as recorded by the world.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Change {
+    step: u64,
+    agent: u64,
+    from: Mode,
+    to: Mode,
+    partner: Option<u64>,
+    cause: Cause,
+}
+
+/// Runs `world` for at most `max_steps` (until all arrive); returns the metrics, the mode changes
+/// and the number of steps in which two swaps under way shared an agent.
+fn run(world: &mut World, max_steps: u64) -> (Metrics, Vec<Change>, usize) {
+    let mut changes = Vec::new();
+    let mut shared = 0;
+    while world.step_count() < max_steps && !world.all_arrived() {
+        world.step().unwrap();
+        for e in world.take_events() {
+            if let SimEvent::Mode {
+                step,
+                agent,
+                from,
+                to,
+                partner,
+                cause,
+            } = e
+            {
+                changes.push(Change {
+                    step,
+                    agent: agent.0,
+                    from,
+                    to,
+                    partner: partner.map(|p| p.0),
+                    cause,
+                });
+            }
+        }
+        if let Some(r) = world.deadlock() {
+            let mut seen = BTreeSet::new();
+            for s in r.swaps() {
+                let members: Vec<u64> = [s.initiator, s.partner]
+                    .into_iter()
+                    .chain(s.held.iter().copied())
+                    .collect();
+                if members.iter().any(|m| !seen.insert(*m)) {
+                    shared += 1;
+                }
+            }
+        }
+    }
+    (world.metrics(), changes, shared)
+}
+
+fn run_scenario(s: &Scenario) -> (Metrics, Vec<Change>, usize) {
+    let mut w = World::from_scenario(s, 1).unwrap();
+    run(&mut w, s.max_steps)
+}
+
+/// For each agent, each change starts from the mode the previous one ended in (from `Default`).
+fn assert_consistent(changes: &[Change]) {
+    let mut mode: BTreeMap<u64, Mode> = BTreeMap::new();
+    for c in changes {
+        let before = mode.get(&c.agent).copied().unwrap_or(Mode::Default);
+        assert_eq!(c.from, before, "{c:?}");
+        mode.insert(c.agent, c.to);
+    }
+}
+
+#[test]
+fn formation_16_double_integrator_without_resolution_leaves_agents_short_of_their_goals() {
+    let mut s = scenario("formation-16");
+    s.set_dynamics(DynamicsKind::Double);
+    s.set_deadlock(false);
+    let (m, changes, _) = run_scenario(&s);
+    assert!(m.arrived < 16, "{m:?}");
+    assert_eq!(m.collisions, 0);
+    assert!(changes.is_empty());
+    assert_eq!(m.deadlocks_detected, 0);
+    println!(
+        "formation-16 DI without resolution: {} of 16 arrived in {} steps",
+        m.arrived, m.steps
+    );
+}
+
+#[test]
+fn formation_16_double_integrator_with_resolution_all_arrive_without_collision() {
+    let mut s = scenario("formation-16");
+    s.set_dynamics(DynamicsKind::Double);
+    let (m, changes, shared) = run_scenario(&s);
+    assert!(m.all_arrived, "{m:?}");
+    assert_eq!((m.collisions, m.at_fault_collisions), (0, 0), "{m:?}");
+    assert_eq!(m.obstacle_collisions, 0);
+    assert!(m.swaps_completed >= 1);
+    assert_eq!(m.swaps_completed, m.swaps_started, "every swap finished");
+    assert_eq!(shared, 0, "two swaps shared an agent");
+    assert_consistent(&changes);
+    println!(
+        "formation-16 DI with resolution: all arrived in {} steps; {} deadlocks, {} swaps",
+        m.steps, m.deadlocks_detected, m.swaps_completed
+    );
+}
+
+/// Measured: on the paper's formation, single-integrator V-RVO brings every agent to the grid
+/// without resolution (no deadlock to show there; see `formation-16-reversed`). With resolution on
+/// the no-progress test may still fire on an agent that waits in the crowd; all arrive all the
+/// same.
+#[test]
+fn formation_16_single_integrator_arrives_with_and_without_resolution() {
+    let mut s = scenario("formation-16");
+    s.set_deadlock(false);
+    let (off, changes, _) = run_scenario(&s);
+    assert!(off.all_arrived, "{off:?}");
+    assert_eq!(off.collisions, 0);
+    assert!(changes.is_empty());
+    s.set_deadlock(true);
+    let (on, changes, _) = run_scenario(&s);
+    assert!(on.all_arrived, "{on:?}");
+    assert_eq!((on.collisions, on.at_fault_collisions), (0, 0));
+    assert_consistent(&changes);
+    println!(
+        "formation-16 SI: all arrived in {} steps without resolution, in {} with it ({} deadlocks, {} swaps)",
+        off.steps, on.steps, on.deadlocks_detected, on.swaps_completed
+    );
+}
+
+#[test]
+fn formation_16_reversed_single_integrator_without_resolution_leaves_an_agent_stopped_short() {
+    let mut s = scenario("formation-16-reversed");
+    s.set_deadlock(false);
+    let mut w = World::from_scenario(&s, 1).unwrap();
+    let (m, _, _) = run(&mut w, s.max_steps);
+    assert!(m.arrived < 16, "{m:?}");
+    assert_eq!(m.collisions, 0);
+    // A deadlock in the paper's sense: short of its goal, and at rest.
+    let stuck: Vec<AgentId> = w
+        .agents()
+        .filter(|a| !a.arrived && a.velocity.length() <= 0.05)
+        .map(|a| a.id)
+        .collect();
+    assert!(!stuck.is_empty());
+    println!(
+        "formation-16-reversed SI without resolution: {} of 16 arrived in {} steps, at rest short of their goals: {stuck:?}",
+        m.arrived, m.steps
+    );
+}
+
+#[test]
+fn formation_16_reversed_with_resolution_all_arrive_without_collision_single_and_double() {
+    for dynamics in [DynamicsKind::Single, DynamicsKind::Double] {
+        let mut s = scenario("formation-16-reversed");
+        s.set_dynamics(dynamics);
+        let (m, changes, shared) = run_scenario(&s);
+        assert!(m.all_arrived, "{dynamics:?}: {m:?}");
+        assert_eq!(
+            (m.collisions, m.at_fault_collisions),
+            (0, 0),
+            "{dynamics:?}"
+        );
+        assert!(m.swaps_completed >= 1);
+        assert_eq!(shared, 0);
+        assert_consistent(&changes);
+        println!(
+            "formation-16-reversed {dynamics:?} with resolution: all arrived in {} steps; {} deadlocks, {} swaps",
+            m.steps, m.deadlocks_detected, m.swaps_completed
+        );
+    }
+}
+
+/// The paper's Fig. 4: an agent whose neighbours have all arrived and block it. A corridor 2.4 m
+/// wide (walls at y = ±1.2 m) is closed by four agents at their goals (x = 0, y = ±0.3, ±0.9 m:
+/// gaps of 0.1 m, and 0.05 m to the walls); five more agents stand at their goals elsewhere; agent
+/// 9 starts at (-3.5, 0.1) and must get to (1.5, 0) behind the row. Ten agents, as in the figure.
+fn fig4(dynamics: DynamicsKind, deadlock: bool, row: PlannerKind) -> World {
+    let walls = Aabb::new(DVec2::new(-5.0, -1.2), DVec2::new(5.0, 1.2)).unwrap();
+    let mut w = World::new(WorldConfig {
+        bounds: Some(walls),
+        ..WorldConfig::default()
+    })
+    .unwrap();
+    let row_y = [-0.9, -0.3, 0.3, 0.9];
+    let others = [
+        (2.5, 0.6),
+        (2.5, -0.6),
+        (3.5, 0.0),
+        (-2.0, 0.8),
+        (-2.0, -0.8),
+    ];
+    let spec = |p: DVec2, goal: DVec2, planner: PlannerKind| AgentSpec {
+        position: p,
+        goal,
+        dynamics,
+        deadlock,
+        planner,
+        ..AgentSpec::default()
+    };
+    for y in row_y {
+        let p = DVec2::new(0.0, y);
+        w.add_agent(spec(p, p, row)).unwrap();
+    }
+    for (x, y) in others {
+        let p = DVec2::new(x, y);
+        w.add_agent(spec(p, p, PlannerKind::Vrvo)).unwrap();
+    }
+    w.add_agent(spec(
+        DVec2::new(-3.5, 0.1),
+        DVec2::new(1.5, 0.0),
+        PlannerKind::Vrvo,
+    ))
+    .unwrap();
+    w
+}
+
+#[test]
+fn fig4_blocked_agent_never_arrives_without_resolution() {
+    let mut w = fig4(DynamicsKind::Single, false, PlannerKind::Vrvo);
+    let (m, changes, _) = run(&mut w, 1500);
+    assert_eq!(m.arrived, 9, "{m:?}");
+    assert!(!w.agents().last().unwrap().arrived);
+    assert!(changes.is_empty());
+    assert_eq!(m.collisions, 0);
+}
+
+#[test]
+fn fig4_blocked_agent_swaps_with_the_row_agent_nearest_its_goal_direction_and_all_arrive() {
+    let mut w = fig4(DynamicsKind::Single, true, PlannerKind::Vrvo);
+    let mut changes = Vec::new();
+    let mut at_start: Option<(Vec<DVec2>, u64)> = None;
+    while w.step_count() < 1500 && !w.all_arrived() {
+        let before: Vec<DVec2> = w.agents().map(|a| a.position).collect();
+        w.step().unwrap();
+        for e in w.take_events() {
+            if let SimEvent::Mode {
+                agent,
+                to,
+                partner,
+                cause,
+                ..
+            } = e
+            {
+                if cause == Cause::SwapStarted && agent.0 == 9 && at_start.is_none() {
+                    at_start = Some((before.clone(), partner.unwrap().0));
+                }
+                changes.push((agent.0, to, partner.map(|p| p.0), cause));
+            }
+        }
+    }
+    let m = w.metrics();
+    assert!(m.all_arrived, "{m:?}");
+    assert_eq!((m.collisions, m.obstacle_collisions), (0, 0), "{m:?}");
+    assert_eq!(changes[0], (9, Mode::Deadlock, None, Cause::Detected));
+    // The partner: of the four row agents, the one whose direction from the blocked agent is
+    // closest to its goal direction (Algorithm 2, line 3, read as in the notes).
+    let (pos, partner) = at_start.unwrap();
+    let goal_dir = DVec2::new(1.5, 0.0) - pos[9];
+    let nearest = (0..4)
+        .min_by(|&a, &b| {
+            let angle = |j: usize| goal_dir.angle_to(pos[j] - pos[9]).abs();
+            angle(a).total_cmp(&angle(b))
+        })
+        .unwrap() as u64;
+    assert_eq!(partner, nearest);
+    // The other row agents next to the gap are held; nobody else is swapped.
+    let held: BTreeSet<u64> = changes
+        .iter()
+        .filter(|c| c.3 == Cause::Held)
+        .map(|c| c.0)
+        .collect();
+    for j in [1, 2] {
+        assert!(j == partner || held.contains(&j), "{held:?}");
+    }
+    assert!(changes
+        .iter()
+        .filter(|c| c.3 == Cause::SwapStarted)
+        .all(|c| [9, partner].contains(&c.0)));
+    assert_eq!(m.swaps_completed, 1);
+    assert!((0..10).all(|id| w.deadlock().unwrap().mode(id) == Mode::Default));
+    println!(
+        "Fig. 4 SI: all 10 arrived in {} steps, partner {partner}, held {held:?}",
+        m.steps
+    );
+}
+
+/// Measured: with double integrators the blocked agent stops 0.8 m before the row, in the corner
+/// by the lower wall (its planner finds no braking-aware plan further on). There the union of its
+/// cell and any partner's (each without the other) is two pieces joined by a 0.1 m strip, too
+/// narrow for two discs to pass: no swap fits, and after `max_attempts` the agent gives up.
+#[test]
+fn fig4_double_integrator_stalls_where_no_swap_fits_and_the_resolver_gives_up() {
+    let mut w = fig4(DynamicsKind::Double, true, PlannerKind::Vrvo);
+    let (m, changes, _) = run(&mut w, 1500);
+    assert_eq!(m.collisions, 0);
+    assert!(!m.all_arrived);
+    let attempts = changes
+        .iter()
+        .filter(|c| c.agent == 9 && c.cause == Cause::Detected)
+        .count();
+    assert_eq!(attempts as u32, DeadlockParams::default().max_attempts);
+    assert_eq!(m.swaps_started, 0);
+    assert_eq!(
+        changes.last().map(|c| (c.agent, c.cause)),
+        Some((9, Cause::GaveUp))
+    );
+    assert_eq!(m.deadlocks_unresolved, attempts as u64);
+    assert_consistent(&changes);
+}
+
+#[test]
+fn non_reactive_and_orca_neighbours_are_never_swapped_or_held() {
+    for row in [PlannerKind::None, PlannerKind::Orca] {
+        let mut w = fig4(DynamicsKind::Single, true, row);
+        let (m, changes, _) = run(&mut w, 600);
+        for c in &changes {
+            assert!(c.agent >= 4, "{row:?}: row agent {c:?}");
+            assert!(c.partner.is_none_or(|p| p >= 4), "{row:?}: {c:?}");
+        }
+        println!(
+            "row of {row:?} agents: {} arrived, {} deadlocks detected, {} swaps, {} collisions",
+            m.arrived, m.deadlocks_detected, m.swaps_completed, m.collisions
+        );
+    }
+}
+
+/// Two agents blocked by the same row: each swap holds the row agents next to its partner, so the
+/// two claims overlap; the second waits until the first has finished.
+#[test]
+fn two_swaps_never_share_an_agent_and_lower_ids_go_first() {
+    let walls = Aabb::new(DVec2::new(-5.0, -1.2), DVec2::new(5.0, 1.2)).unwrap();
+    let mut w = World::new(WorldConfig {
+        bounds: Some(walls),
+        ..WorldConfig::default()
+    })
+    .unwrap();
+    let spec = |p: DVec2, goal: DVec2| AgentSpec {
+        position: p,
+        goal,
+        deadlock: true,
+        ..AgentSpec::default()
+    };
+    for y in [-0.9, -0.3, 0.3, 0.9] {
+        w.add_agent(spec(DVec2::new(0.0, y), DVec2::new(0.0, y)))
+            .unwrap();
+    }
+    w.add_agent(spec(DVec2::new(-3.0, 0.6), DVec2::new(1.5, 0.6)))
+        .unwrap();
+    w.add_agent(spec(DVec2::new(-3.0, -0.6), DVec2::new(1.5, -0.6)))
+        .unwrap();
+    let (m, changes, shared) = run(&mut w, 1500);
+    assert_eq!(shared, 0, "two swaps under way shared an agent");
+    assert_eq!(m.collisions, 0);
+    assert_consistent(&changes);
+    // When both are in Deadlock mode at the same step and want overlapping agents, the lower id
+    // starts and the other waits.
+    let started: Vec<(u64, u64)> = changes
+        .iter()
+        .filter(|c| c.cause == Cause::SwapStarted && c.from == Mode::Deadlock && c.agent >= 4)
+        .map(|c| (c.step, c.agent))
+        .collect();
+    for pair in started.windows(2) {
+        if pair[0].0 == pair[1].0 {
+            assert!(pair[0].1 < pair[1].1, "{started:?}");
+        }
+    }
+    assert!(m.swaps_completed >= 1, "{m:?}");
+    println!(
+        "two blocked agents: {} arrived of 6, {} swaps in order {started:?}",
+        m.arrived, m.swaps_completed
+    );
+}
+
+#[test]
+fn swap_that_runs_out_of_time_is_stopped_and_reported() {
+    let mut w = fig4(DynamicsKind::Single, true, PlannerKind::Vrvo);
+    w.set_deadlock_params(DeadlockParams {
+        timeout_factor: 0.3,
+        timeout_margin: 0.0,
+        ..DeadlockParams::default()
+    })
+    .unwrap();
+    let (m, changes, _) = run(&mut w, 1500);
+    assert_eq!(m.collisions, 0, "{m:?}");
+    assert_eq!(m.swaps_completed, 0);
+    assert!(m.swaps_started >= 1);
+    let timed_out: Vec<&Change> = changes
+        .iter()
+        .filter(|c| c.cause == Cause::TimedOut)
+        .collect();
+    assert!(!timed_out.is_empty());
+    assert!(timed_out.iter().all(|c| c.to == Mode::Default));
+    // The swap stops where it is; its agents and held neighbours return to `Default` in the step
+    // of the time-out, and the episode counts as unresolved.
+    let first = timed_out[0].step;
+    let released: BTreeSet<u64> = timed_out
+        .iter()
+        .filter(|c| c.step == first)
+        .map(|c| c.agent)
+        .collect();
+    assert!(released.contains(&9));
+    assert!(m.deadlocks_unresolved >= 1);
+    assert_consistent(&changes);
+}
+
+#[test]
+fn agent_that_reached_max_swaps_initiates_no_more() {
+    let mut s = scenario("formation-16");
+    s.set_dynamics(DynamicsKind::Double);
+    let mut w = World::from_scenario(&s, 1).unwrap();
+    w.set_deadlock_params(DeadlockParams {
+        max_swaps: 1,
+        eps_p: s.goal_tolerance,
+        ..DeadlockParams::default()
+    })
+    .unwrap();
+    let (m, changes, _) = run(&mut w, s.max_steps);
+    let mut initiated: BTreeMap<u64, usize> = BTreeMap::new();
+    let starts: Vec<&Change> = changes
+        .iter()
+        .filter(|c| c.cause == Cause::SwapStarted)
+        .collect();
+    // Starts come in pairs: initiator first, then partner.
+    for pair in starts.chunks(2) {
+        *initiated.entry(pair[0].agent).or_default() += 1;
+    }
+    assert!(initiated.values().all(|&n| n <= 1), "{initiated:?}");
+    let gave_up: BTreeSet<u64> = changes
+        .iter()
+        .filter(|c| c.cause == Cause::GaveUp)
+        .map(|c| c.agent)
+        .collect();
+    assert!(!gave_up.is_empty());
+    assert!(
+        initiated.keys().all(|a| gave_up.contains(a)),
+        "{initiated:?} {gave_up:?}"
+    );
+    assert_eq!(m.collisions, 0);
+}
+
+#[test]
+fn resolution_gives_the_same_run_on_one_and_two_threads() {
+    let mut s = scenario("formation-16");
+    s.set_dynamics(DynamicsKind::Double);
+    let mut one = World::from_scenario(&s, 1).unwrap();
+    let mut two = World::from_scenario(&s, 2).unwrap();
+    let (m1, c1, _) = run(&mut one, s.max_steps);
+    let (m2, c2, _) = run(&mut two, s.max_steps);
+    assert_eq!(c1, c2);
+    assert_eq!(
+        (
+            m1.steps,
+            m1.arrived,
+            m1.swaps_completed,
+            m1.mean_path_length_m
+        ),
+        (
+            m2.steps,
+            m2.arrived,
+            m2.swaps_completed,
+            m2.mean_path_length_m
+        )
+    );
+    let p1: Vec<DVec2> = one.agents().map(|a| a.position).collect();
+    let p2: Vec<DVec2> = two.agents().map(|a| a.position).collect();
+    assert_eq!(p1, p2);
+}
+
+#[test]
+fn resolver_exists_only_when_an_agent_asks_for_it() {
+    let mut s = scenario("formation-16");
+    s.set_deadlock(false);
+    assert!(World::from_scenario(&s, 1).unwrap().deadlock().is_none());
+    s.agents[3].deadlock = true;
+    let w = World::from_scenario(&s, 1).unwrap();
+    assert_eq!(w.deadlock().unwrap().params().eps_p, s.goal_tolerance);
+}
