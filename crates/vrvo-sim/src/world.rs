@@ -5,12 +5,12 @@ use std::time::Instant;
 
 use glam::DVec2;
 use rayon::prelude::*;
+use vrvo_deadlock::{
+    AgentInput, Cause, DeadlockParams, Directive, Environment, Mode, ObstacleInput, Resolver,
+};
 use vrvo_dynamics::{
     stopping_distance, Command, DoubleIntegrator, Dynamics, KinematicState, Limits,
     SingleIntegrator, StepMotion,
-};
-use vrvo_deadlock::{
-    AgentInput, Cause, DeadlockParams, Directive, Environment, Mode, ObstacleInput, Resolver,
 };
 use vrvo_geometry::Aabb;
 use vrvo_planner::{
