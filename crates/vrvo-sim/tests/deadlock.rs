@@ -145,24 +145,27 @@ fn formation_16_single_integrator_arrives_with_and_without_resolution() {
 }
 
 #[test]
-fn formation_16_reversed_single_integrator_without_resolution_leaves_an_agent_stopped_short() {
-    let mut s = scenario("formation-16-reversed");
-    s.set_deadlock(false);
-    let mut w = World::from_scenario(&s, 1).unwrap();
-    let (m, _, _) = run(&mut w, s.max_steps);
-    assert!(m.arrived < 16, "{m:?}");
-    assert_eq!(m.collisions, 0);
-    // A deadlock in the paper's sense: short of its goal, and at rest.
-    let stuck: Vec<AgentId> = w
-        .agents()
-        .filter(|a| !a.arrived && a.velocity.length() <= 0.05)
-        .map(|a| a.id)
-        .collect();
-    assert!(!stuck.is_empty());
-    println!(
-        "formation-16-reversed SI without resolution: {} of 16 arrived in {} steps, at rest short of their goals: {stuck:?}",
-        m.arrived, m.steps
-    );
+fn formation_16_reversed_without_resolution_leaves_agents_stopped_short_single_and_double() {
+    for dynamics in [DynamicsKind::Single, DynamicsKind::Double] {
+        let mut s = scenario("formation-16-reversed");
+        s.set_dynamics(dynamics);
+        s.set_deadlock(false);
+        let mut w = World::from_scenario(&s, 1).unwrap();
+        let (m, _, _) = run(&mut w, s.max_steps);
+        assert!(m.arrived < 16, "{dynamics:?}: {m:?}");
+        assert_eq!(m.collisions, 0);
+        // A deadlock in the paper's sense: short of its goal, and at rest.
+        let stuck: Vec<AgentId> = w
+            .agents()
+            .filter(|a| !a.arrived && a.velocity.length() <= 0.05)
+            .map(|a| a.id)
+            .collect();
+        assert!(!stuck.is_empty(), "{dynamics:?}");
+        println!(
+            "formation-16-reversed {dynamics:?} without resolution: {} of 16 arrived in {} steps, at rest short of their goals: {stuck:?}",
+            m.arrived, m.steps
+        );
+    }
 }
 
 #[test]
