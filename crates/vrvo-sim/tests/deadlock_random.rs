@@ -9,7 +9,7 @@
 
 mod common;
 
-use vrvo_deadlock::{DeadlockParams, SpeedTest};
+use vrvo_deadlock::{Cause, DeadlockParams, Mode, SpeedTest};
 use vrvo_scenario::{AgentSpec, DynamicsKind, PlannerKind};
 use vrvo_sim::{Metrics, SimEvent, World, WorldConfig};
 
@@ -38,6 +38,13 @@ struct Row {
     collisions: u64,
     at_fault: u64,
     mode_events: u64,
+    /// How unresolved episodes ended: no feasible swap, waited too long, pre-empted, timed out or
+    /// aborted, gave up (the last attempt of an agent, whatever its reason).
+    no_swap: u64,
+    waited: u64,
+    pre_empted: u64,
+    stopped_swap: u64,
+    gave_up: u64,
 }
 
 fn run_scene(
@@ -45,7 +52,7 @@ fn run_scene(
     planner: PlannerKind,
     dynamics: DynamicsKind,
     resolution: Option<Resolution>,
-) -> (Metrics, u64, u64) {
+) -> (Metrics, Vec<Cause>, u64) {
     let mut w = World::new(WorldConfig::default()).unwrap();
     for s in specs {
         w.add_agent(AgentSpec {
@@ -64,14 +71,17 @@ fn run_scene(
         })
         .unwrap();
     }
-    let mut events = 0;
+    // The causes of every mode change out of `Deadlock` (and of giving up).
+    let mut events = Vec::new();
     while w.step_count() < STEPS && !w.all_arrived() {
         w.step().unwrap();
-        events += w
-            .take_events()
-            .iter()
-            .filter(|e| matches!(e, SimEvent::Mode { .. }))
-            .count() as u64;
+        for e in w.take_events() {
+            if let SimEvent::Mode { from, cause, .. } = e {
+                if from == Mode::Deadlock || cause == Cause::GaveUp {
+                    events.push(cause);
+                }
+            }
+        }
     }
     let stopped = w.deadlock().map_or(0, |r| r.counts().swaps_stopped);
     (w.metrics(), events, stopped)
@@ -86,7 +96,7 @@ fn measure(
     let mut row = Row::default();
     for seed in seeds {
         let specs = scene(seed);
-        let (m, events, stopped) = run_scene(&specs, planner, dynamics, resolution);
+        let (m, causes, stopped) = run_scene(&specs, planner, dynamics, resolution);
         row.scenes += 1;
         row.all_arrived += u64::from(m.all_arrived);
         row.short += (m.agents - m.arrived) as u64;
@@ -98,7 +108,17 @@ fn measure(
         row.stopped += stopped;
         row.collisions += m.collisions;
         row.at_fault += m.at_fault_collisions;
-        row.mode_events += events;
+        row.mode_events += causes.len() as u64;
+        for c in causes {
+            match c {
+                Cause::NoFeasibleSwap => row.no_swap += 1,
+                Cause::WaitedTooLong => row.waited += 1,
+                Cause::PreEmpted => row.pre_empted += 1,
+                Cause::TimedOut | Cause::Aborted => row.stopped_swap += 1,
+                Cause::GaveUp => row.gave_up += 1,
+                _ => {}
+            }
+        }
     }
     row
 }
@@ -148,8 +168,12 @@ fn deadlock_resolution_on_100_random_dense_scenes_table() {
         "| planner | dynamics | resolution | scenes all arrived | agents short | deadlocks detected | resolved | cleared | unresolved | swaps completed | swaps stopped | collisions | at fault |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let mut causes = Vec::new();
     for (planner, dynamics, resolution) in configurations() {
         let r = measure(0..100, planner, dynamics, resolution);
+        if resolution.is_some() {
+            causes.push((planner, dynamics, label(resolution), r));
+        }
         println!(
             "| {planner} | {dynamics} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             label(resolution),
@@ -192,7 +216,8 @@ fn resolution_on_random_dense_scenes_is_collision_free_and_accounts_for_every_de
         assert!(ended <= r.detected, "{r:?}");
         // An episode still open at the end is an agent in Deadlock mode, so short of its goal.
         assert!(r.detected - ended <= r.short, "{r:?}");
-        assert!(r.mode_events >= r.detected);
+        // Each ended episode is one change out of Deadlock mode (or a give-up in its place).
+        assert!(r.mode_events >= ended, "{r:?}");
         println!("{planner} {dynamics}, 8 scenes: {r:?}");
     }
 }
