@@ -195,6 +195,20 @@ fn deadlock_resolution_on_100_random_dense_scenes_table() {
             label(resolution)
         );
     }
+    println!();
+    println!(
+        "How the unresolved episodes ended (an agent's last attempt before it gives up counts as gave up):"
+    );
+    println!(
+        "| planner | dynamics | resolution | unresolved | no feasible swap | waited too long | pre-empted | swap timed out or aborted | gave up |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for (planner, dynamics, label, r) in causes {
+        println!(
+            "| {planner} | {dynamics} | {label} | {} | {} | {} | {} | {} | {} |",
+            r.unresolved, r.no_swap, r.waited, r.pre_empted, r.stopped_swap, r.gave_up
+        );
+    }
 }
 
 /// Every detected deadlock ends in one way or is still open at the end (its agent short of its
