@@ -103,8 +103,16 @@ pub struct Counts {
     pub resolved: u64,
     /// Episodes in which the agent moved on by itself.
     pub cleared: u64,
-    /// Episodes ended without a swap otherwise.
+    /// Episodes ended without a swap otherwise; the sum of the four `unresolved_*` counts.
     pub unresolved: u64,
+    /// Unresolved: no partner admitted a swap plan.
+    pub unresolved_no_feasible_swap: u64,
+    /// Unresolved: waited `max_wait_steps` for a partner at rest.
+    pub unresolved_waited_too_long: u64,
+    /// Unresolved: held for another agent's swap while waiting.
+    pub unresolved_pre_empted: u64,
+    /// Unresolved: its swap timed out or was aborted.
+    pub unresolved_swap_stopped: u64,
     /// Swaps started.
     pub swaps_started: u64,
     /// Swaps completed.
@@ -114,6 +122,7 @@ pub struct Counts {
     /// Steps in which a swap paused (both agents braking) because a body that is not held came
     /// too close.
     pub pause_steps: u64,
-    /// Agents that reached `max_attempts` or `max_swaps`.
+    /// Agents that reached `max_attempts` or `max_swaps` (the episode an agent gives up in counts
+    /// under its own reason above).
     pub gave_up: u64,
 }

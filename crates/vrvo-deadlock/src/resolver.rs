@@ -428,6 +428,11 @@ impl Resolver {
                 r.episode = false;
                 r.attempts += 1;
                 self.counts.unresolved += 1;
+                match cause {
+                    Cause::NoFeasibleSwap => self.counts.unresolved_no_feasible_swap += 1,
+                    Cause::WaitedTooLong => self.counts.unresolved_waited_too_long += 1,
+                    _ => self.counts.unresolved_swap_stopped += 1,
+                }
             }
             r.cooldown = retry;
             r.reset();
@@ -900,6 +905,7 @@ impl Resolver {
         if pre_empted && r.episode {
             r.episode = false;
             self.counts.unresolved += 1;
+            self.counts.unresolved_pre_empted += 1;
         }
         let cause = if pre_empted {
             Cause::PreEmpted

@@ -289,6 +289,7 @@ fn neighbour_that_does_not_take_part_is_never_partner_nor_held() {
     assert!(l.first(0, Cause::NoFeasibleSwap).is_some());
     // Five attempts, then it gives up; the attempts are the unresolved episodes.
     assert_eq!(l.resolver.counts().unresolved, 5);
+    assert_eq!(l.resolver.counts().unresolved_no_feasible_swap, 5);
     assert_eq!(l.resolver.counts().gave_up, 1);
     assert_eq!(l.events.last().map(|e| e.cause), Some(Cause::GaveUp));
 }
@@ -460,5 +461,12 @@ proptest! {
         prop_assert!(l.max_accel_seen <= 1.0 + 1e-9);
         let c = l.resolver.counts();
         prop_assert!(c.resolved + c.cleared + c.unresolved <= c.detected);
+        prop_assert_eq!(
+            c.unresolved,
+            c.unresolved_no_feasible_swap
+                + c.unresolved_waited_too_long
+                + c.unresolved_pre_empted
+                + c.unresolved_swap_stopped
+        );
     }
 }

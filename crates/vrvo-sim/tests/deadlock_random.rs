@@ -9,7 +9,7 @@
 
 mod common;
 
-use vrvo_deadlock::{Cause, DeadlockParams, Mode, SpeedTest};
+use vrvo_deadlock::{Counts, DeadlockParams, SpeedTest};
 use vrvo_scenario::{AgentSpec, DynamicsKind, PlannerKind};
 use vrvo_sim::{Metrics, SimEvent, World, WorldConfig};
 
@@ -38,8 +38,8 @@ struct Row {
     collisions: u64,
     at_fault: u64,
     mode_events: u64,
-    /// How unresolved episodes ended: no feasible swap, waited too long, pre-empted, timed out or
-    /// aborted, gave up (the last attempt of an agent, whatever its reason).
+    /// How unresolved episodes ended: no feasible swap, waited too long, pre-empted, swap timed
+    /// out or aborted; and the agents that gave up.
     no_swap: u64,
     waited: u64,
     pre_empted: u64,
@@ -52,7 +52,7 @@ fn run_scene(
     planner: PlannerKind,
     dynamics: DynamicsKind,
     resolution: Option<Resolution>,
-) -> (Metrics, Vec<Cause>, u64) {
+) -> (Metrics, Counts, u64) {
     let mut w = World::new(WorldConfig::default()).unwrap();
     for s in specs {
         w.add_agent(AgentSpec {
@@ -71,20 +71,17 @@ fn run_scene(
         })
         .unwrap();
     }
-    // The causes of every mode change out of `Deadlock` (and of giving up).
-    let mut events = Vec::new();
+    let mut events = 0;
     while w.step_count() < STEPS && !w.all_arrived() {
         w.step().unwrap();
-        for e in w.take_events() {
-            if let SimEvent::Mode { from, cause, .. } = e {
-                if from == Mode::Deadlock || cause == Cause::GaveUp {
-                    events.push(cause);
-                }
-            }
-        }
+        events += w
+            .take_events()
+            .iter()
+            .filter(|e| matches!(e, SimEvent::Mode { .. }))
+            .count() as u64;
     }
-    let stopped = w.deadlock().map_or(0, |r| r.counts().swaps_stopped);
-    (w.metrics(), events, stopped)
+    let counts = w.deadlock().map(|r| r.counts()).unwrap_or_default();
+    (w.metrics(), counts, events)
 }
 
 fn measure(
@@ -96,7 +93,7 @@ fn measure(
     let mut row = Row::default();
     for seed in seeds {
         let specs = scene(seed);
-        let (m, causes, stopped) = run_scene(&specs, planner, dynamics, resolution);
+        let (m, c, events) = run_scene(&specs, planner, dynamics, resolution);
         row.scenes += 1;
         row.all_arrived += u64::from(m.all_arrived);
         row.short += (m.agents - m.arrived) as u64;
@@ -105,20 +102,15 @@ fn measure(
         row.cleared += m.deadlocks_cleared;
         row.unresolved += m.deadlocks_unresolved;
         row.swaps += m.swaps_completed;
-        row.stopped += stopped;
+        row.stopped += c.swaps_stopped;
         row.collisions += m.collisions;
         row.at_fault += m.at_fault_collisions;
-        row.mode_events += causes.len() as u64;
-        for c in causes {
-            match c {
-                Cause::NoFeasibleSwap => row.no_swap += 1,
-                Cause::WaitedTooLong => row.waited += 1,
-                Cause::PreEmpted => row.pre_empted += 1,
-                Cause::TimedOut | Cause::Aborted => row.stopped_swap += 1,
-                Cause::GaveUp => row.gave_up += 1,
-                _ => {}
-            }
-        }
+        row.mode_events += events;
+        row.no_swap += c.unresolved_no_feasible_swap;
+        row.waited += c.unresolved_waited_too_long;
+        row.pre_empted += c.unresolved_pre_empted;
+        row.stopped_swap += c.unresolved_swap_stopped;
+        row.gave_up += c.gave_up;
     }
     row
 }
@@ -197,10 +189,10 @@ fn deadlock_resolution_on_100_random_dense_scenes_table() {
     }
     println!();
     println!(
-        "How the unresolved episodes ended (an agent's last attempt before it gives up counts as gave up):"
+        "How the unresolved episodes ended, and how many agents gave up (after max_attempts unresolved episodes, or max_swaps swaps):"
     );
     println!(
-        "| planner | dynamics | resolution | unresolved | no feasible swap | waited too long | pre-empted | swap timed out or aborted | gave up |"
+        "| planner | dynamics | resolution | unresolved | no feasible swap | waited too long | pre-empted | swap timed out or aborted | agents that gave up |"
     );
     println!("|---|---|---|---|---|---|---|---|---|");
     for (planner, dynamics, label, r) in causes {
@@ -230,8 +222,13 @@ fn resolution_on_random_dense_scenes_is_collision_free_and_accounts_for_every_de
         assert!(ended <= r.detected, "{r:?}");
         // An episode still open at the end is an agent in Deadlock mode, so short of its goal.
         assert!(r.detected - ended <= r.short, "{r:?}");
-        // Each ended episode is one change out of Deadlock mode (or a give-up in its place).
-        assert!(r.mode_events >= ended, "{r:?}");
+        assert_eq!(
+            r.unresolved,
+            r.no_swap + r.waited + r.pre_empted + r.stopped_swap,
+            "{r:?}"
+        );
+        // Each detection and each ended episode is a mode change.
+        assert!(r.mode_events >= r.detected + ended, "{r:?}");
         println!("{planner} {dynamics}, 8 scenes: {r:?}");
     }
 }
