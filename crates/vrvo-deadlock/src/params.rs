@@ -37,27 +37,29 @@ pub struct DeadlockParams {
     pub eps_v: f64,
     /// An agent is "on the boundary of its cell" when its centre is within this distance of the
     /// boundary of the cell its planner used this step (m). Default 0.05 m: double-integrator
-    /// V-RVO agents stall 2-4 cm short of their cell boundary (no braking-aware plan passes its
-    /// checks for the last centimetres).
+    /// V-RVO agents come to rest a few centimetres inside their cells (no braking-aware plan
+    /// passes its checks for the last centimetres; measured on the paper's formation: 0.019 to
+    /// 0.036 m, `docs/results.md`).
     pub boundary_tolerance: f64,
     /// Consecutive steps an agent must be stuck (not at its goal, slow, on its cell boundary)
     /// before it is in `Deadlock` mode: the length of the window of the mean speed test. Default 10
     /// (1 s at 0.1 s steps).
     pub detect_steps: u32,
     /// Window of the progress test (steps). Default 30 (3 s): with 10 it also fires on agents
-    /// that wait a second in a crowd; on the paper's formation (single integrator) its swaps then
-    /// delay the last arrival from 82 to 133 steps (87 with 30).
+    /// that wait a second in a crowd; on the paper's formation (single integrator, 82 steps
+    /// without resolution) its swaps then delay the last arrival to 123 steps (87 with 30;
+    /// `docs/results.md`).
     pub progress_steps: u32,
     /// How "not getting anywhere" is tested for single integrators. Default
     /// [`SpeedTest::NoProgress`]: measured, blocked single-integrator V-RVO agents oscillate in
-    /// place instead of stopping, and on 20 random dense scenes this test left the fewest agents
-    /// short of their goals (29 of 590, against 41 with the paper's speed test and 44 without
-    /// resolution).
+    /// place instead of stopping, and on 100 random dense scenes (`docs/results.md`) this test
+    /// left the fewest agents short of their goals (159, against 233 with the paper's speed test
+    /// and 233 without resolution).
     pub single_integrator_test: SpeedTest,
     /// The same for double integrators. Default [`SpeedTest::Instantaneous`] (the paper's):
     /// blocked double-integrator agents come to rest, while the progress test also fires on agents
     /// that are slowly working their way out, and the swaps it starts left more agents short on
-    /// the same 20 scenes (224 of 590, against 164 with the speed test and 209 without).
+    /// the same 100 scenes (V-RVO: 1049, against 795 with the speed test and 1002 without).
     pub double_integrator_test: SpeedTest,
     /// Only neighbours within this angle of the goal direction are swap partners (rad): a swap
     /// with a neighbour behind the agent would move it away from its goal. Default π/2.

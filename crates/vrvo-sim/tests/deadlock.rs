@@ -92,15 +92,74 @@ fn formation_16_double_integrator_without_resolution_leaves_agents_short_of_thei
     let mut s = scenario("formation-16");
     s.set_dynamics(DynamicsKind::Double);
     s.set_deadlock(false);
-    let (m, changes, _) = run_scenario(&s);
+    let mut w = World::from_scenario(&s, 1).unwrap();
+    let (m, changes, _) = run(&mut w, s.max_steps);
     assert!(m.arrived < 16, "{m:?}");
     assert_eq!(m.collisions, 0);
     assert!(changes.is_empty());
     assert_eq!(m.deadlocks_detected, 0);
+    // The agents left short are at rest a few centimetres inside their cells (the reason for the
+    // 0.05 m default cell-boundary tolerance of detection).
+    let short: Vec<(f64, f64)> = w
+        .agents()
+        .filter(|a| !a.arrived)
+        .map(|a| {
+            (
+                a.velocity.length(),
+                a.report.cell.boundary_distance(a.position),
+            )
+        })
+        .collect();
+    assert!(short.iter().all(|&(v, _)| v <= 0.05));
+    let (lo, hi) = short
+        .iter()
+        .fold((f64::INFINITY, 0.0_f64), |(lo, hi), &(_, d)| {
+            (lo.min(d), hi.max(d))
+        });
+    assert!(hi <= DeadlockParams::default().boundary_tolerance);
     println!(
-        "formation-16 DI without resolution: {} of 16 arrived in {} steps",
+        "formation-16 DI without resolution: {} of 16 arrived in {} steps; the others at rest {lo:.4} to {hi:.4} m from their cell boundaries",
         m.arrived, m.steps
     );
+}
+
+/// With the fast speed rule the reversed formation also leaves an agent short, but not at rest:
+/// it swings back and forth in a fixed cycle, so the paper's speed test never fires.
+#[test]
+fn formation_16_reversed_with_the_fast_rule_leaves_an_agent_oscillating_not_at_rest() {
+    let mut s = scenario("formation-16-reversed");
+    for a in &mut s.agents {
+        a.speed_rule = vrvo_scenario::SpeedRuleKind::Fast;
+    }
+    s.set_deadlock(false);
+    let mut w = World::from_scenario(&s, 1).unwrap();
+    let mut trail: BTreeMap<u64, Vec<(DVec2, f64)>> = BTreeMap::new();
+    while w.step_count() < s.max_steps {
+        w.step().unwrap();
+        if w.step_count() > s.max_steps - 40 {
+            for a in w.agents() {
+                trail
+                    .entry(a.id.0)
+                    .or_default()
+                    .push((a.position, a.velocity.length()));
+            }
+        }
+    }
+    let short: Vec<u64> = w.agents().filter(|a| !a.arrived).map(|a| a.id.0).collect();
+    assert!(!short.is_empty());
+    for id in short {
+        let t = &trail[&id];
+        let slowest = t.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
+        let fastest = t.iter().map(|x| x.1).fold(0.0, f64::max);
+        let period = (1..20)
+            .find(|&p| (p..t.len()).all(|k| t[k].0.distance(t[k - p].0) < 1e-9))
+            .unwrap();
+        let spread = t.iter().map(|x| x.0.distance(t[0].0)).fold(0.0, f64::max);
+        assert!(slowest > DeadlockParams::default().eps_v);
+        println!(
+            "formation-16-reversed SI, fast rule, without resolution: agent {id} short of its goal, speed {slowest:.3} to {fastest:.3} m/s over the last 40 steps, period {period} steps, within {spread:.3} m"
+        );
+    }
 }
 
 #[test]
@@ -138,9 +197,26 @@ fn formation_16_single_integrator_arrives_with_and_without_resolution() {
     assert!(on.all_arrived, "{on:?}");
     assert_eq!((on.collisions, on.at_fault_collisions), (0, 0));
     assert_consistent(&changes);
+    // A shorter progress window fires on agents that wait a second in the crowd.
+    let mut w = World::from_scenario(&s, 1).unwrap();
+    w.set_deadlock_params(DeadlockParams {
+        progress_steps: 10,
+        eps_p: s.goal_tolerance,
+        ..DeadlockParams::default()
+    })
+    .unwrap();
+    let (short, _, _) = run(&mut w, s.max_steps);
+    assert!(short.all_arrived);
+    assert_eq!(short.collisions, 0);
     println!(
-        "formation-16 SI: all arrived in {} steps without resolution, in {} with it ({} deadlocks, {} swaps)",
-        off.steps, on.steps, on.deadlocks_detected, on.swaps_completed
+        "formation-16 SI: all arrived in {} steps without resolution, in {} with it ({} deadlocks, {} swaps); with a progress window of 10 steps in {} ({} deadlocks, {} swaps)",
+        off.steps,
+        on.steps,
+        on.deadlocks_detected,
+        on.swaps_completed,
+        short.steps,
+        short.deadlocks_detected,
+        short.swaps_completed
     );
 }
 
@@ -304,16 +380,24 @@ fn fig4_blocked_agent_swaps_with_the_row_agent_nearest_its_goal_direction_and_al
     );
 }
 
-/// Measured: with double integrators the blocked agent stops 0.8 m before the row, in the corner
-/// by the lower wall (its planner finds no braking-aware plan further on). There the union of its
-/// cell and any partner's (each without the other) is two pieces joined by a 0.1 m strip, too
-/// narrow for two discs to pass: no swap fits, and after `max_attempts` the agent gives up.
+/// Measured: with double integrators the blocked agent comes to rest with its disc 0.3 m before
+/// the row, in the corner by the lower wall (its planner finds no braking-aware plan further on).
+/// There the union of its cell and any partner's (each without the other) is too narrow for the
+/// two discs to pass each other: no swap fits, and after `max_attempts` the agent gives up.
 #[test]
 fn fig4_double_integrator_stalls_where_no_swap_fits_and_the_resolver_gives_up() {
     let mut w = fig4(DynamicsKind::Double, true, PlannerKind::Vrvo);
     let (m, changes, _) = run(&mut w, 1500);
     assert_eq!(m.collisions, 0);
     assert!(!m.all_arrived);
+    let blocked = w.agents().last().unwrap();
+    assert!(blocked.velocity.length() <= 0.05);
+    println!(
+        "Fig. 4 DI: the blocked agent at rest at ({:.3}, {:.3}), {:.3} m from the row at x = 0",
+        blocked.position.x,
+        blocked.position.y,
+        -blocked.position.x - 0.25 - 0.25
+    );
     let attempts = changes
         .iter()
         .filter(|c| c.agent == 9 && c.cause == Cause::Detected)
