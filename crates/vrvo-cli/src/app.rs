@@ -14,7 +14,7 @@ use vrvo_sim::{Metrics, Other, SimError, SimEvent, World};
 
 use crate::{
     write_events_csv, write_json, write_replay_html, write_svg_plot, write_trajectory_csv,
-    AgentFrame, AgentInfo, Collider, Collision, Event, EventKind, Frame, MovingObstacleFrame,
+    AgentFrame, AgentInfo, Collider, Collision, Event, EventKind, Frame, Mode, MovingObstacleFrame,
     OutputError, Recording,
 };
 
@@ -252,7 +252,7 @@ fn frame(world: &World) -> Frame {
                 position: a.position,
                 velocity: a.velocity,
                 cell: None,
-                mode: None,
+                mode: world.deadlock().map(|r| mode(r.mode(a.id.0))),
             })
             .collect(),
         moving_obstacles: world
@@ -263,6 +263,14 @@ fn frame(world: &World) -> Frame {
                 radius: m.spec.radius,
             })
             .collect(),
+    }
+}
+
+fn mode(m: vrvo_sim::Mode) -> Mode {
+    match m {
+        vrvo_sim::Mode::Default => Mode::Default,
+        vrvo_sim::Mode::Hold => Mode::Hold,
+        vrvo_sim::Mode::Deadlock => Mode::Deadlock,
     }
 }
 
@@ -304,6 +312,23 @@ fn convert_event(e: SimEvent, dt: f64, events: &mut Vec<Event>, collisions: &mut
                 },
             });
         }
+        SimEvent::Mode {
+            step,
+            agent,
+            from,
+            to,
+            partner,
+            ..
+        } => events.push(Event {
+            step,
+            time: step as f64 * dt,
+            kind: EventKind::ModeChange {
+                agent: agent.0 as usize,
+                from: mode(from),
+                to: mode(to),
+                partner: partner.map(|p| p.0 as usize),
+            },
+        }),
         SimEvent::Fallback { step, agent, kind } => events.push(Event {
             step,
             time: step as f64 * dt,

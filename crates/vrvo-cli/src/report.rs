@@ -163,9 +163,11 @@ pub fn report(
         di_cells(&mut ctx)?,
     ];
     let header = header(opts);
+    let results = opts.out.join("results.md");
+    let old = std::fs::read_to_string(&results).unwrap_or_default();
     write_text(
-        &opts.out.join("results.md"),
-        &results_md(&header, &experiments),
+        &results,
+        &(results_md(&header, &experiments) + &kept_sections(&old)),
     )?;
     let scalability = scalability(&mut ctx)?;
     let crowd = crowd_scaling(&mut ctx)?;
@@ -283,6 +285,27 @@ fn results_md(header: &str, experiments: &[Experiment]) -> String {
         s.push('\n');
     }
     s
+}
+
+/// Sections of `results.md` that other commands write (each names its command): the report
+/// keeps them as they are, after its own. Their runs take far longer than the report's.
+pub const KEPT_SECTIONS: [&str; 2] = ["## Safety", "## Deadlock resolution"];
+
+/// The [`KEPT_SECTIONS`] of `old`, each from its heading to the next `## ` heading, in the order
+/// they appear.
+fn kept_sections(old: &str) -> String {
+    let mut kept = String::new();
+    let mut keep = false;
+    for line in old.lines() {
+        if line.starts_with("## ") {
+            keep = KEPT_SECTIONS.contains(&line.trim_end());
+        }
+        if keep {
+            kept.push_str(line);
+            kept.push('\n');
+        }
+    }
+    kept
 }
 
 fn circles(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
@@ -476,9 +499,28 @@ fn formation(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
             ));
         }
     }
+    // The variant that deadlocks with single integrators (see the scenario file's comment).
+    let mut reversed = ctx.scenario("paper/formation-16-reversed.toml")?;
+    ctx.max_steps(&mut reversed, 600)?;
+    for deadlock in [false, true] {
+        let mut s = reversed.clone();
+        s.set_deadlock(deadlock);
+        let r = ctx.run(&s)?;
+        let name = if deadlock { "on" } else { "off" };
+        figures.push(ctx.figure(
+            &r,
+            &format!("formation-16-reversed-vrvo-single-deadlock-{name}"),
+        )?);
+        let claim = if deadlock { ALL_ARRIVE } else { SOME_SHORT };
+        rows.push(Row::new(
+            r.metrics,
+            Some(claim),
+            Some(format!("{name} (reversed goals)")),
+        ));
+    }
     Ok(Experiment {
         title: "Formation with deadlock resolution (paper Fig. formation)".into(),
-        paper: "The paper: 16 agents on a circle go to a 4 × 4 grid with 1.25 m spacing; without deadlock resolution some agents never arrive, with it all arrive. Circle radius 5 m (our choice; the paper gives none).".into(),
+        paper: "The paper: 16 agents on a circle go to a 4 × 4 grid with 1.25 m spacing; without deadlock resolution some agents never arrive, with it all arrive. Circle radius 5 m (our choice; the paper gives none). Our single-integrator V-RVO brings all 16 to the grid without any deadlock, so the rows *reversed goals* run `formation-16-reversed.toml` (agent k to grid cell 15 − k, the paper's speed rule), where one agent stops short without resolution.".into(),
         extra_column: Some("deadlock resolution"),
         rows,
         notes: Vec::new(),

@@ -1,5 +1,6 @@
 //! Braking, and the braking-aware plan of the paper (Eqs. 5–7, 10).
 
+use crate::model::clamp_length;
 use crate::{ConvexRegion, DoubleIntegrator, KinematicState, Limits, StepMotion, EPSILON};
 use glam::DVec2;
 
@@ -124,23 +125,25 @@ pub fn plan_stop_in(
     }
     let s = target - state.position;
     let a = limits.max_accel;
-    let v_int = match axes {
-        PlanAxes::World => DVec2::new(
-            intermediate_velocity(s.x, state.velocity.x, a, horizon)?,
-            intermediate_velocity(s.y, state.velocity.y, a, horizon)?,
-        ),
-        PlanAxes::Displacement => {
-            let dist = s.length();
-            if dist == 0.0 {
-                DVec2::ZERO
-            } else {
-                let e = s / dist;
-                e * intermediate_velocity(dist, state.velocity.dot(e), a, horizon)?
+    let v_int = clamp_length(
+        match axes {
+            PlanAxes::World => DVec2::new(
+                intermediate_velocity(s.x, state.velocity.x, a, horizon)?,
+                intermediate_velocity(s.y, state.velocity.y, a, horizon)?,
+            ),
+            PlanAxes::Displacement => {
+                let dist = s.length();
+                if dist == 0.0 {
+                    DVec2::ZERO
+                } else {
+                    let e = s / dist;
+                    e * intermediate_velocity(dist, state.velocity.dot(e), a, horizon)?
+                }
             }
-        }
-    }
-    .clamp_length_max(limits.max_speed);
-    let accel = ((v_int - state.velocity) / horizon).clamp_length_max(a);
+        },
+        limits.max_speed,
+    );
+    let accel = clamp_length((v_int - state.velocity) / horizon, a);
     let v_int = state.velocity + accel * horizon;
     let p_int = state.position + 0.5 * (state.velocity + v_int) * horizon;
     let stop = stopping_point(&KinematicState::new(p_int, v_int), a);

@@ -163,7 +163,7 @@ impl Dynamics for SingleIntegrator {
     ) -> Result<StepMotion, DynamicsError> {
         check_inputs(state, command, limits, dt)?;
         let velocity = match *command {
-            Command::Velocity(u) => u.clamp_length_max(limits.max_speed),
+            Command::Velocity(u) => clamp_length(u, limits.max_speed),
             Command::Brake => DVec2::ZERO,
             Command::Acceleration(_) => {
                 return Err(DynamicsError::UnsupportedCommand {
@@ -180,6 +180,16 @@ impl Dynamics for SingleIntegrator {
     }
 }
 
+/// `v` scaled down to length `max` if longer, without overflow: for a finite `v` whose squared
+/// length overflows (components near `f64::MAX`), `glam`'s `clamp_length_max` returns zero.
+pub(crate) fn clamp_length(v: DVec2, max: f64) -> DVec2 {
+    if v.length_squared().is_finite() {
+        return v.clamp_length_max(max);
+    }
+    let unit = v / v.abs().max_element();
+    unit.normalize() * max
+}
+
 /// `p'' = u` with `|u| <= max_accel` and `|v| <= max_speed`, integrated exactly over the step.
 ///
 /// The acceleration is clamped to `max_accel`; then, if the velocity at the end of the step would
@@ -192,12 +202,15 @@ pub struct DoubleIntegrator;
 impl DoubleIntegrator {
     /// The acceleration actually applied for `u` over `dt` from velocity `v` (see the type docs).
     pub fn applied_accel(v: DVec2, u: DVec2, limits: &Limits, dt: f64) -> DVec2 {
-        let u = u.clamp_length_max(limits.max_accel);
+        let u = clamp_length(u, limits.max_accel);
         let end = v + u * dt;
         if end.length() <= limits.max_speed {
             return u;
         }
-        ((end.clamp_length_max(limits.max_speed) - v) / dt).clamp_length_max(limits.max_accel)
+        clamp_length(
+            (clamp_length(end, limits.max_speed) - v) / dt,
+            limits.max_accel,
+        )
     }
 }
 
@@ -224,7 +237,9 @@ impl Dynamics for DoubleIntegrator {
                 })
             }
             Command::Acceleration(u) => u,
-            Command::Velocity(target) => (target - state.velocity) / dt,
+            Command::Velocity(target) => {
+                (clamp_length(target, limits.max_speed) - state.velocity) / dt
+            }
         };
         Ok(StepMotion::ConstantAcceleration {
             start: state.position,
@@ -238,6 +253,24 @@ impl Dynamics for DoubleIntegrator {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn huge_finite_commands_are_clamped_along_their_direction() {
+        let huge = DVec2::new(f64::MAX, f64::MAX / 2.0);
+        let c = clamp_length(huge, 2.0);
+        assert!((c.length() - 2.0).abs() < 1e-12);
+        assert!((c.normalize() - DVec2::new(1.0, 0.5).normalize()).length() < 1e-12);
+        let m = DoubleIntegrator
+            .motion(
+                &KinematicState::new(DVec2::ZERO, DVec2::ZERO),
+                &Command::Velocity(DVec2::new(f64::MAX, 0.0)),
+                &limits(),
+                0.01,
+            )
+            .unwrap();
+        let end = m.end_state();
+        assert!(end.velocity.is_finite() && end.velocity.x > 0.0);
+    }
 
     fn limits() -> Limits {
         Limits::new(2.0, 1.0).unwrap()

@@ -26,7 +26,9 @@ pub const EPSILON: f64 = 1e-9;
 /// The largest magnitude the planners accept for any number they are given: coordinates and radii
 /// (m), velocities (m/s), accelerations (m/s²), time steps and horizons (s). Larger finite values
 /// are refused with [`PlanError::OutOfRange`]: their squares and products overflow to infinity and
-/// NaN, and near 1e7 m the spacing of `f64` already exceeds [`EPSILON`].
+/// NaN, and near 1e7 m the spacing of `f64` already exceeds [`EPSILON`]. Robots that work in a
+/// global frame such as UTM (northings up to 1e7 m) plan in a local one: subtract a site origin
+/// first.
 pub const MAX_MAGNITUDE: f64 = 1e6;
 
 /// The smallest value the planners accept for a quantity that must be positive (radius, speed and

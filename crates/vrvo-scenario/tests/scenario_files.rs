@@ -57,7 +57,7 @@ fn every_invalid_file_fails_with_its_expected_message() {
 #[test]
 fn every_paper_and_crowd_file_loads() {
     let files: Vec<String> = files("paper").into_iter().chain(files("crowd")).collect();
-    assert_eq!(files.len(), 12, "{files:?}");
+    assert_eq!(files.len(), 13, "{files:?}");
     for rel in &files {
         let text = std::fs::read_to_string(repo_root().join(rel)).unwrap();
         assert!(text.starts_with("# "), "{rel} must start with a comment");

@@ -1,0 +1,158 @@
+//! The parameters of deadlock detection and resolution, with their defaults.
+
+use serde::{Deserialize, Serialize};
+
+use crate::DeadlockError;
+
+/// How detection tests that an agent is not getting anywhere (Algorithm 2, line 1:
+/// `|v_i| <= eps_v`), over a window of steps (`detect_steps`, or `progress_steps` for the progress
+/// test) in which it is never within `eps_p` of its goal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+pub enum SpeedTest {
+    /// The paper's test: speed at most `eps_v` in every step of the window.
+    Instantaneous,
+    /// The mean velocity over the window: the distance between the positions at its two ends,
+    /// over its duration, at most `eps_v`.
+    WindowMean,
+    /// Progress towards the goal over a window of `progress_steps`: the agent got closer to its
+    /// goal during the window than it had been before it (in this stretch away from the goal) by
+    /// at most `eps_v` times the window's duration. Measured, V-RVO agents blocked by arrived neighbours rarely come to rest: they
+    /// oscillate in place (single integrator: at up to full speed, with a period of about four
+    /// steps; double integrator: at about 0.1 m/s), which neither speed test sees, while their
+    /// distance to the goal stops improving.
+    #[default]
+    NoProgress,
+}
+
+/// Parameters of the [`crate::Resolver`]. The paper gives none of them; the defaults are ours,
+/// chosen for the paper's agents (radius 0.25 m, 2 m/s, 1 m/s², 0.1 s steps).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DeadlockParams {
+    /// `eps_p` of Algorithm 2 (m): an agent within this distance of its goal is never deadlocked.
+    /// Default 0.05 m, the simulator's default goal tolerance (the simulator passes its own).
+    pub eps_p: f64,
+    /// `eps_v` of Algorithm 2 (m/s): the speed (or mean speed, or rate of progress towards the
+    /// goal; see [`SpeedTest`]) above which an agent is not deadlocked. A swap partner must be at
+    /// most this fast. Default 0.05 m/s.
+    pub eps_v: f64,
+    /// An agent is "on the boundary of its cell" when its centre is within this distance of the
+    /// boundary of the cell its planner used this step (m). Default 0.05 m: a double-integrator
+    /// V-RVO agent whose braking-aware plans fail their checks for the last centimetres comes to
+    /// rest inside its cell, not on its boundary (measured up to 0.036 m inside with an earlier
+    /// braking-segment cell; on the paper's formation now within 1e-4 m, `docs/results.md`).
+    pub boundary_tolerance: f64,
+    /// Consecutive steps an agent must be stuck (not at its goal, slow, on its cell boundary)
+    /// before it is in `Deadlock` mode: the length of the window of the mean speed test. Default 10
+    /// (1 s at 0.1 s steps).
+    pub detect_steps: u32,
+    /// Window of the progress test (steps). Default 30 (3 s): with 10 it also fires on agents
+    /// that wait a second in a crowd; on the paper's formation (single integrator, 82 steps
+    /// without resolution) its swaps then delay the last arrival to 123 steps (87 with 30;
+    /// `docs/results.md`).
+    pub progress_steps: u32,
+    /// How "not getting anywhere" is tested for single integrators. Default
+    /// [`SpeedTest::NoProgress`]: measured, blocked single-integrator V-RVO agents oscillate in
+    /// place instead of stopping, and on 100 random dense scenes (`docs/results.md`) this test
+    /// left the fewest agents short of their goals (159, against 233 with the paper's speed test
+    /// and 233 without resolution).
+    pub single_integrator_test: SpeedTest,
+    /// The same for double integrators. Default [`SpeedTest::Instantaneous`] (the paper's):
+    /// blocked double-integrator agents come to rest, while the progress test also fires on agents
+    /// that are slowly working their way out, and the swaps it starts left more agents short on
+    /// the same 100 scenes (V-RVO: 1049, against 795 with the speed test and 1002 without).
+    pub double_integrator_test: SpeedTest,
+    /// Only neighbours within this angle of the goal direction are swap partners (rad): a swap
+    /// with a neighbour behind the agent would move it away from its goal. Default π/2.
+    pub max_goal_angle: f64,
+    /// Steps an agent in `Deadlock` mode waits for a partner (all candidates moving, or the
+    /// claim overlapping another swap's) before it gives the attempt up. Default 50 (5 s).
+    pub max_wait_steps: u32,
+    /// After an attempt that ended without a swap, the agent is not detected again for this many
+    /// steps. Default 20 (2 s).
+    pub retry_steps: u32,
+    /// Attempts without a swap after which the agent is never detected again (it gave up; the
+    /// count is reported). Default 5.
+    pub max_attempts: u32,
+    /// Swaps an agent may initiate; after that it is never detected again (a limit on agents that
+    /// keep swapping, such as two agents trading places back and forth). Default 5.
+    pub max_swaps: u32,
+    /// A swap that has not finished after `timeout_factor` times its planned duration plus
+    /// `timeout_margin` is stopped and reported. Default 2.
+    pub timeout_factor: f64,
+    /// See `timeout_factor` (s). Default 2 s.
+    pub timeout_margin: f64,
+    /// Vertices of the polygon the two agents rotate on (per half turn); more vertices keep the
+    /// path closer to the circle of the pair. Default 8.
+    pub rotation_vertices: u32,
+    /// Bodies within this distance of the pair's midpoint are obstacles for planning a swap (m).
+    /// Default 6 m.
+    pub plan_range: f64,
+}
+
+impl Default for DeadlockParams {
+    fn default() -> Self {
+        Self {
+            eps_p: 0.05,
+            eps_v: 0.05,
+            boundary_tolerance: 0.05,
+            detect_steps: 10,
+            progress_steps: 30,
+            single_integrator_test: SpeedTest::NoProgress,
+            double_integrator_test: SpeedTest::Instantaneous,
+            max_goal_angle: std::f64::consts::FRAC_PI_2,
+            max_wait_steps: 50,
+            retry_steps: 20,
+            max_attempts: 5,
+            max_swaps: 5,
+            timeout_factor: 2.0,
+            timeout_margin: 2.0,
+            rotation_vertices: 8,
+            plan_range: 6.0,
+        }
+    }
+}
+
+impl DeadlockParams {
+    /// Checks the parameters: tolerances and times finite and positive (the margin may be zero),
+    /// the angle in `(0, π]`, counts at least 1 (two for the rotation's vertices).
+    pub fn validate(&self) -> Result<(), DeadlockError> {
+        for (what, v) in [
+            ("eps_p", self.eps_p),
+            ("eps_v", self.eps_v),
+            ("boundary_tolerance", self.boundary_tolerance),
+            ("timeout_factor", self.timeout_factor),
+            ("plan_range", self.plan_range),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(DeadlockError::BadParameter { what, value: v });
+            }
+        }
+        if !(self.timeout_margin.is_finite() && self.timeout_margin >= 0.0) {
+            return Err(DeadlockError::BadParameter {
+                what: "timeout_margin",
+                value: self.timeout_margin,
+            });
+        }
+        if !(self.max_goal_angle > 0.0 && self.max_goal_angle <= std::f64::consts::PI) {
+            return Err(DeadlockError::BadParameter {
+                what: "max_goal_angle",
+                value: self.max_goal_angle,
+            });
+        }
+        for (what, v, min) in [
+            ("detect_steps", self.detect_steps, 1),
+            ("progress_steps", self.progress_steps, 1),
+            ("max_attempts", self.max_attempts, 1),
+            ("max_swaps", self.max_swaps, 1),
+            ("rotation_vertices", self.rotation_vertices, 2),
+        ] {
+            if v < min {
+                return Err(DeadlockError::BadParameter {
+                    what,
+                    value: f64::from(v),
+                });
+            }
+        }
+        Ok(())
+    }
+}
