@@ -46,20 +46,20 @@ pub struct DeadlockParams {
     /// (1 s at 0.1 s steps).
     pub detect_steps: u32,
     /// Window of the progress test (steps). Default 30 (3 s): with 10 it also fires on agents
-    /// that wait a second in a crowd; on the paper's formation (single integrator, 82 steps
-    /// without resolution) its swaps then delay the last arrival to 123 steps (87 with 30;
+    /// that wait a second in a crowd; on the paper's formation (single integrator, 89 steps
+    /// without resolution) its swaps then delay the last arrival to 123 steps (84 with 30;
     /// `docs/results.md`).
     pub progress_steps: u32,
     /// How "not getting anywhere" is tested for single integrators. Default
     /// [`SpeedTest::NoProgress`]: measured, blocked single-integrator V-RVO agents oscillate in
     /// place instead of stopping, and on 100 random dense scenes (`docs/results.md`) this test
-    /// left the fewest agents short of their goals (159, against 233 with the paper's speed test
-    /// and 233 without resolution).
+    /// left the fewest agents short of their goals (162, against 217 with the paper's speed test
+    /// and 246 without resolution).
     pub single_integrator_test: SpeedTest,
     /// The same for double integrators. Default [`SpeedTest::Instantaneous`] (the paper's):
     /// blocked double-integrator agents come to rest, while the progress test also fires on agents
     /// that are slowly working their way out, and the swaps it starts left more agents short on
-    /// the same 100 scenes (V-RVO: 1049, against 795 with the speed test and 1002 without).
+    /// the same 100 scenes (V-RVO: 973, against 697 with the speed test and 728 without).
     pub double_integrator_test: SpeedTest,
     /// Only neighbours within this angle of the goal direction are swap partners (rad): a swap
     /// with a neighbour behind the agent would move it away from its goal. Default π/2.
