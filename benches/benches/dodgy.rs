@@ -108,6 +108,11 @@ fn velocity(c: &mut Criterion) {
         });
         let mut vrvo = VRvo::new(VRvoConfig::default()).unwrap();
         let obstacles = StaticObstacles::new();
+        // V-RVO takes its main path on this input (no fallback), so the timing is the full plan.
+        let (_, report) = vrvo
+            .plan(&agent, &neighbours, &obstacles, &[], 0.1)
+            .unwrap();
+        assert_eq!(report.fallback, None);
         group.bench_function(BenchmarkId::new("vrvo_vrvo", k), |b| {
             b.iter(|| {
                 vrvo.plan(

@@ -1,5 +1,8 @@
 //! One planning call of each planner on the same input: an agent of RVO2's circle-25 run at step
-//! 25 (a dense crowd) with its 5, 10 and 20 nearest neighbours. V-RVO (single integrator; double
+//! 25 (a dense crowd) with its 5, 10 and 20 nearest neighbours. Agent 16, because every planner
+//! takes its main path there (checked before timing: no fallback); for several other agents of
+//! that state (ORCA's velocities) the braking-segment cell is empty and V-RVO DI only brakes,
+//! which would time an early exit. V-RVO (single integrator; double
 //! integrator with braking-segment cells and with the paper's cells), ORCA (incremental LP and
 //! clarabel) and BVC, all in one run so that their ratios hold on a noisy machine.
 //!
@@ -66,9 +69,13 @@ fn plan(c: &mut Criterion) {
     let obstacles = StaticObstacles::new();
     let mut group = c.benchmark_group("plan");
     for k in [5, 10, 20] {
-        let (agent, neighbours) = planner_input(25, 3, k);
+        let (agent, neighbours) = planner_input(25, 16, k);
         assert_eq!(neighbours.len(), k);
         for (name, mut planner) in planners() {
+            let (_, report) = planner
+                .plan(&agent, &neighbours, &obstacles, &[], 0.1)
+                .unwrap();
+            assert_eq!(report.fallback, None, "{name} with {k} neighbours");
             group.bench_with_input(BenchmarkId::new(name, k), &k, |b, _| {
                 b.iter(|| {
                     planner
