@@ -50,8 +50,8 @@ impl Limits {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum Command {
     /// Move with this velocity (m/s). A single integrator applies it at once (clamped to
-    /// `max_speed`); a double integrator tracks it with bounded acceleration:
-    /// `u = clamp((v_cmd - v)/dt, max_accel)`.
+    /// `max_speed`); a double integrator tracks it, clamped to `max_speed` first, with bounded
+    /// acceleration: `u = clamp((clamp(v_cmd, max_speed) - v)/dt, max_accel)`.
     Velocity(DVec2),
     /// Accelerate with this constant acceleration (m/s²) over the step; double integrators only.
     Acceleration(DVec2),
