@@ -9,8 +9,9 @@
 //!   `compute_avoiding_velocity`, and our V-RVO planner.
 //! - `run/*`: 100 steps of the antipodal circle with 25 agents from the start, each with its own
 //!   trajectory: our world with ORCA and with V-RVO (kd-tree neighbours, continuous safety monitor
-//!   included), and a plain dodgy_2d loop (brute-force 20 nearest within 5 m, no monitor), as
-//!   `dodgy_2d.md` measured it. Per agent-step: divide by 2,500.
+//!   included), a plain dodgy_2d loop (brute-force 20 nearest within 5 m, no monitor), as
+//!   `dodgy_2d.md` measured it, and the same plain loop around our ORCA (`vrvo_orca_loop`: the
+//!   same work as dodgy_2d's loop, in f64). Per agent-step: divide by 2,500.
 //!
 //! Run: `cargo bench -p vrvo-benches --bench dodgy -- --quick`.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // benchmark set-up, not library code
@@ -189,6 +190,50 @@ fn dodgy_run(starts: &[(DVec2, DVec2)]) -> Vec<Vec2> {
     pos
 }
 
+/// The loop of [`dodgy_run`] around our ORCA (`compute_new_velocity`, f64): brute-force neighbours,
+/// new velocities for all, then `p += v dt`.
+fn orca_run(starts: &[(DVec2, DVec2)]) -> Vec<DVec2> {
+    let mut pos: Vec<DVec2> = starts.iter().map(|s| s.0).collect();
+    let goals: Vec<DVec2> = starts.iter().map(|s| s.1).collect();
+    let mut vel = vec![DVec2::ZERO; pos.len()];
+    let mut order: Vec<(f64, usize)> = Vec::with_capacity(pos.len());
+    let (mut lines, mut lp, none) = (Vec::new(), IncrementalLp::new(), ObstacleSet::new());
+    for _ in 0..100 {
+        let mut next = vel.clone();
+        for i in 0..pos.len() {
+            order.clear();
+            order.extend(
+                (0..pos.len())
+                    .filter(|&j| j != i)
+                    .map(|j| (pos[i].distance_squared(pos[j]), j))
+                    .filter(|&(d, _)| d < 25.0),
+            );
+            order.sort_by(|a, b| a.0.total_cmp(&b.0));
+            order.truncate(20);
+            let me = OrcaAgent {
+                position: pos[i],
+                velocity: vel[i],
+                radius: 0.25,
+                max_speed: 2.0,
+                pref_velocity: preferred_velocity(pos[i], goals[i], 2.0, 0.1),
+            };
+            let others = order.iter().map(|&(_, j)| AgentState {
+                position: pos[j],
+                velocity: vel[j],
+                radius: 0.25,
+            });
+            next[i] = compute_new_velocity(&me, others, &none, &[], &PARAMS, &mut lines, &mut lp)
+                .unwrap()
+                .velocity;
+        }
+        vel = next;
+        for (p, v) in pos.iter_mut().zip(&vel) {
+            *p += *v * 0.1;
+        }
+    }
+    pos
+}
+
 fn runs(c: &mut Criterion) {
     let s = circle();
     let mut group = c.benchmark_group("run");
@@ -214,6 +259,9 @@ fn runs(c: &mut Criterion) {
     let starts: Vec<(DVec2, DVec2)> = s.agents.iter().map(|a| (a.position, a.goal)).collect();
     group.bench_function(BenchmarkId::new("dodgy_2d", "circle25x100"), |b| {
         b.iter(|| dodgy_run(black_box(&starts)))
+    });
+    group.bench_function(BenchmarkId::new("vrvo_orca_loop", "circle25x100"), |b| {
+        b.iter(|| orca_run(black_box(&starts)))
     });
     group.finish();
 }
