@@ -1,7 +1,7 @@
 //! Whole simulation steps at scale, and the neighbour search behind them.
 //!
 //! - `step/{vrvo,orca}_{1,2}t/N`: one `World::step` of a crowd at constant density
-//!   ([`vrvo_benches::crowd`]) with N = 100, 1,000, 10,000 and 100,000 agents, on 1 and 2 threads.
+//!   ([`vrvo_sim::crowd`]) with N = 100, 1,000, 10,000 and 100,000 agents, on 1 and 2 threads.
 //!   Criterion reports the time per step; divide by N for the time per agent-step.
 //! - `neighbours/*/10000`: building an index over 10,000 crowd positions and finding each agent's
 //!   20 nearest within 5 m: the port of RVO2's kd-tree (what the world uses, for RVO2's order of
@@ -18,32 +18,12 @@ use criterion::{
 };
 use glam::DVec2;
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
-use vrvo_benches::crowd;
-use vrvo_scenario::{AgentSpec, PlannerKind};
-use vrvo_sim::{World, WorldConfig};
+use vrvo_scenario::PlannerKind;
+use vrvo_sim::{crowd, crowd_world, World};
 use vrvo_vo::{AgentKdTree, AgentNeighbors};
 
 fn world(n: usize, planner: PlannerKind, threads: usize) -> World {
-    let mut w = World::new(WorldConfig {
-        threads,
-        ..WorldConfig::default()
-    })
-    .unwrap();
-    let specs = crowd(n, 1)
-        .into_iter()
-        .map(|(position, goal)| AgentSpec {
-            position,
-            goal,
-            planner,
-            ..AgentSpec::default()
-        })
-        .collect();
-    w.add_agents(specs).unwrap();
-    // Past the start, so that agents move and meet.
-    for _ in 0..5 {
-        w.step().unwrap();
-    }
-    w
+    crowd_world(n, planner, threads).unwrap()
 }
 
 fn steps(c: &mut Criterion) {

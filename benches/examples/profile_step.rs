@@ -1,8 +1,7 @@
 //! Steps a crowd of N agents (for profiling): `cargo run --release -p vrvo-benches --example profile_step -- N STEPS [vrvo|orca]`.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
-use vrvo_benches::crowd;
 use vrvo_scenario::{AgentSpec, PlannerKind};
-use vrvo_sim::{World, WorldConfig};
+use vrvo_sim::{crowd, World, WorldConfig};
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let n: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(10_000);

@@ -93,29 +93,3 @@ pub fn planner_input(
         .collect();
     (agent, neighbours)
 }
-
-/// A crowd of `n` agents of radius 0.25 m at constant density (one per 1.5 m², on a jittered
-/// square lattice), each heading for a random goal at most 8 m away, deterministic for a seed.
-/// Local traffic in every direction, the same density at any `n`: the scaling benchmarks' scene.
-pub fn crowd(n: usize, seed: u64) -> Vec<(DVec2, DVec2)> {
-    let spacing = 1.5f64.sqrt();
-    let side = (n as f64).sqrt().ceil() as usize;
-    // A small deterministic generator (splitmix64), so the benches need no RNG crate.
-    let mut state = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut next = move || {
-        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    };
-    (0..n)
-        .map(|k| {
-            let base = DVec2::new((k % side) as f64, (k / side) as f64) * spacing;
-            let jitter = DVec2::new(next() - 0.5, next() - 0.5) * (spacing - 0.6);
-            let p = base + jitter;
-            let goal = p + DVec2::from_angle(next() * std::f64::consts::TAU) * (8.0 * next());
-            (p, goal)
-        })
-        .collect()
-}

@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use glam::DVec2;
 use vrvo_planner::{ConeSpeed, VRvo, VRvoConfig};
-use vrvo_scenario::{AgentSpec, DiCellKind, DynamicsKind, PlannerKind, Scenario, SpeedRuleKind};
+use vrvo_scenario::{DiCellKind, DynamicsKind, PlannerKind, Scenario, SpeedRuleKind};
 use vrvo_sim::{Metrics, World, WorldConfig};
 
 use crate::app::{create_dir, simulate, CliError, Simulated};
@@ -289,7 +289,7 @@ fn results_md(header: &str, experiments: &[Experiment]) -> String {
 
 /// Sections of `results.md` that other commands write (each names its command): the report
 /// keeps them as they are, after its own. Their runs take far longer than the report's.
-pub const KEPT_SECTIONS: [&str; 2] = ["## Safety", "## Deadlock resolution"];
+const KEPT_SECTIONS: [&str; 2] = ["## Safety", "## Deadlock resolution"];
 
 /// The [`KEPT_SECTIONS`] of `old`, each from its heading to the next `## ` heading, in the order
 /// they appear.
@@ -473,50 +473,37 @@ fn three_agents(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
 
 fn formation(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
     (ctx.log)("formation");
-    let mut base = ctx.scenario("paper/formation-16.toml")?;
-    ctx.max_steps(&mut base, 600)?;
     let mut rows = Vec::new();
     let mut figures = Vec::new();
-    for dynamics in DYNAMICS {
-        for deadlock in [false, true] {
-            let mut s = with(&base, PlannerKind::Vrvo, dynamics);
-            s.set_deadlock(deadlock);
-            let r = ctx.run(&s)?;
-            if dynamics == DynamicsKind::Single {
-                figures.push(ctx.figure(
-                    &r,
-                    &format!(
-                        "formation-16-vrvo-single-deadlock-{}",
-                        if deadlock { "on" } else { "off" }
-                    ),
-                )?);
+    // The reversed variant deadlocks with single integrators (see the scenario file's comment).
+    let variants: [(&str, &[DynamicsKind], &str); 2] = [
+        ("formation-16", &DYNAMICS, ""),
+        (
+            "formation-16-reversed",
+            &[DynamicsKind::Single],
+            " (reversed goals)",
+        ),
+    ];
+    for (file, dynamics_kinds, label) in variants {
+        let mut base = ctx.scenario(&format!("paper/{file}.toml"))?;
+        ctx.max_steps(&mut base, 600)?;
+        for &dynamics in dynamics_kinds {
+            for deadlock in [false, true] {
+                let mut s = with(&base, PlannerKind::Vrvo, dynamics);
+                s.set_deadlock(deadlock);
+                let r = ctx.run(&s)?;
+                let name = if deadlock { "on" } else { "off" };
+                if dynamics == DynamicsKind::Single {
+                    figures.push(ctx.figure(&r, &format!("{file}-vrvo-single-deadlock-{name}"))?);
+                }
+                let claim = if deadlock { ALL_ARRIVE } else { SOME_SHORT };
+                rows.push(Row::new(
+                    r.metrics,
+                    Some(claim),
+                    Some(format!("{name}{label}")),
+                ));
             }
-            let claim = if deadlock { ALL_ARRIVE } else { SOME_SHORT };
-            rows.push(Row::new(
-                r.metrics,
-                Some(claim),
-                Some(if deadlock { "on" } else { "off" }.into()),
-            ));
         }
-    }
-    // The variant that deadlocks with single integrators (see the scenario file's comment).
-    let mut reversed = ctx.scenario("paper/formation-16-reversed.toml")?;
-    ctx.max_steps(&mut reversed, 600)?;
-    for deadlock in [false, true] {
-        let mut s = reversed.clone();
-        s.set_deadlock(deadlock);
-        let r = ctx.run(&s)?;
-        let name = if deadlock { "on" } else { "off" };
-        figures.push(ctx.figure(
-            &r,
-            &format!("formation-16-reversed-vrvo-single-deadlock-{name}"),
-        )?);
-        let claim = if deadlock { ALL_ARRIVE } else { SOME_SHORT };
-        rows.push(Row::new(
-            r.metrics,
-            Some(claim),
-            Some(format!("{name} (reversed goals)")),
-        ));
     }
     Ok(Experiment {
         title: "Formation with deadlock resolution (paper Fig. formation)".into(),
@@ -767,52 +754,8 @@ fn scalability(ctx: &mut Ctx<'_>) -> Result<Vec<ScalingRow>, CliError> {
     Ok(rows)
 }
 
-/// `n` agents of radius 0.25 m at constant density (one per 1.5 m², on a jittered square lattice),
-/// each heading for a goal at most 8 m away, deterministic for a seed: the scaling crowd.
-pub fn crowd(n: usize, seed: u64) -> Vec<(DVec2, DVec2)> {
-    let spacing = 1.5f64.sqrt();
-    let side = (n as f64).sqrt().ceil() as usize;
-    // splitmix64
-    let mut state = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut next = move || {
-        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    };
-    (0..n)
-        .map(|k| {
-            let base = DVec2::new((k % side) as f64, (k / side) as f64) * spacing;
-            let p = base + DVec2::new(next() - 0.5, next() - 0.5) * (spacing - 0.6);
-            let goal = p + DVec2::from_angle(next() * std::f64::consts::TAU) * (8.0 * next());
-            (p, goal)
-        })
-        .collect()
-}
-
-/// A world of the scaling crowd, 5 steps in.
-pub fn crowd_world(n: usize, planner: PlannerKind, threads: usize) -> Result<World, CliError> {
-    let mut w = World::new(WorldConfig {
-        threads,
-        ..WorldConfig::default()
-    })?;
-    w.add_agents(
-        crowd(n, 1)
-            .into_iter()
-            .map(|(position, goal)| AgentSpec {
-                position,
-                goal,
-                planner,
-                ..AgentSpec::default()
-            })
-            .collect(),
-    )?;
-    for _ in 0..5 {
-        w.step()?;
-    }
-    Ok(w)
-}
+/// The scaling crowd and its world (defined in `vrvo-sim`, shared with the benches).
+pub use vrvo_sim::{crowd, crowd_world};
 
 struct CrowdRow {
     n: usize,

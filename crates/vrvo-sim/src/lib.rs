@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 mod agent;
+mod crowd;
 mod error;
 mod grid;
 mod metrics;
@@ -11,6 +12,7 @@ mod scenario;
 mod world;
 
 pub use agent::{make_planner, orca_config, vrvo_config};
+pub use crowd::{crowd, crowd_world};
 pub use error::SimError;
 pub use metrics::Metrics;
 pub use monitor::{
