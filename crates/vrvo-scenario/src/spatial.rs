@@ -20,10 +20,14 @@ pub(crate) struct PointGrid {
 }
 
 impl PointGrid {
-    /// An empty grid; `cell` must be positive (a non-positive or non-finite one is taken as 1 m,
-    /// which keeps the grid correct for queries up to 1 m only, so callers pass a real bound).
+    /// An empty grid; `cell` must be positive. An infinite one (a sum of huge radii that
+    /// overflowed) becomes `f64::MAX`, one cell for everything, which is still correct; a
+    /// non-positive or NaN one is taken as 1 m, correct for queries up to 1 m only, so callers
+    /// pass a real bound.
     pub(crate) fn new(cell: f64) -> Self {
-        let cell = if cell.is_finite() && cell > 0.0 {
+        let cell = if cell == f64::INFINITY {
+            f64::MAX
+        } else if cell > 0.0 {
             cell
         } else {
             1.0
@@ -111,6 +115,13 @@ mod tests {
         let discs = [(DVec2::ZERO, 0.25), (DVec2::new(0.5, 0.0), 0.25)];
         assert_eq!(first_overlap(&discs), None);
         let discs = [(DVec2::ZERO, 0.25), (DVec2::new(0.49, 0.0), 0.25)];
+        assert_eq!(first_overlap(&discs), Some((0, 1)));
+    }
+
+    #[test]
+    fn first_overlap_finds_discs_whose_radius_sum_overflows() {
+        // 2 × 1e308 is infinite: the grid must still put both centres in reach of each other.
+        let discs = [(DVec2::ZERO, 1.0), (DVec2::new(0.0, 10.5), 1e308)];
         assert_eq!(first_overlap(&discs), Some((0, 1)));
     }
 }

@@ -341,6 +341,18 @@ fn touching_starts_are_accepted_and_a_hair_closer_is_an_overlap() {
 }
 
 #[test]
+fn an_agent_of_huge_radius_overlaps_its_neighbour() {
+    // Twice 1e308 overflows; the overlap search must still see the pair.
+    let e = err(&format!(
+        "{HEAD}[[agents]]\nposition = [0, 0]\ngoal = [0, 0]\n[[agents]]\nposition = [0, 10.5]\ngoal = [0, 18]\nradius = 1e308\n"
+    ));
+    assert!(
+        e.contains("start of agent 1 at (0, 10.5) overlaps the start of agent 0"),
+        "{e}"
+    );
+}
+
+#[test]
 fn setters_change_every_agent_and_set_max_steps_refuses_zero() {
     let mut s = ok(&format!(
         "{HEAD}[[generators]]\nkind = \"circle\"\ncount = 4\ncircle_radius = 2\nplanner = \"bvc\"\n"
