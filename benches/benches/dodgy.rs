@@ -23,7 +23,7 @@ use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criteri
 use dodgy_2d::{Agent, AvoidanceOptions, Vec2};
 use glam::DVec2;
 use vrvo_benches::planner_input;
-use vrvo_planner::{preferred_velocity, Planner, StaticObstacles, VRvo, VRvoConfig};
+use vrvo_planner::{preferred_velocity, PlanReport, Planner, StaticObstacles, VRvo, VRvoConfig};
 use vrvo_scenario::{PlannerKind, Scenario};
 use vrvo_sim::World;
 use vrvo_vo::{
@@ -114,14 +114,16 @@ fn velocity(c: &mut Criterion) {
             .plan(&agent, &neighbours, &obstacles, &[], 0.1)
             .unwrap();
         assert_eq!(report.fallback, None);
+        let mut report = PlanReport::default();
         group.bench_function(BenchmarkId::new("vrvo_vrvo", k), |b| {
             b.iter(|| {
-                vrvo.plan(
+                vrvo.plan_into(
                     black_box(&agent),
                     black_box(&neighbours),
                     &obstacles,
                     &[],
                     0.1,
+                    &mut report,
                 )
                 .unwrap()
             })

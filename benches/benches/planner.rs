@@ -4,7 +4,8 @@
 //! that state (ORCA's velocities) the braking-segment cell is empty and V-RVO DI only brakes,
 //! which would time an early exit. V-RVO (single integrator; double
 //! integrator with braking-segment cells and with the paper's cells), ORCA (incremental LP and
-//! clarabel) and BVC, all in one run so that their ratios hold on a noisy machine.
+//! clarabel) and BVC, all in one run so that their ratios hold on a noisy machine. Each call is
+//! `Planner::plan_into` with one reused report, as the simulator calls it.
 //!
 //! Run: `cargo bench -p vrvo-benches --bench planner` (add `-- --quick` for a short run).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // benchmark set-up, not library code
@@ -14,8 +15,8 @@ use std::hint::black_box;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use vrvo_benches::planner_input;
 use vrvo_planner::{
-    Bvc, DiCell, DynamicsKind, Orca, OrcaConfig, OrcaSolverKind, Planner, StaticObstacles, VRvo,
-    VRvoConfig,
+    Bvc, DiCell, DynamicsKind, Orca, OrcaConfig, OrcaSolverKind, PlanReport, Planner,
+    StaticObstacles, VRvo, VRvoConfig,
 };
 
 fn planners() -> Vec<(&'static str, Box<dyn Planner>)> {
@@ -76,15 +77,17 @@ fn plan(c: &mut Criterion) {
                 .plan(&agent, &neighbours, &obstacles, &[], 0.1)
                 .unwrap();
             assert_eq!(report.fallback, None, "{name} with {k} neighbours");
+            let mut report = PlanReport::default();
             group.bench_with_input(BenchmarkId::new(name, k), &k, |b, _| {
                 b.iter(|| {
                     planner
-                        .plan(
+                        .plan_into(
                             black_box(&agent),
                             black_box(&neighbours),
                             &obstacles,
                             &[],
                             0.1,
+                            &mut report,
                         )
                         .unwrap()
                 })

@@ -97,7 +97,10 @@ pub struct Constraint {
 pub type Constraints = SmallVec<[Constraint; 32]>;
 
 /// A cell: the convex polygon an agent's centre must stay in, with the half-planes that cut it.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// The default is the empty cell (no vertices, no constraints), a buffer for [`bvc_into`] and
+/// its siblings.
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct Cell {
     /// The polygon (m), counter-clockwise; always contains the agent's position.
     pub polygon: ConvexPolygon,
@@ -131,41 +134,43 @@ impl Cell {
     }
 }
 
-/// Collects the half-planes of a cell and clips the box by them.
-struct Builder {
+/// Collects the half-planes of a cell and clips the box by them, in a cell it borrows.
+struct Builder<'a> {
     position: DVec2,
-    polygon: ConvexPolygon,
-    constraints: Constraints,
+    cell: &'a mut Cell,
 }
 
-impl Builder {
-    fn new(position: DVec2, radius: f64, bounds: &Bounds) -> Result<Self, GeometryError> {
+impl<'a> Builder<'a> {
+    /// Resets `cell` to the bounding box of the agent at `position`.
+    fn start(
+        cell: &'a mut Cell,
+        position: DVec2,
+        radius: f64,
+        bounds: &Bounds,
+    ) -> Result<Self, GeometryError> {
         let b = bounds.clip_box(position, radius)?;
-        let mut constraints = Constraints::new();
+        cell.constraints.clear();
         for (n, c) in [
             (DVec2::X, b.max().x),
             (-DVec2::X, -b.min().x),
             (DVec2::Y, b.max().y),
             (-DVec2::Y, -b.min().y),
         ] {
-            constraints.push(Constraint {
+            cell.constraints.push(Constraint {
                 plane: HalfPlane::from_unit(n, c),
                 source: ConstraintSource::Bounds,
             });
         }
-        Ok(Self {
-            position,
-            polygon: ConvexPolygon::from_aabb(&b),
-            constraints,
-        })
+        cell.polygon.set_aabb(&b);
+        Ok(Self { position, cell })
     }
 
     /// Adds the half-plane with unit normal `n` whose boundary is `slack` metres beyond `from`
     /// along `n`. A negative slack (contact within [`EPSILON`]) counts as zero.
     fn push(&mut self, n: DVec2, from: DVec2, slack: f64, source: ConstraintSource) {
         let plane = HalfPlane::from_unit(n, n.dot(from) + slack.max(0.0));
-        self.polygon.clip(&plane);
-        self.constraints.push(Constraint { plane, source });
+        self.cell.polygon.clip(&plane);
+        self.cell.constraints.push(Constraint { plane, source });
     }
 
     /// Adds the separating half-plane of two discs: normal from `from` towards `to`, the boundary
@@ -189,25 +194,22 @@ impl Builder {
         Ok(())
     }
 
-    /// The cell; every half-plane contains the agent's position, so the polygon does too unless
-    /// rounding or overflow broke the construction (input far beyond the scales of a robot).
-    fn finish(self) -> Result<Cell, GeometryError> {
-        if !self.polygon.contains(self.position, 1e-7) {
+    /// Checks the cell: every half-plane contains the agent's position, so the polygon does too
+    /// unless rounding or overflow broke the construction (input far beyond the scales of a robot).
+    fn finish(self) -> Result<(), GeometryError> {
+        if !self.cell.polygon.contains(self.position, 1e-7) {
             return Err(GeometryError::AgentOutsideCell {
                 position: self.position.to_array(),
             });
         }
-        Ok(Cell {
-            polygon: self.polygon,
-            constraints: self.constraints,
-        })
+        Ok(())
     }
 }
 
 /// Adds one half-plane per static obstacle: through the obstacle's point closest to the agent,
 /// shifted by the agent's radius (the obstacle does not move, so the agent gets the whole gap).
 fn push_static(
-    b: &mut Builder,
+    b: &mut Builder<'_>,
     agent: &Disc,
     obstacles: &[StaticObstacle],
 ) -> Result<(), GeometryError> {
@@ -232,7 +234,7 @@ fn push_static(
 }
 
 fn push_neighbours(
-    b: &mut Builder,
+    b: &mut Builder<'_>,
     agent: &Disc,
     neighbours: &[Disc],
 ) -> Result<(), GeometryError> {
@@ -281,8 +283,22 @@ pub fn bvc(
     obstacles: &[StaticObstacle],
     bounds: &Bounds,
 ) -> Result<Cell, GeometryError> {
+    let mut cell = Cell::default();
+    bvc_into(agent, neighbours, obstacles, bounds, &mut cell)?;
+    Ok(cell)
+}
+
+/// [`bvc`], written into `out`: a caller that keeps one [`Cell`] and rebuilds it each step copies
+/// no cell (its inline buffers are a few kilobytes). On an error `out` holds no valid cell.
+pub fn bvc_into(
+    agent: &Disc,
+    neighbours: &[Disc],
+    obstacles: &[StaticObstacle],
+    bounds: &Bounds,
+    out: &mut Cell,
+) -> Result<(), GeometryError> {
     agent.validate(|| "agent".into())?;
-    let mut b = Builder::new(agent.center, agent.radius, bounds)?;
+    let mut b = Builder::start(out, agent.center, agent.radius, bounds)?;
     push_neighbours(&mut b, agent, neighbours)?;
     push_static(&mut b, agent, obstacles)?;
     b.finish()
@@ -307,8 +323,22 @@ pub fn babvc(
     moving: &[MovingDisc],
     bounds: &Bounds,
 ) -> Result<Cell, GeometryError> {
+    let mut cell = Cell::default();
+    babvc_into(agent, neighbours, obstacles, moving, bounds, &mut cell)?;
+    Ok(cell)
+}
+
+/// [`babvc`], written into `out` (see [`bvc_into`]). On an error `out` holds no valid cell.
+pub fn babvc_into(
+    agent: &Disc,
+    neighbours: &[Disc],
+    obstacles: &[StaticObstacle],
+    moving: &[MovingDisc],
+    bounds: &Bounds,
+    out: &mut Cell,
+) -> Result<(), GeometryError> {
     agent.validate(|| "agent".into())?;
-    let mut b = Builder::new(agent.center, agent.radius, bounds)?;
+    let mut b = Builder::start(out, agent.center, agent.radius, bounds)?;
     push_neighbours(&mut b, agent, neighbours)?;
     push_static(&mut b, agent, obstacles)?;
     for (k, o) in moving.iter().enumerate() {
@@ -363,6 +393,29 @@ pub fn braking_cell(
     obstacle_horizon: f64,
     bounds: &Bounds,
 ) -> Result<Cell, GeometryError> {
+    let mut cell = Cell::default();
+    braking_cell_into(
+        agent,
+        neighbours,
+        obstacles,
+        moving,
+        obstacle_horizon,
+        bounds,
+        &mut cell,
+    )?;
+    Ok(cell)
+}
+
+/// [`braking_cell`], written into `out` (see [`bvc_into`]). On an error `out` holds no valid cell.
+pub fn braking_cell_into(
+    agent: &MovingDisc,
+    neighbours: &[MovingDisc],
+    obstacles: &[StaticObstacle],
+    moving: &[MovingDisc],
+    obstacle_horizon: f64,
+    bounds: &Bounds,
+    out: &mut Cell,
+) -> Result<(), GeometryError> {
     agent.validate(|| "agent".into())?;
     if !(obstacle_horizon.is_finite() && obstacle_horizon >= 0.0) {
         return Err(GeometryError::NonFinite {
@@ -372,7 +425,7 @@ pub fn braking_cell(
         });
     }
     let (pi, si) = (agent.center, agent.stopping_point());
-    let mut b = Builder::new(pi, agent.radius, bounds)?;
+    let mut b = Builder::start(out, pi, agent.radius, bounds)?;
     for (k, nb) in neighbours.iter().enumerate() {
         nb.validate(|| format!("neighbour {k}"))?;
         let (ci, cj) = closest_points_segments(pi, si, nb.center, nb.stopping_point());

@@ -18,9 +18,22 @@ pub type Vertices = SmallVec<[DVec2; INLINE_VERTICES]>;
 /// clipping produces those when neighbours press an agent from opposite sides. Every query treats a
 /// degenerate polygon as the point set it is (see [`ConvexPolygon::is_degenerate`]), never as the
 /// whole plane.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, PartialEq, Default)]
 pub struct ConvexPolygon {
     vertices: Vertices,
+}
+
+impl Clone for ConvexPolygon {
+    fn clone(&self) -> Self {
+        Self {
+            vertices: self.vertices.clone(),
+        }
+    }
+
+    /// Copies only the vertices, into the buffer already there.
+    fn clone_from(&mut self, source: &Self) {
+        self.vertices.clone_from(&source.vertices);
+    }
 }
 
 /// One boundary edge of a polygon, from `start` to `end` (counter-clockwise).
@@ -75,10 +88,22 @@ impl ConvexPolygon {
 
     /// The rectangle of a box, counter-clockwise from its lower-left corner.
     pub fn from_aabb(b: &Aabb) -> Self {
+        let mut p = Self::default();
+        p.set_aabb(b);
+        p
+    }
+
+    /// Makes this polygon the rectangle of `b`, in place.
+    pub(crate) fn set_aabb(&mut self, b: &Aabb) {
         let (lo, hi) = (b.min(), b.max());
-        let mut vertices = Vertices::new();
-        vertices.extend([lo, DVec2::new(hi.x, lo.y), hi, DVec2::new(lo.x, hi.y)]);
-        Self { vertices }
+        self.vertices.clear();
+        self.vertices
+            .extend([lo, DVec2::new(hi.x, lo.y), hi, DVec2::new(lo.x, hi.y)]);
+    }
+
+    /// Removes every vertex, keeping the buffer.
+    pub fn clear(&mut self) {
+        self.vertices.clear();
     }
 
     /// A polygon from vertices that must already be convex and counter-clockwise.

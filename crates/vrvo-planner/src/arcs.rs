@@ -163,7 +163,11 @@ pub const ANGLE_TIE: f64 = 1e-6;
 /// the point is to the left of the goal direction. The preference is the tie-break that makes
 /// mirror-symmetric scenes (the antipodal circle) pass on the right instead of stalling.
 pub fn angular_cost(d: DVec2, goal_dir: DVec2, right_preference: f64) -> f64 {
-    let angle = goal_dir.angle_to(d);
+    cost_of_angle(goal_dir.angle_to(d), right_preference)
+}
+
+/// [`angular_cost`] of a signed angle from the goal direction (rad, positive to the left).
+fn cost_of_angle(angle: f64, right_preference: f64) -> f64 {
     angle.abs() + if angle > 0.0 { right_preference } else { 0.0 }
 }
 
@@ -199,8 +203,8 @@ pub fn select_p_rvo(
         if dist < MIN_TARGET_DISTANCE {
             continue;
         }
-        let cost = angular_cost(d, goal_dir, right_preference);
         let angle = goal_dir.angle_to(d);
+        let cost = cost_of_angle(angle, right_preference);
         let better = match best {
             None => true,
             Some((c, a, far, _)) => {

@@ -1,7 +1,7 @@
 //! The pure buffered-Voronoi-cell controller of Zhou et al. (2017), as an ablation.
 
 use vrvo_dynamics::{plan_with_rollout, KinematicState, Limits};
-use vrvo_geometry::{bvc, Disc, StaticObstacle};
+use vrvo_geometry::{bvc_into, Cell, Disc, StaticObstacle};
 
 use crate::types::{check_dt, check_others};
 use crate::{
@@ -21,6 +21,8 @@ pub struct Bvc {
     config: VRvoConfig,
     discs: Vec<Disc>,
     near_obstacles: Vec<StaticObstacle>,
+    /// The cell of the current call, rebuilt in place.
+    cell: Cell,
 }
 
 impl Bvc {
@@ -31,23 +33,25 @@ impl Bvc {
             config,
             discs: Vec::new(),
             near_obstacles: Vec::new(),
+            cell: Cell::default(),
         })
     }
 }
 
 impl Planner for Bvc {
-    fn plan(
+    fn plan_into(
         &mut self,
         agent: &AgentState,
         neighbours: &[Neighbour],
         obstacles: &StaticObstacles,
         moving: &[MovingObstacle],
         dt: f64,
-    ) -> Result<(Command, PlanReport), PlanError> {
+        report: &mut PlanReport,
+    ) -> Result<Command, PlanError> {
+        report.reset();
         agent.validate()?;
         check_dt(dt)?;
         check_others(neighbours, moving)?;
-        let mut report = PlanReport::default();
         self.discs.clear();
         self.discs.extend(
             neighbours
@@ -65,20 +69,25 @@ impl Planner for Bvc {
                 .cloned(),
         );
         let me = Disc::new(agent.position, agent.radius);
-        let cell = match bvc(&me, &self.discs, &self.near_obstacles, &self.config.bounds) {
-            Ok(c) if !c.polygon.is_degenerate() => c,
-            Ok(c) => {
-                report.cell = c.polygon;
-                report.fallback = Some(Fallback::DegenerateCell);
-                return Ok((Command::Brake, report));
-            }
-            Err(e) => {
-                report.fallback = Some(Fallback::NoCell(e));
-                return Ok((Command::Brake, report));
-            }
-        };
+        let cell = &mut self.cell;
+        if let Err(e) = bvc_into(
+            &me,
+            &self.discs,
+            &self.near_obstacles,
+            &self.config.bounds,
+            cell,
+        ) {
+            report.fallback = Some(Fallback::NoCell(e));
+            return Ok(Command::Brake);
+        }
+        let cell = &*cell;
+        report.cell.clone_from(&cell.polygon);
+        if cell.polygon.is_degenerate() {
+            report.fallback = Some(Fallback::DegenerateCell);
+            return Ok(Command::Brake);
+        }
         let Some(target) = cell.polygon.closest_point(agent.goal) else {
-            return Ok((Command::Brake, report));
+            return Ok(Command::Brake);
         };
         report.target = Some(target);
         report.goal_in_cell = target == agent.goal;
@@ -105,7 +114,7 @@ impl Planner for Bvc {
                     &limits,
                     self.config.braking_horizon,
                     dt,
-                    &cell,
+                    cell,
                     0.0,
                 ) {
                     Some(plan) => {
@@ -119,7 +128,6 @@ impl Planner for Bvc {
                 }
             }
         };
-        report.cell = cell.polygon;
-        Ok((command, report))
+        Ok(command)
     }
 }

@@ -47,8 +47,25 @@ pub const MIN_POSITIVE: f64 = 1.0 / MAX_MAGNITUDE;
 /// Errors are for invalid input (NaN, non-positive radius, ...). Situations of a valid run in which
 /// the main rule cannot be used (overlaps, a blocked boundary) return a safe command (stop or
 /// brake) with [`PlanReport::fallback`] set.
+///
+/// Implement [`Planner::plan_into`]; [`Planner::plan`] comes with it. A caller that plans every
+/// step keeps one [`PlanReport`] per agent and calls `plan_into`, which overwrites it in place: a
+/// report holds the cell and the free arcs inline (about 1.5 kB), and `plan` moves a new one out
+/// on every call.
 pub trait Planner: Send {
-    /// Plans one step.
+    /// Plans one step and writes how into `report`, which is [reset](PlanReport::reset) first.
+    /// On an error `report` holds nothing meaningful.
+    fn plan_into(
+        &mut self,
+        agent: &AgentState,
+        neighbours: &[Neighbour],
+        static_obstacles: &StaticObstacles,
+        moving_obstacles: &[MovingObstacle],
+        dt: f64,
+        report: &mut PlanReport,
+    ) -> Result<Command, PlanError>;
+
+    /// Plans one step: [`Planner::plan_into`] with a new report, returned beside the command.
     fn plan(
         &mut self,
         agent: &AgentState,
@@ -56,5 +73,16 @@ pub trait Planner: Send {
         static_obstacles: &StaticObstacles,
         moving_obstacles: &[MovingObstacle],
         dt: f64,
-    ) -> Result<(Command, PlanReport), PlanError>;
+    ) -> Result<(Command, PlanReport), PlanError> {
+        let mut report = PlanReport::default();
+        let command = self.plan_into(
+            agent,
+            neighbours,
+            static_obstacles,
+            moving_obstacles,
+            dt,
+            &mut report,
+        )?;
+        Ok((command, report))
+    }
 }

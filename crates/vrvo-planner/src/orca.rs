@@ -107,14 +107,16 @@ pub fn preferred_velocity(position: DVec2, goal: DVec2, max_speed: f64, dt: f64)
 }
 
 impl Planner for Orca {
-    fn plan(
+    fn plan_into(
         &mut self,
         agent: &AgentState,
         neighbours: &[Neighbour],
         obstacles: &StaticObstacles,
         moving: &[MovingObstacle],
         dt: f64,
-    ) -> Result<(Command, PlanReport), PlanError> {
+        report: &mut PlanReport,
+    ) -> Result<Command, PlanError> {
+        report.reset();
         agent.validate()?;
         check_dt(dt)?;
         check_others(neighbours, moving)?;
@@ -155,19 +157,15 @@ impl Planner for Orca {
             &mut self.lines,
             solver,
         )?;
-        let mut report = PlanReport {
-            target: Some(agent.position + solution.velocity * dt),
-            ..PlanReport::default()
-        };
+        report.target = Some(agent.position + solution.velocity * dt);
         if !solution.feasible {
             report.fallback = Some(Fallback::OrcaInfeasible);
         }
-        let command = match self.config.dynamics {
+        Ok(match self.config.dynamics {
             DynamicsKind::Single => Command::Velocity(solution.velocity),
             DynamicsKind::Double => Command::Acceleration(
                 ((solution.velocity - agent.velocity) / dt).clamp_length_max(agent.max_accel),
             ),
-        };
-        Ok((command, report))
+        })
     }
 }

@@ -244,6 +244,28 @@ pub struct PlanReport {
     pub fallback: Option<Fallback>,
 }
 
+impl PlanReport {
+    /// Empties the report for the next plan, keeping its buffers: the state of
+    /// `PlanReport::default()`.
+    pub fn reset(&mut self) {
+        let PlanReport {
+            cell,
+            p_goal,
+            p_rvo,
+            p_int,
+            target,
+            goal_in_cell,
+            free_arcs,
+            fallback,
+        } = self;
+        cell.clear();
+        free_arcs.clear();
+        (*p_goal, *p_rvo, *p_int, *target) = (None, None, None, None);
+        *goal_in_cell = false;
+        *fallback = None;
+    }
+}
+
 /// Bad input to a planner. Situations that arise in a valid run (overlaps, blocked cells) are not
 /// errors: they are [`Fallback`]s with a safe command.
 #[derive(Debug, Clone, PartialEq, Error)]

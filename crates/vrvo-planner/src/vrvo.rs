@@ -3,7 +3,7 @@
 use glam::DVec2;
 use vrvo_dynamics::{plan_with_rollout, step_then_brake_stays_in, KinematicState, Limits};
 use vrvo_geometry::{
-    babvc, braking_cell, bvc, Cell, Disc, GeometryError, MovingDisc, StaticObstacle,
+    babvc_into, braking_cell_into, bvc_into, Cell, Disc, GeometryError, MovingDisc, StaticObstacle,
 };
 use vrvo_vo::{IntervalBuf, RvoCone, SpeedRule};
 
@@ -48,6 +48,8 @@ pub struct VRvo {
     blocked: IntervalBuf,
     scratch: IntervalBuf,
     buf: IntervalBuf,
+    /// The cell of the current call, rebuilt in place.
+    cell: Cell,
 }
 
 impl VRvo {
@@ -64,6 +66,7 @@ impl VRvo {
             blocked: IntervalBuf::new(),
             scratch: IntervalBuf::new(),
             buf: IntervalBuf::new(),
+            cell: Cell::default(),
         })
     }
 
@@ -79,7 +82,7 @@ impl VRvo {
         obstacles: &StaticObstacles,
         moving: &[MovingObstacle],
         dt: f64,
-    ) -> Result<Cell, GeometryError> {
+    ) -> Result<(), GeometryError> {
         let range = self.config.obstacle_range;
         self.near_obstacles.clear();
         self.near_obstacles.extend(
@@ -104,13 +107,14 @@ impl VRvo {
             let speed = (agent.velocity.length() + agent.max_accel * dt)
                 .min(agent.max_speed.max(agent.velocity.length()));
             let horizon = dt + speed / agent.max_accel;
-            return braking_cell(
+            return braking_cell_into(
                 &agent.moving_disc(),
                 &self.movers,
                 &self.near_obstacles,
                 &self.obstacle_movers,
                 horizon,
                 bounds,
+                &mut self.cell,
             );
         }
         self.discs.clear();
@@ -118,28 +122,35 @@ impl VRvo {
             .extend(neighbours.iter().map(|n| Disc::new(n.position, n.radius)));
         let me = Disc::new(agent.position, agent.radius);
         if moving.is_empty() {
-            bvc(&me, &self.discs, &self.near_obstacles, bounds)
+            bvc_into(
+                &me,
+                &self.discs,
+                &self.near_obstacles,
+                bounds,
+                &mut self.cell,
+            )
         } else {
-            babvc(
+            babvc_into(
                 &me,
                 &self.discs,
                 &self.near_obstacles,
                 &self.obstacle_movers,
                 bounds,
+                &mut self.cell,
             )
         }
     }
 
-    /// Step 2: the point to head for, or `None` to stop.
+    /// Step 2: the point to head for in the cell just built, or `None` to stop.
     fn target(
         &mut self,
         agent: &AgentState,
-        cell: &Cell,
         neighbours: &[Neighbour],
         moving: &[MovingObstacle],
         rule: &SpeedRule,
         report: &mut PlanReport,
     ) -> Result<Option<DVec2>, PlanError> {
+        let cell = &self.cell;
         if cell.contains(agent.goal, 0.0) {
             report.goal_in_cell = true;
             return Ok(Some(agent.goal));
@@ -279,44 +290,42 @@ fn single_integrator_velocity(
 }
 
 impl Planner for VRvo {
-    fn plan(
+    fn plan_into(
         &mut self,
         agent: &AgentState,
         neighbours: &[Neighbour],
         obstacles: &StaticObstacles,
         moving: &[MovingObstacle],
         dt: f64,
-    ) -> Result<(Command, PlanReport), PlanError> {
+        report: &mut PlanReport,
+    ) -> Result<Command, PlanError> {
+        report.reset();
         agent.validate()?;
         check_dt(dt)?;
         check_others(neighbours, moving)?;
         let rule = self.config.speed_rule.rule(agent.max_speed, dt)?;
-        let mut report = PlanReport::default();
-        let cell = match self.cell(agent, neighbours, obstacles, moving, dt) {
-            Ok(cell) => cell,
-            Err(e) => {
-                report.fallback = Some(Fallback::NoCell(e));
-                return Ok((Command::Brake, report));
-            }
-        };
-        if cell.polygon.is_degenerate() {
-            report.fallback = Some(Fallback::DegenerateCell);
-            report.cell = cell.polygon;
-            return Ok((Command::Brake, report));
+        if let Err(e) = self.cell(agent, neighbours, obstacles, moving, dt) {
+            report.fallback = Some(Fallback::NoCell(e));
+            return Ok(Command::Brake);
         }
-        let target = self.target(agent, &cell, neighbours, moving, &rule, &mut report)?;
+        report.cell.clone_from(&self.cell.polygon);
+        if self.cell.polygon.is_degenerate() {
+            report.fallback = Some(Fallback::DegenerateCell);
+            return Ok(Command::Brake);
+        }
+        let target = self.target(agent, neighbours, moving, &rule, report)?;
         report.target = target;
-        let command = match (target, self.config.dynamics) {
+        Ok(match (target, self.config.dynamics) {
             (None, _) => Command::Brake,
             (Some(q), DynamicsKind::Single) => Command::Velocity(single_integrator_velocity(
                 agent.position,
                 q,
                 &rule,
-                &cell,
+                &self.cell,
                 dt,
             )),
             (Some(q), DynamicsKind::Double) => {
-                match self.double_integrator_accel(agent, &cell, q, dt, &mut report) {
+                match self.double_integrator_accel(agent, &self.cell, q, dt, report) {
                     Some(u) => Command::Acceleration(u),
                     None => {
                         report.fallback.get_or_insert(Fallback::NoSafePlan);
@@ -324,8 +333,6 @@ impl Planner for VRvo {
                     }
                 }
             }
-        };
-        report.cell = cell.polygon;
-        Ok((command, report))
+        })
     }
 }

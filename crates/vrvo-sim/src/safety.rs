@@ -554,20 +554,19 @@ mod tests {
     struct Cheat;
 
     impl Planner for Cheat {
-        fn plan(
+        fn plan_into(
             &mut self,
             agent: &AgentState,
             _: &[Neighbour],
             _: &StaticObstacles,
             _: &[MovingObstacle],
             _: f64,
-        ) -> Result<(Command, PlanReport), PlanError> {
+            report: &mut PlanReport,
+        ) -> Result<Command, PlanError> {
             let box_ = vrvo_geometry::Aabb::around(agent.position, 0.01)?;
-            let report = PlanReport {
-                cell: vrvo_geometry::ConvexPolygon::from_aabb(&box_),
-                ..PlanReport::default()
-            };
-            Ok((Command::Velocity(DVec2::new(1.0, 0.0)), report))
+            report.reset();
+            report.cell = vrvo_geometry::ConvexPolygon::from_aabb(&box_);
+            Ok(Command::Velocity(DVec2::new(1.0, 0.0)))
         }
     }
 

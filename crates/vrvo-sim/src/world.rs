@@ -1027,14 +1027,19 @@ fn plan_agent(i: usize, a: &mut Agent, f: &Frame<'_>) {
         goal: a.spec.goal,
     };
     let start = Instant::now();
-    let result = planner.plan(&state, &a.neighbours, f.obstacles, &a.moving, f.dt);
+    let result = planner.plan_into(
+        &state,
+        &a.neighbours,
+        f.obstacles,
+        &a.moving,
+        f.dt,
+        &mut a.report,
+    );
     a.plan_ns = start.elapsed().as_nanos() as u64;
     match result {
-        Ok((command, report)) => {
-            a.command = command;
-            a.report = report;
-        }
+        Ok(command) => a.command = command,
         Err(source) => {
+            a.report.reset();
             a.command = Command::Brake;
             a.error = Some(SimError::Plan {
                 agent: a.id.0,

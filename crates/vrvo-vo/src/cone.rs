@@ -133,6 +133,8 @@ enum Shape {
         center: DVec2,
         /// `R / tau` (m/s).
         radius: f64,
+        /// `(|p| - R) / tau` (m/s): how far along the axis the cone starts.
+        near: f64,
     },
     /// `|p| <= R`: the discs already overlap. Blocked: `p·w > 0` (open half-plane).
     Overlapping {
@@ -234,6 +236,7 @@ impl RvoCone {
                 chord: (dist_sq - r_sq) / (tau * dist),
                 center: rel_pos / tau,
                 radius: combined_radius / tau,
+                near: (dist - combined_radius) / tau,
             }
         };
         Ok(Self {
@@ -282,6 +285,7 @@ impl RvoCone {
                 chord,
                 center,
                 radius,
+                ..
             } => {
                 left_normal.dot(w) <= 0.0
                     && right_normal.dot(w) <= 0.0
@@ -476,10 +480,9 @@ impl RvoCone {
         angles.push(0.0);
         angles.push(4.0);
         let s = self.scale * speed;
-        if let Shape::Truncated { axis, .. } = self.shape {
+        if let Shape::Truncated { axis, near, .. } = self.shape {
             // The cone starts (|p| - R)/tau along its axis; a circle that does not reach that far
             // along the axis blocks nothing.
-            let near = (self.rel_pos.length() - self.combined_radius) / self.tau;
             if s - axis.dot(self.offset) < near {
                 return Ok(());
             }
@@ -525,6 +528,7 @@ impl RvoCone {
                     chord,
                     center,
                     radius,
+                    ..
                 } => {
                     let margin = 1e-6 * (chord + radius + s);
                     for n in [left_normal, right_normal] {
@@ -593,6 +597,7 @@ impl RvoCone {
                 chord,
                 center,
                 radius,
+                ..
             } => {
                 line(left_normal, 0.0);
                 line(right_normal, 0.0);
@@ -665,6 +670,7 @@ impl RvoCone {
                 chord,
                 center,
                 radius,
+                ..
             } => {
                 // n·(s u - offset) = h  =>  n·u = (h + n·offset) / s
                 for (n, h) in [(left_normal, 0.0), (right_normal, 0.0), (axis, chord)] {

@@ -134,6 +134,9 @@ struct Node {
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct AgentKdTree {
     order: Vec<usize>,
+    /// `positions[order[k]]` for every `k`: a leaf's agents are contiguous here, so a query reads
+    /// them in sequence rather than at random.
+    ordered: Vec<DVec2>,
     nodes: Vec<Node>,
 }
 
@@ -168,6 +171,9 @@ impl AgentKdTree {
                 }
             }
         }
+        self.ordered.clear();
+        self.ordered
+            .extend(self.order.iter().map(|&agent| positions[agent]));
     }
 
     /// Fills node `node` over `order[begin..end]`, partitions it as RVO2 does, and returns the
@@ -259,13 +265,10 @@ impl AgentKdTree {
             };
             let nd = &self.nodes[node];
             if nd.end - nd.begin <= MAX_LEAF_SIZE {
-                for &agent in &self.order[nd.begin..nd.end] {
+                let leaf = nd.begin..nd.end;
+                for (&agent, &q) in self.order[leaf.clone()].iter().zip(&self.ordered[leaf]) {
                     if agent != me {
-                        out.insert(
-                            (p - positions[agent]).length_squared(),
-                            agent,
-                            &mut range_sq,
-                        );
+                        out.insert((p - q).length_squared(), agent, &mut range_sq);
                     }
                 }
                 continue;
