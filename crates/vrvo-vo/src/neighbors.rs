@@ -47,10 +47,15 @@ impl AgentNeighbors {
     /// `dist_sq < *range_sq` (strict), inserted after every neighbour at a distance `<= dist_sq`
     /// (so ties keep insertion order), and once the list is full `*range_sq` shrinks to the squared
     /// distance of the farthest kept. The caller skips the agent itself.
+    #[inline]
     pub fn insert(&mut self, dist_sq: f64, index: usize, range_sq: &mut f64) {
-        if self.max_neighbors == 0 || dist_sq >= *range_sq || dist_sq.is_nan() {
-            return;
+        // Most candidates of a query are out of range: that test is inlined, the insertion not.
+        if dist_sq < *range_sq && self.max_neighbors != 0 {
+            self.insert_in_range(dist_sq, index, range_sq);
         }
+    }
+
+    fn insert_in_range(&mut self, dist_sq: f64, index: usize, range_sq: &mut f64) {
         if self.list.len() < self.max_neighbors {
             self.list.push((dist_sq, index));
         }
