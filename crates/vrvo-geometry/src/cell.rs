@@ -493,6 +493,51 @@ mod tests {
     }
 
     #[test]
+    fn a_cell_rebuilt_in_place_equals_a_new_one() {
+        // One buffer through a big cell, a small one, a failed build and a braking cell.
+        let mut out = Cell::default();
+        let ring: Vec<Disc> = (0..12)
+            .map(|k| {
+                let u = DVec2::from_angle(k as f64 * 0.5);
+                Disc::new(u * (1.0 + 0.1 * k as f64), R)
+            })
+            .collect();
+        bvc_into(&disc(0.0, 0.0), &[], &[], &LOCAL, &mut out).unwrap();
+        assert_eq!(out, bvc(&disc(0.0, 0.0), &[], &[], &LOCAL).unwrap());
+        bvc_into(&disc(0.0, 0.0), &ring, &[], &LOCAL, &mut out).unwrap();
+        assert_eq!(out, bvc(&disc(0.0, 0.0), &ring, &[], &LOCAL).unwrap());
+        assert!(bvc_into(&disc(0.0, 0.0), &[disc(0.1, 0.0)], &[], &LOCAL, &mut out).is_err());
+        let movers: Vec<MovingDisc> = ring
+            .iter()
+            .map(|d| MovingDisc {
+                center: d.center,
+                velocity: DVec2::new(0.1, 0.0),
+                radius: d.radius,
+                max_accel: 1.0,
+            })
+            .collect();
+        let me = still(0.0, 0.0);
+        braking_cell_into(&me, &movers, &[], &[], 0.5, &LOCAL, &mut out).unwrap();
+        assert_eq!(
+            out,
+            braking_cell(&me, &movers, &[], &[], 0.5, &LOCAL).unwrap()
+        );
+        babvc_into(
+            &disc(0.0, 0.0),
+            &ring[..3],
+            &[],
+            &movers[3..5],
+            &LOCAL,
+            &mut out,
+        )
+        .unwrap();
+        assert_eq!(
+            out,
+            babvc(&disc(0.0, 0.0), &ring[..3], &[], &movers[3..5], &LOCAL).unwrap()
+        );
+    }
+
+    #[test]
     fn no_neighbours_gives_the_bounding_box() {
         let cell = bvc(&disc(1.0, 1.0), &[], &[], &LOCAL).unwrap();
         assert!((cell.polygon.area() - 100.0).abs() < 1e-9);

@@ -16,8 +16,8 @@ use crate::{
 };
 
 /// The V-RVO planner (Algorithm 1), for one agent. Keep one per agent and call
-/// [`Planner::plan`] every step: it reuses its buffers, so planning does not allocate in the
-/// steady state.
+/// [`Planner::plan_into`] (or [`Planner::plan`]) every step: it reuses its buffers, so planning
+/// does not allocate in the steady state.
 ///
 /// One call:
 /// 1. **Cell.** Single integrator: the BVC ([`vrvo_geometry::bvc`]), or the baBVC

@@ -8,8 +8,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use vrvo_geometry::DVec2;
 use vrvo_planner::{
-    AgentState, DynamicsKind, Neighbour, Orca, OrcaConfig, Planner, StaticObstacles, VRvo,
-    VRvoConfig,
+    AgentState, DynamicsKind, Neighbour, Orca, OrcaConfig, PlanReport, Planner, StaticObstacles,
+    VRvo, VRvoConfig,
 };
 
 struct Counting;
@@ -71,12 +71,17 @@ fn allocations_of(planner: &mut dyn Planner) -> usize {
         DVec2::new(3.0, 1.0),
     ]])
     .unwrap();
-    let pass = |planner: &mut dyn Planner| {
+    // Both ways of calling: a new report each time, and one report reused (the simulator's).
+    let mut kept = PlanReport::default();
+    let mut pass = |planner: &mut dyn Planner| {
         for k in 0..100 {
             let mut a = agent;
             a.velocity = DVec2::from_angle(k as f64 * 0.1) * 1.2;
             let (_, report) = planner.plan(&a, &nbs, &obstacles, &[], 0.1).unwrap();
             std::hint::black_box(report);
+            planner
+                .plan_into(&a, &nbs, &obstacles, &[], 0.1, &mut kept)
+                .unwrap();
         }
     };
     pass(planner);
