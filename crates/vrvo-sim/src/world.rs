@@ -962,7 +962,7 @@ fn path_length(m: &StepMotion) -> f64 {
 /// Step 2 for one agent: its neighbours from the frozen frame, then its planner.
 fn plan_agent(i: usize, a: &mut Agent, f: &Frame<'_>) {
     let me = f.snaps[i];
-    a.report = PlanReport::default();
+    a.report.reset();
     a.plan_ns = 0;
     let Some(planner) = a.planner.as_mut() else {
         // Non-reactive: straight to the goal at the preferred velocity.
