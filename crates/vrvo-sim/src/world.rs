@@ -674,7 +674,7 @@ impl World {
         // Advance.
         let end_time = self.time + dt;
         let tol = self.config.goal_tolerance;
-        for a in &mut self.agents {
+        self.for_each_agent(|_, a| {
             let end = a.motion.end_state();
             a.path_length += path_length(&a.motion);
             a.position = end.position;
@@ -682,7 +682,7 @@ impl World {
             if a.arrived_at.is_none() && a.position.distance(a.spec.goal) <= tol {
                 a.arrived_at = Some(end_time);
             }
-        }
+        });
         for (m, motion) in self.moving.iter_mut().zip(&obstacle_motions) {
             m.advance(motion, dt);
         }
