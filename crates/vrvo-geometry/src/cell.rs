@@ -289,7 +289,7 @@ pub fn bvc(
 }
 
 /// [`bvc`], written into `out`: a caller that keeps one [`Cell`] and rebuilds it each step copies
-/// no cell (its inline buffers are a few kilobytes). On an error `out` holds no valid cell.
+/// no cell (its inline buffers take about 1.8 kB). On an error `out` holds no valid cell.
 pub fn bvc_into(
     agent: &Disc,
     neighbours: &[Disc],

@@ -156,13 +156,33 @@ impl Job<'_> {
                 ),
             ));
         }
-        match kind {
+        let placed = match kind {
             GeneratorKind::Circle => self.circle(),
             GeneratorKind::Grid => self.grid(),
             GeneratorKind::Random => self.random(around),
             GeneratorKind::Line => self.line(),
             GeneratorKind::Crossing => self.crossing(),
+        }?;
+        // Each key is finite, but sums and products of huge ones (a spacing of 1e308 times a
+        // column index) are not.
+        if let Some((j, (start, goal))) = placed
+            .iter()
+            .enumerate()
+            .find(|(_, (start, goal))| !(start.is_finite() && goal.is_finite()))
+        {
+            let (what, p) = if start.is_finite() {
+                ("goal", goal)
+            } else {
+                ("start", start)
+            };
+            return Err(self.header_error(format!(
+                "{} puts the {what} of member {j} at ({}, {}): its numbers are too large",
+                self.label(),
+                p.x,
+                p.y
+            )));
         }
+        Ok(placed)
     }
 
     /// Agent `i` at `center + R (cos(a0 + 2πi/N), sin(a0 + 2πi/N))`, its goal the antipode.

@@ -353,6 +353,18 @@ fn an_agent_of_huge_radius_overlaps_its_neighbour() {
 }
 
 #[test]
+fn a_generator_whose_positions_overflow_is_refused_at_its_header() {
+    // Every key is finite, but the third column sits at 2 × f64::MAX.
+    let e = err(&format!(
+        "{HEAD}[[generators]]\nkind = \"grid\"\nrows = 1\ncols = 3\nspacing = 1.7976931348623157e308\ngoal_offset = [0, 1]\n"
+    ));
+    assert_eq!(
+        e,
+        "t.toml:4:1: generator 0 (grid) puts the start of member 2 at (inf, 0): its numbers are too large"
+    );
+}
+
+#[test]
 fn setters_change_every_agent_and_set_max_steps_refuses_zero() {
     let mut s = ok(&format!(
         "{HEAD}[[generators]]\nkind = \"circle\"\ncount = 4\ncircle_radius = 2\nplanner = \"bvc\"\n"
