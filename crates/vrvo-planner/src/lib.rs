@@ -50,7 +50,7 @@ pub const MIN_POSITIVE: f64 = 1.0 / MAX_MAGNITUDE;
 ///
 /// Implement [`Planner::plan_into`]; [`Planner::plan`] comes with it. A caller that plans every
 /// step keeps one [`PlanReport`] per agent and calls `plan_into`, which overwrites it in place: a
-/// report holds the cell and the free arcs inline (about 1.5 kB), and `plan` moves a new one out
+/// report holds the cell and the free arcs inline (about 1.6 kB), and `plan` moves a new one out
 /// on every call.
 pub trait Planner: Send {
     /// Plans one step and writes how into `report`, which is [reset](PlanReport::reset) first.
