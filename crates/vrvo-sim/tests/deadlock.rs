@@ -5,7 +5,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 
 use glam::DVec2;
-use vrvo_deadlock::{Cause, DeadlockParams, Mode};
+use vrvo_deadlock::{Cause, DeadlockParams, Mode, ModeChange};
 use vrvo_geometry::Aabb;
 use vrvo_scenario::{AgentSpec, DynamicsKind, PlannerKind, Scenario};
 use vrvo_sim::{AgentId, Metrics, SimEvent, World, WorldConfig};
@@ -18,20 +18,9 @@ fn scenario(name: &str) -> Scenario {
     Scenario::load(&path).unwrap()
 }
 
-/// A mode change as recorded by the world.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Change {
-    step: u64,
-    agent: u64,
-    from: Mode,
-    to: Mode,
-    partner: Option<u64>,
-    cause: Cause,
-}
-
 /// Runs `world` for at most `max_steps` (until all arrive); returns the metrics, the mode changes
 /// and the number of steps in which two swaps under way shared an agent.
-fn run(world: &mut World, max_steps: u64) -> (Metrics, Vec<Change>, usize) {
+fn run(world: &mut World, max_steps: u64) -> (Metrics, Vec<ModeChange>, usize) {
     let mut changes = Vec::new();
     let mut shared = 0;
     while world.step_count() < max_steps && !world.all_arrived() {
@@ -46,7 +35,7 @@ fn run(world: &mut World, max_steps: u64) -> (Metrics, Vec<Change>, usize) {
                 cause,
             } = e
             {
-                changes.push(Change {
+                changes.push(ModeChange {
                     step,
                     agent: agent.0,
                     from,
@@ -72,13 +61,13 @@ fn run(world: &mut World, max_steps: u64) -> (Metrics, Vec<Change>, usize) {
     (world.metrics(), changes, shared)
 }
 
-fn run_scenario(s: &Scenario) -> (Metrics, Vec<Change>, usize) {
+fn run_scenario(s: &Scenario) -> (Metrics, Vec<ModeChange>, usize) {
     let mut w = World::from_scenario(s, 1).unwrap();
     run(&mut w, s.max_steps)
 }
 
 /// For each agent, each change starts from the mode the previous one ended in (from `Default`).
-fn assert_consistent(changes: &[Change]) {
+fn assert_consistent(changes: &[ModeChange]) {
     let mut mode: BTreeMap<u64, Mode> = BTreeMap::new();
     for c in changes {
         let before = mode.get(&c.agent).copied().unwrap_or(Mode::Default);
@@ -499,7 +488,7 @@ fn swap_that_runs_out_of_time_is_stopped_and_reported() {
     assert_eq!(m.collisions, 0, "{m:?}");
     assert_eq!(m.swaps_completed, 0);
     assert!(m.swaps_started >= 1);
-    let timed_out: Vec<&Change> = changes
+    let timed_out: Vec<&ModeChange> = changes
         .iter()
         .filter(|c| c.cause == Cause::TimedOut)
         .collect();
@@ -531,7 +520,7 @@ fn agent_that_reached_max_swaps_initiates_no_more() {
     .unwrap();
     let (m, changes, _) = run(&mut w, s.max_steps);
     let mut initiated: BTreeMap<u64, usize> = BTreeMap::new();
-    let starts: Vec<&Change> = changes
+    let starts: Vec<&ModeChange> = changes
         .iter()
         .filter(|c| c.cause == Cause::SwapStarted)
         .collect();
