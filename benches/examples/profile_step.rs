@@ -1,7 +1,8 @@
-//! Steps a crowd of N agents (for profiling): `cargo run --release -p vrvo-benches --example profile_step -- N STEPS [vrvo|orca]`.
+//! Steps the scaling crowd of N agents (for profiling), timed from step 5 like the step bench:
+//! `cargo run --release -p vrvo-benches --example profile_step -- N STEPS [vrvo|orca] [THREADS]`.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
-use vrvo_scenario::{AgentSpec, PlannerKind};
-use vrvo_sim::{crowd, World, WorldConfig};
+use vrvo_scenario::PlannerKind;
+use vrvo_sim::crowd_world;
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let n: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(10_000);
@@ -10,19 +11,8 @@ fn main() {
         .get(3)
         .and_then(|s| s.parse().ok())
         .unwrap_or(PlannerKind::Vrvo);
-    let mut w = World::new(WorldConfig::default()).unwrap();
-    w.add_agents(
-        crowd(n, 1)
-            .into_iter()
-            .map(|(position, goal)| AgentSpec {
-                position,
-                goal,
-                planner,
-                ..AgentSpec::default()
-            })
-            .collect(),
-    )
-    .unwrap();
+    let threads: usize = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(1);
+    let mut w = crowd_world(n, planner, threads).unwrap();
     let t = std::time::Instant::now();
     for _ in 0..steps {
         w.step().unwrap();
