@@ -962,10 +962,10 @@ fn path_length(m: &StepMotion) -> f64 {
 /// Step 2 for one agent: its neighbours from the frozen frame, then its planner.
 fn plan_agent(i: usize, a: &mut Agent, f: &Frame<'_>) {
     let me = f.snaps[i];
-    a.report.reset();
     a.plan_ns = 0;
     let Some(planner) = a.planner.as_mut() else {
-        // Non-reactive: straight to the goal at the preferred velocity.
+        // Non-reactive: straight to the goal at the preferred velocity. Its report is never
+        // written and stays empty; a planner's is reset by `plan_into`.
         a.command = Command::Velocity(preferred_velocity(
             a.position,
             a.spec.goal,
