@@ -473,94 +473,121 @@ impl RvoCone {
     /// from +x, counter-clockwise; [`diamond_direction`] inverts it). An interval that wraps around
     /// +x comes as two, one ending at 4 and one starting at 0. The same set as
     /// [`RvoCone::blocked_directions`], computed without trigonometry.
+    ///
+    /// The crossings of the circle of relative velocities with the cone's boundary split the
+    /// directions into arcs of constant membership. Which root of its boundary curve a crossing is
+    /// tells whether the circle turns into the cone or out of it there, going counter-clockwise,
+    /// so an arc takes the membership its first crossing gives. An arc is decided by testing its
+    /// midpoint instead when that is not certain: after a crossing within a small margin of a
+    /// tangent point of the cut-off disc (where the legs meet the cut-off arc, and a crossing may
+    /// be one of a curve's extension), after crossings at one angle that disagree, and when there
+    /// is no crossing.
     pub fn blocked_sectors(&self, speed: f64, out: &mut IntervalBuf) -> Result<(), VoError> {
         out.clear();
         non_negative("speed", speed)?;
-        let mut angles: SmallVec<[f64; 16]> = SmallVec::new();
-        angles.push(0.0);
-        angles.push(4.0);
         let s = self.scale * speed;
-        if let Shape::Truncated { axis, near, .. } = self.shape {
-            // The cone starts (|p| - R)/tau along its axis; a circle that does not reach that far
-            // along the axis blocks nothing.
-            if s - axis.dot(self.offset) < near {
-                return Ok(());
-            }
-        }
-        if s > 0.0 {
-            // The directions u with n·u = gamma whose relative velocity w = s u - offset passes
-            // `keep` (a boundary crossing rather than a crossing of the curve's extension).
-            let offset = self.offset;
-            // `keep` is `None` for every crossing, or `Some((axis, chord, beyond))` for those on
-            // the far (`beyond`) or near side of the chord line, with a margin.
-            let mut directions = |n: DVec2, gamma: f64, keep: Option<(DVec2, f64, bool)>| {
-                if gamma.abs() <= 1.0 {
-                    let side = (1.0 - gamma * gamma).max(0.0).sqrt();
-                    let perp = DVec2::new(-n.y, n.x);
-                    for u in [gamma * n + side * perp, gamma * n - side * perp] {
-                        let kept = match keep {
-                            None => true,
-                            Some((axis, limit, beyond)) => {
-                                let along = axis.dot(s * u - offset);
-                                if beyond {
-                                    along >= limit
-                                } else {
-                                    along <= limit
+        let offset = self.offset;
+        let mut crossings: SmallVec<[(f64, Follows); 8]> = SmallVec::new();
+        let mut push = |u: DVec2, into: bool, certain: bool| {
+            let follows = match (certain, into) {
+                (false, _) => Follows::Test,
+                (true, true) => Follows::Inside,
+                (true, false) => Follows::Outside,
+            };
+            crossings.push((diamond_angle(u), follows));
+        };
+        match self.shape {
+            Shape::Truncated {
+                axis,
+                left_normal,
+                right_normal,
+                chord,
+                center,
+                radius,
+                near,
+            } => {
+                // The cone starts (|p| - R)/tau along its axis; a circle that does not reach that
+                // far along the axis blocks nothing.
+                if s - axis.dot(offset) < near {
+                    return Ok(());
+                }
+                if s > 0.0 {
+                    // The boundary is the two legs beyond the chord and the cut-off arc before it.
+                    // Crossings of the legs' and the circle's extensions are left out, with a
+                    // margin that keeps those near the tangent points; the arcs after these are
+                    // tested.
+                    let margin = 1e-6 * (chord + radius + s);
+                    let along = |u: DVec2| axis.dot(s * u - offset);
+                    for n in [left_normal, right_normal] {
+                        // Inside the wedge is n·u <= gamma: the counter-clockwise root turns into it.
+                        if let Some([ccw, cw]) = unit_roots(n, n.dot(offset) / s) {
+                            for (u, into) in [(ccw, true), (cw, false)] {
+                                let h = along(u);
+                                if h >= chord - margin {
+                                    push(u, into, h >= chord + margin);
                                 }
                             }
-                        };
-                        if kept {
-                            angles.push(diamond_angle(u));
                         }
-                    }
-                }
-            };
-            match self.shape {
-                // The boundary is the two legs beyond the chord and the cut-off arc before it. The
-                // chord itself is inside the cone, and crossings of the legs' and the circle's
-                // extensions do not change membership: both are left out, with a margin that keeps
-                // crossings near the tangent points (an extra split is harmless: every interval is
-                // classified at its midpoint).
-                Shape::Truncated {
-                    axis,
-                    left_normal,
-                    right_normal,
-                    chord,
-                    center,
-                    radius,
-                    ..
-                } => {
-                    let margin = 1e-6 * (chord + radius + s);
-                    for n in [left_normal, right_normal] {
-                        directions(n, n.dot(offset) / s, Some((axis, chord - margin, true)));
                     }
                     let q = offset + center;
                     let q_len = q.length();
                     if q_len > 0.0 {
                         let gamma = (s * s + q_len * q_len - radius * radius) / (2.0 * s * q_len);
-                        directions(q / q_len, gamma, Some((axis, chord + margin, false)));
+                        // Inside the disc is u·q/|q| >= gamma: the clockwise root turns into it.
+                        if let Some([ccw, cw]) = unit_roots(q / q_len, gamma) {
+                            for (u, into) in [(ccw, false), (cw, true)] {
+                                let h = along(u);
+                                if h <= chord + margin {
+                                    push(u, into, h <= chord - margin);
+                                }
+                            }
+                        }
                     }
                 }
-                Shape::Overlapping { normal } => {
-                    let len = normal.length();
-                    if len > 0.0 {
-                        let n = normal / len;
-                        directions(n, n.dot(offset) / s, None);
+            }
+            Shape::Overlapping { normal } => {
+                let len = normal.length();
+                if len > 0.0 && s > 0.0 {
+                    let n = normal / len;
+                    // Blocked is n·u > gamma: the clockwise root turns into it.
+                    if let Some([ccw, cw]) = unit_roots(n, n.dot(offset) / s) {
+                        push(ccw, false, true);
+                        push(cw, true, true);
                     }
                 }
             }
         }
-        angles.sort_unstable_by(f64::total_cmp);
-        let s_over = |u: DVec2| self.scale * speed / u.length();
-        for pair in angles.windows(2) {
-            let (t0, t1) = (pair[0], pair[1]);
-            if t1 <= t0 {
-                continue;
+        let blocked_at = |d: f64| {
+            let u = diamond_direction(d);
+            self.contains_relative(s / u.length() * u - offset)
+        };
+        crossings.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
+        let Some(&(_, last)) = crossings.last() else {
+            if blocked_at(2.0) {
+                out.push((0.0, 4.0));
             }
-            let u = diamond_direction(0.5 * (t0 + t1));
-            if self.contains_relative(s_over(u) * u - self.offset) {
-                push_merged(out, t0, t1);
+            return Ok(());
+        };
+        // The arc from 0 to the first crossing and the one from the last crossing to 4 are the
+        // two halves of the arc through +x, which follows the last crossing.
+        let mut from = 0.0;
+        let mut follows = last;
+        for k in 0..=crossings.len() {
+            let (to, next) = crossings.get(k).copied().unwrap_or((4.0, follows));
+            if to > from {
+                let blocked = match follows {
+                    Follows::Inside => true,
+                    Follows::Outside => false,
+                    Follows::Test => blocked_at(0.5 * (from + to)),
+                };
+                if blocked {
+                    push_merged(out, from, to);
+                }
+                follows = next;
+            } else if next != follows {
+                follows = Follows::Test;
             }
+            from = to;
         }
         Ok(())
     }
@@ -692,6 +719,30 @@ impl RvoCone {
                 }
             }
         }
+    }
+}
+
+/// The membership of the arc of directions after a crossing (counter-clockwise), in
+/// [`RvoCone::blocked_sectors`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Follows {
+    /// The circle turns into the cone.
+    Inside,
+    /// The circle turns out of the cone.
+    Outside,
+    /// Not certain: test the arc's midpoint.
+    Test,
+}
+
+/// The unit vectors `u` with `n·u = gamma` (`n` a unit vector), the counter-clockwise one first
+/// (equal at a tangency); `None` when `|gamma| > 1`.
+fn unit_roots(n: DVec2, gamma: f64) -> Option<[DVec2; 2]> {
+    if gamma.abs() <= 1.0 {
+        let side = (1.0 - gamma * gamma).max(0.0).sqrt();
+        let perp = DVec2::new(-n.y, n.x);
+        Some([gamma * n + side * perp, gamma * n - side * perp])
+    } else {
+        None
     }
 }
 
