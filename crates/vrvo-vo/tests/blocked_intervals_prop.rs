@@ -96,31 +96,101 @@ fn cone() -> impl Strategy<Value = RvoCone> {
     case().prop_map(|c| c.cone)
 }
 
+/// A random truncated cone and the speed whose circle of velocities passes through one of its
+/// tangent points (where a leg meets the cut-off arc), or within `1e-7` m/s of it: there
+/// `blocked_sectors` cannot take membership from the crossings and tests arcs instead.
+fn cone_through_tangent_point() -> impl Strategy<Value = (RvoCone, f64)> {
+    (cone(), any::<bool>(), -1e-7..1e-7f64)
+        .prop_filter("discs apart", |(c, _, _)| !c.is_overlapping())
+        .prop_map(|(cone, left, shift)| {
+            let (p, r, tau) = (cone.rel_pos(), cone.combined_radius(), cone.tau());
+            let half = (r / p.length()).asin();
+            let leg = DVec2::from_angle(if left { half } else { -half }).rotate(p.normalize());
+            let tangent = leg * (p.length_squared() - r * r).sqrt() / tau;
+            // w = scale v - offset: the velocity of the tangent point, from two of them.
+            let (v0, v1) = (DVec2::ZERO, DVec2::X);
+            let (w0, w1) = (cone.relative_velocity(v0), cone.relative_velocity(v1));
+            let scale = (w1 - w0).x;
+            let v = (tangent - w0) / scale;
+            (cone, (v.length() + shift).max(0.0))
+        })
+}
+
+/// A non-reactive truncated cone and a speed whose circle of velocities is tangent to a leg at
+/// the leg's tangent point on the cut-off disc (or within `1e-7` m/s of it), from inside the
+/// cone or from outside: the doubly degenerate case, where crossings of the legs, the cut-off
+/// circle and their extensions all fall close together.
+fn circle_tangent_at_a_tangent_point() -> impl Strategy<Value = (RvoCone, f64)> {
+    (
+        vec2(4.0),
+        0.05..1.5f64,
+        0.3..5.0f64,
+        any::<bool>(),
+        prop_oneof![-3.0..-0.1f64, 0.1..3.0f64],
+        -1e-7..1e-7f64,
+    )
+        .prop_filter("discs apart", |(p, r, ..)| p.length() > r + 1e-3)
+        .prop_map(|(p, r, tau, left, k, shift)| {
+            let half = (r / p.length()).asin();
+            let leg = DVec2::from_angle(if left { half } else { -half }).rotate(p.normalize());
+            let tangent = leg * (p.length_squared() - r * r).sqrt() / tau;
+            // w = v - v_j: with v_j = k perp(leg) - tangent, the velocity k perp(leg) (on the circle
+            // of radius |k|, perpendicular to the leg) has w at the tangent point.
+            let v_j = k * leg.perp() - tangent;
+            let cone = RvoCone::non_reactive(p, r, tau, v_j).unwrap();
+            (cone, (k.abs() + shift).max(0.0))
+        })
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(1000))]
 
     #[test]
     fn blocked_directions_agree_with_dense_sampling_of_contains(cone in cone(), speed in 0.0..3.0f64) {
-        use std::f64::consts::PI;
-        let mut out = IntervalBuf::new();
-        cone.blocked_directions(speed, &mut out).unwrap();
-        for (k, &(a0, a1)) in out.iter().enumerate() {
-            prop_assert!((-PI..=PI).contains(&a0) && (-PI..=PI).contains(&a1) && a0 <= a1);
-            if k > 0 {
-                prop_assert!(out[k - 1].1 < a0, "not sorted and disjoint: {:?}", out);
-            }
-        }
-        for i in 0..=SAMPLES {
-            let angle = -PI + 2.0 * PI * i as f64 / SAMPLES as f64;
-            let blocked = cone.contains(speed * DVec2::new(angle.cos(), angle.sin()));
-            let deep_inside = out.iter().any(|&(a0, a1)| angle > a0 + MARGIN && angle < a1 - MARGIN);
-            let far_outside = out.iter().all(|&(a0, a1)| angle < a0 - MARGIN || angle > a1 + MARGIN);
-            if deep_inside {
-                prop_assert!(blocked, "{angle} inside {:?} but free", out);
-            }
-            if far_outside {
-                prop_assert!(!blocked, "{angle} outside {:?} but blocked", out);
-            }
+        check_directions(&cone, speed)?;
+    }
+
+    #[test]
+    fn blocked_directions_through_a_tangent_point_agree_with_dense_sampling(
+        (cone, speed) in cone_through_tangent_point()
+    ) {
+        check_directions(&cone, speed)?;
+    }
+
+    #[test]
+    fn blocked_directions_of_a_circle_tangent_at_a_tangent_point_agree_with_dense_sampling(
+        (cone, speed) in circle_tangent_at_a_tangent_point()
+    ) {
+        check_directions(&cone, speed)?;
+    }
+}
+
+/// `blocked_directions` at `speed` against dense sampling of `contains`.
+fn check_directions(cone: &RvoCone, speed: f64) -> Result<(), TestCaseError> {
+    use std::f64::consts::PI;
+    let mut out = IntervalBuf::new();
+    cone.blocked_directions(speed, &mut out).unwrap();
+    for (k, &(a0, a1)) in out.iter().enumerate() {
+        prop_assert!((-PI..=PI).contains(&a0) && (-PI..=PI).contains(&a1) && a0 <= a1);
+        if k > 0 {
+            prop_assert!(out[k - 1].1 < a0, "not sorted and disjoint: {:?}", out);
         }
     }
+    for i in 0..=SAMPLES {
+        let angle = -PI + 2.0 * PI * i as f64 / SAMPLES as f64;
+        let blocked = cone.contains(speed * DVec2::new(angle.cos(), angle.sin()));
+        let deep_inside = out
+            .iter()
+            .any(|&(a0, a1)| angle > a0 + MARGIN && angle < a1 - MARGIN);
+        let far_outside = out
+            .iter()
+            .all(|&(a0, a1)| angle < a0 - MARGIN || angle > a1 + MARGIN);
+        if deep_inside {
+            prop_assert!(blocked, "{angle} inside {:?} but free", out);
+        }
+        if far_outside {
+            prop_assert!(!blocked, "{angle} outside {:?} but blocked", out);
+        }
+    }
+    Ok(())
 }
