@@ -51,11 +51,13 @@ impl AgentNeighbors {
     pub fn insert(&mut self, dist_sq: f64, index: usize, range_sq: &mut f64) {
         // Most candidates of a query are out of range: that test is inlined, the insertion not.
         if dist_sq < *range_sq && self.max_neighbors != 0 {
-            self.insert_in_range(dist_sq, index, range_sq);
+            *range_sq = self.insert_in_range(dist_sq, index, *range_sq);
         }
     }
 
-    fn insert_in_range(&mut self, dist_sq: f64, index: usize, range_sq: &mut f64) {
+    /// [`AgentNeighbors::insert`] of an agent within range, into a list that keeps at least one:
+    /// returns the new range.
+    fn insert_in_range(&mut self, dist_sq: f64, index: usize, range_sq: f64) -> f64 {
         if self.list.len() < self.max_neighbors {
             self.list.push((dist_sq, index));
         }
@@ -66,7 +68,9 @@ impl AgentNeighbors {
         }
         self.list[i] = (dist_sq, index);
         if self.list.len() == self.max_neighbors {
-            *range_sq = self.list[self.list.len() - 1].0;
+            self.list[self.list.len() - 1].0
+        } else {
+            range_sq
         }
     }
 
@@ -251,61 +255,59 @@ impl AgentKdTree {
         if self.nodes.is_empty() || self.order.len() != positions.len() || me >= positions.len() {
             return;
         }
+        if out.max_neighbors == 0 {
+            return;
+        }
         let mut range_sq = range_sq;
         let p = positions[me];
-        // RVO2's recursion, with an explicit stack: the nearer child is searched completely before
-        // the farther one is tested against the (possibly shrunk) range.
-        let mut stack: SmallVec<[Visit; 32]> = SmallVec::new();
-        stack.push(Visit::Node(0));
-        while let Some(visit) = stack.pop() {
-            let node = match visit {
-                Visit::Node(node) => node,
-                Visit::IfInRange(node, dist_sq) => {
-                    if dist_sq < range_sq {
-                        node
-                    } else {
-                        continue;
-                    }
-                }
-            };
+        let dist_sq = |n: &Node| {
+            sqr((n.min_x - p.x).max(0.0))
+                + sqr((p.x - n.max_x).max(0.0))
+                + sqr((n.min_y - p.y).max(0.0))
+                + sqr((p.y - n.max_y).max(0.0))
+        };
+        // RVO2's recursion, with an explicit stack of the farther children and their box
+        // distances²: the nearer child is searched completely before the farther one is tested
+        // against the (possibly shrunk) range.
+        let mut stack: SmallVec<[(usize, f64); 32]> = SmallVec::new();
+        let mut node = 0;
+        loop {
             let nd = &self.nodes[node];
             if nd.end - nd.begin <= MAX_LEAF_SIZE {
                 let leaf = nd.begin..nd.end;
                 for (&agent, &q) in self.order[leaf.clone()].iter().zip(&self.ordered[leaf]) {
-                    if agent != me {
-                        out.insert((p - q).length_squared(), agent, &mut range_sq);
+                    let d = (p - q).length_squared();
+                    if d < range_sq && agent != me {
+                        range_sq = out.insert_in_range(d, agent, range_sq);
                     }
                 }
-                continue;
-            }
-            let dist_sq = |n: &Node| {
-                sqr((n.min_x - p.x).max(0.0))
-                    + sqr((p.x - n.max_x).max(0.0))
-                    + sqr((n.min_y - p.y).max(0.0))
-                    + sqr((p.y - n.max_y).max(0.0))
-            };
-            let dist_sq_left = dist_sq(&self.nodes[nd.left]);
-            let dist_sq_right = dist_sq(&self.nodes[nd.right]);
-            let (near, near_sq, far, far_sq) = if dist_sq_left < dist_sq_right {
-                (nd.left, dist_sq_left, nd.right, dist_sq_right)
             } else {
-                (nd.right, dist_sq_right, nd.left, dist_sq_left)
-            };
-            if near_sq < range_sq {
-                stack.push(Visit::IfInRange(far, far_sq));
-                stack.push(Visit::Node(near));
+                let dist_sq_left = dist_sq(&self.nodes[nd.left]);
+                let dist_sq_right = dist_sq(&self.nodes[nd.right]);
+                let (near, near_sq, far, far_sq) = if dist_sq_left < dist_sq_right {
+                    (nd.left, dist_sq_left, nd.right, dist_sq_right)
+                } else {
+                    (nd.right, dist_sq_right, nd.left, dist_sq_left)
+                };
+                if near_sq < range_sq {
+                    stack.push((far, far_sq));
+                    node = near;
+                    continue;
+                }
+            }
+            // The next farther child still within range, if any.
+            loop {
+                match stack.pop() {
+                    None => return,
+                    Some((far, far_sq)) if far_sq < range_sq => {
+                        node = far;
+                        break;
+                    }
+                    Some(_) => {}
+                }
             }
         }
     }
-}
-
-/// A pending step of the kd-tree search.
-#[derive(Debug, Clone, Copy)]
-enum Visit {
-    /// Search this node.
-    Node(usize),
-    /// Search this node if its box distance² (m²) is still within range.
-    IfInRange(usize, f64),
 }
 
 #[inline]
