@@ -369,6 +369,26 @@ pub(crate) fn check_others(
     neighbours: &[Neighbour],
     moving: &[MovingObstacle],
 ) -> Result<(), PlanError> {
+    // Every check at once, without branching per value: almost always all of them pass. The
+    // comparisons are false for NaN, so a non-finite value fails them.
+    let within = |x: f64| x.abs() <= MAX_MAGNITUDE;
+    let plausible = |p: DVec2, v: DVec2, r: f64, a: f64| {
+        within(p.x)
+            & within(p.y)
+            & within(v.x)
+            & within(v.y)
+            & (MIN_POSITIVE..=MAX_MAGNITUDE).contains(&r)
+            & (MIN_POSITIVE..=MAX_MAGNITUDE).contains(&a)
+    };
+    if neighbours
+        .iter()
+        .all(|n| plausible(n.position, n.velocity, n.radius, n.max_accel))
+        && moving
+            .iter()
+            .all(|m| plausible(m.position, m.velocity, m.radius, m.max_accel))
+    {
+        return Ok(());
+    }
     let bodies = neighbours
         .iter()
         .map(|n| (n.position, n.velocity, n.radius, n.max_accel, "neighbour"))
