@@ -561,7 +561,14 @@ impl RvoCone {
             let u = diamond_direction(d);
             self.contains_relative(s / u.length() * u - offset)
         };
-        crossings.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
+        // At most six: insertion sort. The order of crossings at one angle does not matter.
+        for k in 1..crossings.len() {
+            let mut j = k;
+            while j > 0 && crossings[j - 1].0 > crossings[j].0 {
+                crossings.swap(j - 1, j);
+                j -= 1;
+            }
+        }
         let Some(&(_, last)) = crossings.last() else {
             if blocked_at(2.0) {
                 out.push((0.0, 4.0));
