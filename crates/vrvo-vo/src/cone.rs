@@ -423,11 +423,10 @@ impl RvoCone {
     /// of the unit directions `u` with `self.contains(speed u)`. An interval that wraps around `±π`
     /// comes as two, one ending at `π` and one starting at `-π`.
     ///
-    /// Closed form, as the saturated part of [`RvoCone::blocked_intervals`]: the velocities lie on a
-    /// circle, whose crossings with the legs, the chord and the cut-off circle are directions with
-    /// `n·u = γ`; membership between consecutive crossings is decided at the midpoint. Isolated
-    /// tangency points are not reported. [`RvoCone::blocked_sectors`] gives the same set in
-    /// [`diamond_angle`]s, without trigonometry.
+    /// Closed form: the velocities lie on a circle, whose crossings with the legs and the cut-off
+    /// circle are directions with `n·u = γ`. Isolated tangency points are not reported. This is
+    /// [`RvoCone::blocked_sectors`] (which gives the same set in [`diamond_angle`]s, without
+    /// trigonometry, and says how membership between crossings is decided) converted to radians.
     ///
     /// ```
     /// use glam::DVec2;
