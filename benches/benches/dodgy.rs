@@ -11,7 +11,8 @@
 //!   trajectory: our world with ORCA and with V-RVO (kd-tree neighbours, continuous safety monitor
 //!   included), a plain dodgy_2d loop (brute-force 20 nearest within 5 m, no monitor), as
 //!   `dodgy_2d.md` measured it, and the same plain loop around our ORCA (`vrvo_orca_loop`: the
-//!   same work as dodgy_2d's loop, in f64). Per agent-step: divide by 2,500.
+//!   same work as dodgy_2d's loop, in f64) and around our V-RVO (`vrvo_vrvo_loop`). Per
+//!   agent-step: divide by 2,500.
 //!
 //! Run: `cargo bench -p vrvo-benches --bench dodgy -- --quick`.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // benchmark set-up, not library code
@@ -23,7 +24,9 @@ use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criteri
 use dodgy_2d::{Agent, AvoidanceOptions, Vec2};
 use glam::DVec2;
 use vrvo_benches::planner_input;
-use vrvo_planner::{preferred_velocity, PlanReport, Planner, StaticObstacles, VRvo, VRvoConfig};
+use vrvo_planner::{
+    preferred_velocity, Command, Neighbour, PlanReport, Planner, StaticObstacles, VRvo, VRvoConfig,
+};
 use vrvo_scenario::{PlannerKind, Scenario};
 use vrvo_sim::World;
 use vrvo_vo::{
@@ -203,15 +206,7 @@ fn orca_run(starts: &[(DVec2, DVec2)]) -> Vec<DVec2> {
     for _ in 0..100 {
         let mut next = vel.clone();
         for i in 0..pos.len() {
-            order.clear();
-            order.extend(
-                (0..pos.len())
-                    .filter(|&j| j != i)
-                    .map(|j| (pos[i].distance_squared(pos[j]), j))
-                    .filter(|&(d, _)| d < 25.0),
-            );
-            order.sort_by(|a, b| a.0.total_cmp(&b.0));
-            order.truncate(20);
+            nearest(&pos, i, &mut order);
             let me = OrcaAgent {
                 position: pos[i],
                 velocity: vel[i],
@@ -227,6 +222,68 @@ fn orca_run(starts: &[(DVec2, DVec2)]) -> Vec<DVec2> {
             next[i] = compute_new_velocity(&me, others, &none, &[], &PARAMS, &mut lines, &mut lp)
                 .unwrap()
                 .velocity;
+        }
+        vel = next;
+        for (p, v) in pos.iter_mut().zip(&vel) {
+            *p += *v * 0.1;
+        }
+    }
+    pos
+}
+
+/// The neighbours of the plain f64 loops: the 20 agents nearest to agent `i` within 5 m (brute
+/// force), as `(squared distance, index)`, nearest first.
+fn nearest(pos: &[DVec2], i: usize, order: &mut Vec<(f64, usize)>) {
+    order.clear();
+    order.extend(
+        (0..pos.len())
+            .filter(|&j| j != i)
+            .map(|j| (pos[i].distance_squared(pos[j]), j))
+            .filter(|&(d, _)| d < 25.0),
+    );
+    order.sort_by(|a, b| a.0.total_cmp(&b.0));
+    order.truncate(20);
+}
+
+/// The loop of [`orca_run`] around our V-RVO (`VRvo::plan_into`, single integrator, the default
+/// configuration, one planner per agent): brute-force neighbours, new velocities for all, then
+/// `p += v dt`. Like the other plain loops it has no safety monitor, and unlike the world it does
+/// not add the agents beyond the 20 nearest that could reach a cell.
+fn vrvo_run(starts: &[(DVec2, DVec2)]) -> Vec<DVec2> {
+    let mut pos: Vec<DVec2> = starts.iter().map(|s| s.0).collect();
+    let goals: Vec<DVec2> = starts.iter().map(|s| s.1).collect();
+    let mut vel = vec![DVec2::ZERO; pos.len()];
+    let mut planners: Vec<VRvo> = (0..pos.len())
+        .map(|_| VRvo::new(VRvoConfig::default()).unwrap())
+        .collect();
+    let (mut order, mut neighbours) = (Vec::with_capacity(pos.len()), Vec::new());
+    let (mut report, obstacles) = (PlanReport::default(), StaticObstacles::new());
+    for _ in 0..100 {
+        let mut next = vel.clone();
+        for i in 0..pos.len() {
+            nearest(&pos, i, &mut order);
+            neighbours.clear();
+            neighbours.extend(order.iter().map(|&(_, j)| Neighbour {
+                position: pos[j],
+                velocity: vel[j],
+                radius: 0.25,
+                max_accel: 1.0,
+            }));
+            let me = vrvo_planner::AgentState {
+                position: pos[i],
+                velocity: vel[i],
+                radius: 0.25,
+                max_speed: 2.0,
+                max_accel: 1.0,
+                goal: goals[i],
+            };
+            let command = planners[i]
+                .plan_into(&me, &neighbours, &obstacles, &[], 0.1, &mut report)
+                .unwrap();
+            next[i] = match command {
+                Command::Velocity(v) => v,
+                _ => DVec2::ZERO,
+            };
         }
         vel = next;
         for (p, v) in pos.iter_mut().zip(&vel) {
@@ -264,6 +321,17 @@ fn runs(c: &mut Criterion) {
     });
     group.bench_function(BenchmarkId::new("vrvo_orca_loop", "circle25x100"), |b| {
         b.iter(|| orca_run(black_box(&starts)))
+    });
+    // Checked before timing: the V-RVO loop moves the agents most of the way (it does not time a
+    // loop of agents that only stop).
+    let end = vrvo_run(&starts);
+    let left: f64 = end.iter().zip(&starts).map(|(p, s)| p.distance(s.1)).sum();
+    assert!(
+        left < 0.25 * 10.0 * starts.len() as f64,
+        "{left} m left in all"
+    );
+    group.bench_function(BenchmarkId::new("vrvo_vrvo_loop", "circle25x100"), |b| {
+        b.iter(|| vrvo_run(black_box(&starts)))
     });
     group.finish();
 }
