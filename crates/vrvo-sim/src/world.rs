@@ -949,8 +949,16 @@ fn travel(m: &StepMotion) -> f64 {
     m.velocity_at(0.0).length().max(m.velocity_at(d).length()) * d
 }
 
-/// The length of the path of a motion (m), from 16 chords.
+/// The length of the path of a motion (m): exact for the straight motions (constant velocity, and
+/// braking, which never turns back), from 16 chords for constant acceleration.
 fn path_length(m: &StepMotion) -> f64 {
+    match *m {
+        StepMotion::Linear {
+            velocity, duration, ..
+        } => return velocity.length() * duration,
+        StepMotion::Braking { start, .. } => return m.end_state().position.distance(start),
+        _ => {}
+    }
     let mut prev = m.position_at(0.0);
     m.sample_positions(16).skip(1).fold(0.0, |sum, p| {
         let d = p.distance(prev);
@@ -1134,4 +1142,46 @@ fn monitor_agent(i: usize, a: &mut Agent, f: &CheckFrame<'_>) {
         }
     }
     a.checks = checks;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn path_length_is_exact_for_straight_motions_and_close_for_curved_ones() {
+        let start = DVec2::new(1.0, 2.0);
+        let linear = StepMotion::Linear {
+            start,
+            velocity: DVec2::new(3.0, 4.0),
+            duration: 0.1,
+        };
+        assert!((path_length(&linear) - 0.5).abs() < 1e-15);
+        // 2 m/s braking at 4 m/s² stops after 0.5 m, within the 1 s step.
+        let braking = StepMotion::Braking {
+            start,
+            velocity: DVec2::new(0.0, -2.0),
+            decel: 4.0,
+            duration: 1.0,
+        };
+        assert!((path_length(&braking) - 0.5).abs() < 1e-15);
+        // Accelerating across the velocity: 16 chords fall short of the arc length (Simpson's
+        // rule on 10,000 pieces) by less than 1e-3 m.
+        let curved = StepMotion::ConstantAcceleration {
+            start,
+            velocity: DVec2::new(1.0, 0.0),
+            accel: DVec2::new(0.0, 2.0),
+            duration: 1.0,
+        };
+        let n = 10_000;
+        let exact: f64 = (0..n)
+            .map(|k| {
+                let speed = |t: f64| DVec2::new(1.0, 2.0 * t).length();
+                let (t0, t1) = (k as f64 / n as f64, (k + 1) as f64 / n as f64);
+                (t1 - t0) / 6.0 * (speed(t0) + 4.0 * speed(0.5 * (t0 + t1)) + speed(t1))
+            })
+            .sum();
+        let got = path_length(&curved);
+        assert!(got <= exact && exact - got < 1e-3, "{got} against {exact}");
+    }
 }
