@@ -1,7 +1,8 @@
 //! Whole simulation steps at scale, and the neighbour search behind them.
 //!
 //! - `step/{vrvo,orca}_{1,2}t/N`: one `World::step` of a crowd at constant density
-//!   ([`vrvo_sim::crowd`]) with N = 100, 1,000, 10,000 and 100,000 agents, on 1 and 2 threads.
+//!   ([`vrvo_sim::crowd`]) with N = 100, 1,000, 10,000 and 100,000 agents, on 1 and 2 threads:
+//!   its sixth step, each iteration on a fresh world ([`vrvo_sim::crowd_world`], untimed).
 //!   Criterion reports the time per step; divide by N for the time per agent-step.
 //! - `neighbours/*/10000`: building an index over 10,000 crowd positions and finding each agent's
 //!   20 nearest within 5 m: the port of RVO2's kd-tree (what the world uses, for RVO2's order of
@@ -14,7 +15,7 @@ use std::hint::black_box;
 use std::num::NonZero;
 
 use criterion::{
-    criterion_group, criterion_main, BenchmarkId, Criterion, SamplingMode, Throughput,
+    criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, SamplingMode, Throughput,
 };
 use glam::DVec2;
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
@@ -33,9 +34,15 @@ fn steps(c: &mut Criterion) {
         group.throughput(Throughput::Elements(n as u64));
         for (name, planner) in [("vrvo", PlannerKind::Vrvo), ("orca", PlannerKind::Orca)] {
             for threads in [1, 2] {
-                let mut w = world(n, planner, threads);
+                // A fresh world for every iteration, so that every sample times the same step:
+                // stepping one world on would time later and later steps (as many as criterion
+                // runs), and the load falls as agents arrive.
                 group.bench_function(BenchmarkId::new(format!("{name}_{threads}t"), n), |b| {
-                    b.iter(|| w.step().unwrap())
+                    b.iter_batched_ref(
+                        || world(n, planner, threads),
+                        |w| w.step().unwrap(),
+                        BatchSize::PerIteration,
+                    )
                 });
             }
         }

@@ -1,4 +1,5 @@
-//! Steps the scaling crowd of N agents (for profiling), timed from step 5 like the step bench:
+//! Steps the scaling crowd of N agents (for profiling), timed from its sixth step like the step bench
+//! and the report:
 //! `cargo run --release -p vrvo-benches --example profile_step -- N STEPS [vrvo|orca] [THREADS]`.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 use vrvo_scenario::PlannerKind;

@@ -765,6 +765,9 @@ struct CrowdRow {
     plan_us: f64,
 }
 
+/// How many steps of the scaling crowd are timed, after the first 5 ([`crowd_world`]).
+const CROWD_STEPS: usize = 5;
+
 fn crowd_scaling(ctx: &mut Ctx<'_>) -> Result<Vec<CrowdRow>, CliError> {
     (ctx.log)("large-crowd scaling");
     let sizes: &[usize] = if ctx.opts.quick {
@@ -776,8 +779,10 @@ fn crowd_scaling(ctx: &mut Ctx<'_>) -> Result<Vec<CrowdRow>, CliError> {
     for &n in sizes {
         for planner in [PlannerKind::Vrvo, PlannerKind::Orca] {
             for threads in [1, 2] {
+                // The same steps at every size: the crowd's load changes as agents arrive, so
+                // per-agent costs compare only over the same steps.
                 let mut w = crowd_world(n, planner, threads)?;
-                let steps = (200_000 / n).clamp(3, 50);
+                let steps = CROWD_STEPS;
                 let before = w.metrics();
                 let t = Instant::now();
                 for _ in 0..steps {
@@ -877,7 +882,11 @@ fn performance_md(
         );
     }
     s.push_str("\n![Planning time per agent](figures/scalability.svg)\n\n");
-    s.push_str("## Large crowds: 100 to 100,000 agents\n\nThe crowd of `vrvo_cli::report::crowd`: agents at one per 1.5 m², each going to a goal at most 8 m away, timed from step 5.\n\n| agents | planner | threads | step (µs per agent) | planning (µs per agent) |\n|---|---|---|---|---|\n");
+    let _ = write!(
+        s,
+        "## Large crowds: 100 to 100,000 agents\n\nThe crowd of `vrvo_cli::report::crowd`: agents at one per 1.5 m², each going to a goal at most 8 m away, timed over steps 6 to {} (the same steps at every size: the load falls as agents arrive).\n\n| agents | planner | threads | step (µs per agent) | planning (µs per agent) |\n|---|---|---|---|---|\n",
+        5 + CROWD_STEPS
+    );
     for r in crowd {
         let _ = writeln!(
             s,
@@ -904,6 +913,6 @@ fn performance_md(
             a * 10_000.0 / 1e3
         );
     }
-    let _ = write!(s, "\n## Criterion benchmarks\n\nRead from criterion's files (`target/criterion/*/new/estimates.json`), produced by `cargo bench -p vrvo-benches -- --quick`; each is the mean time of one iteration: a planner call (`plan/<planner>/<neighbours>`, one agent of RVO2's circle-25 run at step 25), an ORCA velocity (`orca_velocity`), a cell (`cell`), a neighbour search over 10,000 agents (`neighbours`), a whole step of the crowd above (`step/<planner>_<threads>t/<agents>`), and, beside the Rust port `dodgy_2d` 0.5 (not RVO2-conformant, f32): one velocity on identical inputs (`velocity/<who>/<neighbours>`, agent 4 of the same state) and 100 whole steps of the 25-agent circle, each with its own trajectories (`run/<who>/circle25x100`, our world including its neighbour search and continuous safety monitor; a plain brute-force loop for dodgy_2d, and the same plain loop around our ORCA, `vrvo_orca_loop`, and around our V-RVO, `vrvo_vrvo_loop`).\n\n{criterion}");
+    let _ = write!(s, "\n## Criterion benchmarks\n\nRead from criterion's files (`target/criterion/*/new/estimates.json`), produced by `cargo bench -p vrvo-benches -- --quick`; each is the mean time of one iteration: a planner call (`plan/<planner>/<neighbours>`, one agent of RVO2's circle-25 run at step 25), an ORCA velocity (`orca_velocity`), a cell (`cell`), a neighbour search over 10,000 agents (`neighbours`), the sixth step of the crowd above, each on a fresh world (`step/<planner>_<threads>t/<agents>`), and, beside the Rust port `dodgy_2d` 0.5 (not RVO2-conformant, f32): one velocity on identical inputs (`velocity/<who>/<neighbours>`, agent 4 of the same state) and 100 whole steps of the 25-agent circle, each with its own trajectories (`run/<who>/circle25x100`, our world including its neighbour search and continuous safety monitor; a plain brute-force loop for dodgy_2d, and the same plain loop around our ORCA, `vrvo_orca_loop`, and around our V-RVO, `vrvo_vrvo_loop`).\n\n{criterion}");
     s
 }
