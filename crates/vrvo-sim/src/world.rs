@@ -558,9 +558,20 @@ impl World {
             .iter()
             .map(|s| s.reach.max(s.travel))
             .fold(0.0, f64::max);
-        self.tree.build(&positions);
-        self.grid
-            .build(&positions, (2.0 * (max_radius + max_reach)).max(0.1));
+        // The two indexes are independent: built at once on two threads when there are two.
+        let cell = (2.0 * (max_radius + max_reach)).max(0.1);
+        let (tree, grid) = (&mut self.tree, &mut self.grid);
+        let mut build_tree = || tree.build(&positions);
+        let mut build_grid = || grid.build(&positions, cell);
+        match &self.pool {
+            Some(pool) => {
+                pool.install(|| rayon::join(build_tree, build_grid));
+            }
+            None => {
+                build_tree();
+                build_grid();
+            }
+        }
         let moving: Vec<MovingObstacle> = self
             .moving
             .iter()
