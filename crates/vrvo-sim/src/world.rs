@@ -205,6 +205,8 @@ struct Frame<'a> {
     dt: f64,
     max_radius: f64,
     max_reach: f64,
+    /// [`World`]'s `moved`.
+    moved: f64,
 }
 
 /// A simulated world: agents with their planners and dynamics, static and moving obstacles.
@@ -231,6 +233,9 @@ pub struct World {
     pool: Option<rayon::ThreadPool>,
     tree: AgentKdTree,
     grid: Grid,
+    /// The farthest any agent moved in the last step (m); infinite before the first. It bounds how
+    /// much farther an agent's neighbours can be now than when they were last found.
+    moved: f64,
     step: u64,
     time: f64,
     events: Vec<SimEvent>,
@@ -297,6 +302,7 @@ impl World {
             pool,
             tree: AgentKdTree::new(),
             grid: Grid::default(),
+            moved: f64::INFINITY,
             step: 0,
             time: 0.0,
             events: Vec::new(),
@@ -600,6 +606,7 @@ impl World {
                 dt,
                 max_radius,
                 max_reach,
+                moved: self.moved,
             };
             self.for_each_agent(|i, a| plan_agent(i, a, &frame));
         }
@@ -656,6 +663,7 @@ impl World {
             })
             .collect();
         let ids: Vec<AgentId> = self.agents.iter().map(|a| a.id).collect();
+        let max_travel = motions.iter().map(|m| m.travel).fold(0.0, f64::max);
         let (grid, obstacles) = (
             std::mem::take(&mut self.grid),
             std::mem::take(&mut self.obstacles),
@@ -670,7 +678,7 @@ impl World {
                 grid: &grid,
                 obstacles: &obstacles,
                 max_radius,
-                max_travel: motions.iter().map(|m| m.travel).fold(0.0, f64::max),
+                max_travel,
             };
             let (pool, agents) = (&self.pool, &mut self.agents);
             let check = |(i, a): (usize, &mut Agent)| monitor_agent(i, a, &frame);
@@ -697,6 +705,7 @@ impl World {
         for (m, motion) in self.moving.iter_mut().zip(&obstacle_motions) {
             m.advance(motion, dt);
         }
+        self.moved = max_travel;
         self.step += 1;
         self.time = self.step as f64 * dt;
         Ok(())
@@ -993,8 +1002,25 @@ fn plan_agent(i: usize, a: &mut Agent, f: &Frame<'_>) {
         ));
         return;
     };
-    let range = a.spec.neighbor_dist;
-    f.tree.query(f.positions, i, range * range, &mut a.nearest);
+    let range_sq = a.spec.neighbor_dist * a.spec.neighbor_dist;
+    // RVO2's neighbours, searched first within a range just beyond last step's farthest one (it
+    // and this agent each moved at most `moved`), and again within the whole range if that finds
+    // fewer than `max_neighbors`. A search that fills the list within the smaller range gives
+    // RVO2's list exactly, ties included: it visits the tree in the same order, skipping only
+    // boxes beyond that range, whose agents are farther than the whole list.
+    let k = a.nearest.max_neighbors();
+    let guess_sq = match a.nearest.as_slice().last() {
+        Some(&(d2, _)) if a.nearest.len() == k => {
+            let r = d2.sqrt() + 2.0 * f.moved;
+            let r = r + 1e-9 * (1.0 + r);
+            (r * r).min(range_sq)
+        }
+        _ => range_sq,
+    };
+    f.tree.query(f.positions, i, guess_sq, &mut a.nearest);
+    if guess_sq < range_sq && a.nearest.len() < k {
+        f.tree.query(f.positions, i, range_sq, &mut a.nearest);
+    }
     a.extra.clear();
     if matches!(a.spec.planner, PlannerKind::Vrvo | PlannerKind::Bvc) {
         // Every agent that could reach this one's cell in the step must cut it, whatever the cap.
@@ -1034,7 +1060,9 @@ fn plan_agent(i: usize, a: &mut Agent, f: &Frame<'_>) {
     a.moving.extend(
         f.moving
             .iter()
-            .filter(|m| m.position.distance(me.position) < range + m.radius + me.reach)
+            .filter(|m| {
+                m.position.distance(me.position) < a.spec.neighbor_dist + m.radius + me.reach
+            })
             .copied(),
     );
     let state = AgentState {
@@ -1158,6 +1186,44 @@ fn monitor_agent(i: usize, a: &mut Agent, f: &CheckFrame<'_>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// After every step of `w`, each agent's neighbours are those of a search of the world's tree
+    /// over the whole range, from the positions the step planned from.
+    fn assert_neighbours_are_rvo2s(w: &mut World, steps: usize) {
+        for step in 0..steps {
+            let positions: Vec<DVec2> = w.agents.iter().map(|a| a.position).collect();
+            w.step().unwrap();
+            for (i, a) in w.agents.iter().enumerate() {
+                let mut full = AgentNeighbors::new(a.spec.max_neighbors);
+                let range_sq = a.spec.neighbor_dist * a.spec.neighbor_dist;
+                w.tree.query(&positions, i, range_sq, &mut full);
+                assert_eq!(a.nearest, full, "agent {i} at step {step}");
+            }
+        }
+    }
+
+    #[test]
+    fn neighbours_searched_near_last_steps_are_rvo2s_over_the_whole_range() {
+        // A random crowd (no ties), and a square lattice at rest with every distance repeated
+        // (the ties RVO2's tree order decides), with ORCA and V-RVO.
+        for planner in [PlannerKind::Orca, PlannerKind::Vrvo] {
+            let mut w = crate::crowd_world(400, planner, 1).unwrap();
+            assert_neighbours_are_rvo2s(&mut w, 10);
+            let mut w = World::new(WorldConfig::default()).unwrap();
+            w.add_agents(
+                (0..100)
+                    .map(|k| AgentSpec {
+                        position: DVec2::new((k % 10) as f64, (k / 10) as f64),
+                        goal: DVec2::new((k % 10) as f64, (k / 10) as f64),
+                        planner,
+                        ..AgentSpec::default()
+                    })
+                    .collect(),
+            )
+            .unwrap();
+            assert_neighbours_are_rvo2s(&mut w, 3);
+        }
+    }
 
     #[test]
     fn path_length_is_exact_for_straight_motions_and_close_for_curved_ones() {
