@@ -754,6 +754,7 @@ fn scalability(ctx: &mut Ctx<'_>) -> Result<Vec<ScalingRow>, CliError> {
     Ok(rows)
 }
 
+use vrvo_sim::CROWD_START_STEPS;
 /// The scaling crowd and its world (defined in `vrvo-sim`, shared with the benches).
 pub use vrvo_sim::{crowd, crowd_world};
 
@@ -765,7 +766,7 @@ struct CrowdRow {
     plan_us: f64,
 }
 
-/// How many steps of the scaling crowd are timed, after the first 5 ([`crowd_world`]).
+/// How many steps of the scaling crowd are timed, after its first [`CROWD_START_STEPS`].
 const CROWD_STEPS: usize = 5;
 
 fn crowd_scaling(ctx: &mut Ctx<'_>) -> Result<Vec<CrowdRow>, CliError> {
@@ -884,8 +885,9 @@ fn performance_md(
     s.push_str("\n![Planning time per agent](figures/scalability.svg)\n\n");
     let _ = write!(
         s,
-        "## Large crowds: 100 to 100,000 agents\n\nThe crowd of `vrvo_cli::report::crowd`: agents at one per 1.5 m², each going to a goal at most 8 m away, timed over steps 6 to {} (the same steps at every size: the load falls as agents arrive).\n\n| agents | planner | threads | step (µs per agent) | planning (µs per agent) |\n|---|---|---|---|---|\n",
-        5 + CROWD_STEPS
+        "## Large crowds: 100 to 100,000 agents\n\nThe crowd of `vrvo_cli::report::crowd`: agents at one per 1.5 m², each going to a goal at most 8 m away, timed over steps {} to {} (the same steps at every size: the load falls as agents arrive).\n\n| agents | planner | threads | step (µs per agent) | planning (µs per agent) |\n|---|---|---|---|---|\n",
+        CROWD_START_STEPS + 1,
+        CROWD_START_STEPS + CROWD_STEPS
     );
     for r in crowd {
         let _ = writeln!(

@@ -31,8 +31,11 @@ pub fn crowd(n: usize, seed: u64) -> Vec<(DVec2, DVec2)> {
         .collect()
 }
 
+/// How many steps [`crowd_world`] has run: past the start, so that agents move and meet.
+pub const CROWD_START_STEPS: usize = 5;
+
 /// A world of [`crowd`]`(n, 1)` with `planner` (default agents otherwise), planning on `threads`
-/// threads, 5 steps in: past the start, so that agents move and meet.
+/// threads, [`CROWD_START_STEPS`] steps in.
 pub fn crowd_world(n: usize, planner: PlannerKind, threads: usize) -> Result<World, SimError> {
     let mut w = World::new(WorldConfig {
         threads,
@@ -49,7 +52,7 @@ pub fn crowd_world(n: usize, planner: PlannerKind, threads: usize) -> Result<Wor
             })
             .collect(),
     )?;
-    for _ in 0..5 {
+    for _ in 0..CROWD_START_STEPS {
         w.step()?;
     }
     Ok(w)

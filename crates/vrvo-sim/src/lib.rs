@@ -12,7 +12,7 @@ mod scenario;
 mod world;
 
 pub use agent::{make_planner, orca_config, vrvo_config};
-pub use crowd::{crowd, crowd_world};
+pub use crowd::{crowd, crowd_world, CROWD_START_STEPS};
 pub use error::SimError;
 pub use metrics::Metrics;
 pub use monitor::{
