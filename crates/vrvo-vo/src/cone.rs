@@ -688,11 +688,8 @@ impl RvoCone {
         };
         // The unit directions u with n·u = gamma (n a unit vector).
         let mut directions = |n: DVec2, gamma: f64| {
-            if gamma.abs() <= 1.0 {
-                let side = (1.0 - gamma * gamma).max(0.0).sqrt();
-                let perp = DVec2::new(-n.y, n.x);
-                add_direction(gamma * n + side * perp);
-                add_direction(gamma * n - side * perp);
+            for u in unit_roots(n, gamma).into_iter().flatten() {
+                add_direction(u);
             }
         };
         match self.shape {
