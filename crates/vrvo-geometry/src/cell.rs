@@ -134,7 +134,15 @@ impl Cell {
     }
 }
 
+/// The box's sides: the first constraints of every cell, which the box itself satisfies.
+const BOX_SIDES: usize = 4;
+
 /// Collects the half-planes of a cell and clips the box by them, in a cell it borrows.
+///
+/// The half-planes are only recorded as they come; [`Builder::finish`] clips the box by them in
+/// the same order. Computing every plane before any clip lets the square roots and divisions of
+/// the planes run independently of the clips (the clips depend on one another; the planes do
+/// not), and gives the same polygon as clipping each plane at once.
 struct Builder<'a> {
     position: DVec2,
     cell: &'a mut Cell,
@@ -150,12 +158,13 @@ impl<'a> Builder<'a> {
     ) -> Result<Self, GeometryError> {
         let b = bounds.clip_box(position, radius)?;
         cell.constraints.clear();
-        for (n, c) in [
+        let sides: [_; BOX_SIDES] = [
             (DVec2::X, b.max().x),
             (-DVec2::X, -b.min().x),
             (DVec2::Y, b.max().y),
             (-DVec2::Y, -b.min().y),
-        ] {
+        ];
+        for (n, c) in sides {
             cell.constraints.push(Constraint {
                 plane: HalfPlane::from_unit(n, c),
                 source: ConstraintSource::Bounds,
@@ -169,7 +178,6 @@ impl<'a> Builder<'a> {
     /// along `n`. A negative slack (contact within [`EPSILON`]) counts as zero.
     fn push(&mut self, n: DVec2, from: DVec2, slack: f64, source: ConstraintSource) {
         let plane = HalfPlane::from_unit(n, n.dot(from) + slack.max(0.0));
-        self.cell.polygon.clip(&plane);
         self.cell.constraints.push(Constraint { plane, source });
     }
 
@@ -194,9 +202,13 @@ impl<'a> Builder<'a> {
         Ok(())
     }
 
-    /// Checks the cell: every half-plane contains the agent's position, so the polygon does too
-    /// unless rounding or overflow broke the construction (input far beyond the scales of a robot).
+    /// Clips the box by the recorded half-planes, in order, and checks the cell: every half-plane
+    /// contains the agent's position, so the polygon does too unless rounding or overflow broke the
+    /// construction (input far beyond the scales of a robot).
     fn finish(self) -> Result<(), GeometryError> {
+        for c in &self.cell.constraints[BOX_SIDES..] {
+            self.cell.polygon.clip(&c.plane);
+        }
         if !self.cell.polygon.contains(self.position, 1e-7) {
             return Err(GeometryError::AgentOutsideCell {
                 position: self.position.to_array(),
