@@ -2,7 +2,10 @@
 
 use glam::DVec2;
 use vrvo_geometry::ConvexPolygon;
-use vrvo_vo::{diamond_angle, diamond_direction, merge_intervals, IntervalBuf, RvoCone, SpeedRule};
+use vrvo_vo::{
+    blocked_sectors_union, diamond_angle, diamond_direction, merge_intervals, IntervalBuf, RvoCone,
+    SpeedRule,
+};
 
 use crate::{FreeArc, FreeArcs, PlanError, EPSILON};
 
@@ -49,8 +52,8 @@ pub fn free_arcs(
 /// [`free_arcs`] for cones tested with velocities of one magnitude `speed` in every direction
 /// ([`crate::ConeSpeed::Preferred`]): the same arcs, computed faster.
 ///
-/// Each cone's blocked directions are computed once ([`RvoCone::blocked_sectors`]), merged over
-/// all cones, and mapped onto each edge through the direction of its points, which is monotone
+/// Each cone's blocked directions are computed once and merged over all cones
+/// ([`vrvo_vo::blocked_sectors_union`]), and mapped onto each edge through the direction of its points, which is monotone
 /// along an edge that does not pass through the agent. Edges on a line through the agent (it
 /// touches its boundary) are left to [`free_arcs`]' per-edge computation with the same rule.
 /// `blocked`, `scratch` and `buf` are reused buffers.
@@ -66,12 +69,7 @@ pub fn free_arcs_by_direction(
     buf: &mut IntervalBuf,
 ) -> Result<(), PlanError> {
     out.clear();
-    blocked.clear();
-    for cone in cones {
-        cone.blocked_sectors(speed, buf)?;
-        blocked.extend_from_slice(buf);
-    }
-    merge_intervals(blocked);
+    blocked_sectors_union(cones, speed, blocked)?;
     // The rule of the per-edge fallback: full speed at any distance beyond EPSILON.
     let rule = SpeedRule::new(speed, speed / EPSILON, f64::INFINITY)?;
     for e in cell.edges() {

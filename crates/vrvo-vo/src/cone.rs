@@ -411,7 +411,7 @@ impl RvoCone {
                     }
                 };
                 if self.contains(v) {
-                    push_merged(out, t0, t1);
+                    push_merged(out, 0, t0, t1);
                 }
             }
         }
@@ -485,15 +485,22 @@ impl RvoCone {
         out.clear();
         non_negative("speed", speed)?;
         let s = self.scale * speed;
+        self.push_sectors(s, self.crossings(s), out);
+        Ok(())
+    }
+
+    /// The crossings of the circle `w = s u - offset` (`s = scale speed`, m/s) with the cone's
+    /// boundary, unsorted: the first half of [`RvoCone::blocked_sectors`].
+    fn crossings(&self, s: f64) -> Crossings {
         let offset = self.offset;
-        let mut crossings: SmallVec<[(f64, Follows); 8]> = SmallVec::new();
+        let mut found = Crossings {
+            reaches: true,
+            len: 0,
+            at: [(0.0, Follows::Test); MAX_CROSSINGS],
+        };
         let mut push = |u: DVec2, into: bool, certain: bool| {
-            let follows = match (certain, into) {
-                (false, _) => Follows::Test,
-                (true, true) => Follows::Inside,
-                (true, false) => Follows::Outside,
-            };
-            crossings.push((diamond_angle(u), follows));
+            found.at[found.len] = (diamond_angle(u), Follows::after(into, certain));
+            found.len += 1;
         };
         match self.shape {
             Shape::Truncated {
@@ -508,7 +515,7 @@ impl RvoCone {
                 // The cone starts (|p| - R)/tau along its axis; a circle that does not reach that
                 // far along the axis blocks nothing.
                 if s - axis.dot(offset) < near {
-                    return Ok(());
+                    return Crossings::NONE;
                 }
                 if s > 0.0 {
                     // The boundary is the two legs beyond the chord and the cut-off arc before it.
@@ -556,10 +563,22 @@ impl RvoCone {
                 }
             }
         }
+        found
+    }
+
+    /// Appends to `out` the blocked sectors that `found` (this cone's [`RvoCone::crossings`] with
+    /// the circle of `s`, m/s) delimits, sorted and merged among themselves: the second half of
+    /// [`RvoCone::blocked_sectors`]. What `out` held before is left as it is.
+    fn push_sectors(&self, s: f64, mut found: Crossings, out: &mut IntervalBuf) {
+        if !found.reaches {
+            return;
+        }
+        let first = out.len();
         let blocked_at = |d: f64| {
             let u = diamond_direction(d);
-            self.contains_relative(s / u.length() * u - offset)
+            self.contains_relative(s / u.length() * u - self.offset)
         };
+        let crossings = &mut found.at[..found.len];
         // At most six: insertion sort. The order of crossings at one angle does not matter.
         for k in 1..crossings.len() {
             let mut j = k;
@@ -572,7 +591,7 @@ impl RvoCone {
             if blocked_at(2.0) {
                 out.push((0.0, 4.0));
             }
-            return Ok(());
+            return;
         };
         // The arc from 0 to the first crossing and the one from the last crossing to 4 are the
         // two halves of the arc through +x, which follows the last crossing.
@@ -587,7 +606,7 @@ impl RvoCone {
                     Follows::Test => blocked_at(0.5 * (from + to)),
                 };
                 if blocked {
-                    push_merged(out, from, to);
+                    push_merged(out, first, from, to);
                 }
                 follows = next;
             } else if next != follows {
@@ -595,7 +614,6 @@ impl RvoCone {
             }
             from = to;
         }
-        Ok(())
     }
 
     /// Crossings of the segment `w(t) = scale gain (a + t e) - offset` with the cone's boundary
@@ -737,6 +755,41 @@ enum Follows {
     Test,
 }
 
+impl Follows {
+    /// What follows a crossing where the circle turns `into` the cone or out of it, if `certain`.
+    fn after(into: bool, certain: bool) -> Self {
+        match (certain, into) {
+            (false, _) => Self::Test,
+            (true, true) => Self::Inside,
+            (true, false) => Self::Outside,
+        }
+    }
+}
+
+/// At most this many crossings of a circle with a cone's boundary: two per leg, two on the cut-off
+/// circle.
+const MAX_CROSSINGS: usize = 6;
+
+/// A cone's crossings with the circle of one speed, as [`RvoCone::crossings`] finds them.
+#[derive(Debug, Clone, Copy)]
+struct Crossings {
+    /// Whether the circle reaches the cone at all (when not, nothing is blocked).
+    reaches: bool,
+    /// How many of `at` are crossings.
+    len: usize,
+    /// The crossings' [`diamond_angle`]s and what follows each, unsorted.
+    at: [(f64, Follows); MAX_CROSSINGS],
+}
+
+impl Crossings {
+    /// A circle that does not reach the cone.
+    const NONE: Self = Self {
+        reaches: false,
+        len: 0,
+        at: [(0.0, Follows::Test); MAX_CROSSINGS],
+    };
+}
+
 /// The unit vectors `u` with `n·u = gamma` (`n` a unit vector), the counter-clockwise one first
 /// (equal at a tangency); `None` when `|gamma| > 1`.
 fn unit_roots(n: DVec2, gamma: f64) -> Option<[DVec2; 2]> {
@@ -749,15 +802,60 @@ fn unit_roots(n: DVec2, gamma: f64) -> Option<[DVec2; 2]> {
     }
 }
 
-/// Appends `[t0, t1]` to a sorted interval list, merging it with the last interval if they touch.
-fn push_merged(out: &mut IntervalBuf, t0: f64, t1: f64) {
-    if let Some(last) = out.last_mut() {
-        if t0 <= last.1 {
-            last.1 = last.1.max(t1);
-            return;
+/// Appends `[t0, t1]` to a sorted interval list that starts at `out[first]`, merging it with the
+/// last interval if that is in the list and they touch.
+fn push_merged(out: &mut IntervalBuf, first: usize, t0: f64, t1: f64) {
+    if out.len() > first {
+        if let Some(last) = out.last_mut() {
+            if t0 <= last.1 {
+                last.1 = last.1.max(t1);
+                return;
+            }
         }
     }
     out.push((t0, t1));
+}
+
+/// The union of the [`RvoCone::blocked_sectors`] of all `cones` at `speed` (m/s, >= 0): sorted,
+/// merged, disjoint [`diamond_angle`] intervals within `[0, 4]`, written into `out`.
+///
+/// The same set as merging every cone's sectors, computed faster: the crossings of a few cones are
+/// found before any of them is sorted, so that the square roots and divisions of different cones
+/// do not wait for one another.
+///
+/// ```
+/// use glam::DVec2;
+/// use vrvo_vo::{blocked_sectors_union, IntervalBuf, RvoCone};
+/// // Two obstacles at rest, 2 m ahead on +x and on +y: two separate sectors at 1 m/s.
+/// let cones = [
+///     RvoCone::non_reactive(DVec2::new(2.0, 0.0), 1.0, 2.0, DVec2::ZERO)?,
+///     RvoCone::non_reactive(DVec2::new(0.0, 2.0), 1.0, 2.0, DVec2::ZERO)?,
+/// ];
+/// let mut out = IntervalBuf::new();
+/// blocked_sectors_union(&cones, 1.0, &mut out)?;
+/// assert_eq!(out.len(), 3); // +y, and the sector around +x in two halves (ending at 4, from 0)
+/// # Ok::<(), vrvo_vo::VoError>(())
+/// ```
+pub fn blocked_sectors_union(
+    cones: &[RvoCone],
+    speed: f64,
+    out: &mut IntervalBuf,
+) -> Result<(), VoError> {
+    /// Cones whose crossings are found together.
+    const BATCH: usize = 8;
+    out.clear();
+    non_negative("speed", speed)?;
+    for batch in cones.chunks(BATCH) {
+        let mut found = [Crossings::NONE; BATCH];
+        for (f, cone) in found.iter_mut().zip(batch) {
+            *f = cone.crossings(cone.scale * speed);
+        }
+        for (&f, cone) in found.iter().zip(batch) {
+            cone.push_sectors(cone.scale * speed, f, out);
+        }
+    }
+    merge_intervals(out);
+    Ok(())
 }
 
 /// Sorts intervals by start and merges overlapping or touching ones, in place. Use it to form the

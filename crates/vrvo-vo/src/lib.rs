@@ -14,7 +14,8 @@ mod vecmath;
 
 pub use clarabel_solver::ClarabelSolver;
 pub use cone::{
-    diamond_angle, diamond_direction, merge_intervals, IntervalBuf, RvoCone, SpeedRule,
+    blocked_sectors_union, diamond_angle, diamond_direction, merge_intervals, IntervalBuf, RvoCone,
+    SpeedRule,
 };
 pub use error::VoError;
 pub use line::Line;

@@ -194,3 +194,25 @@ fn check_directions(cone: &RvoCone, speed: f64) -> Result<(), TestCaseError> {
     }
     Ok(())
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(1000))]
+
+    /// The union computed in batches is exactly (bit for bit) the merge of each cone's sectors,
+    /// for up to 20 cones: more than one batch, and cones whose sectors wrap around +x.
+    #[test]
+    fn blocked_sectors_union_is_the_merge_of_each_cones_sectors(
+        cones in prop::collection::vec(cone(), 0..20),
+        speed in 0.0..3.0f64,
+    ) {
+        let (mut each, mut one) = (IntervalBuf::new(), IntervalBuf::new());
+        for cone in &cones {
+            cone.blocked_sectors(speed, &mut one).unwrap();
+            each.extend_from_slice(&one);
+        }
+        vrvo_vo::merge_intervals(&mut each);
+        let mut union = IntervalBuf::new();
+        vrvo_vo::blocked_sectors_union(&cones, speed, &mut union).unwrap();
+        prop_assert_eq!(union, each);
+    }
+}
