@@ -485,7 +485,7 @@ impl RvoCone {
         out.clear();
         non_negative("speed", speed)?;
         let s = self.scale * speed;
-        self.push_sectors(s, self.crossings(s), out);
+        self.push_sectors(s, &mut self.crossings(s), out);
         Ok(())
     }
 
@@ -569,7 +569,7 @@ impl RvoCone {
     /// Appends to `out` the blocked sectors that `found` (this cone's [`RvoCone::crossings`] with
     /// the circle of `s`, m/s) delimits, sorted and merged among themselves: the second half of
     /// [`RvoCone::blocked_sectors`]. What `out` held before is left as it is.
-    fn push_sectors(&self, s: f64, mut found: Crossings, out: &mut IntervalBuf) {
+    fn push_sectors(&self, s: f64, found: &mut Crossings, out: &mut IntervalBuf) {
         if !found.reaches {
             return;
         }
@@ -850,7 +850,7 @@ pub fn blocked_sectors_union(
         for (f, cone) in found.iter_mut().zip(batch) {
             *f = cone.crossings(cone.scale * speed);
         }
-        for (&f, cone) in found.iter().zip(batch) {
+        for (f, cone) in found.iter_mut().zip(batch) {
             cone.push_sectors(cone.scale * speed, f, out);
         }
     }
