@@ -254,9 +254,22 @@ impl StepMotion {
         planes: impl IntoIterator<Item = &'a HalfPlane>,
         tolerance: f64,
     ) -> bool {
-        planes
-            .into_iter()
-            .all(|h| self.max_signed_distance(h) <= tolerance)
+        // What `max_signed_distance(h) <= tolerance` decides, plane by plane, with the piece ends
+        // (which do not depend on the plane) evaluated once: every instant of a finite time is
+        // within the tolerance, or its distance is NaN, which the maximum ignores.
+        let (pieces, n) = self.pieces();
+        let ends = pieces.map(|p| [(p.t0, eval(&p, p.t0)), (p.t1, eval(&p, p.t1))]);
+        let pieces = &pieces[..n];
+        planes.into_iter().all(|h| {
+            let within = |(t, x): (f64, DVec2)| {
+                let d = h.signed_distance(x);
+                !t.is_finite() || d <= tolerance || d.is_nan()
+            };
+            pieces.iter().zip(&ends).all(|(p, &[start, end])| {
+                let t = vertex_time(p, h.normal());
+                within(start) && within(end) && (t.is_nan() || within((t, eval(p, t))))
+            })
+        })
     }
 
     /// The closest approach of two motions of the same step: `(distance, time)`, centre to centre

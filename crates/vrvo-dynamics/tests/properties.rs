@@ -179,3 +179,91 @@ proptest! {
         prop_assert!(sampled - d <= 8.0 / 8000.0);
     }
 }
+
+/// A motion of each kind, with zero velocities and accelerations among them.
+fn motion() -> impl Strategy<Value = StepMotion> {
+    let maybe_zero = |v: DVec2, zero: bool| if zero { DVec2::ZERO } else { v };
+    (
+        0..3u8,
+        vec2(2.0),
+        vec2(2.0),
+        vec2(2.0),
+        any::<bool>(),
+        0.05..1.0f64,
+        0.01..2.0f64,
+    )
+        .prop_map(
+            move |(kind, start, v, a, zero, duration, decel)| match kind {
+                0 => StepMotion::Linear {
+                    start,
+                    velocity: maybe_zero(v, zero),
+                    duration,
+                },
+                1 => StepMotion::ConstantAcceleration {
+                    start,
+                    velocity: v,
+                    accel: maybe_zero(a, zero),
+                    duration,
+                },
+                _ => StepMotion::Braking {
+                    start,
+                    velocity: maybe_zero(v, zero),
+                    decel,
+                    duration,
+                },
+            },
+        )
+}
+
+/// A half-plane for `m`: a random one (kind 0), one through the position at `at` (fraction of the
+/// duration; kind 1), or one `shift` m inside the line tangent to the path at `at`, on the side the
+/// path bends away from (kind 2: the path's farthest point is between the piece ends, so only the
+/// vertex of the signed distance decides).
+fn plane_for(m: &StepMotion, kind: u8, angle: f64, offset: f64, at: f64, shift: f64) -> HalfPlane {
+    let t = at * m.duration();
+    let n = DVec2::from_angle(angle);
+    match kind {
+        0 => HalfPlane::new(n, offset).unwrap(),
+        1 => HalfPlane::through(m.position_at(t), n).unwrap(),
+        _ => {
+            let across = m.velocity_at(t).perp().normalize_or(n);
+            let bend = m.velocity_at(t + 1e-3 * m.duration()) - m.velocity_at(t);
+            let n = if across.dot(bend) > 0.0 {
+                -across
+            } else {
+                across
+            };
+            HalfPlane::new(n, n.dot(m.position_at(t)) - shift).unwrap()
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    /// `stays_in_planes` evaluates the piece ends once for all planes; it must decide exactly as
+    /// the maximum signed distance over the motion does, plane by plane and for all of them.
+    #[test]
+    fn stays_in_planes_decides_as_the_maximum_signed_distance(
+        m in motion(),
+        planes in prop::collection::vec(
+            (0..3u8, 0.0..std::f64::consts::TAU, -1.0..3.0f64, 0.0..1.0f64, -0.01..0.01f64),
+            1..6,
+        ),
+        tolerance in prop_oneof![Just(0.0), 0.0..0.01f64],
+    ) {
+        let planes: Vec<HalfPlane> = planes
+            .into_iter()
+            .map(|(kind, angle, offset, at, shift)| plane_for(&m, kind, angle, offset, at, shift))
+            .collect();
+        for h in &planes {
+            prop_assert_eq!(
+                m.stays_in_planes([h], tolerance),
+                m.max_signed_distance(h) <= tolerance,
+                "{:?}", h
+            );
+        }
+        let by_maximum = planes.iter().all(|h| m.max_signed_distance(h) <= tolerance);
+        prop_assert_eq!(m.stays_in_planes(&planes, tolerance), by_maximum);
+    }
+}
