@@ -485,19 +485,18 @@ impl RvoCone {
         out.clear();
         non_negative("speed", speed)?;
         let s = self.scale * speed;
-        self.push_sectors(s, &mut self.crossings(s), out);
+        let mut found = Crossings::NONE;
+        self.crossings(s, &mut found);
+        self.push_sectors(s, &mut found, out);
         Ok(())
     }
 
     /// The crossings of the circle `w = s u - offset` (`s = scale speed`, m/s) with the cone's
-    /// boundary, unsorted: the first half of [`RvoCone::blocked_sectors`].
-    fn crossings(&self, s: f64) -> Crossings {
+    /// boundary, unsorted, into `found`: the first half of [`RvoCone::blocked_sectors`].
+    fn crossings(&self, s: f64, found: &mut Crossings) {
         let offset = self.offset;
-        let mut found = Crossings {
-            reaches: true,
-            len: 0,
-            at: [(0.0, Follows::Test); MAX_CROSSINGS],
-        };
+        found.reaches = true;
+        found.len = 0;
         let mut push = |u: DVec2, into: bool, certain: bool| {
             found.at[found.len] = (diamond_angle(u), Follows::after(into, certain));
             found.len += 1;
@@ -515,7 +514,8 @@ impl RvoCone {
                 // The cone starts (|p| - R)/tau along its axis; a circle that does not reach that
                 // far along the axis blocks nothing.
                 if s - axis.dot(offset) < near {
-                    return Crossings::NONE;
+                    found.reaches = false;
+                    return;
                 }
                 if s > 0.0 {
                     // The boundary is the two legs beyond the chord and the cut-off arc before it.
@@ -563,7 +563,6 @@ impl RvoCone {
                 }
             }
         }
-        found
     }
 
     /// Appends to `out` the blocked sectors that `found` (this cone's [`RvoCone::crossings`] with
@@ -848,7 +847,7 @@ pub fn blocked_sectors_union(
     for batch in cones.chunks(BATCH) {
         let mut found = [Crossings::NONE; BATCH];
         for (f, cone) in found.iter_mut().zip(batch) {
-            *f = cone.crossings(cone.scale * speed);
+            cone.crossings(cone.scale * speed, f);
         }
         for (f, cone) in found.iter_mut().zip(batch) {
             cone.push_sectors(cone.scale * speed, f, out);
