@@ -182,6 +182,7 @@ impl RvoCone {
     ///
     /// `rel_pos = p_j - p_i` (m), `combined_radius = R_i + R_j` (m, >= 0), `tau` the time horizon
     /// (s, > 0), `v_i` and `v_j` the current velocities (m/s). All finite.
+    #[inline]
     pub fn reciprocal(
         rel_pos: DVec2,
         combined_radius: f64,
@@ -208,6 +209,7 @@ impl RvoCone {
         Self::build(rel_pos, combined_radius, tau, 1.0, v_j)
     }
 
+    #[inline]
     fn build(
         rel_pos: DVec2,
         combined_radius: f64,
