@@ -870,7 +870,7 @@ fn performance_md(
     crowd: &[CrowdRow],
     criterion: &str,
 ) -> String {
-    let mut s = format!("# Performance\n\n{header}\nTimes are wall-clock. *Planning* is the time of the planner calls alone (µs per agent-step); *step* is a whole `World::step` (neighbour search, planning, motion, continuous safety monitor) per agent.\n\n");
+    let mut s = format!("# Performance\n\n{header}\nTimes are wall-clock, of the workspace's release profile (fat LTO, one codegen unit; the benches inherit it). *Planning* is the time of the planner calls alone (µs per agent-step); *step* is a whole `World::step` (neighbour search, planning, motion, continuous safety monitor) per agent.\n\n");
     s.push_str("## The paper's scalability experiment: 5 to 70 agents\n\nAntipodal circles (radii as the paper data's at 4, 10, 25, 70 agents, linear in between), single integrators, planning time per agent-step. V-RVO and ORCA alternate in the same run; each figure is the median of the repeats. The paper reports 1–2 ms per agent for V-RVO, about 3× ORCA.\n\n| agents | V-RVO (µs) | ORCA (µs) | V-RVO / ORCA |\n|---|---|---|---|\n");
     for r in scaling {
         let _ = writeln!(
