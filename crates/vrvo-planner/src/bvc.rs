@@ -3,7 +3,7 @@
 use vrvo_dynamics::{plan_with_rollout, KinematicState, Limits};
 use vrvo_geometry::{bvc_into, Cell, Disc, StaticObstacle};
 
-use crate::types::{check_dt, check_others};
+use crate::types::{record_cell, start_call};
 use crate::{
     AgentState, Command, DynamicsKind, Fallback, MovingObstacle, Neighbour, PlanError, PlanReport,
     Planner, StaticObstacles, VRvoConfig, EPSILON,
@@ -48,10 +48,7 @@ impl Planner for Bvc {
         dt: f64,
         report: &mut PlanReport,
     ) -> Result<Command, PlanError> {
-        report.reset();
-        agent.validate()?;
-        check_dt(dt)?;
-        check_others(neighbours, moving)?;
+        start_call(report, agent, neighbours, moving, dt)?;
         self.discs.clear();
         self.discs.extend(
             neighbours
@@ -59,31 +56,21 @@ impl Planner for Bvc {
                 .map(|n| Disc::new(n.position, n.radius))
                 .chain(moving.iter().map(|m| Disc::new(m.position, m.radius))),
         );
-        let range = self.config.obstacle_range;
-        self.near_obstacles.clear();
-        self.near_obstacles.extend(
-            obstacles
-                .shapes()
-                .iter()
-                .filter(|o| o.distance_to_point(agent.position) <= range)
-                .cloned(),
+        obstacles.near_into(
+            agent.position,
+            self.config.obstacle_range,
+            &mut self.near_obstacles,
         );
         let me = Disc::new(agent.position, agent.radius);
-        let cell = &mut self.cell;
-        if let Err(e) = bvc_into(
+        let built = bvc_into(
             &me,
             &self.discs,
             &self.near_obstacles,
             &self.config.bounds,
-            cell,
-        ) {
-            report.fallback = Some(Fallback::NoCell(e));
-            return Ok(Command::Brake);
-        }
-        let cell = &*cell;
-        report.cell.clone_from(&cell.polygon);
-        if cell.polygon.is_degenerate() {
-            report.fallback = Some(Fallback::DegenerateCell);
+            &mut self.cell,
+        );
+        let cell = &self.cell;
+        if !record_cell(built, cell, report) {
             return Ok(Command::Brake);
         }
         let Some(target) = cell.polygon.closest_point(agent.goal) else {

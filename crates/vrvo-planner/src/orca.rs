@@ -6,7 +6,7 @@ use vrvo_vo::{
     OrcaAgent, OrcaParams, VelocitySolver,
 };
 
-use crate::types::{check_dt, check_others};
+use crate::types::start_call;
 use crate::{
     AgentState, Command, DynamicsKind, Fallback, MovingObstacle, Neighbour, PlanError, PlanReport,
     Planner, StaticObstacles,
@@ -116,10 +116,7 @@ impl Planner for Orca {
         dt: f64,
         report: &mut PlanReport,
     ) -> Result<Command, PlanError> {
-        report.reset();
-        agent.validate()?;
-        check_dt(dt)?;
-        check_others(neighbours, moving)?;
+        start_call(report, agent, neighbours, moving, dt)?;
         let me = OrcaAgent {
             position: agent.position,
             velocity: agent.velocity,

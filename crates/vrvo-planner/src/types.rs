@@ -4,7 +4,7 @@ use glam::DVec2;
 use serde::{Deserialize, Serialize};
 use smallvec::SmallVec;
 use thiserror::Error;
-use vrvo_geometry::{ConvexPolygon, GeometryError, MovingDisc, StaticObstacle};
+use vrvo_geometry::{Cell, ConvexPolygon, GeometryError, MovingDisc, StaticObstacle};
 use vrvo_vo::{ObstacleSet, VoError};
 
 use crate::{MAX_MAGNITUDE, MIN_POSITIVE};
@@ -185,6 +185,17 @@ impl StaticObstacles {
     pub fn is_empty(&self) -> bool {
         self.shapes.is_empty()
     }
+
+    /// Replaces `out` with the shapes within `range` (m) of `position` (m): those a cell takes.
+    pub(crate) fn near_into(&self, position: DVec2, range: f64, out: &mut Vec<StaticObstacle>) {
+        out.clear();
+        out.extend(
+            self.shapes
+                .iter()
+                .filter(|o| o.distance_to_point(position) <= range)
+                .cloned(),
+        );
+    }
 }
 
 /// Why a planner did something other than its main rule. Each is counted by the simulator.
@@ -352,8 +363,43 @@ pub(crate) fn check_range(what: &str, value: f64) -> Result<(), PlanError> {
     }
 }
 
+/// The start of every planner call: clears `report` and checks the agent, the time step and the
+/// other bodies, in that order (the first problem is the error).
+pub(crate) fn start_call(
+    report: &mut PlanReport,
+    agent: &AgentState,
+    neighbours: &[Neighbour],
+    moving: &[MovingObstacle],
+    dt: f64,
+) -> Result<(), PlanError> {
+    report.reset();
+    agent.validate()?;
+    check_dt(dt)?;
+    check_others(neighbours, moving)
+}
+
+/// Records in `report` the cell a planner just built into `cell` (`built` is how that went), or
+/// why there is none; whether the planner can go on with it (else it brakes: no cell, or a
+/// degenerate one).
+pub(crate) fn record_cell(
+    built: Result<(), GeometryError>,
+    cell: &Cell,
+    report: &mut PlanReport,
+) -> bool {
+    if let Err(e) = built {
+        report.fallback = Some(Fallback::NoCell(e));
+        return false;
+    }
+    report.cell.clone_from(&cell.polygon);
+    if cell.polygon.is_degenerate() {
+        report.fallback = Some(Fallback::DegenerateCell);
+        return false;
+    }
+    true
+}
+
 /// Checks a time step.
-pub(crate) fn check_dt(dt: f64) -> Result<(), PlanError> {
+fn check_dt(dt: f64) -> Result<(), PlanError> {
     if dt.is_finite() && dt > 0.0 {
         check_range("dt", dt)
     } else {
@@ -365,10 +411,7 @@ pub(crate) fn check_dt(dt: f64) -> Result<(), PlanError> {
 }
 
 /// Checks the neighbours and moving obstacles for non-finite or non-positive values.
-pub(crate) fn check_others(
-    neighbours: &[Neighbour],
-    moving: &[MovingObstacle],
-) -> Result<(), PlanError> {
+fn check_others(neighbours: &[Neighbour], moving: &[MovingObstacle]) -> Result<(), PlanError> {
     // Every check at once, without branching per value: almost always all of them pass. The
     // comparisons are false for NaN, so a non-finite value fails them.
     let within = |x: f64| x.abs() <= MAX_MAGNITUDE;

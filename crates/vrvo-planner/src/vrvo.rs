@@ -8,7 +8,7 @@ use vrvo_geometry::{
 use vrvo_vo::{IntervalBuf, RvoCone, SpeedRule};
 
 use crate::arcs::{free_arcs, free_arcs_by_direction, select_p_rvo};
-use crate::types::{check_dt, check_others};
+use crate::types::{record_cell, start_call};
 use crate::{
     AgentState, BlockedFallback, Command, ConeSpeed, DiCell, DynamicsKind, Fallback,
     MovingObstacle, Neighbour, PlanError, PlanReport, Planner, StaticObstacles, VRvoConfig,
@@ -83,14 +83,10 @@ impl VRvo {
         moving: &[MovingObstacle],
         dt: f64,
     ) -> Result<(), GeometryError> {
-        let range = self.config.obstacle_range;
-        self.near_obstacles.clear();
-        self.near_obstacles.extend(
-            obstacles
-                .shapes()
-                .iter()
-                .filter(|o| o.distance_to_point(agent.position) <= range)
-                .cloned(),
+        obstacles.near_into(
+            agent.position,
+            self.config.obstacle_range,
+            &mut self.near_obstacles,
         );
         self.obstacle_movers.clear();
         self.obstacle_movers
@@ -299,18 +295,10 @@ impl Planner for VRvo {
         dt: f64,
         report: &mut PlanReport,
     ) -> Result<Command, PlanError> {
-        report.reset();
-        agent.validate()?;
-        check_dt(dt)?;
-        check_others(neighbours, moving)?;
+        start_call(report, agent, neighbours, moving, dt)?;
         let rule = self.config.speed_rule.rule(agent.max_speed, dt)?;
-        if let Err(e) = self.cell(agent, neighbours, obstacles, moving, dt) {
-            report.fallback = Some(Fallback::NoCell(e));
-            return Ok(Command::Brake);
-        }
-        report.cell.clone_from(&self.cell.polygon);
-        if self.cell.polygon.is_degenerate() {
-            report.fallback = Some(Fallback::DegenerateCell);
+        let built = self.cell(agent, neighbours, obstacles, moving, dt);
+        if !record_cell(built, &self.cell, report) {
             return Ok(Command::Brake);
         }
         let target = self.target(agent, neighbours, moving, &rule, report)?;
