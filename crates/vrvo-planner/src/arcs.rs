@@ -53,8 +53,8 @@ pub fn free_arcs(
 /// ([`crate::ConeSpeed::Preferred`]): the same arcs, computed faster.
 ///
 /// Each cone's blocked directions are computed once and merged over all cones
-/// ([`vrvo_vo::blocked_sectors_union`]), and mapped onto each edge through the direction of its points, which is monotone
-/// along an edge that does not pass through the agent. Edges on a line through the agent (it
+/// ([`vrvo_vo::blocked_sectors_union`]), then mapped onto each edge through the direction of its
+/// points, which is monotone along an edge that does not pass through the agent. Edges on a line through the agent (it
 /// touches its boundary) are left to [`free_arcs`]' per-edge computation with the same rule.
 /// `blocked`, `scratch` and `buf` are reused buffers.
 #[allow(clippy::too_many_arguments)]

@@ -806,12 +806,10 @@ fn unit_roots(n: DVec2, gamma: f64) -> Option<[DVec2; 2]> {
 /// Appends `[t0, t1]` to a sorted interval list that starts at `out[first]`, merging it with the
 /// last interval if that is in the list and they touch.
 fn push_merged(out: &mut IntervalBuf, first: usize, t0: f64, t1: f64) {
-    if out.len() > first {
-        if let Some(last) = out.last_mut() {
-            if t0 <= last.1 {
-                last.1 = last.1.max(t1);
-                return;
-            }
+    if let Some(last) = out[first..].last_mut() {
+        if t0 <= last.1 {
+            last.1 = last.1.max(t1);
+            return;
         }
     }
     out.push((t0, t1));
