@@ -14,7 +14,7 @@ use std::time::Instant;
 use glam::DVec2;
 use vrvo_planner::{ConeSpeed, VRvo, VRvoConfig};
 use vrvo_scenario::{DiCellKind, DynamicsKind, PlannerKind, Scenario, SpeedRuleKind};
-use vrvo_sim::{Metrics, World, WorldConfig};
+use vrvo_sim::{Metrics, World, WorldConfig, CROWD_START_STEPS};
 
 use crate::app::{create_dir, simulate, CliError, Simulated};
 use crate::{write_line_chart, write_svg_plot, Series};
@@ -754,7 +754,6 @@ fn scalability(ctx: &mut Ctx<'_>) -> Result<Vec<ScalingRow>, CliError> {
     Ok(rows)
 }
 
-use vrvo_sim::CROWD_START_STEPS;
 /// The scaling crowd and its world (defined in `vrvo-sim`, shared with the benches).
 pub use vrvo_sim::{crowd, crowd_world};
 
@@ -783,29 +782,26 @@ fn crowd_scaling(ctx: &mut Ctx<'_>) -> Result<Vec<CrowdRow>, CliError> {
                 // The same steps at every size: the crowd's load changes as agents arrive, so
                 // per-agent costs compare only over the same steps.
                 let mut w = crowd_world(n, planner, threads)?;
-                let steps = CROWD_STEPS;
                 let before = w.metrics();
                 let t = Instant::now();
-                for _ in 0..steps {
+                for _ in 0..CROWD_STEPS {
                     w.step()?;
                 }
-                let elapsed = t.elapsed().as_secs_f64();
+                let step_us = t.elapsed().as_secs_f64() * 1e6 / (n * CROWD_STEPS) as f64;
                 let after = w.metrics();
-                let agent_steps = (n * steps) as f64;
                 // Planning time of the timed steps only.
                 let plan_us = (after.us_per_agent_step * (after.steps as f64)
                     - before.us_per_agent_step * (before.steps as f64))
-                    / steps as f64;
+                    / CROWD_STEPS as f64;
                 rows.push(CrowdRow {
                     n,
                     planner,
                     threads,
-                    step_us: elapsed * 1e6 / agent_steps,
+                    step_us,
                     plan_us,
                 });
                 (ctx.log)(&format!(
-                    "  {n} {planner} {threads}t: {:.2} µs per agent-step",
-                    elapsed * 1e6 / agent_steps
+                    "  {n} {planner} {threads}t: {step_us:.2} µs per agent-step"
                 ));
             }
         }
