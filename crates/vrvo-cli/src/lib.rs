@@ -10,6 +10,7 @@ mod plot;
 mod recording;
 mod replay;
 pub mod report;
+pub mod suite;
 mod tables;
 
 use std::io::Write;

@@ -92,6 +92,27 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Run a randomised suite (`vrvo_sim::safety`) with one configuration: arrival and collisions.
+    Suite {
+        /// Which suite: single or double integrators.
+        #[arg(long, value_parser = vrvo_cli::suite::parse_suite)]
+        suite: vrvo_sim::safety::Suite,
+        /// Planner of every agent.
+        #[arg(long, default_value = "vrvo", value_parser = parse_kind::<PlannerKind>)]
+        planner: PlannerKind,
+        /// Deadlock resolution for every agent (V-RVO and BVC only).
+        #[arg(long, value_enum, default_value = "off")]
+        deadlock: OnOff,
+        /// Seeds of the scenes, A..B (B excluded).
+        #[arg(long, default_value = "0..200", value_parser = vrvo_cli::suite::parse_seeds)]
+        seeds: std::ops::Range<u64>,
+        /// Steps each scene runs at most (0.1 s each).
+        #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u64).range(1..))]
+        steps: u64,
+        /// Threads (one scene per thread at a time; the figures do not depend on it).
+        #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..1025))]
+        threads: u64,
+    },
     /// Validate scenario files without running them.
     Check {
         /// The scenario files.
@@ -187,6 +208,26 @@ fn main() -> ExitCode {
                     );
                 }
             })
+        }
+        Command::Suite {
+            suite,
+            planner,
+            deadlock,
+            seeds,
+            steps,
+            threads,
+        } => {
+            let opts = vrvo_cli::suite::SuiteOptions {
+                suite,
+                config: vrvo_sim::safety::SuiteConfig {
+                    planner,
+                    deadlock: matches!(deadlock, OnOff::On),
+                    steps,
+                },
+                seeds,
+                threads: threads as usize,
+            };
+            vrvo_cli::suite::suite(&opts).map(|(table, _)| print!("{table}"))
         }
         Command::Check { scenarios } => app::check(&scenarios).map(|lines| {
             for l in lines {

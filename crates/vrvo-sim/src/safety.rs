@@ -54,6 +54,29 @@ impl Suite {
     }
 }
 
+/// Who plans in a suite's scenes, whether they resolve deadlocks, and for how long: the suites'
+/// scenes with another planner or deadlock flag, as `vrvo suite` runs them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SuiteConfig {
+    /// Every agent's planner.
+    pub planner: PlannerKind,
+    /// Every agent's deadlock-resolution flag (it only acts on V-RVO and BVC agents).
+    pub deadlock: bool,
+    /// Steps a scene runs at most (0.1 s each).
+    pub steps: u64,
+}
+
+impl SuiteConfig {
+    /// The suites' own configuration: V-RVO, resolution off, [`Suite::steps`].
+    pub fn of(suite: Suite) -> Self {
+        SuiteConfig {
+            planner: PlannerKind::Vrvo,
+            deadlock: false,
+            steps: suite.steps(),
+        }
+    }
+}
+
 /// A random scene: everything [`World`] needs.
 #[derive(Debug, Clone)]
 pub struct Scene {
@@ -208,6 +231,18 @@ pub fn random_scene(seed: u64, suite: Suite) -> Scene {
     }
 }
 
+impl Scene {
+    /// The same scene with every agent's planner and deadlock flag, and the step limit, of `config`.
+    pub fn configured(mut self, config: &SuiteConfig) -> Self {
+        for a in &mut self.agents {
+            a.planner = config.planner;
+            a.deadlock = config.deadlock;
+        }
+        self.steps = config.steps;
+        self
+    }
+}
+
 /// An agent-step whose new position is outside the cell its planner reported.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CellViolation {
@@ -297,6 +332,8 @@ pub struct SceneOutcome {
     pub cell_violations: Vec<CellViolation>,
     /// The largest distance of a new position outside its cell, violations or not (m).
     pub worst_cell_excess: f64,
+    /// Agents within the goal tolerance after each step: entry `k` after step `k + 1`.
+    pub arrived_by_step: Vec<usize>,
 }
 
 /// Runs a scene to its end (all arrived, or its step limit), checking every agent-step.
@@ -335,6 +372,7 @@ pub fn run_world(world: &mut World, seed: u64, steps: u64) -> Result<SceneOutcom
         cell_less_steps: 0,
         cell_violations: Vec::new(),
         worst_cell_excess: 0.0,
+        arrived_by_step: Vec::new(),
     };
     let mut before: Vec<(DVec2, DVec2)> = Vec::with_capacity(world.agents().len());
     while world.step_count() < steps && !world.all_arrived() {
@@ -342,6 +380,9 @@ pub fn run_world(world: &mut World, seed: u64, steps: u64) -> Result<SceneOutcom
         before.clear();
         before.extend(world.agents().map(|a| (a.position, a.velocity)));
         world.step()?;
+        outcome
+            .arrived_by_step
+            .push(world.agents().filter(|a| a.arrived).count());
         for (k, (a, &(from, _))) in world.agents().zip(&before).enumerate() {
             outcome.agent_steps += 1;
             let cell = &a.report.cell;
@@ -414,6 +455,8 @@ pub struct SuiteSummary {
     pub all_arrived: usize,
     /// Agents over all scenes.
     pub agents: usize,
+    /// Agents within the goal tolerance at the end of their scene.
+    pub arrived: usize,
     /// Scenes with static obstacles, and with moving obstacles.
     pub scenes_with_obstacles: (usize, usize),
     /// Agent-steps checked.
@@ -428,6 +471,8 @@ pub struct SuiteSummary {
     pub moving_obstacle_collisions: u64,
     /// At-fault collisions with moving obstacles.
     pub at_fault_with_moving: u64,
+    /// At-fault collisions with other agents.
+    pub at_fault_with_agents: u64,
     /// Least agent–agent clearance over all scenes (m).
     pub min_clearance: Option<f64>,
     /// Least agent–obstacle clearance (static or moving) over all scenes (m).
@@ -471,6 +516,7 @@ impl SuiteSummary {
         self.scenes += 1;
         self.all_arrived += usize::from(m.all_arrived);
         self.agents += o.counts.0;
+        self.arrived += m.arrived;
         self.scenes_with_obstacles.0 += usize::from(o.counts.1 > 0);
         self.scenes_with_obstacles.1 += usize::from(o.counts.2 > 0);
         self.agent_steps += o.agent_steps;
@@ -479,6 +525,7 @@ impl SuiteSummary {
         self.obstacle_collisions += m.obstacle_collisions;
         self.moving_obstacle_collisions += m.moving_obstacle_collisions;
         self.at_fault_with_moving += o.at_fault_with_moving;
+        self.at_fault_with_agents += o.at_fault_with_agents;
         self.min_clearance = min_opt(self.min_clearance, m.min_clearance_m);
         self.min_obstacle_clearance =
             min_opt(self.min_obstacle_clearance, m.min_obstacle_clearance_m);
@@ -518,6 +565,16 @@ pub fn run_suite(
     seeds: impl IntoIterator<Item = u64>,
     threads: usize,
 ) -> Result<Vec<SceneOutcome>, SimError> {
+    run_suite_with(suite, &SuiteConfig::of(suite), seeds, threads)
+}
+
+/// [`run_suite`] with the scenes [`Scene::configured`] by `config`.
+pub fn run_suite_with(
+    suite: Suite,
+    config: &SuiteConfig,
+    seeds: impl IntoIterator<Item = u64>,
+    threads: usize,
+) -> Result<Vec<SceneOutcome>, SimError> {
     let seeds: Vec<u64> = seeds.into_iter().collect();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
@@ -529,7 +586,7 @@ pub fn run_suite(
     pool.install(|| {
         seeds
             .par_iter()
-            .map(|&seed| run_scene(&random_scene(seed, suite)))
+            .map(|&seed| run_scene(&random_scene(seed, suite).configured(config)))
             .collect()
     })
 }

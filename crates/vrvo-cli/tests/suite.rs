@@ -1,0 +1,89 @@
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+//! `vrvo suite`: the table row says what `vrvo_sim::safety` measures for the same configuration.
+
+use std::process::Command;
+
+use vrvo_scenario::PlannerKind;
+use vrvo_sim::safety::{run_suite_with, summarise, Suite, SuiteConfig};
+
+fn vrvo(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_vrvo"))
+        .args(args)
+        .output()
+        .expect("vrvo runs")
+}
+
+#[test]
+fn suite_prints_the_arrivals_and_collisions_that_the_suite_measures() {
+    for (planner, flag, suite, name) in [
+        (PlannerKind::Orca, "orca", Suite::SingleIntegrator, "single"),
+        (PlannerKind::Vrvo, "vrvo", Suite::DoubleIntegrator, "double"),
+    ] {
+        let out = vrvo(&[
+            "suite",
+            "--suite",
+            name,
+            "--planner",
+            flag,
+            "--seeds",
+            "3..6",
+            "--steps",
+            "60",
+            "--deadlock",
+            "on",
+        ]);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = String::from_utf8(out.stdout).unwrap();
+        let config = SuiteConfig {
+            planner,
+            deadlock: true,
+            steps: 60,
+        };
+        let s = summarise(&run_suite_with(suite, &config, 3..6, 1).unwrap());
+        let percent = 100.0 * s.arrived as f64 / s.agents as f64;
+        let resolution = if planner == PlannerKind::Orca {
+            "–"
+        } else {
+            "on"
+        };
+        let row = format!(
+            "| {flag} | {name} | {resolution} | 60 | 3..6 | {percent:.1} % ({} / {}) | {} / 3 | {} | {} | {} |",
+            s.arrived, s.agents, s.all_arrived, s.collisions, s.at_fault_with_agents,
+            s.at_fault_with_moving
+        );
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 3, "{text}");
+        assert!(lines[0].starts_with("| planner | dynamics | deadlock resolution |"));
+        assert_eq!(lines[2], row);
+        // 60 steps are too few for everyone: the row is not trivially "all arrived".
+        assert!(s.arrived < s.agents, "{text}");
+    }
+}
+
+#[test]
+fn suite_rejects_bad_seeds_and_suites_with_exit_code_2() {
+    for (args, message) in [
+        (
+            vec!["suite", "--suite", "single", "--seeds", "5..5"],
+            "the range is empty",
+        ),
+        (
+            vec!["suite", "--suite", "single", "--seeds", "x..5"],
+            "`x` is not a seed",
+        ),
+        (
+            vec!["suite", "--suite", "triple"],
+            "expected single or double",
+        ),
+    ] {
+        let out = vrvo(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(message), "{args:?}: {err}");
+    }
+}
