@@ -30,6 +30,25 @@ enum OnOff {
     Off,
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum ResolutionArg {
+    Off,
+    Yield,
+    Swap,
+    YieldAndSwap,
+}
+
+impl From<ResolutionArg> for vrvo_sim::Resolution {
+    fn from(r: ResolutionArg) -> Self {
+        match r {
+            ResolutionArg::Off => vrvo_sim::Resolution::Off,
+            ResolutionArg::Yield => vrvo_sim::Resolution::Yield,
+            ResolutionArg::Swap => vrvo_sim::Resolution::Swap,
+            ResolutionArg::YieldAndSwap => vrvo_sim::Resolution::YieldAndSwap,
+        }
+    }
+}
+
 #[derive(clap::Args)]
 struct Common {
     /// Dynamics of every agent.
@@ -97,12 +116,16 @@ enum Command {
         /// Which suite: single or double integrators.
         #[arg(long, value_parser = vrvo_cli::suite::parse_suite)]
         suite: vrvo_sim::safety::Suite,
-        /// Planner of every agent.
-        #[arg(long, default_value = "vrvo", value_parser = parse_kind::<PlannerKind>)]
-        planner: PlannerKind,
-        /// Deadlock resolution for every agent (V-RVO and BVC only).
-        #[arg(long, value_enum, default_value = "off")]
+        /// Planners, comma-separated: one row each.
+        #[arg(long, value_delimiter = ',', default_value = "vrvo", value_parser = parse_kind::<PlannerKind>)]
+        planner: Vec<PlannerKind>,
+        /// Deadlock resolution for every agent (V-RVO and BVC only; on by default, as in `vrvo run`).
+        #[arg(long, value_enum, default_value = "on")]
         deadlock: OnOff,
+        /// How agents with resolution on resolve deadlocks, for both dynamics (default: yield for
+        /// single integrators, nothing for double integrators).
+        #[arg(long, value_enum)]
+        resolution: Option<ResolutionArg>,
         /// Seeds of the scenes, A..B (B excluded).
         #[arg(long, default_value = "0..200", value_parser = vrvo_cli::suite::parse_seeds)]
         seeds: std::ops::Range<u64>,
@@ -112,6 +135,9 @@ enum Command {
         /// Threads (one scene per thread at a time; the figures do not depend on it).
         #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..1025))]
         threads: u64,
+        /// Draw the fraction of agents arrived against time, one line per planner (SVG).
+        #[arg(long)]
+        plot: Option<PathBuf>,
     },
     /// Validate scenario files without running them.
     Check {
@@ -213,19 +239,27 @@ fn main() -> ExitCode {
             suite,
             planner,
             deadlock,
+            resolution,
             seeds,
             steps,
             threads,
+            plot,
         } => {
-            let opts = vrvo_cli::suite::SuiteOptions {
-                suite,
-                config: vrvo_sim::safety::SuiteConfig {
+            let configs = planner
+                .into_iter()
+                .map(|planner| vrvo_sim::safety::SuiteConfig {
                     planner,
                     deadlock: matches!(deadlock, OnOff::On),
                     steps,
-                },
+                    resolution: resolution.map(Into::into),
+                })
+                .collect();
+            let opts = vrvo_cli::suite::SuiteOptions {
+                suite,
+                configs,
                 seeds,
                 threads: threads as usize,
+                plot,
             };
             vrvo_cli::suite::suite(&opts).map(|(table, _)| print!("{table}"))
         }

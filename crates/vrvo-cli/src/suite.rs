@@ -2,24 +2,54 @@
 //! step limit, as one row of the liveness table (arrival and collisions).
 
 use std::ops::Range;
+use std::path::PathBuf;
 use std::str::FromStr;
 
 use vrvo_scenario::PlannerKind;
-use vrvo_sim::safety::{run_suite_with, summarise, Suite, SuiteConfig, SuiteSummary};
+use vrvo_sim::safety::{run_suite_with, summarise, SceneOutcome, Suite, SuiteConfig, SuiteSummary};
+use vrvo_sim::Resolution;
 
 use crate::app::CliError;
+use crate::{write_line_chart, Series};
 
 /// What `vrvo suite` runs.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct SuiteOptions {
     /// Which suite: single or double integrators.
     pub suite: Suite,
-    /// Planner, deadlock flag and step limit of every scene.
-    pub config: SuiteConfig,
+    /// One configuration per row: planner, deadlock flag, resolution and step limit.
+    pub configs: Vec<SuiteConfig>,
     /// The seeds, `A..B` (B excluded).
     pub seeds: Range<u64>,
     /// Threads, one scene per thread at a time (the figures do not depend on it).
     pub threads: usize,
+    /// Where to draw the fraction of agents arrived against time, one line per row (SVG).
+    pub plot: Option<PathBuf>,
+}
+
+/// Steps between two points of the arrival plot.
+pub const PLOT_EVERY_STEPS: usize = 10;
+
+/// The fraction of all agents of `outcomes` within the goal tolerance after each step up to
+/// `steps` (a scene that ended early, all arrived, keeps its last count).
+pub fn arrival_curve(outcomes: &[SceneOutcome], steps: u64) -> Vec<f64> {
+    let agents: usize = outcomes.iter().map(|o| o.counts.0).sum();
+    (0..steps as usize)
+        .map(|k| {
+            let arrived: usize = outcomes
+                .iter()
+                .map(|o| match o.arrived_by_step.get(k) {
+                    Some(&n) => n,
+                    None => o
+                        .arrived_by_step
+                        .last()
+                        .copied()
+                        .unwrap_or(o.metrics.arrived),
+                })
+                .sum();
+            arrived as f64 / agents.max(1) as f64
+        })
+        .collect()
 }
 
 /// Parses a range of seeds, `A..B` with `A < B` (B excluded).
@@ -57,22 +87,27 @@ pub const HEADER: &str = "| planner | dynamics | deadlock resolution | steps | s
 scenes where all arrived | collisions (pair-steps) | at fault with agents | at fault with moving obstacles |\n\
 |---|---|---|---|---|---|---|---|---|---|\n";
 
-/// One row of the table for `summary`, run with `opts`.
-pub fn row(opts: &SuiteOptions, summary: &SuiteSummary) -> String {
-    let c = &opts.config;
+/// One row of the table for `summary`, run with `c` on the seeds of `opts`.
+pub fn row(opts: &SuiteOptions, c: &SuiteConfig, summary: &SuiteSummary) -> String {
     let percent = if summary.agents == 0 {
         0.0
     } else {
         100.0 * summary.arrived as f64 / summary.agents as f64
     };
-    let resolution = match (c.planner, c.deadlock) {
-        (PlannerKind::Vrvo | PlannerKind::Bvc, true) => "on",
-        (PlannerKind::Vrvo | PlannerKind::Bvc, false) => "off",
-        _ => "–",
-    };
     let dynamics = match opts.suite {
         Suite::SingleIntegrator => "single",
         Suite::DoubleIntegrator => "double",
+    };
+    let how = match c.resolution_in(opts.suite) {
+        Resolution::Off => "on: nothing",
+        Resolution::Yield => "on: yield",
+        Resolution::Swap => "on: swap",
+        Resolution::YieldAndSwap => "on: yield and swap",
+    };
+    let resolution = match (c.planner, c.deadlock) {
+        (PlannerKind::Vrvo | PlannerKind::Bvc, true) => how,
+        (PlannerKind::Vrvo | PlannerKind::Bvc, false) => "off",
+        _ => "–",
     };
     format!(
         "| {} | {dynamics} | {resolution} | {} | {}..{} | {percent:.1} % ({} / {}) | {} / {} | {} | {} | {} |\n",
@@ -90,14 +125,47 @@ pub fn row(opts: &SuiteOptions, summary: &SuiteSummary) -> String {
     )
 }
 
-/// Runs the suite and returns the table (header and one row) and the summary.
+/// Runs the suite once per configuration and returns the table (header and one row each) and the
+/// summaries; draws the arrival plot when asked.
 ///
 /// # Errors
-/// [`CliError::Sim`] when a scene fails to run.
-pub fn suite(opts: &SuiteOptions) -> Result<(String, SuiteSummary), CliError> {
-    let outcomes = run_suite_with(opts.suite, &opts.config, opts.seeds.clone(), opts.threads)?;
-    let summary = summarise(&outcomes);
-    Ok((format!("{HEADER}{}", row(opts, &summary)), summary))
+/// [`CliError::Sim`] when a scene fails to run, [`CliError::Output`] when the plot cannot be
+/// written.
+pub fn suite(opts: &SuiteOptions) -> Result<(String, Vec<SuiteSummary>), CliError> {
+    let mut table = HEADER.to_string();
+    let mut summaries = Vec::new();
+    let mut series = Vec::new();
+    for c in &opts.configs {
+        let outcomes = run_suite_with(opts.suite, c, opts.seeds.clone(), opts.threads)?;
+        let summary = summarise(&outcomes);
+        table.push_str(&row(opts, c, &summary));
+        summaries.push(summary);
+        let curve = arrival_curve(&outcomes, c.steps);
+        let dt = 0.1;
+        let points = curve
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| (k + 1) % PLOT_EVERY_STEPS == 0 || k + 1 == curve.len())
+            .map(|(k, &f)| ((k + 1) as f64 * dt, 100.0 * f))
+            .collect();
+        let resolution = if c.deadlock { "" } else { ", resolution off" };
+        series.push(Series {
+            name: format!("{}{resolution}", c.planner),
+            points,
+        });
+    }
+    if let Some(path) = &opts.plot {
+        let dynamics = match opts.suite {
+            Suite::SingleIntegrator => "single",
+            Suite::DoubleIntegrator => "double",
+        };
+        let title = format!(
+            "Agents arrived, {dynamics}-integrator suite, seeds {}..{}",
+            opts.seeds.start, opts.seeds.end
+        );
+        write_line_chart(path, &title, "time (s)", "agents arrived (%)", &series)?;
+    }
+    Ok((table, summaries))
 }
 
 #[cfg(test)]

@@ -315,6 +315,9 @@ fn ctrl_c_stops_the_run_writes_what_it_has_and_exits_130() {
             "run",
             "scenarios/crowd/random-swap-200.toml",
             "--quiet",
+            // Double integrators: single ones all arrive within a second or two of wall time.
+            "--dynamics",
+            "double",
             "--max-steps",
             "100000",
             "--out",

@@ -43,7 +43,16 @@ fn suite_prints_the_arrivals_and_collisions_that_the_suite_measures() {
             planner,
             deadlock: true,
             steps: 60,
+            resolution: None,
         };
+        assert_eq!(
+            config.resolution_in(suite),
+            if suite == Suite::SingleIntegrator {
+                vrvo_sim::Resolution::YieldAndSwap
+            } else {
+                vrvo_sim::Resolution::Off
+            }
+        );
         let s = summarise(&run_suite_with(suite, &config, 3..6, 1).unwrap());
         let percent = 100.0 * s.arrived as f64 / s.agents as f64;
         let resolution = if planner == PlannerKind::Orca {
@@ -63,6 +72,51 @@ fn suite_prints_the_arrivals_and_collisions_that_the_suite_measures() {
         // 60 steps are too few for everyone: the row is not trivially "all arrived".
         assert!(s.arrived < s.agents, "{text}");
     }
+}
+
+#[test]
+fn suite_rows_follow_the_planner_list_and_the_plot_has_a_line_for_each() {
+    let dir = std::env::temp_dir().join(format!("vrvo-suite-plot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let plot = dir.join("arrival.svg");
+    let out = vrvo(&[
+        "suite",
+        "--suite",
+        "single",
+        "--planner",
+        "vrvo,orca,bvc",
+        "--seeds",
+        "0..2",
+        "--steps",
+        "30",
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let planners: Vec<&str> = text
+        .lines()
+        .skip(2)
+        .map(|l| l.split('|').nth(1).unwrap().trim())
+        .collect();
+    assert_eq!(planners, ["vrvo", "orca", "bvc"], "{text}");
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    let doc = roxmltree::Document::parse(&svg).unwrap();
+    let texts: Vec<&str> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .filter_map(|n| n.text())
+        .map(str::trim)
+        .collect();
+    for name in ["vrvo", "orca", "bvc"] {
+        assert!(texts.contains(&name), "no legend entry {name}: {texts:?}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

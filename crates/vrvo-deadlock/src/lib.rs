@@ -8,14 +8,16 @@ mod mode;
 mod params;
 mod plan;
 mod resolver;
+mod yielding;
 
 pub use error::DeadlockError;
 pub use geometry::{motion_in_union, segment_in_union, Capsule};
 pub use input::{AgentInput, Directive, DynamicsKind, Environment, ObstacleInput};
 pub use mode::{Cause, Counts, Mode, ModeChange};
-pub use params::{DeadlockParams, SpeedTest};
+pub use params::{DeadlockParams, Resolution, SpeedTest};
 pub use plan::{PlanKind, SwapPlan};
 pub use resolver::{Resolver, SwapView, GUARD_MARGIN, WAIT_RETRY_STEPS};
+pub use yielding::{yield_goal, Progress, YieldAgent, YieldParams};
 
 /// The numerical tolerance of this crate (m): clearances and containment are checked up to it.
 pub const EPSILON: f64 = 1e-9;

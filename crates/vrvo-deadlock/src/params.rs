@@ -2,7 +2,35 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::DeadlockError;
+use crate::{DeadlockError, YieldParams};
+
+/// How an agent with deadlock resolution on gets out of a deadlock.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Resolution {
+    /// Nothing: the flag has no effect for these agents.
+    Off,
+    /// Yielding ([`crate::yield_goal`]): stuck agents ask for way and agents in their way plan
+    /// towards goals moved aside. Only goals change, so the planner's guarantees hold as they are.
+    Yield,
+    /// The paper's Algorithm 2: detection, hold sets and swaps ([`crate::Resolver`]), commands
+    /// that override the planner's.
+    Swap,
+    /// Both: yielding clears the way where there is room beside it, and swaps trade places where
+    /// there is none (the paper's Fig. 4: a row of agents closing a corridor).
+    YieldAndSwap,
+}
+
+impl Resolution {
+    /// Whether agents yield ([`Resolution::Yield`] or [`Resolution::YieldAndSwap`]).
+    pub fn yields(self) -> bool {
+        matches!(self, Resolution::Yield | Resolution::YieldAndSwap)
+    }
+
+    /// Whether agents swap ([`Resolution::Swap`] or [`Resolution::YieldAndSwap`]).
+    pub fn swaps(self) -> bool {
+        matches!(self, Resolution::Swap | Resolution::YieldAndSwap)
+    }
+}
 
 /// How detection tests that an agent is not getting anywhere (Algorithm 2, line 1:
 /// `|v_i| <= eps_v`), over a window of steps (`detect_steps`, or `progress_steps` for the progress
@@ -87,6 +115,18 @@ pub struct DeadlockParams {
     /// Bodies within this distance of the pair's midpoint are obstacles for planning a swap (m).
     /// Default 6 m.
     pub plan_range: f64,
+    /// How single integrators resolve deadlocks. Default [`Resolution::YieldAndSwap`]: measured on
+    /// seeds 0..40 of the single-integrator suite, V-RVO took 98.2 % of its agents home within 400
+    /// steps with it, against 88.2 % without resolution, 94.8 % with yielding alone and 92.2 % with
+    /// swaps alone (`docs/results.md`, "Liveness"); yielding alone cannot open the paper's Fig. 4,
+    /// where a row of agents closes a corridor and there is no room beside it.
+    pub single_integrator_resolution: Resolution,
+    /// How double integrators resolve deadlocks. Default [`Resolution::Off`]: measured on the
+    /// double-integrator suite, both yielding and swaps took fewer agents home than no resolution
+    /// (`docs/results.md`, "Liveness"), so the flag does nothing for them unless this is set.
+    pub double_integrator_resolution: Resolution,
+    /// Parameters of [`Resolution::Yield`].
+    pub yielding: YieldParams,
 }
 
 impl Default for DeadlockParams {
@@ -108,14 +148,26 @@ impl Default for DeadlockParams {
             timeout_margin: 2.0,
             rotation_vertices: 8,
             plan_range: 6.0,
+            single_integrator_resolution: Resolution::YieldAndSwap,
+            double_integrator_resolution: Resolution::Off,
+            yielding: YieldParams::default(),
         }
     }
 }
 
 impl DeadlockParams {
+    /// The resolution of agents with `dynamics`.
+    pub fn resolution(&self, dynamics: crate::DynamicsKind) -> Resolution {
+        match dynamics {
+            crate::DynamicsKind::Single => self.single_integrator_resolution,
+            crate::DynamicsKind::Double => self.double_integrator_resolution,
+        }
+    }
+
     /// Checks the parameters: tolerances and times finite and positive (the margin may be zero),
     /// the angle in `(0, π]`, counts at least 1 (two for the rotation's vertices).
     pub fn validate(&self) -> Result<(), DeadlockError> {
+        self.yielding.validate()?;
         for (what, v) in [
             ("eps_p", self.eps_p),
             ("eps_v", self.eps_v),

@@ -222,6 +222,39 @@ pub fn select_p_rvo(
     best.map(|(_, _, _, p)| p)
 }
 
+/// `p_rvo` by [`crate::TargetRule::NearestGoal`]: the free boundary point nearest `goal`, exact (the
+/// nearest point of each arc's segment). Points within [`MIN_TARGET_DISTANCE`] of the agent at
+/// `origin` are skipped, as in [`select_p_rvo`]; distances within [`ANGLE_TIE`] m count as equal
+/// and go to the point right of the goal direction. `None` when no arc is free.
+pub fn nearest_free_point(arcs: &[FreeArc], origin: DVec2, goal: DVec2) -> Option<DVec2> {
+    let goal_dir = goal - origin;
+    let mut best: Option<(f64, f64, DVec2)> = None;
+    for a in arcs {
+        let e = a.end - a.start;
+        let l2 = e.length_squared();
+        let t = if l2 > 0.0 {
+            ((goal - a.start).dot(e) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let q = a.start + e * t;
+        if q.distance(origin) < MIN_TARGET_DISTANCE {
+            continue;
+        }
+        let dist = q.distance(goal);
+        let left = goal_dir.perp_dot(q - origin);
+        let better = match best {
+            None => true,
+            Some((d, l, _)) if (dist - d).abs() <= ANGLE_TIE => left < l,
+            Some((d, _, _)) => dist < d,
+        };
+        if better {
+            best = Some((dist, left, q));
+        }
+    }
+    best.map(|(_, _, q)| q)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -73,6 +73,57 @@ impl ConeSpeed {
     }
 }
 
+/// Which free boundary point V-RVO heads for, `p_rvo` (Algorithm 1, line 8).
+///
+/// Measured on seeds 0..40 of the randomised suites (`vrvo suite`, `docs/results.md`, "Liveness"):
+/// with double integrators, heading for the free point nearest the goal took 69 % of the agents
+/// home within 400 steps against 55 % for the paper's least angle: a point in the goal's direction
+/// is often a few millimetres away, on the line the agent is squeezed against, and a double
+/// integrator must stop at it. With single integrators the two are within a point of each other.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+pub enum TargetRule {
+    /// The paper's Eq. 4: the free point of least angular deviation from the goal direction
+    /// ([`crate::angular_cost`], with the right-hand preference), exact at arc ends.
+    LeastAngle,
+    /// The free point nearest the goal (the pure BVC's rule applied to the free arcs), exact on
+    /// each arc; ties within [`crate::ANGLE_TIE`] m go to the point right of the goal direction.
+    /// The default.
+    #[default]
+    NearestGoal,
+}
+
+/// How far ahead V-RVO's RVO cones look.
+///
+/// An agent near its goal stops there, so a neighbour beyond the goal never meets it; with the
+/// fixed horizon the cones of agents that have arrived around a goal block every direction to it,
+/// and the agent circles at full speed instead of going in (measured: agents oscillating a metre
+/// from their goals for hundreds of steps on the random suites).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+pub enum ConeHorizon {
+    /// `tau` ([`VRvoConfig::time_horizon`]) whatever the goal's distance: the paper's reading.
+    Fixed,
+    /// `min(tau, dt + GOAL_HORIZON_FACTOR · |g_i - p_i| / v_max)`: the cones look no further than
+    /// the time the agent needs to reach its goal. A reciprocal cone counts both agents' motion,
+    /// so half the time to the goal at full speed ([`GOAL_HORIZON_FACTOR`]) covers the agent's
+    /// own distance to it against a neighbour at rest. The default.
+    #[default]
+    UntilGoal,
+}
+
+/// The factor of [`ConeHorizon::UntilGoal`]: 0.5, for the two agents' shares of a reciprocal cone.
+pub const GOAL_HORIZON_FACTOR: f64 = 0.5;
+
+impl ConeHorizon {
+    /// The horizon (s) for an agent `distance` m from its goal, with `max_speed` (m/s), cone
+    /// horizon `tau` (s) and time step `dt` (s).
+    pub fn horizon(self, tau: f64, distance: f64, max_speed: f64, dt: f64) -> f64 {
+        match self {
+            ConeHorizon::Fixed => tau,
+            ConeHorizon::UntilGoal => tau.min(dt + GOAL_HORIZON_FACTOR * distance / max_speed),
+        }
+    }
+}
+
 /// Which cell a double-integrator V-RVO agent plans in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 pub enum DiCell {
@@ -109,6 +160,10 @@ pub struct VRvoConfig {
     pub speed_rule: SpeedRuleKind,
     /// The velocity the RVO cones are tested with.
     pub cone_speed: ConeSpeed,
+    /// How far ahead the RVO cones look.
+    pub cone_horizon: ConeHorizon,
+    /// Which free boundary point is `p_rvo`.
+    pub target_rule: TargetRule,
     /// Extra angular cost of boundary points left of the goal direction (rad): the documented
     /// tie-break that makes agents pass on the right. Zero disables it (exact ties still go right).
     pub right_preference: f64,
@@ -126,8 +181,9 @@ pub struct VRvoConfig {
 
 impl Default for VRvoConfig {
     /// The paper's parameters where it gives them, and the notes' choices where it does not:
-    /// `tau` 2 s, `t_h` 1 s, the fast speed rule, cones tested at the preferred speed, 0.1 rad right
-    /// preference, braking-segment cells,
+    /// `tau` 2 s, `t_h` 1 s, the fast speed rule, cones tested at the preferred speed and looking
+    /// no further than the goal, `p_rvo` the free point nearest the goal (the paper's least angle
+    /// is [`TargetRule::LeastAngle`]), 0.1 rad right preference, braking-segment cells,
     /// a 5 m box around the agent and a 5 m obstacle range.
     fn default() -> Self {
         Self {
@@ -135,6 +191,8 @@ impl Default for VRvoConfig {
             time_horizon: 2.0,
             speed_rule: SpeedRuleKind::Fast,
             cone_speed: ConeSpeed::Preferred,
+            cone_horizon: ConeHorizon::UntilGoal,
+            target_rule: TargetRule::NearestGoal,
             right_preference: 0.1,
             braking_horizon: 1.0,
             di_cell: DiCell::BrakingSegments,

@@ -8,10 +8,14 @@ mod types;
 mod vrvo;
 
 pub use arcs::{
-    angular_cost, free_arcs, free_arcs_by_direction, select_p_rvo, ANGLE_TIE, MIN_TARGET_DISTANCE,
+    angular_cost, free_arcs, free_arcs_by_direction, nearest_free_point, select_p_rvo, ANGLE_TIE,
+    MIN_TARGET_DISTANCE,
 };
 pub use bvc::Bvc;
-pub use config::{BlockedFallback, ConeSpeed, DiCell, DynamicsKind, SpeedRuleKind, VRvoConfig};
+pub use config::{
+    BlockedFallback, ConeHorizon, ConeSpeed, DiCell, DynamicsKind, SpeedRuleKind, TargetRule,
+    VRvoConfig, GOAL_HORIZON_FACTOR,
+};
 pub use orca::{preferred_velocity, Orca, OrcaConfig, OrcaSolverKind};
 pub use types::{
     AgentState, Fallback, FreeArc, FreeArcs, MovingObstacle, Neighbour, PlanError, PlanReport,

@@ -7,12 +7,12 @@ use vrvo_geometry::{
 };
 use vrvo_vo::{IntervalBuf, RvoCone, SpeedRule};
 
-use crate::arcs::{free_arcs, free_arcs_by_direction, select_p_rvo};
+use crate::arcs::{free_arcs, free_arcs_by_direction, nearest_free_point, select_p_rvo};
 use crate::types::{record_cell, start_call};
 use crate::{
     AgentState, BlockedFallback, Command, ConeSpeed, DiCell, DynamicsKind, Fallback,
-    MovingObstacle, Neighbour, PlanError, PlanReport, Planner, StaticObstacles, VRvoConfig,
-    EPSILON,
+    MovingObstacle, Neighbour, PlanError, PlanReport, Planner, StaticObstacles, TargetRule,
+    VRvoConfig, EPSILON,
 };
 
 /// The V-RVO planner (Algorithm 1), for one agent. Keep one per agent and call
@@ -29,7 +29,9 @@ use crate::{
 ///    neighbours (reciprocal, `w = 2v - v_i - v_j`) and of the moving obstacles (plain,
 ///    `w = v - v_j`) are superimposed on the cell boundary, the free arcs `∂V_CF` are computed
 ///    exactly ([`crate::free_arcs`]), and the free point of least angular deviation from the goal
-///    direction is taken ([`crate::select_p_rvo`], with the right-hand preference as tie-break).
+///    direction is taken ([`crate::select_p_rvo`], with the right-hand preference as tie-break),
+///    or the free point nearest the goal ([`crate::TargetRule`]); the cones look `tau` ahead, or
+///    no further than the goal ([`crate::ConeHorizon`]).
 ///    All blocked: [`Fallback::AllBlocked`] and the [`BlockedFallback`] rule.
 /// 3. **Control.** Single integrator: the speed rule towards the target, never stepping past it,
 ///    and the step clamped to the cell's exact half-planes, so the next position is in the cell.
@@ -144,6 +146,7 @@ impl VRvo {
         neighbours: &[Neighbour],
         moving: &[MovingObstacle],
         rule: &SpeedRule,
+        dt: f64,
         report: &mut PlanReport,
     ) -> Result<Option<DVec2>, PlanError> {
         let cell = &self.cell;
@@ -155,7 +158,12 @@ impl VRvo {
         let goal_dir = agent.goal - p;
         let hit = cell.polygon.ray_exit(p, goal_dir);
         report.p_goal = hit.map(|h| h.point);
-        let tau = self.config.time_horizon;
+        let tau = self.config.cone_horizon.horizon(
+            self.config.time_horizon,
+            goal_dir.length(),
+            agent.max_speed,
+            dt,
+        );
         self.cones.clear();
         for n in neighbours {
             self.cones.push(RvoCone::reciprocal(
@@ -198,13 +206,17 @@ impl VRvo {
             )?;
         }
         let p_goal = hit.map(|h| (h.edge, h.edge_t, h.point));
-        if let Some(p_rvo) = select_p_rvo(
-            &report.free_arcs,
-            p,
-            goal_dir,
-            p_goal,
-            self.config.right_preference,
-        ) {
+        let p_rvo = match self.config.target_rule {
+            TargetRule::LeastAngle => select_p_rvo(
+                &report.free_arcs,
+                p,
+                goal_dir,
+                p_goal,
+                self.config.right_preference,
+            ),
+            TargetRule::NearestGoal => nearest_free_point(&report.free_arcs, p, agent.goal),
+        };
+        if let Some(p_rvo) = p_rvo {
             report.p_rvo = Some(p_rvo);
             return Ok(Some(p_rvo));
         }
@@ -301,7 +313,7 @@ impl Planner for VRvo {
         if !record_cell(built, &self.cell, report) {
             return Ok(Command::Brake);
         }
-        let target = self.target(agent, neighbours, moving, &rule, report)?;
+        let target = self.target(agent, neighbours, moving, &rule, dt, report)?;
         report.target = target;
         Ok(match (target, self.config.dynamics) {
             (None, _) => Command::Brake,

@@ -121,3 +121,23 @@ spelled_enum! {
         Paper => "paper",
     }
 }
+
+spelled_enum! {
+    /// Which free boundary point V-RVO heads for (`vrvo_planner::TargetRule`).
+    TargetRuleKind, "target rule", default NearestGoal {
+        /// The free point nearest the goal.
+        NearestGoal => "nearest-goal",
+        /// The paper's Eq. 4: the free point of least angular deviation from the goal direction.
+        LeastAngle => "least-angle",
+    }
+}
+
+spelled_enum! {
+    /// How far ahead V-RVO's RVO cones look (`vrvo_planner::ConeHorizon`).
+    ConeHorizonKind, "cone horizon", default UntilGoal {
+        /// No further than the time the agent needs to reach its goal.
+        UntilGoal => "until-goal",
+        /// `time_horizon` whatever the goal's distance: the paper's reading.
+        Fixed => "fixed",
+    }
+}

@@ -13,7 +13,10 @@ use std::path::Path;
 
 pub use error::{Location, ScenarioError};
 pub use generate::RANDOM_ATTEMPTS;
-pub use kinds::{DiCellKind, DynamicsKind, ParseKindError, PlannerKind, SpeedRuleKind};
+pub use kinds::{
+    ConeHorizonKind, DiCellKind, DynamicsKind, ParseKindError, PlannerKind, SpeedRuleKind,
+    TargetRuleKind,
+};
 pub use spec::{AgentSpec, Bounds, Motion, MovingObstacleSpec, Scenario, DEFAULT_GOAL_TOLERANCE};
 
 /// `glam`'s double-precision vector, re-exported so users need not depend on the same glam.

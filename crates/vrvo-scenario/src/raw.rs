@@ -14,7 +14,10 @@ use toml::Spanned;
 
 use crate::check::{self, Unit};
 use crate::error::Source;
-use crate::{AgentSpec, DiCellKind, DynamicsKind, PlannerKind, ScenarioError, SpeedRuleKind};
+use crate::{
+    AgentSpec, ConeHorizonKind, DiCellKind, DynamicsKind, PlannerKind, ScenarioError,
+    SpeedRuleKind, TargetRuleKind,
+};
 
 /// A point or vector written `[x, y]`: exactly two numbers (toml's own fixed-size arrays accept
 /// longer lists silently).
@@ -87,6 +90,8 @@ macro_rules! with_agent_params {
             pub(crate) speed_rule: Option<SpeedRuleKind>,
             pub(crate) right_preference: Option<Spanned<f64>>,
             pub(crate) di_cell: Option<DiCellKind>,
+            pub(crate) target_rule: Option<TargetRuleKind>,
+            pub(crate) cone_horizon: Option<ConeHorizonKind>,
         }
 
         impl $name {
@@ -107,6 +112,8 @@ macro_rules! with_agent_params {
                     speed_rule: self.speed_rule,
                     right_preference: self.right_preference.clone(),
                     di_cell: self.di_cell,
+                    target_rule: self.target_rule,
+                    cone_horizon: self.cone_horizon,
                 }
             }
         }
@@ -188,6 +195,12 @@ impl RawParams {
         }
         if let Some(v) = self.di_cell {
             spec.di_cell = v;
+        }
+        if let Some(v) = self.target_rule {
+            spec.target_rule = v;
+        }
+        if let Some(v) = self.cone_horizon {
+            spec.cone_horizon = v;
         }
         Ok(())
     }

@@ -3,7 +3,10 @@
 use glam::DVec2;
 use serde::Serialize;
 
-use crate::{DiCellKind, DynamicsKind, PlannerKind, ScenarioError, SpeedRuleKind};
+use crate::{
+    ConeHorizonKind, DiCellKind, DynamicsKind, PlannerKind, ScenarioError, SpeedRuleKind,
+    TargetRuleKind,
+};
 
 /// Goal tolerance used when a file gives none (m).
 pub const DEFAULT_GOAL_TOLERANCE: f64 = 0.05;
@@ -127,7 +130,9 @@ pub struct AgentSpec {
     pub time_horizon_obst: f64,
     /// Braking horizon `t_h` of the braking-aware cell (s), positive.
     pub braking_horizon: f64,
-    /// Whether deadlock resolution (the paper's Algorithm 2) is on.
+    /// Whether deadlock resolution is on (V-RVO and BVC agents; what it does per dynamics is
+    /// `vrvo_deadlock::DeadlockParams`'s: yielding and swaps for single integrators, nothing for
+    /// double integrators).
     pub deadlock: bool,
     /// Single-integrator speed rule of V-RVO.
     pub speed_rule: SpeedRuleKind,
@@ -136,6 +141,10 @@ pub struct AgentSpec {
     pub right_preference: f64,
     /// Cell of double-integrator V-RVO agents.
     pub di_cell: DiCellKind,
+    /// Which free boundary point V-RVO heads for.
+    pub target_rule: TargetRuleKind,
+    /// How far ahead V-RVO's RVO cones look.
+    pub cone_horizon: ConeHorizonKind,
 }
 
 impl Default for AgentSpec {
@@ -154,10 +163,12 @@ impl Default for AgentSpec {
             time_horizon: 2.0,
             time_horizon_obst: 2.0,
             braking_horizon: 1.0,
-            deadlock: false,
+            deadlock: true,
             speed_rule: SpeedRuleKind::Fast,
             right_preference: 0.1,
             di_cell: DiCellKind::BrakingSegments,
+            target_rule: TargetRuleKind::NearestGoal,
+            cone_horizon: ConeHorizonKind::UntilGoal,
         }
     }
 }

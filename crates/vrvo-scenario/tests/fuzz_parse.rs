@@ -210,6 +210,11 @@ fn agent_keys() -> Vec<(&'static str, BoxedStrategy<String>)> {
         ("dynamics", word(&["single", "double"]).boxed()),
         ("speed_rule", word(&["fast", "paper"]).boxed()),
         ("di_cell", word(&["braking-segments", "paper"]).boxed()),
+        (
+            "target_rule",
+            word(&["nearest-goal", "least-angle"]).boxed(),
+        ),
+        ("cone_horizon", word(&["until-goal", "fixed"]).boxed()),
     ]
 }
 

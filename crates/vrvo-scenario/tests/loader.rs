@@ -3,8 +3,8 @@
 //! the shape of errors.
 
 use vrvo_scenario::{
-    AgentSpec, DVec2, DiCellKind, DynamicsKind, LoadOptions, Location, Motion, PlannerKind,
-    Scenario, ScenarioError, SpeedRuleKind, MAX_AGENTS,
+    AgentSpec, ConeHorizonKind, DVec2, DiCellKind, DynamicsKind, LoadOptions, Location, Motion,
+    PlannerKind, Scenario, ScenarioError, SpeedRuleKind, TargetRuleKind, MAX_AGENTS,
 };
 
 const HEAD: &str = "name = \"t\"\ndt = 0.1\nmax_steps = 10\n";
@@ -410,6 +410,34 @@ fn kinds_parse_their_own_spellings_and_name_the_accepted_ones() {
     assert_eq!(
         "ORCA".parse::<PlannerKind>().unwrap_err().to_string(),
         "unknown planner `ORCA`, expected one of: vrvo, orca, bvc, none"
+    );
+}
+
+#[test]
+fn target_rule_and_cone_horizon_default_to_ours_and_take_the_papers_readings() {
+    let s = ok(&format!(
+        "{HEAD}[[agents]]\nposition = [0, 0]\ngoal = [1, 0]\n"
+    ));
+    let a = &s.agents[0];
+    assert_eq!(
+        (a.target_rule, a.cone_horizon),
+        (TargetRuleKind::NearestGoal, ConeHorizonKind::UntilGoal)
+    );
+    assert!(a.deadlock);
+    let s = ok(&format!(
+        "{HEAD}[defaults]\ntarget_rule = \"least-angle\"\ncone_horizon = \"fixed\"\n[[agents]]\nposition = [0, 0]\ngoal = [1, 0]\n"
+    ));
+    let a = &s.agents[0];
+    assert_eq!(
+        (a.target_rule, a.cone_horizon),
+        (TargetRuleKind::LeastAngle, ConeHorizonKind::Fixed)
+    );
+    assert_eq!(
+        "sideways"
+            .parse::<TargetRuleKind>()
+            .unwrap_err()
+            .to_string(),
+        "unknown target rule `sideways`, expected one of: nearest-goal, least-angle"
     );
 }
 

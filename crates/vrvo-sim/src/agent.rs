@@ -2,8 +2,8 @@
 
 use vrvo_geometry::{Aabb, Bounds};
 use vrvo_planner::{
-    Bvc, DiCell, Orca, OrcaConfig, OrcaSolverKind, PlanError, Planner, SpeedRuleKind, VRvo,
-    VRvoConfig,
+    Bvc, ConeHorizon, DiCell, Orca, OrcaConfig, OrcaSolverKind, PlanError, Planner, SpeedRuleKind,
+    TargetRule, VRvo, VRvoConfig,
 };
 use vrvo_scenario::{AgentSpec, DiCellKind, DynamicsKind, PlannerKind};
 
@@ -38,6 +38,14 @@ pub fn vrvo_config(spec: &AgentSpec, walls: Option<Aabb>) -> VRvoConfig {
             },
         },
         obstacle_range: spec.neighbor_dist,
+        target_rule: match spec.target_rule {
+            vrvo_scenario::TargetRuleKind::NearestGoal => TargetRule::NearestGoal,
+            vrvo_scenario::TargetRuleKind::LeastAngle => TargetRule::LeastAngle,
+        },
+        cone_horizon: match spec.cone_horizon {
+            vrvo_scenario::ConeHorizonKind::UntilGoal => ConeHorizon::UntilGoal,
+            vrvo_scenario::ConeHorizonKind::Fixed => ConeHorizon::Fixed,
+        },
         ..VRvoConfig::default()
     }
 }

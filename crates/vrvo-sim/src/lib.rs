@@ -23,7 +23,7 @@ pub use moving::{MovingObstacleState, WAYPOINT_TOLERANCE};
 pub use world::{fallback_name, AgentId, AgentView, Other, SimEvent, World, WorldConfig};
 
 /// Deadlock resolution's modes, causes and parameters, re-exported from `vrvo-deadlock`.
-pub use vrvo_deadlock::{Cause, DeadlockParams, Mode};
+pub use vrvo_deadlock::{Cause, DeadlockParams, Mode, Resolution, YieldParams};
 pub use vrvo_scenario::{AgentSpec, DynamicsKind, Motion, MovingObstacleSpec, PlannerKind};
 
 /// `glam`'s double-precision vector, re-exported.

@@ -24,6 +24,7 @@ use vrvo_planner::Fallback;
 use vrvo_scenario::{AgentSpec, DynamicsKind, Motion, MovingObstacleSpec, PlannerKind};
 
 use crate::{Metrics, Other, SimError, SimEvent, World, WorldConfig};
+use vrvo_deadlock::{DeadlockParams, Resolution};
 
 /// How far outside its reported cell a new position may be (m) before it counts as leaving it.
 ///
@@ -64,6 +65,9 @@ pub struct SuiteConfig {
     pub deadlock: bool,
     /// Steps a scene runs at most (0.1 s each).
     pub steps: u64,
+    /// How agents with the flag resolve deadlocks, for both dynamics; `None` for the defaults of
+    /// [`DeadlockParams`] (yielding for single integrators, nothing for double integrators).
+    pub resolution: Option<Resolution>,
 }
 
 impl SuiteConfig {
@@ -73,7 +77,27 @@ impl SuiteConfig {
             planner: PlannerKind::Vrvo,
             deadlock: false,
             steps: suite.steps(),
+            resolution: None,
         }
+    }
+
+    /// How an agent of `suite` with the flag on resolves deadlocks under this configuration.
+    pub fn resolution_in(&self, suite: Suite) -> Resolution {
+        let params = self.deadlock_params().unwrap_or_default();
+        match suite {
+            Suite::SingleIntegrator => params.single_integrator_resolution,
+            Suite::DoubleIntegrator => params.double_integrator_resolution,
+        }
+    }
+
+    /// The deadlock parameters of the configuration (the world's defaults when `resolution` is
+    /// `None`).
+    pub fn deadlock_params(&self) -> Option<DeadlockParams> {
+        self.resolution.map(|r| DeadlockParams {
+            single_integrator_resolution: r,
+            double_integrator_resolution: r,
+            ..DeadlockParams::default()
+        })
     }
 }
 
@@ -90,6 +114,8 @@ pub struct Scene {
     pub moving_obstacles: Vec<MovingObstacleSpec>,
     /// Steps to run at most.
     pub steps: u64,
+    /// Deadlock parameters other than the world's defaults, if any.
+    pub deadlock_params: Option<DeadlockParams>,
 }
 
 /// A convex polygon of `sides` vertices on a circle of `radius` around `center`, at jittered
@@ -228,6 +254,7 @@ pub fn random_scene(seed: u64, suite: Suite) -> Scene {
         obstacles: shapes.into_iter().map(|(p, _)| p).collect(),
         moving_obstacles,
         steps: suite.steps(),
+        deadlock_params: None,
     }
 }
 
@@ -239,6 +266,7 @@ impl Scene {
             a.deadlock = config.deadlock;
         }
         self.steps = config.steps;
+        self.deadlock_params = config.deadlock_params();
         self
     }
 }
@@ -348,6 +376,12 @@ pub fn run_scene(scene: &Scene) -> Result<SceneOutcome, SimError> {
         world.add_moving_obstacle(m.clone())?;
     }
     world.add_agents(scene.agents.clone())?;
+    if let Some(params) = scene.deadlock_params {
+        world.set_deadlock_params(DeadlockParams {
+            eps_p: world.config().goal_tolerance,
+            ..params
+        })?;
+    }
     run_world(&mut world, scene.seed, scene.steps)
 }
 

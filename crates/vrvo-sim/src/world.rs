@@ -6,7 +6,8 @@ use std::time::Instant;
 use glam::DVec2;
 use rayon::prelude::*;
 use vrvo_deadlock::{
-    AgentInput, Cause, DeadlockParams, Directive, Environment, Mode, ObstacleInput, Resolver,
+    yield_goal, AgentInput, Cause, DeadlockParams, Directive, Environment, Mode, ObstacleInput,
+    Progress, Resolution, Resolver, YieldAgent, YieldParams,
 };
 use vrvo_dynamics::{
     stopping_distance, Command, DoubleIntegrator, Dynamics, KinematicState, Limits,
@@ -170,6 +171,8 @@ struct Agent {
     checks: Checks,
     path_length: f64,
     arrived_at: Option<f64>,
+    /// Progress towards the goal, for yielding (`vrvo_deadlock::Progress`).
+    progress: Progress,
 }
 
 /// What the monitor found for one agent in one step (pairs with higher-index agents only).
@@ -192,6 +195,12 @@ struct Snap {
     reach: f64,
     /// Upper bound on its travel within this step (m).
     travel: f64,
+    /// Its goal (m).
+    goal: DVec2,
+    /// Whether it resolves deadlocks by yielding.
+    yields: bool,
+    /// Whether it is asking for way (yielding agents only).
+    requesting: bool,
 }
 
 /// Shared, read-only inputs of a step.
@@ -207,6 +216,8 @@ struct Frame<'a> {
     max_reach: f64,
     /// [`World`]'s `moved`.
     moved: f64,
+    /// Parameters of yielding.
+    yielding: YieldParams,
 }
 
 /// A simulated world: agents with their planners and dynamics, static and moving obstacles.
@@ -453,6 +464,7 @@ impl World {
             checks: Checks::default(),
             path_length: 0.0,
             arrived_at: None,
+            progress: Progress::default(),
             spec,
         });
         id
@@ -557,7 +569,12 @@ impl World {
     /// Advances the world by one step of `dt` (see the type docs for the order).
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.config.dt;
-        let snaps: Vec<Snap> = self.agents.iter().map(|a| snap(a, dt)).collect();
+        let params = self.deadlock.as_ref().map(|r| *r.params());
+        let snaps: Vec<Snap> = self
+            .agents
+            .iter()
+            .map(|a| snap(a, dt, resolves_by(&a.spec, params.as_ref()).yields()))
+            .collect();
         let positions: Vec<DVec2> = snaps.iter().map(|s| s.position).collect();
         let max_radius = snaps.iter().map(|s| s.radius).fold(0.0, f64::max);
         let max_reach = snaps
@@ -607,6 +624,7 @@ impl World {
                 max_radius,
                 max_reach,
                 moved: self.moved,
+                yielding: params.map(|p| p.yielding).unwrap_or_default(),
             };
             self.for_each_agent(|i, a| plan_agent(i, a, &frame));
         }
@@ -698,10 +716,19 @@ impl World {
             a.path_length += path_length(&a.motion);
             a.position = end.position;
             a.velocity = end.velocity;
-            if a.arrived_at.is_none() && a.position.distance(a.spec.goal) <= tol {
+            let distance = a.position.distance(a.spec.goal);
+            if a.arrived_at.is_none() && distance <= tol {
                 a.arrived_at = Some(end_time);
             }
         });
+        if let Some(p) = params {
+            for (a, s) in self.agents.iter_mut().zip(&snaps) {
+                if s.yields {
+                    let distance = a.position.distance(a.spec.goal);
+                    a.progress.observe(distance, distance <= tol, &p.yielding);
+                }
+            }
+        }
         for (m, motion) in self.moving.iter_mut().zip(&obstacle_motions) {
             m.advance(motion, dt);
         }
@@ -732,6 +759,7 @@ impl World {
         let Some(resolver) = self.deadlock.as_mut() else {
             return Ok(());
         };
+        let params = *resolver.params();
         let mut neighbours: Vec<usize> = Vec::new();
         let mut spans = Vec::with_capacity(self.agents.len());
         for a in &self.agents {
@@ -759,8 +787,7 @@ impl World {
                     DynamicsKind::Single => vrvo_deadlock::DynamicsKind::Single,
                     DynamicsKind::Double => vrvo_deadlock::DynamicsKind::Double,
                 },
-                takes_part: a.spec.deadlock
-                    && matches!(a.spec.planner, PlannerKind::Vrvo | PlannerKind::Bvc),
+                takes_part: resolves_by(&a.spec, Some(&params)).swaps(),
                 cell: &a.report.cell,
                 neighbours: &neighbours[span.clone()],
                 command: a.command,
@@ -941,7 +968,7 @@ fn check_spec(spec: &AgentSpec) -> Result<(), SimError> {
     positive("agent neighbor_dist", spec.neighbor_dist)
 }
 
-fn snap(a: &Agent, dt: f64) -> Snap {
+fn snap(a: &Agent, dt: f64, yields: bool) -> Snap {
     let speed = a.velocity.length();
     let (reach, travel) = match a.spec.dynamics {
         DynamicsKind::Single => (a.spec.max_speed * dt, a.spec.max_speed * dt),
@@ -959,6 +986,9 @@ fn snap(a: &Agent, dt: f64) -> Snap {
         planner: a.spec.planner,
         reach,
         travel,
+        goal: a.spec.goal,
+        yields,
+        requesting: yields && a.progress.requesting(),
     }
 }
 
@@ -1071,7 +1101,22 @@ fn plan_agent(i: usize, a: &mut Agent, f: &Frame<'_>) {
         radius: a.spec.radius,
         max_speed: a.spec.max_speed,
         max_accel: a.spec.max_accel,
-        goal: a.spec.goal,
+        goal: if me.yields {
+            let you = |s: &Snap| YieldAgent {
+                position: s.position,
+                radius: s.radius,
+                goal: s.goal,
+                requesting: s.requesting,
+            };
+            let others = a
+                .nearest
+                .indices()
+                .map(|j| &f.snaps[j])
+                .filter(|s| s.yields);
+            yield_goal(&you(&me), others.map(you), &f.yielding)
+        } else {
+            a.spec.goal
+        },
     };
     let start = Instant::now();
     let result = planner.plan_into(
@@ -1093,6 +1138,22 @@ fn plan_agent(i: usize, a: &mut Agent, f: &Frame<'_>) {
                 source,
             });
         }
+    }
+}
+
+/// How an agent resolves deadlocks: its `deadlock` flag, its planner (V-RVO and BVC only) and the
+/// resolution the parameters give its dynamics.
+fn resolves_by(spec: &AgentSpec, params: Option<&DeadlockParams>) -> Resolution {
+    match params {
+        Some(p)
+            if spec.deadlock && matches!(spec.planner, PlannerKind::Vrvo | PlannerKind::Bvc) =>
+        {
+            p.resolution(match spec.dynamics {
+                DynamicsKind::Single => vrvo_deadlock::DynamicsKind::Single,
+                DynamicsKind::Double => vrvo_deadlock::DynamicsKind::Double,
+            })
+        }
+        _ => Resolution::Off,
     }
 }
 

@@ -1,21 +1,65 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 //! Deadlock resolution (the paper's Algorithm 2, `vrvo-deadlock`) in the world: the formation
 //! benchmark, the paper's Fig. 4 situation, and the decisions on what the paper leaves open.
+//!
+//! Most tests pin Algorithm 2 as the paper has it: V-RVO with the paper's readings (`p_rvo` of
+//! least angle, cones over the whole horizon) and swaps as the only resolution ([`paper`],
+//! [`swaps`]). The last ones pin what the defaults (the nearest free point, cones up to the goal,
+//! yielding and swaps for single integrators, nothing for double integrators) do on the same
+//! scenes.
 
 use std::collections::{BTreeMap, BTreeSet};
 
 use glam::DVec2;
-use vrvo_deadlock::{Cause, DeadlockParams, Mode, ModeChange};
+use vrvo_deadlock::{Cause, DeadlockParams, Mode, ModeChange, Resolution};
 use vrvo_geometry::Aabb;
-use vrvo_scenario::{AgentSpec, DynamicsKind, PlannerKind, Scenario};
+use vrvo_scenario::{
+    AgentSpec, ConeHorizonKind, DynamicsKind, PlannerKind, Scenario, TargetRuleKind,
+};
 use vrvo_sim::{AgentId, Metrics, SimEvent, World, WorldConfig};
 
-fn scenario(name: &str) -> Scenario {
+/// The paper's V-RVO: `p_rvo` of least angle (Eq. 4), cones over the whole horizon.
+fn paper(a: AgentSpec) -> AgentSpec {
+    AgentSpec {
+        target_rule: TargetRuleKind::LeastAngle,
+        cone_horizon: ConeHorizonKind::Fixed,
+        ..a
+    }
+}
+
+/// Swaps (Algorithm 2) as the only resolution, for both dynamics.
+fn swaps(eps_p: f64) -> DeadlockParams {
+    DeadlockParams {
+        eps_p,
+        single_integrator_resolution: Resolution::Swap,
+        double_integrator_resolution: Resolution::Swap,
+        ..DeadlockParams::default()
+    }
+}
+
+/// A paper scenario as the file has it (the defaults).
+fn shipped(name: &str) -> Scenario {
     let path = format!(
         "{}/../../scenarios/paper/{name}.toml",
         env!("CARGO_MANIFEST_DIR")
     );
     Scenario::load(&path).unwrap()
+}
+
+/// A paper scenario with the paper's V-RVO.
+fn scenario(name: &str) -> Scenario {
+    let mut s = shipped(name);
+    s.agents = s.agents.into_iter().map(paper).collect();
+    s
+}
+
+/// The world of `s` on `threads` threads, with swaps as the only resolution.
+fn world(s: &Scenario, threads: usize) -> World {
+    let mut w = World::from_scenario(s, threads).unwrap();
+    if s.agents.iter().any(|a| a.deadlock) {
+        w.set_deadlock_params(swaps(s.goal_tolerance)).unwrap();
+    }
+    w
 }
 
 /// Runs `world` for at most `max_steps` (until all arrive); returns the metrics, the mode changes
@@ -62,8 +106,7 @@ fn run(world: &mut World, max_steps: u64) -> (Metrics, Vec<ModeChange>, usize) {
 }
 
 fn run_scenario(s: &Scenario) -> (Metrics, Vec<ModeChange>, usize) {
-    let mut w = World::from_scenario(s, 1).unwrap();
-    run(&mut w, s.max_steps)
+    run(&mut world(s, 1), s.max_steps)
 }
 
 /// For each agent, each change starts from the mode the previous one ended in (from `Default`).
@@ -81,7 +124,7 @@ fn formation_16_double_integrator_without_resolution_leaves_agents_short_of_thei
     let mut s = scenario("formation-16");
     s.set_dynamics(DynamicsKind::Double);
     s.set_deadlock(false);
-    let mut w = World::from_scenario(&s, 1).unwrap();
+    let mut w = world(&s, 1);
     let (m, changes, _) = run(&mut w, s.max_steps);
     assert!(m.arrived < 16, "{m:?}");
     assert_eq!(m.collisions, 0);
@@ -121,7 +164,7 @@ fn formation_16_reversed_with_the_fast_rule_leaves_an_agent_oscillating_not_at_r
         a.speed_rule = vrvo_scenario::SpeedRuleKind::Fast;
     }
     s.set_deadlock(false);
-    let mut w = World::from_scenario(&s, 1).unwrap();
+    let mut w = world(&s, 1);
     let mut trail: BTreeMap<u64, Vec<(DVec2, f64)>> = BTreeMap::new();
     while w.step_count() < s.max_steps {
         w.step().unwrap();
@@ -187,11 +230,10 @@ fn formation_16_single_integrator_arrives_with_and_without_resolution() {
     assert_eq!((on.collisions, on.at_fault_collisions), (0, 0));
     assert_consistent(&changes);
     // A shorter progress window fires on agents that wait a second in the crowd.
-    let mut w = World::from_scenario(&s, 1).unwrap();
+    let mut w = world(&s, 1);
     w.set_deadlock_params(DeadlockParams {
         progress_steps: 10,
-        eps_p: s.goal_tolerance,
-        ..DeadlockParams::default()
+        ..swaps(s.goal_tolerance)
     })
     .unwrap();
     let (short, _, _) = run(&mut w, s.max_steps);
@@ -217,7 +259,7 @@ fn formation_16_reversed_without_resolution_leaves_a_single_integrator_stopped_s
         let mut s = scenario("formation-16-reversed");
         s.set_dynamics(dynamics);
         s.set_deadlock(false);
-        let mut w = World::from_scenario(&s, 1).unwrap();
+        let mut w = world(&s, 1);
         let (m, _, _) = run(&mut w, s.max_steps);
         assert_eq!(m.collisions, 0);
         // A deadlock in the paper's sense: short of its goal, and at rest.
@@ -280,13 +322,15 @@ fn fig4(dynamics: DynamicsKind, deadlock: bool, row: PlannerKind) -> World {
         (-2.0, 0.8),
         (-2.0, -0.8),
     ];
-    let spec = |p: DVec2, goal: DVec2, planner: PlannerKind| AgentSpec {
-        position: p,
-        goal,
-        dynamics,
-        deadlock,
-        planner,
-        ..AgentSpec::default()
+    let spec = |p: DVec2, goal: DVec2, planner: PlannerKind| {
+        paper(AgentSpec {
+            position: p,
+            goal,
+            dynamics,
+            deadlock,
+            planner,
+            ..AgentSpec::default()
+        })
     };
     for y in row_y {
         let p = DVec2::new(0.0, y);
@@ -302,6 +346,9 @@ fn fig4(dynamics: DynamicsKind, deadlock: bool, row: PlannerKind) -> World {
         PlannerKind::Vrvo,
     ))
     .unwrap();
+    if deadlock {
+        w.set_deadlock_params(swaps(0.05)).unwrap();
+    }
     w
 }
 
@@ -438,11 +485,13 @@ fn two_swaps_never_share_an_agent_and_lower_ids_go_first() {
         ..WorldConfig::default()
     })
     .unwrap();
-    let spec = |p: DVec2, goal: DVec2| AgentSpec {
-        position: p,
-        goal,
-        deadlock: true,
-        ..AgentSpec::default()
+    let spec = |p: DVec2, goal: DVec2| {
+        paper(AgentSpec {
+            position: p,
+            goal,
+            deadlock: true,
+            ..AgentSpec::default()
+        })
     };
     for y in [-0.9, -0.3, 0.3, 0.9] {
         w.add_agent(spec(DVec2::new(0.0, y), DVec2::new(0.0, y)))
@@ -452,6 +501,7 @@ fn two_swaps_never_share_an_agent_and_lower_ids_go_first() {
         .unwrap();
     w.add_agent(spec(DVec2::new(-3.0, -0.6), DVec2::new(1.5, -0.6)))
         .unwrap();
+    w.set_deadlock_params(swaps(0.05)).unwrap();
     let (m, changes, shared) = run(&mut w, 1500);
     assert_eq!(shared, 0, "two swaps under way shared an agent");
     assert_eq!(m.collisions, 0);
@@ -481,7 +531,7 @@ fn swap_that_runs_out_of_time_is_stopped_and_reported() {
     w.set_deadlock_params(DeadlockParams {
         timeout_factor: 0.3,
         timeout_margin: 0.0,
-        ..DeadlockParams::default()
+        ..swaps(0.05)
     })
     .unwrap();
     let (m, changes, _) = run(&mut w, 1500);
@@ -511,11 +561,10 @@ fn swap_that_runs_out_of_time_is_stopped_and_reported() {
 fn agent_that_reached_max_swaps_initiates_no_more() {
     let mut s = scenario("formation-16");
     s.set_dynamics(DynamicsKind::Double);
-    let mut w = World::from_scenario(&s, 1).unwrap();
+    let mut w = world(&s, 1);
     w.set_deadlock_params(DeadlockParams {
         max_swaps: 1,
-        eps_p: s.goal_tolerance,
-        ..DeadlockParams::default()
+        ..swaps(s.goal_tolerance)
     })
     .unwrap();
     let (m, changes, _) = run(&mut w, s.max_steps);
@@ -546,8 +595,8 @@ fn agent_that_reached_max_swaps_initiates_no_more() {
 fn resolution_gives_the_same_run_on_one_and_two_threads() {
     let mut s = scenario("formation-16");
     s.set_dynamics(DynamicsKind::Double);
-    let mut one = World::from_scenario(&s, 1).unwrap();
-    let mut two = World::from_scenario(&s, 2).unwrap();
+    let mut one = world(&s, 1);
+    let mut two = world(&s, 2);
     let (m1, c1, _) = run(&mut one, s.max_steps);
     let (m2, c2, _) = run(&mut two, s.max_steps);
     assert_eq!(c1, c2);
@@ -578,4 +627,53 @@ fn resolver_exists_only_when_an_agent_asks_for_it() {
     s.agents[3].deadlock = true;
     let w = World::from_scenario(&s, 1).unwrap();
     assert_eq!(w.deadlock().unwrap().params().eps_p, s.goal_tolerance);
+}
+
+/// The defaults on the same scenes, without a collision: every agent of the formations arrives
+/// but one double integrator of the reversed formation (double integrators resolve nothing by
+/// default; with swaps all 16 arrive, above), and the blocked agent of Fig. 4 gets through with
+/// single integrators.
+#[test]
+fn with_the_defaults_the_formations_and_fig4_arrive_but_one_reversed_double_integrator() {
+    for name in ["formation-16", "formation-16-reversed"] {
+        for dynamics in [DynamicsKind::Single, DynamicsKind::Double] {
+            let mut s = shipped(name);
+            s.set_dynamics(dynamics);
+            let mut w = World::from_scenario(&s, 1).unwrap();
+            let (m, changes, _) = run(&mut w, s.max_steps);
+            let expected = match (name, dynamics) {
+                ("formation-16-reversed", DynamicsKind::Double) => 15,
+                _ => 16,
+            };
+            assert_eq!(m.arrived, expected, "{name} {dynamics:?}: {m:?}");
+            assert_eq!((m.collisions, m.at_fault_collisions), (0, 0), "{name}");
+            assert_consistent(&changes);
+            println!(
+                "{name} {dynamics:?} with the defaults: {} of 16 arrived in {} steps, {} swaps",
+                m.arrived, m.steps, m.swaps_completed
+            );
+        }
+    }
+    let walls = Aabb::new(DVec2::new(-5.0, -1.2), DVec2::new(5.0, 1.2)).unwrap();
+    let mut w = World::new(WorldConfig {
+        bounds: Some(walls),
+        ..WorldConfig::default()
+    })
+    .unwrap();
+    let paper_w = fig4(DynamicsKind::Single, true, PlannerKind::Vrvo);
+    for a in paper_w.agents() {
+        w.add_agent(AgentSpec {
+            target_rule: TargetRuleKind::default(),
+            cone_horizon: ConeHorizonKind::default(),
+            ..a.spec.clone()
+        })
+        .unwrap();
+    }
+    let (m, _, _) = run(&mut w, 1500);
+    assert!(m.all_arrived, "Fig. 4: {m:?}");
+    assert_eq!(m.collisions, 0);
+    println!(
+        "Fig. 4 SI with the defaults: all arrived in {} steps",
+        m.steps
+    );
 }
