@@ -289,7 +289,7 @@ fn results_md(header: &str, experiments: &[Experiment]) -> String {
 
 /// Sections of `results.md` that other commands write (each names its command): the report
 /// keeps them as they are, after its own. Their runs take far longer than the report's.
-const KEPT_SECTIONS: [&str; 2] = ["## Safety", "## Deadlock resolution"];
+const KEPT_SECTIONS: [&str; 3] = ["## Safety", "## Deadlock resolution", "## Liveness"];
 
 /// The [`KEPT_SECTIONS`] of `old`, each from its heading to the next `## ` heading, in the order
 /// they appear.

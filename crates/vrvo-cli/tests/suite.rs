@@ -55,10 +55,11 @@ fn suite_prints_the_arrivals_and_collisions_that_the_suite_measures() {
         );
         let s = summarise(&run_suite_with(suite, &config, 3..6, 1).unwrap());
         let percent = 100.0 * s.arrived as f64 / s.agents as f64;
+        // With the defaults, double-integrator V-RVO resolves nothing.
         let resolution = if planner == PlannerKind::Orca {
             "–"
         } else {
-            "on"
+            "on: nothing"
         };
         let row = format!(
             "| {flag} | {name} | {resolution} | 60 | 3..6 | {percent:.1} % ({} / {}) | {} / 3 | {} | {} | {} |",

@@ -74,7 +74,7 @@ speed_rule = \"paper\"
 }
 
 #[test]
-fn builtin_defaults_are_the_papers() {
+fn builtin_defaults_are_the_papers_where_it_gives_them() {
     let a = AgentSpec::default();
     assert_eq!((a.radius, a.max_speed, a.max_accel), (0.25, 2.0, 1.0));
     assert_eq!((a.neighbor_dist, a.max_neighbors), (5.0, 20));
@@ -91,7 +91,8 @@ fn builtin_defaults_are_the_papers() {
             DiCellKind::BrakingSegments
         )
     );
-    assert!(!a.deadlock);
+    // Ours: deadlock resolution on (the paper gives no default).
+    assert!(a.deadlock);
     assert_eq!(a.right_preference, 0.1);
     let s = ok(&format!(
         "{HEAD}[[agents]]\nposition = [0, 0]\ngoal = [1, 0]\n"

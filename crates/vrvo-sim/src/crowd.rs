@@ -34,7 +34,8 @@ pub fn crowd(n: usize, seed: u64) -> Vec<(DVec2, DVec2)> {
 /// How many steps [`crowd_world`] has run: past the start, so that agents move and meet.
 pub const CROWD_START_STEPS: usize = 5;
 
-/// A world of [`crowd`]`(n, 1)` with `planner` (default agents otherwise), planning on `threads`
+/// A world of [`crowd`]`(n, 1)` with `planner` (default agents otherwise, but deadlock resolution
+/// off: the crowd times planning and stepping, beside RVO2, which has none), planning on `threads`
 /// threads, [`CROWD_START_STEPS`] steps in.
 pub fn crowd_world(n: usize, planner: PlannerKind, threads: usize) -> Result<World, SimError> {
     let mut w = World::new(WorldConfig {
@@ -48,6 +49,7 @@ pub fn crowd_world(n: usize, planner: PlannerKind, threads: usize) -> Result<Wor
                 position,
                 goal,
                 planner,
+                deadlock: false,
                 ..AgentSpec::default()
             })
             .collect(),
