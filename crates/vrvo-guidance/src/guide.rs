@@ -14,14 +14,22 @@ pub struct GuideParams {
     /// Progress is getting this much closer (m) to the waypoint than ever before since it was
     /// chosen.
     pub progress: f64,
+    /// How far beyond a waypoint the target is put (m), along the line from the agent through
+    /// it, as far as that stays visible. A planner that stops at its target (a double
+    /// integrator brakes for it) then keeps its speed up to the corner instead of stopping there;
+    /// the braking distance at full speed, `v_max² / (2 a_max)`, is a good value. Zero: the
+    /// waypoint itself.
+    pub lead: f64,
 }
 
 impl Default for GuideParams {
-    /// 20 calls (2 s at the paper's 0.1 s step) without getting 0.05 m closer.
+    /// 20 calls (2 s at the paper's 0.1 s step) without getting 0.05 m closer; a lead of 2 m (the
+    /// braking distance of the paper's 2 m/s at 1 m/s²).
     fn default() -> Self {
         Self {
             stall_calls: 20,
             progress: 0.05,
+            lead: 2.0,
         }
     }
 }
@@ -146,18 +154,32 @@ impl Guide {
                 self.aim = aim;
             }
         }
-        let target = match self.aim {
-            Aim::Goal => self.goal,
+        let waypoint = match self.aim {
+            Aim::Goal => return self.goal,
             Aim::Node(i) => self.roadmap.nodes()[i],
         };
-        let d = position.distance(target);
+        let d = position.distance(waypoint);
         if d < self.closest - self.params.progress {
             self.closest = d;
             self.stalled_for = 0;
         } else {
             self.stalled_for += 1;
         }
-        target
+        self.lead_past(position, waypoint)
+    }
+
+    /// The point [`GuideParams::lead`] beyond `waypoint` on the line from `position`, or half as
+    /// far, or a quarter, whichever is visible first; else the waypoint.
+    fn lead_past(&self, position: DVec2, waypoint: DVec2) -> DVec2 {
+        let ahead = (waypoint - position).normalize_or_zero();
+        if ahead == DVec2::ZERO || !(self.params.lead > 0.0) {
+            return waypoint;
+        }
+        [1.0, 0.5, 0.25]
+            .into_iter()
+            .map(|f| waypoint + f * self.params.lead * ahead)
+            .find(|&p| self.roadmap.visible(position, p))
+            .unwrap_or(waypoint)
     }
 
     /// Switches to `aim`, restarting the progress count when it is a new waypoint.

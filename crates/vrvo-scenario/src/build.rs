@@ -209,6 +209,7 @@ pub(crate) fn build(
         max_steps,
         goal_tolerance,
         seed,
+        guidance: raw.guidance.unwrap_or(true),
         bounds,
         agents: agents.specs,
         obstacles: geometry

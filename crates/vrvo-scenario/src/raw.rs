@@ -204,6 +204,7 @@ pub(crate) struct RawScenario {
     pub(crate) duration: Option<Spanned<f64>>,
     pub(crate) goal_tolerance: Option<Spanned<f64>>,
     pub(crate) seed: Option<u64>,
+    pub(crate) guidance: Option<bool>,
     pub(crate) bounds: Option<RawBounds>,
     pub(crate) defaults: Option<RawParams>,
     #[serde(default)]

@@ -31,6 +31,10 @@ pub struct Scenario {
     /// Seed of the random generators and of any randomness in a run (the file's `seed`, replaced
     /// by [`LoadOptions::seed`](crate::LoadOptions::seed) when that is given).
     pub seed: u64,
+    /// Global guidance around the static obstacles (the file's `guidance`, default `true`): each
+    /// planning agent heads for the next visible waypoint of a shortest path round the obstacles
+    /// instead of straight for its goal. It changes nothing in a scene without static obstacles.
+    pub guidance: bool,
     /// Workspace walls (m), if any: every start and goal disc lies inside them.
     pub bounds: Option<Bounds>,
     /// The agents, at least one.

@@ -62,6 +62,14 @@ pub enum SimError {
         /// The reason.
         message: String,
     },
+    /// The guidance roadmap of an agent's radius could not be built.
+    #[error("agent {agent}: guidance: {source}")]
+    Guidance {
+        /// Id of the agent.
+        agent: u64,
+        /// Why.
+        source: vrvo_guidance::GuidanceError,
+    },
 }
 
 pub(crate) fn positive(what: &'static str, value: f64) -> Result<(), SimError> {

@@ -7,7 +7,7 @@ use crate::{SimError, World, WorldConfig};
 
 impl World {
     /// The world of a scenario: its agents (in the scenario's order, ids `0..n`), obstacles,
-    /// moving obstacles, time step, goal tolerance and walls, planning on `threads` threads.
+    /// moving obstacles, time step, goal tolerance, walls and guidance switch, planning on `threads` threads.
     pub fn from_scenario(scenario: &Scenario, threads: usize) -> Result<Self, SimError> {
         let bounds = scenario
             .bounds
@@ -23,6 +23,7 @@ impl World {
             goal_tolerance: scenario.goal_tolerance,
             bounds,
             threads,
+            guidance: scenario.guidance,
         })?;
         world.set_obstacles(scenario.obstacles.clone())?;
         for m in &scenario.moving_obstacles {

@@ -27,6 +27,8 @@ use crate::monitor::{check_pair, obstacle_clearance, PairCheck, MONITOR_MARGIN};
 use crate::moving::MovingObstacleState;
 use crate::{Metrics, SimError};
 
+mod guidance;
+
 /// Settings of a world.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WorldConfig {
@@ -41,10 +43,14 @@ pub struct WorldConfig {
     pub bounds: Option<Aabb>,
     /// Planning threads (1 = in the calling thread). Results are bit-for-bit the same for any count.
     pub threads: usize,
+    /// Global guidance around the static obstacles (`vrvo-guidance`): each planning agent plans
+    /// towards the next visible waypoint of a shortest path to its goal instead of the goal itself
+    /// (see [`World`]). Default on; it changes nothing in a world without static obstacles.
+    pub guidance: bool,
 }
 
 impl Default for WorldConfig {
-    /// The paper's step (0.1 s), 0.05 m goal tolerance, no walls, one thread.
+    /// The paper's step (0.1 s), 0.05 m goal tolerance, no walls, one thread, guidance on.
     fn default() -> Self {
         Self {
             name: "world".into(),
@@ -52,6 +58,7 @@ impl Default for WorldConfig {
             goal_tolerance: 0.05,
             bounds: None,
             threads: 1,
+            guidance: true,
         }
     }
 }
@@ -149,6 +156,9 @@ pub struct AgentView<'a> {
     pub report: &'a PlanReport,
     /// The command it applied in the last step.
     pub command: Command,
+    /// The point its planner planned towards in the last step (m): its goal, or with guidance
+    /// the waypoint it was given (its goal before the first step).
+    pub target: DVec2,
 }
 
 /// An agent inside the world: description, state, planner, reused buffers and accumulators.
@@ -170,6 +180,10 @@ struct Agent {
     checks: Checks,
     path_length: f64,
     arrived_at: Option<f64>,
+    /// Global guidance, when the world has it on and static obstacles (see `guidance.rs`).
+    guide: Option<vrvo_guidance::Guide>,
+    /// What the planner was given as its goal in the last step (m).
+    target: DVec2,
 }
 
 /// What the monitor found for one agent in one step (pairs with higher-index agents only).
@@ -223,6 +237,13 @@ struct Frame<'a> {
 /// 4. Every agent and moving obstacle moves by its exact in-step motion (for ORCA with single
 ///    integrators this is RVO2's `velocity = new velocity; position += velocity dt`).
 /// 5. The safety monitor checks every pair that could touch over the whole step, exactly.
+///
+/// With [`WorldConfig::guidance`] on and static obstacles, step 2 first asks each planning agent's
+/// [`vrvo_guidance::Guide`] for its target (the goal when visible, else the next visible waypoint
+/// round the obstacles, grown by the agent's radius plus [`vrvo_guidance::DEFAULT_MARGIN`], inside
+/// the walls); the roadmap is built once per radius. Only the planner's goal changes: arrival and
+/// the metrics use the real goal. Deadlock resolution is given the planner's target as the agent's
+/// goal, so that it judges and swaps towards where the planner is actually heading.
 pub struct World {
     config: WorldConfig,
     agents: Vec<Agent>,
@@ -242,6 +263,8 @@ pub struct World {
     tally: Tally,
     /// Deadlock resolution: created when the first agent with `deadlock = true` is added.
     deadlock: Option<Resolver>,
+    /// Guidance roadmaps, one per agent radius.
+    roadmaps: guidance::Roadmaps,
 }
 
 /// Run totals.
@@ -308,6 +331,7 @@ impl World {
             events: Vec::new(),
             tally: Tally::default(),
             deadlock: None,
+            roadmaps: guidance::Roadmaps::default(),
         })
     }
 
@@ -453,6 +477,8 @@ impl World {
             checks: Checks::default(),
             path_length: 0.0,
             arrived_at: None,
+            guide: None,
+            target: spec.goal,
             spec,
         });
         id
@@ -478,6 +504,7 @@ impl World {
                 source,
             })?;
         self.obstacle_polygons = polygons;
+        self.clear_guidance();
         Ok(())
     }
 
@@ -498,6 +525,7 @@ impl World {
             arrived: a.position.distance(a.spec.goal) <= tol,
             report: &a.report,
             command: a.command,
+            target: a.target,
         })
     }
 
@@ -556,6 +584,7 @@ impl World {
 
     /// Advances the world by one step of `dt` (see the type docs for the order).
     pub fn step(&mut self) -> Result<(), SimError> {
+        self.ensure_guides()?;
         let dt = self.config.dt;
         let snaps: Vec<Snap> = self.agents.iter().map(|a| snap(a, dt)).collect();
         let positions: Vec<DVec2> = snaps.iter().map(|s| s.position).collect();
@@ -749,7 +778,7 @@ impl World {
                 id: a.id.0,
                 position: a.position,
                 velocity: a.velocity,
-                goal: a.spec.goal,
+                goal: a.target,
                 radius: a.spec.radius,
                 limits: Limits {
                     max_speed: a.spec.max_speed,
@@ -1065,13 +1094,17 @@ fn plan_agent(i: usize, a: &mut Agent, f: &Frame<'_>) {
             })
             .copied(),
     );
+    a.target = match a.guide.as_mut() {
+        Some(guide) => guide.target(a.position),
+        None => a.spec.goal,
+    };
     let state = AgentState {
         position: a.position,
         velocity: a.velocity,
         radius: a.spec.radius,
         max_speed: a.spec.max_speed,
         max_accel: a.spec.max_accel,
-        goal: a.spec.goal,
+        goal: a.target,
     };
     let start = Instant::now();
     let result = planner.plan_into(

@@ -1,0 +1,71 @@
+//! Global guidance in the world: one roadmap per agent radius, one guide per planning agent.
+
+use std::sync::Arc;
+
+use vrvo_guidance::{Guide, GuideParams, Roadmap, DEFAULT_MARGIN};
+
+use super::World;
+use crate::SimError;
+
+/// The roadmaps built so far, by agent radius (agents share radii, so there are few).
+#[derive(Default)]
+pub(super) struct Roadmaps(Vec<(f64, Arc<Roadmap>)>);
+
+impl World {
+    /// Gives every planning agent without one a guide, when guidance is on and there are static
+    /// obstacles, building the roadmap of its radius on first need.
+    pub(super) fn ensure_guides(&mut self) -> Result<(), SimError> {
+        if !self.config.guidance || self.obstacles.is_empty() {
+            return Ok(());
+        }
+        for a in &mut self.agents {
+            if a.guide.is_some() || a.planner.is_none() {
+                continue;
+            }
+            let radius = a.spec.radius;
+            let roadmap = match self.roadmaps.0.iter().find(|(r, _)| *r == radius) {
+                Some((_, m)) => Arc::clone(m),
+                None => {
+                    let m = Roadmap::new(
+                        self.obstacles.shapes(),
+                        radius,
+                        DEFAULT_MARGIN,
+                        self.config.bounds,
+                    )
+                    .map_err(|source| SimError::Guidance {
+                        agent: a.id.0,
+                        source,
+                    })?;
+                    let m = Arc::new(m);
+                    self.roadmaps.0.push((radius, Arc::clone(&m)));
+                    m
+                }
+            };
+            // Lead by the braking distance at full speed, so that an agent does not brake for a
+            // waypoint it will turn at.
+            let params = GuideParams {
+                lead: a.spec.max_speed * a.spec.max_speed / (2.0 * a.spec.max_accel),
+                ..GuideParams::default()
+            };
+            a.guide = Some(Guide::new(roadmap, a.spec.goal, params));
+        }
+        Ok(())
+    }
+
+    /// Drops the roadmaps and guides (the obstacles changed); the next step builds them again.
+    pub(super) fn clear_guidance(&mut self) {
+        self.roadmaps.0.clear();
+        for a in &mut self.agents {
+            a.guide = None;
+        }
+    }
+
+    /// How many roadmap queries (replans) the agents' guides have made so far, summed.
+    pub fn guidance_queries(&self) -> u64 {
+        self.agents
+            .iter()
+            .filter_map(|a| a.guide.as_ref())
+            .map(Guide::queries)
+            .sum()
+    }
+}
