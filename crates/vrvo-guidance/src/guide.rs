@@ -37,6 +37,8 @@ impl Default for GuideParams {
 /// What the agent aims for now.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Aim {
+    /// Nothing yet: [`Guide::target`] has not been called.
+    Unset,
     /// The real goal: it is visible, or no path is known.
     Goal,
     /// This node of the roadmap.
@@ -48,8 +50,9 @@ enum Aim {
 /// It holds the roadmap of the agent's radius (shared) and, computed once for the agent's goal,
 /// every node's distance to the goal along the roadmap. Each call of [`Guide::target`] then costs
 /// a few segment tests:
-/// 1. the goal is visible: aim for it;
-/// 2. else the current waypoint is still visible, and the agent has made progress towards it
+/// 1. the goal is visible ([`Roadmap::visible`]; or, when it is already the target, passable,
+///    [`Roadmap::passable`]): aim for it;
+/// 2. else the current waypoint is still passable, and the agent has made progress towards it
 ///    within [`GuideParams::stall_calls`] calls: keep it, moving on to the next waypoint of its
 ///    path as soon as that one is visible;
 /// 3. else query: the visible node with the shortest path to the goal ("replan").
@@ -81,7 +84,7 @@ impl Guide {
             goal,
             field,
             params,
-            aim: Aim::Goal,
+            aim: Aim::Unset,
             closest: f64::INFINITY,
             stalled_for: 0,
             queries: 0,
@@ -101,7 +104,7 @@ impl Guide {
     /// The waypoint chosen by the last call of [`Guide::target`], `None` when it aimed for the goal.
     pub fn waypoint(&self) -> Option<DVec2> {
         match self.aim {
-            Aim::Goal => None,
+            Aim::Unset | Aim::Goal => None,
             Aim::Node(i) => Some(self.roadmap.nodes()[i]),
         }
     }
@@ -121,14 +124,19 @@ impl Guide {
     /// is visible, else the next waypoint of a shortest path (see the type docs). Call it once per
     /// step: the stall count counts calls.
     pub fn target(&mut self, position: DVec2) -> DVec2 {
-        if self.roadmap.visible(position, self.goal) {
+        // A target is taken when visible (with the margin) and kept while passable (without).
+        let goal_in_sight = match self.aim {
+            Aim::Goal => self.roadmap.passable(position, self.goal),
+            _ => self.roadmap.visible(position, self.goal),
+        };
+        if goal_in_sight {
             self.aim = Aim::Goal;
             return self.goal;
         }
         let kept = match self.aim {
             Aim::Node(i) if self.stalled_for < self.params.stall_calls => self
                 .roadmap
-                .visible(position, self.roadmap.nodes()[i])
+                .passable(position, self.roadmap.nodes()[i])
                 .then_some(i),
             _ => None,
         };
@@ -155,7 +163,7 @@ impl Guide {
             }
         }
         let waypoint = match self.aim {
-            Aim::Goal => return self.goal,
+            Aim::Unset | Aim::Goal => return self.goal,
             Aim::Node(i) => self.roadmap.nodes()[i],
         };
         let d = position.distance(waypoint);

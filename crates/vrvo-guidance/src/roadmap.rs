@@ -4,7 +4,7 @@ use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use glam::DVec2;
-use vrvo_geometry::{Aabb, StaticObstacle};
+use vrvo_geometry::{Aabb, StaticObstacle, EPSILON};
 
 use crate::inflate::Hull;
 use crate::GuidanceError;
@@ -28,8 +28,10 @@ pub struct Roadmap {
     margin: f64,
     /// The obstacles grown by `radius + margin`.
     grown: Vec<Hull>,
-    /// The obstacles as given, for segments that start inside a grown one.
-    cores: Vec<Hull>,
+    /// The obstacles grown by `radius` alone.
+    tight: Vec<Hull>,
+    /// The obstacles as given, for segments with an end inside a grown one.
+    obstacles: Vec<StaticObstacle>,
     nodes: Vec<DVec2>,
     /// For each node, its visible nodes and the distances to them (m).
     edges: Vec<Vec<(usize, f64)>>,
@@ -64,9 +66,9 @@ impl Roadmap {
             .iter()
             .map(|o| Hull::inflated(o.polygon(), grow))
             .collect();
-        let cores: Vec<Hull> = obstacles
+        let tight: Vec<Hull> = obstacles
             .iter()
-            .map(|o| Hull::new(o.polygon().vertices().to_vec()))
+            .map(|o| Hull::inflated(o.polygon(), radius))
             .collect();
         let room = walls.and_then(|w| w.shrunk(grow));
         let nodes: Vec<DVec2> = grown
@@ -85,7 +87,8 @@ impl Roadmap {
             radius,
             margin,
             grown,
-            cores,
+            tight,
+            obstacles: obstacles.to_vec(),
             nodes,
             edges: Vec::new(),
         };
@@ -125,20 +128,43 @@ impl Roadmap {
     }
 
     /// Whether a disc of the roadmap's radius can move straight from `a` to `b` (m), keeping the
-    /// margin: the segment passes through no grown obstacle. An end point that is itself inside
-    /// a grown obstacle (an agent closer to it than `radius + margin`) is tested against that
-    /// obstacle as given instead, so that the agent can still see its way out. Non-finite points
-    /// see nothing.
+    /// margin: the segment passes through no grown obstacle. For an obstacle whose grown polygon
+    /// holds an end point (an agent or a goal closer to it than `radius + margin`, which local
+    /// planners allow), the segment must instead come no closer to the obstacle than the nearer
+    /// end point is: an agent pressed against a wall sees along it and away from it, not into
+    /// it (a local planner could not move that way). Non-finite points see nothing.
     pub fn visible(&self, a: DVec2, b: DVec2) -> bool {
+        self.clear(&self.grown, a, b)
+    }
+
+    /// [`Roadmap::visible`] without the margin: whether the disc can move straight from `a` to
+    /// `b` (m) at all, the obstacles grown by the radius alone. A [`crate::Guide`] keeps a target
+    /// while it stays passable and takes a new one only when it is visible, so that an agent
+    /// pushed back and forth across the margin's edge does not flip between two targets.
+    pub fn passable(&self, a: DVec2, b: DVec2) -> bool {
+        self.clear(&self.tight, a, b)
+    }
+
+    /// Whether `[a, b]` passes through none of `hulls` (one per obstacle); for a hull that holds
+    /// an end point, whether the segment keeps at least that end point's distance from the
+    /// obstacle (the distance is convex along the segment, so it can only fall below both ends'
+    /// in between).
+    fn clear(&self, hulls: &[Hull], a: DVec2, b: DVec2) -> bool {
         if !(a.is_finite() && b.is_finite()) {
             return false;
         }
-        self.grown.iter().zip(&self.cores).all(|(g, core)| {
-            if g.cut_by(a, b) {
-                (g.contains(a) || g.contains(b)) && !core.cut_by(a, b)
-            } else {
-                true
+        hulls.iter().zip(&self.obstacles).all(|(h, o)| {
+            if !h.cut_by(a, b) {
+                return true;
             }
+            if !(h.contains(a) || h.contains(b)) {
+                return false;
+            }
+            let ends = o.distance_to_point(a).min(o.distance_to_point(b));
+            let least = o
+                .closest_to_segment(a, b)
+                .map_or(0.0, |(p, q)| p.distance(q));
+            ends > EPSILON && least >= ends - EPSILON
         })
     }
 

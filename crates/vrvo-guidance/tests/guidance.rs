@@ -142,6 +142,31 @@ fn agent_pressed_against_a_wall_still_sees_its_way_out() {
     assert!(path[0].x < 0.0 && path[0].y.abs() > 2.0, "{path:?}");
     // ... but not through the wall.
     assert!(!map.visible(p, DVec2::new(0.5, 0.0)));
+    // Along the wall and away from it, yes; closer to it, no: near the wall's upper end, a line
+    // round the end that would graze its corner (0.09 m) is not seen.
+    assert!(map.visible(p, DVec2::new(-0.36, 1.5)));
+    assert!(map.visible(p, DVec2::new(-1.5, 0.5)));
+    let near_end = DVec2::new(-0.36, 1.9);
+    assert!(!map.visible(near_end, DVec2::new(0.5, 2.6)));
+    assert!(map.visible(near_end, DVec2::new(-0.36, 2.6)));
+}
+
+#[test]
+fn agent_touching_a_corner_is_not_sent_into_it() {
+    // The lower-left corner of a wall; the agent 0.26 m left of the corner, its next waypoint
+    // round the corner below and to the right: the straight line would cut into the corner.
+    let wall = [rect([0.0, 0.0], [0.2, 3.0])];
+    let map = Roadmap::new(&wall, 0.25, DEFAULT_MARGIN, None).unwrap();
+    let p = DVec2::new(-0.26, 0.05);
+    assert!(!map.visible(p, DVec2::new(0.4, -0.3)));
+    // Its path first moves off the corner (no closer to the wall than it is).
+    let path = map.path(p, DVec2::new(1.5, 1.0)).unwrap();
+    let first = path[0];
+    let (a, b) = wall[0].closest_to_segment(p, first).unwrap();
+    assert!(
+        a.distance(b) >= wall[0].distance_to_point(p) - 1e-9,
+        "{path:?}"
+    );
 }
 
 #[test]
@@ -177,7 +202,7 @@ fn guide_requeries_when_it_makes_no_progress() {
     let map = Arc::new(Roadmap::new(&wall, 0.25, DEFAULT_MARGIN, None).unwrap());
     let params = GuideParams {
         stall_calls: 5,
-        progress: 0.05,
+        ..GuideParams::default()
     };
     let mut guide = Guide::new(map, DVec2::new(3.0, 0.0), params);
     let stuck = DVec2::new(-3.0, 0.5);

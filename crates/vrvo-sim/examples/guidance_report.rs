@@ -11,7 +11,8 @@
 //! arrived, scenes where all arrived and collisions, and the scenes where guidance lost an
 //! arrival or added a collision are listed. Files: each scenario runs with V-RVO single and
 //! double integrators and ORCA, guidance off then on, to its own step limit. Options:
-//! `--threads T` (scenes run in parallel; the figures do not depend on it).
+//! `--suite single|double` (default both), `--threads T` (scenes run in parallel; the figures do
+//! not depend on it).
 
 use std::process::ExitCode;
 
@@ -20,8 +21,10 @@ use vrvo_scenario::{DynamicsKind, PlannerKind, Scenario};
 use vrvo_sim::safety::{random_scene, run_world, Scene, SceneOutcome, Suite};
 use vrvo_sim::{SimError, World, WorldConfig};
 
-/// One scene of a suite with guidance `on` or off.
-fn run(scene: &Scene, on: bool) -> Result<SceneOutcome, SimError> {
+/// One scene of a suite with guidance `on` or off; with the number of agents short of their goals
+/// at the end and, of those, how many were planning towards the real goal itself (in sight: no
+/// waypoint), not a waypoint.
+fn run(scene: &Scene, on: bool) -> Result<(SceneOutcome, usize, usize), SimError> {
     let mut world = World::new(WorldConfig {
         name: format!("guidance-{}", scene.seed),
         guidance: on,
@@ -32,7 +35,10 @@ fn run(scene: &Scene, on: bool) -> Result<SceneOutcome, SimError> {
         world.add_moving_obstacle(m.clone())?;
     }
     world.add_agents(scene.agents.clone())?;
-    run_world(&mut world, scene.seed, scene.steps)
+    let outcome = run_world(&mut world, scene.seed, scene.steps)?;
+    let short: Vec<_> = world.agents().filter(|a| !a.arrived).collect();
+    let at_goal = short.iter().filter(|a| a.target == a.spec.goal).count();
+    Ok((outcome, short.len(), at_goal))
 }
 
 #[derive(Default)]
@@ -76,23 +82,23 @@ impl Sum {
     }
 }
 
-fn suites(seeds: std::ops::Range<u64>) -> Result<(), SimError> {
+fn suites(seeds: std::ops::Range<u64>, which: &[Suite]) -> Result<(), SimError> {
     println!(
         "| suite, guidance | agents arrived | scenes all arrived | agent–agent collisions | static-obstacle collisions | moving-obstacle collisions | at fault | cell violations |"
     );
     println!("|---|---|---|---|---|---|---|---|");
     let mut notes = Vec::new();
-    for suite in [Suite::SingleIntegrator, Suite::DoubleIntegrator] {
+    for &suite in which {
         let name = match suite {
             Suite::SingleIntegrator => "single",
             Suite::DoubleIntegrator => "double",
         };
-        let runs: Vec<(Scene, SceneOutcome, SceneOutcome)> = seeds
+        let runs: Vec<(Scene, SceneOutcome, (SceneOutcome, usize, usize))> = seeds
             .clone()
             .into_par_iter()
             .map(|seed| {
                 let scene = random_scene(seed, suite);
-                let off = run(&scene, false)?;
+                let off = run(&scene, false)?.0;
                 let on = run(&scene, true)?;
                 Ok((scene, off, on))
             })
@@ -100,7 +106,10 @@ fn suites(seeds: std::ops::Range<u64>) -> Result<(), SimError> {
         let (mut off, mut on) = (Sum::default(), Sum::default());
         let (mut obst_off, mut obst_on) = (Sum::default(), Sum::default());
         let mut with_obstacles = 0;
-        for (scene, a, b) in &runs {
+        let (mut short, mut short_on_goal) = (0, 0);
+        for (scene, a, (b, b_short, b_on_goal)) in &runs {
+            short += b_short;
+            short_on_goal += b_on_goal;
             off.add(a);
             on.add(b);
             if !scene.obstacles.is_empty() {
@@ -115,7 +124,7 @@ fn suites(seeds: std::ops::Range<u64>) -> Result<(), SimError> {
                 || mb.at_fault_collisions > ma.at_fault_collisions
             {
                 notes.push(format!(
-                    "{name} seed {}: {} agents, {} obstacles: arrived {} -> {}, collisions {} -> {}, static {} -> {}, at fault {} -> {}",
+                    "{name} seed {}: {} agents, {} obstacles: arrived {} -> {} ({b_on_goal} of the {b_short} short aim at their real goal at the end), collisions {} -> {}, static {} -> {}, at fault {} -> {}",
                     scene.seed,
                     ma.agents,
                     scene.obstacles.len(),
@@ -131,6 +140,9 @@ fn suites(seeds: std::ops::Range<u64>) -> Result<(), SimError> {
             }
         }
         let n = runs.len();
+        notes.push(format!(
+            "{name}: with guidance, {short_on_goal} of the {short} agents short of their goals at the end aim at the real goal (in sight), the others at a waypoint"
+        ));
         println!("{}", off.row(&format!("{name}, off"), n));
         println!("{}", on.row(&format!("{name}, on"), n));
         println!(
@@ -197,6 +209,7 @@ fn main() -> ExitCode {
     let mut seeds = 0..200;
     let mut threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut paths = Vec::new();
+    let mut which = vec![Suite::SingleIntegrator, Suite::DoubleIntegrator];
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -213,6 +226,14 @@ fn main() -> ExitCode {
                     }
                 }
             }
+            "--suite" => match args.next().as_deref() {
+                Some("single") => which = vec![Suite::SingleIntegrator],
+                Some("double") => which = vec![Suite::DoubleIntegrator],
+                _ => {
+                    eprintln!("--suite needs single or double");
+                    return ExitCode::from(2);
+                }
+            },
             "--threads" => match args.next().and_then(|v| v.parse().ok()) {
                 Some(t) if t > 0 => threads = t,
                 _ => {
@@ -231,7 +252,7 @@ fn main() -> ExitCode {
         return ExitCode::FAILURE;
     }
     let result = if paths.is_empty() {
-        suites(seeds).map_err(Into::into)
+        suites(seeds, &which).map_err(Into::into)
     } else {
         files(&paths)
     };

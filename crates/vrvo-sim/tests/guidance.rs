@@ -47,9 +47,7 @@ fn stalls_without_guidance_and_all_arrive_with_it(name: &str) {
         assert!(
             on.all_arrived,
             "{name} {planner} {dynamics}: {} of {} arrived with guidance in {} steps",
-            on.arrived,
-            on.agents,
-            on.steps
+            on.arrived, on.agents, on.steps
         );
         assert_eq!(
             (on.collisions, on.obstacle_collisions),

@@ -3,13 +3,21 @@
 use std::sync::Arc;
 
 use vrvo_guidance::{Guide, GuideParams, Roadmap, DEFAULT_MARGIN};
+use vrvo_scenario::DynamicsKind;
 
 use super::World;
 use crate::SimError;
 
-/// The roadmaps built so far, by agent radius (agents share radii, so there are few).
+/// The roadmaps built so far, by agent radius rounded up to [`RADIUS_STEP`] (agents share radii,
+/// or nearly, so there are few).
 #[derive(Default)]
 pub(super) struct Roadmaps(Vec<(f64, Arc<Roadmap>)>);
+
+/// Radii are rounded up to a multiple of this (m) before a roadmap is built for them, so that
+/// agents whose radii differ by less share one: an agent's obstacles are grown by at most this much
+/// more than its radius and the margin. Scenes with random radii (the safety suites) then build
+/// tens of roadmaps, not one per agent.
+const RADIUS_STEP: f64 = 0.01;
 
 impl World {
     /// Gives every planning agent without one a guide, when guidance is on and there are static
@@ -22,7 +30,7 @@ impl World {
             if a.guide.is_some() || a.planner.is_none() {
                 continue;
             }
-            let radius = a.spec.radius;
+            let radius = (a.spec.radius / RADIUS_STEP).ceil() * RADIUS_STEP;
             let roadmap = match self.roadmaps.0.iter().find(|(r, _)| *r == radius) {
                 Some((_, m)) => Arc::clone(m),
                 None => {
@@ -41,10 +49,17 @@ impl World {
                     m
                 }
             };
-            // Lead by the braking distance at full speed, so that an agent does not brake for a
-            // waypoint it will turn at.
+            // A double integrator leads by its braking distance at full speed, so that it does
+            // not brake for a waypoint it will only turn at; a single integrator stops at once and
+            // aims at the waypoint itself (a lead measured no better on the single suite).
+            let lead = match a.spec.dynamics {
+                DynamicsKind::Single => 0.0,
+                DynamicsKind::Double => {
+                    a.spec.max_speed * a.spec.max_speed / (2.0 * a.spec.max_accel)
+                }
+            };
             let params = GuideParams {
-                lead: a.spec.max_speed * a.spec.max_speed / (2.0 * a.spec.max_accel),
+                lead,
                 ..GuideParams::default()
             };
             a.guide = Some(Guide::new(roadmap, a.spec.goal, params));
