@@ -50,8 +50,8 @@ enum Aim {
 /// It holds the roadmap of the agent's radius (shared) and, computed once for the agent's goal,
 /// every node's distance to the goal along the roadmap. Each call of [`Guide::target`] then costs
 /// a few segment tests:
-/// 1. the goal is visible ([`Roadmap::visible`]; or, when it is already the target, passable,
-///    [`Roadmap::passable`]): aim for it;
+/// 1. the goal is passable ([`Roadmap::passable`]: the disc can move straight to it, even if
+///    closer to an obstacle than the margin): aim for it;
 /// 2. else the current waypoint is still passable, and the agent has made progress towards it
 ///    within [`GuideParams::stall_calls`] calls: keep it, moving on to the next waypoint of its
 ///    path as soon as that one is visible;
@@ -124,12 +124,9 @@ impl Guide {
     /// is visible, else the next waypoint of a shortest path (see the type docs). Call it once per
     /// step: the stall count counts calls.
     pub fn target(&mut self, position: DVec2) -> DVec2 {
-        // A target is taken when visible (with the margin) and kept while passable (without).
-        let goal_in_sight = match self.aim {
-            Aim::Goal => self.roadmap.passable(position, self.goal),
-            _ => self.roadmap.visible(position, self.goal),
-        };
-        if goal_in_sight {
+        // Straight for the goal whenever the disc can get there straight; a waypoint is taken when
+        // visible (with the margin) and kept while passable (without).
+        if self.roadmap.passable(position, self.goal) {
             self.aim = Aim::Goal;
             return self.goal;
         }

@@ -138,9 +138,10 @@ impl Roadmap {
     }
 
     /// [`Roadmap::visible`] without the margin: whether the disc can move straight from `a` to
-    /// `b` (m) at all, the obstacles grown by the radius alone. A [`crate::Guide`] keeps a target
-    /// while it stays passable and takes a new one only when it is visible, so that an agent
-    /// pushed back and forth across the margin's edge does not flip between two targets.
+    /// `b` (m) at all, the obstacles grown by the radius alone. A [`crate::Guide`] heads straight
+    /// for the goal whenever it is passable, and keeps a waypoint while it stays passable but takes
+    /// a new one only when it is visible, so that an agent pushed back and forth across the
+    /// margin's edge does not flip between two waypoints.
     pub fn passable(&self, a: DVec2, b: DVec2) -> bool {
         self.clear(&self.tight, a, b)
     }

@@ -182,11 +182,12 @@ fn guide_moves_to_the_next_waypoint_when_it_comes_into_sight() {
     let (start, goal) = (DVec2::new(0.25, -4.0), DVec2::new(5.5, 1.75));
     let path = map.path(start, goal).unwrap();
     let mut guide = Guide::new(map.clone(), goal, GuideParams::default());
-    // Walk the path in small steps; the target is always visible and ends at the goal.
+    // Walk the path in small steps; the disc can always move straight to its target, and the
+    // walk ends at the goal.
     let mut p = start;
     for _ in 0..2000 {
         let t = guide.target(p);
-        assert!(map.visible(p, t), "target {t} hidden from {p}");
+        assert!(map.passable(p, t), "target {t} out of reach from {p}");
         if p.distance(goal) < 1e-9 {
             break;
         }
