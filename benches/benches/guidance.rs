@@ -5,6 +5,8 @@
 //!
 //! `cargo bench -p vrvo-benches --bench guidance`
 
+#![allow(clippy::unwrap_used, clippy::expect_used)] // benchmark set-up, not library code
+
 use std::sync::Arc;
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};

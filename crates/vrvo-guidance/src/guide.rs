@@ -177,7 +177,8 @@ impl Guide {
     /// far, or a quarter, whichever is visible first; else the waypoint.
     fn lead_past(&self, position: DVec2, waypoint: DVec2) -> DVec2 {
         let ahead = (waypoint - position).normalize_or_zero();
-        if ahead == DVec2::ZERO || !(self.params.lead > 0.0) {
+        // A NaN lead counts as none.
+        if ahead == DVec2::ZERO || self.params.lead.is_nan() || self.params.lead <= 0.0 {
             return waypoint;
         }
         [1.0, 0.5, 0.25]

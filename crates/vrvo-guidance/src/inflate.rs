@@ -56,7 +56,7 @@ impl Hull {
             DVec2::new(d.y, -d.x).normalize_or_zero()
         };
         let mut out = Vec::with_capacity(4 * n);
-        for k in 0..n {
+        for (k, &corner) in v.iter().enumerate() {
             let before = normal((k + n - 1) % n);
             let after = normal(k);
             // The exterior angle at vertex k, in [0, π) for a convex polygon.
@@ -69,7 +69,7 @@ impl Hull {
             let start = before.to_angle();
             for j in 0..pieces as usize {
                 let a = start + (j as f64 + 0.5) * piece;
-                out.push(v[k] + reach * DVec2::from_angle(a));
+                out.push(corner + reach * DVec2::from_angle(a));
             }
         }
         Self::new(out)
