@@ -76,6 +76,7 @@ impl YieldParams {
 /// One agent's record of progress towards its goal, updated once per step ([`Progress::observe`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Progress {
+    towards: Option<DVec2>,
     best: f64,
     since: u32,
     request_left: u32,
@@ -85,6 +86,7 @@ pub struct Progress {
 impl Default for Progress {
     fn default() -> Self {
         Self {
+            towards: None,
             best: f64::INFINITY,
             since: 0,
             request_left: 0,
@@ -104,13 +106,22 @@ impl Progress {
         self.requests
     }
 
-    /// Records the end of a step: the agent is `distance` m from its goal, and `arrived` when it
-    /// is within the goal tolerance (an arrived agent never requests, and its record restarts).
-    pub fn observe(&mut self, distance: f64, arrived: bool, params: &YieldParams) {
+    /// Records the end of a step: the agent is `distance` m from `towards`, the point it heads
+    /// for (its goal, or a waypoint on the way), and `arrived` when it is within the goal
+    /// tolerance (an arrived agent never requests, and its record restarts). When `towards`
+    /// changes (the next waypoint), the stretch restarts: progress is measured towards the new
+    /// point from here on.
+    pub fn observe(&mut self, distance: f64, towards: DVec2, arrived: bool, params: &YieldParams) {
         self.request_left = self.request_left.saturating_sub(1);
+        if self.towards != Some(towards) {
+            self.towards = Some(towards);
+            self.best = f64::INFINITY;
+            self.since = 0;
+        }
         if arrived {
             *self = Progress {
                 requests: self.requests,
+                towards: self.towards,
                 ..Progress::default()
             };
             return;
@@ -259,15 +270,15 @@ mod tests {
         let mut p = Progress::default();
         let mut seen = Vec::new();
         for _ in 0..8 {
-            p.observe(5.0, false, &params);
+            p.observe(5.0, DVec2::ZERO, false, &params);
             seen.push(p.requesting());
         }
         // The first observation sets the best distance; three stuck steps then ask for way for
         // two, and the count goes on meanwhile, so a request is renewed while the agent is stuck.
         assert_eq!(seen, [false, false, false, true, true, false, true, true]);
         assert_eq!(p.requests(), 2);
-        p.observe(4.0, false, &params);
-        p.observe(0.0, true, &params);
+        p.observe(4.0, DVec2::ZERO, false, &params);
+        p.observe(0.0, DVec2::ZERO, true, &params);
         assert!(!p.requesting());
         assert_eq!(p.requests(), 2);
     }
@@ -280,9 +291,34 @@ mod tests {
         };
         let mut p = Progress::default();
         for k in 0..20 {
-            p.observe(10.0 - 0.06 * f64::from(k), false, &params);
+            p.observe(10.0 - 0.06 * f64::from(k), DVec2::ZERO, false, &params);
             assert!(!p.requesting(), "step {k}");
         }
+    }
+
+    #[test]
+    fn a_new_waypoint_restarts_the_stretch() {
+        let params = YieldParams {
+            stuck_steps: 3,
+            ..YieldParams::default()
+        };
+        let mut p = Progress::default();
+        // Farther from each new waypoint than from the last: no request, the stretch restarts.
+        for k in 0..10 {
+            p.observe(
+                5.0 + f64::from(k),
+                DVec2::new(f64::from(k), 0.0),
+                false,
+                &params,
+            );
+            assert!(!p.requesting(), "step {k}");
+        }
+        for _ in 0..3 {
+            p.observe(20.0, DVec2::ZERO, false, &params);
+        }
+        assert!(!p.requesting());
+        p.observe(20.0, DVec2::ZERO, false, &params);
+        assert!(p.requesting());
     }
 
     #[test]

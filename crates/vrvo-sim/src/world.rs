@@ -28,6 +28,8 @@ use crate::monitor::{check_pair, obstacle_clearance, PairCheck, MONITOR_MARGIN};
 use crate::moving::MovingObstacleState;
 use crate::{Metrics, SimError};
 
+mod guidance;
+
 /// Settings of a world.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WorldConfig {
@@ -42,10 +44,14 @@ pub struct WorldConfig {
     pub bounds: Option<Aabb>,
     /// Planning threads (1 = in the calling thread). Results are bit-for-bit the same for any count.
     pub threads: usize,
+    /// Global guidance around the static obstacles (`vrvo-guidance`): each planning agent plans
+    /// towards the next visible waypoint of a shortest path to its goal instead of the goal itself
+    /// (see [`World`]). Default on; it changes nothing in a world without static obstacles.
+    pub guidance: bool,
 }
 
 impl Default for WorldConfig {
-    /// The paper's step (0.1 s), 0.05 m goal tolerance, no walls, one thread.
+    /// The paper's step (0.1 s), 0.05 m goal tolerance, no walls, one thread, guidance on.
     fn default() -> Self {
         Self {
             name: "world".into(),
@@ -53,6 +59,7 @@ impl Default for WorldConfig {
             goal_tolerance: 0.05,
             bounds: None,
             threads: 1,
+            guidance: true,
         }
     }
 }
@@ -150,6 +157,9 @@ pub struct AgentView<'a> {
     pub report: &'a PlanReport,
     /// The command it applied in the last step.
     pub command: Command,
+    /// The point its planner planned towards in the last step (m): its goal, or with guidance
+    /// the waypoint it was given (its goal before the first step).
+    pub target: DVec2,
 }
 
 /// An agent inside the world: description, state, planner, reused buffers and accumulators.
@@ -171,7 +181,14 @@ struct Agent {
     checks: Checks,
     path_length: f64,
     arrived_at: Option<f64>,
-    /// Progress towards the goal, for yielding (`vrvo_deadlock::Progress`).
+    /// Global guidance, when the world has it on and static obstacles (see `guidance.rs`).
+    guide: Option<vrvo_guidance::Guide>,
+    /// Where guidance sent the agent in the last step: its goal, or the next waypoint (m).
+    route: DVec2,
+    /// What the planner was given as its goal in the last step (m): the route, or, when the
+    /// agent yields, the route moved out of a stuck neighbour's corridor.
+    target: DVec2,
+    /// Progress along the route, for yielding (`vrvo_deadlock::Progress`).
     progress: Progress,
 }
 
@@ -234,6 +251,13 @@ struct Frame<'a> {
 /// 4. Every agent and moving obstacle moves by its exact in-step motion (for ORCA with single
 ///    integrators this is RVO2's `velocity = new velocity; position += velocity dt`).
 /// 5. The safety monitor checks every pair that could touch over the whole step, exactly.
+///
+/// With [`WorldConfig::guidance`] on and static obstacles, step 2 first asks each planning agent's
+/// [`vrvo_guidance::Guide`] for its target (the goal when visible, else the next visible waypoint
+/// round the obstacles, grown by the agent's radius plus [`vrvo_guidance::DEFAULT_MARGIN`], inside
+/// the walls); the roadmap is built once per radius. Only the planner's goal changes: arrival and
+/// the metrics use the real goal. Deadlock resolution is given the planner's target as the agent's
+/// goal, so that it judges and swaps towards where the planner is actually heading.
 pub struct World {
     config: WorldConfig,
     agents: Vec<Agent>,
@@ -253,6 +277,8 @@ pub struct World {
     tally: Tally,
     /// Deadlock resolution: created when the first agent with `deadlock = true` is added.
     deadlock: Option<Resolver>,
+    /// Guidance roadmaps, one per agent radius.
+    roadmaps: guidance::Roadmaps,
 }
 
 /// Run totals.
@@ -319,6 +345,7 @@ impl World {
             events: Vec::new(),
             tally: Tally::default(),
             deadlock: None,
+            roadmaps: guidance::Roadmaps::default(),
         })
     }
 
@@ -464,6 +491,9 @@ impl World {
             checks: Checks::default(),
             path_length: 0.0,
             arrived_at: None,
+            guide: None,
+            route: spec.goal,
+            target: spec.goal,
             progress: Progress::default(),
             spec,
         });
@@ -490,6 +520,7 @@ impl World {
                 source,
             })?;
         self.obstacle_polygons = polygons;
+        self.clear_guidance();
         Ok(())
     }
 
@@ -510,6 +541,7 @@ impl World {
             arrived: a.position.distance(a.spec.goal) <= tol,
             report: &a.report,
             command: a.command,
+            target: a.target,
         })
     }
 
@@ -568,6 +600,7 @@ impl World {
 
     /// Advances the world by one step of `dt` (see the type docs for the order).
     pub fn step(&mut self) -> Result<(), SimError> {
+        self.ensure_guides()?;
         let dt = self.config.dt;
         let params = self.deadlock.as_ref().map(|r| *r.params());
         let snaps: Vec<Snap> = self
@@ -716,16 +749,17 @@ impl World {
             a.path_length += path_length(&a.motion);
             a.position = end.position;
             a.velocity = end.velocity;
-            let distance = a.position.distance(a.spec.goal);
-            if a.arrived_at.is_none() && distance <= tol {
+            if a.arrived_at.is_none() && a.position.distance(a.spec.goal) <= tol {
                 a.arrived_at = Some(end_time);
             }
         });
         if let Some(p) = params {
             for (a, s) in self.agents.iter_mut().zip(&snaps) {
                 if s.yields {
-                    let distance = a.position.distance(a.spec.goal);
-                    a.progress.observe(distance, distance <= tol, &p.yielding);
+                    // Progress along the route: towards the goal, or the waypoint guidance gave.
+                    let arrived = a.position.distance(a.spec.goal) <= tol;
+                    a.progress
+                        .observe(a.position.distance(a.route), a.route, arrived, &p.yielding);
                 }
             }
         }
@@ -777,7 +811,7 @@ impl World {
                 id: a.id.0,
                 position: a.position,
                 velocity: a.velocity,
-                goal: a.spec.goal,
+                goal: a.route,
                 radius: a.spec.radius,
                 limits: Limits {
                     max_speed: a.spec.max_speed,
@@ -986,7 +1020,7 @@ fn snap(a: &Agent, dt: f64, yields: bool) -> Snap {
         planner: a.spec.planner,
         reach,
         travel,
-        goal: a.spec.goal,
+        goal: a.target,
         yields,
         requesting: yields && a.progress.requesting(),
     }
@@ -1095,28 +1129,39 @@ fn plan_agent(i: usize, a: &mut Agent, f: &Frame<'_>) {
             })
             .copied(),
     );
+    a.route = match a.guide.as_mut() {
+        Some(guide) => guide.target(a.position),
+        None => a.spec.goal,
+    };
+    a.target = if me.yields {
+        // A requester's corridor runs to where it plans to go: its target, which for a requester
+        // is its route (a requester never yields).
+        let you = |s: &Snap| YieldAgent {
+            position: s.position,
+            radius: s.radius,
+            goal: s.goal,
+            requesting: s.requesting,
+        };
+        let others = a
+            .nearest
+            .indices()
+            .map(|j| &f.snaps[j])
+            .filter(|s| s.yields);
+        let me = YieldAgent {
+            goal: a.route,
+            ..you(&me)
+        };
+        yield_goal(&me, others.map(you), &f.yielding)
+    } else {
+        a.route
+    };
     let state = AgentState {
         position: a.position,
         velocity: a.velocity,
         radius: a.spec.radius,
         max_speed: a.spec.max_speed,
         max_accel: a.spec.max_accel,
-        goal: if me.yields {
-            let you = |s: &Snap| YieldAgent {
-                position: s.position,
-                radius: s.radius,
-                goal: s.goal,
-                requesting: s.requesting,
-            };
-            let others = a
-                .nearest
-                .indices()
-                .map(|j| &f.snaps[j])
-                .filter(|s| s.yields);
-            yield_goal(&you(&me), others.map(you), &f.yielding)
-        } else {
-            a.spec.goal
-        },
+        goal: a.target,
     };
     let start = Instant::now();
     let result = planner.plan_into(
