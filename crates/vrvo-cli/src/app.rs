@@ -13,9 +13,9 @@ use vrvo_scenario::{DynamicsKind, LoadOptions, PlannerKind, Scenario, ScenarioEr
 use vrvo_sim::{Metrics, Other, SimError, SimEvent, World};
 
 use crate::{
-    write_events_csv, write_json, write_replay_html, write_svg_plot, write_trajectory_csv,
-    AgentFrame, AgentInfo, Collider, Collision, Event, EventKind, Frame, Mode, MovingObstacleFrame,
-    OutputError, Recording,
+    write_json, write_replay_html, write_svg_plot, AgentFrame, AgentInfo, Collider, Collision,
+    Event, EventKind, EventsCsvWriter, Frame, FrameKeeper, Mode, MovingObstacleFrame, OutputError,
+    Recording, TrajectoryCsvWriter, REPLAY_MAX_BYTES,
 };
 
 /// Why a command failed, and so its exit code.
@@ -72,6 +72,12 @@ pub struct RunOptions {
     pub out: Option<PathBuf>,
     /// No progress bar and no summary.
     pub quiet: bool,
+    /// Write only every N-th step (and the last) into `trajectory.csv` (`None` or 1: every step).
+    pub record_every: Option<u64>,
+    /// Do not write `replay.html` (an older one in the output directory is removed).
+    pub no_replay: bool,
+    /// Do not write `plot.svg` (an older one in the output directory is removed).
+    pub no_plot: bool,
 }
 
 /// What `run` did.
@@ -115,36 +121,86 @@ fn label<T: ToString>(values: impl Iterator<Item = T>) -> String {
 /// Frames with more agent entries than this carry no cells in the replay (it stays small).
 pub const MAX_CELL_ENTRIES: usize = 200_000;
 
+/// `vrvo run` keeps at most this many collisions for the replay and the plot (the first ones);
+/// `events.csv` and `metrics.json` count them all.
+pub const MAX_SHOWN_COLLISIONS: usize = 10_000;
+
 /// Runs a scenario file and writes `trajectory.csv`, `metrics.json`, `events.csv`, `plot.svg` and
 /// `replay.html` into the output directory. Stops early, writes everything it has with
 /// `"interrupted": true`, when `interrupt` becomes true (the binary sets it on Ctrl-C).
+///
+/// The CSV files are written while the run goes (each into a temporary file renamed into place at
+/// the end, so they appear complete or not at all); the replay and the plot are written at the end
+/// from the frames a [`FrameKeeper`] kept within [`REPLAY_MAX_BYTES`], and each is then held to
+/// its own cap ([`write_replay_html`], [`write_svg_plot`]). So the memory a run holds does not grow
+/// with its number of steps.
 pub fn run(
     path: &Path,
     options: &RunOptions,
     interrupt: &AtomicBool,
 ) -> Result<RunOutcome, CliError> {
     let scenario = load(path, options)?;
+    if options.record_every == Some(0) {
+        return Err(CliError::Usage("--record-every must be at least 1".into()));
+    }
     let dir = options.out.clone().unwrap_or_else(|| {
         let planner = label(scenario.agents.iter().map(|a| a.planner));
         let dynamics = label(scenario.agents.iter().map(|a| a.dynamics));
         PathBuf::from("runs").join(format!("{}-{planner}-{dynamics}", scenario.name))
     });
     create_dir(&dir)?;
-    let run = simulate(
+    let mut sinks = Sinks {
+        keeper: FrameKeeper::new(REPLAY_MAX_BYTES),
+        max_collisions: MAX_SHOWN_COLLISIONS,
+        trajectory: Some((
+            TrajectoryCsvWriter::create(dir.join("trajectory.csv"))?,
+            options.record_every.unwrap_or(1),
+            None,
+        )),
+        events: EventSink::Csv(EventsCsvWriter::create(dir.join("events.csv"))?),
+    };
+    let (metrics, recording) = drive(
         &scenario,
         options.threads.unwrap_or(1),
         !options.quiet,
         interrupt,
+        &mut sinks,
     )?;
-    write_json(dir.join("metrics.json"), &run.metrics)?;
-    write_trajectory_csv(dir.join("trajectory.csv"), &run.recording)?;
-    write_events_csv(dir.join("events.csv"), &run.events)?;
-    write_svg_plot(dir.join("plot.svg"), &run.recording)?;
-    write_replay_html(dir.join("replay.html"), &run.recording)?;
-    Ok(RunOutcome {
-        metrics: run.metrics,
-        dir,
-    })
+    write_json(dir.join("metrics.json"), &metrics)?;
+    let Sinks {
+        trajectory, events, ..
+    } = sinks;
+    if let Some((writer, _, _)) = trajectory {
+        writer.finish()?;
+    }
+    if let EventSink::Csv(writer) = events {
+        writer.finish()?;
+    }
+    if options.no_plot {
+        remove_stale(&dir.join("plot.svg"))?;
+    } else {
+        write_svg_plot(dir.join("plot.svg"), &recording)?;
+    }
+    if options.no_replay {
+        remove_stale(&dir.join("replay.html"))?;
+    } else {
+        write_replay_html(dir.join("replay.html"), &recording)?;
+    }
+    Ok(RunOutcome { metrics, dir })
+}
+
+/// Removes an output of an earlier run that this run does not write, so that it cannot be taken
+/// for this run's.
+fn remove_stale(path: &Path) -> Result<(), CliError> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            Err(CliError::Output(OutputError::Io {
+                path: path.to_owned(),
+                source: e,
+            }))
+        }
+        _ => Ok(()),
+    }
 }
 
 /// Creates a directory and its parents.
@@ -166,14 +222,95 @@ pub struct Simulated {
     pub events: Vec<Event>,
 }
 
-/// Runs a loaded scenario to its end (all arrived, or `max_steps`), recording every step; a
-/// progress bar on a terminal when `progress` is set. Stops early when `interrupt` becomes true.
+/// Runs a loaded scenario to its end (all arrived, or `max_steps`), recording every step in
+/// memory; a progress bar on a terminal when `progress` is set. Stops early when `interrupt`
+/// becomes true. ([`run`] streams its outputs instead.)
 pub fn simulate(
     scenario: &Scenario,
     threads: usize,
     progress_bar: bool,
     interrupt: &AtomicBool,
 ) -> Result<Simulated, CliError> {
+    let mut sinks = Sinks {
+        keeper: FrameKeeper::new(usize::MAX),
+        max_collisions: usize::MAX,
+        trajectory: None,
+        events: EventSink::Memory(Vec::new()),
+    };
+    let (metrics, recording) = drive(scenario, threads, progress_bar, interrupt, &mut sinks)?;
+    let events = match sinks.events {
+        EventSink::Memory(events) => events,
+        EventSink::Csv(_) => Vec::new(),
+    };
+    Ok(Simulated {
+        metrics,
+        recording,
+        events,
+    })
+}
+
+/// Where the events of a run go.
+enum EventSink {
+    Memory(Vec<Event>),
+    Csv(EventsCsvWriter),
+}
+
+/// Where the per-step outputs of a run go while it runs.
+struct Sinks {
+    /// The frames for the replay and the plot.
+    keeper: FrameKeeper,
+    /// How many collisions the recording keeps.
+    max_collisions: usize,
+    /// The trajectory CSV, its stride in steps and the last step written.
+    trajectory: Option<(TrajectoryCsvWriter, u64, Option<u64>)>,
+    events: EventSink,
+}
+
+impl Sinks {
+    /// Takes the state after a step: the CSV row when on the stride, the keeper always.
+    fn frame(&mut self, frame: Frame) -> Result<(), CliError> {
+        if let Some((writer, every, written)) = &mut self.trajectory {
+            if frame.step % *every == 0 {
+                writer.write_frame(&frame)?;
+                *written = Some(frame.step);
+            }
+        }
+        self.keeper.push(frame);
+        Ok(())
+    }
+
+    /// Writes the run's last state into the trajectory CSV if the stride left it out.
+    fn finish_trajectory(&mut self) -> Result<(), CliError> {
+        if let (Some((writer, _, written)), Some(newest)) =
+            (&mut self.trajectory, self.keeper.newest_mut())
+        {
+            if *written != Some(newest.step) {
+                writer.write_frame(newest)?;
+                *written = Some(newest.step);
+            }
+        }
+        Ok(())
+    }
+
+    fn event(&mut self, event: Event) -> Result<(), CliError> {
+        match &mut self.events {
+            EventSink::Memory(events) => events.push(event),
+            EventSink::Csv(writer) => writer.write_event(&event)?,
+        }
+        Ok(())
+    }
+}
+
+/// Runs a loaded scenario to its end (all arrived, or `max_steps`, or `interrupt`), passing every
+/// state and event to `sinks`; returns the metrics and the recording of the frames the keeper
+/// kept.
+fn drive(
+    scenario: &Scenario,
+    threads: usize,
+    progress_bar: bool,
+    interrupt: &AtomicBool,
+    sinks: &mut Sinks,
+) -> Result<(Metrics, Recording), CliError> {
     let mut world = World::from_scenario(scenario, threads)?;
     let with_cells =
         scenario.agents.len() as u64 * (scenario.max_steps + 1) <= MAX_CELL_ENTRIES as u64;
@@ -194,11 +331,11 @@ pub fn simulate(
                 colour: k,
             })
             .collect(),
-        frames: vec![frame(&world)],
+        frames: Vec::new(),
         collisions: Vec::new(),
     };
-    let mut events: Vec<Event> = Vec::new();
-    let bar = progress(scenario.max_steps, !progress_bar);
+    sinks.frame(frame(&world))?;
+    let bar = progress(scenario.max_steps, world.agents().count(), !progress_bar);
     let mut interrupted = false;
     while world.step_count() < scenario.max_steps && !world.all_arrived() {
         if interrupt.load(Ordering::SeqCst) {
@@ -208,36 +345,51 @@ pub fn simulate(
         world.step()?;
         if with_cells {
             // The cell an agent planned in belongs to the state it planned from.
-            if let Some(last) = recording.frames.last_mut() {
+            if let Some(last) = sinks.keeper.newest_mut() {
                 for (f, a) in last.agents.iter_mut().zip(world.agents()) {
                     f.cell = (!a.report.cell.is_empty()).then(|| a.report.cell.vertices().to_vec());
                 }
             }
         }
-        recording.frames.push(frame(&world));
+        sinks.frame(frame(&world))?;
         for e in world.take_events() {
-            convert_event(e, world.config().dt, &mut events, &mut recording.collisions);
+            let (event, collision) = convert_event(e, world.config().dt);
+            if let Some(c) = collision {
+                if recording.collisions.len() < sinks.max_collisions {
+                    recording.collisions.push(c);
+                }
+            }
+            sinks.event(event)?;
         }
-        bar.set_position(world.step_count());
+        if !bar.is_hidden() {
+            bar.set_message(format!(
+                "{} arrived",
+                world.agents().filter(|a| a.arrived).count()
+            ));
+            bar.set_position(world.step_count());
+        }
     }
     bar.finish_and_clear();
+    sinks.finish_trajectory()?;
     let mut metrics = world.metrics();
     metrics.interrupted = interrupted;
-    Ok(Simulated {
-        metrics,
-        recording,
-        events,
-    })
+    recording.frames = std::mem::replace(&mut sinks.keeper, FrameKeeper::new(0)).into_frames();
+    Ok((metrics, recording))
 }
 
-fn progress(steps: u64, quiet: bool) -> ProgressBar {
+/// A progress bar on stderr when it is a terminal: steps, agents arrived, elapsed time and ETA.
+fn progress(steps: u64, agents: usize, quiet: bool) -> ProgressBar {
     if quiet || !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
     }
     let bar = ProgressBar::with_draw_target(Some(steps), ProgressDrawTarget::stderr());
-    if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} steps {elapsed}") {
+    let template = format!(
+        "{{bar:30}} {{pos}}/{{len}} steps, {{msg}} of {agents}, {{elapsed_precise}} elapsed, ETA {{eta}}"
+    );
+    if let Ok(style) = ProgressStyle::with_template(&template) {
         bar.set_style(style);
     }
+    bar.set_message("0 arrived");
     bar
 }
 
@@ -282,7 +434,8 @@ fn collider(o: Other) -> Collider {
     }
 }
 
-fn convert_event(e: SimEvent, dt: f64, events: &mut Vec<Event>, collisions: &mut Vec<Collision>) {
+/// The event of the world's event, and the collision it is, if it is one.
+fn convert_event(e: SimEvent, dt: f64) -> (Event, Option<Collision>) {
     match e {
         SimEvent::Collision {
             step,
@@ -292,16 +445,8 @@ fn convert_event(e: SimEvent, dt: f64, events: &mut Vec<Event>, collisions: &mut
             clearance,
             point,
             at_fault,
-        } => {
-            collisions.push(Collision {
-                step,
-                time,
-                agent: agent.0 as usize,
-                other: collider(other),
-                position: point,
-                clearance,
-            });
-            events.push(Event {
+        } => (
+            Event {
                 step,
                 time,
                 kind: EventKind::Collision {
@@ -310,8 +455,16 @@ fn convert_event(e: SimEvent, dt: f64, events: &mut Vec<Event>, collisions: &mut
                     clearance,
                     at_fault,
                 },
-            });
-        }
+            },
+            Some(Collision {
+                step,
+                time,
+                agent: agent.0 as usize,
+                other: collider(other),
+                position: point,
+                clearance,
+            }),
+        ),
         SimEvent::Mode {
             step,
             agent,
@@ -319,24 +472,30 @@ fn convert_event(e: SimEvent, dt: f64, events: &mut Vec<Event>, collisions: &mut
             to,
             partner,
             ..
-        } => events.push(Event {
-            step,
-            time: step as f64 * dt,
-            kind: EventKind::ModeChange {
-                agent: agent.0 as usize,
-                from: mode(from),
-                to: mode(to),
-                partner: partner.map(|p| p.0 as usize),
+        } => (
+            Event {
+                step,
+                time: step as f64 * dt,
+                kind: EventKind::ModeChange {
+                    agent: agent.0 as usize,
+                    from: mode(from),
+                    to: mode(to),
+                    partner: partner.map(|p| p.0 as usize),
+                },
             },
-        }),
-        SimEvent::Fallback { step, agent, kind } => events.push(Event {
-            step,
-            time: step as f64 * dt,
-            kind: EventKind::Fallback {
-                agent: agent.0 as usize,
-                kind: kind.to_owned(),
+            None,
+        ),
+        SimEvent::Fallback { step, agent, kind } => (
+            Event {
+                step,
+                time: step as f64 * dt,
+                kind: EventKind::Fallback {
+                    agent: agent.0 as usize,
+                    kind: kind.to_owned(),
+                },
             },
-        }),
+            None,
+        ),
     }
 }
 

@@ -20,27 +20,93 @@ pub(crate) fn write_atomically(
     path: &Path,
     produce: impl FnOnce(&mut BufWriter<File>) -> Result<(), Failure>,
 ) -> Result<(), OutputError> {
-    let io_error = |source| OutputError::Io {
-        path: path.to_owned(),
-        source,
-    };
-    let (temp_path, file) = create_temporary(path).map_err(io_error)?;
-    let result = (|| {
-        let mut writer = BufWriter::new(file);
-        produce(&mut writer)?;
-        writer.flush()?;
-        let file = writer.into_inner().map_err(|e| e.into_error())?;
-        file.sync_all()?;
-        drop(file);
-        fs::rename(&temp_path, path)?;
-        Ok(())
-    })();
-    result.map_err(|failure: Failure| {
-        // The temporary file is ours and useless now; if removing it fails too, the first error
-        // is the one to report.
-        let _ = fs::remove_file(&temp_path);
-        failure.at(path.to_owned())
-    })
+    let mut file = AtomicFile::create(path)?;
+    match produce(file.writer()) {
+        Ok(()) => file.commit(),
+        Err(failure) => Err(failure.at(path.to_owned())),
+    }
+}
+
+/// A file being written atomically over a longer time (a streamed output): the content goes to a
+/// temporary file beside `path`, which [`AtomicFile::commit`] flushes, syncs and renames over
+/// `path`. Dropped without a commit (an error on the way), it removes the temporary file and
+/// leaves `path` as it was.
+pub(crate) struct AtomicFile {
+    path: PathBuf,
+    temp_path: PathBuf,
+    writer: BufWriter<File>,
+    /// Set once renamed into place, so that dropping does not remove anything.
+    committed: bool,
+}
+
+impl AtomicFile {
+    /// Creates the temporary file for `path`; the directory must exist.
+    pub(crate) fn create(path: &Path) -> Result<Self, OutputError> {
+        let (temp_path, file) = create_temporary(path).map_err(|source| OutputError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        Ok(AtomicFile {
+            path: path.to_owned(),
+            temp_path,
+            writer: BufWriter::with_capacity(1 << 16, file),
+            committed: false,
+        })
+    }
+
+    /// The final path.
+    pub(crate) fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The buffered writer of the temporary file.
+    pub(crate) fn writer(&mut self) -> &mut BufWriter<File> {
+        &mut self.writer
+    }
+
+    /// Flushes and syncs the temporary file and renames it over the final path. On failure the
+    /// temporary file is removed (when `self` is dropped) and the final path is left as it was.
+    pub(crate) fn commit(mut self) -> Result<(), OutputError> {
+        let result = self
+            .writer
+            .flush()
+            .and_then(|()| self.writer.get_ref().sync_all())
+            .and_then(|()| fs::rename(&self.temp_path, &self.path));
+        match result {
+            Ok(()) => {
+                self.committed = true;
+                Ok(())
+            }
+            Err(source) => Err(OutputError::Io {
+                path: self.path.clone(),
+                source,
+            }),
+        }
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        self.writer.write(buf)
+    }
+
+    fn write_all(&mut self, buf: &[u8]) -> io::Result<()> {
+        self.writer.write_all(buf)
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        self.writer.flush()
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if !self.committed {
+            // The temporary file is ours and useless now; if removing it fails, the error that
+            // led here is the one to report.
+            let _ = fs::remove_file(&self.temp_path);
+        }
+    }
 }
 
 /// Creates a fresh temporary file beside `path`.

@@ -12,7 +12,7 @@ pub struct Event {
     /// The time of that step (s).
     pub time: f64,
     /// What happened. Serialised inline, with its name in an `event` field:
-    /// `{"step": 3, "time": 0.3, "event": "fallback", "agent": 1, "kind": "brake"}`.
+    /// `{"step":3,"time":0.3,"event":"fallback","agent":1,"kind":"no_cell"}`.
     #[serde(flatten)]
     pub kind: EventKind,
 }
@@ -36,7 +36,9 @@ pub enum EventKind {
     Fallback {
         /// The agent's id.
         agent: usize,
-        /// The planner's name for the fallback, for example `"infeasible_lp"` or `"brake"`.
+        /// The fallback's name as the world counts it in `Metrics::fallbacks_by_kind`
+        /// (`vrvo_sim::fallback_name`): `"all_blocked"`, `"degenerate_cell"`, `"no_cell"`,
+        /// `"no_safe_plan"` or `"orca_infeasible"`.
         kind: String,
     },
     /// An agent touched or overlapped another agent or an obstacle.

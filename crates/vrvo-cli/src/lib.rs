@@ -21,18 +21,18 @@ pub use chart::{write_line_chart, Series};
 pub use error::OutputError;
 pub use event::{Event, EventKind};
 pub use palette::{agent_colour, COLLISION_COLOUR, OBSTACLE_COLOUR, PALETTE};
-pub use plot::write_svg_plot;
+pub use plot::{write_svg_plot, write_svg_plot_within, PLOT_MAX_BYTES};
 pub use recording::{
-    AgentFrame, AgentInfo, Collider, Collision, Frame, Mode, MovingObstacleFrame, Recording,
-    RecordingError, MIN_EXTENT,
+    AgentFrame, AgentInfo, Collider, Collision, Frame, FrameKeeper, Mode, MovingObstacleFrame,
+    Recording, RecordingError, MIN_EXTENT,
 };
 pub use replay::{
-    write_replay_html, REPLAY_FLASH_SECONDS, REPLAY_MARGIN_PX, REPLAY_TOOLBAR_PX,
-    REPLAY_TRAIL_FRAMES,
+    write_replay_html, write_replay_html_within, REPLAY_FLASH_SECONDS, REPLAY_MARGIN_PX,
+    REPLAY_MAX_BYTES, REPLAY_TOOLBAR_PX, REPLAY_TRAIL_FRAMES,
 };
 pub use tables::{
-    format_number, format_time, write_events_csv, write_trajectory_csv, EVENTS_HEADER,
-    TRAJECTORY_HEADER,
+    format_number, format_time, write_events_csv, write_trajectory_csv, EventsCsvWriter,
+    TrajectoryCsvWriter, EVENTS_HEADER, TRAJECTORY_HEADER,
 };
 
 /// `glam`'s double-precision vector, re-exported so users need not depend on the same glam.

@@ -53,6 +53,15 @@ struct Common {
     /// No progress bar and no summary.
     #[arg(long)]
     quiet: bool,
+    /// Write every N-th step (and the last) into trajectory.csv.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    record_every: Option<u64>,
+    /// Do not write replay.html.
+    #[arg(long)]
+    no_replay: bool,
+    /// Do not write plot.svg.
+    #[arg(long)]
+    no_plot: bool,
 }
 
 #[derive(Subcommand)]
@@ -117,6 +126,9 @@ fn options(common: Common, planner: Option<PlannerKind>) -> RunOptions {
         seed: common.seed,
         out: common.out,
         quiet: common.quiet,
+        record_every: common.record_every,
+        no_replay: common.no_replay,
+        no_plot: common.no_plot,
     }
 }
 

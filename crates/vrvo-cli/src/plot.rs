@@ -12,7 +12,11 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use crate::atomic::write_atomically;
 use crate::error::{Failure, OutputError};
 use crate::palette::{agent_colour, COLLISION_COLOUR, OBSTACLE_COLOUR};
-use crate::recording::Recording;
+use crate::recording::{thinning_note, Recording};
+
+/// The default size cap (bytes) of a plot: up to it the plot is drawn from every frame, beyond it
+/// from evenly thinned frames (see [`write_svg_plot_within`]).
+pub const PLOT_MAX_BYTES: usize = 5_000_000;
 
 /// The length (px) of the longer side of the plotting area.
 const PLOT_LONG_PX: f64 = 720.0;
@@ -101,10 +105,28 @@ impl Layout {
 /// light grey, and each collision as a red dot ([`crate::COLLISION_COLOUR`]). The title names the
 /// scenario, the planner and the dynamics. Non-finite positions are left out.
 ///
+/// The image is at most [`PLOT_MAX_BYTES`] long; see [`write_svg_plot_within`].
+///
 /// # Errors
 /// [`OutputError::InvalidRecording`] if [`Recording::validate`] fails, [`OutputError::Plot`] if
 /// plotting fails, otherwise an I/O error.
 pub fn write_svg_plot(path: impl AsRef<Path>, recording: &Recording) -> Result<(), OutputError> {
+    write_svg_plot_within(path, recording, PLOT_MAX_BYTES)
+}
+
+/// Draws the plot of [`write_svg_plot`] in at most `max_bytes` bytes: from every frame when the
+/// image fits, otherwise from every k-th frame and the last (the smallest k found that fits, see
+/// [`Recording::thinned`]). A plot drawn from frames [`Recording::step_spacing`] × k > 1 steps
+/// apart says so at the end of its title ("(every 12th step shown)"). A plot of the first and last
+/// frames alone can still be longer than `max_bytes`: it is written as it is.
+///
+/// # Errors
+/// As [`write_svg_plot`].
+pub fn write_svg_plot_within(
+    path: impl AsRef<Path>,
+    recording: &Recording,
+    max_bytes: usize,
+) -> Result<(), OutputError> {
     let path = path.as_ref();
     recording
         .validate()
@@ -112,17 +134,30 @@ pub fn write_svg_plot(path: impl AsRef<Path>, recording: &Recording) -> Result<(
             path: path.to_owned(),
             source,
         })?;
+    let plot_error = |e: String| Failure::Plot(e).at(path.to_owned());
+    let mut svg = svg_text(recording).map_err(plot_error)?;
+    let all = recording.frames.len();
+    let mut every = 1;
+    while svg.len() > max_bytes && every < all {
+        // The paths are nearly all of a long plot and shrink in proportion to the frames.
+        let estimate = every.saturating_mul(svg.len().div_ceil(max_bytes.max(1)));
+        every = estimate.max(every + 1).min(all);
+        svg = svg_text(&recording.thinned(every)).map_err(plot_error)?;
+    }
+    write_atomically(path, |out| Ok(out.write_all(svg.as_bytes())?))
+}
+
+/// The SVG text of a recording's plot.
+fn svg_text(recording: &Recording) -> Result<String, String> {
     let (min, max) = recording.extent();
     let layout = Layout::new(min, max);
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, layout.size).into_drawing_area();
-        draw(&root, recording, &layout)
-            .map_err(|e| Failure::Plot(e.to_string()).at(path.to_owned()))?;
-        root.present()
-            .map_err(|e| Failure::Plot(e.to_string()).at(path.to_owned()))?;
+        draw(&root, recording, &layout).map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())?;
     }
-    write_atomically(path, |out| Ok(out.write_all(svg.as_bytes())?))
+    Ok(svg)
 }
 
 type DrawResult<E> = Result<(), DrawingAreaErrorKind<E>>;
@@ -134,10 +169,13 @@ fn draw<DB: DrawingBackend>(
 ) -> DrawResult<DB::ErrorType> {
     root.fill(&WHITE)?;
     let (title_area, chart_area) = root.split_vertically(TITLE_PX);
-    let title = format!(
+    let mut title = format!(
         "{} \u{2014} planner {}, dynamics {}",
         recording.scenario, recording.planner, recording.dynamics
     );
+    if let Some(note) = thinning_note(recording.step_spacing()) {
+        title.push_str(&format!(" ({note})"));
+    }
     let (width, _) = title_area.dim_in_pixel();
     title_area.draw(&Text::new(
         title,

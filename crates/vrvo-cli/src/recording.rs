@@ -251,6 +251,49 @@ impl Recording {
         Ok(())
     }
 
+    /// The recording with every `every`-th frame (by place in [`Recording::frames`]: the first,
+    /// the `every`-th, the `2 * every`-th, ...) and always the last one; `every` 0 or 1 keeps all.
+    ///
+    /// ```
+    /// # use vrvo_cli::{Frame, Recording};
+    /// # let frame = |step: u64| Frame { step, time: step as f64 * 0.1, agents: vec![], moving_obstacles: vec![] };
+    /// # let recording = Recording { scenario: "s".into(), planner: "vrvo".into(), dynamics: "single_integrator".into(),
+    /// #     dt: 0.1, obstacles: vec![], agents: vec![], frames: (0..8).map(frame).collect(), collisions: vec![] };
+    /// let steps: Vec<u64> = recording.thinned(3).frames.iter().map(|f| f.step).collect();
+    /// assert_eq!(steps, [0, 3, 6, 7]);
+    /// ```
+    pub fn thinned(&self, every: usize) -> Recording {
+        let Recording {
+            scenario,
+            planner,
+            dynamics,
+            dt,
+            obstacles,
+            agents,
+            frames,
+            collisions,
+        } = self;
+        Recording {
+            scenario: scenario.clone(),
+            planner: planner.clone(),
+            dynamics: dynamics.clone(),
+            dt: *dt,
+            obstacles: obstacles.clone(),
+            agents: agents.clone(),
+            frames: thinned_frames(frames, every).cloned().collect(),
+            collisions: collisions.clone(),
+        }
+    }
+
+    /// How many simulation steps apart the frames are: the step of the second frame less that of
+    /// the first (1 for a recording of every step), 1 with fewer than two frames.
+    pub fn step_spacing(&self) -> u64 {
+        match self.frames.as_slice() {
+            [first, second, ..] => second.step.saturating_sub(first.step).max(1),
+            _ => 1,
+        }
+    }
+
     /// The agents by id.
     pub(crate) fn agents_by_id(&self) -> HashMap<usize, &AgentInfo> {
         self.agents.iter().map(|a| (a.id, a)).collect()
@@ -299,6 +342,128 @@ impl Recording {
         let half = ((max - min) / 2.0).max(DVec2::splat(MIN_EXTENT / 2.0));
         (centre - half, centre + half)
     }
+}
+
+/// Every `every`-th frame (by place: the first, the `every`-th, ...) and always the last one;
+/// `every` 0 or 1 gives them all.
+pub(crate) fn thinned_frames(frames: &[Frame], every: usize) -> impl Iterator<Item = &Frame> {
+    let every = every.max(1);
+    let last = frames.len().saturating_sub(1);
+    frames
+        .iter()
+        .enumerate()
+        .filter(move |(k, _)| k % every == 0 || *k == last)
+        .map(|(_, f)| f)
+}
+
+/// The note a thinned replay or plot carries, for frames `every` steps apart: `"every 12th step
+/// shown"`; `None` for every step.
+pub(crate) fn thinning_note(every: u64) -> Option<String> {
+    (every > 1).then(|| format!("every {} step shown", ordinal(every)))
+}
+
+/// `1st`, `2nd`, `3rd`, `4th`, ..., `11th`, `12th`, `13th`, ..., `21st`, ...
+fn ordinal(n: u64) -> String {
+    let suffix = match (n % 10, n % 100) {
+        (_, 11..=13) => "th",
+        (1, _) => "st",
+        (2, _) => "nd",
+        (3, _) => "rd",
+        _ => "th",
+    };
+    format!("{n}{suffix}")
+}
+
+/// The frames of a running simulation, kept within a byte budget whatever the run's length: every
+/// frame while their JSON (as the replay embeds it) fits in the budget; when it would not, every
+/// other kept frame is dropped and only every `2 * stride`-th step is kept from then on. The first
+/// frame and the newest one are always kept, so the memory held is about the budget (at least
+/// those two frames).
+///
+/// The newest frame stays open until the next one arrives ([`FrameKeeper::newest_mut`]), so a
+/// planner's cell, known only after the step, can still be added to the state it planned from.
+#[derive(Debug, Clone)]
+pub struct FrameKeeper {
+    budget: usize,
+    stride: u64,
+    kept: Vec<(Frame, usize)>,
+    kept_bytes: usize,
+    newest: Option<Frame>,
+}
+
+impl FrameKeeper {
+    /// A keeper for frames whose JSON takes at most `budget` bytes (`usize::MAX`: keep every frame).
+    pub fn new(budget: usize) -> Self {
+        FrameKeeper {
+            budget,
+            stride: 1,
+            kept: Vec::new(),
+            kept_bytes: 0,
+            newest: None,
+        }
+    }
+
+    /// Adds the newest frame; the one before it is then final, and kept if the stride and the
+    /// budget allow. Frames must come in step order, starting at step 0, one per step.
+    pub fn push(&mut self, frame: Frame) {
+        if let Some(previous) = self.newest.replace(frame) {
+            self.offer(previous);
+        }
+    }
+
+    /// The newest frame, still open for changes.
+    pub fn newest_mut(&mut self) -> Option<&mut Frame> {
+        self.newest.as_mut()
+    }
+
+    /// Keeps `frame` if its step is on the stride, doubling the stride while the budget is full.
+    fn offer(&mut self, frame: Frame) {
+        if frame.step % self.stride != 0 {
+            return;
+        }
+        let size = json_len(&frame);
+        while self.kept_bytes.saturating_add(size) > self.budget && self.kept.len() > 1 {
+            self.stride = self.stride.saturating_mul(2);
+            let stride = self.stride;
+            self.kept.retain(|(f, _)| f.step % stride == 0);
+            self.kept_bytes = self.kept.iter().map(|(_, size)| size).sum();
+            if frame.step % self.stride != 0 {
+                return;
+            }
+        }
+        self.kept_bytes += size;
+        self.kept.push((frame, size));
+    }
+
+    /// How many steps apart the kept frames are (1 while every frame fits).
+    pub fn stride(&self) -> u64 {
+        self.stride
+    }
+
+    /// The kept frames and the newest, in step order.
+    pub fn into_frames(self) -> Vec<Frame> {
+        let mut frames: Vec<Frame> = self.kept.into_iter().map(|(f, _)| f).collect();
+        frames.extend(self.newest);
+        frames
+    }
+}
+
+/// The length (bytes) of a value's compact JSON, without building the text.
+pub(crate) fn json_len(value: &impl Serialize) -> usize {
+    struct Count(usize);
+    impl std::io::Write for Count {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            self.0 += buf.len();
+            Ok(buf.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+    let mut count = Count(0);
+    // Counting cannot fail, and the recording's types always serialise.
+    let _ = serde_json::to_writer(&mut count, value);
+    count.0
 }
 
 #[cfg(test)]

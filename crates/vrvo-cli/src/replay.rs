@@ -9,7 +9,7 @@ use serde::Serialize;
 use crate::atomic::write_atomically;
 use crate::error::{Failure, OutputError};
 use crate::palette::{hex, COLLISION_COLOUR, OBSTACLE_COLOUR, PALETTE};
-use crate::recording::Recording;
+use crate::recording::{json_len, thinning_note, Recording};
 
 /// The height (CSS px) of the replay's control bar, above the canvas.
 pub const REPLAY_TOOLBAR_PX: f64 = 40.0;
@@ -20,10 +20,19 @@ pub const REPLAY_TRAIL_FRAMES: usize = 40;
 /// How long (s of simulation time) a collision flashes in the replay.
 pub const REPLAY_FLASH_SECONDS: f64 = 0.5;
 
-/// The page, with the placeholders [`TITLE_SLOT`] and [`DATA_SLOT`], each once.
+/// The page, with the placeholders [`TITLE_SLOT`], [`NOTE_SLOT`] and [`DATA_SLOT`], each once.
 const TEMPLATE: &str = include_str!("replay.html");
 const TITLE_SLOT: &str = "__VRVO_TITLE__";
 const DATA_SLOT: &str = "__VRVO_DATA__";
+/// Replaced by nothing, or by the thinning note when frames were left out.
+const NOTE_SLOT: &str = "__VRVO_NOTE__";
+
+/// The default size cap (bytes) of a replay page: up to it every frame is kept, beyond it the
+/// frames are thinned evenly (see [`write_replay_html_within`]).
+///
+/// 24 MB: the largest replay of a shipped scenario (`scenarios/crowd/random-swap-200.toml`, 200
+/// agents for 1,200 steps) is 20.7 MB and keeps every frame.
+pub const REPLAY_MAX_BYTES: usize = 24_000_000;
 
 /// What the page's script reads.
 #[derive(Serialize)]
@@ -81,9 +90,27 @@ struct Constants {
 /// `speed`, `canvas` (`[left, top, W, H]`), `dpr`, `scale`, `centre` and `errors`. Script errors are
 /// recorded in `errors` (and the status written) with or without `#test`.
 ///
+/// The page is at most [`REPLAY_MAX_BYTES`] long; see [`write_replay_html_within`].
+///
 /// # Errors
 /// [`OutputError::InvalidRecording`] if [`Recording::validate`] fails, otherwise an I/O error.
 pub fn write_replay_html(path: impl AsRef<Path>, recording: &Recording) -> Result<(), OutputError> {
+    write_replay_html_within(path, recording, REPLAY_MAX_BYTES)
+}
+
+/// Writes the replay of [`write_replay_html`] in at most `max_bytes` bytes: with every frame when
+/// they fit, otherwise with every k-th frame and the last (the smallest k that fits, see
+/// [`Recording::thinned`]). A page whose frames are [`Recording::step_spacing`] × k > 1 steps apart
+/// says so in its control bar (`<span id="thinned">every 12th step shown</span>`). A page of the
+/// first and last frames alone can still be longer than `max_bytes`: it is written as it is.
+///
+/// # Errors
+/// [`OutputError::InvalidRecording`] if [`Recording::validate`] fails, otherwise an I/O error.
+pub fn write_replay_html_within(
+    path: impl AsRef<Path>,
+    recording: &Recording,
+    max_bytes: usize,
+) -> Result<(), OutputError> {
     let path = path.as_ref();
     recording
         .validate()
@@ -91,11 +118,52 @@ pub fn write_replay_html(path: impl AsRef<Path>, recording: &Recording) -> Resul
             path: path.to_owned(),
             source,
         })?;
-    let page = replay_page(recording).map_err(|failure| failure.at(path.to_owned()))?;
+    let page = capped_page(recording, max_bytes).map_err(|failure| failure.at(path.to_owned()))?;
     write_atomically(path, |out| Ok(out.write_all(page.as_bytes())?))
 }
 
-/// The page's text.
+/// The page within `max_bytes`, thinned as little as that allows.
+fn capped_page(recording: &Recording, max_bytes: usize) -> Result<String, Failure> {
+    // The frames' JSON is nearly all of a long page: start from the smallest k for which the
+    // thinned frames fit with the rest of the page, then check the real page.
+    let sizes: Vec<usize> = recording.frames.iter().map(json_len).collect();
+    let frames_bytes: usize = sizes.iter().map(|s| s + 1).sum();
+    let all = recording.frames.len();
+    let mut every = 1;
+    if all > 2 {
+        let mut frameless = recording.thinned(all);
+        frameless.frames.clear();
+        let page = replay_page(&frameless)?;
+        let room = max_bytes.saturating_sub(page.len());
+        let frame_bytes = |k: usize| {
+            sizes
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| i % k == 0 || *i == all - 1)
+                .map(|(_, s)| s + 1)
+                .sum::<usize>()
+        };
+        if frames_bytes > room {
+            every = (frames_bytes / room.max(1)).max(2);
+            while every < all && frame_bytes(every) > room {
+                every += 1;
+            }
+        }
+    }
+    loop {
+        let page = if every == 1 {
+            replay_page(recording)?
+        } else {
+            replay_page(&recording.thinned(every))?
+        };
+        if page.len() <= max_bytes || every >= all {
+            return Ok(page);
+        }
+        every += 1;
+    }
+}
+
+/// The page's text, with the thinning note when the frames are more than a step apart.
 fn replay_page(recording: &Recording) -> Result<String, Failure> {
     let (min, max) = recording.extent();
     let data = ReplayData {
@@ -121,14 +189,20 @@ fn replay_page(recording: &Recording) -> Result<String, Failure> {
     let (head, rest) = TEMPLATE
         .split_once(TITLE_SLOT)
         .ok_or_else(|| std::io::Error::other("the replay template has no title slot"))?;
-    let (middle, tail) = rest
+    let (middle, rest) = rest
+        .split_once(NOTE_SLOT)
+        .ok_or_else(|| std::io::Error::other("the replay template has no note slot"))?;
+    let (bar_end, tail) = rest
         .split_once(DATA_SLOT)
         .ok_or_else(|| std::io::Error::other("the replay template has no data slot"))?;
     let title = escape_html(&format!(
         "{} ({}, {})",
         recording.scenario, recording.planner, recording.dynamics
     ));
-    Ok([head, &title, middle, &json, tail].concat())
+    let note = thinning_note(recording.step_spacing())
+        .map(|note| format!(" <span id=\"thinned\">{}</span>", escape_html(&note)))
+        .unwrap_or_default();
+    Ok([head, &title, middle, &note, bar_end, &json, tail].concat())
 }
 
 /// Text made safe for HTML element content.
@@ -168,6 +242,7 @@ mod tests {
     fn template_has_each_slot_once() {
         assert_eq!(TEMPLATE.matches(TITLE_SLOT).count(), 1);
         assert_eq!(TEMPLATE.matches(DATA_SLOT).count(), 1);
+        assert_eq!(TEMPLATE.matches(NOTE_SLOT).count(), 1);
     }
 
     #[test]

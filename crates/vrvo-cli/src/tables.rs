@@ -1,11 +1,12 @@
 //! The CSV writers.
 
+use std::io::Write;
 use std::path::Path;
 
-use crate::atomic::write_atomically;
-use crate::error::OutputError;
+use crate::atomic::AtomicFile;
+use crate::error::{Failure, OutputError};
 use crate::event::{Event, EventKind};
-use crate::recording::Recording;
+use crate::recording::{Frame, Recording};
 
 /// The header of the trajectory CSV.
 pub const TRAJECTORY_HEADER: [&str; 7] = ["step", "time", "agent", "x", "y", "vx", "vy"];
@@ -14,8 +15,9 @@ pub const TRAJECTORY_HEADER: [&str; 7] = ["step", "time", "agent", "x", "y", "vx
 pub const EVENTS_HEADER: [&str; 6] = ["step", "time", "kind", "agent", "other", "detail"];
 
 /// Formats a number as the CSV files do: the shortest decimal that reads back as the same `f64`,
-/// without a trailing `.0` (`2`, `0.5`, `-0.25`), in exponent notation below 1e-5 and from 1e16 on
-/// (`1.2246467991473532e-16`), `NaN`, `inf` and `-inf` for the non-finite ones.
+/// without a trailing `.0` (`2`, `0.5`, `-0.25`), in exponent notation below 1e-4 and from 1e16 on
+/// (`1e-5`, `1.2246467991473532e-16`), `NaN`, `inf` and `-inf` for the non-finite ones: Rust's
+/// `{:?}` of an `f64` without its `.0`.
 ///
 /// ```
 /// use vrvo_cli::format_number;
@@ -25,10 +27,28 @@ pub const EVENTS_HEADER: [&str; 6] = ["step", "time", "kind", "agent", "other", 
 /// assert_eq!(format_number(1e-7), "1e-7");
 /// ```
 pub fn format_number(x: f64) -> String {
-    let s = format!("{x:?}");
-    match s.strip_suffix(".0") {
-        Some(integer) => integer.to_owned(),
-        None => s,
+    let mut out = Vec::with_capacity(24);
+    push_number(&mut out, x);
+    // Only ASCII is pushed.
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+/// Appends [`format_number`]'s text of `x` to `out`, without allocating: `ryu` in the range where
+/// its text is Rust's `{:?}`, Rust's formatter elsewhere (zero, tiny, huge and non-finite numbers).
+pub(crate) fn push_number(out: &mut Vec<u8>, x: f64) {
+    let magnitude = x.abs();
+    if (1e-4..1e16).contains(&magnitude) {
+        // In this range both print the shortest round-trip digits as a plain decimal.
+        let mut buffer = ryu::Buffer::new();
+        let text = buffer.format_finite(x).as_bytes();
+        out.extend_from_slice(text.strip_suffix(b".0").unwrap_or(text));
+    } else {
+        let start = out.len();
+        // Writing into a Vec cannot fail.
+        let _ = write!(out, "{x:?}");
+        if out[start..].ends_with(b".0") {
+            out.truncate(out.len() - 2);
+        }
     }
 }
 
@@ -37,13 +57,19 @@ pub fn format_time(t: f64) -> String {
     format!("{t:.4}")
 }
 
+/// Appends [`format_time`]'s text of `t` to `out`.
+fn push_time(out: &mut Vec<u8>, t: f64) {
+    // Writing into a Vec cannot fail.
+    let _ = write!(out, "{t:.4}");
+}
+
 /// Writes the trajectories of a recording as CSV, atomically (see [`crate::write_json`]).
 ///
 /// The header is `step,time,agent,x,y,vx,vy`; then one row per agent per frame, frames in order
 /// and within a frame the agents in the frame's order: the step, the time (s) with 4 decimals, the
 /// agent's id, its position (m) and its velocity (m/s), numbers as [`format_number`] writes them.
 /// This is the layout of RVO2's reference trajectories. An agent absent from a frame has no row for
-/// it.
+/// it. [`TrajectoryCsvWriter`] writes the same file a frame at a time.
 ///
 /// # Errors
 /// [`OutputError::InvalidRecording`] if [`Recording::validate`] fails, otherwise an I/O error.
@@ -58,27 +84,172 @@ pub fn write_trajectory_csv(
             path: path.to_owned(),
             source,
         })?;
-    write_atomically(path, |out| {
-        let mut csv = csv::Writer::from_writer(out);
-        csv.write_record(TRAJECTORY_HEADER)?;
-        for frame in &recording.frames {
-            let step = frame.step.to_string();
-            let time = format_time(frame.time);
-            for state in &frame.agents {
-                csv.write_record([
-                    step.as_str(),
-                    &time,
-                    &state.id.to_string(),
-                    &format_number(state.position.x),
-                    &format_number(state.position.y),
-                    &format_number(state.velocity.x),
-                    &format_number(state.velocity.y),
-                ])?;
+    let mut writer = TrajectoryCsvWriter::create(path)?;
+    for frame in &recording.frames {
+        writer.write_frame(frame)?;
+    }
+    writer.finish()
+}
+
+/// The trajectory CSV of [`write_trajectory_csv`], written while a run goes: one
+/// [`write_frame`](Self::write_frame) per frame, then [`finish`](Self::finish). The rows go through
+/// a buffer into a temporary file that `finish` renames into place, so the file appears complete or
+/// not at all; dropped without `finish` (after an error), the writer removes its temporary file.
+///
+/// The writer does not check a recording's agents (it sees no [`Recording`]): give each frame's
+/// agents once each.
+pub struct TrajectoryCsvWriter {
+    file: AtomicFile,
+    row: Vec<u8>,
+}
+
+impl TrajectoryCsvWriter {
+    /// Creates the temporary file for `path` and writes the header. The directory must exist.
+    ///
+    /// # Errors
+    /// An I/O error naming `path`.
+    pub fn create(path: impl AsRef<Path>) -> Result<Self, OutputError> {
+        let mut writer = TrajectoryCsvWriter {
+            file: AtomicFile::create(path.as_ref())?,
+            row: Vec::with_capacity(1 << 16),
+        };
+        writer
+            .row
+            .extend_from_slice(TRAJECTORY_HEADER.join(",").as_bytes());
+        writer.row.push(b'\n');
+        writer.flush_row()?;
+        Ok(writer)
+    }
+
+    /// Writes one row per agent of `frame`, in the frame's order.
+    ///
+    /// # Errors
+    /// An I/O error naming the file.
+    pub fn write_frame(&mut self, frame: &Frame) -> Result<(), OutputError> {
+        let mut step = itoa::Buffer::new();
+        let step = step.format(frame.step).as_bytes();
+        let mut time = Vec::with_capacity(16);
+        push_time(&mut time, frame.time);
+        let mut id = itoa::Buffer::new();
+        for state in &frame.agents {
+            let row = &mut self.row;
+            row.extend_from_slice(step);
+            row.push(b',');
+            row.extend_from_slice(&time);
+            row.push(b',');
+            row.extend_from_slice(id.format(state.id).as_bytes());
+            for x in [
+                state.position.x,
+                state.position.y,
+                state.velocity.x,
+                state.velocity.y,
+            ] {
+                row.push(b',');
+                push_number(row, x);
+            }
+            row.push(b'\n');
+            if self.row.len() >= 1 << 15 {
+                self.flush_row()?;
             }
         }
-        csv.flush()?;
-        Ok(())
-    })
+        self.flush_row()
+    }
+
+    /// Writes the rows gathered so far into the file's buffer.
+    fn flush_row(&mut self) -> Result<(), OutputError> {
+        let result = self.file.writer().write_all(&self.row);
+        self.row.clear();
+        result.map_err(|source| OutputError::Io {
+            path: self.file.path().to_owned(),
+            source,
+        })
+    }
+
+    /// Flushes, syncs and renames the file into place.
+    ///
+    /// # Errors
+    /// An I/O error naming the file.
+    pub fn finish(mut self) -> Result<(), OutputError> {
+        self.flush_row()?;
+        self.file.commit()
+    }
+}
+
+/// The events CSV of [`write_events_csv`], written while a run goes: one
+/// [`write_event`](Self::write_event) per event, then [`finish`](Self::finish), which renames the
+/// temporary file into place (as [`TrajectoryCsvWriter`] does).
+pub struct EventsCsvWriter {
+    csv: csv::Writer<AtomicFile>,
+}
+
+impl EventsCsvWriter {
+    /// Creates the temporary file for `path` and writes the header. The directory must exist.
+    ///
+    /// # Errors
+    /// An I/O error naming `path`.
+    pub fn create(path: impl AsRef<Path>) -> Result<Self, OutputError> {
+        let file = AtomicFile::create(path.as_ref())?;
+        let path = file.path().to_owned();
+        let mut csv = csv::Writer::from_writer(file);
+        csv.write_record(EVENTS_HEADER)
+            .map_err(|e| Failure::from(e).at(path))?;
+        Ok(EventsCsvWriter { csv })
+    }
+
+    fn path(&self) -> std::path::PathBuf {
+        self.csv.get_ref().path().to_owned()
+    }
+
+    /// Writes one event as one row.
+    ///
+    /// # Errors
+    /// An I/O error naming the file.
+    pub fn write_event(&mut self, event: &Event) -> Result<(), OutputError> {
+        let (other, detail) = match &event.kind {
+            EventKind::ModeChange {
+                from, to, partner, ..
+            } => (
+                partner.map(|p| p.to_string()).unwrap_or_default(),
+                format!("{from}->{to}"),
+            ),
+            EventKind::Fallback { kind, .. } => (String::new(), kind.clone()),
+            EventKind::Collision {
+                b,
+                clearance,
+                at_fault,
+                ..
+            } => (
+                b.to_string(),
+                format!(
+                    "clearance={};at_fault={at_fault}",
+                    format_number(*clearance)
+                ),
+            ),
+        };
+        self.csv
+            .write_record([
+                event.step.to_string().as_str(),
+                &format_time(event.time),
+                event.kind.name(),
+                &event.kind.agent().to_string(),
+                &other,
+                &detail,
+            ])
+            .map_err(|e| Failure::from(e).at(self.path()))
+    }
+
+    /// Flushes, syncs and renames the file into place.
+    ///
+    /// # Errors
+    /// An I/O error naming the file.
+    pub fn finish(self) -> Result<(), OutputError> {
+        let path = self.path();
+        let file = self
+            .csv
+            .into_inner()
+            .map_err(|e| Failure::from(e.into_error()).at(path))?;
+        file.commit()
+    }
 }
 
 /// Writes events as CSV, atomically (see [`crate::write_json`]), in the order given.
@@ -97,43 +268,11 @@ pub fn write_trajectory_csv(
 /// # Errors
 /// An I/O error.
 pub fn write_events_csv(path: impl AsRef<Path>, events: &[Event]) -> Result<(), OutputError> {
-    write_atomically(path.as_ref(), |out| {
-        let mut csv = csv::Writer::from_writer(out);
-        csv.write_record(EVENTS_HEADER)?;
-        for event in events {
-            let (other, detail) = match &event.kind {
-                EventKind::ModeChange {
-                    from, to, partner, ..
-                } => (
-                    partner.map(|p| p.to_string()).unwrap_or_default(),
-                    format!("{from}->{to}"),
-                ),
-                EventKind::Fallback { kind, .. } => (String::new(), kind.clone()),
-                EventKind::Collision {
-                    b,
-                    clearance,
-                    at_fault,
-                    ..
-                } => (
-                    b.to_string(),
-                    format!(
-                        "clearance={};at_fault={at_fault}",
-                        format_number(*clearance)
-                    ),
-                ),
-            };
-            csv.write_record([
-                event.step.to_string().as_str(),
-                &format_time(event.time),
-                event.kind.name(),
-                &event.kind.agent().to_string(),
-                &other,
-                &detail,
-            ])?;
-        }
-        csv.flush()?;
-        Ok(())
-    })
+    let mut writer = EventsCsvWriter::create(path)?;
+    for event in events {
+        writer.write_event(event)?;
+    }
+    writer.finish()
 }
 
 #[cfg(test)]

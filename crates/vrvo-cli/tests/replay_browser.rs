@@ -2,15 +2,20 @@
 //! The HTML replay in a real browser: headless Chromium loads the page, the test reads back the
 //! DOM (the page's status line) and the screenshot's pixels.
 //!
-//! Chromium must be installed (`apt-get install chromium`; `.ci/run` does it): without it these
-//! tests fail rather than pass silently. `CHROMIUM=/path/to/binary` overrides the search.
+//! The tests need headless Chromium and never skip. They look for `chromium` or
+//! `chromium-browser` on `PATH` (`CHROMIUM=/path/to/binary` overrides the search). When there is
+//! none and the tests run as root on a machine with `apt-get`, the first test that needs the browser
+//! installs it (`apt-get update`, then `DEBIAN_FRONTEND=noninteractive apt-get install -y chromium`),
+//! once per test process and under a lock file in the system's temporary directory, so parallel
+//! tests and test processes wait for one installation. Otherwise every browser test fails with a
+//! message that names the package to install (`chromium`).
 
 mod common;
 
 use std::fs::{self, File};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-use std::sync::Mutex;
+use std::sync::{Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
 use common::*;
@@ -26,21 +31,82 @@ const BROWSER_TIMEOUT: Duration = Duration::from_secs(90);
 /// One browser at a time: the machine has two cores.
 static BROWSER: Mutex<()> = Mutex::new(());
 
+/// The browser, found or installed once per test process (see the module's docs); the error says
+/// what to install.
+static CHROMIUM: OnceLock<Result<PathBuf, String>> = OnceLock::new();
+
+/// The Debian package that provides the browser.
+const PACKAGE: &str = "chromium";
+
 fn chromium() -> PathBuf {
-    if let Some(path) = std::env::var_os("CHROMIUM") {
-        return PathBuf::from(path);
+    match CHROMIUM.get_or_init(find_or_install) {
+        Ok(path) => path.clone(),
+        Err(message) => panic!("{message}"),
     }
-    let names = ["chromium", "chromium-browser"];
-    let found = std::env::var_os("PATH").and_then(|paths| {
-        std::env::split_paths(&paths)
-            .flat_map(|dir| names.iter().map(move |n| dir.join(n)))
-            .find(|p| p.is_file())
-    });
-    found.unwrap_or_else(|| {
-        panic!(
-            "headless Chromium is needed for the replay tests but no `chromium` is on PATH: \
-             install it with `apt-get install -y chromium` (as .ci/run does), or set CHROMIUM"
-        )
+}
+
+/// The first of `names` that is a file in a directory of `PATH`.
+fn on_path(names: &[&str]) -> Option<PathBuf> {
+    let paths = std::env::var_os("PATH")?;
+    std::env::split_paths(&paths)
+        .flat_map(|dir| names.iter().map(move |n| dir.join(n)))
+        .find(|p| p.is_file())
+}
+
+fn find_browser() -> Option<PathBuf> {
+    on_path(&["chromium", "chromium-browser"])
+}
+
+fn find_or_install() -> Result<PathBuf, String> {
+    if let Some(path) = std::env::var_os("CHROMIUM") {
+        return Ok(PathBuf::from(path));
+    }
+    if let Some(path) = find_browser() {
+        return Ok(path);
+    }
+    let install = format!(
+        "install the `{PACKAGE}` package (`apt-get install -y {PACKAGE}`), or set CHROMIUM to a \
+         Chromium binary"
+    );
+    let is_root = Command::new("id")
+        .arg("-u")
+        .output()
+        .is_ok_and(|o| o.status.success() && o.stdout.trim_ascii() == b"0");
+    let Some(apt_get) = on_path(&["apt-get"]).filter(|_| is_root) else {
+        return Err(format!(
+            "headless Chromium is needed for the replay tests but no `chromium` is on PATH, and \
+             the tests install it themselves only as root with apt-get: {install}"
+        ));
+    };
+    // Test processes of other `cargo test` runs may try at the same time: one installs, the
+    // others wait and then find the browser.
+    let lock_path = std::env::temp_dir().join("vrvo-chromium-install.lock");
+    let lock = File::create(&lock_path)
+        .map_err(|e| format!("cannot create {}: {e}; {install}", lock_path.display()))?;
+    lock.lock()
+        .map_err(|e| format!("cannot lock {}: {e}; {install}", lock_path.display()))?;
+    if let Some(path) = find_browser() {
+        return Ok(path);
+    }
+    eprintln!("no chromium on PATH: installing the `{PACKAGE}` package with apt-get");
+    for args in [&["update"][..], &["install", "-y", PACKAGE][..]] {
+        let out = Command::new(&apt_get)
+            .args(args)
+            .env("DEBIAN_FRONTEND", "noninteractive")
+            .stdin(Stdio::null())
+            .output()
+            .map_err(|e| format!("cannot run apt-get: {e}; {install}"))?;
+        if !out.status.success() {
+            return Err(format!(
+                "`apt-get {}` failed ({}): {}; {install}",
+                args.join(" "),
+                out.status,
+                String::from_utf8_lossy(&out.stderr).trim()
+            ));
+        }
+    }
+    find_browser().ok_or_else(|| {
+        format!("`apt-get install -y {PACKAGE}` succeeded but no `chromium` is on PATH; {install}")
     })
 }
 
@@ -89,8 +155,9 @@ fn load(page: &Path, query: &str) -> PageRun {
     let log = work.join("stderr.txt");
     let url = format!("file://{}{query}#test", page.display());
 
+    let browser = chromium();
     let started = Instant::now();
-    let mut child = Command::new(chromium())
+    let mut child = Command::new(&browser)
         .args([
             "--headless",
             "--no-sandbox",
@@ -116,7 +183,7 @@ fn load(page: &Path, query: &str) -> PageRun {
         .stdout(File::create(&dom).unwrap())
         .stderr(File::create(&log).unwrap())
         .spawn()
-        .unwrap_or_else(|e| panic!("cannot start {}: {e}", chromium().display()));
+        .unwrap_or_else(|e| panic!("cannot start {}: {e}", browser.display()));
     let status = loop {
         if let Some(status) = child.try_wait().unwrap() {
             break status;
