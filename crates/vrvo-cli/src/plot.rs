@@ -15,8 +15,8 @@ use crate::palette::{agent_colour, COLLISION_COLOUR, OBSTACLE_COLOUR};
 use crate::recording::{thinning_note, Recording};
 
 /// The default size cap (bytes) of a plot: up to it the plot is drawn from every frame, beyond it
-/// from evenly thinned frames (see [`write_svg_plot_within`]).
-pub const PLOT_MAX_BYTES: usize = 5_000_000;
+/// from evenly thinned frames (see [`write_svg_plot_within`]). 5 MiB (5,242,880 bytes).
+pub const PLOT_MAX_BYTES: usize = 5 * 1024 * 1024;
 
 /// The length (px) of the longer side of the plotting area.
 const PLOT_LONG_PX: f64 = 720.0;

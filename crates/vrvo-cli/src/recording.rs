@@ -512,6 +512,93 @@ mod tests {
         }
     }
 
+    fn frame_at(step: u64) -> Frame {
+        Frame {
+            step,
+            time: step as f64 * 0.1,
+            agents: vec![state(0, step as f64)],
+            moving_obstacles: vec![],
+        }
+    }
+
+    fn steps(frames: &[Frame]) -> Vec<u64> {
+        frames.iter().map(|f| f.step).collect()
+    }
+
+    #[test]
+    fn keeper_keeps_every_frame_that_fits() {
+        let mut keeper = FrameKeeper::new(usize::MAX);
+        for step in 0..50 {
+            keeper.push(frame_at(step));
+        }
+        assert_eq!(keeper.stride(), 1);
+        assert_eq!(steps(&keeper.into_frames()), (0..50).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn keeper_over_budget_keeps_evenly_spaced_frames_the_first_and_the_newest() {
+        let size = json_len(&frame_at(1000));
+        // Room for about ten frames; 1,001 are offered.
+        let mut keeper = FrameKeeper::new(10 * size);
+        for step in 0..=1000 {
+            keeper.push(frame_at(step));
+            let held: usize = keeper.kept.iter().map(|(_, s)| s).sum();
+            assert!(held <= 10 * size, "step {step}: {held} bytes held");
+        }
+        let stride = keeper.stride();
+        let frames = keeper.into_frames();
+        let kept = steps(&frames);
+        assert_eq!(kept.first(), Some(&0));
+        assert_eq!(kept.last(), Some(&1000));
+        // Every frame but the newest is on the stride, and none on it is missing.
+        let on_stride: Vec<u64> = (0..=1000).step_by(stride as usize).collect();
+        assert_eq!(kept[..kept.len() - 1], on_stride[..kept.len() - 1]);
+        assert!(on_stride.len() - (kept.len() - 1) <= 1, "{kept:?} at stride {stride}");
+        assert!((5..=11).contains(&kept.len()), "{kept:?}");
+        assert!(stride.is_power_of_two() && stride >= 100, "{stride}");
+    }
+
+    #[test]
+    fn keeper_with_a_budget_below_one_frame_still_keeps_the_first_and_the_newest() {
+        let mut keeper = FrameKeeper::new(1);
+        for step in 0..=300 {
+            keeper.push(frame_at(step));
+            assert!(keeper.kept.len() <= 2, "step {step}");
+        }
+        let kept = steps(&keeper.into_frames());
+        assert_eq!(kept.first(), Some(&0));
+        assert_eq!(kept.last(), Some(&300));
+        assert!(kept.len() <= 3, "{kept:?}");
+    }
+
+    #[test]
+    fn thinned_keeps_every_kth_frame_and_the_last_and_says_how_far_apart() {
+        let mut r = recording(vec![agent(0)], (0..10).map(|_| vec![state(0, 0.0)]).collect());
+        assert_eq!(r.step_spacing(), 1);
+        assert_eq!(steps(&r.thinned(1).frames), (0..10).collect::<Vec<_>>());
+        let t = r.thinned(4);
+        assert_eq!(steps(&t.frames), vec![0, 4, 8, 9]);
+        assert_eq!(t.step_spacing(), 4);
+        assert_eq!(steps(&r.thinned(100).frames), vec![0, 9]);
+        r.frames.truncate(1);
+        assert_eq!(r.step_spacing(), 1);
+        assert_eq!(steps(&r.thinned(3).frames), vec![0]);
+    }
+
+    #[test]
+    fn thinning_note_names_the_step_with_its_ordinal() {
+        assert_eq!(thinning_note(1), None);
+        let note = |n| thinning_note(n).unwrap_or_default();
+        assert_eq!(note(2), "every 2nd step shown");
+        assert_eq!(note(3), "every 3rd step shown");
+        assert_eq!(note(12), "every 12th step shown");
+        assert_eq!(note(11), "every 11th step shown");
+        assert_eq!(note(13), "every 13th step shown");
+        assert_eq!(note(21), "every 21st step shown");
+        assert_eq!(note(112), "every 112th step shown");
+        assert_eq!(note(1024), "every 1024th step shown");
+    }
+
     #[test]
     fn agents_may_join_and_leave_between_frames() {
         let r = recording(

@@ -30,9 +30,10 @@ const NOTE_SLOT: &str = "__VRVO_NOTE__";
 /// The default size cap (bytes) of a replay page: up to it every frame is kept, beyond it the
 /// frames are thinned evenly (see [`write_replay_html_within`]).
 ///
-/// 24 MB: the largest replay of a shipped scenario (`scenarios/crowd/random-swap-200.toml`, 200
-/// agents for 1,200 steps) is 20.7 MB and keeps every frame.
-pub const REPLAY_MAX_BYTES: usize = 24_000_000;
+/// 20 MiB (20,971,520 bytes): the largest replay of a shipped scenario
+/// (`scenarios/crowd/random-swap-200.toml`, 200 agents for 1,200 steps, 20,706,167 bytes) keeps
+/// every frame.
+pub const REPLAY_MAX_BYTES: usize = 20 * 1024 * 1024;
 
 /// What the page's script reads.
 #[derive(Serialize)]

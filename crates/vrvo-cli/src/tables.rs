@@ -33,22 +33,35 @@ pub fn format_number(x: f64) -> String {
     String::from_utf8_lossy(&out).into_owned()
 }
 
-/// Appends [`format_number`]'s text of `x` to `out`, without allocating: `ryu` in the range where
-/// its text is Rust's `{:?}`, Rust's formatter elsewhere (zero, tiny, huge and non-finite numbers).
+/// Appends [`format_number`]'s text of `x` to `out`, without allocating. `ryu` prints the same
+/// shortest digits as Rust's `{:?}`, in the same layout but for one range: from 1e-5 to 1e-4 it
+/// writes a plain decimal (`0.00001234`) where Rust writes an exponent (`1.234e-5`), so there the
+/// digits are moved into Rust's layout.
 pub(crate) fn push_number(out: &mut Vec<u8>, x: f64) {
-    let magnitude = x.abs();
-    if (1e-4..1e16).contains(&magnitude) {
-        // In this range both print the shortest round-trip digits as a plain decimal.
-        let mut buffer = ryu::Buffer::new();
-        let text = buffer.format_finite(x).as_bytes();
-        out.extend_from_slice(text.strip_suffix(b".0").unwrap_or(text));
-    } else {
-        let start = out.len();
-        // Writing into a Vec cannot fail.
-        let _ = write!(out, "{x:?}");
-        if out[start..].ends_with(b".0") {
-            out.truncate(out.len() - 2);
+    let mut buffer = ryu::Buffer::new();
+    let text = buffer.format(x).as_bytes();
+    if (1e-5..1e-4).contains(&x.abs()) {
+        let (sign, digits) = match text.split_first() {
+            Some((b'-', rest)) => (&b"-"[..], rest),
+            _ => (&b""[..], text),
+        };
+        // `0.0000ddd`: the digits after the zeros, the exponent from the zeros' count.
+        let fraction = digits.strip_prefix(b"0.").unwrap_or(digits);
+        let zeros = fraction.iter().take_while(|&&d| d == b'0').count();
+        let significant = &fraction[zeros..];
+        out.extend_from_slice(sign);
+        if let Some((first, rest)) = significant.split_first() {
+            out.push(*first);
+            if !rest.is_empty() {
+                out.push(b'.');
+                out.extend_from_slice(rest);
+            }
         }
+        out.extend_from_slice(b"e-");
+        let mut exponent = itoa::Buffer::new();
+        out.extend_from_slice(exponent.format(zeros + 1).as_bytes());
+    } else {
+        out.extend_from_slice(text.strip_suffix(b".0").unwrap_or(text));
     }
 }
 
@@ -302,7 +315,61 @@ mod tests {
         assert_eq!(format_time(12.34567), "12.3457");
     }
 
+    /// Rust's `{:?}` without `.0`: what the CSV files wrote before the fast formatter.
+    fn debug_text(x: f64) -> String {
+        let s = format!("{x:?}");
+        s.strip_suffix(".0").map(str::to_owned).unwrap_or(s)
+    }
+
+    #[test]
+    fn fast_numbers_match_rust_formatting_at_the_range_edges() {
+        for x in [
+            0.0,
+            -0.0,
+            1e-4,
+            0.99999e-4,
+            1.00001e-4,
+            1e-5,
+            -1e-5,
+            0.99999e-5,
+            1.234e-5,
+            -9.87654321e-5,
+            1e-6,
+            1e16,
+            9.999999999999998e15,
+            1e15,
+            123456789012345.6,
+            5e-324,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            0.1 + 0.2,
+            -2.0,
+        ] {
+            assert_eq!(format_number(x), debug_text(x), "{x:e}");
+        }
+    }
+
     proptest! {
+        #[test]
+        fn fast_numbers_match_rust_formatting_for_any_bits(bits in any::<u64>()) {
+            let x = f64::from_bits(bits);
+            prop_assert_eq!(format_number(x), debug_text(x));
+        }
+
+        #[test]
+        fn fast_numbers_match_rust_formatting_for_positions(x in -1e6..1e6_f64) {
+            prop_assert_eq!(format_number(x), debug_text(x));
+        }
+
+        #[test]
+        fn fast_numbers_match_rust_formatting_where_ryu_differs(x in 1e-5..1e-4_f64) {
+            prop_assert_eq!(format_number(x), debug_text(x));
+            prop_assert_eq!(format_number(-x), debug_text(-x));
+        }
+
         #[test]
         fn numbers_read_back_exactly(x in any::<f64>().prop_filter("finite", |x| x.is_finite())) {
             let back: f64 = format_number(x).parse().unwrap();

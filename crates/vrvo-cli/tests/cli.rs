@@ -341,4 +341,294 @@ fn ctrl_c_stops_the_run_writes_what_it_has_and_exits_130() {
         1 + 200 * (steps + 1),
         "the trajectory has every step run"
     );
+    // Each streamed file was renamed into place: no temporary file is left.
+    assert_eq!(
+        common::file_names(&dir),
+        [
+            "events.csv",
+            "metrics.json",
+            "plot.svg",
+            "replay.html",
+            "trajectory.csv"
+        ]
+    );
+    let replay = std::fs::read_to_string(dir.join("replay.html")).unwrap();
+    assert!(replay.trim_end().ends_with("</html>"));
+}
+
+/// The steps of a trajectory CSV's rows, each once, in order, and the rows by step.
+fn csv_steps(csv: &str) -> (Vec<u64>, std::collections::BTreeMap<u64, Vec<&str>>) {
+    let mut rows: std::collections::BTreeMap<u64, Vec<&str>> = Default::default();
+    let mut steps = Vec::new();
+    for line in csv.lines().skip(1) {
+        let step: u64 = line.split(',').next().unwrap().parse().unwrap();
+        if steps.last() != Some(&step) {
+            steps.push(step);
+        }
+        rows.entry(step).or_default().push(line);
+    }
+    (steps, rows)
+}
+
+#[test]
+fn record_every_writes_every_nth_step_and_the_last_with_the_full_rows() {
+    let full = common::fresh_dir("record-every-full");
+    let thin = common::fresh_dir("record-every-7");
+    let scenario = "scenarios/paper/circle-4.toml";
+    let o = vrvo(&["run", scenario, "--quiet", "--out", s(&full)]);
+    assert_eq!(code(&o), 0);
+    let o = vrvo(&[
+        "run",
+        scenario,
+        "--quiet",
+        "--record-every",
+        "7",
+        "--out",
+        s(&thin),
+    ]);
+    assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
+    let last = metrics(&full)["steps"].as_u64().unwrap();
+    assert_ne!(last % 7, 0, "the test needs a last step off the stride");
+    let full_csv = std::fs::read_to_string(full.join("trajectory.csv")).unwrap();
+    let thin_csv = std::fs::read_to_string(thin.join("trajectory.csv")).unwrap();
+    let (_, full_rows) = csv_steps(&full_csv);
+    let (steps, thin_rows) = csv_steps(&thin_csv);
+    let mut expected: Vec<u64> = (0..=last).step_by(7).collect();
+    expected.push(last);
+    assert_eq!(steps, expected);
+    for (step, rows) in &thin_rows {
+        assert_eq!(rows, &full_rows[step], "step {step}");
+    }
+    assert_eq!(
+        thin_csv.lines().next(),
+        Some("step,time,agent,x,y,vx,vy")
+    );
+    // The other outputs are the same as without the flag.
+    for file in ["events.csv", "plot.svg", "replay.html"] {
+        assert_eq!(
+            std::fs::read(full.join(file)).unwrap(),
+            std::fs::read(thin.join(file)).unwrap(),
+            "{file}"
+        );
+    }
+    let o = vrvo(&["run", scenario, "--record-every", "0"]);
+    assert_eq!(code(&o), 2, "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn no_replay_and_no_plot_skip_those_files_and_remove_older_ones() {
+    let dir = common::fresh_dir("no-replay-no-plot");
+    let scenario = "scenarios/paper/circle-4.toml";
+    let o = vrvo(&["run", scenario, "--quiet", "--out", s(&dir)]);
+    assert_eq!(code(&o), 0);
+    let o = vrvo(&["run", scenario, "--quiet", "--no-replay", "--out", s(&dir)]);
+    assert_eq!(code(&o), 0);
+    assert_eq!(
+        common::file_names(&dir),
+        ["events.csv", "metrics.json", "plot.svg", "trajectory.csv"]
+    );
+    let o = vrvo(&["run", scenario, "--quiet", "--no-plot", "--out", s(&dir)]);
+    assert_eq!(code(&o), 0);
+    assert_eq!(
+        common::file_names(&dir),
+        ["events.csv", "metrics.json", "replay.html", "trajectory.csv"]
+    );
+    let o = vrvo(&[
+        "run",
+        scenario,
+        "--quiet",
+        "--no-plot",
+        "--no-replay",
+        "--out",
+        s(&dir),
+    ]);
+    assert_eq!(code(&o), 0);
+    assert_eq!(
+        common::file_names(&dir),
+        ["events.csv", "metrics.json", "trajectory.csv"]
+    );
+}
+
+#[test]
+fn long_orca_run_keeps_the_replay_and_the_plot_under_their_caps_and_says_it_thinned() {
+    // ORCA deadlocks on this circle, so the run goes to its step limit: 40,000 steps of 10 agents
+    // would make a replay of about 25 MB with every frame.
+    let dir = common::fresh_dir("long-orca");
+    let o = vrvo(&[
+        "run",
+        "scenarios/paper/circle-10.toml",
+        "--planner",
+        "orca",
+        "--max-steps",
+        "40000",
+        "--record-every",
+        "1000",
+        "--quiet",
+        "--out",
+        s(&dir),
+    ]);
+    assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(metrics(&dir)["steps"], 40_000);
+    let replay = std::fs::read_to_string(dir.join("replay.html")).unwrap();
+    let plot = std::fs::read_to_string(dir.join("plot.svg")).unwrap();
+    assert!(
+        replay.len() <= vrvo_cli::REPLAY_MAX_BYTES,
+        "replay {} bytes",
+        replay.len()
+    );
+    assert!(
+        replay.len() > vrvo_cli::REPLAY_MAX_BYTES / 4,
+        "thinned no more than needed: {} bytes",
+        replay.len()
+    );
+    assert!(plot.len() <= vrvo_cli::PLOT_MAX_BYTES, "plot {} bytes", plot.len());
+    // The frames kept are evenly spaced, with the first and the last step.
+    let start = replay.find(r#"id="recording">"#).unwrap() + r#"id="recording">"#.len();
+    let end = start + replay[start..].find("</script>").unwrap();
+    let data: serde_json::Value = serde_json::from_str(&replay[start..end]).unwrap();
+    let steps: Vec<u64> = data["recording"]["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["step"].as_u64().unwrap())
+        .collect();
+    let every = steps[1];
+    assert!(every >= 2, "{every}");
+    assert_eq!(steps.first(), Some(&0));
+    assert_eq!(steps.last(), Some(&40_000));
+    for pair in steps[..steps.len() - 1].windows(2) {
+        assert_eq!(pair[1] - pair[0], every);
+    }
+    let suffix = match (every % 10, every % 100) {
+        (_, 11..=13) => "th",
+        (1, _) => "st",
+        (2, _) => "nd",
+        (3, _) => "rd",
+        _ => "th",
+    };
+    let note = format!("every {every}{suffix} step shown");
+    assert!(replay.contains(&format!("<span id=\"thinned\">{note}</span>")));
+    assert!(plot.contains(&note), "the plot's title says it too");
+}
+
+/// The rows of the events table in the crate README: kind, other, detail.
+fn documented_event_kinds() -> Vec<[String; 3]> {
+    let readme = include_str!("../README.md");
+    let table = readme
+        .split("**Events CSV.**")
+        .nth(1)
+        .expect("the README documents the events CSV");
+    table
+        .lines()
+        .filter(|l| l.starts_with("| `"))
+        .map(|l| {
+            let cells: Vec<String> = l
+                .trim_matches('|')
+                .split(" | ")
+                .map(|c| c.trim().to_owned())
+                .collect();
+            [cells[0].clone(), cells[1].clone(), cells[2].clone()]
+        })
+        .collect()
+}
+
+#[test]
+fn events_csv_of_real_runs_has_the_documented_kinds_and_columns() {
+    let documented = documented_event_kinds();
+    let kinds: Vec<&str> = documented.iter().map(|r| r[0].trim_matches('`')).collect();
+    assert_eq!(kinds, ["mode", "fallback", "collision"]);
+    let mut seen = std::collections::BTreeSet::new();
+    // Between them: mode changes (formation), fallbacks and collisions (moving obstacle).
+    for scenario in [
+        "scenarios/paper/formation-16.toml",
+        "scenarios/crowd/moving-obstacle.toml",
+    ] {
+        let dir = common::fresh_dir(&format!(
+            "events-{}",
+            Path::new(scenario).file_stem().unwrap().to_string_lossy()
+        ));
+        let o = vrvo(&["run", scenario, "--quiet", "--out", s(&dir)]);
+        assert_eq!(code(&o), 0);
+        let csv = std::fs::read_to_string(dir.join("events.csv")).unwrap();
+        let mut lines = csv.lines();
+        assert_eq!(lines.next(), Some("step,time,kind,agent,other,detail"));
+        for line in lines {
+            let f: Vec<&str> = line.split(',').collect();
+            assert_eq!(f.len(), 6, "{line}");
+            f[0].parse::<u64>().unwrap();
+            assert_eq!(f[1].split_once('.').map(|(_, d)| d.len()), Some(4), "{line}");
+            f[3].parse::<usize>().unwrap();
+            let (other, detail) = (f[4], f[5]);
+            match f[2] {
+                "mode" => {
+                    assert!(other.is_empty() || other.parse::<usize>().is_ok(), "{line}");
+                    let (from, to) = detail.split_once("->").unwrap();
+                    for m in [from, to] {
+                        assert!(["default", "hold", "deadlock"].contains(&m), "{line}");
+                    }
+                }
+                "fallback" => {
+                    assert!(other.is_empty(), "{line}");
+                    assert!(
+                        [
+                            "all_blocked",
+                            "degenerate_cell",
+                            "no_cell",
+                            "no_safe_plan",
+                            "orca_infeasible"
+                        ]
+                        .contains(&detail),
+                        "{line}"
+                    );
+                }
+                "collision" => {
+                    let index = other
+                        .strip_prefix("static:")
+                        .or_else(|| other.strip_prefix("moving:"))
+                        .unwrap_or(other);
+                    index.parse::<usize>().unwrap();
+                    let (clearance, at_fault) = detail.split_once(';').unwrap();
+                    clearance
+                        .strip_prefix("clearance=")
+                        .unwrap()
+                        .parse::<f64>()
+                        .unwrap();
+                    assert!(
+                        ["at_fault=true", "at_fault=false"].contains(&at_fault),
+                        "{line}"
+                    );
+                }
+                other => panic!("undocumented kind {other}: {line}"),
+            }
+            seen.insert(f[2].to_owned());
+        }
+    }
+    assert_eq!(seen.len(), 3, "every kind was checked: {seen:?}");
+}
+
+#[test]
+fn trajectory_example_in_the_readme_has_the_layout_of_a_real_run() {
+    let readme = include_str!("../README.md");
+    let example = readme
+        .split("```text\n")
+        .nth(1)
+        .and_then(|rest| rest.split("```").next())
+        .expect("the README shows a trajectory CSV");
+    let dir = common::fresh_dir("readme-trajectory");
+    let o = vrvo(&["run", "scenarios/paper/circle-4.toml", "--quiet", "--out", s(&dir)]);
+    assert_eq!(code(&o), 0);
+    let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    assert_eq!(example.lines().next(), csv.lines().next(), "the header");
+    // Every row of both reads as step, time with 4 decimals, agent id and four numbers.
+    for line in example.lines().skip(1).chain(csv.lines().skip(1).take(50)) {
+        let f: Vec<&str> = line.split(',').collect();
+        assert_eq!(f.len(), 7, "{line}");
+        f[0].parse::<u64>().unwrap();
+        assert_eq!(f[1].split_once('.').map(|(_, d)| d.len()), Some(4), "{line}");
+        f[2].parse::<usize>().unwrap();
+        for x in &f[3..] {
+            assert!(!x.ends_with(".0"), "{line}");
+            x.parse::<f64>().unwrap();
+        }
+    }
 }

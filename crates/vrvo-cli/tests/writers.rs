@@ -260,6 +260,63 @@ fn events_csv_without_events_is_the_header_alone() {
     fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Every fallback name the world emits.
+fn fallback_names() -> Vec<&'static str> {
+    use vrvo_planner::Fallback;
+    let no_cell = Fallback::NoCell(vrvo_geometry::GeometryError::NonFinite {
+        what: "agent position".into(),
+    });
+    [
+        Fallback::AllBlocked,
+        Fallback::DegenerateCell,
+        no_cell,
+        Fallback::NoSafePlan,
+        Fallback::OrcaInfeasible,
+    ]
+    .iter()
+    .map(vrvo_sim::fallback_name)
+    .collect()
+}
+
+#[test]
+fn the_documented_event_json_example_reads_back_with_a_fallback_name_the_world_emits() {
+    // The example in `Event::kind`'s docs, taken from the source so that it cannot drift.
+    let source = include_str!("../src/event.rs");
+    let example = source
+        .lines()
+        .map(str::trim)
+        .filter_map(|l| l.strip_prefix("/// `{"))
+        .find_map(|l| l.strip_suffix("}`."))
+        .map(|body| format!("{{{body}}}"))
+        .expect("event.rs documents an event as JSON");
+    let event: Event = serde_json::from_str(&example).unwrap();
+    let EventKind::Fallback { kind, .. } = &event.kind else {
+        panic!("the example is a fallback: {example}");
+    };
+    assert!(fallback_names().contains(&kind.as_str()), "{kind}");
+    // And it is what the event serialises to.
+    assert_eq!(serde_json::to_string(&event).unwrap(), example);
+}
+
+#[test]
+fn the_documented_fallback_names_are_the_ones_the_world_emits() {
+    let source = include_str!("../src/event.rs");
+    let docs: String = source
+        .lines()
+        .skip_while(|l| !l.contains("The fallback's name"))
+        .take_while(|l| l.trim_start().starts_with("///"))
+        .collect();
+    let mut documented: Vec<&str> = docs
+        .split('"')
+        .skip(1)
+        .step_by(2)
+        .collect();
+    let mut emitted = fallback_names();
+    documented.sort_unstable();
+    emitted.sort_unstable();
+    assert_eq!(documented, emitted);
+}
+
 #[test]
 fn events_serialise_to_json_with_their_kind_inline() {
     let event = Event {
@@ -267,13 +324,13 @@ fn events_serialise_to_json_with_their_kind_inline() {
         time: 0.3,
         kind: EventKind::Fallback {
             agent: 1,
-            kind: "brake".into(),
+            kind: "no_cell".into(),
         },
     };
     let json = serde_json::to_value(&event).unwrap();
     assert_eq!(
         json,
-        serde_json::json!({"step": 3, "time": 0.3, "event": "fallback", "agent": 1, "kind": "brake"})
+        serde_json::json!({"step": 3, "time": 0.3, "event": "fallback", "agent": 1, "kind": "no_cell"})
     );
     let back: Event = serde_json::from_value(json).unwrap();
     assert_eq!(back, event);
