@@ -553,7 +553,10 @@ mod tests {
         // Every frame but the newest is on the stride, and none on it is missing.
         let on_stride: Vec<u64> = (0..=1000).step_by(stride as usize).collect();
         assert_eq!(kept[..kept.len() - 1], on_stride[..kept.len() - 1]);
-        assert!(on_stride.len() - (kept.len() - 1) <= 1, "{kept:?} at stride {stride}");
+        assert!(
+            on_stride.len() - (kept.len() - 1) <= 1,
+            "{kept:?} at stride {stride}"
+        );
         assert!((5..=11).contains(&kept.len()), "{kept:?}");
         assert!(stride.is_power_of_two() && stride >= 100, "{stride}");
     }
@@ -573,7 +576,10 @@ mod tests {
 
     #[test]
     fn thinned_keeps_every_kth_frame_and_the_last_and_says_how_far_apart() {
-        let mut r = recording(vec![agent(0)], (0..10).map(|_| vec![state(0, 0.0)]).collect());
+        let mut r = recording(
+            vec![agent(0)],
+            (0..10).map(|_| vec![state(0, 0.0)]).collect(),
+        );
         assert_eq!(r.step_spacing(), 1);
         assert_eq!(steps(&r.thinned(1).frames), (0..10).collect::<Vec<_>>());
         let t = r.thinned(4);

@@ -399,10 +399,7 @@ fn record_every_writes_every_nth_step_and_the_last_with_the_full_rows() {
     for (step, rows) in &thin_rows {
         assert_eq!(rows, &full_rows[step], "step {step}");
     }
-    assert_eq!(
-        thin_csv.lines().next(),
-        Some("step,time,agent,x,y,vx,vy")
-    );
+    assert_eq!(thin_csv.lines().next(), Some("step,time,agent,x,y,vx,vy"));
     // The other outputs are the same as without the flag.
     for file in ["events.csv", "plot.svg", "replay.html"] {
         assert_eq!(
@@ -431,7 +428,12 @@ fn no_replay_and_no_plot_skip_those_files_and_remove_older_ones() {
     assert_eq!(code(&o), 0);
     assert_eq!(
         common::file_names(&dir),
-        ["events.csv", "metrics.json", "replay.html", "trajectory.csv"]
+        [
+            "events.csv",
+            "metrics.json",
+            "replay.html",
+            "trajectory.csv"
+        ]
     );
     let o = vrvo(&[
         "run",
@@ -481,7 +483,11 @@ fn long_orca_run_keeps_the_replay_and_the_plot_under_their_caps_and_says_it_thin
         "thinned no more than needed: {} bytes",
         replay.len()
     );
-    assert!(plot.len() <= vrvo_cli::PLOT_MAX_BYTES, "plot {} bytes", plot.len());
+    assert!(
+        plot.len() <= vrvo_cli::PLOT_MAX_BYTES,
+        "plot {} bytes",
+        plot.len()
+    );
     // The frames kept are evenly spaced, with the first and the last step.
     let start = replay.find(r#"id="recording">"#).unwrap() + r#"id="recording">"#.len();
     let end = start + replay[start..].find("</script>").unwrap();
@@ -499,14 +505,7 @@ fn long_orca_run_keeps_the_replay_and_the_plot_under_their_caps_and_says_it_thin
     for pair in steps[..steps.len() - 1].windows(2) {
         assert_eq!(pair[1] - pair[0], every);
     }
-    let suffix = match (every % 10, every % 100) {
-        (_, 11..=13) => "th",
-        (1, _) => "st",
-        (2, _) => "nd",
-        (3, _) => "rd",
-        _ => "th",
-    };
-    let note = format!("every {every}{suffix} step shown");
+    let note = format!("every {} step shown", common::ordinal(every));
     assert!(replay.contains(&format!("<span id=\"thinned\">{note}</span>")));
     assert!(plot.contains(&note), "the plot's title says it too");
 }
@@ -556,7 +555,11 @@ fn events_csv_of_real_runs_has_the_documented_kinds_and_columns() {
             let f: Vec<&str> = line.split(',').collect();
             assert_eq!(f.len(), 6, "{line}");
             f[0].parse::<u64>().unwrap();
-            assert_eq!(f[1].split_once('.').map(|(_, d)| d.len()), Some(4), "{line}");
+            assert_eq!(
+                f[1].split_once('.').map(|(_, d)| d.len()),
+                Some(4),
+                "{line}"
+            );
             f[3].parse::<usize>().unwrap();
             let (other, detail) = (f[4], f[5]);
             match f[2] {
@@ -615,7 +618,13 @@ fn trajectory_example_in_the_readme_has_the_layout_of_a_real_run() {
         .and_then(|rest| rest.split("```").next())
         .expect("the README shows a trajectory CSV");
     let dir = common::fresh_dir("readme-trajectory");
-    let o = vrvo(&["run", "scenarios/paper/circle-4.toml", "--quiet", "--out", s(&dir)]);
+    let o = vrvo(&[
+        "run",
+        "scenarios/paper/circle-4.toml",
+        "--quiet",
+        "--out",
+        s(&dir),
+    ]);
     assert_eq!(code(&o), 0);
     let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
     assert_eq!(example.lines().next(), csv.lines().next(), "the header");
@@ -624,7 +633,11 @@ fn trajectory_example_in_the_readme_has_the_layout_of_a_real_run() {
         let f: Vec<&str> = line.split(',').collect();
         assert_eq!(f.len(), 7, "{line}");
         f[0].parse::<u64>().unwrap();
-        assert_eq!(f[1].split_once('.').map(|(_, d)| d.len()), Some(4), "{line}");
+        assert_eq!(
+            f[1].split_once('.').map(|(_, d)| d.len()),
+            Some(4),
+            "{line}"
+        );
         f[2].parse::<usize>().unwrap();
         for x in &f[3..] {
             assert!(!x.ends_with(".0"), "{line}");

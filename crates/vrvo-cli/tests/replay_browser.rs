@@ -114,6 +114,8 @@ fn find_or_install() -> Result<PathBuf, String> {
 struct PageRun {
     /// The page's `<pre id="status">` JSON.
     status: serde_json::Value,
+    /// The dumped DOM.
+    dom: String,
     /// The screenshot, RGB, row-major.
     pixels: Vec<[u8; 3]>,
     width: u32,
@@ -236,6 +238,7 @@ fn load(page: &Path, query: &str) -> PageRun {
         .collect();
     PageRun {
         status,
+        dom,
         pixels,
         width: info.width,
         height: info.height,
@@ -568,5 +571,62 @@ fn script_errors_are_reported_in_the_status() {
     fs::write(&page, broken).unwrap();
     let run = load(&page, "?frame=1");
     assert_eq!(run.errors().len(), 1, "{:?}", run.status);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn thinned_replay_opens_plays_and_names_its_thinning() {
+    // 3,000 frames (300 s) of three agents, in a page capped at a fifth of their size.
+    let recording = three_agents(3000);
+    let dir = fresh_dir("browser-thinned");
+    let page = dir.join("replay.html");
+    write_replay_html_within(&page, &recording, usize::MAX).unwrap();
+    let cap = fs::metadata(&page).unwrap().len() as usize / 5;
+    write_replay_html_within(&page, &recording, cap).unwrap();
+    assert!(fs::metadata(&page).unwrap().len() as usize <= cap);
+    let text = fs::read_to_string(&page).unwrap();
+    let every = text
+        .split("<span id=\"thinned\">every ")
+        .nth(1)
+        .and_then(|rest| rest.split(" step shown</span>").next())
+        .expect("the page names its thinning")
+        .trim_end_matches(char::is_alphabetic)
+        .parse::<usize>()
+        .unwrap();
+    assert!(every >= 5, "every {every}");
+    let kept = recording.thinned(every);
+
+    // At 4x, 3 s of virtual time show about 12 s of the run.
+    let run = load(&page, "?speed=4");
+    assert_eq!(
+        run.errors(),
+        &Vec::<serde_json::Value>::new(),
+        "script errors"
+    );
+    assert_eq!(run.status["frames"], kept.frames.len());
+    assert_eq!(run.status["playing"], true);
+    let frame = run.status["frame"].as_u64().unwrap() as usize;
+    assert!(frame >= 1, "it plays");
+    assert!(
+        kept.frames[frame].time <= 12.5,
+        "frame {frame} at {} s",
+        kept.frames[frame].time
+    );
+    assert!(
+        run.dom
+            .contains(&format!("every {} step shown", ordinal(every as u64))),
+        "the note is on the page"
+    );
+
+    // The last frame, the last step of the run, is there too.
+    let last = kept.frames.len() - 1;
+    let run = load(&page, &format!("?frame={last}"));
+    assert_eq!(
+        run.errors(),
+        &Vec::<serde_json::Value>::new(),
+        "script errors"
+    );
+    assert_eq!(run.status["frame"], last);
+    assert_eq!(kept.frames[last].step, 2999);
     fs::remove_dir_all(&dir).unwrap();
 }

@@ -306,11 +306,7 @@ fn the_documented_fallback_names_are_the_ones_the_world_emits() {
         .skip_while(|l| !l.contains("The fallback's name"))
         .take_while(|l| l.trim_start().starts_with("///"))
         .collect();
-    let mut documented: Vec<&str> = docs
-        .split('"')
-        .skip(1)
-        .step_by(2)
-        .collect();
+    let mut documented: Vec<&str> = docs.split('"').skip(1).step_by(2).collect();
     let mut emitted = fallback_names();
     documented.sort_unstable();
     emitted.sort_unstable();
@@ -570,5 +566,112 @@ fn replay_is_one_file_with_the_controls_and_the_recording() {
     let back: Recording = serde_json::from_value(data["recording"].clone()).unwrap();
     assert_eq!(back, recording);
     assert_eq!(file_names(&dir), vec!["replay.html".to_string()]);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+// ---------------------------------------------------------------- size caps
+
+/// The steps of the frames embedded in a replay page.
+fn replay_steps(page: &str) -> Vec<u64> {
+    let start = page.find(r#"id="recording">"#).unwrap() + r#"id="recording">"#.len();
+    let end = start + page[start..].find("</script>").unwrap();
+    let data: serde_json::Value = serde_json::from_str(&page[start..end]).unwrap();
+    data["recording"]["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["step"].as_u64().unwrap())
+        .collect()
+}
+
+/// The page of `recording` written with a cap of `max_bytes`.
+fn replay_within(dir: &std::path::Path, recording: &Recording, max_bytes: usize) -> String {
+    let path = dir.join("replay.html");
+    write_replay_html_within(&path, recording, max_bytes).unwrap();
+    fs::read_to_string(&path).unwrap()
+}
+
+#[test]
+fn replay_within_its_cap_keeps_every_frame_and_no_note() {
+    let dir = fresh_dir("replay-cap-fits");
+    let recording = three_agents(300);
+    let full = replay_within(&dir, &recording, usize::MAX);
+    assert_eq!(replay_within(&dir, &recording, full.len()), full);
+    assert_eq!(replay_steps(&full), (0..300).collect::<Vec<_>>());
+    assert!(!full.contains("id=\"thinned\""));
+    write_replay_html(dir.join("default.html"), &recording).unwrap();
+    assert_eq!(fs::read_to_string(dir.join("default.html")).unwrap(), full);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn replay_over_its_cap_keeps_the_fewest_evenly_spaced_frames_that_fit_and_says_so() {
+    let dir = fresh_dir("replay-cap-thins");
+    let recording = three_agents(1000);
+    let full = replay_within(&dir, &recording, usize::MAX);
+    let cap = full.len() / 5;
+    let page = replay_within(&dir, &recording, cap);
+    assert!(page.len() <= cap, "{} > {cap}", page.len());
+    let steps = replay_steps(&page);
+    let every = steps[1];
+    assert!(every >= 5, "{steps:?}");
+    let mut expected: Vec<u64> = (0..1000).step_by(every as usize).collect();
+    if expected.last() != Some(&999) {
+        expected.push(999);
+    }
+    assert_eq!(steps, expected);
+    assert!(
+        page.contains(&format!(
+            "<span id=\"thinned\">every {} step shown</span>",
+            ordinal(every)
+        )),
+        "every {every}"
+    );
+    // One frame in fewer steps would not have fitted.
+    let denser = replay_within(&dir, &recording.thinned(every as usize - 1), usize::MAX);
+    assert!(denser.len() > cap, "every {} fits too", every - 1);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn replay_cap_below_two_frames_keeps_the_first_and_the_last() {
+    let dir = fresh_dir("replay-cap-tiny");
+    let page = replay_within(&dir, &three_agents(50), 10);
+    assert_eq!(replay_steps(&page), vec![0, 49]);
+    assert!(page.contains("every 49th step shown"));
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn plot_over_its_cap_is_drawn_from_evenly_thinned_frames_and_says_so() {
+    let dir = fresh_dir("plot-cap");
+    let recording = three_agents(4000);
+    let path = dir.join("plot.svg");
+    write_svg_plot_within(&path, &recording, usize::MAX).unwrap();
+    let full = fs::read_to_string(&path).unwrap();
+    assert!(!full.contains("step shown"));
+    write_svg_plot(dir.join("default.svg"), &recording).unwrap();
+    assert_eq!(fs::read_to_string(dir.join("default.svg")).unwrap(), full);
+
+    let cap = full.len() / 3;
+    write_svg_plot_within(&path, &recording, cap).unwrap();
+    let thin = fs::read_to_string(&path).unwrap();
+    assert!(thin.len() <= cap, "{} > {cap}", thin.len());
+    roxmltree::Document::parse(&thin).unwrap();
+    let note = thin
+        .split("(every ")
+        .nth(1)
+        .and_then(|rest| rest.split(" step shown)").next())
+        .expect("the title names the thinning");
+    let every: usize = note.trim_end_matches(char::is_alphabetic).parse().unwrap();
+    assert!(every >= 3, "{note}");
+    // It is the plot of the thinned recording.
+    write_svg_plot_within(
+        dir.join("thinned.svg"),
+        &recording.thinned(every),
+        usize::MAX,
+    )
+    .unwrap();
+    assert_eq!(fs::read_to_string(dir.join("thinned.svg")).unwrap(), thin);
     fs::remove_dir_all(&dir).unwrap();
 }

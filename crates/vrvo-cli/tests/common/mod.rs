@@ -142,3 +142,15 @@ pub fn collision(step: u64, agent: usize, other: usize, position: DVec2) -> Coll
         clearance: -0.02,
     }
 }
+
+/// `2nd`, `3rd`, `12th`, `21st`: how a thinned replay names its step.
+pub fn ordinal(n: u64) -> String {
+    let suffix = match (n % 10, n % 100) {
+        (_, 11..=13) => "th",
+        (1, _) => "st",
+        (2, _) => "nd",
+        (3, _) => "rd",
+        _ => "th",
+    };
+    format!("{n}{suffix}")
+}
