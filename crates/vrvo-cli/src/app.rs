@@ -157,7 +157,7 @@ pub fn run(
             options.record_every.unwrap_or(1),
             None,
         )),
-        events: EventSink::Csv(EventsCsvWriter::create(dir.join("events.csv"))?),
+        events: EventSink::Csv(Box::new(EventsCsvWriter::create(dir.join("events.csv"))?)),
     };
     let (metrics, recording) = drive(
         &scenario,
@@ -252,7 +252,7 @@ pub fn simulate(
 /// Where the events of a run go.
 enum EventSink {
     Memory(Vec<Event>),
-    Csv(EventsCsvWriter),
+    Csv(Box<EventsCsvWriter>),
 }
 
 /// Where the per-step outputs of a run go while it runs.
@@ -270,7 +270,7 @@ impl Sinks {
     /// Takes the state after a step: the CSV row when on the stride, the keeper always.
     fn frame(&mut self, frame: Frame) -> Result<(), CliError> {
         if let Some((writer, every, written)) = &mut self.trajectory {
-            if frame.step % *every == 0 {
+            if frame.step.is_multiple_of(*every) {
                 writer.write_frame(&frame)?;
                 *written = Some(frame.step);
             }

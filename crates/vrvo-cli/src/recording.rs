@@ -418,16 +418,16 @@ impl FrameKeeper {
 
     /// Keeps `frame` if its step is on the stride, doubling the stride while the budget is full.
     fn offer(&mut self, frame: Frame) {
-        if frame.step % self.stride != 0 {
+        if !frame.step.is_multiple_of(self.stride) {
             return;
         }
         let size = json_len(&frame);
         while self.kept_bytes.saturating_add(size) > self.budget && self.kept.len() > 1 {
             self.stride = self.stride.saturating_mul(2);
             let stride = self.stride;
-            self.kept.retain(|(f, _)| f.step % stride == 0);
+            self.kept.retain(|(f, _)| f.step.is_multiple_of(stride));
             self.kept_bytes = self.kept.iter().map(|(_, size)| size).sum();
-            if frame.step % self.stride != 0 {
+            if !frame.step.is_multiple_of(self.stride) {
                 return;
             }
         }

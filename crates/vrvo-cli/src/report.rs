@@ -88,9 +88,25 @@ struct Ctx<'a> {
     interrupt: &'a AtomicBool,
     figures: PathBuf,
     log: &'a mut dyn FnMut(&str),
+    /// How many experiments have begun.
+    begun: usize,
 }
 
+/// The experiments of a report, each one call of [`Ctx::begin`]: the nine of results.md, the
+/// scalability runs and the large-crowd runs.
+const EXPERIMENTS: usize = 11;
+
 impl Ctx<'_> {
+    /// Logs the start of the next experiment: `[3/11] four head-on pairs (8 more after it)`.
+    fn begin(&mut self, name: &str) {
+        self.begun += 1;
+        let more = EXPERIMENTS.saturating_sub(self.begun);
+        (self.log)(&format!(
+            "[{}/{EXPERIMENTS}] {name} ({more} more after it)",
+            self.begun
+        ));
+    }
+
     fn scenario(&self, name: &str) -> Result<Scenario, CliError> {
         Ok(Scenario::load(self.opts.scenarios.join(name))?)
     }
@@ -150,6 +166,7 @@ pub fn report(
         interrupt,
         figures,
         log,
+        begun: 0,
     };
     let experiments = vec![
         circles(&mut ctx)?,
@@ -167,14 +184,17 @@ pub fn report(
     let old = std::fs::read_to_string(&results).unwrap_or_default();
     write_text(
         &results,
-        &(results_md(&header, &experiments) + &kept_sections(&old)),
+        &(results_md(&header, &experiments) + &kept_sections(&old, &KEPT_SECTIONS)),
     )?;
     let scalability = scalability(&mut ctx)?;
     let crowd = crowd_scaling(&mut ctx)?;
     let criterion = criterion_section(Path::new("target/criterion"));
+    let performance = opts.out.join("performance.md");
+    let old = std::fs::read_to_string(&performance).unwrap_or_default();
     write_text(
-        &opts.out.join("performance.md"),
-        &performance_md(&header, &scalability, &crowd, &criterion),
+        &performance,
+        &(performance_md(&header, &scalability, &crowd, &criterion)
+            + &kept_sections(&old, &KEPT_PERFORMANCE_SECTIONS)),
     )?;
     Ok(())
 }
@@ -291,14 +311,18 @@ fn results_md(header: &str, experiments: &[Experiment]) -> String {
 /// keeps them as they are, after its own. Their runs take far longer than the report's.
 const KEPT_SECTIONS: [&str; 2] = ["## Safety", "## Deadlock resolution"];
 
-/// The [`KEPT_SECTIONS`] of `old`, each from its heading to the next `## ` heading, in the order
-/// they appear.
-fn kept_sections(old: &str) -> String {
+/// Sections of `performance.md` written by hand from measurements of other commands (each gives
+/// its commands): the report keeps them as they are, after its own.
+const KEPT_PERFORMANCE_SECTIONS: [&str; 1] = ["## Outputs and memory"];
+
+/// The sections of `old` headed by one of `headings`, each from its heading to the next `## `
+/// heading, in the order they appear.
+fn kept_sections(old: &str, headings: &[&str]) -> String {
     let mut kept = String::new();
     let mut keep = false;
     for line in old.lines() {
         if line.starts_with("## ") {
-            keep = KEPT_SECTIONS.contains(&line.trim_end());
+            keep = headings.contains(&line.trim_end());
         }
         if keep {
             kept.push_str(line);
@@ -309,7 +333,7 @@ fn kept_sections(old: &str) -> String {
 }
 
 fn circles(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
-    (ctx.log)("antipodal circles N = 4, 10, 25");
+    ctx.begin("antipodal circles N = 4, 10, 25");
     let mut rows = Vec::new();
     let mut figures = Vec::new();
     let mut notes = Vec::new();
@@ -354,7 +378,7 @@ fn circles(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
 }
 
 fn circle_70(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
-    (ctx.log)("antipodal circle N = 70");
+    ctx.begin("antipodal circle N = 70");
     let mut base = ctx.scenario("paper/circle-70.toml")?;
     ctx.max_steps(&mut base, 300)?;
     let mut rows = Vec::new();
@@ -384,7 +408,7 @@ fn circle_70(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
 }
 
 fn head_on(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
-    (ctx.log)("four head-on pairs");
+    ctx.begin("four head-on pairs");
     let mut base = ctx.scenario("paper/head-on-4-pairs.toml")?;
     ctx.max_steps(&mut base, 300)?;
     let mut rows = Vec::new();
@@ -430,7 +454,7 @@ fn stall_seconds(run: &Simulated, id: usize, max_speed: f64, goal: DVec2, tol: f
 }
 
 fn three_agents(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
-    (ctx.log)("three agents");
+    ctx.begin("three agents");
     let mut base = ctx.scenario("paper/three-agents.toml")?;
     ctx.max_steps(&mut base, 300)?;
     let lone = &base.agents[2];
@@ -472,7 +496,7 @@ fn three_agents(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
 }
 
 fn formation(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
-    (ctx.log)("formation");
+    ctx.begin("formation");
     let mut rows = Vec::new();
     let mut figures = Vec::new();
     // The reversed variant deadlocks with single integrators (see the scenario file's comment).
@@ -516,7 +540,7 @@ fn formation(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
 }
 
 fn jittered_circle(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
-    (ctx.log)("jittered circle");
+    ctx.begin("jittered circle");
     let mut base = ctx.scenario("paper/circle-25.toml")?;
     ctx.max_steps(&mut base, 400)?;
     let seeds = if ctx.opts.quick { 2 } else { 5 };
@@ -569,7 +593,7 @@ fn ablation_circles(ctx: &Ctx<'_>) -> Result<Vec<Scenario>, CliError> {
 }
 
 fn speed_rules(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
-    (ctx.log)("speed rules");
+    ctx.begin("speed rules");
     let mut rows = Vec::new();
     for base in ablation_circles(ctx)? {
         for rule in [SpeedRuleKind::Fast, SpeedRuleKind::Paper] {
@@ -594,7 +618,7 @@ fn speed_rules(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
 }
 
 fn cone_speeds(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
-    (ctx.log)("cone speeds");
+    ctx.begin("cone speeds");
     let mut rows = Vec::new();
     for base in ablation_circles(ctx)? {
         for cone_speed in [
@@ -642,7 +666,7 @@ fn cone_speeds(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
 }
 
 fn di_cells(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
-    (ctx.log)("double-integrator cells");
+    ctx.begin("double-integrator cells");
     let mut scenes = ablation_circles(ctx)?;
     for extra in ["paper/head-on-4-pairs.toml", "paper/three-agents.toml"] {
         let mut s = ctx.scenario(extra)?;
@@ -711,7 +735,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 /// The paper's scalability experiment: planning time per agent-step on circles of 5 to 70 agents,
 /// V-RVO and ORCA alternating in the same run, median of the repeats.
 fn scalability(ctx: &mut Ctx<'_>) -> Result<Vec<ScalingRow>, CliError> {
-    (ctx.log)("scalability, 5 to 70 agents");
+    ctx.begin("scalability, 5 to 70 agents");
     let sizes: Vec<usize> = if ctx.opts.quick {
         vec![5, 25, 70]
     } else {
@@ -769,7 +793,7 @@ struct CrowdRow {
 const CROWD_STEPS: usize = 5;
 
 fn crowd_scaling(ctx: &mut Ctx<'_>) -> Result<Vec<CrowdRow>, CliError> {
-    (ctx.log)("large-crowd scaling");
+    ctx.begin("large-crowd scaling");
     let sizes: &[usize] = if ctx.opts.quick {
         &[100, 1_000]
     } else {

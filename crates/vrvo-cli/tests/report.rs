@@ -17,14 +17,14 @@ fn quick_report_writes_results_performance_and_figures_with_numbers_in_every_row
         format!("# Results\n\n## Formation (stale)\n\nstale\n\n{kept}"),
     )
     .unwrap();
+    let kept_performance = "## Outputs and memory\n\nkept output measurements\n";
+    std::fs::write(
+        out.join("performance.md"),
+        format!("# Performance\n\n## Large crowds (stale)\n\nstale\n\n{kept_performance}"),
+    )
+    .unwrap();
     let o = Command::new(env!("CARGO_BIN_EXE_vrvo"))
-        .args([
-            "report",
-            "--quick",
-            "--quiet",
-            "--out",
-            out.to_str().unwrap(),
-        ])
+        .args(["report", "--quick", "--out", out.to_str().unwrap()])
         .current_dir(&root)
         .output()
         .unwrap();
@@ -37,6 +37,23 @@ fn quick_report_writes_results_performance_and_figures_with_numbers_in_every_row
     let results = std::fs::read_to_string(out.join("results.md")).unwrap();
     let performance = std::fs::read_to_string(out.join("performance.md")).unwrap();
     assert!(results.ends_with(kept), "kept sections lost");
+    assert!(
+        performance.ends_with(kept_performance),
+        "kept performance section lost"
+    );
+    assert!(!performance.contains("stale"));
+    // Progress: each experiment is named with its place and how many remain.
+    let log = String::from_utf8_lossy(&o.stderr);
+    for k in 1..=11 {
+        let line = log
+            .lines()
+            .find(|l| l.starts_with(&format!("[{k}/11] ")))
+            .unwrap_or_else(|| panic!("no progress line [{k}/11] in\n{log}"));
+        assert!(
+            line.ends_with(&format!("({} more after it)", 11 - k)),
+            "{line}"
+        );
+    }
     assert!(!results.contains("stale"));
     for doc in [&results, &performance] {
         assert!(doc.contains(
