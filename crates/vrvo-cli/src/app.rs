@@ -149,8 +149,14 @@ pub fn run(
         PathBuf::from("runs").join(format!("{}-{planner}-{dynamics}", scenario.name))
     });
     create_dir(&dir)?;
+    // Without a replay or a plot the keeper holds the first and the newest frames alone.
+    let budget = if options.no_replay && options.no_plot {
+        0
+    } else {
+        REPLAY_MAX_BYTES
+    };
     let mut sinks = Sinks {
-        keeper: FrameKeeper::new(REPLAY_MAX_BYTES),
+        keeper: FrameKeeper::new(budget),
         max_collisions: MAX_SHOWN_COLLISIONS,
         trajectory: Some((
             TrajectoryCsvWriter::create(dir.join("trajectory.csv"))?,

@@ -12,7 +12,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use crate::atomic::write_atomically;
 use crate::error::{Failure, OutputError};
 use crate::palette::{agent_colour, COLLISION_COLOUR, OBSTACLE_COLOUR};
-use crate::recording::{thinning_note, Recording};
+use crate::recording::{agent_note, thinning_note, Recording};
 
 /// The default size cap (bytes) of a plot: up to it the plot is drawn from every frame, beyond it
 /// from evenly thinned frames (see [`write_svg_plot_within`]). 5 MiB (5,242,880 bytes).
@@ -116,9 +116,12 @@ pub fn write_svg_plot(path: impl AsRef<Path>, recording: &Recording) -> Result<(
 
 /// Draws the plot of [`write_svg_plot`] in at most `max_bytes` bytes: from every frame when the
 /// image fits, otherwise from every k-th frame and the last (the smallest k found that fits, see
-/// [`Recording::thinned`]). A plot drawn from frames [`Recording::step_spacing`] × k > 1 steps
-/// apart says so at the end of its title ("(every 12th step shown)"). A plot of the first and last
-/// frames alone can still be longer than `max_bytes`: it is written as it is.
+/// [`Recording::thinned`]). When even the first and last frames do not fit (each agent's start,
+/// goal and path cost a few hundred bytes, so this happens with many thousand agents), the plot
+/// shows every j-th agent and every agent in a collision ([`Recording::with_every_nth_agent`]).
+/// The title says what was left out: "(every 12th step shown)", "(every 12th step shown; every
+/// 4th agent shown)", the step from [`Recording::step_spacing`] × k. A plot of one agent can still
+/// be longer than `max_bytes`: it is written as it is.
 ///
 /// # Errors
 /// As [`write_svg_plot`].
@@ -135,26 +138,55 @@ pub fn write_svg_plot_within(
             source,
         })?;
     let plot_error = |e: String| Failure::Plot(e).at(path.to_owned());
-    let mut svg = svg_text(recording).map_err(plot_error)?;
-    let all = recording.frames.len();
-    let mut every = 1;
-    while svg.len() > max_bytes && every < all {
-        // The paths are nearly all of a long plot and shrink in proportion to the frames.
-        let estimate = every.saturating_mul(svg.len().div_ceil(max_bytes.max(1)));
-        every = estimate.max(every + 1).min(all);
-        svg = svg_text(&recording.thinned(every)).map_err(plot_error)?;
-    }
+    let svg = capped_svg(recording, max_bytes).map_err(plot_error)?;
     write_atomically(path, |out| Ok(out.write_all(svg.as_bytes())?))
 }
 
-/// The SVG text of a recording's plot.
-fn svg_text(recording: &Recording) -> Result<String, String> {
+/// The plot within `max_bytes`, leaving out as little as that allows.
+fn capped_svg(recording: &Recording, max_bytes: usize) -> Result<String, String> {
+    let mut svg = svg_text(recording, 1)?;
+    if svg.len() <= max_bytes {
+        return Ok(svg);
+    }
+    let frames = recording.frames.len();
+    let agents = recording.agents.len();
+    // Agents first: as few left out as lets the first and last frames fit.
+    let mut agents_every = 1;
+    let mut ends = svg_text(&recording.thinned(frames), 1)?;
+    while ends.len() > max_bytes && agents_every < agents {
+        let estimate = agents_every.saturating_mul(ends.len().div_ceil(max_bytes.max(1)));
+        agents_every = estimate.max(agents_every + 1).min(agents);
+        let shown = recording.with_every_nth_agent(agents_every);
+        ends = svg_text(&shown.thinned(frames), agents_every)?;
+    }
+    // Then frames: as few left out as fit. The paths are nearly all of a long plot and shrink in
+    // proportion to the frames.
+    let subset;
+    let shown = if agents_every > 1 {
+        subset = recording.with_every_nth_agent(agents_every);
+        svg = svg_text(&subset, agents_every)?;
+        &subset
+    } else {
+        recording
+    };
+    let mut every = 1;
+    while svg.len() > max_bytes && every < frames {
+        let estimate = every.saturating_mul(svg.len().div_ceil(max_bytes.max(1)));
+        every = estimate.max(every + 1).min(frames);
+        svg = svg_text(&shown.thinned(every), agents_every)?;
+    }
+    Ok(svg)
+}
+
+/// The SVG text of a recording's plot, noting in the title that it shows every `agents_every`-th
+/// agent.
+fn svg_text(recording: &Recording, agents_every: usize) -> Result<String, String> {
     let (min, max) = recording.extent();
     let layout = Layout::new(min, max);
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, layout.size).into_drawing_area();
-        draw(&root, recording, &layout).map_err(|e| e.to_string())?;
+        draw(&root, recording, &layout, agents_every).map_err(|e| e.to_string())?;
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(svg)
@@ -166,6 +198,7 @@ fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     recording: &Recording,
     layout: &Layout,
+    agents_every: usize,
 ) -> DrawResult<DB::ErrorType> {
     root.fill(&WHITE)?;
     let (title_area, chart_area) = root.split_vertically(TITLE_PX);
@@ -173,8 +206,15 @@ fn draw<DB: DrawingBackend>(
         "{} \u{2014} planner {}, dynamics {}",
         recording.scenario, recording.planner, recording.dynamics
     );
-    if let Some(note) = thinning_note(recording.step_spacing()) {
-        title.push_str(&format!(" ({note})"));
+    let notes: Vec<String> = [
+        thinning_note(recording.step_spacing()),
+        agent_note(agents_every),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    if !notes.is_empty() {
+        title.push_str(&format!(" ({})", notes.join("; ")));
     }
     let (width, _) = title_area.dim_in_pixel();
     title_area.draw(&Text::new(

@@ -285,6 +285,26 @@ impl Recording {
         }
     }
 
+    /// The recording with every `every`-th agent (by place in [`Recording::agents`]: the first,
+    /// the `every`-th, ...) and every agent named by a collision, in every frame; `every` 0 or 1
+    /// keeps all. Collisions, obstacles and moving obstacles are all kept.
+    pub fn with_every_nth_agent(&self, every: usize) -> Recording {
+        let every = every.max(1);
+        let mut kept: HashSet<usize> = self.agents.iter().step_by(every).map(|a| a.id).collect();
+        for c in &self.collisions {
+            kept.insert(c.agent);
+            if let Collider::Agent(id) = c.other {
+                kept.insert(id);
+            }
+        }
+        let mut out = self.thinned(1);
+        out.agents.retain(|a| kept.contains(&a.id));
+        for frame in &mut out.frames {
+            frame.agents.retain(|s| kept.contains(&s.id));
+        }
+        out
+    }
+
     /// How many simulation steps apart the frames are: the step of the second frame less that of
     /// the first (1 for a recording of every step), 1 with fewer than two frames.
     pub fn step_spacing(&self) -> u64 {
@@ -360,6 +380,12 @@ pub(crate) fn thinned_frames(frames: &[Frame], every: usize) -> impl Iterator<It
 /// shown"`; `None` for every step.
 pub(crate) fn thinning_note(every: u64) -> Option<String> {
     (every > 1).then(|| format!("every {} step shown", ordinal(every)))
+}
+
+/// The note a plot or replay of every `every`-th agent carries: `"every 4th agent shown"`; `None`
+/// for every agent.
+pub(crate) fn agent_note(every: usize) -> Option<String> {
+    (every > 1).then(|| format!("every {} agent shown", ordinal(every as u64)))
 }
 
 /// `1st`, `2nd`, `3rd`, `4th`, ..., `11th`, `12th`, `13th`, ..., `21st`, ...

@@ -9,7 +9,7 @@ use serde::Serialize;
 use crate::atomic::write_atomically;
 use crate::error::{Failure, OutputError};
 use crate::palette::{hex, COLLISION_COLOUR, OBSTACLE_COLOUR, PALETTE};
-use crate::recording::{json_len, thinning_note, Recording};
+use crate::recording::{agent_note, json_len, thinning_note, Recording};
 
 /// The height (CSS px) of the replay's control bar, above the canvas.
 pub const REPLAY_TOOLBAR_PX: f64 = 40.0;
@@ -102,8 +102,11 @@ pub fn write_replay_html(path: impl AsRef<Path>, recording: &Recording) -> Resul
 /// Writes the replay of [`write_replay_html`] in at most `max_bytes` bytes: with every frame when
 /// they fit, otherwise with every k-th frame and the last (the smallest k that fits, see
 /// [`Recording::thinned`]). A page whose frames are [`Recording::step_spacing`] × k > 1 steps apart
-/// says so in its control bar (`<span id="thinned">every 12th step shown</span>`). A page of the
-/// first and last frames alone can still be longer than `max_bytes`: it is written as it is.
+/// says so in its control bar (`<span id="thinned">every 12th step shown</span>`). When even the
+/// first and last frames do not fit (about 100 bytes per agent per frame, so with some hundred
+/// thousand agents), the page shows every j-th agent and every agent in a collision
+/// ([`Recording::with_every_nth_agent`]) and says that too ("every 12th step shown; every 2nd
+/// agent shown"). A page of one agent can still be longer than `max_bytes`: it is written as it is.
 ///
 /// # Errors
 /// [`OutputError::InvalidRecording`] if [`Recording::validate`] fails, otherwise an I/O error.
@@ -125,16 +128,30 @@ pub fn write_replay_html_within(
 
 /// The page within `max_bytes`, thinned as little as that allows.
 fn capped_page(recording: &Recording, max_bytes: usize) -> Result<String, Failure> {
+    let all = recording.frames.len();
+    // Agents first: with very many agents even the first and last frames do not fit.
+    let mut agents_every = 1;
+    let mut subset = None;
+    if all > 0 {
+        let mut ends = replay_page(&recording.thinned(all), 1)?.len();
+        while ends > max_bytes && agents_every < recording.agents.len() {
+            let estimate = agents_every.saturating_mul(ends.div_ceil(max_bytes.max(1)));
+            agents_every = estimate.max(agents_every + 1).min(recording.agents.len());
+            let fewer = recording.with_every_nth_agent(agents_every);
+            ends = replay_page(&fewer.thinned(all), agents_every)?.len();
+            subset = Some(fewer);
+        }
+    }
+    let recording = subset.as_ref().unwrap_or(recording);
     // The frames' JSON is nearly all of a long page: start from the smallest k for which the
     // thinned frames fit with the rest of the page, then check the real page.
     let sizes: Vec<usize> = recording.frames.iter().map(json_len).collect();
     let frames_bytes: usize = sizes.iter().map(|s| s + 1).sum();
-    let all = recording.frames.len();
     let mut every = 1;
     if all > 2 {
         let mut frameless = recording.thinned(all);
         frameless.frames.clear();
-        let page = replay_page(&frameless)?;
+        let page = replay_page(&frameless, agents_every)?;
         let room = max_bytes.saturating_sub(page.len());
         let frame_bytes = |k: usize| {
             sizes
@@ -153,9 +170,9 @@ fn capped_page(recording: &Recording, max_bytes: usize) -> Result<String, Failur
     }
     loop {
         let page = if every == 1 {
-            replay_page(recording)?
+            replay_page(recording, agents_every)?
         } else {
-            replay_page(&recording.thinned(every))?
+            replay_page(&recording.thinned(every), agents_every)?
         };
         if page.len() <= max_bytes || every >= all {
             return Ok(page);
@@ -164,8 +181,9 @@ fn capped_page(recording: &Recording, max_bytes: usize) -> Result<String, Failur
     }
 }
 
-/// The page's text, with the thinning note when the frames are more than a step apart.
-fn replay_page(recording: &Recording) -> Result<String, Failure> {
+/// The page's text, with the thinning note when the frames are more than a step apart or only
+/// every `agents_every`-th agent is shown.
+fn replay_page(recording: &Recording, agents_every: usize) -> Result<String, Failure> {
     let (min, max) = recording.extent();
     let data = ReplayData {
         recording,
@@ -200,9 +218,19 @@ fn replay_page(recording: &Recording) -> Result<String, Failure> {
         "{} ({}, {})",
         recording.scenario, recording.planner, recording.dynamics
     ));
-    let note = thinning_note(recording.step_spacing())
-        .map(|note| format!(" <span id=\"thinned\">{}</span>", escape_html(&note)))
-        .unwrap_or_default();
+    let notes: Vec<String> = [
+        thinning_note(recording.step_spacing()),
+        agent_note(agents_every),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    let note = if notes.is_empty() {
+        String::new()
+    } else {
+        let notes = escape_html(&notes.join("; "));
+        format!(" <span id=\"thinned\">{notes}</span>")
+    };
     Ok([head, &title, middle, &note, bar_end, &json, tail].concat())
 }
 
@@ -248,7 +276,7 @@ mod tests {
 
     #[test]
     fn script_closing_tag_in_a_name_cannot_end_the_data_script() {
-        let page = replay_page(&empty("evil</script><script>alert(1)</script><!--")).unwrap();
+        let page = replay_page(&empty("evil</script><script>alert(1)</script><!--"), 1).unwrap();
         // The template's own scripts: the error hook, the data and the player.
         assert_eq!(page.matches("</script>").count(), 3);
         assert!(!page.contains("<!--"));
@@ -259,7 +287,7 @@ mod tests {
     #[test]
     fn embedded_data_reads_back_as_the_recording() {
         let recording = empty("a <b> & \"c\"");
-        let page = replay_page(&recording).unwrap();
+        let page = replay_page(&recording, 1).unwrap();
         let start = page.find(r#"id="recording">"#).unwrap() + r#"id="recording">"#.len();
         let end = start + page[start..].find("</script>").unwrap();
         let data: serde_json::Value = serde_json::from_str(&page[start..end]).unwrap();
@@ -271,7 +299,7 @@ mod tests {
 
     #[test]
     fn page_loads_nothing_from_outside() {
-        let page = replay_page(&empty("x")).unwrap();
+        let page = replay_page(&empty("x"), 1).unwrap();
         for needle in ["http:", "https:", "//", "src=", "<link", "@import", "url("] {
             let found = page
                 .lines()

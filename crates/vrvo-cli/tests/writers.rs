@@ -675,3 +675,76 @@ fn plot_over_its_cap_is_drawn_from_evenly_thinned_frames_and_says_so() {
     assert_eq!(fs::read_to_string(dir.join("thinned.svg")).unwrap(), thin);
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `agents` agents in a row, each moving up at 1 m/s, over `frames` frames; agents 1 and 2
+/// collide at the last frame.
+fn crowd(agents: usize, frames: usize) -> Recording {
+    let mut recording = empty_recording();
+    recording.agents = (0..agents)
+        .map(|i| {
+            let x = i as f64;
+            info(i, 0.25, DVec2::new(x, 0.0), DVec2::new(x, 10.0), i)
+        })
+        .collect();
+    recording.frames = (0..frames)
+        .map(|k| Frame {
+            step: k as u64,
+            time: k as f64 * 0.1,
+            agents: (0..agents)
+                .map(|i| at(i, DVec2::new(i as f64, k as f64 * 0.1), DVec2::Y))
+                .collect(),
+            moving_obstacles: vec![],
+        })
+        .collect();
+    recording.collisions = vec![collision(frames as u64 - 1, 1, 2, DVec2::new(1.5, 0.0))];
+    recording
+}
+
+#[test]
+fn plot_of_too_many_agents_for_its_cap_shows_every_jth_agent_and_those_in_collisions() {
+    let dir = fresh_dir("plot-agents-cap");
+    let recording = crowd(3000, 3);
+    let path = dir.join("plot.svg");
+    write_svg_plot_within(&path, &recording, usize::MAX).unwrap();
+    let full = fs::read_to_string(&path).unwrap();
+    let cap = full.len() / 4;
+    write_svg_plot_within(&path, &recording, cap).unwrap();
+    let thin = fs::read_to_string(&path).unwrap();
+    assert!(thin.len() <= cap, "{} > {cap}", thin.len());
+    roxmltree::Document::parse(&thin).unwrap();
+    let every: usize = thin
+        .split(" agent shown)")
+        .next()
+        .and_then(|before| before.rsplit("every ").next())
+        .expect("the title names the agents left out")
+        .trim_end_matches(char::is_alphabetic)
+        .parse()
+        .unwrap();
+    assert!(every >= 4, "every {every}");
+    let shown = recording.with_every_nth_agent(every);
+    let ids: Vec<usize> = shown.agents.iter().map(|a| a.id).collect();
+    assert!(ids.contains(&0) && ids.contains(&1) && ids.contains(&2) && ids.contains(&every));
+    assert!(!ids.contains(&3) || every <= 3);
+    assert!(shown.frames.iter().all(|f| f.agents.len() == ids.len()));
+    assert!(shown.validate().is_ok());
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn replay_of_too_many_agents_for_its_cap_shows_every_jth_agent_and_says_so() {
+    let dir = fresh_dir("replay-agents-cap");
+    let recording = crowd(3000, 3);
+    let full = replay_within(&dir, &recording, usize::MAX);
+    let cap = full.len() / 4;
+    let page = replay_within(&dir, &recording, cap);
+    assert!(page.len() <= cap, "{} > {cap}", page.len());
+    assert_eq!(replay_steps(&page), vec![0, 2], "first and last frames");
+    let note = page
+        .split("<span id=\"thinned\">")
+        .nth(1)
+        .and_then(|rest| rest.split("</span>").next())
+        .unwrap();
+    assert!(note.starts_with("every 2nd step shown; every "), "{note}");
+    assert!(note.ends_with(" agent shown"), "{note}");
+    fs::remove_dir_all(&dir).unwrap();
+}
