@@ -530,6 +530,21 @@ pub fn summary(m: &Metrics) -> String {
     )
 }
 
+/// The process's peak resident memory so far (bytes), from `VmHWM` in `/proc/self/status`; `None`
+/// where that file is missing (systems other than Linux) or unreadable.
+pub fn peak_resident_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: u64 = line
+        .trim_start_matches("VmHWM:")
+        .trim()
+        .strip_suffix("kB")?
+        .trim()
+        .parse()
+        .ok()?;
+    Some(kib * 1024)
+}
+
 /// One row of `vrvo compare`.
 #[derive(Debug, Clone, Serialize)]
 pub struct CompareRow {

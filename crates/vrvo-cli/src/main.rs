@@ -157,6 +157,9 @@ fn main() -> ExitCode {
                 if !opts.quiet {
                     println!("{}", app::summary(&o.metrics));
                     println!("outputs in {}/", o.dir.display());
+                    if let Some(bytes) = app::peak_resident_bytes() {
+                        println!("peak memory {:.1} MB", bytes as f64 / 1e6);
+                    }
                 }
             })
         }

@@ -326,6 +326,11 @@ impl Recording {
     /// points do not count. Non-finite numbers are left out; with nothing left it is
     /// `(-1, -1)`–`(1, 1)`.
     pub fn extent(&self) -> (DVec2, DVec2) {
+        self.extent_of(&self.frames.iter().collect::<Vec<_>>())
+    }
+
+    /// [`Recording::extent`] as if the recording had only `frames`.
+    pub(crate) fn extent_of(&self, frames: &[&Frame]) -> (DVec2, DVec2) {
         let mut min = DVec2::splat(f64::INFINITY);
         let mut max = DVec2::splat(f64::NEG_INFINITY);
         let mut add = |centre: DVec2, radius: f64| {
@@ -344,7 +349,7 @@ impl Recording {
             add(agent.start, agent.radius);
             add(agent.goal, agent.radius);
         }
-        for frame in &self.frames {
+        for frame in frames {
             for state in &frame.agents {
                 add(state.position, radii.get(&state.id).copied().unwrap_or(0.0));
             }

@@ -9,7 +9,9 @@ use serde::Serialize;
 use crate::atomic::write_atomically;
 use crate::error::{Failure, OutputError};
 use crate::palette::{hex, COLLISION_COLOUR, OBSTACLE_COLOUR, PALETTE};
-use crate::recording::{agent_note, json_len, thinning_note, Recording};
+use crate::recording::{
+    agent_note, json_len, thinning_note, AgentInfo, Collision, Frame, Recording,
+};
 
 /// The height (CSS px) of the replay's control bar, above the canvas.
 pub const REPLAY_TOOLBAR_PX: f64 = 40.0;
@@ -38,7 +40,7 @@ pub const REPLAY_MAX_BYTES: usize = 20 * 1024 * 1024;
 /// What the page's script reads.
 #[derive(Serialize)]
 struct ReplayData<'a> {
-    recording: &'a Recording,
+    recording: RecordingView<'a>,
     view: View,
     palette: Vec<String>,
     collision_colour: String,
@@ -122,71 +124,163 @@ pub fn write_replay_html_within(
             path: path.to_owned(),
             source,
         })?;
-    let page = capped_page(recording, max_bytes).map_err(|failure| failure.at(path.to_owned()))?;
-    write_atomically(path, |out| Ok(out.write_all(page.as_bytes())?))
+    write_atomically(path, |out| write_capped_page(out, recording, max_bytes))
 }
 
-/// The page within `max_bytes`, thinned as little as that allows.
-fn capped_page(recording: &Recording, max_bytes: usize) -> Result<String, Failure> {
+/// The page within `max_bytes`, thinned as little as that allows, written into `out`. Nothing of
+/// the page is built in memory: its length is counted by writing it into a counter.
+fn write_capped_page(
+    out: &mut impl Write,
+    recording: &Recording,
+    max_bytes: usize,
+) -> Result<(), Failure> {
     let all = recording.frames.len();
+    // The first and the last frame, which every page keeps.
+    let ends: Vec<usize> = thinned_indices(all, all).collect();
     // Agents first: with very many agents even the first and last frames do not fit.
     let mut agents_every = 1;
     let mut subset = None;
     if all > 0 {
-        let mut ends = replay_page(&recording.thinned(all), 1)?.len();
-        while ends > max_bytes && agents_every < recording.agents.len() {
-            let estimate = agents_every.saturating_mul(ends.div_ceil(max_bytes.max(1)));
+        let mut length = page_len(recording, &ends, 1)?;
+        while length > max_bytes && agents_every < recording.agents.len() {
+            let estimate = agents_every.saturating_mul(length.div_ceil(max_bytes.max(1)));
             agents_every = estimate.max(agents_every + 1).min(recording.agents.len());
             let fewer = recording.with_every_nth_agent(agents_every);
-            ends = replay_page(&fewer.thinned(all), agents_every)?.len();
+            length = page_len(&fewer, &ends, agents_every)?;
             subset = Some(fewer);
         }
     }
     let recording = subset.as_ref().unwrap_or(recording);
+    let every_frame: Vec<usize> = (0..all).collect();
     // The frames' JSON is nearly all of a long page: start from the smallest k for which the
-    // thinned frames fit with the rest of the page, then check the real page.
-    let sizes: Vec<usize> = recording.frames.iter().map(json_len).collect();
-    let frames_bytes: usize = sizes.iter().map(|s| s + 1).sum();
+    // thinned frames fit with the rest of the page, then check the real page's length.
     let mut every = 1;
     if all > 2 {
-        let mut frameless = recording.thinned(all);
-        frameless.frames.clear();
-        let page = replay_page(&frameless, agents_every)?;
-        let room = max_bytes.saturating_sub(page.len());
-        let frame_bytes = |k: usize| {
-            sizes
-                .iter()
-                .enumerate()
-                .filter(|(i, _)| i % k == 0 || *i == all - 1)
-                .map(|(_, s)| s + 1)
-                .sum::<usize>()
-        };
+        let sizes: Vec<usize> = recording.frames.iter().map(json_len).collect();
+        let frames_bytes: usize = sizes.iter().map(|s| s + 1).sum();
+        let room = max_bytes.saturating_sub(page_len(recording, &[], agents_every)?);
+        let thinned_bytes = |k: usize| thinned_indices(all, k).map(|i| sizes[i] + 1).sum::<usize>();
         if frames_bytes > room {
             every = (frames_bytes / room.max(1)).max(2);
-            while every < all && frame_bytes(every) > room {
+            while every < all && thinned_bytes(every) > room {
                 every += 1;
             }
         }
     }
     loop {
-        let page = if every == 1 {
-            replay_page(recording, agents_every)?
+        let shown: Vec<usize> = if every == 1 {
+            every_frame.clone()
         } else {
-            replay_page(&recording.thinned(every), agents_every)?
+            thinned_indices(all, every).collect()
         };
-        if page.len() <= max_bytes || every >= all {
-            return Ok(page);
+        if every >= all || page_len(recording, &shown, agents_every)? <= max_bytes {
+            return write_page(out, recording, &shown, agents_every);
         }
         every += 1;
     }
 }
 
-/// The page's text, with the thinning note when the frames are more than a step apart or only
-/// every `agents_every`-th agent is shown.
-fn replay_page(recording: &Recording, agents_every: usize) -> Result<String, Failure> {
-    let (min, max) = recording.extent();
+/// The places of every `every`-th frame of `all` and of the last, as [`Recording::thinned`]
+/// keeps them.
+fn thinned_indices(all: usize, every: usize) -> impl Iterator<Item = usize> {
+    let every = every.max(1);
+    (0..all).filter(move |i| i % every == 0 || *i + 1 == all)
+}
+
+/// The length (bytes) of the page [`write_page`] writes.
+fn page_len(
+    recording: &Recording,
+    frames: &[usize],
+    agents_every: usize,
+) -> Result<usize, Failure> {
+    let mut count = Count(0);
+    write_page(&mut count, recording, frames, agents_every)?;
+    Ok(count.0)
+}
+
+/// Counts the bytes written into it.
+struct Count(usize);
+
+impl Write for Count {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.0 += buf.len();
+        Ok(buf.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// Writes what it is given with every `<` as `\u003c`: inside `<script>`, `</script>` or `<!--` in
+/// a string would end or confuse the element; JSON never has `<` outside strings, and `\u003c`
+/// reads back as `<`.
+struct EscapeLt<'a, W: Write>(&'a mut W);
+
+impl<W: Write> Write for EscapeLt<'_, W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        for (k, part) in buf.split(|&b| b == b'<').enumerate() {
+            if k > 0 {
+                self.0.write_all(b"\\u003c")?;
+            }
+            self.0.write_all(part)?;
+        }
+        Ok(buf.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.0.flush()
+    }
+}
+
+/// The recording as the page embeds it, with the frames at `frames` only: the same JSON as
+/// [`Recording`]'s, field for field.
+#[derive(Serialize)]
+struct RecordingView<'a> {
+    scenario: &'a str,
+    planner: &'a str,
+    dynamics: &'a str,
+    dt: f64,
+    obstacles: &'a [Vec<DVec2>],
+    agents: &'a [AgentInfo],
+    frames: Vec<&'a Frame>,
+    collisions: &'a [Collision],
+}
+
+/// Writes the page of the frames of `recording` at the places `frames`, with the thinning note
+/// when those are more than a step apart or only every `agents_every`-th agent is shown.
+fn write_page(
+    out: &mut impl Write,
+    recording: &Recording,
+    frames: &[usize],
+    agents_every: usize,
+) -> Result<(), Failure> {
+    let Recording {
+        scenario,
+        planner,
+        dynamics,
+        dt,
+        obstacles,
+        agents,
+        frames: all_frames,
+        collisions,
+    } = recording;
+    let view = RecordingView {
+        scenario,
+        planner,
+        dynamics,
+        dt: *dt,
+        obstacles,
+        agents,
+        frames: frames.iter().filter_map(|&i| all_frames.get(i)).collect(),
+        collisions,
+    };
+    // The page shows the extent of the frames it has.
+    let (min, max) = recording.extent_of(&view.frames);
+    let spacing = match view.frames.as_slice() {
+        [first, second, ..] => second.step.saturating_sub(first.step).max(1),
+        _ => 1,
+    };
     let data = ReplayData {
-        recording,
+        recording: view,
         view: View { min, max },
         palette: PALETTE.iter().map(|&c| hex(c)).collect(),
         collision_colour: hex(COLLISION_COLOUR),
@@ -202,9 +296,6 @@ fn replay_page(recording: &Recording, agents_every: usize) -> Result<String, Fai
             tick_ms: 1000.0 / 60.0,
         },
     };
-    // Inside <script>, `</script>` or `<!--` in a string would end or confuse the element; JSON
-    // never has `<` outside strings, and `\u003c` reads back as `<`.
-    let json = serde_json::to_string(&data)?.replace('<', "\\u003c");
     let (head, rest) = TEMPLATE
         .split_once(TITLE_SLOT)
         .ok_or_else(|| std::io::Error::other("the replay template has no title slot"))?;
@@ -214,24 +305,31 @@ fn replay_page(recording: &Recording, agents_every: usize) -> Result<String, Fai
     let (bar_end, tail) = rest
         .split_once(DATA_SLOT)
         .ok_or_else(|| std::io::Error::other("the replay template has no data slot"))?;
-    let title = escape_html(&format!(
-        "{} ({}, {})",
-        recording.scenario, recording.planner, recording.dynamics
-    ));
-    let notes: Vec<String> = [
-        thinning_note(recording.step_spacing()),
-        agent_note(agents_every),
-    ]
-    .into_iter()
-    .flatten()
-    .collect();
-    let note = if notes.is_empty() {
-        String::new()
-    } else {
+    let title = escape_html(&format!("{scenario} ({planner}, {dynamics})"));
+    let notes: Vec<String> = [thinning_note(spacing), agent_note(agents_every)]
+        .into_iter()
+        .flatten()
+        .collect();
+    out.write_all(head.as_bytes())?;
+    out.write_all(title.as_bytes())?;
+    out.write_all(middle.as_bytes())?;
+    if !notes.is_empty() {
         let notes = escape_html(&notes.join("; "));
-        format!(" <span id=\"thinned\">{notes}</span>")
-    };
-    Ok([head, &title, middle, &note, bar_end, &json, tail].concat())
+        write!(out, " <span id=\"thinned\">{notes}</span>")?;
+    }
+    out.write_all(bar_end.as_bytes())?;
+    serde_json::to_writer(&mut EscapeLt(out), &data)?;
+    out.write_all(tail.as_bytes())?;
+    Ok(())
+}
+
+/// The page's text with every frame, for the tests.
+#[cfg(test)]
+fn replay_page(recording: &Recording, agents_every: usize) -> Result<String, Failure> {
+    let mut page = Vec::new();
+    let frames: Vec<usize> = (0..recording.frames.len()).collect();
+    write_page(&mut page, recording, &frames, agents_every)?;
+    Ok(String::from_utf8_lossy(&page).into_owned())
 }
 
 /// Text made safe for HTML element content.

@@ -645,3 +645,89 @@ fn trajectory_example_in_the_readme_has_the_layout_of_a_real_run() {
         }
     }
 }
+
+/// Writes a scenario of `agents` agents with random starts and goals in a square of 2 m² per
+/// agent, for `steps` steps, into `dir`.
+fn crowd_file(dir: &Path, agents: usize, steps: u64) -> PathBuf {
+    let half = ((agents as f64 * 2.0).sqrt() / 2.0).round();
+    let path = dir.join(format!("crowd-{agents}-{steps}.toml"));
+    std::fs::write(
+        &path,
+        format!(
+            "name = \"crowd-{agents}\"\ndt = 0.1\nmax_steps = {steps}\nseed = 7\n\n\
+             [bounds]\nmin = [-{half}, -{half}]\nmax = [{half}, {half}]\n\n\
+             [defaults]\nradius = 0.25\nmax_speed = 2.0\nmax_accel = 1.0\n\n\
+             [[generators]]\nkind = \"random\"\ncount = {agents}\n\
+             min = [-{half}, -{half}]\nmax = [{half}, {half}]\nmin_spacing = 0.8\n"
+        ),
+    )
+    .unwrap();
+    path
+}
+
+/// Runs `vrvo run` with `args` and returns the peak memory (bytes) it printed.
+fn peak_memory_of_run(args: &[&str]) -> f64 {
+    let o = vrvo(args);
+    assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let line = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("peak memory "))
+        .unwrap_or_else(|| panic!("no peak memory line in {stdout}"));
+    line.strip_suffix(" MB").unwrap().parse::<f64>().unwrap() * 1e6
+}
+
+#[test]
+fn peak_memory_does_not_grow_with_the_step_count() {
+    // 500 agents: 100 steps fill about a fifth of the replay's frame budget, 2,000 steps would
+    // fill it four times over without the keeper.
+    let dir = common::fresh_dir("memory-steps");
+    let peaks: Vec<f64> = [100, 2_000]
+        .into_iter()
+        .map(|steps| {
+            let file = crowd_file(&dir, 500, steps);
+            let out = dir.join(format!("out-{steps}"));
+            peak_memory_of_run(&["run", s(&file), "--planner", "orca", "--out", s(&out)])
+        })
+        .collect();
+    assert!(
+        peaks[1] <= 1.1 * peaks[0].max(40e6),
+        "peak {:.1} MB after 2,000 steps, {:.1} MB after 100",
+        peaks[1] / 1e6,
+        peaks[0] / 1e6
+    );
+}
+
+#[test]
+#[ignore = "about a minute on 2 threads: cargo test -p vrvo-cli --test cli -- --ignored"]
+fn hundred_thousand_agents_for_200_steps_run_in_bounded_memory() {
+    let dir = common::fresh_dir("memory-100k");
+    let file = crowd_file(&dir, 100_000, 200);
+    let out = dir.join("out");
+    let peak = peak_memory_of_run(&[
+        "run",
+        s(&file),
+        "--threads",
+        "2",
+        "--record-every",
+        "50",
+        "--out",
+        s(&out),
+    ]);
+    // The world, the trajectory's buffer and two replay frames held twice (kept and being
+    // written): PEAK_BYTES_PER_AGENT is measured in docs/performance.md, with room to spare.
+    const PEAK_BYTES_PER_AGENT: f64 = 6_000.0;
+    assert!(
+        peak <= 100_000.0 * PEAK_BYTES_PER_AGENT,
+        "peak {:.0} MB",
+        peak / 1e6
+    );
+    let replay = std::fs::metadata(out.join("replay.html")).unwrap().len() as usize;
+    let plot = std::fs::metadata(out.join("plot.svg")).unwrap().len() as usize;
+    assert!(
+        replay <= vrvo_cli::REPLAY_MAX_BYTES,
+        "replay {replay} bytes"
+    );
+    assert!(plot <= vrvo_cli::PLOT_MAX_BYTES, "plot {plot} bytes");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
