@@ -699,7 +699,7 @@ fn peak_memory_does_not_grow_with_the_step_count() {
 }
 
 #[test]
-#[ignore = "about a minute on 2 threads: cargo test -p vrvo-cli --test cli -- --ignored"]
+#[ignore = "about 6 minutes on 2 threads: cargo test -p vrvo-cli --test cli -- --ignored"]
 fn hundred_thousand_agents_for_200_steps_run_in_bounded_memory() {
     let dir = common::fresh_dir("memory-100k");
     let file = crowd_file(&dir, 100_000, 200);
@@ -714,9 +714,10 @@ fn hundred_thousand_agents_for_200_steps_run_in_bounded_memory() {
         "--out",
         s(&out),
     ]);
-    // The world, the trajectory's buffer and two replay frames held twice (kept and being
-    // written): PEAK_BYTES_PER_AGENT is measured in docs/performance.md, with room to spare.
-    const PEAK_BYTES_PER_AGENT: f64 = 6_000.0;
+    // The world takes about 12.5 kB per agent and the outputs a few tens of MB whatever the
+    // length (docs/performance.md, "Outputs and memory": 1,283 MB for this run): 16 kB per agent
+    // leaves room for the allocator, and fails if the outputs grow with the run.
+    const PEAK_BYTES_PER_AGENT: f64 = 16_000.0;
     assert!(
         peak <= 100_000.0 * PEAK_BYTES_PER_AGENT,
         "peak {:.0} MB",
