@@ -699,7 +699,7 @@ fn peak_memory_does_not_grow_with_the_step_count() {
 }
 
 #[test]
-#[ignore = "about 6 minutes on 2 threads: cargo test -p vrvo-cli --test cli -- --ignored"]
+#[ignore = "6 to 8 minutes on 2 threads: cargo test -p vrvo-cli --test cli -- --ignored"]
 fn hundred_thousand_agents_for_200_steps_run_in_bounded_memory() {
     let dir = common::fresh_dir("memory-100k");
     let file = crowd_file(&dir, 100_000, 200);
