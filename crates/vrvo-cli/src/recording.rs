@@ -251,6 +251,69 @@ impl Recording {
         Ok(())
     }
 
+    /// The recording with every `every`-th frame (by place in [`Recording::frames`]: the first,
+    /// the `every`-th, the `2 * every`-th, ...) and always the last one; `every` 0 or 1 keeps all.
+    ///
+    /// ```
+    /// # use vrvo_cli::{Frame, Recording};
+    /// # let frame = |step: u64| Frame { step, time: step as f64 * 0.1, agents: vec![], moving_obstacles: vec![] };
+    /// # let recording = Recording { scenario: "s".into(), planner: "vrvo".into(), dynamics: "single_integrator".into(),
+    /// #     dt: 0.1, obstacles: vec![], agents: vec![], frames: (0..8).map(frame).collect(), collisions: vec![] };
+    /// let steps: Vec<u64> = recording.thinned(3).frames.iter().map(|f| f.step).collect();
+    /// assert_eq!(steps, [0, 3, 6, 7]);
+    /// ```
+    pub fn thinned(&self, every: usize) -> Recording {
+        let Recording {
+            scenario,
+            planner,
+            dynamics,
+            dt,
+            obstacles,
+            agents,
+            frames,
+            collisions,
+        } = self;
+        Recording {
+            scenario: scenario.clone(),
+            planner: planner.clone(),
+            dynamics: dynamics.clone(),
+            dt: *dt,
+            obstacles: obstacles.clone(),
+            agents: agents.clone(),
+            frames: thinned_frames(frames, every).cloned().collect(),
+            collisions: collisions.clone(),
+        }
+    }
+
+    /// The recording with every `every`-th agent (by place in [`Recording::agents`]: the first,
+    /// the `every`-th, ...) and every agent named by a collision, in every frame; `every` 0 or 1
+    /// keeps all. Collisions, obstacles and moving obstacles are all kept.
+    pub fn with_every_nth_agent(&self, every: usize) -> Recording {
+        let every = every.max(1);
+        let mut kept: HashSet<usize> = self.agents.iter().step_by(every).map(|a| a.id).collect();
+        for c in &self.collisions {
+            kept.insert(c.agent);
+            if let Collider::Agent(id) = c.other {
+                kept.insert(id);
+            }
+        }
+        let mut out = self.thinned(1);
+        out.agents.retain(|a| kept.contains(&a.id));
+        for frame in &mut out.frames {
+            frame.agents.retain(|s| kept.contains(&s.id));
+        }
+        out
+    }
+
+    /// How many simulation steps apart the frames are: the step of the second frame less that of
+    /// the first (1 for a recording of every step), 1 with fewer than two frames.
+    pub fn step_spacing(&self) -> u64 {
+        match self.frames.as_slice() {
+            [first, second, ..] => second.step.saturating_sub(first.step).max(1),
+            _ => 1,
+        }
+    }
+
     /// The agents by id.
     pub(crate) fn agents_by_id(&self) -> HashMap<usize, &AgentInfo> {
         self.agents.iter().map(|a| (a.id, a)).collect()
@@ -263,6 +326,11 @@ impl Recording {
     /// points do not count. Non-finite numbers are left out; with nothing left it is
     /// `(-1, -1)`–`(1, 1)`.
     pub fn extent(&self) -> (DVec2, DVec2) {
+        self.extent_of(&self.frames.iter().collect::<Vec<_>>())
+    }
+
+    /// [`Recording::extent`] as if the recording had only `frames`.
+    pub(crate) fn extent_of(&self, frames: &[&Frame]) -> (DVec2, DVec2) {
         let mut min = DVec2::splat(f64::INFINITY);
         let mut max = DVec2::splat(f64::NEG_INFINITY);
         let mut add = |centre: DVec2, radius: f64| {
@@ -281,7 +349,7 @@ impl Recording {
             add(agent.start, agent.radius);
             add(agent.goal, agent.radius);
         }
-        for frame in &self.frames {
+        for frame in frames {
             for state in &frame.agents {
                 add(state.position, radii.get(&state.id).copied().unwrap_or(0.0));
             }
@@ -299,6 +367,134 @@ impl Recording {
         let half = ((max - min) / 2.0).max(DVec2::splat(MIN_EXTENT / 2.0));
         (centre - half, centre + half)
     }
+}
+
+/// Every `every`-th frame (by place: the first, the `every`-th, ...) and always the last one;
+/// `every` 0 or 1 gives them all.
+pub(crate) fn thinned_frames(frames: &[Frame], every: usize) -> impl Iterator<Item = &Frame> {
+    let every = every.max(1);
+    let last = frames.len().saturating_sub(1);
+    frames
+        .iter()
+        .enumerate()
+        .filter(move |(k, _)| k % every == 0 || *k == last)
+        .map(|(_, f)| f)
+}
+
+/// The note a thinned replay or plot carries, for frames `every` steps apart: `"every 12th step
+/// shown"`; `None` for every step.
+pub(crate) fn thinning_note(every: u64) -> Option<String> {
+    (every > 1).then(|| format!("every {} step shown", ordinal(every)))
+}
+
+/// The note a plot or replay of every `every`-th agent carries: `"every 4th agent shown"`; `None`
+/// for every agent.
+pub(crate) fn agent_note(every: usize) -> Option<String> {
+    (every > 1).then(|| format!("every {} agent shown", ordinal(every as u64)))
+}
+
+/// `1st`, `2nd`, `3rd`, `4th`, ..., `11th`, `12th`, `13th`, ..., `21st`, ...
+fn ordinal(n: u64) -> String {
+    let suffix = match (n % 10, n % 100) {
+        (_, 11..=13) => "th",
+        (1, _) => "st",
+        (2, _) => "nd",
+        (3, _) => "rd",
+        _ => "th",
+    };
+    format!("{n}{suffix}")
+}
+
+/// The frames of a running simulation, kept within a byte budget whatever the run's length: every
+/// frame while their JSON (as the replay embeds it) fits in the budget; when it would not, every
+/// other kept frame is dropped and only every `2 * stride`-th step is kept from then on. The first
+/// frame and the newest one are always kept, so the memory held is about the budget (at least
+/// those two frames).
+///
+/// The newest frame stays open until the next one arrives ([`FrameKeeper::newest_mut`]), so a
+/// planner's cell, known only after the step, can still be added to the state it planned from.
+#[derive(Debug, Clone)]
+pub struct FrameKeeper {
+    budget: usize,
+    stride: u64,
+    kept: Vec<(Frame, usize)>,
+    kept_bytes: usize,
+    newest: Option<Frame>,
+}
+
+impl FrameKeeper {
+    /// A keeper for frames whose JSON takes at most `budget` bytes (`usize::MAX`: keep every frame).
+    pub fn new(budget: usize) -> Self {
+        FrameKeeper {
+            budget,
+            stride: 1,
+            kept: Vec::new(),
+            kept_bytes: 0,
+            newest: None,
+        }
+    }
+
+    /// Adds the newest frame; the one before it is then final, and kept if the stride and the
+    /// budget allow. Frames must come in step order, starting at step 0, one per step.
+    pub fn push(&mut self, frame: Frame) {
+        if let Some(previous) = self.newest.replace(frame) {
+            self.offer(previous);
+        }
+    }
+
+    /// The newest frame, still open for changes.
+    pub fn newest_mut(&mut self) -> Option<&mut Frame> {
+        self.newest.as_mut()
+    }
+
+    /// Keeps `frame` if its step is on the stride, doubling the stride while the budget is full.
+    fn offer(&mut self, frame: Frame) {
+        if !frame.step.is_multiple_of(self.stride) {
+            return;
+        }
+        let size = json_len(&frame);
+        while self.kept_bytes.saturating_add(size) > self.budget && self.kept.len() > 1 {
+            self.stride = self.stride.saturating_mul(2);
+            let stride = self.stride;
+            self.kept.retain(|(f, _)| f.step.is_multiple_of(stride));
+            self.kept_bytes = self.kept.iter().map(|(_, size)| size).sum();
+            if !frame.step.is_multiple_of(self.stride) {
+                return;
+            }
+        }
+        self.kept_bytes += size;
+        self.kept.push((frame, size));
+    }
+
+    /// How many steps apart the kept frames are (1 while every frame fits).
+    pub fn stride(&self) -> u64 {
+        self.stride
+    }
+
+    /// The kept frames and the newest, in step order.
+    pub fn into_frames(self) -> Vec<Frame> {
+        let mut frames: Vec<Frame> = self.kept.into_iter().map(|(f, _)| f).collect();
+        frames.extend(self.newest);
+        frames
+    }
+}
+
+/// The length (bytes) of a value's compact JSON, without building the text.
+pub(crate) fn json_len(value: &impl Serialize) -> usize {
+    struct Count(usize);
+    impl std::io::Write for Count {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            self.0 += buf.len();
+            Ok(buf.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+    let mut count = Count(0);
+    // Counting cannot fail, and the recording's types always serialise.
+    let _ = serde_json::to_writer(&mut count, value);
+    count.0
 }
 
 #[cfg(test)]
@@ -345,6 +541,99 @@ mod tests {
                 .collect(),
             collisions: vec![],
         }
+    }
+
+    fn frame_at(step: u64) -> Frame {
+        Frame {
+            step,
+            time: step as f64 * 0.1,
+            agents: vec![state(0, step as f64)],
+            moving_obstacles: vec![],
+        }
+    }
+
+    fn steps(frames: &[Frame]) -> Vec<u64> {
+        frames.iter().map(|f| f.step).collect()
+    }
+
+    #[test]
+    fn keeper_keeps_every_frame_that_fits() {
+        let mut keeper = FrameKeeper::new(usize::MAX);
+        for step in 0..50 {
+            keeper.push(frame_at(step));
+        }
+        assert_eq!(keeper.stride(), 1);
+        assert_eq!(steps(&keeper.into_frames()), (0..50).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn keeper_over_budget_keeps_evenly_spaced_frames_the_first_and_the_newest() {
+        let size = json_len(&frame_at(1000));
+        // Room for about ten frames; 1,001 are offered.
+        let mut keeper = FrameKeeper::new(10 * size);
+        for step in 0..=1000 {
+            keeper.push(frame_at(step));
+            let held: usize = keeper.kept.iter().map(|(_, s)| s).sum();
+            assert!(held <= 10 * size, "step {step}: {held} bytes held");
+        }
+        let stride = keeper.stride();
+        let frames = keeper.into_frames();
+        let kept = steps(&frames);
+        assert_eq!(kept.first(), Some(&0));
+        assert_eq!(kept.last(), Some(&1000));
+        // Every frame but the newest is on the stride, and none on it is missing.
+        let on_stride: Vec<u64> = (0..=1000).step_by(stride as usize).collect();
+        assert_eq!(kept[..kept.len() - 1], on_stride[..kept.len() - 1]);
+        assert!(
+            on_stride.len() - (kept.len() - 1) <= 1,
+            "{kept:?} at stride {stride}"
+        );
+        assert!((5..=11).contains(&kept.len()), "{kept:?}");
+        assert!(stride.is_power_of_two() && stride >= 100, "{stride}");
+    }
+
+    #[test]
+    fn keeper_with_a_budget_below_one_frame_still_keeps_the_first_and_the_newest() {
+        let mut keeper = FrameKeeper::new(1);
+        for step in 0..=300 {
+            keeper.push(frame_at(step));
+            assert!(keeper.kept.len() <= 2, "step {step}");
+        }
+        let kept = steps(&keeper.into_frames());
+        assert_eq!(kept.first(), Some(&0));
+        assert_eq!(kept.last(), Some(&300));
+        assert!(kept.len() <= 3, "{kept:?}");
+    }
+
+    #[test]
+    fn thinned_keeps_every_kth_frame_and_the_last_and_says_how_far_apart() {
+        let mut r = recording(
+            vec![agent(0)],
+            (0..10).map(|_| vec![state(0, 0.0)]).collect(),
+        );
+        assert_eq!(r.step_spacing(), 1);
+        assert_eq!(steps(&r.thinned(1).frames), (0..10).collect::<Vec<_>>());
+        let t = r.thinned(4);
+        assert_eq!(steps(&t.frames), vec![0, 4, 8, 9]);
+        assert_eq!(t.step_spacing(), 4);
+        assert_eq!(steps(&r.thinned(100).frames), vec![0, 9]);
+        r.frames.truncate(1);
+        assert_eq!(r.step_spacing(), 1);
+        assert_eq!(steps(&r.thinned(3).frames), vec![0]);
+    }
+
+    #[test]
+    fn thinning_note_names_the_step_with_its_ordinal() {
+        assert_eq!(thinning_note(1), None);
+        let note = |n| thinning_note(n).unwrap_or_default();
+        assert_eq!(note(2), "every 2nd step shown");
+        assert_eq!(note(3), "every 3rd step shown");
+        assert_eq!(note(12), "every 12th step shown");
+        assert_eq!(note(11), "every 11th step shown");
+        assert_eq!(note(13), "every 13th step shown");
+        assert_eq!(note(21), "every 21st step shown");
+        assert_eq!(note(112), "every 112th step shown");
+        assert_eq!(note(1024), "every 1024th step shown");
     }
 
     #[test]

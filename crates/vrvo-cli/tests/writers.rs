@@ -260,6 +260,59 @@ fn events_csv_without_events_is_the_header_alone() {
     fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Every fallback name the world emits.
+fn fallback_names() -> Vec<&'static str> {
+    use vrvo_planner::Fallback;
+    let no_cell = Fallback::NoCell(vrvo_geometry::GeometryError::NonFinite {
+        what: "agent position".into(),
+    });
+    [
+        Fallback::AllBlocked,
+        Fallback::DegenerateCell,
+        no_cell,
+        Fallback::NoSafePlan,
+        Fallback::OrcaInfeasible,
+    ]
+    .iter()
+    .map(vrvo_sim::fallback_name)
+    .collect()
+}
+
+#[test]
+fn the_documented_event_json_example_reads_back_with_a_fallback_name_the_world_emits() {
+    // The example in `Event::kind`'s docs, taken from the source so that it cannot drift.
+    let source = include_str!("../src/event.rs");
+    let example = source
+        .lines()
+        .map(str::trim)
+        .filter_map(|l| l.strip_prefix("/// `{"))
+        .find_map(|l| l.strip_suffix("}`."))
+        .map(|body| format!("{{{body}}}"))
+        .expect("event.rs documents an event as JSON");
+    let event: Event = serde_json::from_str(&example).unwrap();
+    let EventKind::Fallback { kind, .. } = &event.kind else {
+        panic!("the example is a fallback: {example}");
+    };
+    assert!(fallback_names().contains(&kind.as_str()), "{kind}");
+    // And it is what the event serialises to.
+    assert_eq!(serde_json::to_string(&event).unwrap(), example);
+}
+
+#[test]
+fn the_documented_fallback_names_are_the_ones_the_world_emits() {
+    let source = include_str!("../src/event.rs");
+    let docs: String = source
+        .lines()
+        .skip_while(|l| !l.contains("The fallback's name"))
+        .take_while(|l| l.trim_start().starts_with("///"))
+        .collect();
+    let mut documented: Vec<&str> = docs.split('"').skip(1).step_by(2).collect();
+    let mut emitted = fallback_names();
+    documented.sort_unstable();
+    emitted.sort_unstable();
+    assert_eq!(documented, emitted);
+}
+
 #[test]
 fn events_serialise_to_json_with_their_kind_inline() {
     let event = Event {
@@ -267,13 +320,13 @@ fn events_serialise_to_json_with_their_kind_inline() {
         time: 0.3,
         kind: EventKind::Fallback {
             agent: 1,
-            kind: "brake".into(),
+            kind: "no_cell".into(),
         },
     };
     let json = serde_json::to_value(&event).unwrap();
     assert_eq!(
         json,
-        serde_json::json!({"step": 3, "time": 0.3, "event": "fallback", "agent": 1, "kind": "brake"})
+        serde_json::json!({"step": 3, "time": 0.3, "event": "fallback", "agent": 1, "kind": "no_cell"})
     );
     let back: Event = serde_json::from_value(json).unwrap();
     assert_eq!(back, event);
@@ -513,5 +566,185 @@ fn replay_is_one_file_with_the_controls_and_the_recording() {
     let back: Recording = serde_json::from_value(data["recording"].clone()).unwrap();
     assert_eq!(back, recording);
     assert_eq!(file_names(&dir), vec!["replay.html".to_string()]);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+// ---------------------------------------------------------------- size caps
+
+/// The steps of the frames embedded in a replay page.
+fn replay_steps(page: &str) -> Vec<u64> {
+    let start = page.find(r#"id="recording">"#).unwrap() + r#"id="recording">"#.len();
+    let end = start + page[start..].find("</script>").unwrap();
+    let data: serde_json::Value = serde_json::from_str(&page[start..end]).unwrap();
+    data["recording"]["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["step"].as_u64().unwrap())
+        .collect()
+}
+
+/// The page of `recording` written with a cap of `max_bytes`.
+fn replay_within(dir: &std::path::Path, recording: &Recording, max_bytes: usize) -> String {
+    let path = dir.join("replay.html");
+    write_replay_html_within(&path, recording, max_bytes).unwrap();
+    fs::read_to_string(&path).unwrap()
+}
+
+#[test]
+fn replay_within_its_cap_keeps_every_frame_and_no_note() {
+    let dir = fresh_dir("replay-cap-fits");
+    let recording = three_agents(300);
+    let full = replay_within(&dir, &recording, usize::MAX);
+    assert_eq!(replay_within(&dir, &recording, full.len()), full);
+    assert_eq!(replay_steps(&full), (0..300).collect::<Vec<_>>());
+    assert!(!full.contains("id=\"thinned\""));
+    write_replay_html(dir.join("default.html"), &recording).unwrap();
+    assert_eq!(fs::read_to_string(dir.join("default.html")).unwrap(), full);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn replay_over_its_cap_keeps_the_fewest_evenly_spaced_frames_that_fit_and_says_so() {
+    let dir = fresh_dir("replay-cap-thins");
+    let recording = three_agents(1000);
+    let full = replay_within(&dir, &recording, usize::MAX);
+    let cap = full.len() / 5;
+    let page = replay_within(&dir, &recording, cap);
+    assert!(page.len() <= cap, "{} > {cap}", page.len());
+    let steps = replay_steps(&page);
+    let every = steps[1];
+    assert!(every >= 5, "{steps:?}");
+    let mut expected: Vec<u64> = (0..1000).step_by(every as usize).collect();
+    if expected.last() != Some(&999) {
+        expected.push(999);
+    }
+    assert_eq!(steps, expected);
+    assert!(
+        page.contains(&format!(
+            "<span id=\"thinned\">every {} step shown</span>",
+            ordinal(every)
+        )),
+        "every {every}"
+    );
+    // One frame in fewer steps would not have fitted.
+    let denser = replay_within(&dir, &recording.thinned(every as usize - 1), usize::MAX);
+    assert!(denser.len() > cap, "every {} fits too", every - 1);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn replay_cap_below_two_frames_keeps_the_first_and_the_last() {
+    let dir = fresh_dir("replay-cap-tiny");
+    let page = replay_within(&dir, &three_agents(50), 10);
+    assert_eq!(replay_steps(&page), vec![0, 49]);
+    assert!(page.contains("every 49th step shown"));
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn plot_over_its_cap_is_drawn_from_evenly_thinned_frames_and_says_so() {
+    let dir = fresh_dir("plot-cap");
+    let recording = three_agents(4000);
+    let path = dir.join("plot.svg");
+    write_svg_plot_within(&path, &recording, usize::MAX).unwrap();
+    let full = fs::read_to_string(&path).unwrap();
+    assert!(!full.contains("step shown"));
+    write_svg_plot(dir.join("default.svg"), &recording).unwrap();
+    assert_eq!(fs::read_to_string(dir.join("default.svg")).unwrap(), full);
+
+    let cap = full.len() / 3;
+    write_svg_plot_within(&path, &recording, cap).unwrap();
+    let thin = fs::read_to_string(&path).unwrap();
+    assert!(thin.len() <= cap, "{} > {cap}", thin.len());
+    roxmltree::Document::parse(&thin).unwrap();
+    let note = thin
+        .split("(every ")
+        .nth(1)
+        .and_then(|rest| rest.split(" step shown)").next())
+        .expect("the title names the thinning");
+    let every: usize = note.trim_end_matches(char::is_alphabetic).parse().unwrap();
+    assert!(every >= 3, "{note}");
+    // It is the plot of the thinned recording.
+    write_svg_plot_within(
+        dir.join("thinned.svg"),
+        &recording.thinned(every),
+        usize::MAX,
+    )
+    .unwrap();
+    assert_eq!(fs::read_to_string(dir.join("thinned.svg")).unwrap(), thin);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `agents` agents in a row, each moving up at 1 m/s, over `frames` frames; agents 1 and 2
+/// collide at the last frame.
+fn crowd(agents: usize, frames: usize) -> Recording {
+    let mut recording = empty_recording();
+    recording.agents = (0..agents)
+        .map(|i| {
+            let x = i as f64;
+            info(i, 0.25, DVec2::new(x, 0.0), DVec2::new(x, 10.0), i)
+        })
+        .collect();
+    recording.frames = (0..frames)
+        .map(|k| Frame {
+            step: k as u64,
+            time: k as f64 * 0.1,
+            agents: (0..agents)
+                .map(|i| at(i, DVec2::new(i as f64, k as f64 * 0.1), DVec2::Y))
+                .collect(),
+            moving_obstacles: vec![],
+        })
+        .collect();
+    recording.collisions = vec![collision(frames as u64 - 1, 1, 2, DVec2::new(1.5, 0.0))];
+    recording
+}
+
+#[test]
+fn plot_of_too_many_agents_for_its_cap_shows_every_jth_agent_and_those_in_collisions() {
+    let dir = fresh_dir("plot-agents-cap");
+    let recording = crowd(3000, 3);
+    let path = dir.join("plot.svg");
+    write_svg_plot_within(&path, &recording, usize::MAX).unwrap();
+    let full = fs::read_to_string(&path).unwrap();
+    let cap = full.len() / 4;
+    write_svg_plot_within(&path, &recording, cap).unwrap();
+    let thin = fs::read_to_string(&path).unwrap();
+    assert!(thin.len() <= cap, "{} > {cap}", thin.len());
+    roxmltree::Document::parse(&thin).unwrap();
+    let every: usize = thin
+        .split(" agent shown)")
+        .next()
+        .and_then(|before| before.rsplit("every ").next())
+        .expect("the title names the agents left out")
+        .trim_end_matches(char::is_alphabetic)
+        .parse()
+        .unwrap();
+    assert!(every >= 4, "every {every}");
+    let shown = recording.with_every_nth_agent(every);
+    let ids: Vec<usize> = shown.agents.iter().map(|a| a.id).collect();
+    assert!(ids.contains(&0) && ids.contains(&1) && ids.contains(&2) && ids.contains(&every));
+    assert!(!ids.contains(&3) || every <= 3);
+    assert!(shown.frames.iter().all(|f| f.agents.len() == ids.len()));
+    assert!(shown.validate().is_ok());
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn replay_of_too_many_agents_for_its_cap_shows_every_jth_agent_and_says_so() {
+    let dir = fresh_dir("replay-agents-cap");
+    let recording = crowd(3000, 3);
+    let full = replay_within(&dir, &recording, usize::MAX);
+    let cap = full.len() / 4;
+    let page = replay_within(&dir, &recording, cap);
+    assert!(page.len() <= cap, "{} > {cap}", page.len());
+    assert_eq!(replay_steps(&page), vec![0, 2], "first and last frames");
+    let note = page
+        .split("<span id=\"thinned\">")
+        .nth(1)
+        .and_then(|rest| rest.split("</span>").next())
+        .unwrap();
+    assert!(note.starts_with("every 2nd step shown; every "), "{note}");
+    assert!(note.ends_with(" agent shown"), "{note}");
     fs::remove_dir_all(&dir).unwrap();
 }
