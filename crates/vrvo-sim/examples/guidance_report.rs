@@ -25,16 +25,11 @@ use vrvo_sim::{SimError, World, WorldConfig};
 /// at the end and, of those, how many were planning towards the real goal itself (in sight: no
 /// waypoint), not a waypoint.
 fn run(scene: &Scene, on: bool) -> Result<(SceneOutcome, usize, usize), SimError> {
-    let mut world = World::new(WorldConfig {
+    let mut world = scene.world(WorldConfig {
         name: format!("guidance-{}", scene.seed),
         guidance: on,
         ..WorldConfig::default()
     })?;
-    world.set_obstacles(scene.obstacles.clone())?;
-    for m in &scene.moving_obstacles {
-        world.add_moving_obstacle(m.clone())?;
-    }
-    world.add_agents(scene.agents.clone())?;
     let outcome = run_world(&mut world, scene.seed, scene.steps)?;
     let short: Vec<_> = world.agents().filter(|a| !a.arrived).collect();
     let at_goal = short.iter().filter(|a| a.target == a.spec.goal).count();

@@ -364,24 +364,33 @@ pub struct SceneOutcome {
     pub arrived_by_step: Vec<usize>,
 }
 
+impl Scene {
+    /// The world of this scene with `config`: its obstacles, moving obstacles, agents and deadlock
+    /// parameters.
+    pub fn world(&self, config: WorldConfig) -> Result<World, SimError> {
+        let mut world = World::new(config)?;
+        world.set_obstacles(self.obstacles.clone())?;
+        for m in &self.moving_obstacles {
+            world.add_moving_obstacle(m.clone())?;
+        }
+        world.add_agents(self.agents.clone())?;
+        if let Some(params) = self.deadlock_params {
+            world.set_deadlock_params(DeadlockParams {
+                eps_p: world.config().goal_tolerance,
+                ..params
+            })?;
+        }
+        Ok(world)
+    }
+}
+
 /// Runs a scene to its end (all arrived, or its step limit), checking every agent-step.
 pub fn run_scene(scene: &Scene) -> Result<SceneOutcome, SimError> {
-    let mut world = World::new(WorldConfig {
+    let mut world = scene.world(WorldConfig {
         name: format!("safety-{}", scene.seed),
         threads: 1,
         ..WorldConfig::default()
     })?;
-    world.set_obstacles(scene.obstacles.clone())?;
-    for m in &scene.moving_obstacles {
-        world.add_moving_obstacle(m.clone())?;
-    }
-    world.add_agents(scene.agents.clone())?;
-    if let Some(params) = scene.deadlock_params {
-        world.set_deadlock_params(DeadlockParams {
-            eps_p: world.config().goal_tolerance,
-            ..params
-        })?;
-    }
     run_world(&mut world, scene.seed, scene.steps)
 }
 
