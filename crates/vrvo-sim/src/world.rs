@@ -158,7 +158,8 @@ pub struct AgentView<'a> {
     /// The command it applied in the last step.
     pub command: Command,
     /// The point its planner planned towards in the last step (m): its goal, or with guidance
-    /// the waypoint it was given (its goal before the first step).
+    /// the waypoint it was given, moved aside when it yielded to a stuck neighbour (its goal
+    /// before the first step).
     pub target: DVec2,
 }
 
@@ -212,7 +213,7 @@ struct Snap {
     reach: f64,
     /// Upper bound on its travel within this step (m).
     travel: f64,
-    /// Its goal (m).
+    /// What it planned towards in the last step (m): for a requester, the end of its corridor.
     goal: DVec2,
     /// Whether it resolves deadlocks by yielding.
     yields: bool,
@@ -256,8 +257,8 @@ struct Frame<'a> {
 /// [`vrvo_guidance::Guide`] for its target (the goal when visible, else the next visible waypoint
 /// round the obstacles, grown by the agent's radius plus [`vrvo_guidance::DEFAULT_MARGIN`], inside
 /// the walls); the roadmap is built once per radius. Only the planner's goal changes: arrival and
-/// the metrics use the real goal. Deadlock resolution is given the planner's target as the agent's
-/// goal, so that it judges and swaps towards where the planner is actually heading.
+/// the metrics use the real goal. Deadlock resolution is given the route (the goal or waypoint) as
+/// the agent's goal, so that it judges and swaps towards where the agent is actually heading.
 pub struct World {
     config: WorldConfig,
     agents: Vec<Agent>,
