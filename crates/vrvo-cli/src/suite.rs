@@ -141,7 +141,7 @@ pub fn suite(opts: &SuiteOptions) -> Result<(String, Vec<SuiteSummary>), CliErro
         table.push_str(&row(opts, c, &summary));
         summaries.push(summary);
         let curve = arrival_curve(&outcomes, c.steps);
-        let dt = 0.1;
+        let dt = vrvo_sim::WorldConfig::default().dt;
         let points = curve
             .iter()
             .enumerate()

@@ -15,6 +15,14 @@ pub(crate) fn dynamics_kind(d: DynamicsKind) -> vrvo_planner::DynamicsKind {
     }
 }
 
+/// The deadlock-resolution dynamics kind of a scenario dynamics kind.
+pub(crate) fn deadlock_dynamics(d: DynamicsKind) -> vrvo_deadlock::DynamicsKind {
+    match d {
+        DynamicsKind::Single => vrvo_deadlock::DynamicsKind::Single,
+        DynamicsKind::Double => vrvo_deadlock::DynamicsKind::Double,
+    }
+}
+
 /// The V-RVO (and BVC) configuration of an agent: its own parameters, the planner defaults for the
 /// rest, and as bounds the workspace walls, or else a box of half-side `neighbor_dist` around it.
 pub fn vrvo_config(spec: &AgentSpec, walls: Option<Aabb>) -> VRvoConfig {

@@ -83,11 +83,13 @@ impl SuiteConfig {
 
     /// How an agent of `suite` with the flag on resolves deadlocks under this configuration.
     pub fn resolution_in(&self, suite: Suite) -> Resolution {
-        let params = self.deadlock_params().unwrap_or_default();
-        match suite {
-            Suite::SingleIntegrator => params.single_integrator_resolution,
-            Suite::DoubleIntegrator => params.double_integrator_resolution,
-        }
+        let dynamics = match suite {
+            Suite::SingleIntegrator => vrvo_deadlock::DynamicsKind::Single,
+            Suite::DoubleIntegrator => vrvo_deadlock::DynamicsKind::Double,
+        };
+        self.deadlock_params()
+            .unwrap_or_default()
+            .resolution(dynamics)
     }
 
     /// The deadlock parameters of the configuration (the world's defaults when `resolution` is

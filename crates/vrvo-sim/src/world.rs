@@ -21,7 +21,7 @@ use vrvo_planner::{
 use vrvo_scenario::{AgentSpec, DynamicsKind, MovingObstacleSpec, PlannerKind};
 use vrvo_vo::{AgentKdTree, AgentNeighbors};
 
-use crate::agent::{cooperates, make_planner};
+use crate::agent::{cooperates, deadlock_dynamics, make_planner};
 use crate::error::positive;
 use crate::grid::Grid;
 use crate::monitor::{check_pair, obstacle_clearance, PairCheck, MONITOR_MARGIN};
@@ -818,10 +818,7 @@ impl World {
                     max_speed: a.spec.max_speed,
                     max_accel: a.spec.max_accel,
                 },
-                dynamics: match a.spec.dynamics {
-                    DynamicsKind::Single => vrvo_deadlock::DynamicsKind::Single,
-                    DynamicsKind::Double => vrvo_deadlock::DynamicsKind::Double,
-                },
+                dynamics: deadlock_dynamics(a.spec.dynamics),
                 takes_part: resolves_by(&a.spec, Some(&params)).swaps(),
                 cell: &a.report.cell,
                 neighbours: &neighbours[span.clone()],
@@ -1194,10 +1191,7 @@ fn resolves_by(spec: &AgentSpec, params: Option<&DeadlockParams>) -> Resolution 
         Some(p)
             if spec.deadlock && matches!(spec.planner, PlannerKind::Vrvo | PlannerKind::Bvc) =>
         {
-            p.resolution(match spec.dynamics {
-                DynamicsKind::Single => vrvo_deadlock::DynamicsKind::Single,
-                DynamicsKind::Double => vrvo_deadlock::DynamicsKind::Double,
-            })
+            p.resolution(deadlock_dynamics(spec.dynamics))
         }
         _ => Resolution::Off,
     }
