@@ -116,8 +116,8 @@ pub struct DeadlockParams {
     /// Default 6 m.
     pub plan_range: f64,
     /// How single integrators resolve deadlocks. Default [`Resolution::YieldAndSwap`]: measured on
-    /// seeds 0..40 of the single-integrator suite, V-RVO took 98.2 % of its agents home within 400
-    /// steps with it, against 88.2 % without resolution, 94.8 % with yielding alone and 92.2 % with
+    /// seeds 0..200 of the single-integrator suite, V-RVO took 97.1 % of its agents home within 400
+    /// steps with it, against 89.2 % without resolution, 95.5 % with yielding alone and 93.2 % with
     /// swaps alone (`docs/results.md`, "Liveness"); yielding alone cannot open the paper's Fig. 4,
     /// where a row of agents closes a corridor and there is no room beside it.
     pub single_integrator_resolution: Resolution,

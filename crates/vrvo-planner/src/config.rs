@@ -75,9 +75,10 @@ impl ConeSpeed {
 
 /// Which free boundary point V-RVO heads for, `p_rvo` (Algorithm 1, line 8).
 ///
-/// Measured on seeds 0..40 of the randomised suites (`vrvo suite`, `docs/results.md`, "Liveness"):
-/// with double integrators, heading for the free point nearest the goal took 69 % of the agents
-/// home within 400 steps against 55 % for the paper's least angle: a point in the goal's direction
+/// Measured on seeds 0..40 of the double-integrator suite (`vrvo suite --suite double --seeds 0..40
+/// --deadlock off`, cones up to the goal, `target_rule` switched in the build): heading for the
+/// free point nearest the goal took 67.9 % of the agents home within 400 steps against 54.5 %
+/// for the paper's least angle: a point in the goal's direction
 /// is often a few millimetres away, on the line the agent is squeezed against, and a double
 /// integrator must stop at it. With single integrators the two are within a point of each other.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
