@@ -497,7 +497,7 @@ fn convert_event(e: SimEvent, dt: f64) -> (Event, Option<Collision>) {
                 time: step as f64 * dt,
                 kind: EventKind::Fallback {
                     agent: agent.0 as usize,
-                    kind: kind.to_owned(),
+                    kind,
                 },
             },
             None,

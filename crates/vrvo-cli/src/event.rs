@@ -1,6 +1,7 @@
 //! Things that happen during a run, for the events CSV.
 
 use serde::{Deserialize, Serialize};
+use vrvo_planner::FallbackKind;
 
 use crate::recording::{Collider, Mode};
 
@@ -36,10 +37,10 @@ pub enum EventKind {
     Fallback {
         /// The agent's id.
         agent: usize,
-        /// The fallback's name as the world counts it in `Metrics::fallbacks_by_kind`
-        /// (`vrvo_sim::fallback_name`): `"all_blocked"`, `"degenerate_cell"`, `"no_cell"`,
-        /// `"no_safe_plan"` or `"orca_infeasible"`.
-        kind: String,
+        /// The fallback's kind as the world counts it in `Metrics::fallbacks_by_kind`, written
+        /// by its name: `"all_blocked"`, `"degenerate_cell"`, `"no_cell"`, `"no_safe_plan"` or
+        /// `"orca_infeasible"`.
+        kind: FallbackKind,
     },
     /// An agent touched or overlapped another agent or an obstacle.
     Collision {

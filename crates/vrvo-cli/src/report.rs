@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use glam::DVec2;
 use vrvo_planner::{ConeSpeed, VRvo, VRvoConfig};
-use vrvo_scenario::{DiCellKind, DynamicsKind, PlannerKind, Scenario, SpeedRuleKind};
+use vrvo_scenario::{DiCell, DynamicsKind, PlannerKind, Scenario, SpeedRuleKind};
 use vrvo_sim::{Metrics, World, WorldConfig, CROWD_START_STEPS};
 
 use crate::app::{create_dir, simulate, CliError, Simulated};
@@ -675,7 +675,7 @@ fn di_cells(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
     }
     let mut rows = Vec::new();
     for base in scenes {
-        for cell in [DiCellKind::BrakingSegments, DiCellKind::Paper] {
+        for cell in [DiCell::BrakingSegments, DiCell::Paper] {
             let mut s = with(&base, PlannerKind::Vrvo, DynamicsKind::Double);
             s.agents.iter_mut().for_each(|a| a.di_cell = cell);
             let r = ctx.run(&s)?;

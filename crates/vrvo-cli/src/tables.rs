@@ -225,7 +225,7 @@ impl EventsCsvWriter {
                 partner.map(|p| p.to_string()).unwrap_or_default(),
                 format!("{from}->{to}"),
             ),
-            EventKind::Fallback { kind, .. } => (String::new(), kind.clone()),
+            EventKind::Fallback { kind, .. } => (String::new(), kind.to_string()),
             EventKind::Collision {
                 b,
                 clearance,

@@ -8,6 +8,7 @@ use std::fs;
 
 use common::*;
 use vrvo_cli::*;
+use vrvo_planner::FallbackKind;
 
 fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<String>>) {
     let mut reader = csv::Reader::from_path(path).unwrap();
@@ -196,7 +197,7 @@ fn events_csv_writes_each_kind_in_the_documented_layout() {
             time: 0.5,
             kind: EventKind::Fallback {
                 agent: 1,
-                kind: "infeasible, braking".into(),
+                kind: FallbackKind::NoSafePlan,
             },
         },
         Event {
@@ -237,14 +238,14 @@ fn events_csv_writes_each_kind_in_the_documented_layout() {
         "step,time,kind,agent,other,detail\n\
          3,0.3000,mode,2,0,default->hold\n\
          4,0.4000,mode,2,,hold->deadlock\n\
-         5,0.5000,fallback,1,,\"infeasible, braking\"\n\
+         5,0.5000,fallback,1,,no_safe_plan\n\
          6,0.6000,collision,0,1,clearance=-0.015;at_fault=true\n\
          7,0.7000,collision,1,static:2,clearance=0;at_fault=true\n\
          8,0.8000,collision,2,moving:0,clearance=-1e-7;at_fault=false\n"
     );
     let (header, rows) = read_csv(&path);
     assert_eq!(header, EVENTS_HEADER);
-    assert_eq!(rows[2][5], "infeasible, braking");
+    assert_eq!(rows[2][5], "no_safe_plan");
     fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -274,7 +275,7 @@ fn fallback_names() -> Vec<&'static str> {
         Fallback::OrcaInfeasible,
     ]
     .iter()
-    .map(vrvo_sim::fallback_name)
+    .map(|f| f.kind().as_str())
     .collect()
 }
 
@@ -320,7 +321,7 @@ fn events_serialise_to_json_with_their_kind_inline() {
         time: 0.3,
         kind: EventKind::Fallback {
             agent: 1,
-            kind: "no_cell".into(),
+            kind: FallbackKind::NoCell,
         },
     };
     let json = serde_json::to_value(&event).unwrap();

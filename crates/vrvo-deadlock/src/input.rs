@@ -1,38 +1,8 @@
 //! What the resolver reads each step, and what it answers: plain data.
 
 use glam::DVec2;
-use serde::{Deserialize, Serialize};
-use vrvo_dynamics::{
-    Command, DoubleIntegrator, Dynamics, DynamicsError, KinematicState, Limits, SingleIntegrator,
-    StepMotion,
-};
+use vrvo_dynamics::{Command, DynamicsKind, KinematicState, Limits, StepMotion};
 use vrvo_geometry::{Aabb, ConvexPolygon, StaticObstacle};
-
-/// How an agent moves, so which commands the resolver gives it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
-pub enum DynamicsKind {
-    /// Single integrator: velocity commands, applied at once.
-    #[default]
-    Single,
-    /// Double integrator: acceleration commands within `max_accel`.
-    Double,
-}
-
-impl DynamicsKind {
-    /// The exact motion over a step of `dt` seconds when `command` is applied from `state`.
-    pub fn motion(
-        self,
-        state: &KinematicState,
-        command: &Command,
-        limits: &Limits,
-        dt: f64,
-    ) -> Result<StepMotion, DynamicsError> {
-        match self {
-            DynamicsKind::Single => SingleIntegrator.motion(state, command, limits, dt),
-            DynamicsKind::Double => DoubleIntegrator.motion(state, command, limits, dt),
-        }
-    }
-}
 
 /// One agent as the resolver sees it in one step, after every agent has planned.
 #[derive(Debug, Clone, Copy)]

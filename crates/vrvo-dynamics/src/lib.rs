@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 mod braking;
+mod kind;
 mod model;
 mod motion;
 mod region;
@@ -10,11 +11,13 @@ pub use braking::{
     step_then_brake_stays_in, stopping_distance, stopping_point, BrakingPlan, PlanAxes,
     HORIZON_SCHEDULE,
 };
+pub use kind::{DynamicsKind, ParseKindError};
 pub use model::{
     Command, DoubleIntegrator, Dynamics, DynamicsError, KinematicState, Limits, SingleIntegrator,
 };
 pub use motion::StepMotion;
 pub use region::ConvexRegion;
 
-/// Numerical tolerance of this crate (m, or m/s where a speed is compared).
-pub const EPSILON: f64 = 1e-9;
+/// Numerical tolerance of this crate (m, or m/s where a speed is compared): the workspace's one
+/// tolerance, [`vrvo_geometry::EPSILON`].
+pub use vrvo_geometry::EPSILON;

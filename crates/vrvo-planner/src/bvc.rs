@@ -5,8 +5,8 @@ use vrvo_geometry::{bvc_into, Cell, Disc, StaticObstacle};
 
 use crate::types::{record_cell, start_call};
 use crate::{
-    AgentState, Command, DynamicsKind, Fallback, MovingObstacle, Neighbour, PlanError, PlanReport,
-    Planner, StaticObstacles, VRvoConfig, EPSILON,
+    AgentState, Command, Cooperation, DynamicsKind, Fallback, MovingObstacle, Neighbour, PlanError,
+    PlanReport, Planner, StaticObstacles, VRvoConfig, EPSILON,
 };
 
 /// The BVC controller (Zhou et al. 2017): head for the point of the cell closest to the goal.
@@ -116,5 +116,9 @@ impl Planner for Bvc {
             }
         };
         Ok(command)
+    }
+
+    fn cooperation(&self) -> Cooperation {
+        Cooperation::Cell
     }
 }

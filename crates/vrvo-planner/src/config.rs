@@ -1,32 +1,23 @@
 //! Options shared by the planners.
 
 use serde::{Deserialize, Serialize};
+use vrvo_dynamics::DynamicsKind;
 use vrvo_geometry::Bounds;
 use vrvo_vo::SpeedRule;
 
 use crate::PlanError;
 
-/// Which dynamics the agent has, so which command the planner emits.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
-pub enum DynamicsKind {
-    /// Single integrator: the command is a velocity.
-    #[default]
-    Single,
-    /// Double integrator: the command is an acceleration (or a brake).
-    Double,
-}
-
-/// How V-RVO turns a boundary point into a commanded speed (single integrator; the same velocity
-/// is what the RVO cones are tested with).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
-pub enum SpeedRuleKind {
-    /// `speed = min(v_max, |p - p_i| / dt)`: full speed until the point is one step away. Keeps the
-    /// next position on the segment to the point, so inside the cell.
-    #[default]
-    Fast,
-    /// The paper's Eq. 9: `v_max` beyond 1 m, and `u = p - p_i` (speed equal to the distance in m)
-    /// within 1 m. Measured to stall on the antipodal circle (see the crate docs).
-    Paper,
+vrvo_dynamics::spelled_enum! {
+    /// How V-RVO turns a boundary point into a commanded speed (single integrator; the same
+    /// velocity is what the RVO cones are tested with). Scenario key `speed_rule`.
+    SpeedRuleKind, "speed rule", default Fast {
+        /// `speed = min(v_max, |p - p_i| / dt)`: full speed until the point is one step away.
+        /// Keeps the next position on the segment to the point, so inside the cell.
+        Fast => "fast",
+        /// The paper's Eq. 9: `v_max` beyond 1 m, and `u = p - p_i` (speed equal to the distance
+        /// in m) within 1 m. Measured to stall on the antipodal circle (see the crate docs).
+        Paper => "paper",
+    }
 }
 
 impl SpeedRuleKind {
@@ -73,42 +64,46 @@ impl ConeSpeed {
     }
 }
 
-/// Which free boundary point V-RVO heads for, `p_rvo` (Algorithm 1, line 8).
-///
-/// Measured on seeds 0..40 of the double-integrator suite (`vrvo suite --suite double --seeds 0..40
-/// --deadlock off`, cones up to the goal, `target_rule` switched in the build): heading for the
-/// free point nearest the goal took 67.9 % of the agents home within 400 steps against 54.5 %
-/// for the paper's least angle: a point in the goal's direction
-/// is often a few millimetres away, on the line the agent is squeezed against, and a double
-/// integrator must stop at it. With single integrators the two are within a point of each other.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
-pub enum TargetRule {
-    /// The paper's Eq. 4: the free point of least angular deviation from the goal direction
-    /// ([`crate::angular_cost`], with the right-hand preference), exact at arc ends.
-    LeastAngle,
-    /// The free point nearest the goal (the pure BVC's rule applied to the free arcs), exact on
-    /// each arc; ties within [`crate::ANGLE_TIE`] m go to the point right of the goal direction.
-    /// The default.
-    #[default]
-    NearestGoal,
+vrvo_dynamics::spelled_enum! {
+    /// Which free boundary point V-RVO heads for, `p_rvo` (Algorithm 1, line 8).
+    ///
+    /// Measured on seeds 0..40 of the double-integrator suite (`vrvo suite --suite double --seeds 0..40
+    /// --deadlock off`, cones up to the goal, `target_rule` switched in the build): heading for the
+    /// free point nearest the goal took 67.9 % of the agents home within 400 steps against 54.5 %
+    /// for the paper's least angle: a point in the goal's direction
+    /// is often a few millimetres away, on the line the agent is squeezed against, and a double
+    /// integrator must stop at it. With single integrators the two are within a point of each other.
+    ///
+    /// Scenario key `target_rule`.
+    TargetRule, "target rule", default NearestGoal {
+        /// The free point nearest the goal (the pure BVC's rule applied to the free arcs), exact
+        /// on each arc; ties within [`crate::ANGLE_TIE`] m go to the point right of the goal
+        /// direction. The default.
+        NearestGoal => "nearest-goal",
+        /// The paper's Eq. 4: the free point of least angular deviation from the goal direction
+        /// ([`crate::angular_cost`], with the right-hand preference), exact at arc ends.
+        LeastAngle => "least-angle",
+    }
 }
 
-/// How far ahead V-RVO's RVO cones look.
-///
-/// An agent near its goal stops there, so a neighbour beyond the goal never meets it; with the
-/// fixed horizon the cones of agents that have arrived around a goal block every direction to it,
-/// and the agent circles at full speed instead of going in (measured: agents oscillating a metre
-/// from their goals for hundreds of steps on the random suites).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
-pub enum ConeHorizon {
-    /// `tau` ([`VRvoConfig::time_horizon`]) whatever the goal's distance: the paper's reading.
-    Fixed,
-    /// `min(tau, dt + GOAL_HORIZON_FACTOR · |g_i - p_i| / v_max)`: the cones look no further than
-    /// the time the agent needs to reach its goal. A reciprocal cone counts both agents' motion,
-    /// so half the time to the goal at full speed ([`GOAL_HORIZON_FACTOR`]) covers the agent's
-    /// own distance to it against a neighbour at rest. The default.
-    #[default]
-    UntilGoal,
+vrvo_dynamics::spelled_enum! {
+    /// How far ahead V-RVO's RVO cones look.
+    ///
+    /// An agent near its goal stops there, so a neighbour beyond the goal never meets it; with the
+    /// fixed horizon the cones of agents that have arrived around a goal block every direction to it,
+    /// and the agent circles at full speed instead of going in (measured: agents oscillating a metre
+    /// from their goals for hundreds of steps on the random suites).
+    ///
+    /// Scenario key `cone_horizon`.
+    ConeHorizon, "cone horizon", default UntilGoal {
+        /// `min(tau, dt + GOAL_HORIZON_FACTOR · |g_i - p_i| / v_max)`: the cones look no further
+        /// than the time the agent needs to reach its goal. A reciprocal cone counts both agents'
+        /// motion, so half the time to the goal at full speed ([`GOAL_HORIZON_FACTOR`]) covers
+        /// the agent's own distance to it against a neighbour at rest. The default.
+        UntilGoal => "until-goal",
+        /// `tau` ([`VRvoConfig::time_horizon`]) whatever the goal's distance: the paper's reading.
+        Fixed => "fixed",
+    }
 }
 
 /// The factor of [`ConeHorizon::UntilGoal`]: 0.5, for the two agents' shares of a reciprocal cone.
@@ -125,17 +120,18 @@ impl ConeHorizon {
     }
 }
 
-/// Which cell a double-integrator V-RVO agent plans in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
-pub enum DiCell {
-    /// Separating lines between the agents' braking segments
-    /// ([`vrvo_geometry::braking_cell`]), and every step checked so that braking from the end of
-    /// the step stays in the cell: passive safety by construction (recursive feasibility).
-    #[default]
-    BrakingSegments,
-    /// The paper's reading: cells from positions ([`vrvo_geometry::babvc`]), Eq. 7 plans checked
-    /// over `[0, t_h]` in today's cell only.
-    Paper,
+vrvo_dynamics::spelled_enum! {
+    /// Which cell a double-integrator V-RVO agent plans in. Scenario key `di_cell`.
+    DiCell, "double-integrator cell", default BrakingSegments {
+        /// Separating lines between the agents' braking segments
+        /// ([`vrvo_geometry::braking_cell`]), and every step checked so that braking from the end
+        /// of the step stays in the cell: passive safety by construction (recursive
+        /// feasibility).
+        BrakingSegments => "braking-segments",
+        /// The paper's reading: cells from positions ([`vrvo_geometry::babvc`]), Eq. 7 plans
+        /// checked over `[0, t_h]` in today's cell only.
+        Paper => "paper",
+    }
 }
 
 /// What V-RVO does when every boundary point of its cell is blocked by some RVO cone (the paper

@@ -4,6 +4,8 @@ mod arcs;
 mod bvc;
 mod config;
 mod orca;
+mod select;
+mod straight;
 mod types;
 mod vrvo;
 
@@ -13,19 +15,26 @@ pub use arcs::{
 };
 pub use bvc::Bvc;
 pub use config::{
-    BlockedFallback, ConeHorizon, ConeSpeed, DiCell, DynamicsKind, SpeedRuleKind, TargetRule,
-    VRvoConfig, GOAL_HORIZON_FACTOR,
+    BlockedFallback, ConeHorizon, ConeSpeed, DiCell, SpeedRuleKind, TargetRule, VRvoConfig,
+    GOAL_HORIZON_FACTOR,
 };
 pub use orca::{preferred_velocity, Orca, OrcaConfig, OrcaSolverKind};
+pub use select::{Body, Cooperation, Indexed, Nearby, Selection, Surroundings};
+pub use straight::Straight;
 pub use types::{
-    AgentState, Fallback, FreeArc, FreeArcs, MovingObstacle, Neighbour, PlanError, PlanReport,
-    StaticObstacles,
+    AgentState, Fallback, FallbackKind, FreeArc, FreeArcs, MovingObstacle, Neighbour, PlanError,
+    PlanReport, StaticObstacles,
 };
 pub use vrvo::{VRvo, AIM_INSIDE};
-pub use vrvo_dynamics::Command;
+pub use vrvo_dynamics::{Command, DynamicsKind, Limits, ParseKindError};
 
-/// The numerical tolerance of this crate (m).
-pub const EPSILON: f64 = 1e-9;
+/// `glam`'s double-precision vector, re-exported so that a robot need not depend on the same
+/// glam.
+pub use glam::DVec2;
+
+/// The numerical tolerance of this crate (m): the workspace's one tolerance,
+/// [`vrvo_geometry::EPSILON`].
+pub use vrvo_geometry::EPSILON;
 
 /// The largest magnitude the planners accept for any number they are given: coordinates and radii
 /// (m), velocities (m/s), accelerations (m/s²), time steps and horizons (s). Larger finite values
@@ -52,7 +61,10 @@ pub const MIN_POSITIVE: f64 = 1.0 / MAX_MAGNITUDE;
 /// the main rule cannot be used (overlaps, a blocked boundary) return a safe command (stop or
 /// brake) with [`PlanReport::fallback`] set.
 ///
-/// Implement [`Planner::plan_into`]; [`Planner::plan`] comes with it. A caller that plans every
+/// Implement [`Planner::plan_into`] and [`Planner::cooperation`]; [`Planner::plan`] comes with
+/// them. The neighbours and moving obstacles a planner is given decide whether its guarantee
+/// holds: choose them with [`Surroundings`], whose docs state the rule and what it needs.
+/// A caller that plans every
 /// step keeps one [`PlanReport`] per agent and calls `plan_into`, which overwrites it in place: a
 /// report holds the cell and the free arcs inline (about 1.6 kB), and `plan` moves a new one out
 /// on every call.
@@ -68,6 +80,10 @@ pub trait Planner: Send {
         dt: f64,
         report: &mut PlanReport,
     ) -> Result<Command, PlanError>;
+
+    /// How this planner takes part in collision avoidance: what other agents' planners may assume
+    /// of its agent, and which bodies it must be given ([`Surroundings`]).
+    fn cooperation(&self) -> Cooperation;
 
     /// Plans one step: [`Planner::plan_into`] with a new report, returned beside the command.
     fn plan(

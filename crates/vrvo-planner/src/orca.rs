@@ -8,8 +8,8 @@ use vrvo_vo::{
 
 use crate::types::start_call;
 use crate::{
-    AgentState, Command, DynamicsKind, Fallback, MovingObstacle, Neighbour, PlanError, PlanReport,
-    Planner, StaticObstacles,
+    AgentState, Command, Cooperation, DynamicsKind, Fallback, MovingObstacle, Neighbour, PlanError,
+    PlanReport, Planner, StaticObstacles,
 };
 
 /// Which solver ORCA's velocity program goes to.
@@ -164,5 +164,9 @@ impl Planner for Orca {
                 ((solution.velocity - agent.velocity) / dt).clamp_length_max(agent.max_accel),
             ),
         })
+    }
+
+    fn cooperation(&self) -> Cooperation {
+        Cooperation::Reciprocal
     }
 }

@@ -143,6 +143,13 @@ impl StaticObstacles {
         Self::default()
     }
 
+    /// A shared empty set, for a planner call in a place without static obstacles.
+    pub fn none() -> &'static StaticObstacles {
+        static NONE: std::sync::LazyLock<StaticObstacles> =
+            std::sync::LazyLock::new(StaticObstacles::default);
+        &NONE
+    }
+
     /// Obstacles from convex polygons (m), each in either orientation. Errors name the polygon.
     pub fn from_polygons<P: AsRef<[DVec2]>>(polygons: &[P]) -> Result<Self, PlanError> {
         let mut shapes = Vec::with_capacity(polygons.len());
@@ -213,6 +220,37 @@ pub enum Fallback {
     NoSafePlan,
     /// ORCA's 2-D linear program was infeasible and RVO2's 3-D fallback was used.
     OrcaInfeasible,
+}
+
+impl Fallback {
+    /// Which kind of fallback, without its details.
+    pub fn kind(&self) -> FallbackKind {
+        match self {
+            Fallback::AllBlocked => FallbackKind::AllBlocked,
+            Fallback::DegenerateCell => FallbackKind::DegenerateCell,
+            Fallback::NoCell(_) => FallbackKind::NoCell,
+            Fallback::NoSafePlan => FallbackKind::NoSafePlan,
+            Fallback::OrcaInfeasible => FallbackKind::OrcaInfeasible,
+        }
+    }
+}
+
+vrvo_dynamics::spelled_enum! {
+    /// The kind of a [`Fallback`], spelled as the simulator's outputs count and log it
+    /// (`metrics.json`'s `fallbacks_by_kind`, `events.csv`). Its order is that of the spellings,
+    /// so a map keyed by it lists kinds alphabetically.
+    FallbackKind, "fallback" {
+        /// [`Fallback::AllBlocked`].
+        AllBlocked => "all_blocked",
+        /// [`Fallback::DegenerateCell`].
+        DegenerateCell => "degenerate_cell",
+        /// [`Fallback::NoCell`].
+        NoCell => "no_cell",
+        /// [`Fallback::NoSafePlan`].
+        NoSafePlan => "no_safe_plan",
+        /// [`Fallback::OrcaInfeasible`].
+        OrcaInfeasible => "orca_infeasible",
+    }
 }
 
 /// A boundary arc of the cell whose points are outside every RVO cone: from `start` to `end`

@@ -10,7 +10,7 @@ use vrvo_vo::{IntervalBuf, RvoCone, SpeedRule};
 use crate::arcs::{free_arcs, free_arcs_by_direction, nearest_free_point, select_p_rvo};
 use crate::types::{record_cell, start_call};
 use crate::{
-    AgentState, BlockedFallback, Command, ConeSpeed, DiCell, DynamicsKind, Fallback,
+    AgentState, BlockedFallback, Command, ConeSpeed, Cooperation, DiCell, DynamicsKind, Fallback,
     MovingObstacle, Neighbour, PlanError, PlanReport, Planner, StaticObstacles, TargetRule,
     VRvoConfig, EPSILON,
 };
@@ -334,5 +334,9 @@ impl Planner for VRvo {
                 }
             }
         })
+    }
+
+    fn cooperation(&self) -> Cooperation {
+        Cooperation::Cell
     }
 }

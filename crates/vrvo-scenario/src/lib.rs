@@ -14,8 +14,7 @@ use std::path::Path;
 pub use error::{Location, ScenarioError};
 pub use generate::RANDOM_ATTEMPTS;
 pub use kinds::{
-    ConeHorizonKind, DiCellKind, DynamicsKind, ParseKindError, PlannerKind, SpeedRuleKind,
-    TargetRuleKind,
+    ConeHorizon, DiCell, DynamicsKind, ParseKindError, PlannerKind, SpeedRuleKind, TargetRule,
 };
 pub use spec::{AgentSpec, Bounds, Motion, MovingObstacleSpec, Scenario, DEFAULT_GOAL_TOLERANCE};
 
@@ -23,8 +22,9 @@ pub use spec::{AgentSpec, Bounds, Motion, MovingObstacleSpec, Scenario, DEFAULT_
 pub use glam::DVec2;
 
 /// The tolerance of this crate (m): discs closer than the sum of their radii by less than this
-/// count as touching, not overlapping; so do a disc and an obstacle.
-pub const EPSILON: f64 = 1e-9;
+/// count as touching, not overlapping; so do a disc and an obstacle (the workspace's one
+/// tolerance, [`vrvo_geometry::EPSILON`]).
+pub use vrvo_geometry::EPSILON;
 
 /// The largest number of agents a scene may have.
 pub const MAX_AGENTS: usize = 100_000;

@@ -15,8 +15,8 @@ use toml::Spanned;
 use crate::check::{self, Unit};
 use crate::error::Source;
 use crate::{
-    AgentSpec, ConeHorizonKind, DiCellKind, DynamicsKind, PlannerKind, ScenarioError,
-    SpeedRuleKind, TargetRuleKind,
+    AgentSpec, ConeHorizon, DiCell, DynamicsKind, PlannerKind, ScenarioError, SpeedRuleKind,
+    TargetRule,
 };
 
 /// A point or vector written `[x, y]`: exactly two numbers (toml's own fixed-size arrays accept
@@ -89,9 +89,9 @@ macro_rules! with_agent_params {
             pub(crate) deadlock: Option<bool>,
             pub(crate) speed_rule: Option<SpeedRuleKind>,
             pub(crate) right_preference: Option<Spanned<f64>>,
-            pub(crate) di_cell: Option<DiCellKind>,
-            pub(crate) target_rule: Option<TargetRuleKind>,
-            pub(crate) cone_horizon: Option<ConeHorizonKind>,
+            pub(crate) di_cell: Option<DiCell>,
+            pub(crate) target_rule: Option<TargetRule>,
+            pub(crate) cone_horizon: Option<ConeHorizon>,
         }
 
         impl $name {

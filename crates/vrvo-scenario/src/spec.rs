@@ -4,8 +4,7 @@ use glam::DVec2;
 use serde::Serialize;
 
 use crate::{
-    ConeHorizonKind, DiCellKind, DynamicsKind, PlannerKind, ScenarioError, SpeedRuleKind,
-    TargetRuleKind,
+    ConeHorizon, DiCell, DynamicsKind, PlannerKind, ScenarioError, SpeedRuleKind, TargetRule,
 };
 
 /// Goal tolerance used when a file gives none (m).
@@ -144,11 +143,11 @@ pub struct AgentSpec {
     /// consistent preference for passing on the right that breaks mirror-symmetric ties.
     pub right_preference: f64,
     /// Cell of double-integrator V-RVO agents.
-    pub di_cell: DiCellKind,
+    pub di_cell: DiCell,
     /// Which free boundary point V-RVO heads for.
-    pub target_rule: TargetRuleKind,
+    pub target_rule: TargetRule,
     /// How far ahead V-RVO's RVO cones look.
-    pub cone_horizon: ConeHorizonKind,
+    pub cone_horizon: ConeHorizon,
 }
 
 impl Default for AgentSpec {
@@ -170,9 +169,9 @@ impl Default for AgentSpec {
             deadlock: true,
             speed_rule: SpeedRuleKind::Fast,
             right_preference: 0.1,
-            di_cell: DiCellKind::BrakingSegments,
-            target_rule: TargetRuleKind::NearestGoal,
-            cone_horizon: ConeHorizonKind::UntilGoal,
+            di_cell: DiCell::BrakingSegments,
+            target_rule: TargetRule::NearestGoal,
+            cone_horizon: ConeHorizon::UntilGoal,
         }
     }
 }

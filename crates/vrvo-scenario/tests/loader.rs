@@ -3,8 +3,8 @@
 //! the shape of errors.
 
 use vrvo_scenario::{
-    AgentSpec, ConeHorizonKind, DVec2, DiCellKind, DynamicsKind, LoadOptions, Location, Motion,
-    PlannerKind, Scenario, ScenarioError, SpeedRuleKind, TargetRuleKind, MAX_AGENTS,
+    AgentSpec, ConeHorizon, DVec2, DiCell, DynamicsKind, LoadOptions, Location, Motion,
+    PlannerKind, Scenario, ScenarioError, SpeedRuleKind, TargetRule, MAX_AGENTS,
 };
 
 const HEAD: &str = "name = \"t\"\ndt = 0.1\nmax_steps = 10\n";
@@ -64,7 +64,7 @@ speed_rule = \"paper\"
     let builtin = AgentSpec::default();
     assert_eq!(listed.max_accel, builtin.max_accel);
     assert_eq!(listed.braking_horizon, 1.0);
-    assert_eq!(listed.di_cell, DiCellKind::BrakingSegments);
+    assert_eq!(listed.di_cell, DiCell::BrakingSegments);
     for g in &s.agents[1..] {
         assert_eq!((g.radius, g.max_speed), (0.4, 1.5));
         assert_eq!(g.speed_rule, SpeedRuleKind::Paper);
@@ -88,7 +88,7 @@ fn builtin_defaults_are_the_papers_where_it_gives_them() {
             DynamicsKind::Single,
             PlannerKind::Vrvo,
             SpeedRuleKind::Fast,
-            DiCellKind::BrakingSegments
+            DiCell::BrakingSegments
         )
     );
     // Ours: deadlock resolution on (the paper gives no default).
@@ -401,12 +401,12 @@ fn kinds_parse_their_own_spellings_and_name_the_accepted_ones() {
     for &k in SpeedRuleKind::ALL {
         assert_eq!(k.to_string().parse::<SpeedRuleKind>().unwrap(), k);
     }
-    for &k in DiCellKind::ALL {
-        assert_eq!(k.to_string().parse::<DiCellKind>().unwrap(), k);
+    for &k in DiCell::ALL {
+        assert_eq!(k.to_string().parse::<DiCell>().unwrap(), k);
     }
     assert_eq!(
-        "braking-segments".parse::<DiCellKind>().unwrap(),
-        DiCellKind::BrakingSegments
+        "braking-segments".parse::<DiCell>().unwrap(),
+        DiCell::BrakingSegments
     );
     assert_eq!(
         "ORCA".parse::<PlannerKind>().unwrap_err().to_string(),
@@ -422,7 +422,7 @@ fn target_rule_and_cone_horizon_default_to_ours_and_take_the_papers_readings() {
     let a = &s.agents[0];
     assert_eq!(
         (a.target_rule, a.cone_horizon),
-        (TargetRuleKind::NearestGoal, ConeHorizonKind::UntilGoal)
+        (TargetRule::NearestGoal, ConeHorizon::UntilGoal)
     );
     assert!(a.deadlock);
     let s = ok(&format!(
@@ -431,13 +431,10 @@ fn target_rule_and_cone_horizon_default_to_ours_and_take_the_papers_readings() {
     let a = &s.agents[0];
     assert_eq!(
         (a.target_rule, a.cone_horizon),
-        (TargetRuleKind::LeastAngle, ConeHorizonKind::Fixed)
+        (TargetRule::LeastAngle, ConeHorizon::Fixed)
     );
     assert_eq!(
-        "sideways"
-            .parse::<TargetRuleKind>()
-            .unwrap_err()
-            .to_string(),
+        "sideways".parse::<TargetRule>().unwrap_err().to_string(),
         "unknown target rule `sideways`, expected one of: nearest-goal, least-angle"
     );
 }

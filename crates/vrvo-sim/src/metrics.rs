@@ -63,7 +63,7 @@ pub struct Metrics {
     /// Agent-steps in which a planner used a fallback.
     pub fallbacks: u64,
     /// The fallbacks by kind.
-    pub fallbacks_by_kind: BTreeMap<String, u64>,
+    pub fallbacks_by_kind: BTreeMap<vrvo_planner::FallbackKind, u64>,
     /// Mean path length of the agents (m).
     pub mean_path_length_m: f64,
     /// Mean speed: total path length over agent time (m/s).

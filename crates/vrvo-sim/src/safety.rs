@@ -534,7 +534,7 @@ pub struct SuiteSummary {
     /// The largest excess of a new position outside its cell (m).
     pub worst_cell_excess: f64,
     /// Fallbacks by kind over all scenes.
-    pub fallbacks: BTreeMap<String, u64>,
+    pub fallbacks: BTreeMap<vrvo_planner::FallbackKind, u64>,
     /// At-fault collisions in which the agent was braking because its braking path came too close
     /// to a moving obstacle's ([`AtFault::braking_for_a_moving_obstacle`]).
     pub at_fault_braking_for_moving: u64,
@@ -584,7 +584,7 @@ impl SuiteSummary {
             .count() as u64;
         self.worst_cell_excess = self.worst_cell_excess.max(o.worst_cell_excess);
         for (k, v) in &m.fallbacks_by_kind {
-            *self.fallbacks.entry(k.clone()).or_default() += v;
+            *self.fallbacks.entry(*k).or_default() += v;
         }
         self.at_fault_braking_for_moving += o
             .at_fault
@@ -649,7 +649,8 @@ pub fn summarise(outcomes: &[SceneOutcome]) -> SuiteSummary {
 mod tests {
     use super::*;
     use vrvo_planner::{
-        AgentState, MovingObstacle, Neighbour, PlanError, PlanReport, Planner, StaticObstacles,
+        AgentState, Cooperation, MovingObstacle, Neighbour, PlanError, PlanReport, Planner,
+        StaticObstacles,
     };
 
     /// A planner that reports a cell around its agent but commands a velocity that leaves it.
@@ -669,6 +670,10 @@ mod tests {
             report.reset();
             report.cell = vrvo_geometry::ConvexPolygon::from_aabb(&box_);
             Ok(Command::Velocity(DVec2::new(1.0, 0.0)))
+        }
+
+        fn cooperation(&self) -> Cooperation {
+            Cooperation::Cell
         }
     }
 

@@ -13,16 +13,14 @@ use std::collections::{BTreeMap, BTreeSet};
 use glam::DVec2;
 use vrvo_deadlock::{Cause, DeadlockParams, Mode, ModeChange, Resolution};
 use vrvo_geometry::Aabb;
-use vrvo_scenario::{
-    AgentSpec, ConeHorizonKind, DynamicsKind, PlannerKind, Scenario, TargetRuleKind,
-};
+use vrvo_scenario::{AgentSpec, ConeHorizon, DynamicsKind, PlannerKind, Scenario, TargetRule};
 use vrvo_sim::{AgentId, Metrics, SimEvent, World, WorldConfig};
 
 /// The paper's V-RVO: `p_rvo` of least angle (Eq. 4), cones over the whole horizon.
 fn paper(a: AgentSpec) -> AgentSpec {
     AgentSpec {
-        target_rule: TargetRuleKind::LeastAngle,
-        cone_horizon: ConeHorizonKind::Fixed,
+        target_rule: TargetRule::LeastAngle,
+        cone_horizon: ConeHorizon::Fixed,
         ..a
     }
 }
@@ -663,8 +661,8 @@ fn with_the_defaults_the_formations_and_fig4_arrive_but_one_reversed_double_inte
     let paper_w = fig4(DynamicsKind::Single, true, PlannerKind::Vrvo);
     for a in paper_w.agents() {
         w.add_agent(AgentSpec {
-            target_rule: TargetRuleKind::default(),
-            cone_horizon: ConeHorizonKind::default(),
+            target_rule: TargetRule::default(),
+            cone_horizon: ConeHorizon::default(),
             ..a.spec.clone()
         })
         .unwrap();

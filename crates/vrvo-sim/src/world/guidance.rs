@@ -23,19 +23,19 @@ impl World {
     /// Gives every planning agent without one a guide, when guidance is on and there are static
     /// obstacles, building the roadmap of its radius on first need.
     pub(super) fn ensure_guides(&mut self) -> Result<(), SimError> {
-        if !self.config.guidance || self.obstacles.is_empty() {
+        if !self.config.guidance || self.scene.obstacles.is_empty() {
             return Ok(());
         }
         for a in &mut self.agents {
-            if a.guide.is_some() || a.planner.is_none() {
+            if a.guide.is_some() || !a.cooperation.is_reactive() {
                 continue;
             }
             let radius = (a.spec.radius / RADIUS_STEP).ceil() * RADIUS_STEP;
-            let roadmap = match self.roadmaps.0.iter().find(|(r, _)| *r == radius) {
+            let roadmap = match self.scene.roadmaps.0.iter().find(|(r, _)| *r == radius) {
                 Some((_, m)) => Arc::clone(m),
                 None => {
                     let m = Roadmap::new(
-                        self.obstacles.shapes(),
+                        self.scene.obstacles.shapes(),
                         radius,
                         DEFAULT_MARGIN,
                         self.config.bounds,
@@ -45,7 +45,7 @@ impl World {
                         source,
                     })?;
                     let m = Arc::new(m);
-                    self.roadmaps.0.push((radius, Arc::clone(&m)));
+                    self.scene.roadmaps.0.push((radius, Arc::clone(&m)));
                     m
                 }
             };
@@ -69,7 +69,7 @@ impl World {
 
     /// Drops the roadmaps and guides (the obstacles changed); the next step builds them again.
     pub(super) fn clear_guidance(&mut self) {
-        self.roadmaps.0.clear();
+        self.scene.roadmaps.0.clear();
         for a in &mut self.agents {
             a.guide = None;
         }

@@ -1,0 +1,143 @@
+//! Step 3: deadlock resolution (`vrvo-deadlock`), between planning and moving; and yielding's
+//! progress, observed after moving.
+
+use vrvo_deadlock::{
+    AgentInput, DeadlockParams, Directive, Environment, ObstacleInput, Resolution, Resolver,
+    YieldParams,
+};
+use vrvo_dynamics::{Limits, StepMotion};
+use vrvo_planner::Cooperation;
+use vrvo_scenario::AgentSpec;
+
+use super::{plan::Frozen, Agent, AgentId, SimEvent, World};
+use crate::SimError;
+
+impl World {
+    /// Creates the deadlock resolver the first time an agent asks for resolution.
+    pub(super) fn ensure_resolver(&mut self, spec: &AgentSpec) -> Result<(), SimError> {
+        if spec.deadlock && self.deadlock.is_none() {
+            self.deadlock = Some(Resolver::new(DeadlockParams {
+                eps_p: self.config.goal_tolerance,
+                ..DeadlockParams::default()
+            })?);
+        }
+        Ok(())
+    }
+
+    /// The deadlock resolver, when some agent has `deadlock = true`: modes, swaps under way and
+    /// counts.
+    pub fn deadlock(&self) -> Option<&Resolver> {
+        self.deadlock.as_ref()
+    }
+
+    /// Replaces the deadlock resolver by a new one with `params` (checked), whether or not an
+    /// agent asked for it; call it before the first step (modes and counts start afresh).
+    pub fn set_deadlock_params(&mut self, params: DeadlockParams) -> Result<(), SimError> {
+        self.deadlock = Some(Resolver::new(params)?);
+        Ok(())
+    }
+
+    /// Runs the resolver on the planned commands and applies its directives. Agents take part
+    /// when their `deadlock` flag is on and they plan with V-RVO or BVC.
+    pub(super) fn resolve_deadlocks(
+        &mut self,
+        obstacle_motions: &[StepMotion],
+    ) -> Result<(), SimError> {
+        let Some(resolver) = self.deadlock.as_mut() else {
+            return Ok(());
+        };
+        let params = *resolver.params();
+        let mut neighbours: Vec<usize> = Vec::new();
+        let mut spans = Vec::with_capacity(self.agents.len());
+        for a in &self.agents {
+            let start = neighbours.len();
+            neighbours.extend_from_slice(a.inputs.chosen());
+            spans.push(start..neighbours.len());
+        }
+        let inputs: Vec<AgentInput<'_>> = self
+            .agents
+            .iter()
+            .zip(&spans)
+            .map(|(a, span)| AgentInput {
+                id: a.id.0,
+                position: a.position,
+                velocity: a.velocity,
+                goal: a.route,
+                radius: a.spec.radius,
+                limits: Limits {
+                    max_speed: a.spec.max_speed,
+                    max_accel: a.spec.max_accel,
+                },
+                dynamics: a.spec.dynamics,
+                takes_part: resolves_by(a, Some(&params)).swaps(),
+                cell: &a.report.cell,
+                neighbours: &neighbours[span.clone()],
+                command: a.command,
+            })
+            .collect();
+        let obstacles: Vec<ObstacleInput> = self
+            .scene
+            .moving
+            .iter()
+            .zip(obstacle_motions)
+            .map(|(m, &motion)| ObstacleInput {
+                position: m.position,
+                velocity: m.velocity,
+                radius: m.spec.radius,
+                max_accel: m.spec.max_accel,
+                motion,
+            })
+            .collect();
+        let env = Environment {
+            static_obstacles: self.scene.obstacles.shapes(),
+            walls: self.config.bounds,
+            dt: self.config.dt,
+        };
+        let directives: Vec<Directive> = resolver
+            .step(self.step, &inputs, &obstacles, &env)?
+            .to_vec();
+        drop(inputs);
+        for (a, d) in self.agents.iter_mut().zip(directives) {
+            a.command = d.apply(a.command);
+        }
+        for e in resolver.take_events() {
+            self.log.events.push(SimEvent::Mode {
+                step: e.step,
+                agent: AgentId(e.agent),
+                from: e.from,
+                to: e.to,
+                partner: e.partner.map(AgentId),
+                cause: e.cause,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// How an agent resolves deadlocks: its `deadlock` flag, its planner (cell planners only: V-RVO
+/// and BVC) and the resolution the parameters give its dynamics.
+pub(super) fn resolves_by(a: &Agent, params: Option<&DeadlockParams>) -> Resolution {
+    match params {
+        Some(p) if a.spec.deadlock && a.cooperation == Cooperation::Cell => {
+            p.resolution(a.spec.dynamics)
+        }
+        _ => Resolution::Off,
+    }
+}
+
+/// Updates the progress of every yielding agent along its route (towards the goal, or the
+/// waypoint guidance gave), after the agents moved.
+pub(super) fn observe_progress(
+    agents: &mut [Agent],
+    frozen: &Frozen,
+    goal_tolerance: f64,
+    params: &YieldParams,
+) {
+    for (a, y) in agents.iter_mut().zip(&frozen.yields) {
+        if y.yields {
+            let arrived = a.position.distance(a.spec.goal) <= goal_tolerance;
+            a.progress
+                .observe(a.position.distance(a.route), a.route, arrived, params);
+        }
+    }
+}

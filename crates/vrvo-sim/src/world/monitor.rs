@@ -1,0 +1,148 @@
+//! Step 5: the safety monitor checks every pair that could touch over the whole step, exactly.
+
+use vrvo_dynamics::StepMotion;
+use vrvo_planner::{Body, StaticObstacles};
+
+use super::metrics::min_opt;
+use super::{for_each, plan::Frozen, plan::Index, Agent, AgentId, Other, Scene};
+use crate::grid::Grid;
+use crate::monitor::{check_pair, obstacle_clearance, PairCheck, MONITOR_MARGIN};
+use crate::moving::MovingObstacleState;
+
+/// What the monitor found for one agent in one step (pairs with higher-index agents only).
+#[derive(Default)]
+pub(super) struct Checks {
+    pub(super) min_clearance: Option<f64>,
+    pub(super) min_obstacle_clearance: Option<f64>,
+    pub(super) collisions: Vec<(Other, PairCheck, bool)>,
+}
+
+/// An agent's motion in this step, as the monitor sees it.
+struct Moved {
+    motion: StepMotion,
+    radius: f64,
+    /// Upper bound of the distance travelled (m).
+    travel: f64,
+}
+
+/// Shared, read-only inputs of the monitor.
+struct CheckFrame<'a> {
+    motions: &'a [Moved],
+    bodies: &'a [Body],
+    ids: &'a [AgentId],
+    obstacle_motions: &'a [StepMotion],
+    moving: &'a [MovingObstacleState],
+    grid: &'a Grid,
+    obstacles: &'a StaticObstacles,
+    max_radius: f64,
+    max_travel: f64,
+}
+
+/// Checks every agent's motion of this step against the others' (from their frozen positions),
+/// the moving obstacles' and the static obstacles, writing each agent's [`Checks`]; returns the
+/// farthest any agent travelled (m).
+pub(super) fn check_all(
+    pool: Option<&rayon::ThreadPool>,
+    agents: &mut [Agent],
+    frozen: &Frozen,
+    index: &Index,
+    scene: &Scene,
+    obstacle_motions: &[StepMotion],
+) -> f64 {
+    let motions: Vec<Moved> = agents
+        .iter()
+        .map(|a| Moved {
+            motion: a.motion,
+            radius: a.spec.radius,
+            travel: travel(&a.motion),
+        })
+        .collect();
+    let ids: Vec<AgentId> = agents.iter().map(|a| a.id).collect();
+    let max_travel = motions.iter().map(|m| m.travel).fold(0.0, f64::max);
+    let frame = CheckFrame {
+        motions: &motions,
+        bodies: &frozen.bodies,
+        ids: &ids,
+        obstacle_motions,
+        moving: &scene.moving,
+        grid: &index.grid,
+        obstacles: &scene.obstacles,
+        max_radius: index.max_radius,
+        max_travel,
+    };
+    for_each(pool, agents, |i, a| monitor_agent(i, a, &frame));
+    max_travel
+}
+
+/// An upper bound on the distance travelled during a motion (m): its largest speed times its
+/// duration (the speed along a constant-acceleration step is convex in time).
+fn travel(m: &StepMotion) -> f64 {
+    let d = m.duration();
+    m.velocity_at(0.0).length().max(m.velocity_at(d).length()) * d
+}
+
+/// Step 4 for one agent: its pairs with higher-index agents, moving and static obstacles.
+fn monitor_agent(i: usize, a: &mut Agent, f: &CheckFrame<'_>) {
+    let Moved {
+        motion: m,
+        radius: r,
+        travel,
+    } = f.motions[i];
+    let bodies = f.bodies;
+    let mut checks = Checks::default();
+    let reactive = |k: usize| bodies[k].cooperation.is_reactive();
+    let p = bodies[i].position;
+    f.grid.for_each_near(
+        p,
+        r + f.max_radius + travel + f.max_travel + MONITOR_MARGIN,
+        |j| {
+            if j <= i {
+                return;
+            }
+            let o = &f.motions[j];
+            if p.distance(bodies[j].position) > r + o.radius + travel + o.travel + MONITOR_MARGIN {
+                return;
+            }
+            let (mj, rj) = (o.motion, o.radius);
+            let c = check_pair(&m, r, &mj, rj);
+            checks.min_clearance = min_opt(checks.min_clearance, Some(c.clearance));
+            if c.is_collision() {
+                let at_fault = (c.towards[0] && reactive(i)) || (c.towards[1] && reactive(j));
+                checks
+                    .collisions
+                    .push((Other::Agent(f.ids[j]), c, at_fault));
+            }
+        },
+    );
+    for (k, (o, om)) in f.moving.iter().zip(f.obstacle_motions).enumerate() {
+        if p.distance(o.position) > r + o.spec.radius + travel + self::travel(om) + MONITOR_MARGIN {
+            continue;
+        }
+        let c = check_pair(&m, r, om, o.spec.radius);
+        checks.min_obstacle_clearance = min_opt(checks.min_obstacle_clearance, Some(c.clearance));
+        if c.is_collision() {
+            checks
+                .collisions
+                .push((Other::MovingObstacle(k), c, c.towards[0] && reactive(i)));
+        }
+    }
+    for (k, o) in f.obstacles.shapes().iter().enumerate() {
+        if o.distance_to_point(p) > r + travel + MONITOR_MARGIN {
+            continue;
+        }
+        let (clearance, point) = obstacle_clearance(&m, r, o);
+        checks.min_obstacle_clearance = min_opt(checks.min_obstacle_clearance, Some(clearance));
+        if clearance < -crate::COLLISION_TOLERANCE {
+            let c = PairCheck {
+                clearance,
+                time: 0.0,
+                point,
+                towards: [true, false],
+            };
+            checks
+                .collisions
+                .push((Other::StaticObstacle(k), c, reactive(i)));
+        }
+    }
+    a.checks = checks;
+}

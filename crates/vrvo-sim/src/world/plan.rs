@@ -1,0 +1,267 @@
+//! Step 2: every agent plans from the same frozen state.
+
+use std::time::Instant;
+
+use glam::DVec2;
+use vrvo_deadlock::{yield_goal, DeadlockParams, YieldAgent, YieldParams};
+use vrvo_dynamics::{Command, Limits};
+use vrvo_planner::{AgentState, Body, Indexed, MovingObstacle, Nearby, StaticObstacles};
+use vrvo_vo::AgentKdTree;
+
+use super::{deadlock::resolves_by, Agent};
+use crate::grid::Grid;
+use crate::moving::MovingObstacleState;
+use crate::SimError;
+
+/// The state of every agent at the start of a step: what every planner sees.
+pub(super) struct Frozen {
+    /// Every agent as a body, in the world's order.
+    pub(super) bodies: Vec<Body>,
+    /// Their positions (m), for the indexes.
+    pub(super) positions: Vec<DVec2>,
+    /// What yielding needs of each.
+    pub(super) yields: Vec<Yielding>,
+    /// The scripted moving obstacles, as planners take them.
+    pub(super) moving: Vec<MovingObstacle>,
+}
+
+/// An agent as yielding sees it.
+#[derive(Clone, Copy)]
+pub(super) struct Yielding {
+    /// What it planned towards in the last step (m): for a requester, the end of its corridor.
+    goal: DVec2,
+    /// Whether it resolves deadlocks by yielding.
+    pub(super) yields: bool,
+    /// Whether it is asking for way (yielding agents only).
+    requesting: bool,
+}
+
+impl Frozen {
+    /// Freezes the agents and moving obstacles for a step of `dt` (s).
+    pub(super) fn take(
+        agents: &[Agent],
+        moving: &[MovingObstacleState],
+        dt: f64,
+        params: Option<&DeadlockParams>,
+    ) -> Self {
+        let bodies = agents
+            .iter()
+            .map(|a| {
+                let limits = Limits {
+                    max_speed: a.spec.max_speed,
+                    max_accel: a.spec.max_accel,
+                };
+                Body::new(
+                    a.position,
+                    a.velocity,
+                    a.spec.radius,
+                    a.spec.dynamics,
+                    limits,
+                    a.cooperation,
+                    dt,
+                )
+            })
+            .collect();
+        let yields = agents
+            .iter()
+            .map(|a| {
+                let yields = resolves_by(a, params).yields();
+                Yielding {
+                    goal: a.target,
+                    yields,
+                    requesting: yields && a.progress.requesting(),
+                }
+            })
+            .collect();
+        Self {
+            bodies,
+            positions: agents.iter().map(|a| a.position).collect(),
+            yields,
+            moving: moving
+                .iter()
+                .map(|m| MovingObstacle {
+                    position: m.position,
+                    velocity: m.velocity,
+                    radius: m.spec.radius,
+                    max_accel: m.spec.max_accel,
+                })
+                .collect(),
+        }
+    }
+}
+
+/// The neighbour indexes over the frozen positions: RVO2's kd-tree for the neighbours by count,
+/// a uniform grid for the bodies that could reach a cell (and for the monitor).
+pub(super) struct Index {
+    tree: AgentKdTree,
+    pub(super) grid: Grid,
+    /// The largest radius of any agent (m).
+    pub(super) max_radius: f64,
+    /// The largest reach of any agent (m).
+    max_reach: f64,
+    /// The farthest any agent moved in the last step (m); infinite before the first. It bounds
+    /// how much farther an agent's neighbours can be now than when they were last found.
+    pub(super) moved: f64,
+}
+
+impl Default for Index {
+    fn default() -> Self {
+        Self {
+            tree: AgentKdTree::new(),
+            grid: Grid::default(),
+            max_radius: 0.0,
+            max_reach: 0.0,
+            moved: f64::INFINITY,
+        }
+    }
+}
+
+impl Index {
+    /// Builds both indexes over `frozen`, at once on two threads when there is a pool.
+    pub(super) fn build(&mut self, frozen: &Frozen, pool: Option<&rayon::ThreadPool>) {
+        let bodies = &frozen.bodies;
+        self.max_radius = bodies.iter().map(|b| b.radius).fold(0.0, f64::max);
+        self.max_reach = bodies.iter().map(|b| b.reach).fold(0.0, f64::max);
+        let cell = (2.0 * (self.max_radius + self.max_reach)).max(0.1);
+        let (tree, grid) = (&mut self.tree, &mut self.grid);
+        let mut build_tree = || tree.build(&frozen.positions);
+        let mut build_grid = || grid.build(&frozen.positions, cell);
+        match pool {
+            Some(pool) => {
+                pool.install(|| rayon::join(build_tree, build_grid));
+            }
+            None => {
+                build_tree();
+                build_grid();
+            }
+        }
+    }
+
+    /// The kd-tree (tests compare the world's neighbours with a full search of it).
+    #[cfg(test)]
+    pub(super) fn tree(&self) -> &AgentKdTree {
+        &self.tree
+    }
+}
+
+impl Nearby for Grid {
+    fn for_each_near(&self, center: DVec2, range: f64, f: impl FnMut(usize)) {
+        Grid::for_each_near(self, center, range, f);
+    }
+}
+
+/// Shared, read-only inputs of the planning stage.
+pub(super) struct Frame<'a> {
+    pub(super) frozen: &'a Frozen,
+    pub(super) index: &'a Index,
+    pub(super) obstacles: &'a StaticObstacles,
+    pub(super) dt: f64,
+    /// Parameters of yielding.
+    pub(super) yielding: YieldParams,
+}
+
+/// Step 2 for one agent: its neighbours from the frozen frame, then its planner.
+pub(super) fn plan_agent(i: usize, a: &mut Agent, f: &Frame<'_>) {
+    let me = f.frozen.bodies[i];
+    a.plan_ns = 0;
+    if me.cooperation.is_reactive() {
+        find_nearest(i, a, f);
+        let around = Indexed {
+            bodies: &f.frozen.bodies,
+            me: Some(i),
+            nearest: &a.nearest,
+            nearby: &f.index.grid,
+            max_radius_reach: f.index.max_radius + f.index.max_reach,
+        };
+        a.inputs
+            .complete(&me, a.spec.neighbor_dist, around, &f.frozen.moving);
+    }
+    a.route = match a.guide.as_mut() {
+        Some(guide) => guide.target(a.position),
+        None => a.spec.goal,
+    };
+    a.target = if f.frozen.yields[i].yields {
+        yielding_target(i, a, f)
+    } else {
+        a.route
+    };
+    let state = AgentState {
+        position: a.position,
+        velocity: a.velocity,
+        radius: a.spec.radius,
+        max_speed: a.spec.max_speed,
+        max_accel: a.spec.max_accel,
+        goal: a.target,
+    };
+    let start = Instant::now();
+    let result = a.planner.plan_into(
+        &state,
+        a.inputs.neighbours(),
+        f.obstacles,
+        a.inputs.moving(),
+        f.dt,
+        &mut a.report,
+    );
+    if me.cooperation.is_reactive() {
+        a.plan_ns = start.elapsed().as_nanos() as u64;
+    }
+    match result {
+        Ok(command) => a.command = command,
+        Err(source) => {
+            a.report.reset();
+            a.command = Command::Brake;
+            a.error = Some(SimError::Plan {
+                agent: a.id.0,
+                source,
+            });
+        }
+    }
+}
+
+/// RVO2's neighbours of agent `i`, searched first within a range just beyond last step's farthest
+/// one (it and this agent each moved at most `moved`), and again within the whole range if that
+/// finds fewer than `max_neighbors`. A search that fills the list within the smaller range gives
+/// RVO2's list exactly, ties included: it visits the tree in the same order, skipping only boxes
+/// beyond that range, whose agents are farther than the whole list.
+fn find_nearest(i: usize, a: &mut Agent, f: &Frame<'_>) {
+    let range_sq = a.spec.neighbor_dist * a.spec.neighbor_dist;
+    let k = a.nearest.max_neighbors();
+    let guess_sq = match a.nearest.as_slice().last() {
+        Some(&(d2, _)) if a.nearest.len() == k => {
+            let r = d2.sqrt() + 2.0 * f.index.moved;
+            let r = r + 1e-9 * (1.0 + r);
+            (r * r).min(range_sq)
+        }
+        _ => range_sq,
+    };
+    let positions = &f.frozen.positions;
+    f.index.tree.query(positions, i, guess_sq, &mut a.nearest);
+    if guess_sq < range_sq && a.nearest.len() < k {
+        f.index.tree.query(positions, i, range_sq, &mut a.nearest);
+    }
+}
+
+/// The goal of a yielding agent: its route, moved out of the corridors of the stuck neighbours
+/// that ask for way. A requester's corridor runs to where it plans to go: its target, which for a
+/// requester is its route (a requester never yields).
+fn yielding_target(i: usize, a: &Agent, f: &Frame<'_>) -> DVec2 {
+    let agent = |j: usize| {
+        let (b, y) = (&f.frozen.bodies[j], &f.frozen.yields[j]);
+        YieldAgent {
+            position: b.position,
+            radius: b.radius,
+            goal: y.goal,
+            requesting: y.requesting,
+        }
+    };
+    let others = a
+        .nearest
+        .indices()
+        .filter(|&j| f.frozen.yields[j].yields)
+        .map(agent);
+    let me = YieldAgent {
+        goal: a.route,
+        ..agent(i)
+    };
+    yield_goal(&me, others, &f.yielding)
+}
