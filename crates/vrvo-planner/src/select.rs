@@ -140,6 +140,16 @@ pub struct Selection {
     pub max_neighbors: usize,
 }
 
+impl Default for Selection {
+    /// The scenario files' defaults: 5 m and 20 neighbours.
+    fn default() -> Self {
+        Self {
+            neighbor_dist: 5.0,
+            max_neighbors: 20,
+        }
+    }
+}
+
 /// Where to look for the bodies that could reach an agent: a caller's spatial index.
 pub trait Nearby {
     /// Calls `f` with the index of every body whose centre may be within `range` (m) of

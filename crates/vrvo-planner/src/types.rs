@@ -4,6 +4,7 @@ use glam::DVec2;
 use serde::{Deserialize, Serialize};
 use smallvec::SmallVec;
 use thiserror::Error;
+use vrvo_dynamics::Limits;
 use vrvo_geometry::{Cell, ConvexPolygon, GeometryError, MovingDisc, StaticObstacle};
 use vrvo_vo::{ObstacleSet, VoError};
 
@@ -27,6 +28,19 @@ pub struct AgentState {
 }
 
 impl AgentState {
+    /// An agent at `position` (m) moving at `velocity` (m/s), of `radius` (m), within `limits`,
+    /// heading for `goal` (m).
+    pub fn new(position: DVec2, velocity: DVec2, radius: f64, limits: Limits, goal: DVec2) -> Self {
+        Self {
+            position,
+            velocity,
+            radius,
+            max_speed: limits.max_speed,
+            max_accel: limits.max_accel,
+            goal,
+        }
+    }
+
     /// The agent as a braking disc.
     pub fn moving_disc(&self) -> MovingDisc {
         MovingDisc {
