@@ -7,39 +7,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let me = AgentState::new(v(0.0, 0.0), v(0.5, 0.0), 0.3, limits, v(5.0, 0.0));
     let mut planner = VRvo::new(VRvoConfig::default())?;
     // What the sensors report: two robots running V-RVO, and a person, who avoids no one.
+    let body = |p, vel, coop| Body::new(p, vel, 0.3, D::Single, limits, coop, dt);
     let sensed = [
-        Body::new(
-            v(1.2, 0.1),
-            v(-0.5, 0.0),
-            0.3,
-            D::Single,
-            limits,
-            C::Cell,
-            dt,
-        ),
-        Body::new(
-            v(0.0, 1.0),
-            v(0.0, 0.0),
-            0.3,
-            D::Single,
-            limits,
-            C::Cell,
-            dt,
-        ),
-        Body::new(
-            v(2.0, -1.0),
-            v(0.0, 1.0),
-            0.25,
-            D::Single,
-            limits,
-            C::None,
-            dt,
-        ),
+        body(v(1.2, 0.1), v(-0.5, 0.0), C::Cell),
+        body(v(0.0, 1.0), v(0.0, 0.0), C::Cell),
+        body(v(2.0, -1.0), v(0.0, 1.0), C::None),
     ];
     // The planner's inputs: the nearest, and every body that could reach its cell this step.
     let mut around = Surroundings::new();
-    let body = Body::of_agent(&me, D::Single, planner.cooperation(), dt);
-    around.select(&body, &Selection::default(), &sensed, &[])?;
+    let itself = Body::of_agent(&me, D::Single, planner.cooperation(), dt);
+    around.select(&itself, &Selection::default(), &sensed, &[])?;
     let (neighbours, moving) = (around.neighbours(), around.moving());
     let none = StaticObstacles::none();
     let (command, report) = planner.plan(&me, neighbours, none, moving, dt)?;
