@@ -53,8 +53,8 @@ fn a_cell_agent_gets_every_body_that_could_reach_it_whatever_the_count() {
 #[test]
 fn a_double_integrator_reaches_by_its_braking_distance_too() {
     let me = body(0.0, 0.0, Cooperation::Cell, DynamicsKind::Double);
-    // At 1 m/s with 2 m/s²: at most 1.2 m/s within the step (0.12 m), then 0.36 m to stop.
-    assert!((me.reach - (0.12 + 0.36)).abs() < 1e-12, "{}", me.reach);
+    // At its top speed of 1 m/s: 0.1 m within the step, then 1² / (2 · 2) = 0.25 m to stop.
+    assert!((me.reach - (0.1 + 0.25)).abs() < 1e-12, "{}", me.reach);
     let other = body(1.0, 0.0, Cooperation::Cell, DynamicsKind::Single);
     let none = Selection {
         neighbor_dist: 5.0,
@@ -62,7 +62,7 @@ fn a_double_integrator_reaches_by_its_braking_distance_too() {
     };
     let mut s = Surroundings::new();
     s.select(&me, &none, &[other], &[]).unwrap();
-    // 0.3 + 0.3 + 0.48 + 0.1 = 1.18 m > 1 m: within reach.
+    // 0.3 + 0.3 + 0.35 + 0.1 = 1.05 m > 1 m: within reach; a single integrator's 0.8 m is not.
     assert_eq!(s.chosen(), &[0]);
     let single = body(0.0, 0.0, Cooperation::Cell, DynamicsKind::Single);
     s.select(&single, &none, &[other], &[]).unwrap();
@@ -78,12 +78,14 @@ fn only_cell_agents_cooperate_with_cell_agents_and_orca_cooperates_with_all() {
     ];
     let mut s = Surroundings::new();
     let cell = body(0.0, 0.0, Cooperation::Cell, DynamicsKind::Single);
-    s.select(&cell, &Selection::default(), &bodies, &[]).unwrap();
+    s.select(&cell, &Selection::default(), &bodies, &[])
+        .unwrap();
     let (n, m) = positions(&s);
     assert_eq!(n, vec![DVec2::new(1.0, 0.0)]);
     assert_eq!(m, vec![DVec2::new(2.0, 0.0), DVec2::new(3.0, 0.0)]);
     let orca = body(0.0, 0.0, Cooperation::Reciprocal, DynamicsKind::Single);
-    s.select(&orca, &Selection::default(), &bodies, &[]).unwrap();
+    s.select(&orca, &Selection::default(), &bodies, &[])
+        .unwrap();
     let (n, m) = positions(&s);
     assert_eq!(n.len(), 3);
     assert!(m.is_empty());
@@ -118,16 +120,38 @@ fn a_body_with_a_bad_value_is_an_error_naming_it() {
     let mut bad = body(1.0, 0.0, Cooperation::Cell, DynamicsKind::Single);
     bad.position.x = f64::NAN;
     let mut s = Surroundings::new();
-    let e = s.select(&me, &Selection::default(), &[bad], &[]).unwrap_err();
+    let e = s
+        .select(&me, &Selection::default(), &[bad], &[])
+        .unwrap_err();
     assert_eq!(e, PlanError::NonFinite { what: "neighbour" });
     bad = body(1.0, 0.0, Cooperation::Cell, DynamicsKind::Single);
     bad.radius = 0.0;
-    let e = s.select(&me, &Selection::default(), &[bad], &[]).unwrap_err();
-    assert!(matches!(e, PlanError::BadParameter { what: "neighbour", .. }), "{e}");
+    let e = s
+        .select(&me, &Selection::default(), &[bad], &[])
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            PlanError::BadParameter {
+                what: "neighbour",
+                ..
+            }
+        ),
+        "{e}"
+    );
     let far = Selection {
         neighbor_dist: -1.0,
         max_neighbors: 3,
     };
     let e = s.select(&me, &far, &[], &[]).unwrap_err();
-    assert!(matches!(e, PlanError::BadParameter { what: "neighbor_dist", .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            PlanError::BadParameter {
+                what: "neighbor_dist",
+                ..
+            }
+        ),
+        "{e}"
+    );
 }
