@@ -2,6 +2,7 @@
 
 use glam::DVec2;
 use vrvo_dynamics::{Command, KinematicState};
+use vrvo_geometry::MovingDisc;
 
 use crate::plan::{phase_profile, Mover, Profile, SwapPlan, MIN_LEG};
 use crate::{Cause, DynamicsKind};
@@ -23,9 +24,13 @@ pub(crate) fn stopping_point(
 ) -> DVec2 {
     match dynamics {
         DynamicsKind::Single => state.position,
-        DynamicsKind::Double => {
-            state.position + state.velocity * state.velocity.length() / (2.0 * max_accel)
+        DynamicsKind::Double => MovingDisc {
+            center: state.position,
+            velocity: state.velocity,
+            radius: 0.0,
+            max_accel,
         }
+        .stopping_point(),
     }
 }
 

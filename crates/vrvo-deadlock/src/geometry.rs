@@ -3,7 +3,9 @@
 
 use glam::DVec2;
 use vrvo_dynamics::StepMotion;
-use vrvo_geometry::{closest_on_segment, closest_points_segments, Aabb, Cell, StaticObstacle};
+use vrvo_geometry::{
+    closest_on_segment, closest_points_segments, Aabb, Cell, MovingDisc, StaticObstacle,
+};
 
 use crate::EPSILON;
 
@@ -22,6 +24,16 @@ impl Capsule {
     /// A disc at rest.
     pub fn point(p: DVec2, radius: f64) -> Self {
         Self { a: p, b: p, radius }
+    }
+
+    /// The path of a disc that brakes now at its largest deceleration: from its centre to its
+    /// [stopping point](MovingDisc::stopping_point).
+    pub fn braking(disc: &MovingDisc) -> Self {
+        Self {
+            a: disc.center,
+            b: disc.stopping_point(),
+            radius: disc.radius,
+        }
     }
 
     /// Distance between the two segments' centre lines (m).

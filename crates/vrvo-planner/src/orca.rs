@@ -1,9 +1,11 @@
 //! ORCA, the baseline: RVO2's velocity computation from `vrvo-vo`.
 
 use glam::DVec2;
+#[cfg(feature = "clarabel")]
+use vrvo_vo::ClarabelSolver;
 use vrvo_vo::{
-    compute_new_velocity, obstacle_range_sq, ClarabelSolver, IncrementalLp, Line, ObstacleNeighbor,
-    OrcaAgent, OrcaParams, VelocitySolver,
+    compute_new_velocity, obstacle_range_sq, IncrementalLp, Line, ObstacleNeighbor, OrcaAgent,
+    OrcaParams, VelocitySolver,
 };
 
 use crate::types::start_call;
@@ -21,7 +23,8 @@ pub enum OrcaSolverKind {
     #[default]
     Incremental,
     /// The same program as a conic program solved by `clarabel` (about 100 times slower; the
-    /// cross-check).
+    /// cross-check). Needs the crate's cargo feature `clarabel` (on by default); without it
+    /// [`Orca::new`] refuses it.
     Clarabel,
 }
 
@@ -63,6 +66,7 @@ pub struct Orca {
     config: OrcaConfig,
     lines: Vec<Line>,
     lp: IncrementalLp,
+    #[cfg(feature = "clarabel")]
     clarabel: Option<ClarabelSolver>,
     obstacle_neighbors: Vec<ObstacleNeighbor>,
 }
@@ -79,10 +83,17 @@ impl Orca {
             }
             crate::types::check_range(what, v)?;
         }
+        if config.solver == OrcaSolverKind::Clarabel && !cfg!(feature = "clarabel") {
+            return Err(PlanError::FeatureDisabled {
+                what: "the ORCA solver `clarabel`",
+                feature: "clarabel",
+            });
+        }
         Ok(Self {
             config,
             lines: Vec::new(),
             lp: IncrementalLp::new(),
+            #[cfg(feature = "clarabel")]
             clarabel: (config.solver == OrcaSolverKind::Clarabel).then(ClarabelSolver::new),
             obstacle_neighbors: Vec::new(),
         })
@@ -141,10 +152,13 @@ impl Planner for Orca {
                 velocity,
                 radius,
             });
+        #[cfg(feature = "clarabel")]
         let solver: &mut dyn VelocitySolver = match self.clarabel.as_mut() {
             Some(c) => c,
             None => &mut self.lp,
         };
+        #[cfg(not(feature = "clarabel"))]
+        let solver: &mut dyn VelocitySolver = &mut self.lp;
         let solution = compute_new_velocity(
             &me,
             others,

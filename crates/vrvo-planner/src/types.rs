@@ -369,6 +369,14 @@ pub enum PlanError {
     /// The velocity-obstacle computation rejected its input.
     #[error("velocity obstacles: {0}")]
     Vo(#[from] VoError),
+    /// A choice this build of the crate leaves out: it needs a cargo feature that is off.
+    #[error("{what} needs vrvo-planner's cargo feature `{feature}`, which this build leaves out")]
+    FeatureDisabled {
+        /// What was asked for.
+        what: &'static str,
+        /// The cargo feature that provides it.
+        feature: &'static str,
+    },
     /// A finite number outside the range the planners work in: a coordinate beyond
     /// [`MAX_MAGNITUDE`], or a radius, limit, time step or horizon outside the range from
     /// [`MIN_POSITIVE`] to [`MAX_MAGNITUDE`]. Planning with it would overflow or underflow.

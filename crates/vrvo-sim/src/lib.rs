@@ -7,6 +7,7 @@ mod grid;
 mod metrics;
 mod monitor;
 mod moving;
+#[cfg(feature = "safety")]
 pub mod safety;
 mod scenario;
 mod world;

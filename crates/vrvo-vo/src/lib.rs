@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
+#[cfg(feature = "clarabel")]
 mod clarabel_solver;
 mod cone;
 mod error;
@@ -12,6 +13,7 @@ mod orca;
 mod solver;
 mod vecmath;
 
+#[cfg(feature = "clarabel")]
 pub use clarabel_solver::ClarabelSolver;
 pub use cone::{
     blocked_sectors_union, diamond_angle, diamond_direction, merge_intervals, IntervalBuf, RvoCone,

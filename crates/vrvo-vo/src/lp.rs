@@ -339,6 +339,7 @@ mod tests {
     /// on the same rounding, and RVO2 keeps the point where linearProgram2 stopped, which violates
     /// line 15 by 0.14 m/s. The port reproduces this; clarabel solves the program.
     #[test]
+    #[cfg(feature = "clarabel")]
     fn rounding_infeasible_concurrent_obstacle_lines_defeat_the_fallback_as_in_rvo2() {
         let raw = [
             [
