@@ -46,6 +46,14 @@ pub enum Suite {
 }
 
 impl Suite {
+    /// The dynamics of this suite's agents.
+    pub fn dynamics(self) -> DynamicsKind {
+        match self {
+            Suite::SingleIntegrator => DynamicsKind::Single,
+            Suite::DoubleIntegrator => DynamicsKind::Double,
+        }
+    }
+
     /// The steps a scene of this suite runs at most (0.1 s each).
     pub fn steps(self) -> u64 {
         match self {
@@ -83,13 +91,9 @@ impl SuiteConfig {
 
     /// How an agent of `suite` with the flag on resolves deadlocks under this configuration.
     pub fn resolution_in(&self, suite: Suite) -> Resolution {
-        let dynamics = match suite {
-            Suite::SingleIntegrator => vrvo_deadlock::DynamicsKind::Single,
-            Suite::DoubleIntegrator => vrvo_deadlock::DynamicsKind::Double,
-        };
         self.deadlock_params()
             .unwrap_or_default()
-            .resolution(dynamics)
+            .resolution(suite.dynamics())
     }
 
     /// The deadlock parameters of the configuration (the world's defaults when `resolution` is
@@ -182,10 +186,7 @@ pub fn random_scene(seed: u64, suite: Suite) -> Scene {
     };
     let starts = place(&mut rng);
     let goals = place(&mut rng);
-    let dynamics = match suite {
-        Suite::SingleIntegrator => DynamicsKind::Single,
-        Suite::DoubleIntegrator => DynamicsKind::Double,
-    };
+    let dynamics = suite.dynamics();
     let agents: Vec<AgentSpec> = starts
         .iter()
         .zip(&goals)
