@@ -54,7 +54,7 @@ impl Resolver {
                 r.reset();
                 continue;
             }
-            if r.claimed.is_some() {
+            if r.status.claimed() {
                 continue;
             }
             let away = a.position.distance(a.goal) >= p.eps_p;
@@ -97,36 +97,33 @@ impl Resolver {
                     (within == Some(true), away && within != Some(false))
                 }
             };
-            let change = match r.mode {
-                Mode::Deadlock if !still => {
-                    r.episode = false;
+            let change = match r.status {
+                Status::Waiting { .. } if !still => {
                     r.reset();
                     self.counts.cleared += 1;
-                    Some((Mode::Default, Cause::Cleared))
+                    Some((Status::Free { cooldown: 0 }, Cause::Cleared))
                 }
-                Mode::Deadlock => None,
-                // Only a swap holds an agent; one left over is released quietly.
-                Mode::Hold => {
-                    r.mode = Mode::Default;
-                    None
-                }
-                Mode::Default if r.exhausted => None,
-                Mode::Default if r.cooldown > 0 => {
-                    r.cooldown -= 1;
+                Status::Free { cooldown } if cooldown > 0 => {
+                    r.status = Status::Free {
+                        cooldown: cooldown - 1,
+                    };
                     r.reset();
                     None
                 }
-                Mode::Default if detected && on_boundary => {
-                    r.waited = 0;
-                    r.next_try = frame.step;
-                    r.episode = true;
+                Status::Free { .. } if detected && on_boundary => {
                     self.counts.detected += 1;
-                    Some((Mode::Deadlock, Cause::Detected))
+                    let waiting = Status::Waiting {
+                        waited: 0,
+                        next_try: frame.step,
+                    };
+                    Some((waiting, Cause::Detected))
                 }
-                Mode::Default => None,
+                // Waiting and still stuck, free and not stuck, or given up: nothing changes.
+                // (Swapping and held agents were skipped above.)
+                _ => None,
             };
             if let Some((to, cause)) = change {
-                self.set_mode(frame.step, a.id, to, None, cause);
+                self.set_status(frame.step, a.id, to, None, cause);
             }
         }
     }

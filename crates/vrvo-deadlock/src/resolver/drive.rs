@@ -69,7 +69,7 @@ impl Resolver {
             for &j in &frame.order {
                 let b = &frame.agents[j];
                 let free =
-                    b.takes_part && self.records.get(&b.id).is_some_and(|r| r.claimed.is_none());
+                    b.takes_part && self.records.get(&b.id).is_some_and(|r| !r.status.claimed());
                 if !free {
                     continue;
                 }

@@ -31,10 +31,99 @@ pub const WAIT_RETRY_STEPS: u64 = 5;
 /// Tolerance of the `touching` test that finds the Voronoi neighbours of a cell (m).
 const TOUCH_TOLERANCE: f64 = 1e-7;
 
+/// Where an agent is in deadlock resolution: its mode, and what goes with that mode alone.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Status {
+    /// `Default`, planning on its own; it may be detected once `cooldown` steps have passed.
+    Free { cooldown: u32 },
+    /// `Default` for good: it gave up and is never detected again.
+    GaveUp,
+    /// `Deadlock`, its episode open and no swap yet: `waited` steps counted against
+    /// `max_wait_steps`, the next attempt at step `next_try`.
+    Waiting { waited: u32, next_try: u64 },
+    /// `Deadlock`, one of the two agents of swap `swap`.
+    Swapping { swap: u64, resume: Resume },
+    /// `Hold` for swap `swap`.
+    Held { swap: u64, resume: Resume },
+}
+
+/// What an agent claimed by a swap returns to when the swap ends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Resume {
+    /// [`Status::Free`] with this cooldown.
+    Free { cooldown: u32 },
+    /// [`Status::GaveUp`].
+    GaveUp,
+    /// Its own deadlock episode, open when the swap started: the swap resolves it or not.
+    Episode,
+}
+
+impl Status {
+    /// The mode it is in.
+    fn mode(self) -> Mode {
+        match self {
+            Status::Free { .. } | Status::GaveUp => Mode::Default,
+            Status::Waiting { .. } | Status::Swapping { .. } => Mode::Deadlock,
+            Status::Held { .. } => Mode::Hold,
+        }
+    }
+
+    /// Whether a swap claims it (as one of its pair, or held).
+    fn claimed(self) -> bool {
+        matches!(self, Status::Swapping { .. } | Status::Held { .. })
+    }
+
+    /// Whether it gave up, or will be when the swap that holds it lets go.
+    fn gave_up(self) -> bool {
+        matches!(
+            self,
+            Status::GaveUp
+                | Status::Held {
+                    resume: Resume::GaveUp,
+                    ..
+                }
+        )
+    }
+
+    /// Whether its own deadlock episode is open.
+    fn episode(self) -> bool {
+        matches!(
+            self,
+            Status::Waiting { .. }
+                | Status::Swapping {
+                    resume: Resume::Episode,
+                    ..
+                }
+        )
+    }
+
+    /// What it returns to when a swap that claims it now ends (its episode, if open, ended).
+    fn resume(self) -> Resume {
+        match self {
+            Status::Free { cooldown } => Resume::Free { cooldown },
+            Status::GaveUp => Resume::GaveUp,
+            Status::Waiting { .. } => Resume::Episode,
+            Status::Swapping { resume, .. } | Status::Held { resume, .. } => resume,
+        }
+    }
+}
+
+impl Resume {
+    /// The status it resumes, with any episode of its own closed.
+    fn status(self) -> Status {
+        match self {
+            Resume::Free { cooldown } => Status::Free { cooldown },
+            Resume::GaveUp => Status::GaveUp,
+            // An episode is only detected after the cooldown has run out.
+            Resume::Episode => Status::Free { cooldown: 0 },
+        }
+    }
+}
+
 /// What the resolver keeps about one agent.
 #[derive(Debug, Clone)]
 struct Record {
-    mode: Mode,
+    status: Status,
     /// Consecutive stuck steps (instantaneous speed test).
     stuck: u32,
     /// Positions and distances to the goal of the last steps in which it was away from its goal,
@@ -42,39 +131,21 @@ struct Record {
     trail: VecDeque<(DVec2, f64)>,
     /// The least distance to its goal before the window, in this stretch away from it (m).
     best_before: f64,
-    /// Steps before it may be detected again.
-    cooldown: u32,
-    /// Steps waited in `Deadlock` mode for the current episode.
-    waited: u32,
     /// Episodes that ended without a swap.
     attempts: u32,
     /// Swaps it initiated.
     swaps: u32,
-    /// It gave up: never detected again.
-    exhausted: bool,
-    /// A deadlock episode is open.
-    episode: bool,
-    /// The swap that claims it (pair or held).
-    claimed: Option<u64>,
-    /// While waiting: the step of the next attempt.
-    next_try: u64,
 }
 
 impl Default for Record {
     fn default() -> Self {
         Self {
-            mode: Mode::Default,
+            status: Status::Free { cooldown: 0 },
             stuck: 0,
             trail: VecDeque::new(),
             best_before: f64::INFINITY,
-            cooldown: 0,
-            waited: 0,
             attempts: 0,
             swaps: 0,
-            exhausted: false,
-            episode: false,
-            claimed: None,
-            next_try: 0,
         }
     }
 }
@@ -325,7 +396,9 @@ impl Resolver {
 
     /// The mode of the agent with this id (`Default` for an agent never seen).
     pub fn mode(&self, id: u64) -> Mode {
-        self.records.get(&id).map_or(Mode::Default, |r| r.mode)
+        self.records
+            .get(&id)
+            .map_or(Mode::Default, |r| r.status.mode())
     }
 
     /// The swaps under way, in the order they started.
@@ -383,7 +456,7 @@ impl Resolver {
         self.directives.clear();
         self.directives.resize(agents.len(), Directive::Keep);
         self.records
-            .retain(|id, r| frame.index.contains_key(id) || r.claimed.is_some());
+            .retain(|id, r| frame.index.contains_key(id) || r.status.claimed());
         for a in agents {
             self.records.entry(a.id).or_default();
         }
@@ -414,22 +487,23 @@ impl Resolver {
         });
     }
 
-    /// Sets the mode of `id`, recording the change.
-    fn set_mode(&mut self, step: u64, id: u64, to: Mode, partner: Option<u64>, cause: Cause) {
-        let from = self.records.get(&id).map_or(Mode::Default, |r| r.mode);
-        if let Some(r) = self.records.get_mut(&id) {
-            r.mode = to;
-        }
-        self.event(step, id, from, to, partner, cause);
+    /// Sets the status of `id`, recording the change of mode.
+    fn set_status(&mut self, step: u64, id: u64, to: Status, partner: Option<u64>, cause: Cause) {
+        let Some(r) = self.records.get_mut(&id) else {
+            return;
+        };
+        let from = r.status.mode();
+        r.status = to;
+        self.event(step, id, from, to.mode(), partner, cause);
     }
 
     /// Ends `id`'s episode without a swap: back to `Default`, a retry later, or giving up.
     fn end_unresolved(&mut self, step: u64, id: u64, cause: Cause) {
         let (max_attempts, retry) = (self.params.max_attempts, self.params.retry_steps);
         let mut cause = cause;
+        let mut to = Status::Free { cooldown: retry };
         if let Some(r) = self.records.get_mut(&id) {
-            if r.episode {
-                r.episode = false;
+            if r.status.episode() {
                 r.attempts += 1;
                 self.counts.unresolved += 1;
                 match cause {
@@ -438,15 +512,16 @@ impl Resolver {
                     _ => self.counts.unresolved_swap_stopped += 1,
                 }
             }
-            r.cooldown = retry;
             r.reset();
-            if r.attempts >= max_attempts && !r.exhausted {
-                r.exhausted = true;
+            if r.status.gave_up() {
+                to = Status::GaveUp;
+            } else if r.attempts >= max_attempts {
+                to = Status::GaveUp;
                 self.counts.gave_up += 1;
                 cause = Cause::GaveUp;
             }
         }
-        self.set_mode(step, id, Mode::Default, None, cause);
+        self.set_status(step, id, to, None, cause);
     }
 
     /// Releases every agent of swap `s` (removing it) with `cause`.
@@ -458,15 +533,14 @@ impl Resolver {
             let Some(r) = self.records.get_mut(&id) else {
                 continue;
             };
-            r.claimed = None;
             r.reset();
-            let open = r.episode;
+            let resume = r.status.resume();
+            let open = resume == Resume::Episode;
             if cause == Cause::SwapCompleted || !open {
                 if open {
-                    r.episode = false;
                     self.counts.resolved += 1;
                 }
-                self.set_mode(step, id, Mode::Default, Some(partner), cause);
+                self.set_status(step, id, resume.status(), Some(partner), cause);
             } else {
                 self.end_unresolved(step, id, cause);
                 if let Some(e) = self.events.last_mut() {
@@ -476,9 +550,9 @@ impl Resolver {
         }
         for &id in &swap.held {
             if let Some(r) = self.records.get_mut(&id) {
-                r.claimed = None;
                 r.reset();
-                self.set_mode(step, id, Mode::Default, Some(swap.pair[0]), cause);
+                let to = r.status.resume().status();
+                self.set_status(step, id, to, Some(swap.pair[0]), cause);
             }
         }
         if cause == Cause::SwapCompleted {
@@ -488,8 +562,10 @@ impl Resolver {
         }
         let max_swaps = self.params.max_swaps;
         let spent = self.records.get_mut(&swap.pair[0]).is_some_and(|r| {
-            let spent = r.swaps >= max_swaps && !r.exhausted;
-            r.exhausted |= spent;
+            let spent = r.swaps >= max_swaps && !r.status.gave_up();
+            if spent {
+                r.status = Status::GaveUp;
+            }
             spent
         });
         if spent {
@@ -510,11 +586,9 @@ impl Resolver {
         let Some(r) = self.records.get_mut(&id) else {
             return;
         };
-        r.claimed = Some(swap);
         r.reset();
-        let pre_empted = r.mode == Mode::Deadlock;
-        if pre_empted && r.episode {
-            r.episode = false;
+        let pre_empted = r.status.mode() == Mode::Deadlock;
+        if r.status.episode() {
             self.counts.unresolved += 1;
             self.counts.unresolved_pre_empted += 1;
         }
@@ -523,7 +597,13 @@ impl Resolver {
         } else {
             Cause::Held
         };
-        self.set_mode(step, id, Mode::Hold, Some(initiator), cause);
+        // A pre-empted episode ends: the agent resumes free, as after any episode.
+        let resume = match r.status.resume() {
+            Resume::Episode => Resume::Free { cooldown: 0 },
+            other => other,
+        };
+        let to = Status::Held { swap, resume };
+        self.set_status(step, id, to, Some(initiator), cause);
     }
 
     /// The indices of a swap's two agents (all members are present after `settle_swaps`).

@@ -8,9 +8,9 @@ impl Resolver {
         for &i in &frame.order {
             let id = frame.agents[i].id;
             let step = frame.step;
-            let waiting = self.records.get(&id).is_some_and(|r| {
-                r.mode == Mode::Deadlock && r.claimed.is_none() && r.next_try <= step
-            });
+            let waiting = self.records.get(&id).is_some_and(
+                |r| matches!(r.status, Status::Waiting { next_try, .. } if next_try <= step),
+            );
             if !waiting {
                 continue;
             }
@@ -19,9 +19,15 @@ impl Resolver {
                 Attempt::Wait { counted } => {
                     let max_wait = self.params.max_wait_steps;
                     let over = self.records.get_mut(&id).is_some_and(|r| {
-                        r.waited += if counted { WAIT_RETRY_STEPS as u32 } else { 0 };
-                        r.next_try = step + WAIT_RETRY_STEPS;
-                        r.waited > max_wait
+                        let Status::Waiting { waited, .. } = r.status else {
+                            return false;
+                        };
+                        let waited = waited + if counted { WAIT_RETRY_STEPS as u32 } else { 0 };
+                        r.status = Status::Waiting {
+                            waited,
+                            next_try: step + WAIT_RETRY_STEPS,
+                        };
+                        waited > max_wait
                     });
                     if over {
                         self.end_unresolved(frame.step, id, Cause::WaitedTooLong);
@@ -139,14 +145,14 @@ impl Resolver {
             let Some(r) = self.records.get(&b.id) else {
                 continue;
             };
-            if !b.takes_part || r.exhausted {
+            if !b.takes_part || r.status.gave_up() {
                 continue;
             }
             let angle = angle_between(goal_dir, b.position - a.position);
             if angle > self.params.max_goal_angle {
                 continue;
             }
-            if r.claimed.is_some() {
+            if r.status.claimed() {
                 blocked = true;
                 continue;
             }
@@ -186,7 +192,7 @@ impl Resolver {
             let conflict = std::iter::once(k).chain(held.iter().copied()).any(|j| {
                 let b = &frame.agents[j];
                 self.records.get(&b.id).is_some_and(|r| {
-                    r.claimed.is_some() || (r.mode == Mode::Deadlock && b.id < a.id)
+                    r.status.claimed() || (r.status.mode() == Mode::Deadlock && b.id < a.id)
                 })
             }) || self
                 .swaps
@@ -235,7 +241,10 @@ impl Resolver {
         let deadline = frame.step + budget.ceil() as u64 + 1;
         let step = frame.step;
         if let Some(r) = self.records.get_mut(&ia.id) {
-            r.claimed = Some(id);
+            r.status = Status::Swapping {
+                swap: id,
+                resume: r.status.resume(),
+            };
             r.swaps += 1;
         }
         self.event(
@@ -246,10 +255,10 @@ impl Resolver {
             Some(ka.id),
             Cause::SwapStarted,
         );
-        if let Some(r) = self.records.get_mut(&ka.id) {
-            r.claimed = Some(id);
+        if let Some(resume) = self.records.get(&ka.id).map(|r| r.status.resume()) {
+            let to = Status::Swapping { swap: id, resume };
+            self.set_status(step, ka.id, to, Some(ia.id), Cause::SwapStarted);
         }
-        self.set_mode(step, ka.id, Mode::Deadlock, Some(ia.id), Cause::SwapStarted);
         let mut held_ids = Vec::with_capacity(held.len());
         for j in held {
             let hid = frame.agents[j].id;
