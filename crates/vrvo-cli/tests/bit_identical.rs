@@ -1,0 +1,70 @@
+//! Every shipped scenario's trajectory and events, with its own planner and with each planner
+//! forced, are byte for byte those of commit 41f0f23: the state before the on-board API was
+//! refactored (issue 17), which changed no behaviour. `tests/data/outputs-41f0f23.sha256` holds
+//! the SHA-256 of `trajectory.csv` and `events.csv` as that commit's `vrvo run` wrote them
+//! (`vrvo run SCENARIO [--planner P] --no-replay --no-plot`). A change that moves any agent by
+//! one bit fails here; one that means to change behaviour writes a new file and says why.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::Path;
+use std::process::Command;
+
+use sha2::{Digest, Sha256};
+
+#[test]
+fn shipped_scenarios_write_the_same_trajectories_and_events_as_before_the_refactor() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let expected = include_str!("data/outputs-41f0f23.sha256");
+    let out = tempfile_dir();
+    let mut runs = 0;
+    let mut lines = expected.lines().peekable();
+    while let Some(line) = lines.next() {
+        let [scenario, planner, _, _] = fields(line);
+        let dir = out.join(format!("run{runs}"));
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_vrvo"));
+        cmd.arg("run")
+            .arg(root.join(scenario))
+            .arg("--out")
+            .arg(&dir);
+        cmd.args(["--no-replay", "--no-plot"]);
+        if planner != "default" {
+            cmd.args(["--planner", planner]);
+        }
+        let status = cmd.output().unwrap().status;
+        assert!(status.success(), "{scenario} {planner}: {status}");
+        // This line and the ones after it for the same run.
+        let mut checks = vec![line];
+        while let Some(next) = lines.peek() {
+            let [s, p, _, _] = fields(next);
+            if (s, p) != (scenario, planner) {
+                break;
+            }
+            checks.push(next);
+            lines.next();
+        }
+        for check in checks {
+            let [_, _, file, hash] = fields(check);
+            let bytes = std::fs::read(dir.join(file)).unwrap();
+            let got = format!("{:x}", Sha256::digest(&bytes));
+            assert_eq!(
+                got, hash,
+                "{scenario} with planner {planner}: {file} changed"
+            );
+        }
+        runs += 1;
+    }
+    // Every shipped scenario of paper/, crowd/ and guidance/, four ways each.
+    assert_eq!(runs, 4 * 16);
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+fn fields(line: &str) -> [&str; 4] {
+    let v: Vec<&str> = line.split_whitespace().collect();
+    v.try_into().expect("scenario planner file sha256")
+}
+
+fn tempfile_dir() -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("vrvo-bit-identical-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
