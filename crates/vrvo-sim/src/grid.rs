@@ -15,6 +15,8 @@ pub(crate) struct Grid {
     starts: Vec<usize>,
     entries: Vec<usize>,
     cell_of: Vec<usize>,
+    /// Where the next entry of each cell goes while building (reused).
+    fill: Vec<usize>,
 }
 
 impl Grid {
@@ -57,10 +59,10 @@ impl Grid {
             self.starts[c + 1] += self.starts[c];
         }
         self.entries.resize(n, 0);
-        let mut fill = self.starts.clone();
+        self.fill.clone_from(&self.starts);
         for (i, &c) in self.cell_of.iter().enumerate() {
-            self.entries[fill[c]] = i;
-            fill[c] += 1;
+            self.entries[self.fill[c]] = i;
+            self.fill[c] += 1;
         }
     }
 

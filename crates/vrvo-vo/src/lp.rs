@@ -53,6 +53,9 @@ impl VelocitySolver for IncrementalLp {
         pref_velocity: DVec2,
     ) -> Result<Solution, VoError> {
         check_solve_args(lines, num_obstacle_lines, max_speed, pref_velocity)?;
+        // The 3-D fallback's program has at most as many lines: sized on the common path, so
+        // that the rare fallback does not allocate.
+        self.proj_lines.reserve(lines.len());
         let mut result = DVec2::ZERO;
         let line_fail = linear_program2(lines, max_speed, pref_velocity, false, &mut result);
         let feasible = line_fail >= lines.len();

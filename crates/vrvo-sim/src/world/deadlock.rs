@@ -5,7 +5,7 @@ use vrvo_deadlock::{
     AgentInput, DeadlockParams, Directive, Environment, ObstacleInput, Resolution, Resolver,
     YieldParams,
 };
-use vrvo_dynamics::{Limits, StepMotion};
+use vrvo_dynamics::Limits;
 use vrvo_planner::Cooperation;
 use vrvo_scenario::AgentSpec;
 
@@ -37,12 +37,10 @@ impl World {
         Ok(())
     }
 
-    /// Runs the resolver on the planned commands and applies its directives. Agents take part
-    /// when their `deadlock` flag is on and they plan with V-RVO or BVC.
-    pub(super) fn resolve_deadlocks(
-        &mut self,
-        obstacle_motions: &[StepMotion],
-    ) -> Result<(), SimError> {
+    /// Runs the resolver on the planned commands (and the moving obstacles' motions of this step)
+    /// and applies its directives. Agents take part when their `deadlock` flag is on and their
+    /// planner keeps to a cell.
+    pub(super) fn resolve_deadlocks(&mut self) -> Result<(), SimError> {
         let Some(resolver) = self.deadlock.as_mut() else {
             return Ok(());
         };
@@ -79,7 +77,7 @@ impl World {
             .scene
             .moving
             .iter()
-            .zip(obstacle_motions)
+            .zip(&self.scene.motions)
             .map(|(m, &motion)| ObstacleInput {
                 position: m.position,
                 velocity: m.velocity,

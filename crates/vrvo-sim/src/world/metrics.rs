@@ -62,11 +62,11 @@ impl Log {
                     kind,
                 });
             }
-            let c = std::mem::take(&mut a.checks);
+            let c = &mut a.checks;
             self.tally.min_clearance = min_opt(self.tally.min_clearance, c.min_clearance);
             self.tally.min_obstacle_clearance =
                 min_opt(self.tally.min_obstacle_clearance, c.min_obstacle_clearance);
-            for (other, check, at_fault) in c.collisions {
+            for (other, check, at_fault) in c.collisions.drain(..) {
                 match other {
                     Other::Agent(b) => {
                         self.tally.collisions += 1;

@@ -203,9 +203,13 @@ pub struct World {
     next_id: u64,
     /// The static and scripted surroundings.
     scene: Scene,
-    pool: Option<rayon::ThreadPool>,
-    /// The neighbour indexes over the agents' positions at the start of the step.
+    /// The planning threads, when more than one (shared so that a step can run inside it).
+    pool: Option<std::sync::Arc<rayon::ThreadPool>>,
+    /// The agents' state at the start of the step, and the neighbour indexes over it.
+    frozen: plan::Frozen,
     index: plan::Index,
+    /// The step's motions, for the monitor (buffers reused from step to step).
+    motions: monitor::Motions,
     step: u64,
     time: f64,
     /// Events since the last [`World::take_events`], and the run's totals.
@@ -221,6 +225,8 @@ struct Scene {
     obstacle_polygons: Vec<Vec<DVec2>>,
     obstacles: StaticObstacles,
     moving: Vec<MovingObstacleState>,
+    /// The moving obstacles' motions in this step.
+    motions: Vec<StepMotion>,
     /// Guidance roadmaps, one per agent radius.
     roadmaps: guidance::Roadmaps,
 }
@@ -238,7 +244,7 @@ impl World {
             });
         }
         let pool = if config.threads > 1 {
-            Some(
+            Some(std::sync::Arc::new(
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(config.threads)
                     .build()
@@ -246,7 +252,7 @@ impl World {
                         threads: config.threads,
                         message: e.to_string(),
                     })?,
-            )
+            ))
         } else {
             None
         };
@@ -256,7 +262,9 @@ impl World {
             next_id: 0,
             scene: Scene::default(),
             pool,
+            frozen: plan::Frozen::default(),
             index: plan::Index::default(),
+            motions: monitor::Motions::default(),
             step: 0,
             time: 0.0,
             log: metrics::Log::default(),
@@ -475,6 +483,17 @@ impl World {
         self.log.take_events()
     }
 
+    /// The events recorded since the last [`World::take_events`] or [`World::clear_events`].
+    pub fn events(&self) -> &[SimEvent] {
+        &self.log.events
+    }
+
+    /// Forgets the events recorded so far, keeping their buffer: a caller that reads
+    /// [`World::events`] after every step and then clears them steps without allocating.
+    pub fn clear_events(&mut self) {
+        self.log.events.clear();
+    }
+
     /// Steps until every agent has arrived (checked before each step, as RVO2's examples do) or
     /// `max_steps` steps have run; returns the metrics.
     pub fn run(&mut self, max_steps: u64) -> Result<Metrics, SimError> {
@@ -485,34 +504,51 @@ impl World {
     }
 
     /// Advances the world by one step of `dt` (see the type docs for the order).
+    ///
+    /// With more than one thread, the whole step runs inside the pool, so that its parallel
+    /// stages hand the pool one job per step, not one per stage: rayon's queue allocates a block
+    /// per 63 jobs handed to it, and this is the step's only allocation in the steady state.
     pub fn step(&mut self) -> Result<(), SimError> {
+        match self.pool.clone() {
+            Some(pool) => pool.install(|| self.step_stages()),
+            None => self.step_stages(),
+        }
+    }
+
+    /// [`World::step`], in the calling thread or a pool thread.
+    fn step_stages(&mut self) -> Result<(), SimError> {
         self.ensure_guides()?;
         let dt = self.config.dt;
         let params = self.deadlock.as_ref().map(|r| *r.params());
 
         // Plan, every agent from the same frozen state.
-        let frozen = plan::Frozen::take(&self.agents, &self.scene.moving, dt, params.as_ref());
-        self.index.build(&frozen, self.pool.as_ref());
+        let frozen = &mut self.frozen;
+        frozen.refill(&self.agents, &self.scene.moving, dt, params.as_ref());
+        let frozen = &self.frozen;
+        self.index.build(frozen, self.pool.as_deref());
         let frame = plan::Frame {
-            frozen: &frozen,
+            frozen,
             index: &self.index,
             obstacles: &self.scene.obstacles,
             dt,
             yielding: params.map(|p| p.yielding).unwrap_or_default(),
         };
-        for_each(self.pool.as_ref(), &mut self.agents, |i, a| {
+        for_each(self.pool.as_deref(), &mut self.agents, |i, a| {
             plan::plan_agent(i, a, &frame)
         });
         first_error(&mut self.agents)?;
 
         // Deadlock resolution: after planning, before moving. Held agents brake, swapping agents
         // take the swap's command; the monitor below checks every motion as before.
-        let obstacle_motions: Vec<StepMotion> =
-            self.scene.moving.iter().map(|m| m.motion(dt)).collect();
-        self.resolve_deadlocks(&obstacle_motions)?;
+        let scene = &mut self.scene;
+        scene.motions.clear();
+        scene
+            .motions
+            .extend(scene.moving.iter().map(|m| m.motion(dt)));
+        self.resolve_deadlocks()?;
 
         // Move.
-        for_each(self.pool.as_ref(), &mut self.agents, |_, a| {
+        for_each(self.pool.as_deref(), &mut self.agents, |_, a| {
             let state = KinematicState::new(a.position, a.velocity);
             let limits = Limits {
                 max_speed: a.spec.max_speed,
@@ -531,20 +567,19 @@ impl World {
         first_error(&mut self.agents)?;
 
         // Check the whole step.
-        let max_travel = monitor::check_all(
-            self.pool.as_ref(),
+        let max_travel = self.motions.check_all(
+            self.pool.as_deref(),
             &mut self.agents,
-            &frozen,
+            &self.frozen,
             &self.index,
             &self.scene,
-            &obstacle_motions,
         );
         self.log.record(self.step, self.time, &mut self.agents);
 
         // Advance.
         let end_time = self.time + dt;
         let tol = self.config.goal_tolerance;
-        for_each(self.pool.as_ref(), &mut self.agents, |_, a| {
+        for_each(self.pool.as_deref(), &mut self.agents, |_, a| {
             let end = a.motion.end_state();
             a.path_length += path_length(&a.motion);
             a.position = end.position;
@@ -554,9 +589,9 @@ impl World {
             }
         });
         if let Some(p) = params {
-            deadlock::observe_progress(&mut self.agents, &frozen, tol, &p.yielding);
+            deadlock::observe_progress(&mut self.agents, &self.frozen, tol, &p.yielding);
         }
-        for (m, motion) in self.scene.moving.iter_mut().zip(&obstacle_motions) {
+        for (m, motion) in self.scene.moving.iter_mut().zip(&self.scene.motions) {
             m.advance(motion, dt);
         }
         self.index.moved = max_travel;

@@ -17,6 +17,15 @@ pub(super) struct Checks {
     pub(super) collisions: Vec<(Other, PairCheck, bool)>,
 }
 
+impl Checks {
+    /// Empties it for the next step, keeping its buffer.
+    fn clear(&mut self) {
+        self.min_clearance = None;
+        self.min_obstacle_clearance = None;
+        self.collisions.clear();
+    }
+}
+
 /// An agent's motion in this step, as the monitor sees it.
 struct Moved {
     motion: StepMotion,
@@ -38,40 +47,49 @@ struct CheckFrame<'a> {
     max_travel: f64,
 }
 
-/// Checks every agent's motion of this step against the others' (from their frozen positions),
-/// the moving obstacles' and the static obstacles, writing each agent's [`Checks`]; returns the
-/// farthest any agent travelled (m).
-pub(super) fn check_all(
-    pool: Option<&rayon::ThreadPool>,
-    agents: &mut [Agent],
-    frozen: &Frozen,
-    index: &Index,
-    scene: &Scene,
-    obstacle_motions: &[StepMotion],
-) -> f64 {
-    let motions: Vec<Moved> = agents
-        .iter()
-        .map(|a| Moved {
+/// Every agent's motion of this step as the monitor sees it, and the agents' ids, in buffers
+/// reused from step to step.
+#[derive(Default)]
+pub(super) struct Motions {
+    moved: Vec<Moved>,
+    ids: Vec<AgentId>,
+}
+
+impl Motions {
+    /// Checks every agent's motion of this step against the others' (from their frozen
+    /// positions), the moving obstacles' and the static obstacles, writing each agent's
+    /// [`Checks`]; returns the farthest any agent travelled (m).
+    pub(super) fn check_all(
+        &mut self,
+        pool: Option<&rayon::ThreadPool>,
+        agents: &mut [Agent],
+        frozen: &Frozen,
+        index: &Index,
+        scene: &Scene,
+    ) -> f64 {
+        self.moved.clear();
+        self.moved.extend(agents.iter().map(|a| Moved {
             motion: a.motion,
             radius: a.spec.radius,
             travel: travel(&a.motion),
-        })
-        .collect();
-    let ids: Vec<AgentId> = agents.iter().map(|a| a.id).collect();
-    let max_travel = motions.iter().map(|m| m.travel).fold(0.0, f64::max);
-    let frame = CheckFrame {
-        motions: &motions,
-        bodies: &frozen.bodies,
-        ids: &ids,
-        obstacle_motions,
-        moving: &scene.moving,
-        grid: &index.grid,
-        obstacles: &scene.obstacles,
-        max_radius: index.max_radius,
-        max_travel,
-    };
-    for_each(pool, agents, |i, a| monitor_agent(i, a, &frame));
-    max_travel
+        }));
+        self.ids.clear();
+        self.ids.extend(agents.iter().map(|a| a.id));
+        let max_travel = self.moved.iter().map(|m| m.travel).fold(0.0, f64::max);
+        let frame = CheckFrame {
+            motions: &self.moved,
+            bodies: &frozen.bodies,
+            ids: &self.ids,
+            obstacle_motions: &scene.motions,
+            moving: &scene.moving,
+            grid: &index.grid,
+            obstacles: &scene.obstacles,
+            max_radius: index.max_radius,
+            max_travel,
+        };
+        for_each(pool, agents, |i, a| monitor_agent(i, a, &frame));
+        max_travel
+    }
 }
 
 /// An upper bound on the distance travelled during a motion (m): its largest speed times its
@@ -89,7 +107,8 @@ fn monitor_agent(i: usize, a: &mut Agent, f: &CheckFrame<'_>) {
         travel,
     } = f.motions[i];
     let bodies = f.bodies;
-    let mut checks = Checks::default();
+    let mut checks = std::mem::take(&mut a.checks);
+    checks.clear();
     let reactive = |k: usize| bodies[k].cooperation.is_reactive();
     let p = bodies[i].position;
     f.grid.for_each_near(

@@ -13,7 +13,9 @@ use crate::grid::Grid;
 use crate::moving::MovingObstacleState;
 use crate::SimError;
 
-/// The state of every agent at the start of a step: what every planner sees.
+/// The state of every agent at the start of a step: what every planner sees. Its buffers are
+/// reused from step to step.
+#[derive(Default)]
 pub(super) struct Frozen {
     /// Every agent as a body, in the world's order.
     pub(super) bodies: Vec<Body>,
@@ -38,55 +40,40 @@ pub(super) struct Yielding {
 
 impl Frozen {
     /// Freezes the agents and moving obstacles for a step of `dt` (s).
-    pub(super) fn take(
+    pub(super) fn refill(
+        &mut self,
         agents: &[Agent],
         moving: &[MovingObstacleState],
         dt: f64,
         params: Option<&DeadlockParams>,
-    ) -> Self {
-        let bodies = agents
-            .iter()
-            .map(|a| {
-                let limits = Limits {
-                    max_speed: a.spec.max_speed,
-                    max_accel: a.spec.max_accel,
-                };
-                Body::new(
-                    a.position,
-                    a.velocity,
-                    a.spec.radius,
-                    a.spec.dynamics,
-                    limits,
-                    a.cooperation,
-                    dt,
-                )
-            })
-            .collect();
-        let yields = agents
-            .iter()
-            .map(|a| {
-                let yields = resolves_by(a, params).yields();
-                Yielding {
-                    goal: a.target,
-                    yields,
-                    requesting: yields && a.progress.requesting(),
-                }
-            })
-            .collect();
-        Self {
-            bodies,
-            positions: agents.iter().map(|a| a.position).collect(),
-            yields,
-            moving: moving
-                .iter()
-                .map(|m| MovingObstacle {
-                    position: m.position,
-                    velocity: m.velocity,
-                    radius: m.spec.radius,
-                    max_accel: m.spec.max_accel,
-                })
-                .collect(),
-        }
+    ) {
+        self.bodies.clear();
+        self.bodies.extend(agents.iter().map(|a| {
+            let limits = Limits {
+                max_speed: a.spec.max_speed,
+                max_accel: a.spec.max_accel,
+            };
+            let (p, v, r) = (a.position, a.velocity, a.spec.radius);
+            Body::new(p, v, r, a.spec.dynamics, limits, a.cooperation, dt)
+        }));
+        self.yields.clear();
+        self.yields.extend(agents.iter().map(|a| {
+            let yields = resolves_by(a, params).yields();
+            Yielding {
+                goal: a.target,
+                yields,
+                requesting: yields && a.progress.requesting(),
+            }
+        }));
+        self.positions.clear();
+        self.positions.extend(agents.iter().map(|a| a.position));
+        self.moving.clear();
+        self.moving.extend(moving.iter().map(|m| MovingObstacle {
+            position: m.position,
+            velocity: m.velocity,
+            radius: m.spec.radius,
+            max_accel: m.spec.max_accel,
+        }));
     }
 }
 
