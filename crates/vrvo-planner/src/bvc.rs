@@ -1,9 +1,10 @@
 //! The pure buffered-Voronoi-cell controller of Zhou et al. (2017), as an ablation.
 
 use vrvo_dynamics::{plan_with_rollout, KinematicState, Limits};
-use vrvo_geometry::{bvc_into, Cell, Disc, StaticObstacle};
+use vrvo_geometry::{bvc_into, Disc};
 
 use crate::types::{record_cell, start_call};
+use crate::work::with_work;
 use crate::{
     AgentState, Command, Cooperation, DynamicsKind, Fallback, MovingObstacle, Neighbour, PlanError,
     PlanReport, Planner, StaticObstacles, VRvoConfig, EPSILON,
@@ -19,22 +20,13 @@ use crate::{
 #[derive(Debug, Clone)]
 pub struct Bvc {
     config: VRvoConfig,
-    discs: Vec<Disc>,
-    near_obstacles: Vec<StaticObstacle>,
-    /// The cell of the current call, rebuilt in place.
-    cell: Cell,
 }
 
 impl Bvc {
     /// A planner with `config` (checked).
     pub fn new(config: VRvoConfig) -> Result<Self, PlanError> {
         config.validate()?;
-        Ok(Self {
-            config,
-            discs: Vec::new(),
-            near_obstacles: Vec::new(),
-            cell: Cell::default(),
-        })
+        Ok(Self { config })
     }
 }
 
@@ -49,71 +41,77 @@ impl Planner for Bvc {
         report: &mut PlanReport,
     ) -> Result<Command, PlanError> {
         start_call(report, agent, neighbours, moving, dt)?;
-        self.discs.clear();
-        self.discs.extend(
-            neighbours
-                .iter()
-                .map(|n| Disc::new(n.position, n.radius))
-                .chain(moving.iter().map(|m| Disc::new(m.position, m.radius))),
-        );
-        obstacles.near_into(
-            agent.position,
-            self.config.obstacle_range,
-            &mut self.near_obstacles,
-        );
-        let me = Disc::new(agent.position, agent.radius);
-        let built = bvc_into(
-            &me,
-            &self.discs,
-            &self.near_obstacles,
-            &self.config.bounds,
-            &mut self.cell,
-        );
-        let cell = &self.cell;
-        if !record_cell(built, cell, report) {
-            return Ok(Command::Brake);
-        }
-        let Some(target) = cell.polygon.closest_point(agent.goal) else {
+        let config = &self.config;
+        let Some(target) = with_work(|work| {
+            work.discs.clear();
+            work.discs.extend(
+                neighbours
+                    .iter()
+                    .map(|n| Disc::new(n.position, n.radius))
+                    .chain(moving.iter().map(|m| Disc::new(m.position, m.radius))),
+            );
+            obstacles.near_into(
+                agent.position,
+                config.obstacle_range,
+                &mut work.near_obstacles,
+            );
+            let me = Disc::new(agent.position, agent.radius);
+            let built = bvc_into(
+                &me,
+                &work.discs,
+                &work.near_obstacles,
+                &config.bounds,
+                &mut work.cell,
+            );
+            if !record_cell(built, &work.cell, report) {
+                return None;
+            }
+            let target = work.cell.polygon.closest_point(agent.goal)?;
+            // The double integrator's plan is checked in the cell.
+            let plan = (config.dynamics == DynamicsKind::Double).then(|| {
+                let state = KinematicState::new(agent.position, agent.velocity);
+                let limits = Limits {
+                    max_speed: agent.max_speed,
+                    max_accel: agent.max_accel,
+                };
+                plan_with_rollout(
+                    &state,
+                    target,
+                    &limits,
+                    config.braking_horizon,
+                    dt,
+                    &work.cell,
+                    0.0,
+                )
+            });
+            Some((target, plan))
+        }) else {
             return Ok(Command::Brake);
         };
+        let (target, plan) = target;
         report.target = Some(target);
         report.goal_in_cell = target == agent.goal;
-        let command = match self.config.dynamics {
+        let command = match config.dynamics {
             DynamicsKind::Single => {
                 let d = target - agent.position;
                 let dist = d.length();
                 if dist <= EPSILON {
                     Command::Velocity(glam::DVec2::ZERO)
                 } else {
-                    let rule = self.config.speed_rule.rule(agent.max_speed, dt)?;
+                    let rule = config.speed_rule.rule(agent.max_speed, dt)?;
                     Command::Velocity(d * (rule.speed(dist) / dist).min(1.0 / dt))
                 }
             }
-            DynamicsKind::Double => {
-                let state = KinematicState::new(agent.position, agent.velocity);
-                let limits = Limits {
-                    max_speed: agent.max_speed,
-                    max_accel: agent.max_accel,
-                };
-                match plan_with_rollout(
-                    &state,
-                    target,
-                    &limits,
-                    self.config.braking_horizon,
-                    dt,
-                    cell,
-                    0.0,
-                ) {
-                    Some(plan) => {
-                        report.p_int = Some(plan.p_int);
-                        Command::Acceleration(plan.accel)
-                    }
-                    None => {
-                        report.fallback = Some(Fallback::NoSafePlan);
-                        Command::Brake
-                    }
+            DynamicsKind::Double => match plan.flatten() {
+                Some(plan) => {
+                    report.p_int = Some(plan.p_int);
+                    Command::Acceleration(plan.accel)
                 }
-            }
+                None => {
+                    report.fallback = Some(Fallback::NoSafePlan);
+                    Command::Brake
+                }
+            },
         };
         Ok(command)
     }

@@ -8,6 +8,7 @@ mod select;
 mod straight;
 mod types;
 mod vrvo;
+mod work;
 
 pub use arcs::{
     angular_cost, free_arcs, free_arcs_by_direction, nearest_free_point, select_p_rvo, ANGLE_TIE,

@@ -3,12 +3,10 @@
 use glam::DVec2;
 #[cfg(feature = "clarabel")]
 use vrvo_vo::ClarabelSolver;
-use vrvo_vo::{
-    compute_new_velocity, obstacle_range_sq, IncrementalLp, Line, ObstacleNeighbor, OrcaAgent,
-    OrcaParams, VelocitySolver,
-};
+use vrvo_vo::{compute_new_velocity, obstacle_range_sq, OrcaAgent, OrcaParams, VelocitySolver};
 
 use crate::types::start_call;
+use crate::work::with_work;
 use crate::{
     AgentState, Command, Cooperation, DynamicsKind, Fallback, MovingObstacle, Neighbour, PlanError,
     PlanReport, Planner, StaticObstacles,
@@ -64,11 +62,10 @@ impl Default for OrcaConfig {
 #[derive(Debug)]
 pub struct Orca {
     config: OrcaConfig,
-    lines: Vec<Line>,
-    lp: IncrementalLp,
+    /// Boxed: the solver's workspace is 4.5 kB, and most ORCA planners never use one. (The
+    /// incremental LP's buffers, like the lines', are the thread's.)
     #[cfg(feature = "clarabel")]
-    clarabel: Option<ClarabelSolver>,
-    obstacle_neighbors: Vec<ObstacleNeighbor>,
+    clarabel: Option<Box<ClarabelSolver>>,
 }
 
 impl Orca {
@@ -91,11 +88,9 @@ impl Orca {
         }
         Ok(Self {
             config,
-            lines: Vec::new(),
-            lp: IncrementalLp::new(),
             #[cfg(feature = "clarabel")]
-            clarabel: (config.solver == OrcaSolverKind::Clarabel).then(ClarabelSolver::new),
-            obstacle_neighbors: Vec::new(),
+            clarabel: (config.solver == OrcaSolverKind::Clarabel)
+                .then(|| Box::new(ClarabelSolver::new())),
         })
     }
 
@@ -142,7 +137,6 @@ impl Planner for Orca {
         };
         let set = obstacles.orca_set();
         let range = obstacle_range_sq(params.time_horizon_obst, agent.max_speed, agent.radius);
-        set.query_neighbors(agent.position, range, &mut self.obstacle_neighbors);
         let others = neighbours
             .iter()
             .map(|n| (n.position, n.velocity, n.radius))
@@ -153,21 +147,26 @@ impl Planner for Orca {
                 radius,
             });
         #[cfg(feature = "clarabel")]
-        let solver: &mut dyn VelocitySolver = match self.clarabel.as_mut() {
-            Some(c) => c,
-            None => &mut self.lp,
-        };
-        #[cfg(not(feature = "clarabel"))]
-        let solver: &mut dyn VelocitySolver = &mut self.lp;
-        let solution = compute_new_velocity(
-            &me,
-            others,
-            set,
-            &self.obstacle_neighbors,
-            &params,
-            &mut self.lines,
-            solver,
-        )?;
+        let clarabel = self.clarabel.as_deref_mut();
+        let solution = with_work(|work| {
+            set.query_neighbors(agent.position, range, &mut work.obstacle_neighbors);
+            #[cfg(feature = "clarabel")]
+            let solver: &mut dyn VelocitySolver = match clarabel {
+                Some(c) => c,
+                None => &mut work.lp,
+            };
+            #[cfg(not(feature = "clarabel"))]
+            let solver: &mut dyn VelocitySolver = &mut work.lp;
+            compute_new_velocity(
+                &me,
+                others,
+                set,
+                &work.obstacle_neighbors,
+                &params,
+                &mut work.lines,
+                solver,
+            )
+        })?;
         report.target = Some(agent.position + solution.velocity * dt);
         if !solution.feasible {
             report.fallback = Some(Fallback::OrcaInfeasible);

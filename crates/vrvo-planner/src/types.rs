@@ -2,7 +2,6 @@
 
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
-use smallvec::SmallVec;
 use thiserror::Error;
 use vrvo_dynamics::Limits;
 use vrvo_geometry::{Cell, ConvexPolygon, GeometryError, MovingDisc, StaticObstacle};
@@ -283,8 +282,10 @@ pub struct FreeArc {
     pub end: DVec2,
 }
 
-/// Free arcs, stored inline for the usual counts.
-pub type FreeArcs = SmallVec<[FreeArc; 16]>;
+/// Free arcs. On the heap, so that a report without them (ORCA's, BVC's) stays small: a world
+/// keeps one report per agent. A reused report keeps its capacity, so V-RVO's reports stop
+/// allocating once they have held the most arcs their agent meets.
+pub type FreeArcs = Vec<FreeArc>;
 
 /// What a planner computed on the way to its command, for plots, tests and metrics.
 #[derive(Debug, Clone, Default, PartialEq)]

@@ -2,13 +2,12 @@
 
 use glam::DVec2;
 use vrvo_dynamics::{plan_with_rollout, step_then_brake_stays_in, KinematicState, Limits};
-use vrvo_geometry::{
-    babvc_into, braking_cell_into, bvc_into, Cell, Disc, GeometryError, MovingDisc, StaticObstacle,
-};
-use vrvo_vo::{IntervalBuf, RvoCone, SpeedRule};
+use vrvo_geometry::{babvc_into, braking_cell_into, bvc_into, Cell, Disc, GeometryError};
+use vrvo_vo::{RvoCone, SpeedRule};
 
 use crate::arcs::{free_arcs, free_arcs_by_direction, nearest_free_point, select_p_rvo};
 use crate::types::{record_cell, start_call};
+use crate::work::{with_work, Work};
 use crate::{
     AgentState, BlockedFallback, Command, ConeSpeed, Cooperation, DiCell, DynamicsKind, Fallback,
     MovingObstacle, Neighbour, PlanError, PlanReport, Planner, StaticObstacles, TargetRule,
@@ -16,8 +15,10 @@ use crate::{
 };
 
 /// The V-RVO planner (Algorithm 1), for one agent. Keep one per agent and call
-/// [`Planner::plan_into`] (or [`Planner::plan`]) every step: it reuses its buffers, so planning
-/// does not allocate in the steady state.
+/// [`Planner::plan_into`] (or [`Planner::plan`]) every step. The planner itself is its
+/// configuration; the buffers of a call (cell, cones, intervals) belong to the calling thread and
+/// are reused from call to call, so planning does not allocate in the steady state and a world of
+/// many agents holds one set of buffers per thread, not one per agent.
 ///
 /// One call:
 /// 1. **Cell.** Single integrator: the BVC ([`vrvo_geometry::bvc`]), or the baBVC
@@ -42,43 +43,25 @@ use crate::{
 #[derive(Debug, Clone)]
 pub struct VRvo {
     config: VRvoConfig,
-    discs: Vec<Disc>,
-    movers: Vec<MovingDisc>,
-    obstacle_movers: Vec<MovingDisc>,
-    near_obstacles: Vec<StaticObstacle>,
-    cones: Vec<RvoCone>,
-    blocked: IntervalBuf,
-    scratch: IntervalBuf,
-    buf: IntervalBuf,
-    /// The cell of the current call, rebuilt in place.
-    cell: Cell,
 }
 
 impl VRvo {
     /// A planner with `config` (checked).
     pub fn new(config: VRvoConfig) -> Result<Self, PlanError> {
         config.validate()?;
-        Ok(Self {
-            config,
-            discs: Vec::new(),
-            movers: Vec::new(),
-            obstacle_movers: Vec::new(),
-            near_obstacles: Vec::new(),
-            cones: Vec::new(),
-            blocked: IntervalBuf::new(),
-            scratch: IntervalBuf::new(),
-            buf: IntervalBuf::new(),
-            cell: Cell::default(),
-        })
+        Ok(Self { config })
     }
 
     /// The configuration.
     pub fn config(&self) -> &VRvoConfig {
         &self.config
     }
+}
 
+impl Work {
     fn cell(
         &mut self,
+        config: &VRvoConfig,
         agent: &AgentState,
         neighbours: &[Neighbour],
         obstacles: &StaticObstacles,
@@ -87,16 +70,14 @@ impl VRvo {
     ) -> Result<(), GeometryError> {
         obstacles.near_into(
             agent.position,
-            self.config.obstacle_range,
+            config.obstacle_range,
             &mut self.near_obstacles,
         );
         self.obstacle_movers.clear();
         self.obstacle_movers
             .extend(moving.iter().map(MovingObstacle::moving_disc));
-        let bounds = &self.config.bounds;
-        if self.config.dynamics == DynamicsKind::Double
-            && self.config.di_cell == DiCell::BrakingSegments
-        {
+        let bounds = &config.bounds;
+        if config.dynamics == DynamicsKind::Double && config.di_cell == DiCell::BrakingSegments {
             self.movers.clear();
             self.movers
                 .extend(neighbours.iter().map(Neighbour::moving_disc));
@@ -140,8 +121,10 @@ impl VRvo {
     }
 
     /// Step 2: the point to head for in the cell just built, or `None` to stop.
+    #[allow(clippy::too_many_arguments)]
     fn target(
         &mut self,
+        config: &VRvoConfig,
         agent: &AgentState,
         neighbours: &[Neighbour],
         moving: &[MovingObstacle],
@@ -158,8 +141,8 @@ impl VRvo {
         let goal_dir = agent.goal - p;
         let hit = cell.polygon.ray_exit(p, goal_dir);
         report.p_goal = hit.map(|h| h.point);
-        let tau = self.config.cone_horizon.horizon(
-            self.config.time_horizon,
+        let tau = config.cone_horizon.horizon(
+            config.time_horizon,
             goal_dir.length(),
             agent.max_speed,
             dt,
@@ -182,7 +165,7 @@ impl VRvo {
                 m.velocity,
             )?);
         }
-        if self.config.cone_speed == ConeSpeed::Preferred {
+        if config.cone_speed == ConeSpeed::Preferred {
             free_arcs_by_direction(
                 &cell.polygon,
                 p,
@@ -194,7 +177,7 @@ impl VRvo {
                 &mut self.buf,
             )?;
         } else {
-            let cone_rule = self.config.cone_speed.rule(rule, agent.max_speed)?;
+            let cone_rule = config.cone_speed.rule(rule, agent.max_speed)?;
             free_arcs(
                 &cell.polygon,
                 p,
@@ -206,13 +189,13 @@ impl VRvo {
             )?;
         }
         let p_goal = hit.map(|h| (h.edge, h.edge_t, h.point));
-        let p_rvo = match self.config.target_rule {
+        let p_rvo = match config.target_rule {
             TargetRule::LeastAngle => select_p_rvo(
                 &report.free_arcs,
                 p,
                 goal_dir,
                 p_goal,
-                self.config.right_preference,
+                config.right_preference,
             ),
             TargetRule::NearestGoal => nearest_free_point(&report.free_arcs, p, agent.goal),
         };
@@ -221,52 +204,52 @@ impl VRvo {
             return Ok(Some(p_rvo));
         }
         report.fallback = Some(Fallback::AllBlocked);
-        Ok(match self.config.blocked_fallback {
+        Ok(match config.blocked_fallback {
             BlockedFallback::ClosestToGoal => cell.polygon.closest_point(agent.goal),
             BlockedFallback::Stop => None,
         })
     }
+}
 
-    /// Step 3, double integrator: the acceleration towards `target`, or `None` to brake.
-    fn double_integrator_accel(
-        &self,
-        agent: &AgentState,
-        cell: &Cell,
-        target: DVec2,
-        dt: f64,
-        report: &mut PlanReport,
-    ) -> Option<DVec2> {
-        let state = KinematicState::new(agent.position, agent.velocity);
-        let limits = Limits {
-            max_speed: agent.max_speed,
-            max_accel: agent.max_accel,
-        };
-        // A boundary point is aimed at from just inside: the plans are checked against the cell's
-        // exact half-planes with no tolerance, and a stop exactly on the line fails by rounding.
-        let d = target - agent.position;
-        let target = if d.length() > AIM_INSIDE {
-            target - d * (AIM_INSIDE / d.length())
-        } else {
-            target
-        };
-        let plan = plan_with_rollout(
-            &state,
-            target,
-            &limits,
-            self.config.braking_horizon,
-            dt,
-            cell,
-            0.0,
-        )?;
-        report.p_int = Some(plan.p_int);
-        // Recursive feasibility: the step and the braking after it stay in the cell.
-        if self.config.di_cell == DiCell::BrakingSegments
-            && !step_then_brake_stays_in(&state, plan.accel, &limits, dt, cell, 0.0)
-        {
-            return None;
-        }
-        Some(plan.accel)
+/// Step 3, double integrator: the acceleration towards `target`, or `None` to brake.
+fn double_integrator_accel(
+    config: &VRvoConfig,
+    agent: &AgentState,
+    cell: &Cell,
+    target: DVec2,
+    dt: f64,
+    report: &mut PlanReport,
+) -> Option<DVec2> {
+    let state = KinematicState::new(agent.position, agent.velocity);
+    let limits = Limits {
+        max_speed: agent.max_speed,
+        max_accel: agent.max_accel,
+    };
+    // A boundary point is aimed at from just inside: the plans are checked against the cell's
+    // exact half-planes with no tolerance, and a stop exactly on the line fails by rounding.
+    let d = target - agent.position;
+    let target = if d.length() > AIM_INSIDE {
+        target - d * (AIM_INSIDE / d.length())
+    } else {
+        target
+    };
+    let plan = plan_with_rollout(
+        &state,
+        target,
+        &limits,
+        config.braking_horizon,
+        dt,
+        cell,
+        0.0,
+    )?;
+    report.p_int = Some(plan.p_int);
+    // Recursive feasibility: the step and the braking after it stay in the cell.
+    if config.di_cell == DiCell::BrakingSegments
+        && !step_then_brake_stays_in(&state, plan.accel, &limits, dt, cell, 0.0)
+    {
+        return None;
     }
+    Some(plan.accel)
 }
 
 /// How far inside the cell a double integrator aims when its target is on the boundary (m).
@@ -308,32 +291,34 @@ impl Planner for VRvo {
         report: &mut PlanReport,
     ) -> Result<Command, PlanError> {
         start_call(report, agent, neighbours, moving, dt)?;
-        let rule = self.config.speed_rule.rule(agent.max_speed, dt)?;
-        let built = self.cell(agent, neighbours, obstacles, moving, dt);
-        if !record_cell(built, &self.cell, report) {
-            return Ok(Command::Brake);
-        }
-        let target = self.target(agent, neighbours, moving, &rule, dt, report)?;
-        report.target = target;
-        Ok(match (target, self.config.dynamics) {
-            (None, _) => Command::Brake,
-            (Some(q), DynamicsKind::Single) => Command::Velocity(single_integrator_velocity(
-                agent.position,
-                q,
-                &rule,
-                &self.cell,
-                dt,
-            )),
-            (Some(q), DynamicsKind::Double) => {
-                match self.double_integrator_accel(agent, &self.cell, q, dt, report) {
-                    Some(u) => Command::Acceleration(u),
-                    None => {
-                        report.fallback.get_or_insert(Fallback::NoSafePlan);
-                        Command::Brake
-                    }
+        let config = &self.config;
+        let plan =
+            |work: &mut Work| {
+                let rule = config.speed_rule.rule(agent.max_speed, dt)?;
+                let built = work.cell(config, agent, neighbours, obstacles, moving, dt);
+                if !record_cell(built, &work.cell, report) {
+                    return Ok(Command::Brake);
                 }
-            }
-        })
+                let target = work.target(config, agent, neighbours, moving, &rule, dt, report)?;
+                report.target = target;
+                let cell = &work.cell;
+                Ok(match (target, config.dynamics) {
+                    (None, _) => Command::Brake,
+                    (Some(q), DynamicsKind::Single) => Command::Velocity(
+                        single_integrator_velocity(agent.position, q, &rule, cell, dt),
+                    ),
+                    (Some(q), DynamicsKind::Double) => {
+                        match double_integrator_accel(config, agent, cell, q, dt, report) {
+                            Some(u) => Command::Acceleration(u),
+                            None => {
+                                report.fallback.get_or_insert(Fallback::NoSafePlan);
+                                Command::Brake
+                            }
+                        }
+                    }
+                })
+            };
+        with_work(plan)
     }
 
     fn cooperation(&self) -> Cooperation {

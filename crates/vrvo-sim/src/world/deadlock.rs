@@ -49,7 +49,7 @@ impl World {
         let mut spans = Vec::with_capacity(self.agents.len());
         for a in &self.agents {
             let start = neighbours.len();
-            neighbours.extend_from_slice(a.inputs.chosen());
+            neighbours.extend_from_slice(&a.chosen);
             spans.push(start..neighbours.len());
         }
         let inputs: Vec<AgentInput<'_>> = self

@@ -62,7 +62,7 @@ impl World {
                 lead,
                 ..GuideParams::default()
             };
-            a.guide = Some(Guide::new(roadmap, a.spec.goal, params));
+            a.guide = Some(Box::new(Guide::new(roadmap, a.spec.goal, params)));
         }
         Ok(())
     }
@@ -79,7 +79,7 @@ impl World {
     pub fn guidance_queries(&self) -> u64 {
         self.agents
             .iter()
-            .filter_map(|a| a.guide.as_ref())
+            .filter_map(|a| a.guide.as_deref())
             .map(Guide::queries)
             .sum()
     }

@@ -6,7 +6,7 @@ use glam::DVec2;
 use vrvo_deadlock::{Cause, Mode, Progress, Resolver};
 use vrvo_dynamics::{Command, KinematicState, Limits, StepMotion};
 use vrvo_geometry::Aabb;
-use vrvo_planner::{Cooperation, FallbackKind, PlanReport, Planner, StaticObstacles, Surroundings};
+use vrvo_planner::{Cooperation, FallbackKind, PlanReport, Planner, StaticObstacles};
 use vrvo_scenario::{AgentSpec, MovingObstacleSpec};
 use vrvo_vo::AgentNeighbors;
 
@@ -155,8 +155,9 @@ struct Agent {
     cooperation: Cooperation,
     /// Its neighbours by count (RVO2's rule), kept across steps for the next search.
     nearest: AgentNeighbors,
-    /// What its planner was given in the last step.
-    inputs: Surroundings,
+    /// The bodies its planner was given in the last step, as indices into the frozen state, when
+    /// deadlock resolution reads them.
+    chosen: Vec<usize>,
     command: Command,
     report: PlanReport,
     plan_ns: u64,
@@ -166,7 +167,7 @@ struct Agent {
     path_length: f64,
     arrived_at: Option<f64>,
     /// Global guidance, when the world has it on and static obstacles (see `guidance.rs`).
-    guide: Option<vrvo_guidance::Guide>,
+    guide: Option<Box<vrvo_guidance::Guide>>,
     /// Where guidance sent the agent in the last step: its goal, or the next waypoint (m).
     route: DVec2,
     /// What the planner was given as its goal in the last step (m): the route, or, when the
@@ -386,7 +387,7 @@ impl World {
             nearest: AgentNeighbors::new(spec.max_neighbors),
             cooperation: planner.cooperation(),
             planner,
-            inputs: Surroundings::new(),
+            chosen: Vec::new(),
             command: Command::Brake,
             report: PlanReport::default(),
             plan_ns: 0,
@@ -531,6 +532,7 @@ impl World {
             index: &self.index,
             obstacles: &self.scene.obstacles,
             dt,
+            keep_chosen: self.deadlock.is_some(),
             yielding: params.map(|p| p.yielding).unwrap_or_default(),
         };
         for_each(self.pool.as_deref(), &mut self.agents, |i, a| {

@@ -1,11 +1,14 @@
 //! Step 2: every agent plans from the same frozen state.
 
+use std::cell::RefCell;
 use std::time::Instant;
 
 use glam::DVec2;
 use vrvo_deadlock::{yield_goal, DeadlockParams, YieldAgent, YieldParams};
 use vrvo_dynamics::{Command, Limits};
-use vrvo_planner::{AgentState, Body, Indexed, MovingObstacle, Nearby, StaticObstacles};
+use vrvo_planner::{
+    AgentState, Body, Indexed, MovingObstacle, Nearby, Neighbour, StaticObstacles, Surroundings,
+};
 use vrvo_vo::AgentKdTree;
 
 use super::{deadlock::resolves_by, Agent};
@@ -143,15 +146,30 @@ pub(super) struct Frame<'a> {
     pub(super) index: &'a Index,
     pub(super) obstacles: &'a StaticObstacles,
     pub(super) dt: f64,
+    /// Whether each agent keeps the indices of the bodies its planner was given (deadlock
+    /// resolution reads them).
+    pub(super) keep_chosen: bool,
     /// Parameters of yielding.
     pub(super) yielding: YieldParams,
 }
 
+thread_local! {
+    /// This thread's planner inputs: built and used within one agent's planning, so one set per
+    /// thread, not per agent.
+    static INPUTS: RefCell<Surroundings> = RefCell::new(Surroundings::new());
+}
+
 /// Step 2 for one agent: its neighbours from the frozen frame, then its planner.
 pub(super) fn plan_agent(i: usize, a: &mut Agent, f: &Frame<'_>) {
+    INPUTS.with_borrow_mut(|inputs| plan_with(i, a, f, inputs));
+}
+
+/// [`plan_agent`], with the thread's buffers for the planner's inputs.
+fn plan_with(i: usize, a: &mut Agent, f: &Frame<'_>, inputs: &mut Surroundings) {
     let me = f.frozen.bodies[i];
     a.plan_ns = 0;
-    if me.cooperation.is_reactive() {
+    a.chosen.clear();
+    let (neighbours, moving): (&[Neighbour], &[MovingObstacle]) = if me.cooperation.is_reactive() {
         find_nearest(i, a, f);
         let around = Indexed {
             bodies: &f.frozen.bodies,
@@ -160,9 +178,14 @@ pub(super) fn plan_agent(i: usize, a: &mut Agent, f: &Frame<'_>) {
             nearby: &f.index.grid,
             max_radius_reach: f.index.max_radius + f.index.max_reach,
         };
-        a.inputs
-            .complete(&me, a.spec.neighbor_dist, around, &f.frozen.moving);
-    }
+        inputs.complete(&me, a.spec.neighbor_dist, around, &f.frozen.moving);
+        if f.keep_chosen {
+            a.chosen.extend_from_slice(inputs.chosen());
+        }
+        (inputs.neighbours(), inputs.moving())
+    } else {
+        (&[], &[])
+    };
     a.route = match a.guide.as_mut() {
         Some(guide) => guide.target(a.position),
         None => a.spec.goal,
@@ -181,14 +204,9 @@ pub(super) fn plan_agent(i: usize, a: &mut Agent, f: &Frame<'_>) {
         goal: a.target,
     };
     let start = Instant::now();
-    let result = a.planner.plan_into(
-        &state,
-        a.inputs.neighbours(),
-        f.obstacles,
-        a.inputs.moving(),
-        f.dt,
-        &mut a.report,
-    );
+    let result = a
+        .planner
+        .plan_into(&state, neighbours, f.obstacles, moving, f.dt, &mut a.report);
     if me.cooperation.is_reactive() {
         a.plan_ns = start.elapsed().as_nanos() as u64;
     }
