@@ -1,0 +1,507 @@
+//! `vrvo.World`: a `vrvo_sim::World` with numpy arrays in and out.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+use glam::DVec2;
+use numpy::{PyArray1, PyArray2};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use vrvo_scenario::Scenario;
+use vrvo_sim::{
+    AgentId, AgentSpec, DynamicsKind, Metrics, Other, PlannerKind, SimEvent, World, WorldConfig,
+};
+
+use crate::convert::{points_array, rows, scenario_error, sim_error, vec2};
+
+/// A simulated world: agents with their planners and dynamics, and static obstacles.
+///
+/// Agents are numbered 0, 1, ... in order of addition; every array has one row per agent in
+/// that order. Lengths in m, times in s, velocities in m/s.
+#[pyclass(name = "World", module = "vrvo")]
+pub struct PyWorld {
+    /// The world. `&mut self` methods reach it without locking (`Mutex::get_mut`); the mutex
+    /// only makes the class `Sync`, as PyO3 requires, since planners are `Send` but not `Sync`.
+    world: Mutex<World>,
+    /// The world's id of each agent, in Python's numbering.
+    ids: Vec<AgentId>,
+    /// The static obstacles given so far (the world takes them all at once).
+    obstacles: Vec<Vec<DVec2>>,
+}
+
+/// The parameters an agent is added with, beside its position and goal.
+struct AgentParams {
+    radius: f64,
+    max_speed: f64,
+    max_accel: f64,
+    planner: PlannerKind,
+    dynamics: DynamicsKind,
+    neighbor_dist: f64,
+    max_neighbors: usize,
+    time_horizon: f64,
+    time_horizon_obst: f64,
+    deadlock: bool,
+}
+
+impl AgentParams {
+    #[allow(clippy::too_many_arguments)]
+    fn parse(
+        radius: f64,
+        max_speed: f64,
+        max_accel: f64,
+        planner: &str,
+        dynamics: &str,
+        neighbor_dist: f64,
+        max_neighbors: usize,
+        time_horizon: f64,
+        time_horizon_obst: f64,
+        deadlock: bool,
+    ) -> PyResult<Self> {
+        Ok(Self {
+            radius,
+            max_speed,
+            max_accel,
+            planner: planner
+                .parse()
+                .map_err(|e: vrvo_scenario::ParseKindError| PyValueError::new_err(e.to_string()))?,
+            dynamics: dynamics
+                .parse()
+                .map_err(|e: vrvo_scenario::ParseKindError| PyValueError::new_err(e.to_string()))?,
+            neighbor_dist,
+            max_neighbors,
+            time_horizon,
+            time_horizon_obst,
+            deadlock,
+        })
+    }
+
+    fn spec(&self, position: DVec2, goal: DVec2, velocity: DVec2) -> AgentSpec {
+        AgentSpec {
+            position,
+            goal,
+            velocity,
+            radius: self.radius,
+            max_speed: self.max_speed,
+            max_accel: self.max_accel,
+            dynamics: self.dynamics,
+            planner: self.planner,
+            neighbor_dist: self.neighbor_dist,
+            max_neighbors: self.max_neighbors,
+            time_horizon: self.time_horizon,
+            time_horizon_obst: self.time_horizon_obst,
+            deadlock: self.deadlock,
+            ..AgentSpec::default()
+        }
+    }
+}
+
+impl PyWorld {
+    fn wrap(world: World) -> Self {
+        let ids = world.agents().map(|a| a.id).collect();
+        let obstacles = world.obstacle_polygons().to_vec();
+        Self {
+            world: Mutex::new(world),
+            ids,
+            obstacles,
+        }
+    }
+
+    fn world(&mut self) -> PyResult<&mut World> {
+        self.world
+            .get_mut()
+            .map_err(|_| PyRuntimeError::new_err("the world was left inconsistent by a panic"))
+    }
+
+    fn world_ref(&self) -> PyResult<std::sync::MutexGuard<'_, World>> {
+        self.world
+            .lock()
+            .map_err(|_| PyRuntimeError::new_err("the world was left inconsistent by a panic"))
+    }
+
+    fn add_specs(&mut self, specs: Vec<AgentSpec>) -> PyResult<Vec<usize>> {
+        let first = self.ids.len();
+        let ids = self.world()?.add_agents(specs).map_err(sim_error)?;
+        self.ids.extend(ids);
+        Ok((first..self.ids.len()).collect())
+    }
+}
+
+/// JSON text as Python values (dicts, lists, numbers, `None`).
+fn from_json<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// The metrics as the dict `metrics.json` holds.
+fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, PyAny>> {
+    let text =
+        serde_json::to_string(m).map_err(|e| PyRuntimeError::new_err(format!("metrics: {e}")))?;
+    from_json(py, &text)
+}
+
+#[pymethods]
+impl PyWorld {
+    /// An empty world with time step `dt` (s), planning on `threads` threads (0: one per core;
+    /// results are bit-for-bit the same for any count), agents arrived within `goal_tolerance`
+    /// (m) of their goals, and global guidance round the static obstacles (`guidance`).
+    #[new]
+    #[pyo3(signature = (dt=0.1, threads=0, goal_tolerance=0.05, guidance=true, name="world".to_string()))]
+    fn new(
+        dt: f64,
+        threads: usize,
+        goal_tolerance: f64,
+        guidance: bool,
+        name: String,
+    ) -> PyResult<Self> {
+        let world = World::new(WorldConfig {
+            name,
+            dt,
+            goal_tolerance,
+            bounds: None,
+            threads: crate::convert::threads(threads),
+            guidance,
+        })
+        .map_err(sim_error)?;
+        Ok(Self::wrap(world))
+    }
+
+    /// The world of a scenario file (the format of `vrvo run`), planning on `threads` threads
+    /// (0: one per core). Errors are the CLI's, `file:line:col: message`.
+    #[staticmethod]
+    #[pyo3(signature = (path, threads=0))]
+    fn from_scenario(py: Python<'_>, path: PathBuf, threads: usize) -> PyResult<Self> {
+        let threads = crate::convert::threads(threads);
+        let world = py.detach(|| {
+            let scenario = Scenario::load(&path).map_err(scenario_error_send)?;
+            World::from_scenario(&scenario, threads).map_err(SendError::Sim)
+        });
+        Ok(Self::wrap(world.map_err(SendError::into_py)?))
+    }
+
+    /// Adds an agent; returns its number. `position`, `goal` and `velocity` are pairs (m, m/s);
+    /// `planner` is `"vrvo"`, `"orca"`, `"bvc"` or `"none"`, `dynamics` `"single"` or `"double"`.
+    #[pyo3(signature = (position, goal, radius=0.25, max_speed=2.0, max_accel=1.0, planner="vrvo",
+        dynamics="single", velocity=None, neighbor_dist=5.0, max_neighbors=20, time_horizon=2.0,
+        time_horizon_obst=2.0, deadlock=true))]
+    #[allow(clippy::too_many_arguments)]
+    fn add_agent(
+        &mut self,
+        position: &Bound<'_, PyAny>,
+        goal: &Bound<'_, PyAny>,
+        radius: f64,
+        max_speed: f64,
+        max_accel: f64,
+        planner: &str,
+        dynamics: &str,
+        velocity: Option<&Bound<'_, PyAny>>,
+        neighbor_dist: f64,
+        max_neighbors: usize,
+        time_horizon: f64,
+        time_horizon_obst: f64,
+        deadlock: bool,
+    ) -> PyResult<usize> {
+        let params = AgentParams::parse(
+            radius,
+            max_speed,
+            max_accel,
+            planner,
+            dynamics,
+            neighbor_dist,
+            max_neighbors,
+            time_horizon,
+            time_horizon_obst,
+            deadlock,
+        )?;
+        let velocity = match velocity {
+            Some(v) => vec2(v, "velocity")?,
+            None => DVec2::ZERO,
+        };
+        let spec = params.spec(vec2(position, "position")?, vec2(goal, "goal")?, velocity);
+        let id = self.world()?.add_agent(spec).map_err(sim_error)?;
+        self.ids.push(id);
+        Ok(self.ids.len() - 1)
+    }
+
+    /// Adds many agents with the same parameters: `positions` and `goals` are `(N, 2)` arrays
+    /// (m). Overlaps are checked in O(N); either all are added or none. Returns their numbers.
+    #[pyo3(signature = (positions, goals, radius=0.25, max_speed=2.0, max_accel=1.0, planner="vrvo",
+        dynamics="single", neighbor_dist=5.0, max_neighbors=20, time_horizon=2.0,
+        time_horizon_obst=2.0, deadlock=true))]
+    #[allow(clippy::too_many_arguments)]
+    fn add_agents(
+        &mut self,
+        positions: &Bound<'_, PyAny>,
+        goals: &Bound<'_, PyAny>,
+        radius: f64,
+        max_speed: f64,
+        max_accel: f64,
+        planner: &str,
+        dynamics: &str,
+        neighbor_dist: f64,
+        max_neighbors: usize,
+        time_horizon: f64,
+        time_horizon_obst: f64,
+        deadlock: bool,
+    ) -> PyResult<Vec<usize>> {
+        let params = AgentParams::parse(
+            radius,
+            max_speed,
+            max_accel,
+            planner,
+            dynamics,
+            neighbor_dist,
+            max_neighbors,
+            time_horizon,
+            time_horizon_obst,
+            deadlock,
+        )?;
+        let positions = rows::<2>(Some(positions), "positions")?;
+        let goals = rows::<2>(Some(goals), "goals")?;
+        if positions.len() != goals.len() {
+            return Err(PyValueError::new_err(format!(
+                "positions and goals must have the same number of rows, got {} and {}",
+                positions.len(),
+                goals.len()
+            )));
+        }
+        let specs = positions
+            .iter()
+            .zip(&goals)
+            .map(|(p, g)| params.spec(DVec2::from(*p), DVec2::from(*g), DVec2::ZERO))
+            .collect();
+        self.add_specs(specs)
+    }
+
+    /// Adds a static obstacle: a convex polygon, its vertices `(x, y)` (m) in either orientation.
+    /// Returns its number.
+    fn add_obstacle(&mut self, vertices: &Bound<'_, PyAny>) -> PyResult<usize> {
+        let polygon: Vec<DVec2> = rows::<2>(Some(vertices), "obstacle vertices")?
+            .into_iter()
+            .map(DVec2::from)
+            .collect();
+        let mut all = self.obstacles.clone();
+        all.push(polygon);
+        self.world()?
+            .set_obstacles(all.clone())
+            .map_err(sim_error)?;
+        self.obstacles = all;
+        Ok(self.obstacles.len() - 1)
+    }
+
+    /// Advances the world by `n` steps of `dt`, with the GIL released.
+    #[pyo3(signature = (n=1))]
+    fn step(&mut self, py: Python<'_>, n: u64) -> PyResult<()> {
+        let world = self.world()?;
+        py.detach(|| (0..n).try_for_each(|_| world.step()))
+            .map_err(sim_error)
+    }
+
+    /// Steps until every agent has arrived (checked before each step) or the world has run
+    /// `max_steps` steps in all, as `vrvo run --max-steps`; returns `metrics()`. The GIL is
+    /// released while it runs.
+    fn run<'py>(&mut self, py: Python<'py>, max_steps: u64) -> PyResult<Bound<'py, PyAny>> {
+        let world = self.world()?;
+        let metrics = py.detach(|| world.run(max_steps)).map_err(sim_error)?;
+        metrics_dict(py, &metrics)
+    }
+
+    /// Number of agents.
+    fn __len__(&self) -> PyResult<usize> {
+        Ok(self.world_ref()?.agents().len())
+    }
+
+    /// Steps taken.
+    #[getter]
+    fn step_count(&self) -> PyResult<u64> {
+        Ok(self.world_ref()?.step_count())
+    }
+
+    /// Simulated time (s).
+    #[getter]
+    fn time(&self) -> PyResult<f64> {
+        Ok(self.world_ref()?.time())
+    }
+
+    /// The time step (s).
+    #[getter]
+    fn dt(&self) -> PyResult<f64> {
+        Ok(self.world_ref()?.config().dt)
+    }
+
+    /// Positions (m), an `(N, 2)` float64 array.
+    fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        Ok(points_array(
+            py,
+            self.world_ref()?.agents().map(|a| a.position),
+        ))
+    }
+
+    /// Velocities (m/s), an `(N, 2)` float64 array.
+    fn velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        Ok(points_array(
+            py,
+            self.world_ref()?.agents().map(|a| a.velocity),
+        ))
+    }
+
+    /// Goals (m), an `(N, 2)` float64 array.
+    fn goals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        Ok(points_array(
+            py,
+            self.world_ref()?.agents().map(|a| a.spec.goal),
+        ))
+    }
+
+    /// Whether each agent is within the goal tolerance of its goal, an `(N,)` bool array.
+    fn arrived<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        let arrived: Vec<bool> = self.world_ref()?.agents().map(|a| a.arrived).collect();
+        Ok(PyArray1::from_vec(py, arrived))
+    }
+
+    /// Gives every agent a new goal: `goals` is an `(N, 2)` array (m).
+    ///
+    /// The agents keep their positions, velocities and parameters. `vrvo_sim::World` has no goal
+    /// setter, so the agents are taken out and put back with the new goals: their per-agent
+    /// measures (path length, arrival time) and deadlock-resolution state start afresh, while the
+    /// run's collision counts and step count go on. Refused (nothing changes) when two agents
+    /// overlap now, since the world admits no overlapping agents.
+    fn set_goals(&mut self, goals: &Bound<'_, PyAny>) -> PyResult<()> {
+        let goals = rows::<2>(Some(goals), "goals")?;
+        let world = self.world()?;
+        let n = world.agents().len();
+        if goals.len() != n {
+            return Err(PyValueError::new_err(format!(
+                "goals must have shape ({n}, 2), got ({}, 2)",
+                goals.len()
+            )));
+        }
+        let specs: Vec<AgentSpec> = world
+            .agents()
+            .zip(&goals)
+            .map(|(a, g)| AgentSpec {
+                position: a.position,
+                velocity: a.velocity,
+                goal: DVec2::from(*g),
+                ..a.spec.clone()
+            })
+            .collect();
+        // Try the agents in a scratch world first, so that a refusal leaves this one as it was.
+        let mut scratch = World::new(WorldConfig {
+            threads: 1,
+            ..world.config().clone()
+        })
+        .map_err(sim_error)?;
+        scratch.add_agents(specs.clone()).map_err(sim_error)?;
+        let old: Vec<AgentId> = world.agents().map(|a| a.id).collect();
+        for id in old.into_iter().rev() {
+            world.remove_agent(id).map_err(sim_error)?;
+        }
+        self.ids = world.add_agents(specs).map_err(sim_error)?;
+        Ok(())
+    }
+
+    /// The figures of the run so far, as a dict with the keys of `metrics.json`.
+    fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let metrics = self.world_ref()?.metrics();
+        metrics_dict(py, &metrics)
+    }
+
+    /// The events recorded since the last call, as dicts with a `"kind"` of `"collision"`,
+    /// `"mode"` or `"fallback"`, the `"step"` and the `"agent"` (its number), and the event's
+    /// own fields (see the stubs).
+    fn events<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let index: HashMap<AgentId, usize> = self
+            .ids
+            .iter()
+            .enumerate()
+            .map(|(k, id)| (*id, k))
+            .collect();
+        // An agent no longer in the world (after `set_goals`) keeps its old number's place.
+        let num = |id: AgentId| index.get(&id).copied();
+        let events = self.world()?.take_events();
+        let list = PyList::empty(py);
+        for e in events {
+            let d = PyDict::new(py);
+            match e {
+                SimEvent::Collision {
+                    step,
+                    time,
+                    agent,
+                    other,
+                    clearance,
+                    point,
+                    at_fault,
+                } => {
+                    d.set_item("kind", "collision")?;
+                    d.set_item("step", step)?;
+                    d.set_item("time", time)?;
+                    d.set_item("agent", num(agent))?;
+                    let other = match other {
+                        Other::Agent(id) => ("agent", num(id)),
+                        Other::StaticObstacle(k) => ("static_obstacle", Some(k)),
+                        Other::MovingObstacle(k) => ("moving_obstacle", Some(k)),
+                    };
+                    d.set_item("other", other)?;
+                    d.set_item("clearance", clearance)?;
+                    d.set_item("point", (point.x, point.y))?;
+                    d.set_item("at_fault", at_fault)?;
+                }
+                SimEvent::Mode {
+                    step,
+                    agent,
+                    from,
+                    to,
+                    partner,
+                    cause,
+                } => {
+                    d.set_item("kind", "mode")?;
+                    d.set_item("step", step)?;
+                    d.set_item("agent", num(agent))?;
+                    d.set_item("from", format!("{from:?}").to_lowercase())?;
+                    d.set_item("to", format!("{to:?}").to_lowercase())?;
+                    d.set_item("partner", partner.and_then(num))?;
+                    d.set_item("cause", format!("{cause:?}"))?;
+                }
+                SimEvent::Fallback { step, agent, kind } => {
+                    d.set_item("kind", "fallback")?;
+                    d.set_item("step", step)?;
+                    d.set_item("agent", num(agent))?;
+                    d.set_item("fallback", kind)?;
+                }
+            }
+            list.append(d)?;
+        }
+        Ok(list)
+    }
+
+    fn __repr__(&self) -> PyResult<String> {
+        let w = self.world_ref()?;
+        Ok(format!(
+            "World(agents={}, obstacles={}, dt={}, step={})",
+            w.agents().len(),
+            w.obstacle_polygons().len(),
+            w.config().dt,
+            w.step_count()
+        ))
+    }
+}
+
+/// An error made without the GIL, turned into a Python exception once it is held again.
+enum SendError {
+    Scenario(vrvo_scenario::ScenarioError),
+    Sim(vrvo_sim::SimError),
+}
+
+impl SendError {
+    fn into_py(self) -> PyErr {
+        match self {
+            SendError::Scenario(e) => scenario_error(e),
+            SendError::Sim(e) => sim_error(e),
+        }
+    }
+}
+
+fn scenario_error_send(e: vrvo_scenario::ScenarioError) -> SendError {
+    SendError::Scenario(e)
+}
