@@ -44,11 +44,17 @@ pub fn positive(what: &str, value: f64) -> PyResult<f64> {
 }
 
 /// A point or vector `(x, y)` from any sequence of two numbers (a tuple, a list, a numpy array).
+/// Finiteness is left to the crates, which name the value in their own words.
 pub fn vec2(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<DVec2> {
     let [x, y] = obj
         .extract::<[f64; 2]>()
         .map_err(|_| PyTypeError::new_err(format!("{what} must be a pair of numbers (x, y)")))?;
-    let v = DVec2::new(x, y);
+    Ok(DVec2::new(x, y))
+}
+
+/// [`vec2`], refusing NaN and infinities with `ValueError: {what} is not finite`.
+pub fn finite_vec2(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<DVec2> {
+    let v = vec2(obj, what)?;
     if v.is_finite() {
         Ok(v)
     } else {

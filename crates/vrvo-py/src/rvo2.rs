@@ -21,7 +21,7 @@ use vrvo_vo::{
     ObstacleNeighbor, ObstacleSet, OrcaAgent, OrcaParams,
 };
 
-use crate::convert::{positive, vec2};
+use crate::convert::{finite_vec2 as vec2, positive};
 
 /// An agent's RVO2 parameters (the defaults of new agents have the same fields).
 #[derive(Debug, Clone, Copy)]

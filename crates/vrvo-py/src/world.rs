@@ -282,6 +282,10 @@ impl PyWorld {
             .collect();
         let mut all = self.obstacles.clone();
         all.push(polygon);
+        // Checked here first: the world's own error for an obstacle names no obstacle file or
+        // agent (it reports agent u64::MAX).
+        vrvo_planner::StaticObstacles::from_polygons(&all)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
         self.world()?
             .set_obstacles(all.clone())
             .map_err(sim_error)?;

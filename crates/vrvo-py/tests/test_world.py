@@ -1,0 +1,143 @@
+"""vrvo.World: built by hand or from a scenario, stepped, read as numpy arrays."""
+
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import vrvo
+from conftest import SCENARIOS
+
+#: The keys of metrics.json (vrvo_sim::Metrics).
+METRICS_KEYS = {
+    "scenario", "planner", "dynamics", "agents", "steps", "sim_time_s", "all_arrived", "arrived",
+    "makespan_s", "collisions", "colliding_pairs", "at_fault_collisions", "obstacle_collisions",
+    "moving_obstacle_collisions", "min_clearance_m", "min_obstacle_clearance_m",
+    "deadlocks_detected", "deadlocks_resolved", "deadlocks_cleared", "deadlocks_unresolved",
+    "swaps_started", "swaps_completed", "fallbacks", "fallbacks_by_kind", "mean_path_length_m",
+    "mean_speed_mps", "path_length_ratio", "us_per_agent_step", "threads", "interrupted",
+}
+
+
+def head_on(planner="vrvo"):
+    w = vrvo.World(dt=0.1, threads=1)
+    w.add_agent((-3.0, 0.0), (3.0, 0.0), planner=planner)
+    w.add_agent((3.0, 0.0), (-3.0, 0.0), planner=planner)
+    return w
+
+
+def test_head_on_pair_arrives_without_collision():
+    w = head_on()
+    m = w.run(500)
+    assert m["all_arrived"] and m["collisions"] == 0
+    assert w.arrived().tolist() == [True, True]
+    np.testing.assert_allclose(w.positions(), w.goals(), atol=0.05)
+
+
+def test_metrics_have_the_keys_of_metrics_json():
+    w = head_on()
+    w.step(3)
+    m = w.metrics()
+    assert set(m) == METRICS_KEYS
+    assert m["steps"] == 3 and m["agents"] == 2 and m["planner"] == "vrvo"
+
+
+def test_arrays_are_n_by_2_float64_in_order_of_addition():
+    w = head_on()
+    for a in (w.positions(), w.velocities(), w.goals()):
+        assert a.shape == (2, 2) and a.dtype == np.float64
+    np.testing.assert_array_equal(w.positions(), [[-3, 0], [3, 0]])
+    np.testing.assert_array_equal(w.goals(), [[3, 0], [-3, 0]])
+    w.step()
+    # Full speed towards the goal in the first step (2 m/s, dt 0.1 s).
+    assert np.linalg.norm(w.velocities(), axis=1) == pytest.approx([2.0, 2.0])
+    assert w.step_count == 1 and w.time == pytest.approx(0.1) and len(w) == 2
+
+
+def test_step_n_equals_n_single_steps():
+    a, b = head_on(), head_on()
+    a.step(7)
+    for _ in range(7):
+        b.step()
+    np.testing.assert_array_equal(a.positions(), b.positions())
+
+
+def test_add_agents_from_arrays_and_obstacle():
+    w = vrvo.World(threads=2)
+    starts = np.array([[-4.0, y] for y in (-1.0, 0.0, 1.0)])
+    ids = w.add_agents(starts, starts * [-1, 1], planner="orca")
+    assert ids == [0, 1, 2]
+    assert w.add_obstacle([(-0.5, -3.0), (0.5, -3.0), (0.5, -2.0), (-0.5, -2.0)]) == 0
+    m = w.run(400)
+    assert m["all_arrived"] and m["obstacle_collisions"] == 0
+
+
+def test_from_scenario_runs_the_paper_circle_collision_free():
+    w = vrvo.World.from_scenario(SCENARIOS / "paper" / "circle-25.toml", threads=2)
+    assert len(w) == 25 and w.dt == 0.1
+    m = w.run(2000)
+    assert m["scenario"] == "circle-25"
+    assert m["all_arrived"] and m["collisions"] == 0
+
+
+def test_set_goals_sends_agents_to_new_goals():
+    w = head_on()
+    w.step(5)
+    before = w.positions()
+    new = np.array([[0.0, 3.0], [0.0, -3.0]])
+    w.set_goals(new)
+    np.testing.assert_array_equal(w.goals(), new)
+    np.testing.assert_array_equal(w.positions(), before)
+    m = w.run(600)
+    assert m["all_arrived"] and m["collisions"] == 0
+    np.testing.assert_allclose(w.positions(), new, atol=0.05)
+
+
+def test_set_goals_refuses_a_wrong_shape_and_changes_nothing():
+    w = head_on()
+    with pytest.raises(ValueError, match=r"goals must have shape \(2, 2\), got \(3, 2\)"):
+        w.set_goals(np.zeros((3, 2)))
+    with pytest.raises(ValueError, match=r"goals must have shape \(N, 2\), got \(2, 3\)"):
+        w.set_goals(np.zeros((2, 3)))
+    np.testing.assert_array_equal(w.goals(), [[3, 0], [-3, 0]])
+
+
+def test_events_report_collisions_of_non_reactive_agents():
+    w = vrvo.World(threads=1)
+    w.add_agent((-1.0, 0.0), (1.0, 0.0), planner="none")
+    w.add_agent((1.0, 0.0), (-1.0, 0.0), planner="none")
+    w.step(10)
+    events = w.events()
+    collisions = [e for e in events if e["kind"] == "collision"]
+    assert collisions, events
+    e = collisions[0]
+    assert e["agent"] == 0 and e["other"] == ("agent", 1)
+    assert e["clearance"] < 0 and isinstance(e["at_fault"], bool)
+    assert w.events() == []  # taken
+    assert w.metrics()["collisions"] == len(collisions)
+
+
+def test_step_releases_the_gil():
+    w = vrvo.World(threads=1)
+    n = 30
+    xs = np.arange(n, dtype=float)
+    starts = np.array([[x, y] for x in xs for y in xs])
+    w.add_agents(starts, starts[::-1])
+    span = {}
+
+    def worker():
+        span["start"] = time.perf_counter()
+        w.step(10)
+        span["end"] = time.perf_counter()
+
+    t = threading.Thread(target=worker)
+    ticks = []
+    t.start()
+    while t.is_alive():
+        ticks.append(time.perf_counter())
+    t.join()
+    inside = [x for x in ticks if span["start"] < x < span["end"]]
+    # Had step held the GIL, this thread could not have run between its start and its end.
+    assert span["end"] - span["start"] > 0.01
+    assert len(inside) > 100
