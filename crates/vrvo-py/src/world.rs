@@ -179,6 +179,22 @@ impl PyWorld {
         Ok(Self::wrap(world.map_err(SendError::into_py)?))
     }
 
+    /// The crowd of the Rust step benchmarks (`vrvo_sim::crowd_world`): `n` agents at one per
+    /// 1.5 m², each going to a goal at most 8 m away, with `planner` and deadlock resolution off,
+    /// planning on `threads` threads (0: one per core), already 5 steps in.
+    #[staticmethod]
+    #[pyo3(signature = (n, planner="vrvo", threads=0))]
+    fn crowd(py: Python<'_>, n: usize, planner: &str, threads: usize) -> PyResult<Self> {
+        let planner: PlannerKind = planner
+            .parse()
+            .map_err(|e: vrvo_scenario::ParseKindError| PyValueError::new_err(e.to_string()))?;
+        let threads = crate::convert::threads(threads);
+        let world = py
+            .detach(|| vrvo_sim::crowd_world(n, planner, threads))
+            .map_err(sim_error)?;
+        Ok(Self::wrap(world))
+    }
+
     /// Adds an agent; returns its number. `position`, `goal` and `velocity` are pairs (m, m/s);
     /// `planner` is `"vrvo"`, `"orca"`, `"bvc"` or `"none"`, `dynamics` `"single"` or `"double"`.
     #[pyo3(signature = (position, goal, radius=0.25, max_speed=2.0, max_accel=1.0, planner="vrvo",
@@ -508,4 +524,20 @@ impl SendError {
 
 fn scenario_error_send(e: vrvo_scenario::ScenarioError) -> SendError {
     SendError::Scenario(e)
+}
+
+/// The starts and goals of the benchmark crowd (`vrvo_sim::crowd`): two `(n, 2)` arrays (m),
+/// the same for the same `seed`.
+#[pyfunction]
+#[pyo3(signature = (n, seed=1))]
+pub fn crowd<'py>(
+    py: Python<'py>,
+    n: usize,
+    seed: u64,
+) -> (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>) {
+    let pairs = vrvo_sim::crowd(n, seed);
+    (
+        points_array(py, pairs.iter().map(|p| p.0)),
+        points_array(py, pairs.iter().map(|p| p.1)),
+    )
 }

@@ -8,6 +8,6 @@
 Units: metres, seconds, m/s, m/s².
 """
 
-from ._vrvo import Bvc, Orca, VRvo, World, __version__
+from ._vrvo import Bvc, Orca, VRvo, World, __version__, crowd
 
-__all__ = ["World", "VRvo", "Orca", "Bvc", "__version__"]
+__all__ = ["World", "VRvo", "Orca", "Bvc", "crowd", "__version__"]

@@ -1,0 +1,269 @@
+"""Type stubs of the Rust extension `vrvo._vrvo` (re-exported as `vrvo` and `vrvo.rvo2`).
+
+Units: metres, seconds, m/s, m/s². Points and vectors are pairs `(x, y)`; arrays are float64.
+"""
+
+import os
+from typing import Any, Dict, List, Literal, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+Vec2 = Union[Tuple[float, float], Sequence[float], npt.NDArray[np.floating[Any]]]
+Array = npt.ArrayLike
+Planner = Literal["vrvo", "orca", "bvc", "none"]
+Dynamics = Literal["single", "double"]
+CommandKind = Literal["velocity", "acceleration", "brake"]
+Fallback = Literal["all_blocked", "degenerate_cell", "no_cell", "no_safe_plan", "orca_infeasible"]
+
+__version__: str
+
+def crowd(n: int, seed: int = 1) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """Starts and goals, two `(n, 2)` arrays, of the benchmark crowd: one agent per 1.5 m², each
+    goal at most 8 m from its start; the same for the same seed."""
+
+class World:
+    """A simulated world: agents with their planners and dynamics, and static obstacles.
+
+    Agents are numbered 0, 1, ... in order of addition; every array has one row per agent in that
+    order. Bad input raises `ValueError` or `TypeError` with the message `vrvo run` prints.
+    """
+
+    def __init__(
+        self,
+        dt: float = 0.1,
+        threads: int = 0,
+        goal_tolerance: float = 0.05,
+        guidance: bool = True,
+        name: str = "world",
+    ) -> None:
+        """An empty world with time step `dt` (s), planning on `threads` threads (0: one per core;
+        the results are the same for any count), agents arrived within `goal_tolerance` (m) of
+        their goals, and global guidance round static obstacles."""
+
+    @staticmethod
+    def from_scenario(path: Union[str, os.PathLike[str]], threads: int = 0) -> "World":
+        """The world of a scenario file (`docs/scenario-format.md`). A bad file raises
+        `ValueError("file:line:col: message")`, an unreadable one `OSError`."""
+
+    @staticmethod
+    def crowd(n: int, planner: Planner = "vrvo", threads: int = 0) -> "World":
+        """The Rust step benchmarks' crowd of `n` agents (see `crowd`), deadlock resolution off,
+        already 5 steps in."""
+
+    def add_agent(
+        self,
+        position: Vec2,
+        goal: Vec2,
+        radius: float = 0.25,
+        max_speed: float = 2.0,
+        max_accel: float = 1.0,
+        planner: Planner = "vrvo",
+        dynamics: Dynamics = "single",
+        velocity: Optional[Vec2] = None,
+        neighbor_dist: float = 5.0,
+        max_neighbors: int = 20,
+        time_horizon: float = 2.0,
+        time_horizon_obst: float = 2.0,
+        deadlock: bool = True,
+    ) -> int:
+        """Adds an agent (m, m/s, m/s², s); returns its number. Refused when it overlaps one."""
+
+    def add_agents(
+        self,
+        positions: Array,
+        goals: Array,
+        radius: float = 0.25,
+        max_speed: float = 2.0,
+        max_accel: float = 1.0,
+        planner: Planner = "vrvo",
+        dynamics: Dynamics = "single",
+        neighbor_dist: float = 5.0,
+        max_neighbors: int = 20,
+        time_horizon: float = 2.0,
+        time_horizon_obst: float = 2.0,
+        deadlock: bool = True,
+    ) -> List[int]:
+        """Adds agents at the rows of the `(N, 2)` arrays `positions` and `goals`, all or none;
+        returns their numbers."""
+
+    def add_obstacle(self, vertices: Array) -> int:
+        """Adds a convex polygon obstacle (its vertices, `(K, 2)`, either orientation); returns
+        its number."""
+
+    def step(self, n: int = 1) -> None:
+        """Advances the world by `n` steps of `dt`, with the GIL released."""
+
+    def run(self, max_steps: int) -> Dict[str, Any]:
+        """Steps until every agent has arrived or the world has run `max_steps` steps in all;
+        returns `metrics()`. The GIL is released while it runs."""
+
+    def __len__(self) -> int:
+        """Number of agents."""
+
+    @property
+    def step_count(self) -> int:
+        """Steps taken."""
+
+    @property
+    def time(self) -> float:
+        """Simulated time (s)."""
+
+    @property
+    def dt(self) -> float:
+        """The time step (s)."""
+
+    def positions(self) -> npt.NDArray[np.float64]:
+        """Positions (m), `(N, 2)`."""
+
+    def velocities(self) -> npt.NDArray[np.float64]:
+        """Velocities (m/s), `(N, 2)`."""
+
+    def goals(self) -> npt.NDArray[np.float64]:
+        """Goals (m), `(N, 2)`."""
+
+    def arrived(self) -> npt.NDArray[np.bool_]:
+        """Whether each agent is within the goal tolerance of its goal, `(N,)`."""
+
+    def set_goals(self, goals: Array) -> None:
+        """New goals, an `(N, 2)` array (m). Agents keep their states and parameters; their path
+        lengths, arrival times and deadlock-resolution state start afresh. Refused, changing
+        nothing, when two agents overlap now."""
+
+    def metrics(self) -> Dict[str, Any]:
+        """The run's figures, with the keys of `metrics.json`."""
+
+    def events(self) -> List[Dict[str, Any]]:
+        """Events since the last call, each a dict with "kind" ("collision", "mode" or
+        "fallback"), "step" and "agent" (its number). Collisions add "time", "other"
+        (("agent" | "static_obstacle" | "moving_obstacle", number)), "clearance" (m, negative),
+        "point" and "at_fault"; mode changes "from", "to", "partner" and "cause"; fallbacks
+        "fallback"."""
+
+class _Planner:
+    def __init__(
+        self,
+        radius: float = 0.25,
+        max_speed: float = 2.0,
+        max_accel: float = 1.0,
+        dt: float = 0.1,
+        dynamics: Dynamics = "single",
+        neighbor_dist: float = 5.0,
+        time_horizon: float = 2.0,
+        time_horizon_obst: float = 2.0,
+        obstacles: Optional[Sequence[Array]] = None,
+    ) -> None:
+        """A planner for an agent of `radius` (m), `max_speed` (m/s) and `max_accel` (m/s²), for
+        steps of `dt` (s). Cells are bounded by a square of half-side `neighbor_dist` (m);
+        `obstacles` are convex polygons, each `(K, 2)`."""
+
+    def plan(
+        self,
+        position: Vec2,
+        velocity: Vec2,
+        goal: Vec2,
+        neighbours: Optional[Array] = None,
+        moving_obstacles: Optional[Array] = None,
+    ) -> Tuple[CommandKind, Tuple[float, float]]:
+        """The command for the next step: `("velocity", v)`, `("acceleration", a)` or
+        `("brake", (0, 0))`. `neighbours` and `moving_obstacles` are `(K, 5)` arrays of x, y, vx,
+        vy, radius, nearest first."""
+
+    @property
+    def fallback(self) -> Optional[Fallback]:
+        """The fallback of the last plan, or None."""
+
+class VRvo(_Planner):
+    """V-RVO: the buffered Voronoi cell and the RVO cones."""
+
+class Orca(_Planner):
+    """ORCA as RVO2 computes it, towards the goal at RVO2's example preferred velocity."""
+
+class Bvc(_Planner):
+    """The pure buffered Voronoi cell: the point of the cell closest to the goal."""
+
+class PyRVOSimulator:
+    """Python-RVO2's simulator: its method names and argument orders.
+
+    `planner="orca"` gives RVO2's velocities; `planner="vrvo"` plans with V-RVO towards
+    `position + prefVelocity * timeHorizon` at no more than `|prefVelocity|`. Agent and vertex
+    numbers that do not exist raise `ValueError`.
+    """
+
+    def __init__(
+        self,
+        timeStep: float,
+        neighborDist: float,
+        maxNeighbors: int,
+        timeHorizon: float,
+        timeHorizonObst: float,
+        radius: float,
+        maxSpeed: float,
+        velocity: Optional[Vec2] = None,
+        *,
+        planner: Literal["orca", "vrvo"] = "orca",
+        threads: int = 1,
+    ) -> None: ...
+    @property
+    def planner(self) -> Literal["orca", "vrvo"]: ...
+    def addAgent(
+        self,
+        pos: Vec2,
+        neighborDist: Optional[float] = None,
+        maxNeighbors: Optional[int] = None,
+        timeHorizon: Optional[float] = None,
+        timeHorizonObst: Optional[float] = None,
+        radius: Optional[float] = None,
+        maxSpeed: Optional[float] = None,
+        velocity: Optional[Vec2] = None,
+    ) -> int:
+        """The position alone (the defaults) or with every parameter; returns the agent's number."""
+    def addObstacle(self, vertices: Sequence[Vec2]) -> int:
+        """A polygon, counter-clockwise (two vertices: a segment); returns its first vertex's
+        number. Agents see it after `processObstacles()`."""
+    def processObstacles(self) -> None: ...
+    def doStep(self) -> float:
+        """One step for every agent, with the GIL released; returns the time step."""
+    def setAgentDefaults(
+        self,
+        neighborDist: float,
+        maxNeighbors: int,
+        timeHorizon: float,
+        timeHorizonObst: float,
+        radius: float,
+        maxSpeed: float,
+        velocity: Optional[Vec2] = None,
+    ) -> None: ...
+    def queryVisibility(self, point1: Vec2, point2: Vec2, radius: float = 0.0) -> bool: ...
+    def setAgentPrefVelocity(self, agent_no: int, velocity: Vec2) -> None: ...
+    def setAgentPosition(self, agent_no: int, position: Vec2) -> None: ...
+    def setAgentVelocity(self, agent_no: int, velocity: Vec2) -> None: ...
+    def setAgentRadius(self, agent_no: int, radius: float) -> None: ...
+    def setAgentMaxSpeed(self, agent_no: int, max_speed: float) -> None: ...
+    def setAgentMaxNeighbors(self, agent_no: int, max_neighbors: int) -> None: ...
+    def setAgentNeighborDist(self, agent_no: int, neighbor_dist: float) -> None: ...
+    def setAgentTimeHorizon(self, agent_no: int, time_horizon: float) -> None: ...
+    def setAgentTimeHorizonObst(self, agent_no: int, time_horizon_obst: float) -> None: ...
+    def setTimeStep(self, time_step: float) -> None: ...
+    def getAgentPosition(self, agent_no: int) -> Tuple[float, float]: ...
+    def getAgentVelocity(self, agent_no: int) -> Tuple[float, float]: ...
+    def getAgentPrefVelocity(self, agent_no: int) -> Tuple[float, float]: ...
+    def getAgentRadius(self, agent_no: int) -> float: ...
+    def getAgentMaxSpeed(self, agent_no: int) -> float: ...
+    def getAgentMaxNeighbors(self, agent_no: int) -> int: ...
+    def getAgentNeighborDist(self, agent_no: int) -> float: ...
+    def getAgentTimeHorizon(self, agent_no: int) -> float: ...
+    def getAgentTimeHorizonObst(self, agent_no: int) -> float: ...
+    def getAgentNumAgentNeighbors(self, agent_no: int) -> int: ...
+    def getAgentAgentNeighbor(self, agent_no: int, neighbor_no: int) -> int: ...
+    def getAgentNumObstacleNeighbors(self, agent_no: int) -> int: ...
+    def getAgentObstacleNeighbor(self, agent_no: int, neighbor_no: int) -> int: ...
+    def getAgentNumORCALines(self, agent_no: int) -> int: ...
+    def getAgentORCALine(self, agent_no: int, line_no: int) -> Tuple[float, float, float, float]: ...
+    def getGlobalTime(self) -> float: ...
+    def getTimeStep(self) -> float: ...
+    def getNumAgents(self) -> int: ...
+    def getNumObstacleVertices(self) -> int: ...
+    def getObstacleVertex(self, vertex_no: int) -> Tuple[float, float]: ...
+    def getNextObstacleVertexNo(self, vertex_no: int) -> int: ...
+    def getPrevObstacleVertexNo(self, vertex_no: int) -> int: ...
