@@ -329,10 +329,19 @@ impl PyRVOSimulator {
             dt,
         };
         let one = |(i, a): (usize, &mut Agent)| -> Result<(), AgentError> {
-            a.new_velocity = match planner {
+            let v = match planner {
                 PlannerKind::Vrvo => vrvo_velocity(i, a, &frame)?,
                 _ => orca_velocity(i, a, &frame)?,
             };
+            // ORCA checks that its input is finite, not that its arithmetic stays so: with
+            // coordinates near f64's range its products overflow.
+            if !v.is_finite() {
+                return Err((
+                    i,
+                    "the new velocity is not finite (coordinates too large?)".into(),
+                ));
+            }
+            a.new_velocity = v;
             Ok(())
         };
         let agents = &mut self.agents;

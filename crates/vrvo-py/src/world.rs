@@ -9,6 +9,7 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
+use vrvo_geometry::Aabb;
 use vrvo_scenario::Scenario;
 use vrvo_sim::{
     AgentId, AgentSpec, DynamicsKind, Metrics, Other, PlannerKind, SimEvent, World, WorldConfig,
@@ -144,21 +145,32 @@ fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, PyAny>
 impl PyWorld {
     /// An empty world with time step `dt` (s), planning on `threads` threads (0: one per core;
     /// results are bit-for-bit the same for any count), agents arrived within `goal_tolerance`
-    /// (m) of their goals, and global guidance round the static obstacles (`guidance`).
+    /// (m) of their goals, global guidance round the static obstacles (`guidance`), and optional
+    /// workspace walls `bounds = ((x_min, y_min), (x_max, y_max))` (m) that clip V-RVO and BVC
+    /// cells (ORCA does not see walls; give them as obstacles for ORCA).
     #[new]
-    #[pyo3(signature = (dt=0.1, threads=0, goal_tolerance=0.05, guidance=true, name="world".to_string()))]
+    #[pyo3(signature = (dt=0.1, threads=0, goal_tolerance=0.05, guidance=true, bounds=None,
+        name="world".to_string()))]
     fn new(
         dt: f64,
         threads: usize,
         goal_tolerance: f64,
         guidance: bool,
+        bounds: Option<(Bound<'_, PyAny>, Bound<'_, PyAny>)>,
         name: String,
     ) -> PyResult<Self> {
+        let bounds = match bounds {
+            Some((min, max)) => Some(
+                Aabb::new(vec2(&min, "bounds min")?, vec2(&max, "bounds max")?)
+                    .map_err(|e| PyValueError::new_err(format!("bounds: {e}")))?,
+            ),
+            None => None,
+        };
         let world = World::new(WorldConfig {
             name,
             dt,
             goal_tolerance,
-            bounds: None,
+            bounds,
             threads: crate::convert::threads(threads),
             guidance,
         })
@@ -309,21 +321,28 @@ impl PyWorld {
         Ok(self.obstacles.len() - 1)
     }
 
-    /// Advances the world by `n` steps of `dt`, with the GIL released.
+    /// Advances the world by `n` steps of `dt`, with the GIL released during each step (Ctrl-C
+    /// stops it between steps).
     #[pyo3(signature = (n=1))]
     fn step(&mut self, py: Python<'_>, n: u64) -> PyResult<()> {
         let world = self.world()?;
-        py.detach(|| (0..n).try_for_each(|_| world.step()))
-            .map_err(sim_error)
+        for _ in 0..n {
+            py.detach(|| world.step()).map_err(sim_error)?;
+            py.check_signals()?;
+        }
+        Ok(())
     }
 
     /// Steps until every agent has arrived (checked before each step) or the world has run
-    /// `max_steps` steps in all, as `vrvo run --max-steps`; returns `metrics()`. The GIL is
-    /// released while it runs.
+    /// `max_steps` steps in all, as `World::run` and `vrvo run --max-steps`; returns
+    /// `metrics()`. The GIL is released during each step (Ctrl-C stops it between steps).
     fn run<'py>(&mut self, py: Python<'py>, max_steps: u64) -> PyResult<Bound<'py, PyAny>> {
         let world = self.world()?;
-        let metrics = py.detach(|| world.run(max_steps)).map_err(sim_error)?;
-        metrics_dict(py, &metrics)
+        while world.step_count() < max_steps && !world.all_arrived() {
+            py.detach(|| world.step()).map_err(sim_error)?;
+            py.check_signals()?;
+        }
+        metrics_dict(py, &world.metrics())
     }
 
     /// Number of agents.
@@ -481,7 +500,7 @@ impl PyWorld {
                     d.set_item("from", format!("{from:?}").to_lowercase())?;
                     d.set_item("to", format!("{to:?}").to_lowercase())?;
                     d.set_item("partner", partner.and_then(num))?;
-                    d.set_item("cause", format!("{cause:?}"))?;
+                    d.set_item("cause", cause.name())?;
                 }
                 SimEvent::Fallback { step, agent, kind } => {
                     d.set_item("kind", "fallback")?;

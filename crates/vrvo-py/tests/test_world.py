@@ -141,3 +141,33 @@ def test_step_releases_the_gil():
     # Had step held the GIL, this thread could not have run between its start and its end.
     assert span["end"] - span["start"] > 0.01
     assert len(inside) > 100
+
+
+def fig4(deadlock):
+    """The paper's Fig. 4 (as crates/vrvo-sim/tests/deadlock.rs): a corridor closed by four agents
+    at their goals, five more standing elsewhere, and agent 9 that must get behind the row."""
+    w = vrvo.World(bounds=((-5.0, -1.2), (5.0, 1.2)), threads=1)
+    for y in (-0.9, -0.3, 0.3, 0.9):
+        w.add_agent((0.0, y), (0.0, y), deadlock=deadlock)
+    for p in [(2.5, 0.6), (2.5, -0.6), (3.5, 0.0), (-2.0, 0.8), (-2.0, -0.8)]:
+        w.add_agent(p, p, deadlock=deadlock)
+    w.add_agent((-3.5, 0.1), (1.5, 0.0), deadlock=deadlock)
+    return w
+
+
+def test_fig4_blocked_agent_gets_through_with_resolution_and_its_modes_are_events():
+    w = fig4(deadlock=True)
+    m = w.run(1500)
+    assert m["all_arrived"] and m["collisions"] == 0
+    modes = [e for e in w.events() if e["kind"] == "mode"]
+    assert m["deadlocks_detected"] >= 1
+    assert modes[0]["agent"] == 9 and modes[0]["to"] == "deadlock"
+    assert modes[0]["cause"] == "detected"
+
+
+def test_fig4_blocked_agent_stays_short_without_resolution():
+    w = fig4(deadlock=False)
+    m = w.run(1500)
+    assert m["arrived"] == 9 and m["collisions"] == 0
+    assert w.arrived().tolist() == [True] * 9 + [False]
+    assert not [e for e in w.events() if e["kind"] == "mode"]

@@ -35,11 +35,13 @@ class World:
         threads: int = 0,
         goal_tolerance: float = 0.05,
         guidance: bool = True,
+        bounds: Optional[Tuple[Vec2, Vec2]] = None,
         name: str = "world",
     ) -> None:
         """An empty world with time step `dt` (s), planning on `threads` threads (0: one per core;
         the results are the same for any count), agents arrived within `goal_tolerance` (m) of
-        their goals, and global guidance round static obstacles."""
+        their goals, global guidance round static obstacles, and optional walls
+        `bounds = ((x_min, y_min), (x_max, y_max))` (m) that clip V-RVO and BVC cells."""
 
     @staticmethod
     def from_scenario(path: Union[str, os.PathLike[str]], threads: int = 0) -> "World":
