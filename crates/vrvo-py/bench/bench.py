@@ -1,8 +1,10 @@
 """Timing of the Python package (crates/vrvo-py/README.md, "Measured").
 
 1. `World.step()` from Python on the Rust step benchmarks' crowd (`vrvo_sim::crowd_world`, its
-   sixth step, a fresh world each time): compare with `cargo bench -p vrvo-benches --bench step`,
-   which times the same step of the same world in Rust.
+   sixth step, a fresh world each time), and in the same call the Rust world's own step, timed
+   in Rust around `vrvo_sim::World::step` (`World.last_step_s`): the difference is the binding's
+   overhead. `cargo bench -p vrvo-benches --bench step -- 'step/(vrvo|orca)_(1|2)t/(1000|10000)$'`
+   times the same step of the same world in a Rust process.
 2. The drop-in `vrvo.rvo2.PyRVOSimulator` (ORCA) against pyrvo's `RVOSimulator.do_step` (RVO2
    itself), the same crowd, the same parameters, in the same process, alternating.
 
@@ -27,14 +29,16 @@ WARMUP_STEPS = 5
 
 
 def world_steps(n, planner, threads, reps):
-    """Seconds of the sixth step of a fresh crowd world, `reps` times."""
-    times = []
+    """Seconds of the sixth step of a fresh crowd world, `reps` times: as seen from Python, and
+    as timed in Rust around the world's step in the same call."""
+    python, rust = [], []
     for _ in range(reps):
         w = vrvo.World.crowd(n, planner, threads)
         t0 = time.perf_counter()
         w.step()
-        times.append(time.perf_counter() - t0)
-    return times
+        python.append(time.perf_counter() - t0)
+        rust.append(w.last_step_s)
+    return python, rust
 
 
 class Crowd:
@@ -106,13 +110,21 @@ def main():
     args = ap.parse_args()
     sizes = [int(s) for s in args.sizes.split(",")]
     print(f"load average before: {os.getloadavg()[0]:.2f}, cores: {os.cpu_count()}\n")
-    print("| agents | planner | threads | `World.step()` from Python (ms) | µs per agent-step |")
-    print("| --- | --- | --- | --- | --- |")
+    print(
+        "| agents | planner | threads | `World.step()` from Python (ms) | µs per agent-step "
+        "| the Rust world's step in it (ms) | binding overhead (median, µs) | overhead |"
+    )
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for n in sizes:
         for planner in ("vrvo", "orca"):
             for threads in (1, 2):
-                t = ms(world_steps(n, planner, threads, args.reps))
-                print(f"| {n} | {planner} | {threads} | {t:.2f} | {1e3 * t / n:.2f} |")
+                python, rust = world_steps(n, planner, threads, args.reps)
+                over = statistics.median(p - r for p, r in zip(python, rust))
+                t, r = ms(python), ms(rust)
+                print(
+                    f"| {n} | {planner} | {threads} | {t:.2f} | {1e3 * t / n:.2f} | {r:.2f} "
+                    f"| {1e6 * over:.1f} | {100 * over / statistics.median(rust):.3f} % |"
+                )
     print()
     print("| agents | simulator | `doStep` (ms) | µs per agent-step |")
     print("| --- | --- | --- | --- |")

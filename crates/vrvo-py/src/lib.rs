@@ -1,6 +1,4 @@
 #![doc = include_str!("../README.md")]
-// PyO3's macros expand to `unsafe` FFI glue; this crate writes none of its own.
-#![allow(unsafe_code)]
 
 mod convert;
 mod planners;

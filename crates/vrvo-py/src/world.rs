@@ -3,6 +3,7 @@
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::Mutex;
+use std::time::Instant;
 
 use glam::DVec2;
 use numpy::{PyArray1, PyArray2};
@@ -30,6 +31,8 @@ pub struct PyWorld {
     ids: Vec<AgentId>,
     /// The static obstacles given so far (the world takes them all at once).
     obstacles: Vec<Vec<DVec2>>,
+    /// Wall time of the last `World::step` call, measured around it in Rust (s).
+    last_step_s: f64,
 }
 
 /// The parameters an agent is added with, beside its position and goal.
@@ -106,7 +109,21 @@ impl PyWorld {
             world: Mutex::new(world),
             ids,
             obstacles,
+            last_step_s: f64::NAN,
         }
+    }
+
+    /// One step of the world without the GIL, timed in Rust.
+    fn step_once(&mut self, py: Python<'_>) -> PyResult<()> {
+        let world = self.world()?;
+        let (result, seconds) = py.detach(|| {
+            let start = Instant::now();
+            let result = world.step();
+            (result, start.elapsed().as_secs_f64())
+        });
+        self.last_step_s = seconds;
+        result.map_err(sim_error)?;
+        py.check_signals()
     }
 
     fn world(&mut self) -> PyResult<&mut World> {
@@ -325,24 +342,21 @@ impl PyWorld {
     /// stops it between steps).
     #[pyo3(signature = (n=1))]
     fn step(&mut self, py: Python<'_>, n: u64) -> PyResult<()> {
-        let world = self.world()?;
-        for _ in 0..n {
-            py.detach(|| world.step()).map_err(sim_error)?;
-            py.check_signals()?;
-        }
-        Ok(())
+        (0..n).try_for_each(|_| self.step_once(py))
     }
 
     /// Steps until every agent has arrived (checked before each step) or the world has run
     /// `max_steps` steps in all, as `World::run` and `vrvo run --max-steps`; returns
     /// `metrics()`. The GIL is released during each step (Ctrl-C stops it between steps).
     fn run<'py>(&mut self, py: Python<'py>, max_steps: u64) -> PyResult<Bound<'py, PyAny>> {
-        let world = self.world()?;
-        while world.step_count() < max_steps && !world.all_arrived() {
-            py.detach(|| world.step()).map_err(sim_error)?;
-            py.check_signals()?;
+        loop {
+            let world = self.world()?;
+            if world.step_count() >= max_steps || world.all_arrived() {
+                break;
+            }
+            self.step_once(py)?;
         }
-        metrics_dict(py, &world.metrics())
+        metrics_dict(py, &self.world()?.metrics())
     }
 
     /// Number of agents.
@@ -360,6 +374,14 @@ impl PyWorld {
     #[getter]
     fn time(&self) -> PyResult<f64> {
         Ok(self.world_ref()?.time())
+    }
+
+    /// Wall time of the last step (s), measured in Rust around `vrvo_sim::World::step` alone:
+    /// a call of `step()` from Python takes this plus the binding's overhead. NaN before the
+    /// first step.
+    #[getter]
+    fn last_step_s(&self) -> f64 {
+        self.last_step_s
     }
 
     /// The time step (s).

@@ -171,3 +171,13 @@ def test_fig4_blocked_agent_stays_short_without_resolution():
     assert m["arrived"] == 9 and m["collisions"] == 0
     assert w.arrived().tolist() == [True] * 9 + [False]
     assert not [e for e in w.events() if e["kind"] == "mode"]
+
+
+def test_last_step_time_is_measured_inside_the_python_call():
+    w = vrvo.World.crowd(500, "orca", 1)
+    assert w.step_count == 5  # the crowd is five steps in
+    t0 = time.perf_counter()
+    w.step()
+    elapsed = time.perf_counter() - t0
+    assert 0.0 < w.last_step_s <= elapsed
+    assert np.isnan(vrvo.World().last_step_s)

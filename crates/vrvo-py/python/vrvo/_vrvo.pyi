@@ -115,6 +115,11 @@ class World:
     def dt(self) -> float:
         """The time step (s)."""
 
+    @property
+    def last_step_s(self) -> float:
+        """Wall time of the last step (s), measured in Rust around the world's step alone (a
+        `step()` from Python takes this plus the binding's overhead); NaN before the first."""
+
     def positions(self) -> npt.NDArray[np.float64]:
         """Positions (m), `(N, 2)`."""
 
