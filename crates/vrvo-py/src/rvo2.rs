@@ -578,6 +578,7 @@ impl PyRVOSimulator {
         }))
     }
 
+    /// Sets the velocity (m/s) the agent would take without neighbours, for the next steps.
     #[allow(non_snake_case)]
     fn setAgentPrefVelocity(
         &mut self,
@@ -589,6 +590,7 @@ impl PyRVOSimulator {
         Ok(())
     }
 
+    /// Moves the agent to `position` (m).
     #[allow(non_snake_case)]
     fn setAgentPosition(&mut self, agent_no: usize, position: &Bound<'_, PyAny>) -> PyResult<()> {
         let p = vec2(position, "position")?;
@@ -596,6 +598,7 @@ impl PyRVOSimulator {
         Ok(())
     }
 
+    /// Sets the agent's current velocity (m/s).
     #[allow(non_snake_case)]
     fn setAgentVelocity(&mut self, agent_no: usize, velocity: &Bound<'_, PyAny>) -> PyResult<()> {
         let v = vec2(velocity, "velocity")?;
@@ -603,82 +606,98 @@ impl PyRVOSimulator {
         Ok(())
     }
 
+    /// Sets the agent's radius (m).
     #[allow(non_snake_case)]
     fn setAgentRadius(&mut self, agent_no: usize, radius: f64) -> PyResult<()> {
         self.set_param(agent_no, |p| p.radius = radius)
     }
 
+    /// Sets the agent's largest speed (m/s).
     #[allow(non_snake_case)]
     fn setAgentMaxSpeed(&mut self, agent_no: usize, max_speed: f64) -> PyResult<()> {
         self.set_param(agent_no, |p| p.max_speed = max_speed)
     }
 
+    /// Sets how many agent neighbours (nearest first) the agent takes into account.
     #[allow(non_snake_case)]
     fn setAgentMaxNeighbors(&mut self, agent_no: usize, max_neighbors: usize) -> PyResult<()> {
         self.set_param(agent_no, |p| p.max_neighbors = max_neighbors)
     }
 
+    /// Sets the distance (m) within which agents are neighbours.
     #[allow(non_snake_case)]
     fn setAgentNeighborDist(&mut self, agent_no: usize, neighbor_dist: f64) -> PyResult<()> {
         self.set_param(agent_no, |p| p.neighbor_dist = neighbor_dist)
     }
 
+    /// Sets the horizon (s) of the agent's velocity obstacles against agents.
     #[allow(non_snake_case)]
     fn setAgentTimeHorizon(&mut self, agent_no: usize, time_horizon: f64) -> PyResult<()> {
         self.set_param(agent_no, |p| p.time_horizon = time_horizon)
     }
 
+    /// Sets the horizon (s) of the agent's velocity obstacles against obstacles.
     #[allow(non_snake_case)]
     fn setAgentTimeHorizonObst(&mut self, agent_no: usize, time_horizon_obst: f64) -> PyResult<()> {
         self.set_param(agent_no, |p| p.time_horizon_obst = time_horizon_obst)
     }
 
+    /// Sets the time step (s) of the next steps.
     #[allow(non_snake_case)]
     fn setTimeStep(&mut self, time_step: f64) -> PyResult<()> {
         self.time_step = positive("timeStep", time_step)?;
         Ok(())
     }
 
+    /// The agent's position `(x, y)` (m).
     #[allow(non_snake_case)]
     fn getAgentPosition(&self, agent_no: usize) -> PyResult<(f64, f64)> {
         Ok(pair(self.agent(agent_no)?.position))
     }
 
+    /// The agent's velocity `(x, y)` (m/s): the one applied in the last step.
     #[allow(non_snake_case)]
     fn getAgentVelocity(&self, agent_no: usize) -> PyResult<(f64, f64)> {
         Ok(pair(self.agent(agent_no)?.velocity))
     }
 
+    /// The agent's preferred velocity `(x, y)` (m/s).
     #[allow(non_snake_case)]
     fn getAgentPrefVelocity(&self, agent_no: usize) -> PyResult<(f64, f64)> {
         Ok(pair(self.agent(agent_no)?.pref_velocity))
     }
 
+    /// The agent's radius (m).
     #[allow(non_snake_case)]
     fn getAgentRadius(&self, agent_no: usize) -> PyResult<f64> {
         Ok(self.agent(agent_no)?.params.radius)
     }
 
+    /// The agent's largest speed (m/s).
     #[allow(non_snake_case)]
     fn getAgentMaxSpeed(&self, agent_no: usize) -> PyResult<f64> {
         Ok(self.agent(agent_no)?.params.max_speed)
     }
 
+    /// How many agent neighbours the agent takes into account.
     #[allow(non_snake_case)]
     fn getAgentMaxNeighbors(&self, agent_no: usize) -> PyResult<usize> {
         Ok(self.agent(agent_no)?.params.max_neighbors)
     }
 
+    /// The distance (m) within which agents are the agent's neighbours.
     #[allow(non_snake_case)]
     fn getAgentNeighborDist(&self, agent_no: usize) -> PyResult<f64> {
         Ok(self.agent(agent_no)?.params.neighbor_dist)
     }
 
+    /// The horizon (s) against agents.
     #[allow(non_snake_case)]
     fn getAgentTimeHorizon(&self, agent_no: usize) -> PyResult<f64> {
         Ok(self.agent(agent_no)?.params.time_horizon)
     }
 
+    /// The horizon (s) against obstacles.
     #[allow(non_snake_case)]
     fn getAgentTimeHorizonObst(&self, agent_no: usize) -> PyResult<f64> {
         Ok(self.agent(agent_no)?.params.time_horizon_obst)
@@ -751,36 +770,43 @@ impl PyRVOSimulator {
         ))
     }
 
+    /// Simulated time (s).
     #[allow(non_snake_case)]
     fn getGlobalTime(&self) -> f64 {
         self.global_time
     }
 
+    /// The time step (s).
     #[allow(non_snake_case)]
     fn getTimeStep(&self) -> f64 {
         self.time_step
     }
 
+    /// Number of agents.
     #[allow(non_snake_case)]
     fn getNumAgents(&self) -> usize {
         self.agents.len()
     }
 
+    /// Number of obstacle vertices added.
     #[allow(non_snake_case)]
     fn getNumObstacleVertices(&self) -> usize {
         self.added.len()
     }
 
+    /// An obstacle vertex `(x, y)` (m).
     #[allow(non_snake_case)]
     fn getObstacleVertex(&self, vertex_no: usize) -> PyResult<(f64, f64)> {
         Ok(pair(self.vertex(vertex_no)?.point))
     }
 
+    /// The next vertex of the same obstacle.
     #[allow(non_snake_case)]
     fn getNextObstacleVertexNo(&self, vertex_no: usize) -> PyResult<usize> {
         Ok(self.vertex(vertex_no)?.next)
     }
 
+    /// The previous vertex of the same obstacle.
     #[allow(non_snake_case)]
     fn getPrevObstacleVertexNo(&self, vertex_no: usize) -> PyResult<usize> {
         Ok(self.vertex(vertex_no)?.prev)

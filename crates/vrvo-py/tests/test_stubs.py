@@ -40,3 +40,17 @@ def test_every_public_name_of_the_extension_is_in_the_stubs():
             assert not missing, (name, missing)
         elif callable(value):
             assert name in functions, name
+
+
+def test_every_public_class_and_method_has_a_docstring():
+    undocumented = []
+    for name in dir(ext):
+        value = getattr(ext, name)
+        if name.startswith("_") or not isinstance(value, type):
+            continue
+        if not (value.__doc__ or "").strip():
+            undocumented.append(name)
+        for m in dir(value):
+            if not m.startswith("_") and not (getattr(value, m).__doc__ or "").strip():
+                undocumented.append(f"{name}.{m}")
+    assert not undocumented, undocumented
