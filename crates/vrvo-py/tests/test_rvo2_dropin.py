@@ -273,3 +273,21 @@ def test_query_visibility_sees_round_the_triangle_only():
     assert sim.queryVisibility((-1, 1), (1, 1))
     assert sim.queryVisibility((-1, 0.5), (1, 0.5))
     assert not sim.queryVisibility((-1, 0.5), (1, 0.5), 0.5)
+
+
+def test_vrvo_agent_asked_into_an_obstacle_stops_before_it():
+    sim = rvo2.PyRVOSimulator(0.1, 5.0, 10, 2.0, 2.0, 0.25, 2.0, planner="vrvo")
+    a = sim.addAgent((-3.0, 0.05))
+    sim.addObstacle([(-0.5, -0.5), (0.5, -0.5), (0.5, 0.5), (-0.5, 0.5)])
+    sim.processObstacles()
+    for _ in range(100):
+        sim.setAgentPrefVelocity(a, (2.0, 0.0))
+        sim.doStep()
+        x, y = sim.getAgentPosition(a)
+        # Distance from the centre to the square, at least the radius.
+        dx, dy = max(abs(x) - 0.5, 0.0), max(abs(y) - 0.5, 0.0)
+        assert math.hypot(dx, dy) >= 0.25 - 1e-9
+    # Asked to go straight through, it stops at the cell's point nearest its goal, touching the
+    # square: routing round obstacles is the preferred velocity's job, as with RVO2.
+    assert sim.getAgentPosition(a)[0] == pytest.approx(-0.75, abs=1e-6)
+    assert sim.getAgentVelocity(a) == pytest.approx((0.0, 0.0), abs=1e-6)
