@@ -14,13 +14,20 @@ pub enum Mode {
     Deadlock,
 }
 
-impl std::fmt::Display for Mode {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
+impl Mode {
+    /// A short name, for logs: `"default"`, `"hold"` or `"deadlock"`.
+    pub fn name(self) -> &'static str {
+        match self {
             Mode::Default => "default",
             Mode::Hold => "hold",
             Mode::Deadlock => "deadlock",
-        })
+        }
+    }
+}
+
+impl std::fmt::Display for Mode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 

@@ -327,8 +327,8 @@ impl PyWorld {
             .collect();
         let mut all = self.obstacles.clone();
         all.push(polygon);
-        // Checked here first: the world's own error for an obstacle names no obstacle file or
-        // agent (it reports agent u64::MAX).
+        // Checked here first, so that the error is the planners' message for the polygon as the
+        // CLI prints it, without the world's `simulation:` prefix.
         vrvo_planner::StaticObstacles::from_polygons(&all)
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
         self.world()?
@@ -422,11 +422,9 @@ impl PyWorld {
 
     /// Gives every agent a new goal: `goals` is an `(N, 2)` array (m).
     ///
-    /// The agents keep their positions, velocities and parameters. `vrvo_sim::World` has no goal
-    /// setter, so the agents are taken out and put back with the new goals: their per-agent
-    /// measures (path length, arrival time) and deadlock-resolution state start afresh, while the
-    /// run's collision counts and step count go on. Refused (nothing changes) when two agents
-    /// overlap now, since the world admits no overlapping agents.
+    /// The agents keep their positions, velocities, parameters, path lengths and deadlock
+    /// records; each one's route (with guidance) and arrival time start afresh
+    /// (`vrvo_sim::World::set_goal`). Refused, with nothing changed, when a goal is not finite.
     fn set_goals(&mut self, goals: &Bound<'_, PyAny>) -> PyResult<()> {
         let goals = rows::<2>(Some(goals), "goals")?;
         let world = self.world()?;
@@ -437,28 +435,13 @@ impl PyWorld {
                 goals.len()
             )));
         }
-        let specs: Vec<AgentSpec> = world
-            .agents()
-            .zip(&goals)
-            .map(|(a, g)| AgentSpec {
-                position: a.position,
-                velocity: a.velocity,
-                goal: DVec2::from(*g),
-                ..a.spec.clone()
-            })
-            .collect();
-        // Try the agents in a scratch world first, so that a refusal leaves this one as it was.
-        let mut scratch = World::new(WorldConfig {
-            threads: 1,
-            ..world.config().clone()
-        })
-        .map_err(sim_error)?;
-        scratch.add_agents(specs.clone()).map_err(sim_error)?;
-        let old: Vec<AgentId> = world.agents().map(|a| a.id).collect();
-        for id in old.into_iter().rev() {
-            world.remove_agent(id).map_err(sim_error)?;
+        if let Some(k) = goals.iter().position(|g| !DVec2::from(*g).is_finite()) {
+            return Err(PyValueError::new_err(format!("goal {k} is not finite")));
         }
-        self.ids = world.add_agents(specs).map_err(sim_error)?;
+        let ids: Vec<AgentId> = world.agents().map(|a| a.id).collect();
+        for (id, g) in ids.into_iter().zip(&goals) {
+            world.set_goal(id, DVec2::from(*g)).map_err(sim_error)?;
+        }
         Ok(())
     }
 
@@ -519,8 +502,8 @@ impl PyWorld {
                     d.set_item("kind", "mode")?;
                     d.set_item("step", step)?;
                     d.set_item("agent", num(agent))?;
-                    d.set_item("from", format!("{from:?}").to_lowercase())?;
-                    d.set_item("to", format!("{to:?}").to_lowercase())?;
+                    d.set_item("from", from.name())?;
+                    d.set_item("to", to.name())?;
                     d.set_item("partner", partner.and_then(num))?;
                     d.set_item("cause", cause.name())?;
                 }

@@ -35,6 +35,9 @@ pub enum SimError {
     /// No agent has this id.
     #[error("no agent with id {0}")]
     UnknownAgent(u64),
+    /// A static obstacle is invalid (the message names which).
+    #[error("{0}")]
+    Obstacles(PlanError),
     /// A planner rejected its input.
     #[error("agent {agent}: {source}")]
     Plan {

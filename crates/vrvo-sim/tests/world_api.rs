@@ -142,3 +142,29 @@ fn mixed_planners_share_one_world() {
     assert_eq!(m.agents, 4);
     assert!(m.steps > 0);
 }
+
+#[test]
+fn a_new_goal_sends_an_agent_there_and_restarts_its_arrival() {
+    let mut w = World::new(WorldConfig::default()).unwrap();
+    let a = w.add_agent(agent(0.0, 0.0, 2.0, 0.0)).unwrap();
+    let m = w.run(100).unwrap();
+    assert!(m.all_arrived);
+    let first = m.makespan_s.unwrap();
+    w.set_goal(a, DVec2::new(2.0, 3.0)).unwrap();
+    assert!(!w.all_arrived());
+    let m = w.run(200).unwrap();
+    assert!(m.all_arrived);
+    let view = w.agents().next().unwrap();
+    assert!(view.position.distance(DVec2::new(2.0, 3.0)) <= 0.05);
+    // The arrival time is that of the new goal, and the path goes on from the first.
+    assert!(m.makespan_s.unwrap() > first + 1.0, "{m:?}");
+    assert!(m.mean_path_length_m > 4.9, "{m:?}");
+    assert!(matches!(
+        w.set_goal(AgentId(7), DVec2::ZERO),
+        Err(SimError::UnknownAgent(7))
+    ));
+    assert!(matches!(
+        w.set_goal(a, DVec2::new(f64::NAN, 0.0)),
+        Err(SimError::NonFinite { .. })
+    ));
+}

@@ -133,9 +133,9 @@ class World:
         """Whether each agent is within the goal tolerance of its goal, `(N,)`."""
 
     def set_goals(self, goals: Array) -> None:
-        """New goals, an `(N, 2)` array (m). Agents keep their states and parameters; their path
-        lengths, arrival times and deadlock-resolution state start afresh. Refused, changing
-        nothing, when two agents overlap now."""
+        """New goals, an `(N, 2)` array (m). Agents keep their states, parameters, path lengths
+        and deadlock records; their routes and arrival times start afresh. Refused, changing
+        nothing, when a goal is not finite."""
 
     def metrics(self) -> Dict[str, Any]:
         """The run's figures, with the keys of `metrics.json`."""

@@ -421,13 +421,34 @@ impl World {
         Ok(())
     }
 
+    /// Gives agent `id` a new goal (m). Its route is planned anew (with guidance), and its
+    /// arrival time and yielding's progress start afresh; nothing else of the run changes (its
+    /// path length, the collisions so far, its deadlock record). Errors for an unknown id or a
+    /// non-finite goal.
+    pub fn set_goal(&mut self, id: AgentId, goal: DVec2) -> Result<(), SimError> {
+        if !goal.is_finite() {
+            return Err(SimError::NonFinite {
+                what: "agent goal".into(),
+            });
+        }
+        let a = self
+            .agents
+            .iter_mut()
+            .find(|a| a.id == id)
+            .ok_or(SimError::UnknownAgent(id.0))?;
+        a.spec.goal = goal;
+        a.route = goal;
+        a.target = goal;
+        a.guide = None;
+        a.progress = Progress::default();
+        a.arrived_at = None;
+        Ok(())
+    }
+
     /// Sets the static obstacles (convex polygons, either orientation, m).
     pub fn set_obstacles(&mut self, polygons: Vec<Vec<DVec2>>) -> Result<(), SimError> {
         self.scene.obstacles =
-            StaticObstacles::from_polygons(&polygons).map_err(|source| SimError::Plan {
-                agent: u64::MAX,
-                source,
-            })?;
+            StaticObstacles::from_polygons(&polygons).map_err(SimError::Obstacles)?;
         self.scene.obstacle_polygons = polygons;
         self.clear_guidance();
         Ok(())
