@@ -54,8 +54,9 @@ pub const MIN_POSITIVE: f64 = 1.0 / MAX_MAGNITUDE;
 /// A per-agent planner: from the agent's state, what it senses, and the time step `dt` (s), the
 /// command for the next step, and a report of how it was chosen.
 ///
-/// Pure apart from the planner's own reused buffers: the same inputs give the same output, and
-/// nothing of one agent's call leaks into another's. A robot can call it on board; the simulator
+/// Pure: the same inputs give the same output, and nothing of one agent's call leaks into
+/// another's (the built-in planners compute in buffers of the calling thread, which every call
+/// overwrites). A robot can call it on board; the simulator
 /// only composes these calls.
 ///
 /// Errors are for invalid input (NaN, non-positive radius, ...). Situations of a valid run in which
@@ -65,10 +66,9 @@ pub const MIN_POSITIVE: f64 = 1.0 / MAX_MAGNITUDE;
 /// Implement [`Planner::plan_into`] and [`Planner::cooperation`]; [`Planner::plan`] comes with
 /// them. The neighbours and moving obstacles a planner is given decide whether its guarantee
 /// holds: choose them with [`Surroundings`], whose docs state the rule and what it needs.
-/// A caller that plans every
-/// step keeps one [`PlanReport`] per agent and calls `plan_into`, which overwrites it in place: a
-/// report holds the cell and the free arcs inline (about 1.6 kB), and `plan` moves a new one out
-/// on every call.
+/// A caller that plans every step keeps one [`PlanReport`] per agent and calls `plan_into`, which
+/// overwrites it in place: a report holds the cell inline (688 bytes) and keeps the capacity of
+/// its free arcs, and `plan` makes a new one on every call.
 pub trait Planner: Send {
     /// Plans one step and writes how into `report`, which is [reset](PlanReport::reset) first.
     /// On an error `report` holds nothing meaningful.
