@@ -12,10 +12,11 @@ use serde::Serialize;
 use vrvo_scenario::{DynamicsKind, LoadOptions, PlannerKind, Scenario, ScenarioError};
 use vrvo_sim::{Metrics, Other, SimError, SimEvent, World};
 
+use crate::trajectory::{unavailable, TrajectoryWriter};
 use crate::{
     write_json, write_replay_html, write_svg_plot, AgentFrame, AgentInfo, Collider, Collision,
     Event, EventKind, EventsCsvWriter, Frame, FrameKeeper, Mode, MovingObstacleFrame, OutputError,
-    Recording, TrajectoryCsvWriter, REPLAY_MAX_BYTES,
+    Recording, TrajectoryFormat, REPLAY_MAX_BYTES,
 };
 
 /// Why a command failed, and so its exit code.
@@ -78,6 +79,8 @@ pub struct RunOptions {
     pub no_replay: bool,
     /// Do not write `plot.svg` (an older one in the output directory is removed).
     pub no_plot: bool,
+    /// The trajectory file's format (an older trajectory file of the other format is removed).
+    pub format: TrajectoryFormat,
 }
 
 /// What `run` did.
@@ -143,6 +146,9 @@ pub fn run(
     if options.record_every == Some(0) {
         return Err(CliError::Usage("--record-every must be at least 1".into()));
     }
+    if !options.format.is_available() {
+        return Err(CliError::Usage(unavailable(options.format)));
+    }
     let dir = options.out.clone().unwrap_or_else(|| {
         let planner = label(scenario.agents.iter().map(|a| a.planner));
         let dynamics = label(scenario.agents.iter().map(|a| a.dynamics));
@@ -159,7 +165,8 @@ pub fn run(
         keeper: FrameKeeper::new(budget),
         max_collisions: MAX_SHOWN_COLLISIONS,
         trajectory: Some((
-            TrajectoryCsvWriter::create(dir.join("trajectory.csv"))?,
+            TrajectoryWriter::create(&dir, options.format)?
+                .ok_or_else(|| CliError::Usage(unavailable(options.format)))?,
             options.record_every.unwrap_or(1),
             None,
         )),
@@ -178,6 +185,12 @@ pub fn run(
     } = sinks;
     if let Some((writer, _, _)) = trajectory {
         writer.finish()?;
+    }
+    for other in TrajectoryFormat::ALL
+        .into_iter()
+        .filter(|&f| f != options.format)
+    {
+        remove_stale(&dir.join(other.file_name()))?;
     }
     if let EventSink::Csv(writer) = events {
         writer.finish()?;
@@ -268,7 +281,7 @@ struct Sinks {
     /// How many collisions the recording keeps.
     max_collisions: usize,
     /// The trajectory CSV, its stride in steps and the last step written.
-    trajectory: Option<(TrajectoryCsvWriter, u64, Option<u64>)>,
+    trajectory: Option<(TrajectoryWriter, u64, Option<u64>)>,
     events: EventSink,
 }
 

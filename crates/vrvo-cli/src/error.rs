@@ -36,6 +36,16 @@ pub enum OutputError {
         #[source]
         source: serde_json::Error,
     },
+    /// The Parquet encoder failed (cargo feature `parquet`; in practice an I/O error).
+    #[cfg(feature = "parquet")]
+    #[error("{}: {source}", path.display())]
+    Parquet {
+        /// The file that was being written.
+        path: PathBuf,
+        /// What the encoder said.
+        #[source]
+        source: parquet::errors::ParquetError,
+    },
     /// The plotting library failed to draw.
     #[error("{}: cannot draw the plot: {message}", path.display())]
     Plot {

@@ -6,12 +6,15 @@ mod chart;
 mod error;
 mod event;
 mod palette;
+#[cfg(feature = "parquet")]
+mod parquet;
 mod plot;
 mod recording;
 mod replay;
 pub mod report;
 pub mod suite;
 mod tables;
+mod trajectory;
 
 use std::io::Write;
 use std::path::Path;
@@ -22,6 +25,8 @@ pub use chart::{write_line_chart, Series};
 pub use error::OutputError;
 pub use event::{Event, EventKind};
 pub use palette::{agent_colour, COLLISION_COLOUR, OBSTACLE_COLOUR, PALETTE};
+#[cfg(feature = "parquet")]
+pub use parquet::{TrajectoryParquetWriter, PARQUET_ROW_GROUP_ROWS};
 pub use plot::{write_svg_plot, write_svg_plot_within, PLOT_MAX_BYTES};
 pub use recording::{
     AgentFrame, AgentInfo, Collider, Collision, Frame, FrameKeeper, Mode, MovingObstacleFrame,
@@ -35,6 +40,7 @@ pub use tables::{
     format_number, format_time, write_events_csv, write_trajectory_csv, EventsCsvWriter,
     TrajectoryCsvWriter, EVENTS_HEADER, TRAJECTORY_HEADER,
 };
+pub use trajectory::{TrajectoryFormat, UnknownFormat};
 
 /// `glam`'s double-precision vector, re-exported so users need not depend on the same glam.
 pub use glam::DVec2;

@@ -81,6 +81,10 @@ struct Common {
     /// Do not write plot.svg.
     #[arg(long)]
     no_plot: bool,
+    /// The trajectory file: trajectory.csv, or trajectory.parquet (needs the cargo feature
+    /// `parquet`).
+    #[arg(long, default_value = "csv", value_parser = parse_kind::<vrvo_cli::TrajectoryFormat>)]
+    format: vrvo_cli::TrajectoryFormat,
 }
 
 #[derive(Subcommand)]
@@ -176,6 +180,7 @@ fn options(common: Common, planner: Option<PlannerKind>) -> RunOptions {
         record_every: common.record_every,
         no_replay: common.no_replay,
         no_plot: common.no_plot,
+        format: common.format,
     }
 }
 
