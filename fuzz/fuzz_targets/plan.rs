@@ -20,24 +20,8 @@ use vrvo_planner::{
 #[derive(Debug, Clone, Copy)]
 struct Num(f64);
 
-const NASTY: [f64; 16] = [
-    f64::NAN,
-    f64::INFINITY,
-    f64::NEG_INFINITY,
-    f64::MAX,
-    f64::MIN,
-    f64::MIN_POSITIVE,
-    5e-324,
-    1e-300,
-    1e300,
-    MAX_MAGNITUDE,
-    MIN_POSITIVE,
-    1e-12,
-    -1e-12,
-    0.0,
-    -0.0,
-    1e9,
-];
+// `NASTY`, shared with the stable counterpart `crates/vrvo-planner/tests/fuzz_plan.rs`.
+include!("../../crates/vrvo-planner/tests/nasty/values.rs");
 
 impl<'a> Arbitrary<'a> for Num {
     fn arbitrary(u: &mut Unstructured<'a>) -> arbitrary::Result<Self> {

@@ -294,7 +294,8 @@ fn usage_errors_exit_2_and_other_errors_exit_1() {
         assert!(!o.stderr.is_empty());
     }
     // An output directory that cannot be created is not the input's fault.
-    let blocker = common::fresh_dir("blocked").join("file");
+    let blocked = common::fresh_dir("blocked");
+    let blocker = blocked.join("file");
     std::fs::write(&blocker, "").unwrap();
     let o = vrvo(&[
         "run",
@@ -305,6 +306,38 @@ fn usage_errors_exit_2_and_other_errors_exit_1() {
     ]);
     assert_eq!(code(&o), 1, "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stderr).starts_with("vrvo: cannot create"));
+}
+
+#[test]
+#[cfg(not(feature = "parquet"))]
+fn format_parquet_without_the_feature_is_a_usage_error_saying_how_to_build_with_it() {
+    let dir = common::fresh_dir("parquet-missing");
+    let o = vrvo(&[
+        "run",
+        "scenarios/paper/circle-4.toml",
+        "--format",
+        "parquet",
+        "--out",
+        s(&dir),
+    ]);
+    assert_eq!(code(&o), 2, "{}", String::from_utf8_lossy(&o.stderr));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("cargo feature `parquet`") && stderr.contains("--features parquet"),
+        "{stderr}"
+    );
+    assert!(common::file_names(&dir).is_empty(), "nothing is written");
+}
+
+#[test]
+fn unknown_format_is_a_usage_error_naming_the_formats() {
+    let o = vrvo(&["run", "scenarios/paper/circle-4.toml", "--format", "xml"]);
+    assert_eq!(code(&o), 2);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("unknown trajectory format `xml`: expected csv or parquet"),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -736,5 +769,4 @@ fn hundred_thousand_agents_for_200_steps_run_in_bounded_memory() {
         "replay {replay} bytes"
     );
     assert!(plot <= vrvo_cli::PLOT_MAX_BYTES, "plot {plot} bytes");
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -31,12 +31,6 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-fn out_dir(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("vrvo-rederive-{test}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
 /// One CSV row.
 #[derive(Debug, Clone, Copy)]
 struct Sample {
@@ -280,7 +274,11 @@ fn run_and_read(
     planner: PlannerKind,
     dynamics: DynamicsKind,
 ) -> (Scenario, Vec<Vec<Sample>>, Metrics) {
-    let out = out_dir(test);
+    let dir = tempfile::Builder::new()
+        .prefix(&format!("vrvo-rederive-{test}-"))
+        .tempdir()
+        .unwrap();
+    let out = dir.path().join("out");
     let options = RunOptions {
         planner: Some(planner),
         dynamics: Some(dynamics),
@@ -298,7 +296,6 @@ fn run_and_read(
         metrics, outcome.metrics,
         "metrics.json is what the run returned"
     );
-    let _ = std::fs::remove_dir_all(&out);
     (scenario, frames, metrics)
 }
 

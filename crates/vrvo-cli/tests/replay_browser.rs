@@ -343,7 +343,8 @@ fn scene() -> Recording {
     recording
 }
 
-fn write_page(test: &str, recording: &Recording) -> (PathBuf, PathBuf) {
+/// The page of `recording`, in a fresh directory that lives as long as the first value.
+fn write_page(test: &str, recording: &Recording) -> (TestDir, PathBuf) {
     let dir = fresh_dir(test);
     let page = dir.join("replay.html");
     write_replay_html(&page, recording).unwrap();
@@ -371,7 +372,7 @@ const WHITE: [u8; 3] = [255, 255, 255];
 #[test]
 fn replay_at_frame_k_draws_each_agent_in_its_colour_where_the_transform_puts_it() {
     let recording = scene();
-    let (dir, page) = write_page("browser-frame", &recording);
+    let (_dir, page) = write_page("browser-frame", &recording);
     let run = load(
         &page,
         &format!("?frame={K}&canvas={}x{}", CANVAS.0, CANVAS.1),
@@ -467,13 +468,12 @@ fn replay_at_frame_k_draws_each_agent_in_its_colour_where_the_transform_puts_it(
     }
     // Below the fixed canvas the page is blank.
     assert_eq!(run.pixel(400.0, REPLAY_TOOLBAR_PX + CANVAS.1 + 20.0), WHITE);
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn replay_plays_when_opened_and_honours_the_speed() {
     let recording = scene();
-    let (dir, page) = write_page("browser-play", &recording);
+    let (_dir, page) = write_page("browser-play", &recording);
     // 3 s of virtual time at 1x covers the 2 s recording: it ends on the last frame, paused.
     let run = load(&page, "");
     assert_eq!(
@@ -497,12 +497,11 @@ fn replay_plays_when_opened_and_honours_the_speed() {
         "frame {frame} after 0.75 s of simulated time"
     );
     assert_eq!(run.status["playing"], true);
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn replay_of_an_empty_recording_shows_nothing_and_raises_no_error() {
-    let (dir, page) = write_page("browser-empty", &empty_recording());
+    let (_dir, page) = write_page("browser-empty", &empty_recording());
     let run = load(&page, "?frame=3&cells=1");
     assert_eq!(
         run.errors(),
@@ -517,7 +516,6 @@ fn replay_of_an_empty_recording_shows_nothing_and_raises_no_error() {
         .filter(|p| PALETTE.iter().any(|c| close(**p, *c)))
         .count();
     assert_eq!(agent_coloured, 0);
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -531,7 +529,7 @@ fn replay_draws_cells_only_when_asked_and_copes_with_agents_without_cells() {
         p + DVec2::new(1.5, 1.5),
         p + DVec2::new(-1.5, 1.5),
     ]);
-    let (dir, page) = write_page("browser-cells", &recording);
+    let (_dir, page) = write_page("browser-cells", &recording);
     let transform = Transform::of(&recording);
     // Inside the cell, outside the disc and off the trail.
     let (x, y) = transform.screen(p + DVec2::new(0.0, 1.0));
@@ -557,21 +555,19 @@ fn replay_draws_cells_only_when_asked_and_copes_with_agents_without_cells() {
     assert_ne!(tinted, WHITE, "the cell is drawn");
     // A light tint of the agent's blue: more blue than red.
     assert!(tinted[2] > tinted[0], "{tinted:?}");
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn script_errors_are_reported_in_the_status() {
     // The error hook must work, or an empty error list above proves nothing: a recording whose
     // agent list is not a list makes the player throw.
-    let (dir, page) = write_page("browser-error", &scene());
+    let (_dir, page) = write_page("browser-error", &scene());
     let text = fs::read_to_string(&page).unwrap();
     let broken = text.replacen("\"agents\":[", "\"agents\":7,\"x\":[", 1);
     assert_ne!(broken, text);
     fs::write(&page, broken).unwrap();
     let run = load(&page, "?frame=1");
     assert_eq!(run.errors().len(), 1, "{:?}", run.status);
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -628,5 +624,4 @@ fn thinned_replay_opens_plays_and_names_its_thinning() {
     );
     assert_eq!(run.status["frame"], last);
     assert_eq!(kept.frames[last].step, 2999);
-    fs::remove_dir_all(&dir).unwrap();
 }

@@ -77,9 +77,11 @@ fn suite_prints_the_arrivals_and_collisions_that_the_suite_measures() {
 
 #[test]
 fn suite_rows_follow_the_planner_list_and_the_plot_has_a_line_for_each() {
-    let dir = std::env::temp_dir().join(format!("vrvo-suite-plot-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let plot = dir.join("arrival.svg");
+    let dir = tempfile::Builder::new()
+        .prefix("vrvo-suite-plot-")
+        .tempdir()
+        .unwrap();
+    let plot = dir.path().join("arrival.svg");
     let out = vrvo(&[
         "suite",
         "--suite",
@@ -117,7 +119,6 @@ fn suite_rows_follow_the_planner_list_and_the_plot_has_a_line_for_each() {
     for name in ["vrvo", "orca", "bvc"] {
         assert!(texts.contains(&name), "no legend entry {name}: {texts:?}");
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

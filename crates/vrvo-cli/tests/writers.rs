@@ -54,7 +54,6 @@ fn trajectory_csv_has_one_row_per_agent_per_frame_in_the_reference_layout() {
             ]
         );
     }
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -82,7 +81,6 @@ fn trajectory_csv_lists_only_the_agents_present_in_each_frame() {
             ("2", "2")
         ]
     );
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -94,7 +92,6 @@ fn trajectory_csv_of_an_empty_recording_is_the_header_alone() {
         fs::read_to_string(&path).unwrap(),
         "step,time,agent,x,y,vx,vy\n"
     );
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -106,7 +103,6 @@ fn trajectory_csv_writes_non_finite_numbers_as_words() {
     write_trajectory_csv(&path, &recording).unwrap();
     let text = fs::read_to_string(&path).unwrap();
     assert_eq!(text.lines().nth(1), Some("0,0.0000,0,NaN,inf,1,0"));
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -136,7 +132,6 @@ fn invalid_recording_is_refused_and_writes_nothing() {
     assert!(write_svg_plot(dir.join("plot.svg"), &recording).is_err());
     assert!(write_replay_html(dir.join("replay.html"), &recording).is_err());
     assert_eq!(file_names(&dir), Vec::<String>::new());
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -148,7 +143,6 @@ fn rewriting_replaces_the_old_file_and_leaves_no_temporary_file() {
     let (_, rows) = read_csv(&path);
     assert_eq!(rows.len(), 2 * 3);
     assert_eq!(file_names(&dir), vec!["trajectory.csv".to_string()]);
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -161,7 +155,6 @@ fn writing_into_a_missing_directory_fails_naming_the_file() {
         err.to_string().starts_with(&path.display().to_string()),
         "{err}"
     );
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 // ---------------------------------------------------------------- events CSV
@@ -245,7 +238,6 @@ fn events_csv_writes_each_kind_in_the_documented_layout() {
     let (header, rows) = read_csv(&path);
     assert_eq!(header, EVENTS_HEADER);
     assert_eq!(rows[2][5], "infeasible, braking");
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -257,7 +249,6 @@ fn events_csv_without_events_is_the_header_alone() {
         fs::read_to_string(&path).unwrap(),
         "step,time,kind,agent,other,detail\n"
     );
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Every fallback name the world emits.
@@ -347,7 +338,6 @@ fn json_is_pretty_printed_with_a_final_newline() {
         fs::read_to_string(&path).unwrap(),
         "{\n  \"collisions\": 0.0,\n  \"diverged\": null,\n  \"makespan_s\": 12.5\n}\n"
     );
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -361,7 +351,6 @@ fn json_that_cannot_be_encoded_leaves_the_old_file() {
     assert!(matches!(err, OutputError::Json { .. }), "{err:?}");
     assert_eq!(fs::read_to_string(&path).unwrap(), "old");
     assert_eq!(file_names(&dir), vec!["compare.json".to_string()]);
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 // ---------------------------------------------------------------- SVG plot
@@ -439,7 +428,6 @@ fn svg_plot_has_one_path_per_agent_in_its_colour_and_the_obstacle() {
     );
     assert!(texts.iter().any(|t| t == "x (m)"), "{texts:?}");
     assert!(texts.iter().any(|t| t == "y (m)"), "{texts:?}");
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -457,7 +445,6 @@ fn svg_plot_marks_each_collision_in_red() {
         svg.elements("circle", "fill", &hex(COLLISION_COLOUR)).len(),
         2
     );
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -497,7 +484,6 @@ fn svg_plot_has_the_same_scale_on_both_axes() {
         (r0 - 0.5 * x_scale).abs() <= 1.0,
         "discs have the agent's radius"
     );
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -516,7 +502,6 @@ fn svg_plot_breaks_the_path_of_an_agent_that_leaves_and_returns() {
         .map(|p| p["points"].split_whitespace().count())
         .collect();
     assert_eq!(lengths, vec![4, 4]);
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -538,7 +523,6 @@ fn svg_plot_escapes_names_and_survives_empty_and_non_finite_recordings() {
     assert!(!svg.text.contains("NaN") && !svg.text.contains("inf"));
     let paths = svg.elements("polyline", "stroke", &hex(agent_colour(0)));
     assert_eq!(paths.len(), 2, "the NaN position splits the path");
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 // ---------------------------------------------------------------- HTML replay
@@ -566,7 +550,6 @@ fn replay_is_one_file_with_the_controls_and_the_recording() {
     let back: Recording = serde_json::from_value(data["recording"].clone()).unwrap();
     assert_eq!(back, recording);
     assert_eq!(file_names(&dir), vec!["replay.html".to_string()]);
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 // ---------------------------------------------------------------- size caps
@@ -601,7 +584,6 @@ fn replay_within_its_cap_keeps_every_frame_and_no_note() {
     assert!(!full.contains("id=\"thinned\""));
     write_replay_html(dir.join("default.html"), &recording).unwrap();
     assert_eq!(fs::read_to_string(dir.join("default.html")).unwrap(), full);
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -630,7 +612,6 @@ fn replay_over_its_cap_keeps_the_fewest_evenly_spaced_frames_that_fit_and_says_s
     // One frame in fewer steps would not have fitted.
     let denser = replay_within(&dir, &recording.thinned(every as usize - 1), usize::MAX);
     assert!(denser.len() > cap, "every {} fits too", every - 1);
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -639,7 +620,6 @@ fn replay_cap_below_two_frames_keeps_the_first_and_the_last() {
     let page = replay_within(&dir, &three_agents(50), 10);
     assert_eq!(replay_steps(&page), vec![0, 49]);
     assert!(page.contains("every 49th step shown"));
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -673,7 +653,6 @@ fn plot_over_its_cap_is_drawn_from_evenly_thinned_frames_and_says_so() {
     )
     .unwrap();
     assert_eq!(fs::read_to_string(dir.join("thinned.svg")).unwrap(), thin);
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 /// `agents` agents in a row, each moving up at 1 m/s, over `frames` frames; agents 1 and 2
@@ -727,7 +706,6 @@ fn plot_of_too_many_agents_for_its_cap_shows_every_jth_agent_and_those_in_collis
     assert!(!ids.contains(&3) || every <= 3);
     assert!(shown.frames.iter().all(|f| f.agents.len() == ids.len()));
     assert!(shown.validate().is_ok());
-    fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -746,5 +724,4 @@ fn replay_of_too_many_agents_for_its_cap_shows_every_jth_agent_and_says_so() {
         .unwrap();
     assert!(note.starts_with("every 2nd step shown; every "), "{note}");
     assert!(note.ends_with(" agent shown"), "{note}");
-    fs::remove_dir_all(&dir).unwrap();
 }

@@ -24,25 +24,8 @@ fn config() -> ProptestConfig {
     }
 }
 
-/// Values that break arithmetic: non-finite, huge, tiny, signed zeros, the extremes.
-const NASTY: [f64; 16] = [
-    f64::NAN,
-    f64::INFINITY,
-    f64::NEG_INFINITY,
-    f64::MAX,
-    f64::MIN,
-    f64::MIN_POSITIVE,
-    5e-324,
-    1e-300,
-    1e300,
-    -1e300,
-    1e-12,
-    -1e-12,
-    0.0,
-    -0.0,
-    1e9,
-    -1e9,
-];
+// `NASTY`, shared with the cargo-fuzz target `plan`.
+include!("nasty/values.rs");
 
 /// A plausible coordinate (m or m/s).
 fn coord() -> impl Strategy<Value = f64> {

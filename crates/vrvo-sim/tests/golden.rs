@@ -22,26 +22,47 @@ fn run(n: usize, planner: PlannerKind, dynamics: DynamicsKind) -> Metrics {
     w.run(s.max_steps).unwrap()
 }
 
+/// The makespans (steps until the last agent arrived) of V-RVO on the circles, measured with
+/// `vrvo run scenarios/paper/circle-N.toml` (single integrators) and the same with
+/// `--dynamics double`, at commit 41f0f23: the `steps` of their `metrics.json` (the run stops
+/// when all have arrived). A run may take up to [`MAKESPAN_BAND_STEPS`] more or fewer, so a
+/// change that slows the agents (twice as slow would double these) fails.
+const SI_MAKESPAN_STEPS: [(usize, u64); 4] = [(4, 24), (10, 44), (25, 103), (70, 185)];
+/// As [`SI_MAKESPAN_STEPS`], double integrators.
+const DI_MAKESPAN_STEPS: [(usize, u64); 4] = [(4, 101), (10, 245), (25, 313), (70, 857)];
+/// How far (steps of 0.1 s) a golden circle's makespan may move from the measured one.
+const MAKESPAN_BAND_STEPS: u64 = 3;
+
+fn assert_makespan_in_band(n: usize, m: &Metrics, measured: u64) {
+    assert!(
+        m.all_arrived,
+        "N = {n}: {} of {n} arrived in {} steps",
+        m.arrived, m.steps
+    );
+    assert!(
+        m.steps.abs_diff(measured) <= MAKESPAN_BAND_STEPS,
+        "N = {n}: all arrived after {} steps, measured {measured} ± {MAKESPAN_BAND_STEPS}",
+        m.steps
+    );
+}
+
 #[test]
-fn vrvo_single_integrator_circles_are_collision_free_and_all_arrive() {
-    for n in [4, 10, 25, 70] {
+fn vrvo_single_integrator_circles_are_collision_free_and_arrive_within_the_measured_makespan() {
+    for (n, measured) in SI_MAKESPAN_STEPS {
         let m = run(n, PlannerKind::Vrvo, DynamicsKind::Single);
         assert_eq!(m.collisions, 0, "N = {n}: {m:?}");
         assert_eq!(m.obstacle_collisions, 0);
-        assert!(
-            m.all_arrived,
-            "N = {n}: {} of {n} arrived in {} steps",
-            m.arrived, m.steps
-        );
+        assert_makespan_in_band(n, &m, measured);
     }
 }
 
 #[test]
-fn vrvo_double_integrator_circles_have_no_at_fault_collision() {
-    for n in [4, 10, 25, 70] {
+fn vrvo_double_integrator_circles_have_no_collision_and_arrive_within_the_measured_makespan() {
+    for (n, measured) in DI_MAKESPAN_STEPS {
         let m = run(n, PlannerKind::Vrvo, DynamicsKind::Double);
         assert_eq!(m.at_fault_collisions, 0, "N = {n}: {m:?}");
         assert_eq!(m.collisions, 0, "N = {n}: {m:?}");
+        assert_makespan_in_band(n, &m, measured);
     }
 }
 
@@ -94,15 +115,21 @@ fn rvo2_frames(n: usize) -> Vec<Vec<DVec2>> {
         "{}/../vrvo-vo/tests/data/rvo2/circle_N{n}.csv",
         env!("CARGO_MANIFEST_DIR")
     );
-    let text = std::fs::read_to_string(path).unwrap();
+    let mut reader = csv::Reader::from_path(path).unwrap();
+    let column = |name: &str| {
+        let headers = reader.headers().unwrap();
+        headers.iter().position(|h| h == name).unwrap()
+    };
+    let (step, x, y) = (column("step"), column("x"), column("y"));
     let mut frames: Vec<Vec<DVec2>> = Vec::new();
-    for row in text.lines().skip(1) {
-        let f: Vec<f64> = row.split(',').map(|x| x.parse().unwrap()).collect();
-        let step = f[0] as usize;
+    for record in reader.records() {
+        let record = record.unwrap();
+        let number = |k: usize| record[k].parse::<f64>().unwrap();
+        let step: usize = record[step].parse().unwrap();
         if frames.len() <= step {
             frames.push(Vec::new());
         }
-        frames[step].push(DVec2::new(f[3], f[4]));
+        frames[step].push(DVec2::new(number(x), number(y)));
     }
     frames
 }

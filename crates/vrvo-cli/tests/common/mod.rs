@@ -6,12 +6,32 @@ use vrvo_cli::{
     AgentFrame, AgentInfo, Collider, Collision, DVec2, Frame, Mode, MovingObstacleFrame, Recording,
 };
 
-/// A fresh, empty directory for one test.
-pub fn fresh_dir(test: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("vrvo-cli-test-{test}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A fresh, empty directory for one test (`vrvo-cli-test-<test>-<random>` in the system's
+/// temporary directory), removed with its content when dropped, whether the test passed or not.
+pub fn fresh_dir(test: &str) -> TestDir {
+    TestDir(
+        tempfile::Builder::new()
+            .prefix(&format!("vrvo-cli-test-{test}-"))
+            .tempdir()
+            .unwrap(),
+    )
+}
+
+/// The directory of [`fresh_dir`], used as a `Path`.
+pub struct TestDir(tempfile::TempDir);
+
+impl std::ops::Deref for TestDir {
+    type Target = std::path::Path;
+
+    fn deref(&self) -> &std::path::Path {
+        self.0.path()
+    }
+}
+
+impl AsRef<std::path::Path> for TestDir {
+    fn as_ref(&self) -> &std::path::Path {
+        self.0.path()
+    }
 }
 
 /// The names of the files in `dir`, sorted.
