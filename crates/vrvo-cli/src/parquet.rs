@@ -15,9 +15,10 @@ use crate::error::OutputError;
 use crate::recording::Frame;
 use crate::tables::TRAJECTORY_HEADER;
 
-/// Rows per row group of [`TrajectoryParquetWriter`]: the rows it buffers before writing them, so
-/// the memory it holds (56 bytes a row) does not grow with the run.
-pub const PARQUET_ROW_GROUP_ROWS: usize = 1 << 20;
+/// Rows per row group of [`TrajectoryParquetWriter`]: the rows it buffers before writing them
+/// (56 bytes a row, about 7 MB), so the memory it holds does not grow with the run. A group of
+/// 2^20 rows added 61 MB to the peak of a 2,000-agent run (`docs/performance.md`).
+pub const PARQUET_ROW_GROUP_ROWS: usize = 1 << 17;
 
 /// The trajectory of a run as Parquet, written while the run goes, as [`crate::TrajectoryCsvWriter`]
 /// writes the CSV: one [`write_frame`](Self::write_frame) per frame, then

@@ -116,10 +116,8 @@ fn rvo2_frames(n: usize) -> Vec<Vec<DVec2>> {
         env!("CARGO_MANIFEST_DIR")
     );
     let mut reader = csv::Reader::from_path(path).unwrap();
-    let column = |name: &str| {
-        let headers = reader.headers().unwrap();
-        headers.iter().position(|h| h == name).unwrap()
-    };
+    let headers = reader.headers().unwrap().clone();
+    let column = |name: &str| headers.iter().position(|h| h == name).unwrap();
     let (step, x, y) = (column("step"), column("x"), column("y"));
     let mut frames: Vec<Vec<DVec2>> = Vec::new();
     for record in reader.records() {
