@@ -132,8 +132,11 @@ pub const MAX_SHOWN_COLLISIONS: usize = 10_000;
 /// `replay.html` into the output directory. Stops early, writes everything it has with
 /// `"interrupted": true`, when `interrupt` becomes true (the binary sets it on Ctrl-C).
 ///
-/// The CSV files are written while the run goes (each into a temporary file renamed into place at
-/// the end, so they appear complete or not at all); the replay and the plot are written at the end
+/// `trajectory.csv` becomes `trajectory.parquet` with [`RunOptions::format`] `Parquet` (cargo
+/// feature `parquet`; without it that is a [`CliError::Usage`] saying how to build with it).
+///
+/// The trajectory and events files are written while the run goes (each into a temporary file
+/// renamed into place at the end, so they appear complete or not at all); the replay and the plot are written at the end
 /// from the frames a [`FrameKeeper`] kept within [`REPLAY_MAX_BYTES`], and each is then held to
 /// its own cap ([`write_replay_html`], [`write_svg_plot`]). So the memory a run holds does not grow
 /// with its number of steps.
@@ -280,7 +283,7 @@ struct Sinks {
     keeper: FrameKeeper,
     /// How many collisions the recording keeps.
     max_collisions: usize,
-    /// The trajectory CSV, its stride in steps and the last step written.
+    /// The trajectory file, its stride in steps and the last step written.
     trajectory: Option<(TrajectoryWriter, u64, Option<u64>)>,
     events: EventSink,
 }
