@@ -58,7 +58,11 @@ fn quick_report_writes_results_performance_and_figures_with_numbers_in_every_row
         );
     }
     assert!(!results.contains("stale"));
-    // The safety suites ran: both rows, ten scenes each.
+    // The safety suites ran: both rows, ten scenes each, in a table of their own.
+    assert!(
+        results.contains("(`tests/safety_known_failures.rs`).\n\n| suite | scenes |"),
+        "no blank line between the Safety paragraph and its table"
+    );
     for suite in ["single integrator", "double integrator"] {
         assert!(
             results.contains(&format!("| {suite} | 10 | ")),

@@ -56,9 +56,10 @@ fn seeds(s: &[u64]) -> String {
 
 fn section(scenes: u64, si: &SuiteSummary, di: &SuiteSummary) -> String {
     let mut t = String::from("## Safety\n\n");
+    // The paragraph, then a blank line before the table.
     let _ = writeln!(
         t,
-        "{}",
+        "{}\n",
         text!("safety")
             .replace("{scenes}", &scenes.to_string())
             .replace("{cell_tolerance}", &format!("{CELL_TOLERANCE:e}"))
