@@ -12,10 +12,11 @@ use serde::Serialize;
 use vrvo_scenario::{DynamicsKind, LoadOptions, PlannerKind, Scenario, ScenarioError};
 use vrvo_sim::{Metrics, Other, SimError, SimEvent, World};
 
+use crate::trajectory::{unavailable, TrajectoryWriter};
 use crate::{
     write_json, write_replay_html, write_svg_plot, AgentFrame, AgentInfo, Collider, Collision,
     Event, EventKind, EventsCsvWriter, Frame, FrameKeeper, Mode, MovingObstacleFrame, OutputError,
-    Recording, TrajectoryCsvWriter, REPLAY_MAX_BYTES,
+    Recording, TrajectoryFormat, REPLAY_MAX_BYTES,
 };
 
 /// Why a command failed, and so its exit code.
@@ -78,6 +79,8 @@ pub struct RunOptions {
     pub no_replay: bool,
     /// Do not write `plot.svg` (an older one in the output directory is removed).
     pub no_plot: bool,
+    /// The trajectory file's format (an older trajectory file of the other format is removed).
+    pub format: TrajectoryFormat,
 }
 
 /// What `run` did.
@@ -129,8 +132,11 @@ pub const MAX_SHOWN_COLLISIONS: usize = 10_000;
 /// `replay.html` into the output directory. Stops early, writes everything it has with
 /// `"interrupted": true`, when `interrupt` becomes true (the binary sets it on Ctrl-C).
 ///
-/// The CSV files are written while the run goes (each into a temporary file renamed into place at
-/// the end, so they appear complete or not at all); the replay and the plot are written at the end
+/// `trajectory.csv` becomes `trajectory.parquet` with [`RunOptions::format`] `Parquet` (cargo
+/// feature `parquet`; without it that is a [`CliError::Usage`] saying how to build with it).
+///
+/// The trajectory and events files are written while the run goes (each into a temporary file
+/// renamed into place at the end, so they appear complete or not at all); the replay and the plot are written at the end
 /// from the frames a [`FrameKeeper`] kept within [`REPLAY_MAX_BYTES`], and each is then held to
 /// its own cap ([`write_replay_html`], [`write_svg_plot`]). So the memory a run holds does not grow
 /// with its number of steps.
@@ -142,6 +148,9 @@ pub fn run(
     let scenario = load(path, options)?;
     if options.record_every == Some(0) {
         return Err(CliError::Usage("--record-every must be at least 1".into()));
+    }
+    if !options.format.is_available() {
+        return Err(CliError::Usage(unavailable(options.format)));
     }
     let dir = options.out.clone().unwrap_or_else(|| {
         let planner = label(scenario.agents.iter().map(|a| a.planner));
@@ -159,7 +168,8 @@ pub fn run(
         keeper: FrameKeeper::new(budget),
         max_collisions: MAX_SHOWN_COLLISIONS,
         trajectory: Some((
-            TrajectoryCsvWriter::create(dir.join("trajectory.csv"))?,
+            TrajectoryWriter::create(&dir, options.format)?
+                .ok_or_else(|| CliError::Usage(unavailable(options.format)))?,
             options.record_every.unwrap_or(1),
             None,
         )),
@@ -178,6 +188,12 @@ pub fn run(
     } = sinks;
     if let Some((writer, _, _)) = trajectory {
         writer.finish()?;
+    }
+    for other in TrajectoryFormat::ALL
+        .into_iter()
+        .filter(|&f| f != options.format)
+    {
+        remove_stale(&dir.join(other.file_name()))?;
     }
     if let EventSink::Csv(writer) = events {
         writer.finish()?;
@@ -267,8 +283,8 @@ struct Sinks {
     keeper: FrameKeeper,
     /// How many collisions the recording keeps.
     max_collisions: usize,
-    /// The trajectory CSV, its stride in steps and the last step written.
-    trajectory: Option<(TrajectoryCsvWriter, u64, Option<u64>)>,
+    /// The trajectory file, its stride in steps and the last step written.
+    trajectory: Option<(TrajectoryWriter, u64, Option<u64>)>,
     events: EventSink,
 }
 

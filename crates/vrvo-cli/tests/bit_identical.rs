@@ -15,12 +15,12 @@ use sha2::{Digest, Sha256};
 fn shipped_scenarios_write_the_same_trajectories_and_events_as_before_the_refactor() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let expected = include_str!("data/outputs-41f0f23.sha256");
-    let out = tempfile_dir();
+    let out = tempfile::tempdir().unwrap();
     let mut runs = 0;
     let mut lines = expected.lines().peekable();
     while let Some(line) = lines.next() {
         let [scenario, planner, _, _] = fields(line);
-        let dir = out.join(format!("run{runs}"));
+        let dir = out.path().join(format!("run{runs}"));
         let mut cmd = Command::new(env!("CARGO_BIN_EXE_vrvo"));
         cmd.arg("run")
             .arg(root.join(scenario))
@@ -55,16 +55,9 @@ fn shipped_scenarios_write_the_same_trajectories_and_events_as_before_the_refact
     }
     // Every shipped scenario of paper/, crowd/ and guidance/, four ways each.
     assert_eq!(runs, 4 * 16);
-    std::fs::remove_dir_all(&out).unwrap();
 }
 
 fn fields(line: &str) -> [&str; 4] {
     let v: Vec<&str> = line.split_whitespace().collect();
     v.try_into().expect("scenario planner file sha256")
-}
-
-fn tempfile_dir() -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("vrvo-bit-identical-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }

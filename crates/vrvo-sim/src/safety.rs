@@ -9,8 +9,8 @@
 //! - **the cell guarantee**: every agent's new position lies in the cell its planner reported for
 //!   the step ([`crate::AgentView::report`]), up to [`CELL_TOLERANCE`].
 //!
-//! The tests `tests/safety_si.rs` and `tests/safety_di.rs` assert on these figures, and the example
-//! `safety_report` writes them into `docs/results.md`.
+//! The tests `tests/safety_si.rs` and `tests/safety_di.rs` assert on these figures, and
+//! `vrvo report` writes them into `docs/results.md` (section Safety).
 
 use std::collections::BTreeMap;
 
