@@ -37,8 +37,8 @@ pub enum EventKind {
     Fallback {
         /// The agent's id.
         agent: usize,
-        /// The fallback's kind as the world counts it in `Metrics::fallbacks_by_kind`, written
-        /// by its name: `"all_blocked"`, `"degenerate_cell"`, `"no_cell"`, `"no_safe_plan"` or
+        /// The fallback's name, its kind as the world counts it in `Metrics::fallbacks_by_kind`:
+        /// `"all_blocked"`, `"degenerate_cell"`, `"no_cell"`, `"no_safe_plan"` or
         /// `"orca_infeasible"`.
         kind: FallbackKind,
     },
