@@ -9,6 +9,13 @@ use vrvo_planner::PlanError;
 use vrvo_scenario::ScenarioError;
 use vrvo_sim::SimError;
 
+/// A named choice (`"vrvo"`, `"double"`, ...) parsed as the CLI parses it: `ValueError` with
+/// its message for an unknown word.
+pub fn kind<T: std::str::FromStr<Err = vrvo_scenario::ParseKindError>>(word: &str) -> PyResult<T> {
+    word.parse()
+        .map_err(|e: vrvo_scenario::ParseKindError| PyValueError::new_err(e.to_string()))
+}
+
 /// A world error as `vrvo run` prints it after its `vrvo: ` prefix (`simulation: ...`):
 /// `ValueError` for bad input, `RuntimeError` for a thread pool that cannot start.
 pub fn sim_error(e: SimError) -> PyErr {

@@ -3,7 +3,7 @@
 use std::sync::Mutex;
 
 use glam::DVec2;
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use vrvo_planner::{
     AgentState, Command, MovingObstacle, Neighbour, PlanReport, Planner, StaticObstacles,
@@ -43,9 +43,7 @@ impl Core {
             radius: positive("radius", radius)?,
             max_speed: positive("max_speed", max_speed)?,
             max_accel: positive("max_accel", max_accel)?,
-            dynamics: dynamics
-                .parse()
-                .map_err(|e: vrvo_scenario::ParseKindError| PyValueError::new_err(e.to_string()))?,
+            dynamics: crate::convert::kind(dynamics)?,
             planner: kind,
             neighbor_dist: positive("neighbor_dist", neighbor_dist)?,
             time_horizon,

@@ -67,12 +67,8 @@ impl AgentParams {
             radius,
             max_speed,
             max_accel,
-            planner: planner
-                .parse()
-                .map_err(|e: vrvo_scenario::ParseKindError| PyValueError::new_err(e.to_string()))?,
-            dynamics: dynamics
-                .parse()
-                .map_err(|e: vrvo_scenario::ParseKindError| PyValueError::new_err(e.to_string()))?,
+            planner: crate::convert::kind(planner)?,
+            dynamics: crate::convert::kind(dynamics)?,
             neighbor_dist,
             max_neighbors,
             time_horizon,
@@ -214,9 +210,7 @@ impl PyWorld {
     #[staticmethod]
     #[pyo3(signature = (n, planner="vrvo", threads=0))]
     fn crowd(py: Python<'_>, n: usize, planner: &str, threads: usize) -> PyResult<Self> {
-        let planner: PlannerKind = planner
-            .parse()
-            .map_err(|e: vrvo_scenario::ParseKindError| PyValueError::new_err(e.to_string()))?;
+        let planner: PlannerKind = crate::convert::kind(planner)?;
         let threads = crate::convert::threads(threads);
         let world = py
             .detach(|| vrvo_sim::crowd_world(n, planner, threads))
