@@ -2,6 +2,8 @@
 //! nearest first, with the range shrinking to the farthest kept once the list is full; and a port of
 //! RVO2's agent kd-tree, whose traversal order decides ties between equally distant agents.
 
+use std::cell::RefCell;
+
 use glam::DVec2;
 use smallvec::SmallVec;
 
@@ -250,14 +252,47 @@ impl AgentKdTree {
 
     /// Clears `out` and fills it with the neighbours of agent `me` within `range_sq` (m²), visiting
     /// candidates in RVO2's kd-tree order. `positions` must be the ones the tree was built from.
+    ///
+    /// The list is RVO2's, ties included, but it is not built by RVO2's insertion at every
+    /// candidate, whose exit from the shifting loop the processor cannot predict. The candidates
+    /// in range are gathered without a branch, each with its rank in the visit, and sorted by
+    /// distance and then rank at the end. RVO2's list is the first `max_neighbors` of that order.
+    /// It keeps a candidate only when it is strictly closer than the farthest of a full list,
+    /// which comes after `max_neighbors` others in that order; and the boxes it skips hold only
+    /// such candidates. The range shrinks as RVO2's does, only later: whenever twice
+    /// `max_neighbors` are gathered, all but the first `max_neighbors` are dropped and the range
+    /// becomes the farthest kept.
     pub fn query(&self, positions: &[DVec2], me: usize, range_sq: f64, out: &mut AgentNeighbors) {
         out.clear();
+        let k = out.max_neighbors;
         if self.nodes.is_empty() || self.order.len() != positions.len() || me >= positions.len() {
             return;
         }
-        if out.max_neighbors == 0 {
+        if k == 0 {
             return;
         }
+        FOUND.with_borrow_mut(|found| {
+            let found = self.gather(positions, me, range_sq, k, found);
+            found.sort_unstable();
+            out.list.extend(
+                found
+                    .iter()
+                    .take(k)
+                    .map(|c| (f64::from_bits(c.dist_sq_bits), c.agent)),
+            );
+        });
+    }
+
+    /// The candidates of [`AgentKdTree::query`] for `k >= 1`, in `buffer`: every agent within
+    /// the range as it shrinks, in no order.
+    fn gather<'a>(
+        &self,
+        positions: &[DVec2],
+        me: usize,
+        range_sq: f64,
+        k: usize,
+        buffer: &'a mut Vec<Candidate>,
+    ) -> &'a mut [Candidate] {
         let mut range_sq = range_sq;
         let p = positions[me];
         let dist_sq = |n: &Node| {
@@ -266,6 +301,9 @@ impl AgentKdTree {
                 + sqr((n.min_y - p.y).max(0.0))
                 + sqr((p.y - n.max_y).max(0.0))
         };
+        // `buffer[..count]` are the candidates so far; every agent visited is written at
+        // `buffer[count]`, which only advances when the agent is in range.
+        let (mut count, mut rank) = (0, 0);
         // RVO2's recursion, with an explicit stack of the farther children and their box
         // distances²: the nearer child is searched completely before the farther one is tested
         // against the (possibly shrunk) range.
@@ -275,11 +313,23 @@ impl AgentKdTree {
             let nd = &self.nodes[node];
             if nd.end - nd.begin <= MAX_LEAF_SIZE {
                 let leaf = nd.begin..nd.end;
+                if buffer.len() < count + MAX_LEAF_SIZE {
+                    buffer.resize(count + 4 * MAX_LEAF_SIZE, Candidate::default());
+                }
                 for (&agent, &q) in self.order[leaf.clone()].iter().zip(&self.ordered[leaf]) {
                     let d = (p - q).length_squared();
-                    if d < range_sq && agent != me {
-                        range_sq = out.insert_in_range(d, agent, range_sq);
-                    }
+                    buffer[count] = Candidate {
+                        dist_sq_bits: d.to_bits(),
+                        rank,
+                        agent,
+                    };
+                    rank += 1;
+                    count += usize::from(d < range_sq && agent != me);
+                }
+                if count >= 2 * k {
+                    let (_, kth, _) = buffer[..count].select_nth_unstable(k - 1);
+                    range_sq = f64::from_bits(kth.dist_sq_bits);
+                    count = k;
                 }
             } else {
                 let dist_sq_left = dist_sq(&self.nodes[nd.left]);
@@ -298,7 +348,7 @@ impl AgentKdTree {
             // The next farther child still within range, if any.
             loop {
                 match stack.pop() {
-                    None => return,
+                    None => return &mut buffer[..count],
                     Some((far, far_sq)) if far_sq < range_sq => {
                         node = far;
                         break;
@@ -308,6 +358,22 @@ impl AgentKdTree {
             }
         }
     }
+}
+
+/// A candidate of a kd-tree query: ordered by distance, then by when the search visited it.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, PartialOrd, Ord)]
+struct Candidate {
+    /// The squared distance's bits: for the finite, non-negative distances in range, they order
+    /// as the distances do.
+    dist_sq_bits: u64,
+    rank: usize,
+    agent: usize,
+}
+
+thread_local! {
+    /// The candidates of this thread's kd-tree queries, reused from query to query (they need at
+    /// most twice `max_neighbors` and a leaf).
+    static FOUND: RefCell<Vec<Candidate>> = const { RefCell::new(Vec::new()) };
 }
 
 #[inline]
@@ -399,6 +465,38 @@ mod tests {
             let mut range_sq = 25.0;
             query_rvo2_recursive(&tree, &positions, me, &mut range_sq, 0, &mut b);
             assert_eq!(a.as_slice(), b.as_slice(), "agent {me}");
+        }
+    }
+
+    #[test]
+    fn kd_tree_query_keeps_rvo2_order_on_ties_for_any_count_and_range() {
+        // Short lists drop candidates often (at twice their length); a list longer than the
+        // agents in range never does.
+        let positions: Vec<DVec2> = (0..900)
+            .map(|i| DVec2::new((i % 30) as f64 * 0.5, (i / 30) as f64 * 0.5))
+            .collect();
+        let mut tree = AgentKdTree::new();
+        tree.build(&positions);
+        for (k, range_sq) in [
+            (1, 25.0),
+            (2, 1.0),
+            (3, 9.0),
+            (7, 0.26),
+            (50, 4.0),
+            (200, 100.0),
+        ] {
+            let (mut a, mut b) = (AgentNeighbors::new(k), AgentNeighbors::new(k));
+            for me in (0..positions.len()).step_by(7) {
+                tree.query(&positions, me, range_sq, &mut a);
+                b.clear();
+                let mut r = range_sq;
+                query_rvo2_recursive(&tree, &positions, me, &mut r, 0, &mut b);
+                assert_eq!(
+                    a.as_slice(),
+                    b.as_slice(),
+                    "agent {me}, {k} within {range_sq} m²"
+                );
+            }
         }
     }
 

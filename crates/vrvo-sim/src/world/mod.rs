@@ -545,7 +545,14 @@ impl World {
 
         // Plan, every agent from the same frozen state.
         let frozen = &mut self.frozen;
-        frozen.refill(&self.agents, &self.scene.moving, dt, params.as_ref());
+        let pool = self.pool.as_deref();
+        frozen.refill(
+            pool,
+            &mut self.agents,
+            &self.scene.moving,
+            dt,
+            params.as_ref(),
+        );
         let frozen = &self.frozen;
         self.index.build(frozen, self.pool.as_deref());
         let frame = plan::Frame {
@@ -556,8 +563,14 @@ impl World {
             keep_chosen: self.deadlock.is_some(),
             yielding: params.map(|p| p.yielding).unwrap_or_default(),
         };
+        // Without deadlock resolution nothing changes a command between planning and moving, so
+        // each agent moves in the same pass as it plans (one visit of its memory, not two).
+        let resolving = self.deadlock.is_some();
         for_each(self.pool.as_deref(), &mut self.agents, |i, a| {
-            plan::plan_agent(i, a, &frame)
+            plan::plan_agent(i, a, &frame);
+            if !resolving && a.error.is_none() {
+                move_agent(a, dt);
+            }
         });
         first_error(&mut self.agents)?;
 
@@ -568,26 +581,13 @@ impl World {
         scene
             .motions
             .extend(scene.moving.iter().map(|m| m.motion(dt)));
-        self.resolve_deadlocks()?;
-
-        // Move.
-        for_each(self.pool.as_deref(), &mut self.agents, |_, a| {
-            let state = KinematicState::new(a.position, a.velocity);
-            let limits = Limits {
-                max_speed: a.spec.max_speed,
-                max_accel: a.spec.max_accel,
-            };
-            match a.spec.dynamics.motion(&state, &a.command, &limits, dt) {
-                Ok(m) => a.motion = m,
-                Err(source) => {
-                    a.error = Some(SimError::Dynamics {
-                        agent: a.id.0,
-                        source,
-                    })
-                }
-            }
-        });
-        first_error(&mut self.agents)?;
+        if resolving {
+            self.resolve_deadlocks()?;
+            for_each(self.pool.as_deref(), &mut self.agents, |_, a| {
+                move_agent(a, dt)
+            });
+            first_error(&mut self.agents)?;
+        }
 
         // Check the whole step.
         let max_travel = self.motions.check_all(
@@ -621,6 +621,41 @@ impl World {
         self.step += 1;
         self.time = self.step as f64 * dt;
         Ok(())
+    }
+}
+
+/// Step 4 for one agent: its exact motion over the step of `dt` (s) under its command.
+fn move_agent(a: &mut Agent, dt: f64) {
+    let state = KinematicState::new(a.position, a.velocity);
+    let limits = Limits {
+        max_speed: a.spec.max_speed,
+        max_accel: a.spec.max_accel,
+    };
+    match a.spec.dynamics.motion(&state, &a.command, &limits, dt) {
+        Ok(m) => a.motion = m,
+        Err(source) => {
+            a.error = Some(SimError::Dynamics {
+                agent: a.id.0,
+                source,
+            })
+        }
+    }
+}
+
+/// Fills `out` with `f` of every agent, in order, on the pool's threads when there is one (into
+/// its kept capacity: no allocation once it has held as many). The agents are borrowed mutably
+/// only because an agent's planner may not be shared between threads; `f` reads them.
+fn refill<T: Send>(
+    pool: Option<&rayon::ThreadPool>,
+    out: &mut Vec<T>,
+    agents: &mut [Agent],
+    f: impl Fn(&Agent) -> T + Send + Sync,
+) {
+    use rayon::prelude::*;
+    out.clear();
+    match pool {
+        Some(pool) => pool.install(|| out.par_extend(agents.par_iter_mut().map(|a| f(a)))),
+        None => out.extend(agents.iter().map(f)),
     }
 }
 

@@ -4,7 +4,7 @@ use vrvo_dynamics::StepMotion;
 use vrvo_planner::{Body, StaticObstacles};
 
 use super::metrics::min_opt;
-use super::{for_each, plan::Frozen, plan::Index, Agent, AgentId, Other, Scene};
+use super::{for_each, plan::Frozen, plan::Index, refill, Agent, AgentId, Other, Scene};
 use crate::grid::Grid;
 use crate::monitor::{check_pair, obstacle_clearance, PairCheck, MONITOR_MARGIN};
 use crate::moving::MovingObstacleState;
@@ -67,14 +67,12 @@ impl Motions {
         index: &Index,
         scene: &Scene,
     ) -> f64 {
-        self.moved.clear();
-        self.moved.extend(agents.iter().map(|a| Moved {
+        refill(pool, &mut self.moved, agents, |a| Moved {
             motion: a.motion,
             radius: a.spec.radius,
             travel: travel(&a.motion),
-        }));
-        self.ids.clear();
-        self.ids.extend(agents.iter().map(|a| a.id));
+        });
+        refill(pool, &mut self.ids, agents, |a| a.id);
         let max_travel = self.moved.iter().map(|m| m.travel).fold(0.0, f64::max);
         let frame = CheckFrame {
             motions: &self.moved,

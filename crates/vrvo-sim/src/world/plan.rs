@@ -11,7 +11,7 @@ use vrvo_planner::{
 };
 use vrvo_vo::AgentKdTree;
 
-use super::{deadlock::resolves_by, Agent};
+use super::{deadlock::resolves_by, refill, Agent};
 use crate::grid::Grid;
 use crate::moving::MovingObstacleState;
 use crate::SimError;
@@ -45,31 +45,29 @@ impl Frozen {
     /// Freezes the agents and moving obstacles for a step of `dt` (s).
     pub(super) fn refill(
         &mut self,
-        agents: &[Agent],
+        pool: Option<&rayon::ThreadPool>,
+        agents: &mut [Agent],
         moving: &[MovingObstacleState],
         dt: f64,
         params: Option<&DeadlockParams>,
     ) {
-        self.bodies.clear();
-        self.bodies.extend(agents.iter().map(|a| {
+        refill(pool, &mut self.bodies, agents, |a| {
             let limits = Limits {
                 max_speed: a.spec.max_speed,
                 max_accel: a.spec.max_accel,
             };
             let (p, v, r) = (a.position, a.velocity, a.spec.radius);
             Body::new(p, v, r, a.spec.dynamics, limits, a.cooperation, dt)
-        }));
-        self.yields.clear();
-        self.yields.extend(agents.iter().map(|a| {
+        });
+        refill(pool, &mut self.yields, agents, |a| {
             let yields = resolves_by(a, params).yields();
             Yielding {
                 goal: a.target,
                 yields,
                 requesting: yields && a.progress.requesting(),
             }
-        }));
-        self.positions.clear();
-        self.positions.extend(agents.iter().map(|a| a.position));
+        });
+        refill(pool, &mut self.positions, agents, |a| a.position);
         self.moving.clear();
         self.moving.extend(moving.iter().map(|m| MovingObstacle {
             position: m.position,
