@@ -14,6 +14,33 @@ use crate::Metrics;
 pub(super) struct Log {
     pub(super) events: Vec<SimEvent>,
     tally: Tally,
+    /// What this step adds to the totals, agent by agent (a buffer reused from step to step).
+    pub(super) step: Vec<AgentTally>,
+}
+
+/// What one agent's step adds to the run totals, read in the parallel pass that checks it, so
+/// that the totals are summed from these (compact, in order) rather than from the agents.
+#[derive(Clone, Copy)]
+pub(super) struct AgentTally {
+    plan_ns: u64,
+    reactive: bool,
+    /// Whether it has events: a fallback or collisions.
+    has_events: bool,
+    min_clearance: Option<f64>,
+    min_obstacle_clearance: Option<f64>,
+}
+
+impl AgentTally {
+    /// The tally of `a`, once the monitor has checked its step.
+    pub(super) fn of(a: &Agent) -> Self {
+        Self {
+            plan_ns: a.plan_ns,
+            reactive: a.cooperation.is_reactive(),
+            has_events: a.report.fallback.is_some() || !a.checks.collisions.is_empty(),
+            min_clearance: a.checks.min_clearance,
+            min_obstacle_clearance: a.checks.min_obstacle_clearance,
+        }
+    }
 }
 
 /// Run totals.
@@ -46,12 +73,16 @@ impl Log {
     }
 
     /// Adds this step's (number `step`, starting at `time` s) checks, fallbacks and timings to the
-    /// run totals and the event log.
+    /// run totals, from [`Log::step`], and its events to the event log, in agent order.
     pub(super) fn record(&mut self, step: u64, time: f64, agents: &mut [Agent]) {
-        for a in agents {
-            self.tally.plan_ns += u128::from(a.plan_ns);
-            if a.cooperation.is_reactive() {
-                self.tally.agent_steps += 1;
+        for (t, a) in self.step.iter().zip(agents) {
+            self.tally.plan_ns += u128::from(t.plan_ns);
+            self.tally.agent_steps += u64::from(t.reactive);
+            self.tally.min_clearance = min_opt(self.tally.min_clearance, t.min_clearance);
+            self.tally.min_obstacle_clearance =
+                min_opt(self.tally.min_obstacle_clearance, t.min_obstacle_clearance);
+            if !t.has_events {
+                continue;
             }
             if let Some(f) = &a.report.fallback {
                 let kind = f.kind();
@@ -62,11 +93,7 @@ impl Log {
                     kind,
                 });
             }
-            let c = &mut a.checks;
-            self.tally.min_clearance = min_opt(self.tally.min_clearance, c.min_clearance);
-            self.tally.min_obstacle_clearance =
-                min_opt(self.tally.min_obstacle_clearance, c.min_obstacle_clearance);
-            for (other, check, at_fault) in c.collisions.drain(..) {
+            for (other, check, at_fault) in a.checks.collisions.drain(..) {
                 match other {
                     Other::Agent(b) => {
                         self.tally.collisions += 1;

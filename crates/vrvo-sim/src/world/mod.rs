@@ -589,28 +589,22 @@ impl World {
             first_error(&mut self.agents)?;
         }
 
-        // Check the whole step.
+        // Check the whole step, and advance each agent once its own checks are done (the others
+        // are checked against the frozen state and the step's motions, not against it).
+        let end_time = self.time + dt;
+        let tol = self.config.goal_tolerance;
         let max_travel = self.motions.check_all(
             self.pool.as_deref(),
             &mut self.agents,
-            &self.frozen,
-            &self.index,
-            &self.scene,
+            monitor::Frame {
+                frozen: &self.frozen,
+                index: &self.index,
+                scene: &self.scene,
+            },
+            &mut self.log.step,
+            |a| advance(a, end_time, tol),
         );
         self.log.record(self.step, self.time, &mut self.agents);
-
-        // Advance.
-        let end_time = self.time + dt;
-        let tol = self.config.goal_tolerance;
-        for_each(self.pool.as_deref(), &mut self.agents, |_, a| {
-            let end = a.motion.end_state();
-            a.path_length += path_length(&a.motion);
-            a.position = end.position;
-            a.velocity = end.velocity;
-            if a.arrived_at.is_none() && a.position.distance(a.spec.goal) <= tol {
-                a.arrived_at = Some(end_time);
-            }
-        });
         if let Some(p) = params {
             deadlock::observe_progress(&mut self.agents, &self.frozen, tol, &p.yielding);
         }
@@ -642,20 +636,40 @@ fn move_agent(a: &mut Agent, dt: f64) {
     }
 }
 
-/// Fills `out` with `f` of every agent, in order, on the pool's threads when there is one (into
-/// its kept capacity: no allocation once it has held as many). The agents are borrowed mutably
-/// only because an agent's planner may not be shared between threads; `f` reads them.
-fn refill<T: Send>(
+/// Step 6 for one agent: it moves to the end of its motion (arriving at `end_time` s if that is
+/// within `tol` m of its goal).
+fn advance(a: &mut Agent, end_time: f64, tol: f64) {
+    let end = a.motion.end_state();
+    a.path_length += path_length(&a.motion);
+    a.position = end.position;
+    a.velocity = end.velocity;
+    if a.arrived_at.is_none() && a.position.distance(a.spec.goal) <= tol {
+        a.arrived_at = Some(end_time);
+    }
+}
+
+/// Runs `f` on every agent with its index and fills `out` with what it returns, in order, on
+/// the pool's threads when there is one (into its kept capacity: no allocation once it has held
+/// as many).
+fn collect_into<T: Send>(
     pool: Option<&rayon::ThreadPool>,
     out: &mut Vec<T>,
     agents: &mut [Agent],
-    f: impl Fn(&Agent) -> T + Send + Sync,
+    f: impl Fn(usize, &mut Agent) -> T + Send + Sync,
 ) {
     use rayon::prelude::*;
-    out.clear();
     match pool {
-        Some(pool) => pool.install(|| out.par_extend(agents.par_iter_mut().map(|a| f(a)))),
-        None => out.extend(agents.iter().map(f)),
+        Some(pool) => pool.install(|| {
+            agents
+                .par_iter_mut()
+                .enumerate()
+                .map(|(i, a)| f(i, a))
+                .collect_into_vec(out)
+        }),
+        None => {
+            out.clear();
+            out.extend(agents.iter_mut().enumerate().map(|(i, a)| f(i, a)));
+        }
     }
 }
 

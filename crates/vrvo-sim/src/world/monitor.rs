@@ -4,7 +4,8 @@ use vrvo_dynamics::StepMotion;
 use vrvo_planner::{Body, StaticObstacles};
 
 use super::metrics::min_opt;
-use super::{for_each, plan::Frozen, plan::Index, refill, Agent, AgentId, Other, Scene};
+use super::metrics::AgentTally;
+use super::{collect_into, plan::Frozen, plan::Index, Agent, AgentId, Other, Scene};
 use crate::grid::Grid;
 use crate::monitor::{check_pair, obstacle_clearance, PairCheck, MONITOR_MARGIN};
 use crate::moving::MovingObstacleState;
@@ -55,24 +56,40 @@ pub(super) struct Motions {
     ids: Vec<AgentId>,
 }
 
+/// What the monitor checks against: the frozen state, its indexes and the scene.
+pub(super) struct Frame<'a> {
+    pub(super) frozen: &'a Frozen,
+    pub(super) index: &'a Index,
+    pub(super) scene: &'a Scene,
+}
+
 impl Motions {
     /// Checks every agent's motion of this step against the others' (from their frozen
     /// positions), the moving obstacles' and the static obstacles, writing each agent's
-    /// [`Checks`]; returns the farthest any agent travelled (m).
+    /// [`Checks`]; then runs `then` on the agent, and fills `tallies` with what the run's totals
+    /// take of it ([`AgentTally`]). Returns the farthest any agent travelled (m).
+    ///
+    /// `then` may change the agent's own state: the other agents' checks read the frozen state
+    /// and this step's motions, copied before the checks start.
     pub(super) fn check_all(
         &mut self,
         pool: Option<&rayon::ThreadPool>,
         agents: &mut [Agent],
-        frozen: &Frozen,
-        index: &Index,
-        scene: &Scene,
+        frame: Frame<'_>,
+        tallies: &mut Vec<AgentTally>,
+        then: impl Fn(&mut Agent) + Send + Sync,
     ) -> f64 {
-        refill(pool, &mut self.moved, agents, |a| Moved {
+        let Frame {
+            frozen,
+            index,
+            scene,
+        } = frame;
+        collect_into(pool, &mut self.moved, agents, |_, a| Moved {
             motion: a.motion,
             radius: a.spec.radius,
             travel: travel(&a.motion),
         });
-        refill(pool, &mut self.ids, agents, |a| a.id);
+        collect_into(pool, &mut self.ids, agents, |_, a| a.id);
         let max_travel = self.moved.iter().map(|m| m.travel).fold(0.0, f64::max);
         let frame = CheckFrame {
             motions: &self.moved,
@@ -85,7 +102,11 @@ impl Motions {
             max_radius: index.max_radius,
             max_travel,
         };
-        for_each(pool, agents, |i, a| monitor_agent(i, a, &frame));
+        collect_into(pool, tallies, agents, |i, a| {
+            monitor_agent(i, a, &frame);
+            then(a);
+            AgentTally::of(a)
+        });
         max_travel
     }
 }

@@ -11,7 +11,7 @@ use vrvo_planner::{
 };
 use vrvo_vo::AgentKdTree;
 
-use super::{deadlock::resolves_by, refill, Agent};
+use super::{collect_into, deadlock::resolves_by, Agent};
 use crate::grid::Grid;
 use crate::moving::MovingObstacleState;
 use crate::SimError;
@@ -51,7 +51,7 @@ impl Frozen {
         dt: f64,
         params: Option<&DeadlockParams>,
     ) {
-        refill(pool, &mut self.bodies, agents, |a| {
+        collect_into(pool, &mut self.bodies, agents, |_, a| {
             let limits = Limits {
                 max_speed: a.spec.max_speed,
                 max_accel: a.spec.max_accel,
@@ -59,7 +59,7 @@ impl Frozen {
             let (p, v, r) = (a.position, a.velocity, a.spec.radius);
             Body::new(p, v, r, a.spec.dynamics, limits, a.cooperation, dt)
         });
-        refill(pool, &mut self.yields, agents, |a| {
+        collect_into(pool, &mut self.yields, agents, |_, a| {
             let yields = resolves_by(a, params).yields();
             Yielding {
                 goal: a.target,
@@ -67,7 +67,7 @@ impl Frozen {
                 requesting: yields && a.progress.requesting(),
             }
         });
-        refill(pool, &mut self.positions, agents, |a| a.position);
+        collect_into(pool, &mut self.positions, agents, |_, a| a.position);
         self.moving.clear();
         self.moving.extend(moving.iter().map(|m| MovingObstacle {
             position: m.position,
