@@ -20,7 +20,7 @@ pub(super) struct Log {
 
 /// What one agent's step adds to the run totals, read in the parallel pass that checks it, so
 /// that the totals are summed from these (compact, in order) rather than from the agents.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Default)]
 pub(super) struct AgentTally {
     plan_ns: u64,
     reactive: bool,

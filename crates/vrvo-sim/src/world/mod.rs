@@ -545,7 +545,8 @@ impl World {
 
         // Plan, every agent from the same frozen state.
         let frozen = &mut self.frozen;
-        let pool = self.pool.as_deref();
+        let shared_pool = self.pool.clone();
+        let pool = shared_pool.as_deref();
         frozen.refill(
             pool,
             &mut self.agents,
@@ -554,7 +555,7 @@ impl World {
             params.as_ref(),
         );
         let frozen = &self.frozen;
-        self.index.build(frozen, self.pool.as_deref());
+        self.index.build(frozen, pool);
         let frame = plan::Frame {
             frozen,
             index: &self.index,
@@ -566,10 +567,12 @@ impl World {
         // Without deadlock resolution nothing changes a command between planning and moving, so
         // each agent moves in the same pass as it plans (one visit of its memory, not two).
         let resolving = self.deadlock.is_some();
-        for_each(self.pool.as_deref(), &mut self.agents, |i, a| {
+        let n = self.agents.len();
+        let moved = self.motions.slots(n);
+        for_each_with(pool, &mut self.agents, moved, |i, a, m| {
             plan::plan_agent(i, a, &frame);
             if !resolving && a.error.is_none() {
-                move_agent(a, dt);
+                move_agent(a, dt, m);
             }
         });
         first_error(&mut self.agents)?;
@@ -583,8 +586,9 @@ impl World {
             .extend(scene.moving.iter().map(|m| m.motion(dt)));
         if resolving {
             self.resolve_deadlocks()?;
-            for_each(self.pool.as_deref(), &mut self.agents, |_, a| {
-                move_agent(a, dt)
+            let moved = self.motions.slots(n);
+            for_each_with(pool, &mut self.agents, moved, |_, a, m| {
+                move_agent(a, dt, m)
             });
             first_error(&mut self.agents)?;
         }
@@ -594,7 +598,7 @@ impl World {
         let end_time = self.time + dt;
         let tol = self.config.goal_tolerance;
         let max_travel = self.motions.check_all(
-            self.pool.as_deref(),
+            pool,
             &mut self.agents,
             monitor::Frame {
                 frozen: &self.frozen,
@@ -618,15 +622,19 @@ impl World {
     }
 }
 
-/// Step 4 for one agent: its exact motion over the step of `dt` (s) under its command.
-fn move_agent(a: &mut Agent, dt: f64) {
+/// Step 4 for one agent: its exact motion over the step of `dt` (s) under its command, also
+/// written to `moved` for the monitor.
+fn move_agent(a: &mut Agent, dt: f64, moved: &mut monitor::Moved) {
     let state = KinematicState::new(a.position, a.velocity);
     let limits = Limits {
         max_speed: a.spec.max_speed,
         max_accel: a.spec.max_accel,
     };
     match a.spec.dynamics.motion(&state, &a.command, &limits, dt) {
-        Ok(m) => a.motion = m,
+        Ok(m) => {
+            a.motion = m;
+            *moved = monitor::Moved::new(m, a.spec.radius);
+        }
         Err(source) => {
             a.error = Some(SimError::Dynamics {
                 agent: a.id.0,
@@ -648,42 +656,35 @@ fn advance(a: &mut Agent, end_time: f64, tol: f64) {
     }
 }
 
-/// Runs `f` on every agent with its index and fills `out` with what it returns, in order, on
-/// the pool's threads when there is one (into its kept capacity: no allocation once it has held
-/// as many).
-fn collect_into<T: Send>(
+/// Runs `f` on every agent with its index and its slot of `slots` (one per agent), on the pool's
+/// threads when there is one: each parallel stage of a step is one such pass.
+fn for_each_with<T: Send>(
     pool: Option<&rayon::ThreadPool>,
-    out: &mut Vec<T>,
     agents: &mut [Agent],
-    f: impl Fn(usize, &mut Agent) -> T + Send + Sync,
+    slots: &mut [T],
+    f: impl Fn(usize, &mut Agent, &mut T) + Send + Sync,
 ) {
     use rayon::prelude::*;
     match pool {
         Some(pool) => pool.install(|| {
-            agents
-                .par_iter_mut()
+            (agents, slots)
+                .into_par_iter()
                 .enumerate()
-                .map(|(i, a)| f(i, a))
-                .collect_into_vec(out)
+                .for_each(|(i, (a, t))| f(i, a, t))
         }),
-        None => {
-            out.clear();
-            out.extend(agents.iter_mut().enumerate().map(|(i, a)| f(i, a)));
-        }
+        None => agents
+            .iter_mut()
+            .zip(slots)
+            .enumerate()
+            .for_each(|(i, (a, t))| f(i, a, t)),
     }
 }
 
-/// Runs `f` on every agent with its index, on the pool's threads when there is one.
-fn for_each(
-    pool: Option<&rayon::ThreadPool>,
-    agents: &mut [Agent],
-    f: impl Fn(usize, &mut Agent) + Send + Sync,
-) {
-    use rayon::prelude::*;
-    match pool {
-        Some(pool) => pool.install(|| agents.par_iter_mut().enumerate().for_each(|(i, a)| f(i, a))),
-        None => agents.iter_mut().enumerate().for_each(|(i, a)| f(i, a)),
-    }
+/// `v` with one slot per agent (`n`), each to be overwritten by the next pass: the buffer keeps
+/// its memory from step to step; `pad` fills the slots of agents added since the last step.
+fn slots<T: Clone>(v: &mut Vec<T>, n: usize, pad: T) -> &mut [T] {
+    v.resize(n, pad);
+    v
 }
 
 /// The first error an agent met in the last stage, taken out of it.

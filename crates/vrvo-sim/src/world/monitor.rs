@@ -1,11 +1,12 @@
 //! Step 5: the safety monitor checks every pair that could touch over the whole step, exactly.
 
+use glam::DVec2;
 use vrvo_dynamics::StepMotion;
 use vrvo_planner::{Body, StaticObstacles};
 
 use super::metrics::min_opt;
 use super::metrics::AgentTally;
-use super::{collect_into, plan::Frozen, plan::Index, Agent, AgentId, Other, Scene};
+use super::{for_each_with, plan::Frozen, plan::Index, Agent, AgentId, Other, Scene};
 use crate::grid::Grid;
 use crate::monitor::{check_pair, obstacle_clearance, PairCheck, MONITOR_MARGIN};
 use crate::moving::MovingObstacleState;
@@ -28,11 +29,23 @@ impl Checks {
 }
 
 /// An agent's motion in this step, as the monitor sees it.
-struct Moved {
+#[derive(Clone, Copy)]
+pub(super) struct Moved {
     motion: StepMotion,
     radius: f64,
     /// Upper bound of the distance travelled (m).
     travel: f64,
+}
+
+impl Moved {
+    /// The motion `motion` of a disc of radius `radius` (m).
+    pub(super) fn new(motion: StepMotion, radius: f64) -> Self {
+        Self {
+            motion,
+            radius,
+            travel: travel(&motion),
+        }
+    }
 }
 
 /// Shared, read-only inputs of the monitor.
@@ -48,12 +61,11 @@ struct CheckFrame<'a> {
     max_travel: f64,
 }
 
-/// Every agent's motion of this step as the monitor sees it, and the agents' ids, in buffers
-/// reused from step to step.
+/// Every agent's motion of this step as the monitor sees it, in a buffer reused from step to
+/// step.
 #[derive(Default)]
 pub(super) struct Motions {
     moved: Vec<Moved>,
-    ids: Vec<AgentId>,
 }
 
 /// What the monitor checks against: the frozen state, its indexes and the scene.
@@ -64,10 +76,22 @@ pub(super) struct Frame<'a> {
 }
 
 impl Motions {
-    /// Checks every agent's motion of this step against the others' (from their frozen
-    /// positions), the moving obstacles' and the static obstacles, writing each agent's
-    /// [`Checks`]; then runs `then` on the agent, and fills `tallies` with what the run's totals
-    /// take of it ([`AgentTally`]). Returns the farthest any agent travelled (m).
+    /// The slots of this step's motions, one per agent (`n`), for the pass that moves them.
+    pub(super) fn slots(&mut self, n: usize) -> &mut [Moved] {
+        let still = StepMotion::Linear {
+            start: DVec2::ZERO,
+            velocity: DVec2::ZERO,
+            duration: 0.0,
+        };
+        let pad = Moved::new(still, 0.0);
+        super::slots(&mut self.moved, n, pad)
+    }
+
+    /// Checks every agent's motion of this step (as the pass that moved them wrote it) against
+    /// the others' (from their frozen positions), the moving obstacles' and the static obstacles,
+    /// writing each agent's [`Checks`]; then runs `then` on the agent, and fills `tallies` with
+    /// what the run's totals take of it ([`AgentTally`]). Returns the farthest any agent
+    /// travelled (m).
     ///
     /// `then` may change the agent's own state: the other agents' checks read the frozen state
     /// and this step's motions, copied before the checks start.
@@ -84,17 +108,11 @@ impl Motions {
             index,
             scene,
         } = frame;
-        collect_into(pool, &mut self.moved, agents, |_, a| Moved {
-            motion: a.motion,
-            radius: a.spec.radius,
-            travel: travel(&a.motion),
-        });
-        collect_into(pool, &mut self.ids, agents, |_, a| a.id);
         let max_travel = self.moved.iter().map(|m| m.travel).fold(0.0, f64::max);
         let frame = CheckFrame {
             motions: &self.moved,
             bodies: &frozen.bodies,
-            ids: &self.ids,
+            ids: &frozen.ids,
             obstacle_motions: &scene.motions,
             moving: &scene.moving,
             grid: &index.grid,
@@ -102,10 +120,11 @@ impl Motions {
             max_radius: index.max_radius,
             max_travel,
         };
-        collect_into(pool, tallies, agents, |i, a| {
+        let tallies = super::slots(tallies, agents.len(), AgentTally::default());
+        for_each_with(pool, agents, tallies, |i, a, t| {
             monitor_agent(i, a, &frame);
             then(a);
-            AgentTally::of(a)
+            *t = AgentTally::of(a);
         });
         max_travel
     }

@@ -7,11 +7,12 @@ use glam::DVec2;
 use vrvo_deadlock::{yield_goal, DeadlockParams, YieldAgent, YieldParams};
 use vrvo_dynamics::{Command, Limits};
 use vrvo_planner::{
-    AgentState, Body, Indexed, MovingObstacle, Nearby, Neighbour, StaticObstacles, Surroundings,
+    AgentState, Body, Cooperation, Indexed, MovingObstacle, Nearby, Neighbour, StaticObstacles,
+    Surroundings,
 };
 use vrvo_vo::AgentKdTree;
 
-use super::{collect_into, deadlock::resolves_by, Agent};
+use super::{deadlock::resolves_by, slots, Agent, AgentId};
 use crate::grid::Grid;
 use crate::moving::MovingObstacleState;
 use crate::SimError;
@@ -26,12 +27,14 @@ pub(super) struct Frozen {
     pub(super) positions: Vec<DVec2>,
     /// What yielding needs of each.
     pub(super) yields: Vec<Yielding>,
+    /// Their ids.
+    pub(super) ids: Vec<AgentId>,
     /// The scripted moving obstacles, as planners take them.
     pub(super) moving: Vec<MovingObstacle>,
 }
 
 /// An agent as yielding sees it.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Default)]
 pub(super) struct Yielding {
     /// What it planned towards in the last step (m): for a requester, the end of its corridor.
     goal: DVec2,
@@ -51,23 +54,58 @@ impl Frozen {
         dt: f64,
         params: Option<&DeadlockParams>,
     ) {
-        collect_into(pool, &mut self.bodies, agents, |_, a| {
+        let n = agents.len();
+        let pad = Body {
+            position: DVec2::ZERO,
+            velocity: DVec2::ZERO,
+            radius: 0.0,
+            max_accel: 0.0,
+            reach: 0.0,
+            cooperation: Cooperation::None,
+        };
+        let bodies = slots(&mut self.bodies, n, pad);
+        let positions = slots(&mut self.positions, n, DVec2::ZERO);
+        let yields = slots(&mut self.yields, n, Yielding::default());
+        let ids = slots(&mut self.ids, n, AgentId(0));
+        let freeze = |(a, body, position, yielding, id): (
+            &mut Agent,
+            &mut Body,
+            &mut DVec2,
+            &mut Yielding,
+            &mut AgentId,
+        )| {
             let limits = Limits {
                 max_speed: a.spec.max_speed,
                 max_accel: a.spec.max_accel,
             };
             let (p, v, r) = (a.position, a.velocity, a.spec.radius);
-            Body::new(p, v, r, a.spec.dynamics, limits, a.cooperation, dt)
-        });
-        collect_into(pool, &mut self.yields, agents, |_, a| {
+            *body = Body::new(p, v, r, a.spec.dynamics, limits, a.cooperation, dt);
+            *position = p;
             let yields = resolves_by(a, params).yields();
-            Yielding {
+            *yielding = Yielding {
                 goal: a.target,
                 yields,
                 requesting: yields && a.progress.requesting(),
+            };
+            *id = a.id;
+        };
+        match pool {
+            Some(pool) => pool.install(|| {
+                use rayon::prelude::*;
+                (agents, bodies, positions, yields, ids)
+                    .into_par_iter()
+                    .for_each(freeze)
+            }),
+            None => {
+                let rows = agents
+                    .iter_mut()
+                    .zip(bodies)
+                    .zip(positions)
+                    .zip(yields)
+                    .zip(ids);
+                rows.for_each(|((((a, b), p), y), id)| freeze((a, b, p, y, id)));
             }
-        });
-        collect_into(pool, &mut self.positions, agents, |_, a| a.position);
+        }
         self.moving.clear();
         self.moving.extend(moving.iter().map(|m| MovingObstacle {
             position: m.position,
