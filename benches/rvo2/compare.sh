@@ -10,7 +10,9 @@
 # thread count is OMP_NUM_THREADS); ours is the workspace's release profile. Both time steps 6 to
 # 10 of vrvo_sim::crowd(n, 1): RVO2 by harness.cc, ours by the example profile_step, whose step is
 # the whole World::step (neighbour search, planning, motion and the continuous safety monitor).
-# Each cell is the least and the median over REPEATS (default 5) runs, in µs per agent-step.
+# Each cell is the least and the median over REPEATS (default 5) runs, in µs per agent-step; the
+# ratios are of the least. "Monitor off" is our ORCA step without the continuous safety monitor
+# (vrvo_sim::WorldConfig::monitor), which RVO2 does not have.
 set -euo pipefail
 rvo2=${1:?usage: benches/rvo2/compare.sh RVO2_CHECKOUT [REPEATS] [SIZES]}
 repeats=${2:-5}
@@ -32,6 +34,8 @@ for n in $sizes; do
                 "$ours" "$n" 5 "$planner" "$threads" |
                     sed -E "s/^.*: ([0-9.]+) µs per agent-step.*/$planner $n $threads \1/"
             done
+            "$ours" "$n" 5 orca "$threads" unmonitored |
+                sed -E "s/^.*: ([0-9.]+) µs per agent-step.*/orca-unmonitored $n $threads \1/"
         done
     done
 done >"$work/times"
@@ -44,9 +48,10 @@ for line in open(sys.argv[1]):
     times.setdefault((int(n), int(threads)), {}).setdefault(who, []).append(float(us))
 def cell(v):
     return f"{min(v):.2f} ({statistics.median(v):.2f})"
-print("| agents | threads | RVO2 | our ORCA | our ORCA / RVO2 | our V-RVO | our V-RVO / RVO2 |")
-print("|---|---|---|---|---|---|---|")
+print("| agents | threads | RVO2 | our ORCA | ORCA / RVO2 | our ORCA, monitor off | off / RVO2 | our V-RVO | V-RVO / RVO2 |")
+print("|---|---|---|---|---|---|---|---|---|")
 for (n, threads), t in sorted(times.items()):
-    r, o, v = t["rvo2"], t["orca"], t["vrvo"]
-    print(f"| {n:,} | {threads} | {cell(r)} | {cell(o)} | {min(o) / min(r):.2f} | {cell(v)} | {min(v) / min(r):.2f} |")
+    r, o, u, v = t["rvo2"], t["orca"], t["orca-unmonitored"], t["vrvo"]
+    ratio = lambda x: f"{min(x) / min(r):.2f}"
+    print(f"| {n:,} | {threads} | {cell(r)} | {cell(o)} | {ratio(o)} | {cell(u)} | {ratio(u)} | {cell(v)} | {ratio(v)} |")
 PY

@@ -186,6 +186,7 @@ impl PyWorld {
             bounds,
             threads: crate::convert::threads(threads),
             guidance,
+            monitor: true,
         })
         .map_err(sim_error)?;
         Ok(Self::wrap(world))

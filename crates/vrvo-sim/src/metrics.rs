@@ -26,7 +26,9 @@ pub struct Metrics {
     pub arrived: usize,
     /// Time at which the last agent first reached its goal, when all have (s).
     pub makespan_s: Option<f64>,
-    /// Agent–agent pair-steps whose clearance fell below `-1e-9` m at some instant.
+    /// Agent–agent pair-steps whose clearance fell below `-1e-9` m at some instant. This and the
+    /// other collision counts and clearances are the safety monitor's: with
+    /// [`crate::WorldConfig::monitor`] off nothing is checked, and they stay 0 and `None`.
     pub collisions: u64,
     /// Distinct agent pairs that collided.
     pub colliding_pairs: usize,

@@ -24,6 +24,7 @@ impl World {
             bounds,
             threads,
             guidance: scenario.guidance,
+            monitor: true,
         })?;
         world.set_obstacles(scenario.obstacles.clone())?;
         for m in &scenario.moving_obstacles {

@@ -168,3 +168,52 @@ fn a_new_goal_sends_an_agent_there_and_restarts_its_arrival() {
         Err(SimError::NonFinite { .. })
     ));
 }
+
+#[test]
+fn monitor_off_moves_agents_alike_and_checks_nothing() {
+    // Two non-reactive agents drive through each other, beside two ORCA agents that pass.
+    let run = |monitor: bool| {
+        let mut w = World::new(WorldConfig {
+            monitor,
+            ..WorldConfig::default()
+        })
+        .unwrap();
+        for (x, gx, planner) in [
+            (-2.0, 2.0, PlannerKind::None),
+            (2.0, -2.0, PlannerKind::None),
+            (-2.0, 2.0, PlannerKind::Orca),
+            (2.0, -2.0, PlannerKind::Orca),
+        ] {
+            let y = if planner == PlannerKind::None {
+                0.0
+            } else {
+                5.0
+            };
+            w.add_agent(AgentSpec {
+                planner,
+                ..agent(x, y, gx, y + 0.01)
+            })
+            .unwrap();
+        }
+        let mut states = Vec::new();
+        for _ in 0..60 {
+            w.step().unwrap();
+            states.extend(w.agents().map(|a| (a.position, a.velocity)));
+        }
+        let collided = w
+            .take_events()
+            .iter()
+            .any(|e| matches!(e, SimEvent::Collision { .. }));
+        (states, w.metrics(), collided)
+    };
+    let (checked, on, events_on) = run(true);
+    let (unchecked, off, events_off) = run(false);
+    assert_eq!(checked, unchecked);
+    assert!(on.collisions > 0 && events_on && on.min_clearance_m.is_some());
+    assert_eq!((off.collisions, off.at_fault_collisions), (0, 0));
+    assert_eq!((off.min_clearance_m, events_off), (None, false));
+    assert_eq!(
+        (on.arrived, on.mean_path_length_m),
+        (off.arrived, off.mean_path_length_m)
+    );
+}

@@ -40,10 +40,16 @@ pub struct WorldConfig {
     /// towards the next visible waypoint of a shortest path to its goal instead of the goal itself
     /// (see [`World`]). Default on; it changes nothing in a world without static obstacles.
     pub guidance: bool,
+    /// The continuous-time safety monitor (step 5 of [`World`]). Default on. Off, a step skips
+    /// it, for a caller that checks safety itself: nothing else changes (the same plans, motions
+    /// and trajectories), but nothing is checked, so the metrics count no collisions and no
+    /// clearances, and no collision events are written.
+    pub monitor: bool,
 }
 
 impl Default for WorldConfig {
-    /// The paper's step (0.1 s), 0.05 m goal tolerance, no walls, one thread, guidance on.
+    /// The paper's step (0.1 s), 0.05 m goal tolerance, no walls, one thread, guidance and the
+    /// safety monitor on.
     fn default() -> Self {
         Self {
             name: "world".into(),
@@ -52,6 +58,7 @@ impl Default for WorldConfig {
             bounds: None,
             threads: 1,
             guidance: true,
+            monitor: true,
         }
     }
 }
@@ -276,6 +283,12 @@ impl World {
     /// The configuration.
     pub fn config(&self) -> &WorldConfig {
         &self.config
+    }
+
+    /// Turns the continuous-time safety monitor on or off from the next step on (see
+    /// [`WorldConfig::monitor`]); the metrics count what it checked while it was on.
+    pub fn set_monitor(&mut self, on: bool) {
+        self.config.monitor = on;
     }
 
     /// Adds an agent with the planner its `spec` names. Errors for invalid values, or a start that
@@ -597,17 +610,19 @@ impl World {
         // are checked against the frozen state and the step's motions, not against it).
         let end_time = self.time + dt;
         let tol = self.config.goal_tolerance;
-        let max_travel = self.motions.check_all(
-            pool,
-            &mut self.agents,
-            monitor::Frame {
-                frozen: &self.frozen,
-                index: &self.index,
-                scene: &self.scene,
-            },
-            &mut self.log.step,
-            |a| advance(a, end_time, tol),
-        );
+        let frame = monitor::Frame {
+            frozen: &self.frozen,
+            index: &self.index,
+            scene: &self.scene,
+        };
+        let then = |a: &mut Agent| advance(a, end_time, tol);
+        let max_travel = if self.config.monitor {
+            self.motions
+                .check_all(pool, &mut self.agents, frame, &mut self.log.step, then)
+        } else {
+            self.motions
+                .advance_all(pool, &mut self.agents, &mut self.log.step, then)
+        };
         self.log.record(self.step, self.time, &mut self.agents);
         if let Some(p) = params {
             deadlock::observe_progress(&mut self.agents, &self.frozen, tol, &p.yielding);

@@ -128,6 +128,24 @@ impl Motions {
         });
         max_travel
     }
+
+    /// [`Motions::check_all`] without the checks, for a world whose monitor is off: runs `then`
+    /// on every agent and fills `tallies`. Returns the farthest any agent travelled (m).
+    pub(super) fn advance_all(
+        &mut self,
+        pool: Option<&rayon::ThreadPool>,
+        agents: &mut [Agent],
+        tallies: &mut Vec<AgentTally>,
+        then: impl Fn(&mut Agent) + Send + Sync,
+    ) -> f64 {
+        let tallies = super::slots(tallies, agents.len(), AgentTally::default());
+        for_each_with(pool, agents, tallies, |_, a, t| {
+            a.checks.clear();
+            then(a);
+            *t = AgentTally::of(a);
+        });
+        self.moved.iter().map(|m| m.travel).fold(0.0, f64::max)
+    }
 }
 
 /// An upper bound on the distance travelled during a motion (m): its largest speed times its
