@@ -271,8 +271,9 @@ impl AgentKdTree {
         if k == 0 {
             return;
         }
-        FOUND.with_borrow_mut(|found| {
-            let found = self.gather(positions, me, range_sq, k, found);
+        SCRATCH.with_borrow_mut(|scratch| {
+            let Scratch { found, stack } = scratch;
+            let found = self.gather(positions, me, range_sq, k, found, stack);
             found.sort_unstable();
             out.list.extend(
                 found
@@ -284,7 +285,7 @@ impl AgentKdTree {
     }
 
     /// The candidates of [`AgentKdTree::query`] for `k >= 1`, in `buffer`: every agent within
-    /// the range as it shrinks, in no order.
+    /// the range as it shrinks, in no order. `stack` is a buffer for the traversal.
     fn gather<'a>(
         &self,
         positions: &[DVec2],
@@ -292,6 +293,7 @@ impl AgentKdTree {
         range_sq: f64,
         k: usize,
         buffer: &'a mut Vec<Candidate>,
+        stack: &mut Vec<(usize, f64)>,
     ) -> &'a mut [Candidate] {
         let mut range_sq = range_sq;
         let p = positions[me];
@@ -307,7 +309,7 @@ impl AgentKdTree {
         // RVO2's recursion, with an explicit stack of the farther children and their box
         // distances²: the nearer child is searched completely before the farther one is tested
         // against the (possibly shrunk) range.
-        let mut stack: SmallVec<[(usize, f64); 32]> = SmallVec::new();
+        stack.clear();
         let mut node = 0;
         loop {
             let nd = &self.nodes[node];
@@ -370,10 +372,19 @@ struct Candidate {
     agent: usize,
 }
 
+/// The buffers of a kd-tree query.
+#[derive(Default)]
+struct Scratch {
+    /// The candidates: at most twice `max_neighbors` and a leaf.
+    found: Vec<Candidate>,
+    /// The traversal's farther children still to visit, with their box distances² (m²): at most
+    /// the tree's depth.
+    stack: Vec<(usize, f64)>,
+}
+
 thread_local! {
-    /// The candidates of this thread's kd-tree queries, reused from query to query (they need at
-    /// most twice `max_neighbors` and a leaf).
-    static FOUND: RefCell<Vec<Candidate>> = const { RefCell::new(Vec::new()) };
+    /// This thread's query buffers, reused from query to query.
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
 }
 
 #[inline]
