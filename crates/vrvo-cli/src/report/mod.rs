@@ -208,7 +208,7 @@ const KEPT_SECTIONS: [&str; 2] = ["## Deadlock resolution", "## Liveness"];
 
 /// Sections of `performance.md` written by hand from measurements of other commands (each gives
 /// its commands): the report keeps them as they are, after its own.
-const KEPT_PERFORMANCE_SECTIONS: [&str; 1] = ["## Outputs and memory"];
+const KEPT_PERFORMANCE_SECTIONS: [&str; 2] = ["## Beside RVO2", "## Outputs and memory"];
 
 /// The sections of `old` headed by one of `headings`, each from its heading to the next `## `
 /// heading, in the order they appear.
