@@ -1,0 +1,131 @@
+//! How states travel: the [`Transport`] trait, and an in-memory bus for tests and examples.
+
+use std::collections::VecDeque;
+use std::sync::{Arc, Mutex};
+
+use crate::faults::{FaultError, FaultInjector, Faults};
+use crate::wire::StateMessage;
+
+/// A transport failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TransportError {
+    /// Publishing failed.
+    #[error("publishing {key}: {message}")]
+    Publish {
+        /// The key expression.
+        key: String,
+        /// What the transport said.
+        message: String,
+    },
+    /// Setting the transport up failed.
+    #[error("network: {0}")]
+    Setup(String),
+}
+
+/// Where a node's states go and its neighbours' come from. Both calls are non-blocking.
+pub trait Transport {
+    /// Sends this agent's state to every subscriber of the fleet.
+    fn publish(&mut self, state: &StateMessage) -> Result<(), TransportError>;
+
+    /// Appends every state that has arrived since the last call to `out`, in arrival order;
+    /// returns how many messages could not be decoded (dropped).
+    fn receive(&mut self, out: &mut Vec<StateMessage>) -> Result<u64, TransportError>;
+}
+
+/// An in-memory network between endpoints of one process: every published state goes, as encoded
+/// bytes, to every other endpoint, through that endpoint's own [`FaultInjector`] on the bus's
+/// clock ([`MemoryBus::advance`]), so messages can be dropped, delayed and reordered
+/// deterministically.
+#[derive(Debug, Clone, Default)]
+pub struct MemoryBus {
+    inner: Arc<Mutex<Bus>>,
+}
+
+#[derive(Debug, Default)]
+struct Bus {
+    tick: u64,
+    links: Vec<Link>,
+}
+
+#[derive(Debug)]
+struct Link {
+    faults: FaultInjector<Vec<u8>>,
+    inbox: VecDeque<Vec<u8>>,
+}
+
+impl MemoryBus {
+    /// An empty bus at tick 0.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// A new endpoint that receives through `faults` (seeded per endpoint by the caller).
+    pub fn endpoint(&self, faults: Faults) -> Result<MemoryEndpoint, FaultError> {
+        let link = Link {
+            faults: FaultInjector::new(faults)?,
+            inbox: VecDeque::new(),
+        };
+        let mut bus = self.lock();
+        bus.links.push(link);
+        Ok(MemoryEndpoint {
+            bus: self.clone(),
+            index: bus.links.len() - 1,
+        })
+    }
+
+    /// Moves the bus's clock on by one tick: messages whose delay has ended become receivable.
+    pub fn advance(&self) {
+        let mut bus = self.lock();
+        bus.tick += 1;
+        let tick = bus.tick;
+        for link in &mut bus.links {
+            let Link { faults, inbox } = link;
+            faults.deliver(tick, |m| inbox.push_back(m));
+        }
+    }
+
+    /// Messages dropped on all links so far.
+    pub fn dropped(&self) -> u64 {
+        self.lock().links.iter().map(|l| l.faults.dropped()).sum()
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, Bus> {
+        // A panic while holding the lock leaves plain queues behind, still usable.
+        self.inner.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+/// One endpoint of a [`MemoryBus`].
+#[derive(Debug, Clone)]
+pub struct MemoryEndpoint {
+    bus: MemoryBus,
+    index: usize,
+}
+
+impl Transport for MemoryEndpoint {
+    fn publish(&mut self, state: &StateMessage) -> Result<(), TransportError> {
+        let bytes = state.encode();
+        let mut bus = self.bus.lock();
+        let tick = bus.tick;
+        for (k, link) in bus.links.iter_mut().enumerate() {
+            if k != self.index {
+                let Link { faults, inbox } = link;
+                faults.offer(tick, bytes.clone());
+                faults.deliver(tick, |m| inbox.push_back(m));
+            }
+        }
+        Ok(())
+    }
+
+    fn receive(&mut self, out: &mut Vec<StateMessage>) -> Result<u64, TransportError> {
+        let mut bus = self.bus.lock();
+        let mut refused = 0;
+        for bytes in bus.links[self.index].inbox.drain(..) {
+            match StateMessage::decode(&bytes) {
+                Ok(m) => out.push(m),
+                Err(_) => refused += 1,
+            }
+        }
+        Ok(refused)
+    }
+}

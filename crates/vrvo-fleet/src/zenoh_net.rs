@@ -1,0 +1,183 @@
+//! The fleet over Zenoh: a peer-mode session on explicit TCP endpoints (no multicast, no gossip),
+//! as a [`Transport`] for states and a channel for the fleet's control messages.
+
+use zenoh::handlers::FifoChannelHandler;
+use zenoh::pubsub::{Publisher, Subscriber};
+use zenoh::sample::Sample;
+use zenoh::{Session, Wait};
+
+use crate::wire::{
+    agent_control_key, agent_controls_key, control_key, state_key, states_key, Control,
+    StateMessage,
+};
+use crate::{Transport, TransportError};
+
+/// Received samples a subscriber buffers before Zenoh waits for the node to take them: more than
+/// a second of states of a 1,000-agent fleet at 10 Hz.
+pub const CHANNEL_CAPACITY: usize = 16_384;
+
+/// Who opens the session.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// Agent `id`: publishes its state and hellos, hears every state and the fleet's control.
+    Agent(u32),
+    /// The monitor: hears every state and every agent's control, publishes the fleet's control.
+    Monitor,
+}
+
+/// A Zenoh session of one fleet member.
+pub struct ZenohNet {
+    session: Session,
+    fleet: String,
+    role: Role,
+    states: Subscriber<FifoChannelHandler<Sample>>,
+    controls: Vec<Subscriber<FifoChannelHandler<Sample>>>,
+    publisher: Option<Publisher<'static>>,
+}
+
+impl std::fmt::Debug for ZenohNet {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ZenohNet")
+            .field("fleet", &self.fleet)
+            .field("role", &self.role)
+            .finish_non_exhaustive()
+    }
+}
+
+fn setup(e: impl std::fmt::Display) -> TransportError {
+    TransportError::Setup(e.to_string())
+}
+
+/// The session's configuration: peer mode, these endpoints, multicast scouting and gossip off.
+pub fn peer_config(listen: &[String], connect: &[String]) -> Result<zenoh::Config, TransportError> {
+    let mut c = zenoh::Config::default();
+    let list = |v: &[String]| serde_json::to_string(v).map_err(setup);
+    let settings = [
+        ("mode", "\"peer\"".to_owned()),
+        ("listen/endpoints", list(listen)?),
+        ("connect/endpoints", list(connect)?),
+        ("scouting/multicast/enabled", "false".to_owned()),
+        ("scouting/gossip/enabled", "false".to_owned()),
+    ];
+    for (key, value) in settings {
+        c.insert_json5(key, &value)
+            .map_err(|e| TransportError::Setup(format!("zenoh config {key} = {value}: {e}")))?;
+    }
+    Ok(c)
+}
+
+impl ZenohNet {
+    /// Opens a peer session listening on `listen` and connecting to `connect` (Zenoh endpoints,
+    /// such as `tcp/127.0.0.1:7447`), and declares the subscribers and publisher of `role`.
+    pub fn open(
+        fleet: &str,
+        role: Role,
+        listen: &[String],
+        connect: &[String],
+    ) -> Result<Self, TransportError> {
+        crate::wire::check_fleet_name(fleet).map_err(TransportError::Setup)?;
+        let session = zenoh::open(peer_config(listen, connect)?)
+            .wait()
+            .map_err(setup)?;
+        let channel = || zenoh::handlers::FifoChannel::new(CHANNEL_CAPACITY);
+        let states = session
+            .declare_subscriber(states_key(fleet))
+            .with(channel())
+            .wait()
+            .map_err(setup)?;
+        let mut control_keys = vec![agent_controls_key(fleet)];
+        if let Role::Agent(_) = role {
+            control_keys.push(control_key(fleet));
+        }
+        let controls = control_keys
+            .into_iter()
+            .map(|k| {
+                session
+                    .declare_subscriber(k)
+                    .with(channel())
+                    .wait()
+                    .map_err(setup)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let publisher = match role {
+            Role::Agent(id) => Some(
+                session
+                    .declare_publisher(state_key(fleet, id))
+                    .wait()
+                    .map_err(setup)?,
+            ),
+            Role::Monitor => None,
+        };
+        Ok(Self {
+            session,
+            fleet: fleet.to_owned(),
+            role,
+            states,
+            controls,
+            publisher,
+        })
+    }
+
+    /// Publishes a control message: the monitor's on the fleet's key, an agent's on its own.
+    pub fn send_control(&self, c: &Control) -> Result<(), TransportError> {
+        let key = match self.role {
+            Role::Agent(id) => agent_control_key(&self.fleet, id),
+            Role::Monitor => control_key(&self.fleet),
+        };
+        self.session
+            .put(&key, c.encode())
+            .wait()
+            .map_err(|e| TransportError::Publish {
+                key,
+                message: e.to_string(),
+            })
+    }
+
+    /// Appends the control messages received since the last call; returns how many could not be
+    /// decoded.
+    pub fn receive_controls(&self, out: &mut Vec<Control>) -> u64 {
+        let mut refused = 0;
+        for sub in &self.controls {
+            while let Ok(Some(sample)) = sub.try_recv() {
+                match Control::decode(&sample.payload().to_bytes()) {
+                    Ok(c) => out.push(c),
+                    Err(_) => refused += 1,
+                }
+            }
+        }
+        refused
+    }
+
+    /// Closes the session.
+    pub fn close(self) -> Result<(), TransportError> {
+        self.session.close().wait().map_err(setup)
+    }
+}
+
+impl Transport for ZenohNet {
+    fn publish(&mut self, state: &StateMessage) -> Result<(), TransportError> {
+        let Some(p) = &self.publisher else {
+            return Err(TransportError::Publish {
+                key: states_key(&self.fleet),
+                message: "the monitor publishes no state".into(),
+            });
+        };
+        p.put(state.encode())
+            .wait()
+            .map_err(|e| TransportError::Publish {
+                key: p.key_expr().to_string(),
+                message: e.to_string(),
+            })
+    }
+
+    fn receive(&mut self, out: &mut Vec<StateMessage>) -> Result<u64, TransportError> {
+        let mut refused = 0;
+        while let Ok(Some(sample)) = self.states.try_recv() {
+            match StateMessage::decode(&sample.payload().to_bytes()) {
+                Ok(m) => out.push(m),
+                Err(_) => refused += 1,
+            }
+        }
+        Ok(refused)
+    }
+}

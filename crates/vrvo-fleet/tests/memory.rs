@@ -1,0 +1,201 @@
+//! The node logic over the in-memory bus: whole scenarios with loss, delay and reordering, and the
+//! treatment of silent neighbours.
+
+use std::path::PathBuf;
+
+use vrvo_fleet::{
+    agent_seed, monitored_agents, scenario_node, Faults, FleetMonitor, KinematicState, MemoryBus,
+    MemoryEndpoint, MonitorTotals, Node, SimulatedBody, StateMessage, Transport,
+};
+use vrvo_planner::{Command, Cooperation, DVec2, DynamicsKind};
+use vrvo_scenario::Scenario;
+
+fn scenario(name: &str, dynamics: DynamicsKind) -> Scenario {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper").join(name);
+    let mut s = Scenario::load(&path).expect("shipped scenario loads");
+    s.set_dynamics(dynamics);
+    s
+}
+
+/// Runs every agent of `s` as a node on one bus whose links inject `faults` (seeded per agent),
+/// with a fault-free monitor, for at most `steps` ticks or until all have arrived; agent `kill`
+/// stops at its tick.
+fn run(s: &Scenario, faults: Faults, steps: u64, kill: Option<(u32, u64)>) -> MonitorTotals {
+    let bus = MemoryBus::new();
+    let mut agents: Vec<(Node, MemoryEndpoint, SimulatedBody)> = (0..s.agents.len() as u32)
+        .map(|id| {
+            let (node, body) = scenario_node(s, id, 3.0 * s.dt, Faults::none()).expect("node");
+            let link = Faults {
+                seed: agent_seed(faults.seed, id),
+                ..faults
+            };
+            (node, bus.endpoint(link).expect("faults"), body)
+        })
+        .collect();
+    let mut watch = bus.endpoint(Faults::none()).expect("no faults");
+    let mut monitor = FleetMonitor::new(monitored_agents(s), s.dt, s.goal_tolerance);
+    let mut heard = Vec::new();
+    for tick in 0..steps {
+        for (id, (node, link, body)) in agents.iter_mut().enumerate() {
+            if kill.is_some_and(|(k, at)| k as usize == id && tick >= at) {
+                if tick == kill.map_or(0, |k| k.1) {
+                    monitor.mark_gone(id as u32);
+                }
+                continue;
+            }
+            node.step(tick, 0, link, body).expect("tick");
+        }
+        watch.receive(&mut heard).expect("receive");
+        heard.drain(..).for_each(|m| monitor.push(m));
+        while monitor.ready() {
+            monitor.check_next();
+        }
+        bus.advance();
+        let t = monitor.totals();
+        let all = t
+            .arrived_at
+            .iter()
+            .enumerate()
+            .all(|(i, a)| a.is_some() || kill.is_some_and(|k| k.0 as usize == i));
+        if all {
+            break;
+        }
+    }
+    monitor.totals()
+}
+
+fn lossy(seed: u64) -> Faults {
+    Faults {
+        loss: 0.2,
+        delay: 1,
+        jitter: 0,
+        seed,
+    }
+}
+
+fn arrived(t: &MonitorTotals) -> usize {
+    t.arrived_at.iter().filter(|a| a.is_some()).count()
+}
+
+#[test]
+fn circle_of_ten_over_a_perfect_bus_arrives_without_collisions() {
+    let t = run(&scenario("circle-10.toml", DynamicsKind::Single), Faults::none(), 2000, None);
+    assert_eq!(t.collisions, 0, "{t:?}");
+    assert_eq!(arrived(&t), 10, "{t:?}");
+    assert_eq!(t.missing_states, 0);
+}
+
+#[test]
+fn single_integrators_stay_collision_free_with_a_fifth_lost_and_a_tick_of_delay() {
+    for name in ["circle-10.toml", "head-on-4-pairs.toml"] {
+        let s = scenario(name, DynamicsKind::Single);
+        let t = run(&s, lossy(7), 2000, None);
+        assert_eq!(t.collisions, 0, "{name}: {t:?}");
+    }
+}
+
+#[test]
+fn double_integrators_are_never_at_fault_with_a_fifth_lost_and_a_tick_of_delay() {
+    for name in ["circle-10.toml", "head-on-4-pairs.toml"] {
+        let s = scenario(name, DynamicsKind::Double);
+        let t = run(&s, lossy(11), 2000, None);
+        assert_eq!(t.at_fault_collisions, 0, "{name}: {t:?}");
+    }
+}
+
+#[test]
+fn the_same_seed_gives_the_same_run() {
+    let s = scenario("head-on-4-pairs.toml", DynamicsKind::Single);
+    let faults = Faults {
+        jitter: 2,
+        ..lossy(3)
+    };
+    assert_eq!(run(&s, faults, 300, None), run(&s, faults, 300, None));
+}
+
+#[test]
+fn the_others_avoid_an_agent_that_stops_publishing() {
+    let s = scenario("head-on-4-pairs.toml", DynamicsKind::Single);
+    let t = run(&s, Faults::none(), 2000, Some((0, 15)));
+    assert_eq!(t.collisions, 0, "{t:?}");
+}
+
+/// A node of the first head-on pair, and the state messages of its opposite agent.
+fn pair() -> (Node, SimulatedBody, impl Fn(u64, DVec2) -> StateMessage) {
+    let s = scenario("head-on-4-pairs.toml", DynamicsKind::Single);
+    let (node, body) = scenario_node(&s, 0, 0.3, Faults::none()).expect("node");
+    let (other, _) = scenario_node(&s, 4, 0.3, Faults::none()).expect("node");
+    let msg = move |step: u64, position: DVec2| {
+        let mut m = other.message(step, 0, None);
+        m.position = position;
+        m.velocity = DVec2::new(-1.0, 0.0);
+        m
+    };
+    (node, body, msg)
+}
+
+#[test]
+fn a_late_state_older_than_the_one_held_is_ignored() {
+    let (mut node, _, msg) = pair();
+    node.receive(0, msg(5, DVec2::new(1.0, -2.25)));
+    node.receive(0, msg(4, DVec2::new(3.0, -2.25)));
+    node.plan(0, 0).expect("plan");
+    assert_eq!(node.heard(4).map(|m| m.step), Some(5));
+}
+
+#[test]
+fn a_fresh_neighbour_is_extrapolated_to_the_planning_time() {
+    let (mut node, _, msg) = pair();
+    node.receive(2, msg(1, DVec2::new(1.0, -2.25)));
+    node.plan(2, 0).expect("plan");
+    let (id, b) = node.bodies().next().expect("one body");
+    assert_eq!(id, 4);
+    assert_eq!(b.cooperation, Cooperation::Cell);
+    // Its state is one step old, without its motion: the single integrator may be anywhere
+    // within 2 m/s · 0.1 s of where it was, so it is kept there with that much more radius, and
+    // more for the turn of the direction to it.
+    assert_eq!(b.position, DVec2::new(1.0, -2.25));
+    assert!(b.radius > 0.25 + 0.2, "{b:?}");
+}
+
+#[test]
+fn a_silent_neighbour_is_planned_around_as_a_non_reactive_body_that_keeps_growing() {
+    let (mut node, _, msg) = pair();
+    node.receive(0, msg(0, DVec2::new(1.0, -2.25)));
+    let mut radii = Vec::new();
+    for tick in [2, 4, 10, 50] {
+        node.plan(tick, 0).expect("plan");
+        let (_, b) = node.bodies().next().expect("one body");
+        if tick == 2 {
+            // 0.2 s old: still fresh.
+            assert_eq!(b.cooperation, Cooperation::Cell);
+            continue;
+        }
+        assert_eq!(b.cooperation, Cooperation::None);
+        // At its last position, its radius grown by 2 m/s over its age and the step ahead.
+        assert_eq!(b.position, DVec2::new(1.0, -2.25));
+        let age = tick as f64 * 0.1;
+        assert!((b.radius - (0.25 + 2.0 * (age + 0.1))).abs() < 1e-9, "{b:?}");
+        radii.push(b.radius);
+    }
+    assert!(radii.windows(2).all(|w| w[1] > w[0]));
+}
+
+#[test]
+fn an_agent_never_steps_into_the_reach_of_a_silent_neighbour() {
+    let (mut node, mut body, msg) = pair();
+    node.receive(0, msg(0, DVec2::new(-1.0, -2.25)));
+    let mut link = MemoryBus::new().endpoint(Faults::none()).expect("endpoint");
+    for tick in 0..40u64 {
+        let t = node.step(tick, 0, &mut link, &mut body).expect("tick");
+        let age = tick as f64 * 0.1;
+        if age > 0.3 {
+            let reach = 0.25 + 2.0 * (age + 0.1);
+            let gap = node.state().position.distance(DVec2::new(-1.0, -2.25)) - 0.25 - reach;
+            // Either outside the grown disc, or braked to a stop once it arrived there.
+            assert!(gap >= -1e-9 || t.command == Command::Brake || node.state().velocity == DVec2::ZERO,
+                "tick {tick}: gap {gap}, {:?}", t.command);
+        }
+    }
+    let _ = KinematicState::new(DVec2::ZERO, DVec2::ZERO);
+}
