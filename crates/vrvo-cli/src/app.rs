@@ -34,6 +34,9 @@ pub enum CliError {
     /// An output could not be written. Exit code 1.
     #[error("{0}")]
     Output(#[from] OutputError),
+    /// A fleet run (`vrvo agent`, `vrvo fleet`) failed: the network, a process. Exit code 1.
+    #[error("fleet: {0}")]
+    Fleet(String),
     /// A directory could not be created. Exit code 1.
     #[error("cannot create {path}: {source}")]
     Io {
@@ -111,7 +114,7 @@ pub fn load(path: &Path, options: &RunOptions) -> Result<Scenario, CliError> {
 }
 
 /// The label of a choice over all agents: its name when all agree, else `mixed`.
-fn label<T: ToString>(values: impl Iterator<Item = T>) -> String {
+pub(crate) fn label<T: ToString>(values: impl Iterator<Item = T>) -> String {
     let mut names: Vec<String> = values.map(|v| v.to_string()).collect();
     names.sort();
     names.dedup();

@@ -5,6 +5,7 @@ mod atomic;
 mod chart;
 mod error;
 mod event;
+pub mod fleet;
 mod palette;
 #[cfg(feature = "parquet")]
 mod parquet;

@@ -152,12 +152,111 @@ enum Command {
         #[arg(long)]
         plot: Option<PathBuf>,
     },
+    /// Run one agent of a scenario as a Zenoh peer (as `vrvo fleet` starts them).
+    Agent {
+        /// The fleet's name: part of every key expression (`vrvo/<fleet>/agent/<id>/state`).
+        #[arg(long)]
+        fleet: String,
+        /// The agent: its index in the scenario.
+        #[arg(long)]
+        id: u32,
+        /// The scenario file (TOML).
+        scenario: PathBuf,
+        /// Zenoh endpoints to listen on, such as tcp/127.0.0.1:7447.
+        #[arg(long, required = true)]
+        listen: Vec<String>,
+        /// Zenoh endpoints to connect to.
+        #[arg(long)]
+        connect: Vec<String>,
+        /// Seed of the receive path's faults.
+        #[arg(long, default_value_t = 0)]
+        fault_seed: u64,
+        /// Exit when standard input closes.
+        #[arg(long)]
+        watch_stdin: bool,
+        #[command(flatten)]
+        fleet_common: FleetCommon,
+    },
+    /// Run a scenario as a fleet of processes over Zenoh on this machine, one per agent, with
+    /// this process as the monitor; writes vrvo run's outputs and fleet.json.
+    Fleet {
+        /// The scenario file (TOML).
+        scenario: PathBuf,
+        /// Kill agent ID's process at step STEP (ID@STEP; repeat for more).
+        #[arg(long, value_name = "ID@STEP")]
+        kill: Vec<vrvo_cli::fleet::Kill>,
+        /// Seed of the faults (each agent's receive path draws from its own seed, derived from this).
+        #[arg(long, default_value_t = 0)]
+        fault_seed: u64,
+        /// The clock's rate: 1 is real time (a tick every dt), 4 four times faster.
+        #[arg(long, default_value_t = 1.0)]
+        rate: f64,
+        /// Output directory (default runs/<scenario>-fleet/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// No summary.
+        #[arg(long)]
+        quiet: bool,
+        #[command(flatten)]
+        fleet_common: FleetCommon,
+    },
     /// Validate scenario files without running them.
     Check {
         /// The scenario files.
         #[arg(required = true)]
         scenarios: Vec<PathBuf>,
     },
+}
+
+/// The options `vrvo agent` and `vrvo fleet` share.
+#[derive(clap::Args)]
+struct FleetCommon {
+    /// Planner of every agent.
+    #[arg(long, value_parser = parse_kind::<PlannerKind>)]
+    planner: Option<PlannerKind>,
+    /// Dynamics of every agent.
+    #[arg(long, value_parser = parse_kind::<DynamicsKind>)]
+    dynamics: Option<DynamicsKind>,
+    /// Stop after this many steps.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    max_steps: Option<u64>,
+    /// Seed of the scenario's random generators.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Probability that an agent drops a received state, in [0, 1].
+    #[arg(long, default_value_t = 0.0)]
+    loss: f64,
+    /// Steps by which an agent delays every received state.
+    #[arg(long, default_value_t = 0)]
+    delay: u64,
+    /// Up to this many more steps of delay, drawn per message (reorders them).
+    #[arg(long, default_value_t = 0)]
+    jitter: u64,
+    /// A neighbour is stale (planned around as a non-reactive body) after this many steps
+    /// without news.
+    #[arg(long, default_value_t = vrvo_cli::fleet::DEFAULT_STALE_STEPS)]
+    stale_steps: u64,
+}
+
+impl FleetCommon {
+    fn run_options(&self) -> RunOptions {
+        RunOptions {
+            planner: self.planner,
+            dynamics: self.dynamics,
+            max_steps: self.max_steps,
+            seed: self.seed,
+            ..RunOptions::default()
+        }
+    }
+
+    fn faults(&self, seed: u64) -> vrvo_fleet::Faults {
+        vrvo_fleet::Faults {
+            loss: self.loss,
+            delay: self.delay,
+            jitter: self.jitter,
+            seed,
+        }
+    }
 }
 
 fn parse_kind<T: std::str::FromStr>(s: &str) -> Result<T, String>
@@ -282,6 +381,59 @@ fn main() -> ExitCode {
                 plot,
             };
             vrvo_cli::suite::suite(&opts).map(|(table, _)| print!("{table}"))
+        }
+        Command::Agent {
+            fleet,
+            id,
+            scenario,
+            listen,
+            connect,
+            fault_seed,
+            watch_stdin,
+            fleet_common,
+        } => {
+            let opts = vrvo_cli::fleet::AgentOptions {
+                fleet,
+                id,
+                scenario,
+                run: fleet_common.run_options(),
+                listen,
+                connect,
+                faults: fleet_common.faults(fault_seed),
+                stale_steps: fleet_common.stale_steps,
+                watch_stdin,
+            };
+            vrvo_cli::fleet::agent(&opts, &interrupt).map(|_| ())
+        }
+        Command::Fleet {
+            scenario,
+            kill,
+            fault_seed,
+            rate,
+            out,
+            quiet,
+            fleet_common,
+        } => {
+            let opts = vrvo_cli::fleet::FleetOptions {
+                scenario,
+                run: RunOptions {
+                    out,
+                    quiet,
+                    ..fleet_common.run_options()
+                },
+                faults: fleet_common.faults(fault_seed),
+                kills: kill,
+                rate,
+                stale_steps: fleet_common.stale_steps,
+                fleet: None,
+                executable: None,
+            };
+            vrvo_cli::fleet::fleet(&opts, &interrupt).map(|o| {
+                if !quiet {
+                    println!("{}", vrvo_cli::fleet::summary(&o.report));
+                    println!("outputs in {}/", o.dir.display());
+                }
+            })
         }
         Command::Check { scenarios } => app::check(&scenarios).map(|lines| {
             for l in lines {

@@ -27,6 +27,10 @@ pub struct AgentStep {
     pub position: DVec2,
     /// Velocity at the start of the step (m/s).
     pub velocity: DVec2,
+    /// Position at the end of the step (m).
+    pub end_position: DVec2,
+    /// Velocity at the end of the step (m/s).
+    pub end_velocity: DVec2,
     /// Whether its state of this step was heard; if not (it crashed, or it was late), it is held
     /// still at its last known position and counted as non-reactive.
     pub heard: bool,
@@ -196,9 +200,12 @@ impl FleetMonitor {
                     )
                 }
             };
+            let end = motion.end_state();
             agents.push(AgentStep {
                 position,
                 velocity,
+                end_position: end.position,
+                end_velocity: end.velocity,
                 heard,
             });
             motions.push(motion);

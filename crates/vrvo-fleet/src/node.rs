@@ -212,6 +212,9 @@ pub struct NodeStats {
     pub latencies_ms: Vec<f64>,
     /// Ticks whose work started after the next tick was due (set by the loop that runs the node).
     pub late_ticks: u64,
+    /// The longest a tick's work started after it was due (ms; set by the loop that runs the
+    /// node).
+    pub max_lag_ms: f64,
     /// Whether the agent was within its goal tolerance at its last tick.
     pub arrived: bool,
 }

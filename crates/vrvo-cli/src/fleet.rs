@@ -1,0 +1,922 @@
+//! `vrvo agent` and `vrvo fleet`: a scenario run as a fleet of processes over Zenoh, one agent
+//! node each, and the fleet process as their monitor.
+//!
+//! The fleet process picks free loopback ports, listens on the first as the monitor, and spawns
+//! one `vrvo agent` per agent (the current executable), each a Zenoh peer listening on its own port
+//! and connecting to the monitor's and to every lower id's, with multicast scouting and gossip off.
+//! Every agent says hello until it has heard all the others; the monitor then sends the start
+//! time, and each agent ticks on the wall clock from there. The monitor checks each step once
+//! every agent's state of it has arrived, writes `vrvo run`'s outputs and `fleet.json`, and stops
+//! the agents. Children are killed and waited for on every way out of [`fleet`] (a guard's drop);
+//! an agent started with `--watch-stdin` (as the fleet starts them) also exits when its standard
+//! input closes, so none outlives a fleet process that was killed.
+
+use std::collections::BTreeSet;
+use std::io::Read;
+use std::net::TcpListener;
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+use serde::Serialize;
+use vrvo_fleet::wire::Control;
+use vrvo_fleet::zenoh_net::{Role, ZenohNet};
+use vrvo_fleet::{
+    agent_seed, check_fleet_scenario, median_p99, monitored_agents, scenario_node, CheckedStep,
+    Faults, FleetMonitor, NodeStats, Transport, WIRE_VERSION,
+};
+use vrvo_sim::Metrics;
+
+use crate::app::{create_dir, load, CliError, RunOptions};
+use crate::trajectory::TrajectoryWriter;
+use crate::{
+    write_json, write_replay_html, write_svg_plot, AgentFrame, AgentInfo, Collider, Collision,
+    Event, EventKind, EventsCsvWriter, Frame, FrameKeeper, Recording, TrajectoryFormat,
+    REPLAY_MAX_BYTES,
+};
+
+/// How long an agent waits for the fleet's start before it gives up (s).
+pub const START_TIMEOUT_S: f64 = 60.0;
+
+/// A neighbour is stale after this many steps without news, by default.
+pub const DEFAULT_STALE_STEPS: u64 = 5;
+
+fn fleet_error(e: impl std::fmt::Display) -> CliError {
+    CliError::Fleet(e.to_string())
+}
+
+/// Nanoseconds since the Unix epoch now.
+fn unix_ns() -> u64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos() as u64)
+}
+
+/// The fleet clock on the wall: tick `k` is due at `epoch + k · period`.
+#[derive(Debug, Clone, Copy)]
+struct Clock {
+    epoch_ns: u64,
+    period_ns: f64,
+}
+
+impl Clock {
+    fn due(&self, tick: u64) -> u64 {
+        self.epoch_ns + (tick as f64 * self.period_ns) as u64
+    }
+
+    /// The newest tick due by `now` (`None` before tick 0).
+    fn tick_at(&self, now: u64) -> Option<u64> {
+        (now >= self.epoch_ns).then(|| ((now - self.epoch_ns) as f64 / self.period_ns) as u64)
+    }
+
+    fn sleep_until(&self, ns: u64) {
+        let now = unix_ns();
+        if ns > now {
+            std::thread::sleep(Duration::from_nanos(ns - now));
+        }
+    }
+}
+
+/// Options of `vrvo agent`.
+#[derive(Debug, Clone)]
+pub struct AgentOptions {
+    /// The fleet's name (part of every key expression).
+    pub fleet: String,
+    /// The agent's id: its index in the scenario.
+    pub id: u32,
+    /// The scenario file.
+    pub scenario: PathBuf,
+    /// Changes to the scenario (planner, dynamics, seed, max steps); the rest is unused.
+    pub run: RunOptions,
+    /// Zenoh endpoints to listen on (`tcp/127.0.0.1:7447`).
+    pub listen: Vec<String>,
+    /// Zenoh endpoints to connect to.
+    pub connect: Vec<String>,
+    /// Faults of the receive path (the seed is this agent's own).
+    pub faults: Faults,
+    /// Neighbours are stale after this many steps without news.
+    pub stale_steps: u64,
+    /// Exit when standard input closes (the fleet process holds it open).
+    pub watch_stdin: bool,
+}
+
+/// Runs one agent of a scenario as a Zenoh peer until the fleet stops it, the scenario's
+/// `max_steps` have passed, `interrupt` is set, or (with `watch_stdin`) its standard input
+/// closes. It publishes its figures ([`Control::Done`]) as it exits.
+pub fn agent(opts: &AgentOptions, interrupt: &AtomicBool) -> Result<NodeStats, CliError> {
+    let scenario = load(&opts.scenario, &opts.run)?;
+    vrvo_fleet::wire::check_fleet_name(&opts.fleet).map_err(CliError::Usage)?;
+    let stale_after = opts.stale_steps as f64 * scenario.dt;
+    let (mut node, mut body) =
+        scenario_node(&scenario, opts.id, stale_after, opts.faults).map_err(fleet_error)?;
+    let parent_gone = Arc::new(AtomicBool::new(false));
+    if opts.watch_stdin {
+        let flag = Arc::clone(&parent_gone);
+        std::thread::spawn(move || {
+            let mut sink = [0u8; 64];
+            let mut stdin = std::io::stdin();
+            while matches!(stdin.read(&mut sink), Ok(n) if n > 0) {}
+            flag.store(true, Ordering::SeqCst);
+        });
+    }
+    let stop = || interrupt.load(Ordering::SeqCst) || parent_gone.load(Ordering::SeqCst);
+    let mut net = ZenohNet::open(
+        &opts.fleet,
+        Role::Agent(opts.id),
+        &opts.listen,
+        &opts.connect,
+    )
+    .map_err(fleet_error)?;
+    let others = scenario.agents.len() - 1;
+    let mut heard = BTreeSet::new();
+    let mut controls = Vec::new();
+    let waiting_since = Instant::now();
+    let mut clock = None;
+    let mut stopped = false;
+    while clock.is_none() && !stopped {
+        if stop() {
+            stopped = true;
+            break;
+        }
+        if waiting_since.elapsed().as_secs_f64() > START_TIMEOUT_S {
+            let _ = net.close();
+            return Err(CliError::Fleet(format!(
+                "agent {}: no start from the fleet within {START_TIMEOUT_S} s (heard {} of {others} agents)",
+                opts.id,
+                heard.len()
+            )));
+        }
+        net.send_control(&Control::Hello {
+            v: WIRE_VERSION,
+            id: opts.id,
+            heard: heard.len(),
+        })
+        .map_err(fleet_error)?;
+        std::thread::sleep(Duration::from_millis(50));
+        net.receive_controls(&mut controls);
+        for c in controls.drain(..) {
+            match c {
+                Control::Hello { id, .. } if id != opts.id => {
+                    heard.insert(id);
+                }
+                Control::Start {
+                    epoch_unix_ns,
+                    rate,
+                    ..
+                } => {
+                    clock = Some(Clock {
+                        epoch_ns: epoch_unix_ns,
+                        period_ns: scenario.dt * 1e9 / rate,
+                    })
+                }
+                Control::Stop { .. } => stopped = true,
+                _ => {}
+            }
+        }
+    }
+    let mut result = Ok(());
+    if let (Some(clock), false) = (clock, stopped) {
+        let mut plan_errors_shown = 0;
+        for tick in 0..=scenario.max_steps {
+            let due = clock.due(tick);
+            clock.sleep_until(due);
+            let now = unix_ns();
+            let lag_ms = now.saturating_sub(due) as f64 * 1e-6;
+            let stats = node.stats_mut();
+            stats.max_lag_ms = stats.max_lag_ms.max(lag_ms);
+            if now > due + clock.period_ns as u64 {
+                stats.late_ticks += 1;
+            }
+            match node.step(tick, now, &mut net, &mut body) {
+                Ok(t) => {
+                    if let Some(e) = t.plan_error {
+                        if plan_errors_shown < 5 {
+                            eprintln!("vrvo agent {}: tick {tick}: {e}; braking", opts.id);
+                            plan_errors_shown += 1;
+                        }
+                    }
+                }
+                Err(e) => {
+                    result = Err(fleet_error(e));
+                    break;
+                }
+            }
+            net.receive_controls(&mut controls);
+            if controls.drain(..).any(|c| matches!(c, Control::Stop { .. })) || stop() {
+                break;
+            }
+        }
+    }
+    let stats = node.stats().clone();
+    let done = Control::Done {
+        v: WIRE_VERSION,
+        id: opts.id,
+        stats: stats.clone(),
+    };
+    let sent = net.send_control(&done);
+    // Zenoh sends in the background: give the report time to leave before the session closes.
+    std::thread::sleep(Duration::from_millis(300));
+    let _ = net.close();
+    result?;
+    sent.map_err(fleet_error)?;
+    Ok(stats)
+}
+
+/// An agent to kill during a fleet run: `ID@STEP`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Kill {
+    /// The agent.
+    pub id: u32,
+    /// The step at which its process is killed (SIGKILL), on the fleet clock.
+    pub step: u64,
+}
+
+impl std::str::FromStr for Kill {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("--kill {s:?}: expected ID@STEP, such as 3@40");
+        let (id, step) = s.split_once('@').ok_or_else(bad)?;
+        Ok(Kill {
+            id: id.trim().parse().map_err(|_| bad())?,
+            step: step.trim().parse().map_err(|_| bad())?,
+        })
+    }
+}
+
+/// Options of `vrvo fleet`.
+#[derive(Debug, Clone)]
+pub struct FleetOptions {
+    /// The scenario file.
+    pub scenario: PathBuf,
+    /// Changes to the scenario (planner, dynamics, seed, max steps), the output directory
+    /// (default `runs/<scenario>-fleet/`) and `quiet`.
+    pub run: RunOptions,
+    /// Faults of every agent's receive path (each agent's seed derived from this one).
+    pub faults: Faults,
+    /// Agents to kill.
+    pub kills: Vec<Kill>,
+    /// The clock's rate: 1 is real time (a tick every `dt`), `R` ticks `R` times faster.
+    pub rate: f64,
+    /// Neighbours are stale after this many steps without news.
+    pub stale_steps: u64,
+    /// The fleet's name (default `vrvo-<pid>`).
+    pub fleet: Option<String>,
+    /// The agent executable (default: this one).
+    pub executable: Option<PathBuf>,
+}
+
+/// One agent's figures in `fleet.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct AgentReport {
+    /// The agent.
+    pub id: u32,
+    /// Whether its process was killed (`--kill`).
+    pub killed: bool,
+    /// How its process ended, if it ended before the fleet stopped it (`"killed"`, an exit
+    /// status), else `None`.
+    pub exited_early: Option<String>,
+    /// When it first reached its goal (s), per the monitor.
+    pub arrived_at_s: Option<f64>,
+    /// What it reported as it exited (`None` if it did not: killed, or its report was lost).
+    pub stats: Option<NodeStatsSummary>,
+}
+
+/// [`NodeStats`] without the latency samples.
+#[derive(Debug, Clone, Serialize)]
+pub struct NodeStatsSummary {
+    /// Ticks planned.
+    pub ticks: u64,
+    /// States received.
+    pub received: u64,
+    /// Dropped by the injected loss.
+    pub dropped: u64,
+    /// Neighbour-ticks fresh.
+    pub fresh: u64,
+    /// Neighbour-ticks stale.
+    pub stale: u64,
+    /// Planner errors.
+    pub plan_errors: u64,
+    /// Late ticks.
+    pub late_ticks: u64,
+    /// Longest lag of a tick (ms).
+    pub max_lag_ms: f64,
+}
+
+impl From<&NodeStats> for NodeStatsSummary {
+    fn from(s: &NodeStats) -> Self {
+        Self {
+            ticks: s.ticks,
+            received: s.received,
+            dropped: s.dropped,
+            fresh: s.fresh,
+            stale: s.stale,
+            plan_errors: s.plan_errors,
+            late_ticks: s.late_ticks,
+            max_lag_ms: s.max_lag_ms,
+        }
+    }
+}
+
+/// What `vrvo fleet` measured: `fleet.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct FleetReport {
+    /// The scenario's name.
+    pub scenario: String,
+    /// The world's figures of the run, as in `metrics.json` (from the monitor).
+    pub metrics: Metrics,
+    /// The clock's rate (1 = real time).
+    pub rate: f64,
+    /// The injected faults.
+    pub faults: Faults,
+    /// The agents killed.
+    pub kills: Vec<Kill>,
+    /// Neighbours were stale after this long without news (s).
+    pub stale_after_s: f64,
+    /// Agents not killed.
+    pub survivors: usize,
+    /// Of those, how many reached their goals.
+    pub survivors_arrived: usize,
+    /// Latency from a state's publication to the first plan of a neighbour that used it (ms):
+    /// how many samples, their median and 99th percentile (with the injected delay, if any).
+    pub latency_samples: usize,
+    /// Median latency (ms).
+    pub latency_median_ms: Option<f64>,
+    /// 99th percentile latency (ms).
+    pub latency_p99_ms: Option<f64>,
+    /// Agent-ticks planned, over the agents that reported.
+    pub ticks: u64,
+    /// Of those, ticks whose work started after the next tick was due.
+    pub late_ticks: u64,
+    /// The longest lag of a tick behind its due time (ms), over the agents that reported.
+    pub max_lag_ms: f64,
+    /// Neighbour-ticks in which a neighbour was stale.
+    pub stale_neighbour_ticks: u64,
+    /// Neighbour-ticks in which a neighbour was fresh.
+    pub fresh_neighbour_ticks: u64,
+    /// Agent-steps the monitor checked without the agent's state (not counting agents gone).
+    pub missing_states: u64,
+    /// States that reached the monitor after their step was checked.
+    pub late_states: u64,
+    /// Wall time from the start to the last step checked (s).
+    pub wall_s: f64,
+    /// Per agent.
+    pub agents: Vec<AgentReport>,
+}
+
+/// What `vrvo fleet` did.
+#[derive(Debug, Clone)]
+pub struct FleetOutcome {
+    /// `fleet.json`.
+    pub report: FleetReport,
+    /// Where the outputs are.
+    pub dir: PathBuf,
+}
+
+/// The agents' processes; all killed and waited for when dropped.
+struct Children {
+    procs: Vec<Option<Child>>,
+    exited: Vec<Option<String>>,
+}
+
+impl Children {
+    /// Kills agent `id`'s process and waits for it.
+    fn kill(&mut self, id: usize) {
+        if let Some(mut c) = self.procs[id].take() {
+            let _ = c.kill();
+            let _ = c.wait();
+            self.exited[id] = Some("killed".into());
+        }
+    }
+
+    /// The ids of processes that ended since the last call.
+    fn newly_exited(&mut self) -> Vec<usize> {
+        let mut out = Vec::new();
+        for (id, slot) in self.procs.iter_mut().enumerate() {
+            if let Some(c) = slot {
+                if let Ok(Some(status)) = c.try_wait() {
+                    self.exited[id] = Some(status.to_string());
+                    *slot = None;
+                    out.push(id);
+                }
+            }
+        }
+        out
+    }
+
+    /// Waits up to `grace` for every process to end by itself, then kills the rest.
+    fn finish(&mut self, grace: Duration) {
+        let until = Instant::now() + grace;
+        while self.procs.iter().any(Option::is_some) && Instant::now() < until {
+            for slot in &mut self.procs {
+                if let Some(c) = slot {
+                    if let Ok(Some(_)) = c.try_wait() {
+                        *slot = None;
+                    }
+                }
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        for id in 0..self.procs.len() {
+            if let Some(mut c) = self.procs[id].take() {
+                let _ = c.kill();
+                let _ = c.wait();
+            }
+        }
+    }
+}
+
+impl Drop for Children {
+    fn drop(&mut self) {
+        for c in self.procs.iter_mut().filter_map(Option::take) {
+            let mut c = c;
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+/// `count` free TCP ports on the loopback interface (bound together, then released).
+fn free_ports(count: usize) -> Result<Vec<u16>, CliError> {
+    let listeners = (0..count)
+        .map(|_| TcpListener::bind("127.0.0.1:0"))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| CliError::Fleet(format!("no free loopback port: {e}")))?;
+    listeners
+        .iter()
+        .map(|l| l.local_addr().map(|a| a.port()))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| CliError::Fleet(format!("no free loopback port: {e}")))
+}
+
+fn endpoint(port: u16) -> String {
+    format!("tcp/127.0.0.1:{port}")
+}
+
+/// Runs a scenario as a fleet on this machine: one `vrvo agent` process per agent and this
+/// process as the monitor. Writes `trajectory.csv`, `events.csv`, `metrics.json`, `plot.svg`,
+/// `replay.html` (as `vrvo run`) and `fleet.json` ([`FleetReport`]) into the output directory.
+/// Stops at the scenario's `max_steps`, when every agent not killed has arrived, when every
+/// process has ended, or on `interrupt` (then with `"interrupted": true`).
+pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome, CliError> {
+    let scenario = load(&opts.scenario, &opts.run)?;
+    check_fleet_scenario(&scenario).map_err(|e| CliError::Usage(e.to_string()))?;
+    opts.faults
+        .validate()
+        .map_err(|e| CliError::Usage(format!("--loss: {e}")))?;
+    if !(opts.rate.is_finite() && opts.rate > 0.0) {
+        return Err(CliError::Usage(format!(
+            "--rate {} must be a positive number",
+            opts.rate
+        )));
+    }
+    let n = scenario.agents.len();
+    for k in &opts.kills {
+        if k.id as usize >= n {
+            return Err(CliError::Usage(format!(
+                "--kill {}@{}: the scenario has {n} agents, ids 0 to {}",
+                k.id,
+                k.step,
+                n - 1
+            )));
+        }
+    }
+    let fleet_name = opts
+        .fleet
+        .clone()
+        .unwrap_or_else(|| format!("vrvo-{}", std::process::id()));
+    vrvo_fleet::wire::check_fleet_name(&fleet_name).map_err(CliError::Usage)?;
+    let dir = opts
+        .run
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-fleet", scenario.name)));
+    create_dir(&dir)?;
+    let exe = match &opts.executable {
+        Some(p) => p.clone(),
+        None => std::env::current_exe().map_err(|e| fleet_error(format!("own executable: {e}")))?,
+    };
+
+    let ports = free_ports(n + 1)?;
+    let mut net = ZenohNet::open(&fleet_name, Role::Monitor, &[endpoint(ports[0])], &[])
+        .map_err(fleet_error)?;
+    let mut children = Children {
+        procs: Vec::with_capacity(n),
+        exited: vec![None; n],
+    };
+    for id in 0..n {
+        let mut cmd = Command::new(&exe);
+        cmd.arg("agent")
+            .arg("--fleet")
+            .arg(&fleet_name)
+            .arg("--id")
+            .arg(id.to_string())
+            .arg("--listen")
+            .arg(endpoint(ports[id + 1]))
+            .arg("--connect")
+            .arg(endpoint(ports[0]));
+        for j in 0..id {
+            cmd.arg("--connect").arg(endpoint(ports[j + 1]));
+        }
+        let f = &opts.faults;
+        cmd.arg("--loss")
+            .arg(f.loss.to_string())
+            .arg("--delay")
+            .arg(f.delay.to_string())
+            .arg("--jitter")
+            .arg(f.jitter.to_string())
+            .arg("--fault-seed")
+            .arg(agent_seed(f.seed, id as u32).to_string())
+            .arg("--stale-steps")
+            .arg(opts.stale_steps.to_string())
+            .arg("--watch-stdin");
+        forward_run_options(&mut cmd, &opts.run);
+        cmd.arg(&opts.scenario)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::null())
+            .stderr(Stdio::inherit());
+        let child = cmd
+            .spawn()
+            .map_err(|e| fleet_error(format!("starting agent {id} ({}): {e}", exe.display())))?;
+        children.procs.push(Some(child));
+    }
+
+    // Every agent has heard every other: start a little ahead, so that all have the time.
+    let mut controls = Vec::new();
+    let mut ready = vec![false; n];
+    let mut reports: Vec<Option<NodeStats>> = vec![None; n];
+    let setup_limit = Duration::from_secs_f64(30.0 + 0.5 * n as f64);
+    let since = Instant::now();
+    while !ready.iter().all(|&r| r) {
+        if interrupt.load(Ordering::SeqCst) {
+            let _ = net.send_control(&Control::Stop { v: WIRE_VERSION });
+            children.finish(Duration::from_secs(2));
+            return Err(CliError::Fleet("interrupted before the fleet started".into()));
+        }
+        if let Some(&id) = children.newly_exited().first() {
+            return Err(CliError::Fleet(format!(
+                "agent {id} exited before the fleet started ({})",
+                children.exited[id].clone().unwrap_or_default()
+            )));
+        }
+        if since.elapsed() > setup_limit {
+            let missing: Vec<usize> = (0..n).filter(|&i| !ready[i]).collect();
+            return Err(CliError::Fleet(format!(
+                "the agents did not all connect within {:.0} s: not ready: {missing:?}",
+                setup_limit.as_secs_f64()
+            )));
+        }
+        net.receive_controls(&mut controls);
+        for c in controls.drain(..) {
+            if let Control::Hello { id, heard, .. } = c {
+                if let Some(r) = ready.get_mut(id as usize) {
+                    *r = heard + 1 >= n;
+                }
+            }
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let clock = Clock {
+        epoch_ns: unix_ns() + 300_000_000,
+        period_ns: scenario.dt * 1e9 / opts.rate,
+    };
+    let start = Control::Start {
+        v: WIRE_VERSION,
+        epoch_unix_ns: clock.epoch_ns,
+        rate: opts.rate,
+    };
+    net.send_control(&start).map_err(fleet_error)?;
+
+    // Monitor.
+    let mut monitor = FleetMonitor::new(monitored_agents(&scenario), scenario.dt, scenario.goal_tolerance);
+    let mut trajectory = TrajectoryWriter::create(&dir, TrajectoryFormat::Csv)?
+        .ok_or_else(|| fleet_error("no CSV writer"))?;
+    let mut events = EventsCsvWriter::create(dir.join("events.csv"))?;
+    let mut keeper = FrameKeeper::new(REPLAY_MAX_BYTES);
+    let mut recording = Recording {
+        scenario: scenario.name.clone(),
+        planner: crate::app::label(scenario.agents.iter().map(|a| a.planner)),
+        dynamics: crate::app::label(scenario.agents.iter().map(|a| a.dynamics)),
+        dt: scenario.dt,
+        obstacles: scenario.obstacles.clone(),
+        agents: scenario
+            .agents
+            .iter()
+            .enumerate()
+            .map(|(k, a)| AgentInfo {
+                id: k,
+                radius: a.radius,
+                start: a.position,
+                goal: a.goal,
+                colour: k,
+            })
+            .collect(),
+        frames: Vec::new(),
+        collisions: Vec::new(),
+    };
+    let mut killed: BTreeSet<u32> = BTreeSet::new();
+    let mut gone = vec![false; n];
+    let mut states = Vec::new();
+    let mut last: Option<CheckedStep> = None;
+    let mut interrupted = false;
+    let mut start_resends = 0;
+    // A step is checked without a missing state once the clock is this far past it.
+    let grace_ticks = 5 + (0.5 * opts.rate / scenario.dt) as u64;
+    loop {
+        if interrupt.load(Ordering::SeqCst) {
+            interrupted = true;
+            break;
+        }
+        let now = unix_ns();
+        let clock_tick = clock.tick_at(now);
+        if start_resends < 3 && clock_tick.is_some_and(|t| t > 2 * start_resends) {
+            // Late joiners: the start again, harmless to those who have it.
+            let _ = net.send_control(&start);
+            start_resends += 1;
+        }
+        for k in &opts.kills {
+            if clock_tick.is_some_and(|t| t >= k.step) && killed.insert(k.id) {
+                children.kill(k.id as usize);
+                monitor.mark_gone(k.id);
+                gone[k.id as usize] = true;
+            }
+        }
+        for id in children.newly_exited() {
+            monitor.mark_gone(id as u32);
+            gone[id] = true;
+        }
+        net.receive(&mut states).map_err(fleet_error)?;
+        for m in states.drain(..) {
+            monitor.push(m);
+        }
+        net.receive_controls(&mut controls);
+        for c in controls.drain(..) {
+            if let Control::Done { id, stats, .. } = c {
+                if let Some(r) = reports.get_mut(id as usize) {
+                    *r = Some(stats);
+                }
+            }
+        }
+        while monitor.next_step() < scenario.max_steps
+            && (monitor.ready()
+                || clock_tick.is_some_and(|t| t > monitor.next_step() + grace_ticks))
+        {
+            let checked = monitor.check_next();
+            record_step(&checked, scenario.dt, &mut trajectory, &mut events, &mut keeper, &mut recording)?;
+            last = Some(checked);
+        }
+        let totals = monitor.totals();
+        let survivors_home = (0..n).all(|i| gone[i] || totals.arrived_at[i].is_some());
+        if monitor.next_step() >= scenario.max_steps || survivors_home || gone.iter().all(|&g| g) {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let wall_s = unix_ns().saturating_sub(clock.epoch_ns) as f64 * 1e-9;
+    let _ = net.send_control(&Control::Stop { v: WIRE_VERSION });
+    // Collect the agents' reports.
+    let until = Instant::now() + Duration::from_secs(5);
+    while Instant::now() < until
+        && (0..n).any(|i| reports[i].is_none() && !killed.contains(&(i as u32)) && children.exited[i].is_none())
+    {
+        net.receive_controls(&mut controls);
+        for c in controls.drain(..) {
+            if let Control::Done { id, stats, .. } = c {
+                if let Some(r) = reports.get_mut(id as usize) {
+                    *r = Some(stats);
+                }
+            }
+        }
+        children.newly_exited();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    children.finish(Duration::from_secs(2));
+    let _ = net.close();
+
+    // The last frame: where the last step ended.
+    if let Some(c) = &last {
+        let frame = Frame {
+            step: c.step + 1,
+            time: (c.step + 1) as f64 * scenario.dt,
+            agents: c
+                .agents
+                .iter()
+                .enumerate()
+                .map(|(id, a)| AgentFrame {
+                    id,
+                    position: a.end_position,
+                    velocity: a.end_velocity,
+                    cell: None,
+                    mode: None,
+                })
+                .collect(),
+            moving_obstacles: Vec::new(),
+        };
+        trajectory.write_frame(&frame)?;
+        keeper.push(frame);
+    }
+    trajectory.finish()?;
+    events.finish()?;
+    let totals = monitor.totals();
+    let ends: Vec<_> = last
+        .as_ref()
+        .map(|c| c.agents.iter().map(|a| a.end_position).collect())
+        .unwrap_or_else(|| scenario.agents.iter().map(|a| a.position).collect());
+    let arrived_now = scenario
+        .agents
+        .iter()
+        .zip(&ends)
+        .filter(|(a, p)| p.distance(a.goal) <= scenario.goal_tolerance)
+        .count();
+    let stats: Vec<&NodeStats> = reports.iter().flatten().collect();
+    let plan_ns: u64 = stats.iter().map(|s| s.plan_ns).sum();
+    let ticks: u64 = stats.iter().map(|s| s.ticks).sum();
+    let path_total: f64 = totals.path_length_m.iter().sum();
+    let sim_time = totals.steps as f64 * scenario.dt;
+    let ratios: Vec<f64> = scenario
+        .agents
+        .iter()
+        .zip(&totals.path_length_m)
+        .filter(|(a, _)| a.position.distance(a.goal) > 0.0)
+        .map(|(a, l)| l / a.position.distance(a.goal))
+        .collect();
+    let metrics = Metrics {
+        scenario: scenario.name.clone(),
+        planner: recording.planner.clone(),
+        dynamics: recording.dynamics.clone(),
+        agents: n,
+        steps: totals.steps,
+        sim_time_s: sim_time,
+        all_arrived: arrived_now == n,
+        arrived: arrived_now,
+        makespan_s: totals
+            .arrived_at
+            .iter()
+            .copied()
+            .collect::<Option<Vec<f64>>>()
+            .map(|v| v.into_iter().fold(0.0, f64::max)),
+        collisions: totals.collisions,
+        colliding_pairs: totals.colliding_pairs,
+        at_fault_collisions: totals.at_fault_collisions,
+        obstacle_collisions: 0,
+        moving_obstacle_collisions: 0,
+        min_clearance_m: totals.min_clearance_m,
+        min_obstacle_clearance_m: None,
+        deadlocks_detected: 0,
+        deadlocks_resolved: 0,
+        deadlocks_cleared: 0,
+        deadlocks_unresolved: 0,
+        swaps_started: 0,
+        swaps_completed: 0,
+        fallbacks: stats.iter().map(|s| s.fallbacks).sum(),
+        fallbacks_by_kind: Default::default(),
+        mean_path_length_m: path_total / n as f64,
+        mean_speed_mps: if sim_time > 0.0 {
+            path_total / (n as f64 * sim_time)
+        } else {
+            0.0
+        },
+        path_length_ratio: (!ratios.is_empty())
+            .then(|| ratios.iter().sum::<f64>() / ratios.len() as f64),
+        us_per_agent_step: if ticks > 0 {
+            plan_ns as f64 * 1e-3 / ticks as f64
+        } else {
+            0.0
+        },
+        threads: 1,
+        interrupted,
+    };
+    let latencies: Vec<f64> = stats.iter().flat_map(|s| s.latencies_ms.iter().copied()).collect();
+    let lat = median_p99(&latencies);
+    let survivors = n - killed.len();
+    let report = FleetReport {
+        scenario: scenario.name.clone(),
+        metrics: metrics.clone(),
+        rate: opts.rate,
+        faults: opts.faults,
+        kills: opts.kills.clone(),
+        stale_after_s: opts.stale_steps as f64 * scenario.dt,
+        survivors,
+        survivors_arrived: (0..n)
+            .filter(|&i| !killed.contains(&(i as u32)) && totals.arrived_at[i].is_some())
+            .count(),
+        latency_samples: latencies.len(),
+        latency_median_ms: lat.map(|l| l.0),
+        latency_p99_ms: lat.map(|l| l.1),
+        ticks,
+        late_ticks: stats.iter().map(|s| s.late_ticks).sum(),
+        max_lag_ms: stats.iter().map(|s| s.max_lag_ms).fold(0.0, f64::max),
+        stale_neighbour_ticks: stats.iter().map(|s| s.stale).sum(),
+        fresh_neighbour_ticks: stats.iter().map(|s| s.fresh).sum(),
+        missing_states: totals.missing_states,
+        late_states: totals.late_states,
+        wall_s,
+        agents: (0..n)
+            .map(|i| AgentReport {
+                id: i as u32,
+                killed: killed.contains(&(i as u32)),
+                exited_early: children.exited[i].clone().filter(|_| gone[i]),
+                arrived_at_s: totals.arrived_at[i],
+                stats: reports[i].as_ref().map(NodeStatsSummary::from),
+            })
+            .collect(),
+    };
+    write_json(dir.join("metrics.json"), &metrics)?;
+    write_json(dir.join("fleet.json"), &report)?;
+    recording.frames = keeper.into_frames();
+    write_svg_plot(dir.join("plot.svg"), &recording)?;
+    write_replay_html(dir.join("replay.html"), &recording)?;
+    Ok(FleetOutcome { report, dir })
+}
+
+/// Passes `vrvo fleet`'s scenario changes on to an agent.
+fn forward_run_options(cmd: &mut Command, run: &RunOptions) {
+    if let Some(p) = run.planner {
+        cmd.arg("--planner").arg(p.to_string());
+    }
+    if let Some(d) = run.dynamics {
+        cmd.arg("--dynamics").arg(d.to_string());
+    }
+    if let Some(s) = run.seed {
+        cmd.arg("--seed").arg(s.to_string());
+    }
+    if let Some(m) = run.max_steps {
+        cmd.arg("--max-steps").arg(m.to_string());
+    }
+}
+
+/// Writes one checked step: its frame (the state at its start) and its collisions.
+fn record_step(
+    c: &CheckedStep,
+    dt: f64,
+    trajectory: &mut TrajectoryWriter,
+    events: &mut EventsCsvWriter,
+    keeper: &mut FrameKeeper,
+    recording: &mut Recording,
+) -> Result<(), CliError> {
+    let frame = Frame {
+        step: c.step,
+        time: c.step as f64 * dt,
+        agents: c
+            .agents
+            .iter()
+            .enumerate()
+            .map(|(id, a)| AgentFrame {
+                id,
+                position: a.position,
+                velocity: a.velocity,
+                cell: None,
+                mode: None,
+            })
+            .collect(),
+        moving_obstacles: Vec::new(),
+    };
+    trajectory.write_frame(&frame)?;
+    keeper.push(frame);
+    for k in &c.collisions {
+        let (a, b) = (k.agents.0 as usize, k.agents.1 as usize);
+        events.write_event(&Event {
+            step: k.step,
+            time: k.time,
+            kind: EventKind::Collision {
+                a,
+                b: Collider::Agent(b),
+                clearance: k.clearance,
+                at_fault: k.at_fault,
+            },
+        })?;
+        if recording.collisions.len() < crate::app::MAX_SHOWN_COLLISIONS {
+            recording.collisions.push(Collision {
+                step: k.step,
+                time: k.time,
+                agent: a,
+                other: Collider::Agent(b),
+                position: k.point,
+                clearance: k.clearance,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The one-line summary `vrvo fleet` prints.
+pub fn summary(r: &FleetReport) -> String {
+    let lat = match (r.latency_median_ms, r.latency_p99_ms) {
+        (Some(m), Some(p)) => format!("latency median {m:.1} ms, p99 {p:.1} ms"),
+        _ => "no latency samples".into(),
+    };
+    format!(
+        "{} ({} processes, rate {}): {}; {}/{} survivors arrived; {} late ticks of {}; {}",
+        r.scenario,
+        r.metrics.agents,
+        r.rate,
+        crate::app::summary(&r.metrics),
+        r.survivors_arrived,
+        r.survivors,
+        r.late_ticks,
+        r.ticks,
+        lat
+    )
+}
