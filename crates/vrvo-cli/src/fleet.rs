@@ -12,6 +12,7 @@
 //! input closes, so none outlives a fleet process that was killed.
 
 use std::collections::BTreeSet;
+use std::fmt::Write as _;
 use std::io::Read;
 use std::net::TcpListener;
 use std::path::PathBuf;
@@ -325,6 +326,11 @@ impl From<&NodeStats> for NodeStatsSummary {
 pub struct FleetReport {
     /// The scenario's name.
     pub scenario: String,
+    /// The command that makes this run again.
+    pub command: String,
+    /// The commit of the build (`git rev-parse --short=12 HEAD`, with `-dirty` for uncommitted
+    /// changes), or `unknown`.
+    pub commit: String,
     /// The world's figures of the run, as in `metrics.json` (from the monitor).
     pub metrics: Metrics,
     /// The clock's rate (1 = real time).
@@ -346,6 +352,11 @@ pub struct FleetReport {
     pub latency_median_ms: Option<f64>,
     /// 99th percentile latency (ms).
     pub latency_p99_ms: Option<f64>,
+    /// Latency from a state's publication to its arrival at the monitor (ms): the network alone,
+    /// without waiting for a tick. Median.
+    pub delivery_median_ms: Option<f64>,
+    /// 99th percentile of the delivery latency (ms).
+    pub delivery_p99_ms: Option<f64>,
     /// Agent-ticks planned, over the agents that reported.
     pub ticks: u64,
     /// Of those, ticks whose work started after the next tick was due.
@@ -619,6 +630,7 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
     let mut killed: BTreeSet<u32> = BTreeSet::new();
     let mut gone = vec![false; n];
     let mut states = Vec::new();
+    let mut deliveries = Vec::new();
     let mut last: Option<CheckedStep> = None;
     let mut interrupted = false;
     let mut start_resends = 0;
@@ -648,7 +660,11 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
             gone[id] = true;
         }
         net.receive(&mut states).map_err(fleet_error)?;
+        let arrival = unix_ns();
         for m in states.drain(..) {
+            if deliveries.len() < MAX_DELIVERY_SAMPLES {
+                deliveries.push(arrival.saturating_sub(m.sent_unix_ns) as f64 * 1e-6);
+            }
             monitor.push(m);
         }
         net.receive_controls(&mut controls);
@@ -791,8 +807,11 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
     let latencies: Vec<f64> = stats.iter().flat_map(|s| s.latencies_ms.iter().copied()).collect();
     let lat = median_p99(&latencies);
     let survivors = n - killed.len();
+    let delivery = median_p99(&deliveries);
     let report = FleetReport {
         scenario: scenario.name.clone(),
+        command: command_line(opts),
+        commit: commit(),
         metrics: metrics.clone(),
         rate: opts.rate,
         faults: opts.faults,
@@ -805,6 +824,8 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
         latency_samples: latencies.len(),
         latency_median_ms: lat.map(|l| l.0),
         latency_p99_ms: lat.map(|l| l.1),
+        delivery_median_ms: delivery.map(|l| l.0),
+        delivery_p99_ms: delivery.map(|l| l.1),
         ticks,
         late_ticks: stats.iter().map(|s| s.late_ticks).sum(),
         max_lag_ms: stats.iter().map(|s| s.max_lag_ms).fold(0.0, f64::max),
@@ -829,6 +850,75 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
     write_svg_plot(dir.join("plot.svg"), &recording)?;
     write_replay_html(dir.join("replay.html"), &recording)?;
     Ok(FleetOutcome { report, dir })
+}
+
+/// The monitor keeps at most this many delivery latencies.
+const MAX_DELIVERY_SAMPLES: usize = 1_000_000;
+
+/// The `vrvo fleet` command of `opts` (the options that differ from the defaults).
+fn command_line(opts: &FleetOptions) -> String {
+    let mut c = format!("vrvo fleet {}", opts.scenario.display());
+    let r = &opts.run;
+    if let Some(p) = r.planner {
+        let _ = write!(c, " --planner {p}");
+    }
+    if let Some(d) = r.dynamics {
+        let _ = write!(c, " --dynamics {d}");
+    }
+    if let Some(m) = r.max_steps {
+        let _ = write!(c, " --max-steps {m}");
+    }
+    if let Some(s) = r.seed {
+        let _ = write!(c, " --seed {s}");
+    }
+    let f = &opts.faults;
+    if f.loss > 0.0 {
+        let _ = write!(c, " --loss {}", f.loss);
+    }
+    if f.delay > 0 {
+        let _ = write!(c, " --delay {}", f.delay);
+    }
+    if f.jitter > 0 {
+        let _ = write!(c, " --jitter {}", f.jitter);
+    }
+    if f.seed != 0 {
+        let _ = write!(c, " --fault-seed {}", f.seed);
+    }
+    for k in &opts.kills {
+        let _ = write!(c, " --kill {}@{}", k.id, k.step);
+    }
+    if opts.rate != 1.0 {
+        let _ = write!(c, " --rate {}", opts.rate);
+    }
+    if opts.stale_steps != DEFAULT_STALE_STEPS {
+        let _ = write!(c, " --stale-steps {}", opts.stale_steps);
+    }
+    c
+}
+
+/// The commit checked out in the current directory, `-dirty` with uncommitted changes to tracked
+/// files, or `unknown`.
+fn commit() -> String {
+    let git = |args: &[&str]| {
+        Command::new("git")
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
+    };
+    match git(&["rev-parse", "--short=12", "HEAD"]) {
+        Some(c) => {
+            let dirty = git(&["status", "--porcelain", "--untracked-files=no"])
+                .is_some_and(|s| !s.is_empty());
+            if dirty {
+                format!("{c}-dirty")
+            } else {
+                c
+            }
+        }
+        None => "unknown".into(),
+    }
 }
 
 /// Passes `vrvo fleet`'s scenario changes on to an agent.

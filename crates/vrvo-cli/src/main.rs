@@ -197,6 +197,9 @@ enum Command {
         /// No summary.
         #[arg(long)]
         quiet: bool,
+        /// The fleet's name in the key expressions (default vrvo-<pid>).
+        #[arg(long)]
+        fleet: Option<String>,
         #[command(flatten)]
         fleet_common: FleetCommon,
     },
@@ -412,6 +415,7 @@ fn main() -> ExitCode {
             rate,
             out,
             quiet,
+            fleet,
             fleet_common,
         } => {
             let opts = vrvo_cli::fleet::FleetOptions {
@@ -425,7 +429,7 @@ fn main() -> ExitCode {
                 kills: kill,
                 rate,
                 stale_steps: fleet_common.stale_steps,
-                fleet: None,
+                fleet,
                 executable: None,
             };
             vrvo_cli::fleet::fleet(&opts, &interrupt).map(|o| {

@@ -29,6 +29,7 @@ macro_rules! text {
 
 mod criterion;
 mod experiments;
+mod fleet;
 mod markdown;
 mod performance;
 mod safety;
@@ -143,6 +144,7 @@ pub fn report(
         di_cells(&mut ctx)?,
     ];
     let safety = safety::safety(&mut ctx)?;
+    let fleet = fleet_section(&opts.out.join("fleet"))?;
     let header = header(opts);
     let results = opts.out.join("results.md");
     let old = std::fs::read_to_string(&results).unwrap_or_default();
@@ -150,6 +152,8 @@ pub fn report(
         &results,
         &(results_md(&header, &experiments)
             + &safety
+            + "\n"
+            + &fleet
             + "\n"
             + &kept_sections(&old, &KEPT_SECTIONS)),
     )?;
@@ -164,6 +168,12 @@ pub fn report(
             + &kept_sections(&old, &KEPT_PERFORMANCE_SECTIONS)),
     )?;
     Ok(())
+}
+
+/// The Fleet section of `results.md` (from its `## Fleet` heading) for the `fleet.json` files in
+/// `dir` (the report reads `<out>/fleet/`): what [`report`] writes there.
+pub fn fleet_section(dir: &Path) -> Result<String, CliError> {
+    fleet::fleet_section(dir)
 }
 
 fn write_text(path: &Path, text: &str) -> Result<(), CliError> {

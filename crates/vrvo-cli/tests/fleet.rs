@@ -1,0 +1,224 @@
+//! `vrvo fleet` with real processes over Zenoh on loopback: outcomes, faults, a crash, Ctrl-C and
+//! a killed fleet process, each under a watchdog so that no test can hang.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::Value;
+
+fn scenario(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios/paper")
+        .join(name)
+}
+
+/// Starts `vrvo fleet` with `args`, named `fleet` (so that its agents can be found), at four
+/// times real time.
+fn start(fleet: &str, out: &Path, args: &[&str]) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_vrvo"))
+        .arg("fleet")
+        .args(args)
+        .args(["--rate", "4", "--quiet", "--fleet", fleet, "--out"])
+        .arg(out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Waits for `child` at most `limit`; kills it and fails if it takes longer.
+fn wait(child: &mut Child, limit: Duration) -> ExitStatus {
+    let since = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status;
+        }
+        if since.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("vrvo fleet took more than {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+fn stderr(child: &mut Child) -> String {
+    let mut s = String::new();
+    if let Some(mut e) = child.stderr.take() {
+        let _ = std::io::Read::read_to_string(&mut e, &mut s);
+    }
+    s
+}
+
+/// The processes whose command line names `fleet` (its agents, and the fleet process itself).
+fn processes_of(fleet: &str) -> Vec<u32> {
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(pid) = entry.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        if let Ok(cmd) = std::fs::read(entry.path().join("cmdline")) {
+            let args: Vec<&[u8]> = cmd.split(|&b| b == 0).collect();
+            if args.iter().any(|a| *a == fleet.as_bytes()) {
+                found.push(pid);
+            }
+        }
+    }
+    found
+}
+
+/// Waits up to `limit` for every process of `fleet` to be gone.
+fn all_gone(fleet: &str, limit: Duration) -> Vec<u32> {
+    let since = Instant::now();
+    loop {
+        let left = processes_of(fleet);
+        if left.is_empty() || since.elapsed() > limit {
+            return left;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+fn report(out: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("fleet.json")).unwrap()).unwrap()
+}
+
+fn unique(name: &str) -> String {
+    format!("{name}-{}", std::process::id())
+}
+
+#[test]
+fn four_head_on_pairs_as_eight_processes_arrive_without_collisions() {
+    let out = common::fresh_dir("fleet-pairs");
+    let fleet = unique("t-pairs");
+    let mut child = start(&fleet, &out, &[scenario("head-on-4-pairs.toml").to_str().unwrap()]);
+    let status = wait(&mut child, Duration::from_secs(120));
+    assert!(status.success(), "{status}: {}", stderr(&mut child));
+    let r = report(&out);
+    let m = &r["metrics"];
+    assert_eq!(m["collisions"], 0, "{r:#}");
+    assert_eq!(m["arrived"], 8, "{r:#}");
+    assert_eq!(r["survivors_arrived"], 8);
+    assert!(r["latency_samples"].as_u64().unwrap() > 0);
+    for file in ["trajectory.csv", "events.csv", "metrics.json", "plot.svg", "replay.html"] {
+        assert!(out.join(file).is_file(), "{file} missing");
+    }
+    assert!(all_gone(&fleet, Duration::from_secs(5)).is_empty());
+}
+
+#[test]
+fn with_a_fifth_lost_a_tick_of_delay_and_an_agent_killed_the_others_stay_collision_free() {
+    let out = common::fresh_dir("fleet-faults");
+    let fleet = unique("t-faults");
+    let path = scenario("head-on-4-pairs.toml");
+    let args = [
+        path.to_str().unwrap(),
+        "--loss",
+        "0.2",
+        "--delay",
+        "1",
+        "--kill",
+        "1@12",
+        "--fault-seed",
+        "5",
+    ];
+    let mut child = start(&fleet, &out, &args);
+    let status = wait(&mut child, Duration::from_secs(150));
+    assert!(status.success(), "{status}: {}", stderr(&mut child));
+    let r = report(&out);
+    assert_eq!(r["metrics"]["collisions"], 0, "{r:#}");
+    assert_eq!(r["agents"][1]["killed"], true);
+    assert_eq!(r["survivors"], 7);
+    let dropped: u64 = r["agents"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|a| a["stats"]["dropped"].as_u64())
+        .sum();
+    assert!(dropped > 0, "no message was dropped: {r:#}");
+    assert!(all_gone(&fleet, Duration::from_secs(5)).is_empty());
+}
+
+#[test]
+fn ctrl_c_stops_every_process_and_writes_what_was_recorded() {
+    let out = common::fresh_dir("fleet-sigint");
+    let fleet = unique("t-sigint");
+    // Real time, so that the run is still going when interrupted.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vrvo"))
+        .arg("fleet")
+        .arg(scenario("circle-10.toml"))
+        .args(["--quiet", "--fleet", &fleet, "--out"])
+        .arg(&*out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Until the run has started: the agents are up.
+    let since = Instant::now();
+    while processes_of(&fleet).len() < 11 && since.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    std::thread::sleep(Duration::from_secs(3));
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let status = wait(&mut child, Duration::from_secs(60));
+    assert_eq!(status.code(), Some(130));
+    let metrics: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(metrics["interrupted"], true);
+    assert!(all_gone(&fleet, Duration::from_secs(5)).is_empty());
+}
+
+#[test]
+fn agents_exit_by_themselves_when_the_fleet_process_is_killed() {
+    let out = common::fresh_dir("fleet-sigkill");
+    let fleet = unique("t-sigkill");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vrvo"))
+        .arg("fleet")
+        .arg(scenario("circle-10.toml"))
+        .args(["--quiet", "--fleet", &fleet, "--out"])
+        .arg(&*out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let since = Instant::now();
+    while processes_of(&fleet).len() < 11 && since.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    assert_eq!(processes_of(&fleet).len(), 11, "the agents did not start");
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let left = all_gone(&fleet, Duration::from_secs(10));
+    assert!(left.is_empty(), "left behind: {left:?}");
+}
+
+#[test]
+fn invalid_fleet_options_are_usage_errors_that_name_the_option() {
+    let out = common::fresh_dir("fleet-usage");
+    let path = scenario("head-on-4-pairs.toml");
+    for (args, expected) in [
+        (vec!["--loss", "1.5"], "loss 1.5 is not a probability"),
+        (vec!["--kill", "9@3"], "--kill 9@3: the scenario has 8 agents"),
+        (vec!["--kill", "three"], "expected ID@STEP"),
+        (vec!["--rate", "0"], "--rate 0 must be a positive number"),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_vrvo"))
+            .arg("fleet")
+            .arg(&path)
+            .args(&args)
+            .arg("--out")
+            .arg(&*out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(expected), "{args:?}: {err}");
+    }
+}
