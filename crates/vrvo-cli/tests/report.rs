@@ -127,3 +127,17 @@ fn quick_report_writes_results_performance_and_figures_with_numbers_in_every_row
         );
     }
 }
+
+/// The Fleet section of the committed results.md is what `vrvo report` writes from the committed
+/// `docs/fleet/*.json` (the report renders those runs; it does not make them).
+#[test]
+fn results_md_fleet_section_is_the_reports_rendering_of_docs_fleet() {
+    let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs");
+    let results = std::fs::read_to_string(docs.join("results.md")).unwrap();
+    let start = results.find("\n## Fleet\n").expect("no Fleet section") + 1;
+    let end = results[start + 1..]
+        .find("\n## ")
+        .map_or(results.len(), |k| start + 1 + k + 1);
+    let expected = vrvo_cli::report::fleet_section(&docs.join("fleet")).unwrap();
+    assert_eq!(&results[start..end], format!("{expected}\n"));
+}
