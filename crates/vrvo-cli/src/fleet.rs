@@ -41,6 +41,10 @@ use crate::{
 /// How long an agent waits for the fleet's start before it gives up (s).
 pub const START_TIMEOUT_S: f64 = 60.0;
 
+/// The monitor checks a step without the state of an agent still running once the fleet clock is
+/// this much wall time past it (s).
+pub const MONITOR_GRACE_S: f64 = 10.0;
+
 /// A neighbour is stale after this many steps without news, by default.
 pub const DEFAULT_STALE_STEPS: u64 = 5;
 
@@ -333,6 +337,8 @@ pub struct FleetReport {
     pub commit: String,
     /// The world's figures of the run, as in `metrics.json` (from the monitor).
     pub metrics: Metrics,
+    /// The scenario's step (s): a tick every `dt / rate` of wall time.
+    pub dt: f64,
     /// The clock's rate (1 = real time).
     pub rate: f64,
     /// The injected faults.
@@ -634,8 +640,9 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
     let mut last: Option<CheckedStep> = None;
     let mut interrupted = false;
     let mut start_resends = 0;
-    // A step is checked without a missing state once the clock is this far past it.
-    let grace_ticks = 5 + (0.5 * opts.rate / scenario.dt) as u64;
+    // A step is checked without the state of an agent still running only once the clock is 10 s
+    // of wall time past it (a late state would otherwise make a held body collide).
+    let grace_ticks = (MONITOR_GRACE_S * opts.rate / scenario.dt).ceil() as u64;
     loop {
         if interrupt.load(Ordering::SeqCst) {
             interrupted = true;
@@ -813,6 +820,7 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
         command: command_line(opts),
         commit: commit(),
         metrics: metrics.clone(),
+        dt: scenario.dt,
         rate: opts.rate,
         faults: opts.faults,
         kills: opts.kills.clone(),

@@ -219,7 +219,11 @@ pub struct NodeStats {
     pub arrived: bool,
 }
 
-/// The newest state heard from one neighbour.
+/// How many of a neighbour's newest states a node keeps: a node running late plans from the state
+/// of its own tick, not from a neighbour's later one.
+pub const HISTORY: usize = 4;
+
+/// A state heard from one neighbour.
 #[derive(Debug, Clone)]
 struct Heard {
     state: StateMessage,
@@ -250,7 +254,8 @@ pub struct Node {
     obstacles: StaticObstacles,
     position: DVec2,
     velocity: DVec2,
-    heard: BTreeMap<u32, Heard>,
+    /// Each neighbour's newest states, oldest first, at most [`HISTORY`].
+    heard: BTreeMap<u32, Vec<Heard>>,
     faults: FaultInjector<StateMessage>,
     surroundings: Surroundings,
     report: PlanReport,
@@ -341,7 +346,7 @@ impl Node {
 
     /// The newest state it has of agent `id`, if any.
     pub fn heard(&self, id: u32) -> Option<&StateMessage> {
-        self.heard.get(&id).map(|h| &h.state)
+        self.heard.get(&id).and_then(|h| h.last()).map(|h| &h.state)
     }
 
     /// Sets its own state from the body's measurement (m, m/s).
@@ -388,15 +393,18 @@ impl Node {
     fn deliver(&mut self, tick: u64) {
         let heard = &mut self.heard;
         self.faults.deliver(tick, |m| {
-            let newer = heard.get(&m.id).is_none_or(|h| m.step > h.state.step);
-            if newer {
-                heard.insert(
-                    m.id,
+            let states = heard.entry(m.id).or_default();
+            if let Err(at) = states.binary_search_by_key(&m.step, |h| h.state.step) {
+                states.insert(
+                    at,
                     Heard {
                         state: m,
                         used: false,
                     },
                 );
+                if states.len() > HISTORY {
+                    states.remove(0);
+                }
             }
         });
     }
@@ -414,9 +422,12 @@ impl Node {
             .dynamics
             .reach(self.velocity.length(), &self.config.limits, dt)
             .1;
-        for (&id, h) in &self.heard {
+        for (&id, states) in &self.heard {
+            let Some(h) = pick(states, tick) else {
+                continue;
+            };
             let known = Known::of(&h.state, time);
-            let body = if known.age <= self.config.stale_after {
+            let body = if known.age.abs() <= self.config.stale_after {
                 self.stats.fresh += 1;
                 known.neighbour(&h.state, self.position, own_travel, dt)
             } else {
@@ -443,7 +454,8 @@ impl Node {
                 .select(&me, &self.config.selection, &self.bodies, &[])
                 .map_err(|source| NodeError::Plan { id, source })?;
             for &k in self.surroundings.chosen() {
-                if let Some(h) = self.heard.get_mut(&self.ids[k]) {
+                let states = self.heard.get_mut(&self.ids[k]);
+                if let Some(h) = states.and_then(|st| pick_mut(st, tick)) {
                     if !h.used {
                         h.used = true;
                         if self.stats.latencies_ms.len() < MAX_LATENCY_SAMPLES {
@@ -553,13 +565,32 @@ pub struct Tick {
     pub plan_error: Option<NodeError>,
 }
 
-/// What a neighbour's newest state tells of it at a planning time: its state at the last instant
+/// The state of a neighbour to plan tick `tick` from: the newest of a step up to `tick`, else (a
+/// node running behind its neighbours) the earliest.
+fn pick(states: &[Heard], tick: u64) -> Option<&Heard> {
+    states
+        .iter()
+        .rev()
+        .find(|h| h.state.step <= tick)
+        .or(states.first())
+}
+
+fn pick_mut(states: &mut [Heard], tick: u64) -> Option<&mut Heard> {
+    let k = states
+        .iter()
+        .rposition(|h| h.state.step <= tick)
+        .unwrap_or(0);
+    states.get_mut(k)
+}
+
+/// What a neighbour's state tells of it at a planning time: its state at the last instant
 /// known exactly (the end of the motion it published, or else the state itself), and how long
 /// before the planning time that instant is.
 #[derive(Debug, Clone, Copy)]
 struct Known {
     state: KinematicState,
-    /// Planning time minus the instant of `state` (s), at least 0.
+    /// Planning time minus the instant of `state` (s): negative when the state is from after the
+    /// planning time (a node running behind), and then as uncertain backwards as forwards.
     age: f64,
 }
 
@@ -567,20 +598,20 @@ impl Known {
     fn of(m: &StateMessage, time: f64) -> Self {
         let exact = |mo: &StepMotion| mo.position_at(0.0).distance(m.position) < 1e-9;
         match m.motion.filter(exact) {
-            Some(mo) if time <= m.time + mo.duration() => {
-                let t = (time - m.time).max(0.0);
+            Some(mo) if m.time <= time && time <= m.time + mo.duration() => {
+                let t = time - m.time;
                 Known {
                     state: KinematicState::new(mo.position_at(t), mo.velocity_at(t)),
                     age: 0.0,
                 }
             }
-            Some(mo) => Known {
+            Some(mo) if time > m.time => Known {
                 state: mo.end_state(),
                 age: time - m.time - mo.duration(),
             },
-            None => Known {
+            _ => Known {
                 state: KinematicState::new(m.position, m.velocity),
-                age: (time - m.time).max(0.0),
+                age: time - m.time,
             },
         }
     }
@@ -598,7 +629,7 @@ impl Known {
         let limits = m.limits();
         let (p, v, a) = (self.state.position, self.state.velocity, self.age);
         let (centre, u) = match m.dynamics {
-            DynamicsKind::Single => (p, m.max_speed * a),
+            DynamicsKind::Single => (p, m.max_speed * a.abs()),
             DynamicsKind::Double => (p + v * a, 0.5 * m.max_accel * a * a),
         };
         let d = centre.distance(me);
@@ -627,7 +658,7 @@ impl Known {
     fn stale(&self, m: &StateMessage, dt: f64) -> Body {
         let limits = m.limits();
         let v = self.state.velocity;
-        let (grown, _) = m.dynamics.reach(v.length(), &limits, self.age + dt);
+        let (grown, _) = m.dynamics.reach(v.length(), &limits, self.age.abs() + dt);
         Body::new(
             self.state.position,
             v,

@@ -135,7 +135,7 @@ fn pair() -> (Node, SimulatedBody, impl Fn(u64, DVec2) -> StateMessage) {
 }
 
 #[test]
-fn a_late_state_older_than_the_one_held_is_ignored() {
+fn a_late_state_does_not_replace_a_newer_one() {
     let (mut node, _, msg) = pair();
     node.receive(0, msg(5, DVec2::new(1.0, -2.25)));
     node.receive(0, msg(4, DVec2::new(3.0, -2.25)));
@@ -198,4 +198,23 @@ fn an_agent_never_steps_into_the_reach_of_a_silent_neighbour() {
         }
     }
     let _ = KinematicState::new(DVec2::ZERO, DVec2::ZERO);
+}
+
+#[test]
+fn a_node_behind_its_neighbours_plans_from_the_state_of_its_own_tick() {
+    let (mut node, _, msg) = pair();
+    // States of ticks 2, 3 and 4 have arrived; the node plans tick 3.
+    for step in [2, 3, 4] {
+        node.receive(0, msg(step, DVec2::new(3.0 - step as f64 * 0.1, -2.25)));
+    }
+    node.plan(3, 0).expect("plan");
+    let (_, b) = node.bodies().next().expect("one body");
+    assert_eq!(b.position, DVec2::new(2.7, -2.25), "{b:?}");
+    // Only a later state: kept where it was then, as uncertain back in time as forwards.
+    let (mut node, _, msg) = pair();
+    node.receive(0, msg(5, DVec2::new(2.5, -2.25)));
+    node.plan(3, 0).expect("plan");
+    let (_, b) = node.bodies().next().expect("one body");
+    assert_eq!(b.position, DVec2::new(2.5, -2.25));
+    assert!(b.radius >= 0.25 + 2.0 * 0.2 - 1e-9, "{b:?}");
 }

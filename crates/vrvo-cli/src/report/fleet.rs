@@ -19,6 +19,7 @@ use crate::OutputError;
 #[derive(Debug, Clone, Deserialize)]
 struct Run {
     scenario: String,
+    dt: f64,
     command: String,
     commit: String,
     rate: f64,
@@ -139,6 +140,22 @@ fn section(runs: &[(String, Run)]) -> String {
             r.max_lag_ms,
             r.missing_states,
         );
+    }
+    let real_time = runs
+        .iter()
+        .filter(|(_, r)| r.rate == 1.0 && r.ticks > 0)
+        .filter(|(_, r)| r.late_ticks * 100 <= r.ticks && r.missing_states == 0)
+        .max_by_key(|(_, r)| r.metrics.agents);
+    match real_time {
+        Some((name, r)) => {
+            let _ = writeln!(
+                t,
+                "\n**Scale.** The largest of these fleets that ran in real time at {:.0} Hz (at most 1 % of agent-ticks late, no state missing at the monitor): {} processes ({name}).",
+                1.0 / r.dt,
+                r.metrics.agents
+            );
+        }
+        None => t.push_str("\n**Scale.** None of these fleets ran in real time.\n"),
     }
     t.push_str("\nThe commands, each run's `fleet.json` committed as `docs/fleet/<run>.json`:\n\n");
     for (name, r) in runs {
