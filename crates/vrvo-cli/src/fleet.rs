@@ -157,14 +157,18 @@ pub fn agent(opts: &AgentOptions, interrupt: &AtomicBool) -> Result<NodeStats, C
             v: WIRE_VERSION,
             id: opts.id,
             heard: heard.len(),
+            state: Box::new(node.message(0, unix_ns(), None)),
         })
         .map_err(fleet_error)?;
         std::thread::sleep(Duration::from_millis(50));
         net.receive_controls(&mut controls);
         for c in controls.drain(..) {
             match c {
-                Control::Hello { id, .. } if id != opts.id => {
-                    heard.insert(id);
+                Control::Hello { id, state, .. } if id != opts.id => {
+                    if heard.insert(id) {
+                        // Through the receive path, faults and all, as every state.
+                        node.receive(0, *state);
+                    }
                 }
                 Control::Start {
                     epoch_unix_ns,

@@ -41,6 +41,10 @@ pub struct NodeConfig {
     /// A neighbour whose newest state is older than this (s) is stale: no longer trusted to
     /// cooperate (see the crate docs).
     pub stale_after: f64,
+    /// The fleet's agents are ids `0..fleet_size`: the node brakes until it has heard from every
+    /// other one at least once, since it cannot plan around a robot it knows nothing of (0 or 1:
+    /// it does not wait).
+    pub fleet_size: usize,
 }
 
 impl NodeConfig {
@@ -205,6 +209,8 @@ pub struct NodeStats {
     pub plan_errors: u64,
     /// Ticks in which the planner used a fallback.
     pub fallbacks: u64,
+    /// Ticks it braked because it had not yet heard from every agent of the fleet.
+    pub waiting: u64,
     /// Total wall time in the planner (ns).
     pub plan_ns: u64,
     /// For each state first used by a plan (the neighbour rule chose it): the wall time from its
@@ -394,16 +400,23 @@ impl Node {
         let heard = &mut self.heard;
         self.faults.deliver(tick, |m| {
             let states = heard.entry(m.id).or_default();
-            if let Err(at) = states.binary_search_by_key(&m.step, |h| h.state.step) {
-                states.insert(
+            match states.binary_search_by_key(&m.step, |h| h.state.step) {
+                // The same tick again, now with its motion (the start-up state had none).
+                Ok(at) if states[at].state.motion.is_none() && m.motion.is_some() => {
+                    states[at].state = m;
+                }
+                Ok(_) => {}
+                Err(at) => {
+                    states.insert(
                     at,
                     Heard {
                         state: m,
                         used: false,
                     },
                 );
-                if states.len() > HISTORY {
-                    states.remove(0);
+                    if states.len() > HISTORY {
+                        states.remove(0);
+                    }
                 }
             }
         });
@@ -465,6 +478,13 @@ impl Node {
                     }
                 }
             }
+        }
+        let unheard = (0..self.config.fleet_size as u32)
+            .any(|j| j != id && !self.heard.contains_key(&j));
+        if unheard && self.cooperation.is_reactive() {
+            self.stats.waiting += 1;
+            self.report.reset();
+            return Ok(Command::Brake);
         }
         let (neighbours, moving) = if self.cooperation.is_reactive() {
             (self.surroundings.neighbours(), self.surroundings.moving())

@@ -100,6 +100,7 @@ pub fn scenario_node(
         },
         dt: scenario.dt,
         stale_after,
+        fleet_size: scenario.agents.len(),
     };
     let start = KinematicState::new(spec.position, spec.velocity);
     let node = Node::new(config, planner, obstacles, start, faults)?;

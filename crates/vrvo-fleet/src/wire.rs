@@ -163,6 +163,9 @@ pub enum Control {
         id: u32,
         /// How many other agents' hellos it has heard.
         heard: usize,
+        /// Its state before the start (tick 0, at rest where it stands), so that every node
+        /// knows every other before its first plan.
+        state: Box<StateMessage>,
     },
     /// The fleet starts: tick `k` is at `epoch_unix_ns + k · dt / rate` wall time.
     Start {

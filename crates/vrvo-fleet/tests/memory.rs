@@ -218,3 +218,16 @@ fn a_node_behind_its_neighbours_plans_from_the_state_of_its_own_tick() {
     assert_eq!(b.position, DVec2::new(2.5, -2.25));
     assert!(b.radius >= 0.25 + 2.0 * 0.2 - 1e-9, "{b:?}");
 }
+
+#[test]
+fn a_node_does_not_move_before_it_has_heard_from_every_agent() {
+    let s = scenario("head-on-4-pairs.toml", DynamicsKind::Single);
+    let (mut node, _) = scenario_node(&s, 0, 0.3, Faults::none()).expect("node");
+    assert_eq!(node.plan(0, 0).expect("plan"), Command::Brake);
+    for id in 1..8 {
+        let (other, _) = scenario_node(&s, id, 0.3, Faults::none()).expect("node");
+        node.receive(1, other.message(0, 0, None));
+    }
+    assert_ne!(node.plan(1, 0).expect("plan"), Command::Brake);
+    assert_eq!(node.stats().waiting, 1);
+}
