@@ -164,11 +164,10 @@ pub fn agent(opts: &AgentOptions, interrupt: &AtomicBool) -> Result<NodeStats, C
         net.receive_controls(&mut controls);
         for c in controls.drain(..) {
             match c {
-                Control::Hello { id, state, .. } if id != opts.id => {
-                    if heard.insert(id) {
-                        // Through the receive path, faults and all, as every state.
-                        node.receive(0, *state);
-                    }
+                // The first hello of each agent: its state goes through the receive path, faults
+                // and all, as every state.
+                Control::Hello { id, state, .. } if id != opts.id && heard.insert(id) => {
+                    node.receive(0, *state);
                 }
                 Control::Start {
                     epoch_unix_ns,
@@ -213,7 +212,11 @@ pub fn agent(opts: &AgentOptions, interrupt: &AtomicBool) -> Result<NodeStats, C
                 }
             }
             net.receive_controls(&mut controls);
-            if controls.drain(..).any(|c| matches!(c, Control::Stop { .. })) || stop() {
+            if controls
+                .drain(..)
+                .any(|c| matches!(c, Control::Stop { .. }))
+                || stop()
+            {
                 break;
             }
         }
@@ -574,7 +577,9 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
         if interrupt.load(Ordering::SeqCst) {
             let _ = net.send_control(&Control::Stop { v: WIRE_VERSION });
             children.finish(Duration::from_secs(2));
-            return Err(CliError::Fleet("interrupted before the fleet started".into()));
+            return Err(CliError::Fleet(
+                "interrupted before the fleet started".into(),
+            ));
         }
         if let Some(&id) = children.newly_exited().first() {
             return Err(CliError::Fleet(format!(
@@ -611,7 +616,11 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
     net.send_control(&start).map_err(fleet_error)?;
 
     // Monitor.
-    let mut monitor = FleetMonitor::new(monitored_agents(&scenario), scenario.dt, scenario.goal_tolerance);
+    let mut monitor = FleetMonitor::new(
+        monitored_agents(&scenario),
+        scenario.dt,
+        scenario.goal_tolerance,
+    );
     let mut trajectory = TrajectoryWriter::create(&dir, TrajectoryFormat::Csv)?
         .ok_or_else(|| fleet_error("no CSV writer"))?;
     let mut events = EventsCsvWriter::create(dir.join("events.csv"))?;
@@ -691,7 +700,14 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
                 || clock_tick.is_some_and(|t| t > monitor.next_step() + grace_ticks))
         {
             let checked = monitor.check_next();
-            record_step(&checked, scenario.dt, &mut trajectory, &mut events, &mut keeper, &mut recording)?;
+            record_step(
+                &checked,
+                scenario.dt,
+                &mut trajectory,
+                &mut events,
+                &mut keeper,
+                &mut recording,
+            )?;
             last = Some(checked);
         }
         let totals = monitor.totals();
@@ -706,7 +722,9 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
     // Collect the agents' reports.
     let until = Instant::now() + Duration::from_secs(5);
     while Instant::now() < until
-        && (0..n).any(|i| reports[i].is_none() && !killed.contains(&(i as u32)) && children.exited[i].is_none())
+        && (0..n).any(|i| {
+            reports[i].is_none() && !killed.contains(&(i as u32)) && children.exited[i].is_none()
+        })
     {
         net.receive_controls(&mut controls);
         for c in controls.drain(..) {
@@ -815,7 +833,10 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
         threads: 1,
         interrupted,
     };
-    let latencies: Vec<f64> = stats.iter().flat_map(|s| s.latencies_ms.iter().copied()).collect();
+    let latencies: Vec<f64> = stats
+        .iter()
+        .flat_map(|s| s.latencies_ms.iter().copied())
+        .collect();
     let lat = median_p99(&latencies);
     let survivors = n - killed.len();
     let delivery = median_p99(&deliveries);

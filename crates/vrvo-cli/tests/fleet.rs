@@ -1,3 +1,4 @@
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 //! `vrvo fleet` with real processes over Zenoh on loopback: outcomes, faults, a crash, Ctrl-C and
 //! a killed fleet process, each under a watchdog so that no test can hang.
 
@@ -62,7 +63,7 @@ fn processes_of(fleet: &str) -> Vec<u32> {
         };
         if let Ok(cmd) = std::fs::read(entry.path().join("cmdline")) {
             let args: Vec<&[u8]> = cmd.split(|&b| b == 0).collect();
-            if args.iter().any(|a| *a == fleet.as_bytes()) {
+            if args.contains(&fleet.as_bytes()) {
                 found.push(pid);
             }
         }
@@ -94,7 +95,11 @@ fn unique(name: &str) -> String {
 fn four_head_on_pairs_as_eight_processes_arrive_without_collisions() {
     let out = common::fresh_dir("fleet-pairs");
     let fleet = unique("t-pairs");
-    let mut child = start(&fleet, &out, &[scenario("head-on-4-pairs.toml").to_str().unwrap()]);
+    let mut child = start(
+        &fleet,
+        &out,
+        &[scenario("head-on-4-pairs.toml").to_str().unwrap()],
+    );
     let status = wait(&mut child, Duration::from_secs(120));
     assert!(status.success(), "{status}: {}", stderr(&mut child));
     let r = report(&out);
@@ -103,7 +108,13 @@ fn four_head_on_pairs_as_eight_processes_arrive_without_collisions() {
     assert_eq!(m["arrived"], 8, "{r:#}");
     assert_eq!(r["survivors_arrived"], 8);
     assert!(r["latency_samples"].as_u64().unwrap() > 0);
-    for file in ["trajectory.csv", "events.csv", "metrics.json", "plot.svg", "replay.html"] {
+    for file in [
+        "trajectory.csv",
+        "events.csv",
+        "metrics.json",
+        "plot.svg",
+        "replay.html",
+    ] {
         assert!(out.join(file).is_file(), "{file} missing");
     }
     assert!(all_gone(&fleet, Duration::from_secs(5)).is_empty());
@@ -205,7 +216,10 @@ fn invalid_fleet_options_are_usage_errors_that_name_the_option() {
     let path = scenario("head-on-4-pairs.toml");
     for (args, expected) in [
         (vec!["--loss", "1.5"], "loss 1.5 is not a probability"),
-        (vec!["--kill", "9@3"], "--kill 9@3: the scenario has 8 agents"),
+        (
+            vec!["--kill", "9@3"],
+            "--kill 9@3: the scenario has 8 agents",
+        ),
         (vec!["--kill", "three"], "expected ID@STEP"),
         (vec!["--rate", "0"], "--rate 0 must be a positive number"),
     ] {

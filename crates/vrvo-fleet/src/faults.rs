@@ -156,11 +156,12 @@ mod tests {
         };
         let run = || {
             let mut inj = FaultInjector::new(faults).unwrap();
-            (0..1000).flat_map(|k| {
-                inj.offer(k, k as u32);
-                delivered(&mut inj, k)
-            })
-            .collect::<Vec<_>>()
+            (0..1000)
+                .flat_map(|k| {
+                    inj.offer(k, k as u32);
+                    delivered(&mut inj, k)
+                })
+                .collect::<Vec<_>>()
         };
         let (a, b) = (run(), run());
         assert_eq!(a, b);
@@ -184,7 +185,10 @@ mod tests {
         }
         inj.deliver(100, |m| out.push(m));
         assert_eq!(out.len(), 50);
-        assert!(out.windows(2).any(|w| w[0] > w[1]), "no reordering: {out:?}");
+        assert!(
+            out.windows(2).any(|w| w[0] > w[1]),
+            "no reordering: {out:?}"
+        );
     }
 
     #[test]

@@ -217,8 +217,10 @@ impl FleetMonitor {
                 let (ri, rj) = (self.agents[i].radius, self.agents[j].radius);
                 let c: PairCheck = check_pair(&motions[i], ri, &motions[j], rj);
                 if c.clearance < MONITOR_MARGIN {
-                    self.min_clearance =
-                        Some(self.min_clearance.map_or(c.clearance, |m| m.min(c.clearance)));
+                    self.min_clearance = Some(
+                        self.min_clearance
+                            .map_or(c.clearance, |m| m.min(c.clearance)),
+                    );
                 }
                 if c.is_collision() {
                     let at_fault = (c.towards[0] && reactive[i]) || (c.towards[1] && reactive[j]);
@@ -240,7 +242,8 @@ impl FleetMonitor {
         for (i, m) in motions.iter().enumerate() {
             let end = m.end_state().position;
             self.path_length[i] += end.distance(m.position_at(0.0));
-            if self.arrived_at[i].is_none() && end.distance(self.agents[i].goal) <= self.goal_tolerance
+            if self.arrived_at[i].is_none()
+                && end.distance(self.agents[i].goal) <= self.goal_tolerance
             {
                 self.arrived_at[i] = Some(end_time);
             }

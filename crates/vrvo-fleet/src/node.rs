@@ -408,12 +408,12 @@ impl Node {
                 Ok(_) => {}
                 Err(at) => {
                     states.insert(
-                    at,
-                    Heard {
-                        state: m,
-                        used: false,
-                    },
-                );
+                        at,
+                        Heard {
+                            state: m,
+                            used: false,
+                        },
+                    );
                     if states.len() > HISTORY {
                         states.remove(0);
                     }
@@ -479,8 +479,8 @@ impl Node {
                 }
             }
         }
-        let unheard = (0..self.config.fleet_size as u32)
-            .any(|j| j != id && !self.heard.contains_key(&j));
+        let unheard =
+            (0..self.config.fleet_size as u32).any(|j| j != id && !self.heard.contains_key(&j));
         if unheard && self.cooperation.is_reactive() {
             self.stats.waiting += 1;
             self.report.reset();

@@ -79,8 +79,8 @@ pub fn scenario_node(
         .map(|b| Aabb::new(b.min, b.max))
         .transpose()
         .map_err(|e| scene(format!("bounds: {e}")))?;
-    let planner = vrvo_sim::make_planner(spec, walls)
-        .map_err(|e| scene(format!("agent {id}: {e}")))?;
+    let planner =
+        vrvo_sim::make_planner(spec, walls).map_err(|e| scene(format!("agent {id}: {e}")))?;
     let obstacles = StaticObstacles::from_polygons(&scenario.obstacles)
         .map_err(|e| scene(format!("obstacles: {e}")))?;
     let limits = vrvo_planner::Limits {

@@ -2,9 +2,9 @@
 //! expressions. JSON, with a version number in every message.
 
 use serde::{Deserialize, Serialize};
+use vrvo_dynamics::StepMotion;
 use vrvo_planner::{Cooperation, DVec2, DynamicsKind, Limits};
 use vrvo_sim::Mode;
-use vrvo_dynamics::StepMotion;
 
 /// The version of the encoding, carried in every message as `"v"`. A receiver refuses any other.
 pub const WIRE_VERSION: u32 = 1;
@@ -311,7 +311,10 @@ mod tests {
     fn another_wire_version_is_refused() {
         let mut m = message(3, 7);
         m.v = 2;
-        assert_eq!(StateMessage::decode(&m.encode()), Err(WireError::Version(2)));
+        assert_eq!(
+            StateMessage::decode(&m.encode()),
+            Err(WireError::Version(2))
+        );
     }
 
     #[test]
@@ -319,7 +322,10 @@ mod tests {
         let mut m = message(3, 7);
         m.radius = 0.0;
         let e = StateMessage::decode(&m.encode()).unwrap_err();
-        assert_eq!(e.to_string(), "state of agent 3: radius is not a positive finite number");
+        assert_eq!(
+            e.to_string(),
+            "state of agent 3: radius is not a positive finite number"
+        );
     }
 
     #[test]

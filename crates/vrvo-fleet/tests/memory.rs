@@ -1,3 +1,4 @@
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 //! The node logic over the in-memory bus: whole scenarios with loss, delay and reordering, and the
 //! treatment of silent neighbours.
 
@@ -11,7 +12,9 @@ use vrvo_planner::{Command, Cooperation, DVec2, DynamicsKind};
 use vrvo_scenario::Scenario;
 
 fn scenario(name: &str, dynamics: DynamicsKind) -> Scenario {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper").join(name);
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios/paper")
+        .join(name);
     let mut s = Scenario::load(&path).expect("shipped scenario loads");
     s.set_dynamics(dynamics);
     s
@@ -79,7 +82,12 @@ fn arrived(t: &MonitorTotals) -> usize {
 
 #[test]
 fn circle_of_ten_over_a_perfect_bus_arrives_without_collisions() {
-    let t = run(&scenario("circle-10.toml", DynamicsKind::Single), Faults::none(), 2000, None);
+    let t = run(
+        &scenario("circle-10.toml", DynamicsKind::Single),
+        Faults::none(),
+        2000,
+        None,
+    );
     assert_eq!(t.collisions, 0, "{t:?}");
     assert_eq!(arrived(&t), 10, "{t:?}");
     assert_eq!(t.missing_states, 0);
@@ -175,7 +183,10 @@ fn a_silent_neighbour_is_planned_around_as_a_non_reactive_body_that_keeps_growin
         // At its last position, its radius grown by 2 m/s over its age and the step ahead.
         assert_eq!(b.position, DVec2::new(1.0, -2.25));
         let age = tick as f64 * 0.1;
-        assert!((b.radius - (0.25 + 2.0 * (age + 0.1))).abs() < 1e-9, "{b:?}");
+        assert!(
+            (b.radius - (0.25 + 2.0 * (age + 0.1))).abs() < 1e-9,
+            "{b:?}"
+        );
         radii.push(b.radius);
     }
     assert!(radii.windows(2).all(|w| w[1] > w[0]));
@@ -193,8 +204,11 @@ fn an_agent_never_steps_into_the_reach_of_a_silent_neighbour() {
             let reach = 0.25 + 2.0 * (age + 0.1);
             let gap = node.state().position.distance(DVec2::new(-1.0, -2.25)) - 0.25 - reach;
             // Either outside the grown disc, or braked to a stop once it arrived there.
-            assert!(gap >= -1e-9 || t.command == Command::Brake || node.state().velocity == DVec2::ZERO,
-                "tick {tick}: gap {gap}, {:?}", t.command);
+            assert!(
+                gap >= -1e-9 || t.command == Command::Brake || node.state().velocity == DVec2::ZERO,
+                "tick {tick}: gap {gap}, {:?}",
+                t.command
+            );
         }
     }
     let _ = KinematicState::new(DVec2::ZERO, DVec2::ZERO);

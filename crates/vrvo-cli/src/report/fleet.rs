@@ -75,10 +75,13 @@ pub(super) fn fleet_section(dir: &Path) -> Result<String, CliError> {
                 source,
             })
         })?;
-        let run: Run = serde_json::from_str(&text).map_err(|e| {
-            CliError::Fleet(format!("{}: not a fleet.json: {e}", path.display()))
-        })?;
-        runs.push((path.file_stem().map_or(String::new(), |s| s.to_string_lossy().into_owned()), run));
+        let run: Run = serde_json::from_str(&text)
+            .map_err(|e| CliError::Fleet(format!("{}: not a fleet.json: {e}", path.display())))?;
+        runs.push((
+            path.file_stem()
+                .map_or(String::new(), |s| s.to_string_lossy().into_owned()),
+            run,
+        ));
     }
     Ok(section(&runs))
 }
