@@ -157,7 +157,8 @@ pub fn agent(opts: &AgentOptions, interrupt: &AtomicBool) -> Result<NodeStats, C
             v: WIRE_VERSION,
             id: opts.id,
             heard: heard.len(),
-            state: Box::new(node.message(0, unix_ns(), None)),
+            // Not timed (0): it says where the agent stands, long before any plan uses it.
+            state: Box::new(node.message(0, 0, None)),
         })
         .map_err(fleet_error)?;
         std::thread::sleep(Duration::from_millis(50));
@@ -682,7 +683,7 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
         net.receive(&mut states).map_err(fleet_error)?;
         let arrival = unix_ns();
         for m in states.drain(..) {
-            if deliveries.len() < MAX_DELIVERY_SAMPLES {
+            if m.sent_unix_ns > 0 && deliveries.len() < MAX_DELIVERY_SAMPLES {
                 deliveries.push(arrival.saturating_sub(m.sent_unix_ns) as f64 * 1e-6);
             }
             monitor.push(m);

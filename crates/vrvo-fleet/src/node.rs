@@ -213,8 +213,8 @@ pub struct NodeStats {
     pub waiting: u64,
     /// Total wall time in the planner (ns).
     pub plan_ns: u64,
-    /// For each state first used by a plan (the neighbour rule chose it): the wall time from its
-    /// publication to that plan (ms). At most [`MAX_LATENCY_SAMPLES`].
+    /// For each timed state first used by a plan (the neighbour rule chose it): the wall time
+    /// from its publication to that plan (ms). At most [`MAX_LATENCY_SAMPLES`].
     pub latencies_ms: Vec<f64>,
     /// Ticks whose work started after the next tick was due (set by the loop that runs the node).
     pub late_ticks: u64,
@@ -471,7 +471,8 @@ impl Node {
                 if let Some(h) = states.and_then(|st| pick_mut(st, tick)) {
                     if !h.used {
                         h.used = true;
-                        if self.stats.latencies_ms.len() < MAX_LATENCY_SAMPLES {
+                        let timed = h.state.sent_unix_ns > 0;
+                        if timed && self.stats.latencies_ms.len() < MAX_LATENCY_SAMPLES {
                             let ns = now_unix_ns.saturating_sub(h.state.sent_unix_ns);
                             self.stats.latencies_ms.push(ns as f64 * 1e-6);
                         }

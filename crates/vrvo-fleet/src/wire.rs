@@ -56,7 +56,8 @@ pub struct StateMessage {
     pub step: u64,
     /// Fleet time of the state (s).
     pub time: f64,
-    /// When it was published, in nanoseconds since the Unix epoch (the latency measurement).
+    /// When it was published, in nanoseconds since the Unix epoch (the latency measurement); 0
+    /// for a state sent before the fleet's start, which is not timed.
     pub sent_unix_ns: u64,
     /// Position of the centre (m).
     pub position: DVec2,
