@@ -147,13 +147,13 @@ fn section(runs: &[(String, Run)]) -> String {
     let real_time = runs
         .iter()
         .filter(|(_, r)| r.rate == 1.0 && r.ticks > 0)
-        .filter(|(_, r)| r.late_ticks * 100 <= r.ticks && r.missing_states == 0)
+        .filter(|(_, r)| r.late_ticks == 0 && r.missing_states == 0)
         .max_by_key(|(_, r)| r.metrics.agents);
     match real_time {
         Some((name, r)) => {
             let _ = writeln!(
                 t,
-                "\n**Scale.** The largest of these fleets that ran in real time at {:.0} Hz (at most 1 % of agent-ticks late, no state missing at the monitor): {} processes ({name}).",
+                "\n**Scale.** The largest of these fleets that ran in real time at {:.0} Hz (no agent-tick began after the next was due, no state missing at the monitor): {} processes ({name}).",
                 1.0 / r.dt,
                 r.metrics.agents
             );
