@@ -162,8 +162,9 @@ enum Command {
         id: u32,
         /// The scenario file (TOML).
         scenario: PathBuf,
-        /// Zenoh endpoints to listen on, such as tcp/127.0.0.1:7447.
-        #[arg(long, required = true)]
+        /// Zenoh endpoints to listen on, such as tcp/127.0.0.1:7447 (vrvo fleet gives each agent
+        /// its own; without any, the agent only connects out).
+        #[arg(long)]
         listen: Vec<String>,
         /// Zenoh endpoints to connect to.
         #[arg(long)]
@@ -191,13 +192,13 @@ enum Command {
         /// The clock's rate: 1 is real time (a tick every dt), 4 four times faster.
         #[arg(long, default_value_t = 1.0)]
         rate: f64,
-        /// Output directory (default runs/<scenario>-fleet/).
+        /// Output directory (default `runs/<scenario>-fleet/`).
         #[arg(long)]
         out: Option<PathBuf>,
         /// No summary.
         #[arg(long)]
         quiet: bool,
-        /// The fleet's name in the key expressions (default vrvo-<pid>).
+        /// The fleet's name in the key expressions (default `vrvo-<pid>`).
         #[arg(long)]
         fleet: Option<String>,
         #[command(flatten)]
