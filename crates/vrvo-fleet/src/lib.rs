@@ -14,7 +14,7 @@ pub use monitor::{
     AgentStep, CheckedStep, FleetCollision, FleetMonitor, MonitorTotals, MonitoredAgent,
 };
 pub use node::{
-    Drive, Measured, Node, NodeConfig, NodeError, NodeStats, SimulatedBody, Tick,
+    Drive, Measured, Node, NodeConfig, NodeError, NodeStats, SimulatedBody, Tick, HISTORY,
     MAX_LATENCY_SAMPLES,
 };
 pub use scenario::{
