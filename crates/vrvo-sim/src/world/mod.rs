@@ -616,13 +616,14 @@ impl World {
             scene: &self.scene,
         };
         let then = |a: &mut Agent| advance(a, end_time, tol);
-        let max_travel = if self.config.monitor {
-            self.motions
-                .check_all(pool, &mut self.agents, frame, &mut self.log.step, then)
-        } else {
-            self.motions
-                .advance_all(pool, &mut self.agents, &mut self.log.step, then)
-        };
+        let max_travel = self.motions.check_all(
+            pool,
+            &mut self.agents,
+            self.config.monitor,
+            frame,
+            &mut self.log.step,
+            then,
+        );
         self.log.record(self.step, self.time, &mut self.agents);
         if let Some(p) = params {
             deadlock::observe_progress(&mut self.agents, &self.frozen, tol, &p.yielding);

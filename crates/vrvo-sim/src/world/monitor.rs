@@ -94,11 +94,13 @@ impl Motions {
     /// travelled (m).
     ///
     /// `then` may change the agent's own state: the other agents' checks read the frozen state
-    /// and this step's motions, copied before the checks start.
+    /// and this step's motions, copied before the checks start. Without `check` (the world's
+    /// monitor is off) nothing is checked: the agents' [`Checks`] are left empty.
     pub(super) fn check_all(
         &mut self,
         pool: Option<&rayon::ThreadPool>,
         agents: &mut [Agent],
+        check: bool,
         frame: Frame<'_>,
         tallies: &mut Vec<AgentTally>,
         then: impl Fn(&mut Agent) + Send + Sync,
@@ -122,29 +124,15 @@ impl Motions {
         };
         let tallies = super::slots(tallies, agents.len(), AgentTally::default());
         for_each_with(pool, agents, tallies, |i, a, t| {
-            monitor_agent(i, a, &frame);
+            if check {
+                monitor_agent(i, a, &frame);
+            } else {
+                a.checks.clear();
+            }
             then(a);
             *t = AgentTally::of(a);
         });
         max_travel
-    }
-
-    /// [`Motions::check_all`] without the checks, for a world whose monitor is off: runs `then`
-    /// on every agent and fills `tallies`. Returns the farthest any agent travelled (m).
-    pub(super) fn advance_all(
-        &mut self,
-        pool: Option<&rayon::ThreadPool>,
-        agents: &mut [Agent],
-        tallies: &mut Vec<AgentTally>,
-        then: impl Fn(&mut Agent) + Send + Sync,
-    ) -> f64 {
-        let tallies = super::slots(tallies, agents.len(), AgentTally::default());
-        for_each_with(pool, agents, tallies, |_, a, t| {
-            a.checks.clear();
-            then(a);
-            *t = AgentTally::of(a);
-        });
-        self.moved.iter().map(|m| m.travel).fold(0.0, f64::max)
     }
 }
 
