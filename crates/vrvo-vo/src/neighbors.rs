@@ -274,7 +274,7 @@ impl AgentKdTree {
         SCRATCH.with_borrow_mut(|scratch| {
             let Scratch { found, stack } = scratch;
             let found = self.gather(positions, me, range_sq, k, found, stack);
-            found.sort_unstable();
+            sort_by_distance(found);
             out.list.extend(
                 found
                     .iter()
@@ -285,7 +285,8 @@ impl AgentKdTree {
     }
 
     /// The candidates of [`AgentKdTree::query`] for `k >= 1`, in `buffer`: every agent within
-    /// the range as it shrinks, in no order. `stack` is a buffer for the traversal.
+    /// the range as it shrinks, with candidates of equal distance in the order of their visit.
+    /// `stack` is a buffer for the traversal.
     fn gather<'a>(
         &self,
         positions: &[DVec2],
@@ -329,8 +330,11 @@ impl AgentKdTree {
                     count += usize::from(d < range_sq && agent != me);
                 }
                 if count >= 2 * k {
-                    let (_, kth, _) = buffer[..count].select_nth_unstable(k - 1);
+                    // The nearest `k`, sorted by distance and visit; the later candidates are
+                    // appended in their visit order.
+                    let (kept, kth, _) = buffer[..count].select_nth_unstable(k - 1);
                     range_sq = f64::from_bits(kth.dist_sq_bits);
+                    kept.sort_unstable();
                     count = k;
                 }
             } else {
@@ -359,6 +363,25 @@ impl AgentKdTree {
                 }
             }
         }
+    }
+}
+
+/// Sorts `found` by distance, keeping the order of equal distances: an insertion sort, which
+/// compares one key and, on the few dozen candidates of a query, does fewer steps than the
+/// library's sorts.
+///
+/// [`AgentKdTree::gather`] leaves candidates of equal distance in the order of their visit (its
+/// kept prefix is sorted by distance and visit, and the later candidates follow in visit order),
+/// so this is the order by distance and then visit.
+fn sort_by_distance(found: &mut [Candidate]) {
+    for i in 1..found.len() {
+        let c = found[i];
+        let mut j = i;
+        while j > 0 && found[j - 1].dist_sq_bits > c.dist_sq_bits {
+            found[j] = found[j - 1];
+            j -= 1;
+        }
+        found[j] = c;
     }
 }
 

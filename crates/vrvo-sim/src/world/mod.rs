@@ -2,6 +2,8 @@
 //! resolution (`deadlock`), the safety monitor (`monitor`), and the run's totals (`metrics`);
 //! global guidance in `guidance`.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use glam::DVec2;
 use vrvo_deadlock::{Cause, Mode, Progress, Resolver};
 use vrvo_dynamics::{Command, KinematicState, Limits, StepMotion};
@@ -582,13 +584,15 @@ impl World {
         let resolving = self.deadlock.is_some();
         let n = self.agents.len();
         let moved = self.motions.slots(n);
+        let failed = AtomicBool::new(false);
         for_each_with(pool, &mut self.agents, moved, |i, a, m| {
             plan::plan_agent(i, a, &frame);
             if !resolving && a.error.is_none() {
                 move_agent(a, dt, m);
             }
+            note_error(a, &failed);
         });
-        first_error(&mut self.agents)?;
+        first_error(&mut self.agents, &failed)?;
 
         // Deadlock resolution: after planning, before moving. Held agents brake, swapping agents
         // take the swap's command; the monitor below checks every motion as before.
@@ -601,9 +605,10 @@ impl World {
             self.resolve_deadlocks()?;
             let moved = self.motions.slots(n);
             for_each_with(pool, &mut self.agents, moved, |_, a, m| {
-                move_agent(a, dt, m)
+                move_agent(a, dt, m);
+                note_error(a, &failed);
             });
-            first_error(&mut self.agents)?;
+            first_error(&mut self.agents, &failed)?;
         }
 
         // Check the whole step, and advance each agent once its own checks are done (the others
@@ -616,7 +621,7 @@ impl World {
             scene: &self.scene,
         };
         let then = |a: &mut Agent| advance(a, end_time, tol);
-        let max_travel = self.motions.check_all(
+        self.motions.check_all(
             pool,
             &mut self.agents,
             self.config.monitor,
@@ -631,7 +636,6 @@ impl World {
         for (m, motion) in self.scene.moving.iter_mut().zip(&self.scene.motions) {
             m.advance(motion, dt);
         }
-        self.index.moved = max_travel;
         self.step += 1;
         self.time = self.step as f64 * dt;
         Ok(())
@@ -703,8 +707,19 @@ fn slots<T: Clone>(v: &mut Vec<T>, n: usize, pad: T) -> &mut [T] {
     v
 }
 
-/// The first error an agent met in the last stage, taken out of it.
-fn first_error(agents: &mut [Agent]) -> Result<(), SimError> {
+/// Notes in `failed` whether agent `a` met an error in this pass, so that the serial search of
+/// [`first_error`] runs only when one did (it would otherwise read every agent once more).
+fn note_error(a: &Agent, failed: &AtomicBool) {
+    if a.error.is_some() {
+        failed.store(true, Ordering::Relaxed);
+    }
+}
+
+/// The first error an agent met in the last stage (when `failed` says one did), taken out of it.
+fn first_error(agents: &mut [Agent], failed: &AtomicBool) -> Result<(), SimError> {
+    if !failed.load(Ordering::Relaxed) {
+        return Ok(());
+    }
     match agents.iter_mut().find_map(|a| a.error.take()) {
         Some(e) => Err(e),
         None => Ok(()),

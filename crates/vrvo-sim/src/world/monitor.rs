@@ -90,8 +90,7 @@ impl Motions {
     /// Checks every agent's motion of this step (as the pass that moved them wrote it) against
     /// the others' (from their frozen positions), the moving obstacles' and the static obstacles,
     /// writing each agent's [`Checks`]; then runs `then` on the agent, and fills `tallies` with
-    /// what the run's totals take of it ([`AgentTally`]). Returns the farthest any agent
-    /// travelled (m).
+    /// what the run's totals take of it ([`AgentTally`]).
     ///
     /// `then` may change the agent's own state: the other agents' checks read the frozen state
     /// and this step's motions, copied before the checks start. Without `check` (the world's
@@ -104,7 +103,7 @@ impl Motions {
         frame: Frame<'_>,
         tallies: &mut Vec<AgentTally>,
         then: impl Fn(&mut Agent) + Send + Sync,
-    ) -> f64 {
+    ) {
         let Frame {
             frozen,
             index,
@@ -132,7 +131,6 @@ impl Motions {
             then(a);
             *t = AgentTally::of(a);
         });
-        max_travel
     }
 }
 

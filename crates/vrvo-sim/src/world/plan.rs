@@ -118,6 +118,7 @@ impl Frozen {
 
 /// The neighbour indexes over the frozen positions: RVO2's kd-tree for the neighbours by count,
 /// a uniform grid for the bodies that could reach a cell (and for the monitor).
+#[derive(Default)]
 pub(super) struct Index {
     tree: AgentKdTree,
     pub(super) grid: Grid,
@@ -125,21 +126,6 @@ pub(super) struct Index {
     pub(super) max_radius: f64,
     /// The largest reach of any agent (m).
     max_reach: f64,
-    /// The farthest any agent moved in the last step (m); infinite before the first. It bounds
-    /// how much farther an agent's neighbours can be now than when they were last found.
-    pub(super) moved: f64,
-}
-
-impl Default for Index {
-    fn default() -> Self {
-        Self {
-            tree: AgentKdTree::new(),
-            grid: Grid::default(),
-            max_radius: 0.0,
-            max_reach: 0.0,
-            moved: f64::INFINITY,
-        }
-    }
 }
 
 impl Index {
@@ -259,23 +245,30 @@ fn plan_with(i: usize, a: &mut Agent, f: &Frame<'_>, inputs: &mut Surroundings) 
     }
 }
 
-/// RVO2's neighbours of agent `i`, searched first within a range just beyond last step's farthest
-/// one (it and this agent each moved at most `moved`), and again within the whole range if that
-/// finds fewer than `max_neighbors`. A search that fills the list within the smaller range gives
-/// RVO2's list exactly, ties included: it visits the tree in the same order, skipping only boxes
-/// beyond that range, whose agents are farther than the whole list.
+/// RVO2's neighbours of agent `i`, searched first within a range just beyond the farthest of last
+/// step's neighbours where they are now, and again within the whole range if that finds fewer
+/// than `max_neighbors`. Last step's `max_neighbors` neighbours are all within that range, so its
+/// search fills the list unless the agents changed (one was removed, and an index now names
+/// another agent or this one). A search that fills the list within the smaller range gives RVO2's
+/// list exactly, ties included: it visits the tree in the same order, skipping only boxes beyond
+/// that range, whose agents are farther than the whole list.
 fn find_nearest(i: usize, a: &mut Agent, f: &Frame<'_>) {
     let range_sq = a.spec.neighbor_dist * a.spec.neighbor_dist;
     let k = a.nearest.max_neighbors();
-    let guess_sq = match a.nearest.as_slice().last() {
-        Some(&(d2, _)) if a.nearest.len() == k => {
-            let r = d2.sqrt() + 2.0 * f.index.moved;
-            let r = r + 1e-9 * (1.0 + r);
-            (r * r).min(range_sq)
-        }
-        _ => range_sq,
-    };
     let positions = &f.frozen.positions;
+    let p = positions[i];
+    let guess_sq = if a.nearest.len() == k {
+        let distance_sq = |j: usize| {
+            positions
+                .get(j)
+                .map_or(f64::INFINITY, |&q| (p - q).length_squared())
+        };
+        let farthest_sq = a.nearest.indices().map(distance_sq).fold(0.0, f64::max);
+        // The query keeps distances strictly below its range: a little beyond the farthest.
+        (farthest_sq * (1.0 + 1e-9) + 1e-12).min(range_sq)
+    } else {
+        range_sq
+    };
     f.index.tree.query(positions, i, guess_sq, &mut a.nearest);
     if guess_sq < range_sq && a.nearest.len() < k {
         f.index.tree.query(positions, i, range_sq, &mut a.nearest);
