@@ -170,21 +170,23 @@ impl AgentKdTree {
             self.order.extend(start..n);
             self.nodes.resize(2 * n - 1, Node::default());
         }
+        // The split works on the positions in the tree's order, swapped along with the order, so
+        // that it reads them in sequence rather than at random.
+        self.ordered.clear();
+        self.ordered
+            .extend(self.order.iter().map(|&agent| positions[agent]));
         if n > 0 {
             // RVO2 recurses; an explicit stack gives the same tree without deep recursion when many
             // agents coincide (each split then peels off one agent).
             let mut stack: SmallVec<[(usize, usize, usize); 32]> = SmallVec::new();
             stack.push((0, n, 0));
             while let Some((begin, end, node)) = stack.pop() {
-                if let Some((left, right)) = self.build_node(positions, begin, end, node) {
+                if let Some((left, right)) = self.build_node(begin, end, node) {
                     stack.push(right);
                     stack.push(left);
                 }
             }
         }
-        self.ordered.clear();
-        self.ordered
-            .extend(self.order.iter().map(|&agent| positions[agent]));
     }
 
     /// Fills node `node` over `order[begin..end]`, partitions it as RVO2 does, and returns the
@@ -192,15 +194,13 @@ impl AgentKdTree {
     #[allow(clippy::type_complexity)]
     fn build_node(
         &mut self,
-        positions: &[DVec2],
         begin: usize,
         end: usize,
         node: usize,
     ) -> Option<((usize, usize, usize), (usize, usize, usize))> {
-        let first = positions[self.order[begin]];
+        let first = self.ordered[begin];
         let (mut min_x, mut max_x, mut min_y, mut max_y) = (first.x, first.x, first.y, first.y);
-        for &agent in &self.order[begin + 1..end] {
-            let p = positions[agent];
+        for p in &self.ordered[begin + 1..end] {
             max_x = max_x.max(p.x);
             min_x = min_x.min(p.x);
             max_y = max_y.max(p.y);
@@ -224,14 +224,15 @@ impl AgentKdTree {
             let mut left = begin;
             let mut right = end;
             while left < right {
-                while left < right && coord(positions[self.order[left]]) < split_value {
+                while left < right && coord(self.ordered[left]) < split_value {
                     left += 1;
                 }
-                while right > left && coord(positions[self.order[right - 1]]) >= split_value {
+                while right > left && coord(self.ordered[right - 1]) >= split_value {
                     right -= 1;
                 }
                 if left < right {
                     self.order.swap(left, right - 1);
+                    self.ordered.swap(left, right - 1);
                     left += 1;
                     right -= 1;
                 }

@@ -258,10 +258,13 @@ fn find_nearest(i: usize, a: &mut Agent, f: &Frame<'_>) {
     let positions = &f.frozen.positions;
     let p = positions[i];
     let guess_sq = if a.nearest.len() == k {
+        // From the bodies rather than the positions: the planner's inputs read the same bodies
+        // next, and they are mostly last step's neighbours.
+        let bodies = &f.frozen.bodies;
         let distance_sq = |j: usize| {
-            positions
+            bodies
                 .get(j)
-                .map_or(f64::INFINITY, |&q| (p - q).length_squared())
+                .map_or(f64::INFINITY, |b| (p - b.position).length_squared())
         };
         let farthest_sq = a.nearest.indices().map(distance_sq).fold(0.0, f64::max);
         // The query keeps distances strictly below its range: a little beyond the farthest.
