@@ -267,8 +267,9 @@ impl Surroundings {
 
     /// [`Surroundings::select`] for a caller that found the agent's neighbours by count with an
     /// index of its own (the simulator, with RVO2's kd-tree): adds the bodies that could reach the
-    /// agent, found through `around.nearby`, and sorts them all into neighbours and moving
-    /// obstacles. The values are not checked (the planner checks what it is given).
+    /// agent, found through `around.nearby` (not searched when the list is full and its farthest
+    /// is beyond any body's reach: all nearer ones are in it), and sorts them all into neighbours
+    /// and moving obstacles. The values are not checked (the planner checks what it is given).
     pub fn complete<N: Nearby>(
         &mut self,
         me: &Body,
@@ -278,8 +279,17 @@ impl Surroundings {
     ) {
         let nearest = around.nearest.as_slice();
         self.extra.clear();
-        if me.cooperation == Cooperation::Cell {
-            let range = me.radius + me.reach + around.max_radius_reach;
+        // Every body nearer than the farthest of a full list is in the list, so when that one is
+        // beyond the range (with a margin for the rounding of the reach test), no search is needed.
+        let range = me.radius + me.reach + around.max_radius_reach;
+        let covered = match nearest.last() {
+            Some(&(farthest_sq, _)) if nearest.len() == around.nearest.max_neighbors() => {
+                let beyond = range * (1.0 + 1e-9) + 1e-12;
+                farthest_sq >= beyond * beyond
+            }
+            _ => false,
+        };
+        if me.cooperation == Cooperation::Cell && !covered {
             around.nearby.for_each_near(me.position, range, |j| {
                 let o = &around.bodies[j];
                 if Some(j) != around.me && me.may_reach(o) && !nearest.iter().any(|&(_, k)| k == j)

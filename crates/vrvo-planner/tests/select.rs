@@ -3,9 +3,10 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use vrvo_planner::{
-    Body, Cooperation, DVec2, DynamicsKind, Limits, MovingObstacle, PlanError, Selection,
-    Surroundings,
+    Body, Cooperation, DVec2, DynamicsKind, Indexed, Limits, MovingObstacle, Nearby, PlanError,
+    Selection, Surroundings,
 };
+use vrvo_vo::AgentNeighbors;
 
 const DT: f64 = 0.1;
 
@@ -154,4 +155,68 @@ fn a_body_with_a_bad_value_is_an_error_naming_it() {
         ),
         "{e}"
     );
+}
+
+/// Every body of the slice, for `Surroundings::complete`.
+struct All(usize);
+
+impl Nearby for All {
+    fn for_each_near(&self, _: DVec2, _: f64, f: impl FnMut(usize)) {
+        (0..self.0).for_each(f);
+    }
+}
+
+#[test]
+fn an_index_of_neighbours_by_count_gives_the_bodies_that_select_finds_by_search() {
+    // Random crowds, dense and sparse, and lists short and long: `complete` may skip its search
+    // when the list's farthest is beyond reach, and must still give what `select` finds by
+    // searching every body.
+    let mut seed = 7_u64;
+    let mut uniform = move || {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (seed >> 11) as f64 / (1_u64 << 53) as f64
+    };
+    for side in [2.0, 4.0, 8.0] {
+        for k in [1, 3, 8, 20] {
+            let bodies: Vec<Body> = (0..40)
+                .map(|_| {
+                    let (x, y) = (side * uniform(), side * uniform());
+                    body(x, y, Cooperation::Cell, DynamicsKind::Single)
+                })
+                .collect();
+            let selection = Selection {
+                neighbor_dist: 5.0,
+                max_neighbors: k,
+            };
+            let mut searched = Surroundings::new();
+            searched
+                .select(&bodies[0], &selection, &bodies[1..], &[])
+                .unwrap();
+            let mut nearest = AgentNeighbors::new(k);
+            let mut range_sq = 25.0;
+            for (j, b) in bodies.iter().enumerate().skip(1) {
+                nearest.insert(
+                    bodies[0].position.distance_squared(b.position),
+                    j,
+                    &mut range_sq,
+                );
+            }
+            let around = Indexed {
+                bodies: &bodies,
+                me: Some(0),
+                nearest: &nearest,
+                nearby: &All(bodies.len()),
+                max_radius_reach: bodies
+                    .iter()
+                    .map(|b| b.radius + b.reach)
+                    .fold(0.0, f64::max),
+            };
+            let mut indexed = Surroundings::new();
+            indexed.complete(&bodies[0], 5.0, around, &[]);
+            let shifted: Vec<usize> = searched.chosen().iter().map(|j| j + 1).collect();
+            assert_eq!(indexed.chosen(), shifted, "side {side}, {k} neighbours");
+        }
+    }
 }
