@@ -153,25 +153,31 @@ fn with_a_fifth_lost_a_tick_of_delay_and_an_agent_killed_the_others_stay_collisi
     assert!(all_gone(&fleet, Duration::from_secs(5)).is_empty());
 }
 
-#[test]
-fn ctrl_c_stops_every_process_and_writes_what_was_recorded() {
-    let out = common::fresh_dir("fleet-sigint");
-    let fleet = unique("t-sigint");
-    // Real time, so that the run is still going when interrupted.
-    let mut child = Command::new(env!("CARGO_BIN_EXE_vrvo"))
+/// Starts `vrvo fleet` on circle-10 as fleet `fleet`, writing to `out`, in real time (so that the
+/// run is still going when a test stops it), and returns once its ten agents are up.
+fn start_circle_10(out: &Path, fleet: &str) -> Child {
+    let child = Command::new(env!("CARGO_BIN_EXE_vrvo"))
         .arg("fleet")
         .arg(scenario("circle-10.toml"))
-        .args(["--quiet", "--fleet", &fleet, "--out"])
-        .arg(&*out)
+        .args(["--quiet", "--fleet", fleet, "--out"])
+        .arg(out)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    // Until the run has started: the agents are up.
     let since = Instant::now();
-    while processes_of(&fleet).len() < 11 && since.elapsed() < Duration::from_secs(60) {
+    while processes_of(fleet).len() < 11 && since.elapsed() < Duration::from_secs(60) {
         std::thread::sleep(Duration::from_millis(100));
     }
+    assert_eq!(processes_of(fleet).len(), 11, "the agents did not start");
+    child
+}
+
+#[test]
+fn ctrl_c_stops_every_process_and_writes_what_was_recorded() {
+    let out = common::fresh_dir("fleet-sigint");
+    let fleet = unique("t-sigint");
+    let mut child = start_circle_10(&out, &fleet);
     std::thread::sleep(Duration::from_secs(3));
     let sent = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
@@ -190,20 +196,7 @@ fn ctrl_c_stops_every_process_and_writes_what_was_recorded() {
 fn agents_exit_by_themselves_when_the_fleet_process_is_killed() {
     let out = common::fresh_dir("fleet-sigkill");
     let fleet = unique("t-sigkill");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_vrvo"))
-        .arg("fleet")
-        .arg(scenario("circle-10.toml"))
-        .args(["--quiet", "--fleet", &fleet, "--out"])
-        .arg(&*out)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let since = Instant::now();
-    while processes_of(&fleet).len() < 11 && since.elapsed() < Duration::from_secs(60) {
-        std::thread::sleep(Duration::from_millis(100));
-    }
-    assert_eq!(processes_of(&fleet).len(), 11, "the agents did not start");
+    let mut child = start_circle_10(&out, &fleet);
     child.kill().unwrap();
     child.wait().unwrap();
     let left = all_gone(&fleet, Duration::from_secs(10));
