@@ -74,7 +74,7 @@ impl RvoCone {
         let s = self.scale * speed;
         let mut found = Crossings::NONE;
         self.crossings(s, &mut found);
-        self.push_sectors(s, &mut found, out);
+        self.push_sectors(s, &mut found, |d0, d1| push_merged(out, 0, d0, d1));
         Ok(())
     }
 
@@ -152,14 +152,13 @@ impl RvoCone {
         }
     }
 
-    /// Appends to `out` the blocked sectors that `found` (this cone's [`RvoCone::crossings`] with
-    /// the circle of `s`, m/s) delimits, sorted and merged among themselves: the second half of
-    /// [`RvoCone::blocked_sectors`]. What `out` held before is left as it is.
-    fn push_sectors(&self, s: f64, found: &mut Crossings, out: &mut IntervalBuf) {
+    /// Gives `emit` the blocked sectors `[d0, d1]` that `found` (this cone's
+    /// [`RvoCone::crossings`] with the circle of `s`, m/s) delimits, in increasing order; one may
+    /// touch the next, and `emit` merges them: the second half of [`RvoCone::blocked_sectors`].
+    fn push_sectors(&self, s: f64, found: &mut Crossings, mut emit: impl FnMut(f64, f64)) {
         if !found.reaches {
             return;
         }
-        let first = out.len();
         let blocked_at = |d: f64| {
             let u = diamond_direction(d);
             self.contains_relative(s / u.length() * u - self.offset)
@@ -175,7 +174,7 @@ impl RvoCone {
         }
         let Some(&(_, last)) = crossings.last() else {
             if blocked_at(2.0) {
-                out.push((0.0, 4.0));
+                emit(0.0, 4.0);
             }
             return;
         };
@@ -192,7 +191,7 @@ impl RvoCone {
                     Follows::Test => blocked_at(0.5 * (from + to)),
                 };
                 if blocked {
-                    push_merged(out, first, from, to);
+                    emit(from, to);
                 }
                 follows = next;
             } else if next != follows {
@@ -279,7 +278,8 @@ pub(super) fn push_merged(out: &mut IntervalBuf, first: usize, t0: f64, t1: f64)
 ///
 /// The same set as merging every cone's sectors, computed faster: the crossings of a few cones are
 /// found before any of them is sorted, so that the square roots and divisions of different cones
-/// do not wait for one another.
+/// do not wait for one another; and each cone's sectors are merged into the union as they come
+/// (the union has few intervals), instead of sorting all of them at the end.
 ///
 /// ```
 /// use glam::DVec2;
@@ -309,11 +309,33 @@ pub fn blocked_sectors_union(
             cone.crossings(cone.scale * speed, f);
         }
         for (f, cone) in found.iter_mut().zip(batch) {
-            cone.push_sectors(cone.scale * speed, f, out);
+            cone.push_sectors(cone.scale * speed, f, |d0, d1| insert_merged(out, d0, d1));
         }
     }
-    merge_intervals(out);
     Ok(())
+}
+
+/// Adds `[t0, t1]` to the sorted, disjoint intervals `buf`, merging it with every interval it
+/// overlaps or touches: the same intervals as [`merge_intervals`] of them all.
+fn insert_merged(buf: &mut IntervalBuf, t0: f64, t1: f64) {
+    let n = buf.len();
+    let mut first = 0;
+    while first < n && buf[first].1 < t0 {
+        first += 1;
+    }
+    if first == n || t1 < buf[first].0 {
+        buf.insert(first, (t0, t1));
+        return;
+    }
+    // `buf[first..last]` meet `[t0, t1]`; usually only `buf[first]` does.
+    let mut last = first + 1;
+    while last < n && buf[last].0 <= t1 {
+        last += 1;
+    }
+    buf[first] = (t0.min(buf[first].0), t1.max(buf[last - 1].1));
+    if last > first + 1 {
+        buf.drain(first + 1..last);
+    }
 }
 
 /// Sorts intervals by start and merges overlapping or touching ones, in place. Use it to form the
