@@ -206,8 +206,19 @@ impl<'a> Builder<'a> {
     /// contains the agent's position, so the polygon does too unless rounding or overflow broke the
     /// construction (input far beyond the scales of a robot).
     fn finish(self) -> Result<(), GeometryError> {
+        // Each cut writes the polygon into the other buffer; only the last one is copied back.
+        let mut spare = ConvexPolygon::default();
+        let mut in_spare = false;
         for c in &self.cell.constraints[BOX_SIDES..] {
-            self.cell.polygon.clip(&c.plane);
+            let cut = if in_spare {
+                spare.clip_into(&c.plane, &mut self.cell.polygon)
+            } else {
+                self.cell.polygon.clip_into(&c.plane, &mut spare)
+            };
+            in_spare ^= cut;
+        }
+        if in_spare {
+            self.cell.polygon.clone_from(&spare);
         }
         if !self.cell.polygon.contains(self.position, 1e-7) {
             return Err(GeometryError::AgentOutsideCell {

@@ -260,9 +260,21 @@ impl ConvexPolygon {
     /// Without that rule, clipping by a line that nearly coincides with an edge (an agent touching
     /// neighbours on opposite sides) makes crossing points out of rounding noise.
     pub fn clip(&mut self, h: &HalfPlane) {
+        let mut out = Self::default();
+        if self.clip_into(h, &mut out) {
+            // Copy the few vertices back rather than moving the whole inline buffer.
+            self.vertices.clone_from(&out.vertices);
+        }
+    }
+
+    /// [`ConvexPolygon::clip`] into another buffer: writes the clipped polygon into `out` and
+    /// returns `true`, or returns `false` (leaving `out` as it was) when the half-plane takes nothing
+    /// away, so that this polygon is the answer. A caller that clips by many half-planes swaps
+    /// between two buffers and copies no polygon per cut.
+    pub(crate) fn clip_into(&self, h: &HalfPlane, out: &mut Self) -> bool {
         let n = self.vertices.len();
         if n == 0 {
-            return;
+            return false;
         }
         let (mut any_out, mut any_in) = (false, false);
         for &v in &self.vertices {
@@ -271,13 +283,12 @@ impl ConvexPolygon {
             any_in |= d <= EPSILON;
         }
         if !any_out {
-            return;
+            return false;
         }
+        out.vertices.clear();
         if !any_in {
-            self.vertices.clear();
-            return;
+            return true;
         }
-        let mut out = Vertices::new();
         let mut a = self.vertices[n - 1];
         let mut da = h.signed_distance(a);
         for &b in &self.vertices {
@@ -285,17 +296,15 @@ impl ConvexPolygon {
             if (da < -EPSILON && db > EPSILON) || (da > EPSILON && db < -EPSILON) {
                 let t = da / (da - db);
                 // Project onto the line so the new vertex satisfies the plane up to rounding.
-                out.push(h.project(a + t * (b - a)));
+                out.vertices.push(h.project(a + t * (b - a)));
             }
             if db <= EPSILON {
-                out.push(b);
+                out.vertices.push(b);
             }
             (a, da) = (b, db);
         }
-        // Copy the few vertices back rather than moving the whole inline buffer.
-        self.vertices.clear();
-        self.vertices.extend_from_slice(&out);
-        self.dedup();
+        out.dedup();
+        true
     }
 
     /// The polygon clipped by a half-plane; see [`ConvexPolygon::clip`].
