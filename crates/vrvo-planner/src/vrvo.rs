@@ -148,15 +148,17 @@ impl Work {
             dt,
         );
         self.cones.clear();
-        for n in neighbours {
-            self.cones.push(RvoCone::reciprocal(
+        // `start_call` checked the agent and every neighbour, and `tau` is positive and finite
+        // (from the checked time step, positions and configuration): the cones need no checks.
+        self.cones.extend(neighbours.iter().map(|n| {
+            RvoCone::reciprocal_prechecked(
                 n.position - p,
                 agent.radius + n.radius,
                 tau,
                 agent.velocity,
                 n.velocity,
-            )?);
-        }
+            )
+        }));
         for m in moving {
             self.cones.push(RvoCone::non_reactive(
                 m.position - p,

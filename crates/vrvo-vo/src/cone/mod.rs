@@ -104,6 +104,30 @@ impl RvoCone {
         Self::build(rel_pos, combined_radius, tau, 2.0, v_i + v_j)
     }
 
+    /// [`RvoCone::reciprocal`] for inputs the caller has already checked, once for all its cones
+    /// (every vector finite, `combined_radius >= 0`, `tau > 0` and finite): the same cone, without
+    /// the checks. Input that breaks those gives a cone of NaNs or infinities whose answers mean
+    /// nothing; it never panics.
+    ///
+    /// ```
+    /// use glam::DVec2;
+    /// use vrvo_vo::RvoCone;
+    /// let (p, v_i, v_j) = (DVec2::new(2.0, 0.5), DVec2::new(0.3, 0.0), DVec2::ZERO);
+    /// let checked = RvoCone::reciprocal(p, 0.5, 2.0, v_i, v_j)?;
+    /// assert_eq!(RvoCone::reciprocal_prechecked(p, 0.5, 2.0, v_i, v_j), checked);
+    /// # Ok::<(), vrvo_vo::VoError>(())
+    /// ```
+    #[inline]
+    pub fn reciprocal_prechecked(
+        rel_pos: DVec2,
+        combined_radius: f64,
+        tau: f64,
+        v_i: DVec2,
+        v_j: DVec2,
+    ) -> Self {
+        Self::from_checked(rel_pos, combined_radius, tau, 2.0, v_i + v_j)
+    }
+
     /// The plain velocity obstacle of a non-reactive moving obstacle: `w = v - v_j`.
     ///
     /// `rel_pos = p_j - p_i` (m), `combined_radius` (m, >= 0), `tau` (s, > 0), `v_j` the obstacle's
@@ -129,6 +153,24 @@ impl RvoCone {
         finite_vec("rel_pos", rel_pos)?;
         non_negative("combined_radius", combined_radius)?;
         positive("tau", tau)?;
+        Ok(Self::from_checked(
+            rel_pos,
+            combined_radius,
+            tau,
+            scale,
+            offset,
+        ))
+    }
+
+    /// The cone of checked inputs (see [`RvoCone::build`]).
+    #[inline]
+    fn from_checked(
+        rel_pos: DVec2,
+        combined_radius: f64,
+        tau: f64,
+        scale: f64,
+        offset: DVec2,
+    ) -> Self {
         let dist_sq = rel_pos.length_squared();
         let r_sq = combined_radius * combined_radius;
         let shape = if dist_sq <= r_sq {
@@ -150,14 +192,14 @@ impl RvoCone {
                 near: (dist - combined_radius) / tau,
             }
         };
-        Ok(Self {
+        Self {
             rel_pos,
             combined_radius,
             tau,
             scale,
             offset,
             shape,
-        })
+        }
     }
 
     /// The relative position `p_j - p_i` (m).
