@@ -279,17 +279,17 @@ impl Surroundings {
     ) {
         let nearest = around.nearest.as_slice();
         self.extra.clear();
+        let range = me.radius + me.reach + around.max_radius_reach;
         // Every body nearer than the farthest of a full list is in the list, so when that one is
         // beyond the range (with a margin for the rounding of the reach test), no search is needed.
-        let range = me.radius + me.reach + around.max_radius_reach;
-        let covered = match nearest.last() {
+        let covered = || match nearest.last() {
             Some(&(farthest_sq, _)) if nearest.len() == around.nearest.max_neighbors() => {
                 let beyond = range * (1.0 + 1e-9) + 1e-12;
                 farthest_sq >= beyond * beyond
             }
             _ => false,
         };
-        if me.cooperation == Cooperation::Cell && !covered {
+        if me.cooperation == Cooperation::Cell && !covered() {
             around.nearby.for_each_near(me.position, range, |j| {
                 let o = &around.bodies[j];
                 if Some(j) != around.me && me.may_reach(o) && !nearest.iter().any(|&(_, k)| k == j)

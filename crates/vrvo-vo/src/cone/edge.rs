@@ -117,7 +117,7 @@ impl RvoCone {
                     }
                 };
                 if self.contains(v) {
-                    push_merged(out, 0, t0, t1);
+                    push_merged(out, t0, t1);
                 }
             }
         }

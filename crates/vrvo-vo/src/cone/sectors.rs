@@ -74,7 +74,7 @@ impl RvoCone {
         let s = self.scale * speed;
         let mut found = Crossings::NONE;
         self.crossings(s, &mut found);
-        self.push_sectors(s, &mut found, |d0, d1| push_merged(out, 0, d0, d1));
+        self.push_sectors(s, &mut found, |d0, d1| push_merged(out, d0, d1));
         Ok(())
     }
 
@@ -261,10 +261,10 @@ pub(super) fn unit_roots(n: DVec2, gamma: f64) -> Option<[DVec2; 2]> {
     }
 }
 
-/// Appends `[t0, t1]` to a sorted interval list that starts at `out[first]`, merging it with the
-/// last interval if that is in the list and they touch.
-pub(super) fn push_merged(out: &mut IntervalBuf, first: usize, t0: f64, t1: f64) {
-    if let Some(last) = out[first..].last_mut() {
+/// Appends `[t0, t1]` to the sorted interval list `out`, merging it with the last interval if they
+/// touch.
+pub(super) fn push_merged(out: &mut IntervalBuf, t0: f64, t1: f64) {
+    if let Some(last) = out.last_mut() {
         if t0 <= last.1 {
             last.1 = last.1.max(t1);
             return;
