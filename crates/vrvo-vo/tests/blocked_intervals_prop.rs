@@ -215,4 +215,43 @@ proptest! {
         vrvo_vo::blocked_sectors_union(&cones, speed, &mut union).unwrap();
         prop_assert_eq!(union, each);
     }
+
+    /// As above, for a crowd ahead, as an agent at a crowd's edge sees it: most cones after the
+    /// first batch lie inside the union of the nearer ones and are left out, which must change
+    /// nothing. A cone whose circle passes through a tangent point sits among them.
+    #[test]
+    fn blocked_sectors_union_of_a_crowd_ahead_is_the_merge_of_each_cones_sectors(
+        near in prop::collection::vec(crowd_cone(), 8..12),
+        far in prop::collection::vec(crowd_cone(), 1..12),
+        (odd, speed) in cone_through_tangent_point(),
+    ) {
+        let mut cones = near;
+        cones.push(odd);
+        cones.extend(far);
+        let (mut each, mut one) = (IntervalBuf::new(), IntervalBuf::new());
+        for cone in &cones {
+            cone.blocked_sectors(speed, &mut one).unwrap();
+            each.extend_from_slice(&one);
+        }
+        vrvo_vo::merge_intervals(&mut each);
+        let mut union = IntervalBuf::new();
+        vrvo_vo::blocked_sectors_union(&cones, speed, &mut union).unwrap();
+        prop_assert_eq!(union, each);
+    }
+}
+
+/// A reciprocal cone of a neighbour ahead (within about 45° of +x, 0.6 to 4 m away), both agents
+/// moving at up to 2 m/s.
+fn crowd_cone() -> impl Strategy<Value = RvoCone> {
+    (
+        -0.8..0.8f64,
+        0.6..4.0f64,
+        0.4..0.6f64,
+        0.5..3.0f64,
+        vec2(2.0),
+        vec2(2.0),
+    )
+        .prop_map(|(angle, dist, r, tau, vi, vj)| {
+            RvoCone::reciprocal(dist * DVec2::from_angle(angle), r, tau, vi, vj).unwrap()
+        })
 }

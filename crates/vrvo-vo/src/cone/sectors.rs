@@ -73,14 +73,19 @@ impl RvoCone {
         non_negative("speed", speed)?;
         let s = self.scale * speed;
         let mut found = Crossings::NONE;
-        self.crossings(s, &mut found);
+        self.crossings(s, &[], &mut found);
         self.push_sectors(s, &mut found, |d0, d1| push_merged(out, d0, d1));
         Ok(())
     }
 
     /// The crossings of the circle `w = s u - offset` (`s = scale speed`, m/s) with the cone's
     /// boundary, unsorted, into `found`: the first half of [`RvoCone::blocked_sectors`].
-    fn crossings(&self, s: f64, found: &mut Crossings) {
+    ///
+    /// `union` holds sorted, disjoint [`diamond_angle`] intervals that the caller will merge this
+    /// cone's sectors into (empty when there are none). When the legs' crossings show that every
+    /// direction the cone can block is inside it ([`wedge_within`]), the cone is left out as if its
+    /// circle did not reach it: merging its sectors would change nothing, to the bit.
+    fn crossings(&self, s: f64, union: &[(f64, f64)], found: &mut Crossings) {
         let offset = self.offset;
         found.reaches = true;
         found.len = 0;
@@ -111,14 +116,18 @@ impl RvoCone {
                     // tested.
                     let margin = 1e-6 * (chord + radius + s);
                     let along = |u: DVec2| axis.dot(s * u - offset);
-                    for n in [left_normal, right_normal] {
-                        // Inside the wedge is n·u <= gamma: the counter-clockwise root turns into it.
-                        if let Some([ccw, cw]) = unit_roots(n, n.dot(offset) / s) {
-                            for (u, into) in [(ccw, true), (cw, false)] {
-                                let h = along(u);
-                                if h >= chord - margin {
-                                    push(u, into, h >= chord + margin);
-                                }
+                    let legs =
+                        [left_normal, right_normal].map(|n| unit_roots(n, n.dot(offset) / s));
+                    if !union.is_empty() && wedge_within(&legs, union) {
+                        found.reaches = false;
+                        return;
+                    }
+                    // Inside the wedge is n·u <= gamma: the counter-clockwise root turns into it.
+                    for [ccw, cw] in legs.into_iter().flatten() {
+                        for (u, into) in [(ccw, true), (cw, false)] {
+                            let h = along(u);
+                            if h >= chord - margin {
+                                push(u, into, h >= chord + margin);
                             }
                         }
                     }
@@ -261,6 +270,71 @@ pub(super) fn unit_roots(n: DVec2, gamma: f64) -> Option<[DVec2; 2]> {
     }
 }
 
+/// Whether the directions `u` with `n·u <= gamma` for both legs, whose crossings with the unit
+/// circle are `legs` (as [`unit_roots`] gives them), all lie inside `union` (sorted, disjoint
+/// [`diamond_angle`] intervals within `[0, 4]`), beyond doubt. Those directions put the circle of
+/// relative velocities in the cone's wedge, so they hold every direction the cone blocks.
+///
+/// Each leg keeps an arc of the circle, from its counter-clockwise root on; their intersection is
+/// up to two arcs, each widened by [`WITHIN_UNION_MARGIN`] before it is looked up in `union`. A leg
+/// without roots, or with nearly coinciding ones (an arc of nearly nothing or nearly everything),
+/// gives `false`.
+fn wedge_within(legs: &[Option<[DVec2; 2]>; 2], union: &[(f64, f64)]) -> bool {
+    let [Some([l_ccw, l_cw]), Some([r_ccw, r_cw])] = *legs else {
+        return false;
+    };
+    let arc = |ccw: DVec2, cw: DVec2| {
+        let from = diamond_angle(ccw);
+        (from, from + wrap4(diamond_angle(cw) - from))
+    };
+    let (a0, a1) = arc(l_ccw, l_cw);
+    let (b0, b1) = arc(r_ccw, r_cw);
+    if a1 - a0 < 1e-4 || b1 - b0 < 1e-4 {
+        return false;
+    }
+    [-4.0, 0.0, 4.0].into_iter().all(|k| {
+        let lo = a0.max(b0 + k) - WITHIN_UNION_MARGIN;
+        let hi = a1.min(b1 + k) + WITHIN_UNION_MARGIN;
+        lo > hi || arc_within(lo, hi, union)
+    })
+}
+
+/// `x` (within `(-4, 8)`) brought into `[0, 4)`: a difference of diamond angles.
+fn wrap4(x: f64) -> f64 {
+    if x < 0.0 {
+        x + 4.0
+    } else if x >= 4.0 {
+        x - 4.0
+    } else {
+        x
+    }
+}
+
+/// How far (in [`diamond_angle`] units, at most one per radian) [`wedge_within`] widens its arcs.
+/// The sectors' ends are accurate to about `1e-8`: near a tangency a crossing is the square root
+/// of a quantity rounded at `1e-16`.
+const WITHIN_UNION_MARGIN: f64 = 1e-6;
+
+/// Whether the arc of diamond angles `[lo, hi]` (`lo` within `[-1, 8)`, `hi - lo` below 4, either
+/// beyond `[0, 4]` where it wraps around +x) lies inside one interval of `union`, or, when it
+/// wraps, inside the one ending at 4 and the one starting at 0.
+fn arc_within(lo: f64, hi: f64, union: &[(f64, f64)]) -> bool {
+    let shift = if lo < 0.0 {
+        4.0
+    } else if lo >= 4.0 {
+        -4.0
+    } else {
+        0.0
+    };
+    let (lo, hi) = (lo + shift, hi + shift);
+    let covered = |a: f64, b: f64| union.iter().any(|&(u0, u1)| u0 <= a && b <= u1);
+    if hi <= 4.0 {
+        covered(lo, hi)
+    } else {
+        covered(lo, 4.0) && covered(0.0, hi - 4.0)
+    }
+}
+
 /// Appends `[t0, t1]` to the sorted interval list `out`, merging it with the last interval if they
 /// touch.
 pub(super) fn push_merged(out: &mut IntervalBuf, t0: f64, t1: f64) {
@@ -278,8 +352,11 @@ pub(super) fn push_merged(out: &mut IntervalBuf, t0: f64, t1: f64) {
 ///
 /// The same set as merging every cone's sectors, computed faster: the crossings of a few cones are
 /// found before any of them is sorted, so that the square roots and divisions of different cones
-/// do not wait for one another; and each cone's sectors are merged into the union as they come
-/// (the union has few intervals), instead of sorting all of them at the end.
+/// do not wait for one another; each cone's sectors are merged into the union as they come (the
+/// union has few intervals), instead of sorting all of them at the end; and a cone whose wedge
+/// meets the circle only inside the union of the cones before its batch is left out after its
+/// legs' crossings, since its sectors would change nothing. In a crowd, most of the farther cones
+/// are left out: the nearer ones block wider sectors.
 ///
 /// ```
 /// use glam::DVec2;
@@ -306,7 +383,7 @@ pub fn blocked_sectors_union(
     for batch in cones.chunks(BATCH) {
         let mut found = [Crossings::NONE; BATCH];
         for (f, cone) in found.iter_mut().zip(batch) {
-            cone.crossings(cone.scale * speed, f);
+            cone.crossings(cone.scale * speed, out, f);
         }
         for (f, cone) in found.iter_mut().zip(batch) {
             cone.push_sectors(cone.scale * speed, f, |d0, d1| insert_merged(out, d0, d1));
