@@ -237,7 +237,8 @@ pub(super) fn formation(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
     ctx.begin("formation");
     let mut rows = Vec::new();
     let mut figures = Vec::new();
-    // The reversed variant deadlocks with single integrators (see the scenario file's comment).
+    // The reversed variant deadlocks with single integrators under the paper's reading of V-RVO
+    // (see the scenario file's comment); these runs use the defaults.
     let variants: [(&str, &[DynamicsKind], &str); 2] = [
         ("formation-16", &DYNAMICS, ""),
         (
