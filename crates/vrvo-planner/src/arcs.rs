@@ -3,8 +3,8 @@
 use glam::DVec2;
 use vrvo_geometry::ConvexPolygon;
 use vrvo_vo::{
-    blocked_sectors_union, diamond_angle, diamond_direction, merge_intervals, IntervalBuf, RvoCone,
-    SpeedRule,
+    blocked_sectors_union, diamond_angle, diamond_direction, merge_intervals, wrap_diamond,
+    IntervalBuf, RvoCone, SpeedRule,
 };
 
 use crate::{FreeArc, FreeArcs, PlanError, EPSILON};
@@ -90,7 +90,7 @@ pub fn free_arcs_by_direction(
         } else {
             // Directions in diamond angles: from `base` over `span` (< 2, less than half a turn).
             let base = diamond_angle(a);
-            let span = wrap4(diamond_angle(b) - base);
+            let span = wrap_diamond(diamond_angle(b) - base);
             let d = b - a;
             let t_of = |rho: f64| {
                 if rho <= 0.0 {
@@ -103,7 +103,7 @@ pub fn free_arcs_by_direction(
                 (-u.perp_dot(a) / u.perp_dot(d)).clamp(0.0, 1.0)
             };
             for &(s0, s1) in blocked.iter() {
-                let r0 = wrap4(s0 - base);
+                let r0 = wrap_diamond(s0 - base);
                 for shift in [0.0, -4.0] {
                     let (lo, hi) = ((r0 + shift).max(0.0), (r0 + shift + (s1 - s0)).min(span));
                     if lo <= hi {
@@ -125,17 +125,6 @@ pub fn free_arcs_by_direction(
         }
     }
     Ok(())
-}
-
-/// `x` (in `(-4, 8)`) brought into `[0, 4)`: a diamond-angle difference.
-fn wrap4(x: f64) -> f64 {
-    if x < 0.0 {
-        x + 4.0
-    } else if x >= 4.0 {
-        x - 4.0
-    } else {
-        x
-    }
 }
 
 fn arc(e: &vrvo_geometry::Edge, t0: f64, t1: f64) -> FreeArc {

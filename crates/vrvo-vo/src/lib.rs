@@ -16,8 +16,8 @@ mod vecmath;
 #[cfg(feature = "clarabel")]
 pub use clarabel_solver::ClarabelSolver;
 pub use cone::{
-    blocked_sectors_union, diamond_angle, diamond_direction, merge_intervals, IntervalBuf, RvoCone,
-    SpeedRule,
+    blocked_sectors_union, diamond_angle, diamond_direction, merge_intervals, wrap_diamond,
+    IntervalBuf, RvoCone, SpeedRule,
 };
 pub use error::VoError;
 pub use line::Line;

@@ -205,15 +205,7 @@ proptest! {
         cones in prop::collection::vec(cone(), 0..20),
         speed in 0.0..3.0f64,
     ) {
-        let (mut each, mut one) = (IntervalBuf::new(), IntervalBuf::new());
-        for cone in &cones {
-            cone.blocked_sectors(speed, &mut one).unwrap();
-            each.extend_from_slice(&one);
-        }
-        vrvo_vo::merge_intervals(&mut each);
-        let mut union = IntervalBuf::new();
-        vrvo_vo::blocked_sectors_union(&cones, speed, &mut union).unwrap();
-        prop_assert_eq!(union, each);
+        union_is_merge_of_each(&cones, speed)?;
     }
 
     /// As above, for a crowd ahead, as an agent at a crowd's edge sees it: most cones after the
@@ -228,16 +220,22 @@ proptest! {
         let mut cones = near;
         cones.push(odd);
         cones.extend(far);
-        let (mut each, mut one) = (IntervalBuf::new(), IntervalBuf::new());
-        for cone in &cones {
-            cone.blocked_sectors(speed, &mut one).unwrap();
-            each.extend_from_slice(&one);
-        }
-        vrvo_vo::merge_intervals(&mut each);
-        let mut union = IntervalBuf::new();
-        vrvo_vo::blocked_sectors_union(&cones, speed, &mut union).unwrap();
-        prop_assert_eq!(union, each);
+        union_is_merge_of_each(&cones, speed)?;
     }
+}
+
+/// `blocked_sectors_union` of `cones` is, bit for bit, the merge of each cone's sectors.
+fn union_is_merge_of_each(cones: &[RvoCone], speed: f64) -> Result<(), TestCaseError> {
+    let (mut each, mut one) = (IntervalBuf::new(), IntervalBuf::new());
+    for cone in cones {
+        cone.blocked_sectors(speed, &mut one).unwrap();
+        each.extend_from_slice(&one);
+    }
+    vrvo_vo::merge_intervals(&mut each);
+    let mut union = IntervalBuf::new();
+    vrvo_vo::blocked_sectors_union(cones, speed, &mut union).unwrap();
+    prop_assert_eq!(union, each);
+    Ok(())
 }
 
 /// A reciprocal cone of a neighbour ahead (within about 45° of +x, 0.6 to 4 m away), both agents

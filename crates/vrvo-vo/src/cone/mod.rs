@@ -11,7 +11,9 @@ mod edge;
 mod sectors;
 mod speed;
 
-pub use sectors::{blocked_sectors_union, diamond_angle, diamond_direction, merge_intervals};
+pub use sectors::{
+    blocked_sectors_union, diamond_angle, diamond_direction, merge_intervals, wrap_diamond,
+};
 pub use speed::SpeedRule;
 
 /// A sorted list of disjoint closed parameter intervals `[t0, t1]` within `[0, 1]`.

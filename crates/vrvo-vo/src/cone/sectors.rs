@@ -285,7 +285,7 @@ fn wedge_within(legs: &[Option<[DVec2; 2]>; 2], union: &[(f64, f64)]) -> bool {
     };
     let arc = |ccw: DVec2, cw: DVec2| {
         let from = diamond_angle(ccw);
-        (from, from + wrap4(diamond_angle(cw) - from))
+        (from, from + wrap_diamond(diamond_angle(cw) - from))
     };
     let (a0, a1) = arc(l_ccw, l_cw);
     let (b0, b1) = arc(r_ccw, r_cw);
@@ -299,8 +299,16 @@ fn wedge_within(legs: &[Option<[DVec2; 2]>; 2], union: &[(f64, f64)]) -> bool {
     })
 }
 
-/// `x` (within `(-4, 8)`) brought into `[0, 4)`: a difference of diamond angles.
-fn wrap4(x: f64) -> f64 {
+/// A difference of [`diamond_angle`]s, `x` within `(-4, 8)`, brought into `[0, 4)`: how far
+/// counter-clockwise the second direction is from the first, in diamond units.
+///
+/// ```
+/// use vrvo_vo::{diamond_angle, wrap_diamond};
+/// use glam::DVec2;
+/// // From -y (3) to +y (1), counter-clockwise: half a turn, 2 diamond units.
+/// assert_eq!(wrap_diamond(diamond_angle(DVec2::Y) - diamond_angle(-DVec2::Y)), 2.0);
+/// ```
+pub fn wrap_diamond(x: f64) -> f64 {
     if x < 0.0 {
         x + 4.0
     } else if x >= 4.0 {
