@@ -151,6 +151,10 @@ enum Command {
         /// Draw the fraction of agents arrived against time, one line per planner (SVG).
         #[arg(long)]
         plot: Option<PathBuf>,
+        /// Write every agent short of its goal at the end, with its distance, speed, time since
+        /// it last got closer and what blocks it (JSON), and print a table of the blockers.
+        #[arg(long)]
+        why_short: Option<PathBuf>,
     },
     /// Run one agent of a scenario as a Zenoh peer (as `vrvo fleet` starts them).
     Agent {
@@ -367,6 +371,7 @@ fn main() -> ExitCode {
             steps,
             threads,
             plot,
+            why_short,
         } => {
             let configs = planner
                 .into_iter()
@@ -383,6 +388,7 @@ fn main() -> ExitCode {
                 seeds,
                 threads: threads as usize,
                 plot,
+                why_short,
             };
             vrvo_cli::suite::suite(&opts).map(|(table, _)| print!("{table}"))
         }

@@ -6,7 +6,9 @@ use std::path::PathBuf;
 use std::str::FromStr;
 
 use vrvo_scenario::PlannerKind;
-use vrvo_sim::safety::{run_suite_with, summarise, SceneOutcome, Suite, SuiteConfig, SuiteSummary};
+use vrvo_sim::safety::{
+    run_suite_with, summarise, Blocker, SceneOutcome, ShortAgent, Suite, SuiteConfig, SuiteSummary,
+};
 use vrvo_sim::Resolution;
 
 use crate::app::CliError;
@@ -25,6 +27,8 @@ pub struct SuiteOptions {
     pub threads: usize,
     /// Where to draw the fraction of agents arrived against time, one line per row (SVG).
     pub plot: Option<PathBuf>,
+    /// Where to write the agents short of their goals, and why (JSON; [`why_short`]).
+    pub why_short: Option<PathBuf>,
 }
 
 /// Steps between two points of the arrival plot.
@@ -135,10 +139,20 @@ pub fn suite(opts: &SuiteOptions) -> Result<(String, Vec<SuiteSummary>), CliErro
     let mut table = HEADER.to_string();
     let mut summaries = Vec::new();
     let mut series = Vec::new();
+    let mut short = Vec::new();
+    let mut why = String::new();
     for c in &opts.configs {
         let outcomes = run_suite_with(opts.suite, c, opts.seeds.clone(), opts.threads)?;
         let summary = summarise(&outcomes);
         table.push_str(&row(opts, c, &summary));
+        let agents: Vec<&ShortAgent> = outcomes.iter().flat_map(|o| &o.short).collect();
+        why.push_str(&why_short(&c.planner.to_string(), &agents));
+        short.push(serde_json::json!({
+            "planner": c.planner.to_string(),
+            "deadlock": c.deadlock,
+            "steps": c.steps,
+            "short": agents,
+        }));
         summaries.push(summary);
         let curve = arrival_curve(&outcomes, c.steps);
         let dt = vrvo_sim::WorldConfig::default().dt;
@@ -165,7 +179,45 @@ pub fn suite(opts: &SuiteOptions) -> Result<(String, Vec<SuiteSummary>), CliErro
         );
         write_line_chart(path, &title, "time (s)", "agents arrived (%)", &series)?;
     }
+    if let Some(path) = &opts.why_short {
+        crate::write_json(path, &short)?;
+        table.push_str(&why);
+    }
     Ok((table, summaries))
+}
+
+/// What blocks the agents short of their goals: one line per kind of blocker, with how many agents,
+/// their median distance to the goal, speed and time stalled.
+pub fn why_short(planner: &str, agents: &[&ShortAgent]) -> String {
+    let kind = |b: &Blocker| match b {
+        Blocker::Agent { parked: true, .. } => "an agent at its goal",
+        Blocker::Agent { parked: false, .. } => "an agent short of its goal",
+        Blocker::StaticObstacle { .. } => "a static obstacle",
+        Blocker::MovingObstacle { .. } => "a moving obstacle",
+        Blocker::Nothing => "nothing within reach",
+    };
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+    };
+    let mut out = format!(
+        "\n{planner}: {} agents short of their goals\n\n| in the way | agents | median distance to goal (m) | median speed (m/s) | median time stalled (s) |\n|---|---|---|---|---|\n",
+        agents.len()
+    );
+    let mut kinds: Vec<&str> = agents.iter().map(|a| kind(&a.blocker)).collect();
+    kinds.sort_unstable();
+    kinds.dedup();
+    for k in kinds {
+        let these: Vec<&&ShortAgent> = agents.iter().filter(|a| kind(&a.blocker) == k).collect();
+        out.push_str(&format!(
+            "| {k} | {} | {:.2} | {:.3} | {:.1} |\n",
+            these.len(),
+            median(these.iter().map(|a| a.distance).collect()),
+            median(these.iter().map(|a| a.speed).collect()),
+            median(these.iter().map(|a| a.stalled_for).collect()),
+        ));
+    }
+    out
 }
 
 #[cfg(test)]

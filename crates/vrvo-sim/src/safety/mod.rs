@@ -26,6 +26,9 @@ use vrvo_scenario::{AgentSpec, DynamicsKind, Motion, MovingObstacleSpec, Planner
 use crate::{Metrics, Other, SimError, SimEvent, World, WorldConfig};
 use vrvo_deadlock::{DeadlockParams, Resolution};
 
+mod short;
+pub use short::{Blocker, ShortAgent, PROGRESS, REACH};
+
 /// How far outside its reported cell a new position may be (m) before it counts as leaving it.
 ///
 /// The planner clamps each step to the cell's exact half-planes, but the reported polygon is those
@@ -365,6 +368,8 @@ pub struct SceneOutcome {
     pub worst_cell_excess: f64,
     /// Agents within the goal tolerance after each step: entry `k` after step `k + 1`.
     pub arrived_by_step: Vec<usize>,
+    /// The agents short of their goals at the end, and why ([`ShortAgent`]).
+    pub short: Vec<ShortAgent>,
 }
 
 impl Scene {
@@ -419,7 +424,12 @@ pub fn run_world(world: &mut World, seed: u64, steps: u64) -> Result<SceneOutcom
         cell_violations: Vec::new(),
         worst_cell_excess: 0.0,
         arrived_by_step: Vec::new(),
+        short: Vec::new(),
     };
+    let mut best: Vec<short::Best> = world
+        .agents()
+        .map(|a| short::Best::new(a.position.distance(a.spec.goal)))
+        .collect();
     let mut before: Vec<(DVec2, DVec2)> = Vec::with_capacity(world.agents().len());
     while world.step_count() < steps && !world.all_arrived() {
         let step = world.step_count();
@@ -429,6 +439,9 @@ pub fn run_world(world: &mut World, seed: u64, steps: u64) -> Result<SceneOutcom
         outcome
             .arrived_by_step
             .push(world.agents().filter(|a| a.arrived).count());
+        for (b, a) in best.iter_mut().zip(world.agents()) {
+            b.observe(a.position.distance(a.spec.goal), world.step_count());
+        }
         for (k, (a, &(from, _))) in world.agents().zip(&before).enumerate() {
             outcome.agent_steps += 1;
             let cell = &a.report.cell;
@@ -489,6 +502,12 @@ pub fn run_world(world: &mut World, seed: u64, steps: u64) -> Result<SceneOutcom
         }
     }
     outcome.metrics = world.metrics();
+    let obstacles: Vec<StaticObstacle> = world
+        .obstacle_polygons()
+        .iter()
+        .filter_map(|p| StaticObstacle::new(p).ok())
+        .collect();
+    outcome.short = short::short_agents(world, seed, &best, &obstacles);
     Ok(outcome)
 }
 
