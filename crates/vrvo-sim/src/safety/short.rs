@@ -85,6 +85,11 @@ pub struct ShortAgent {
     pub fallback: Option<FallbackKind>,
     /// Whether its goal was inside its cell in the last step.
     pub goal_in_cell: bool,
+    /// Whether it was asking its neighbours for way (yielding's request).
+    pub requesting: bool,
+    /// Whether it planned towards a point other than its route in the last step: it was
+    /// yielding to a neighbour's request.
+    pub yielding: bool,
 }
 
 /// How far from the agent's disc a body off its corridor still counts as its blocker (m).
@@ -125,7 +130,7 @@ pub(super) fn short_agents(
         .enumerate()
         .filter(|(_, a)| !a.arrived)
         .map(|(k, a)| {
-            let (p, r, goal) = (a.position, a.spec.radius, a.target);
+            let (p, r, goal) = (a.position, a.spec.radius, a.route);
             let mut candidates: Vec<Candidate> = Vec::new();
             for (j, b) in views.iter().enumerate().filter(|&(j, _)| j != k) {
                 candidates.push(Candidate {
@@ -176,6 +181,8 @@ pub(super) fn short_agents(
                     .unwrap_or(Blocker::Nothing),
                 fallback: a.report.fallback.as_ref().map(|f| f.kind()),
                 goal_in_cell: a.report.goal_in_cell,
+                requesting: a.requesting,
+                yielding: a.target != a.route,
             }
         })
         .collect()

@@ -151,6 +151,11 @@ pub struct AgentView<'a> {
     /// the waypoint it was given, moved aside when it yielded to a stuck neighbour (its goal
     /// before the first step).
     pub target: DVec2,
+    /// Where guidance sent it in the last step (m): its goal, or the next waypoint round the
+    /// static obstacles (its goal before the first step).
+    pub route: DVec2,
+    /// Whether it is asking its neighbours for way (yielding, `vrvo_deadlock::Progress`).
+    pub requesting: bool,
 }
 
 /// An agent inside the world: description, state, planner, reused buffers and accumulators.
@@ -487,6 +492,8 @@ impl World {
             report: &a.report,
             command: a.command,
             target: a.target,
+            route: a.route,
+            requesting: a.progress.requesting(),
         })
     }
 
