@@ -149,7 +149,7 @@ impl Default for DeadlockParams {
             rotation_vertices: 8,
             plan_range: 6.0,
             single_integrator_resolution: Resolution::YieldAndSwap,
-            double_integrator_resolution: Resolution::Off,
+            double_integrator_resolution: Resolution::Yield,
             yielding: YieldParams::default(),
         }
     }

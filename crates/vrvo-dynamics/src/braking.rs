@@ -219,6 +219,74 @@ pub fn step_then_brake_stays_in<R: ConvexRegion + ?Sized>(
     cell.contains_motion(&motion, tolerance) && cell.contains_point(stop, tolerance)
 }
 
+/// Directions of the sampled accelerations of [`track_velocity`].
+pub const TRACK_DIRECTIONS: usize = 16;
+
+/// Magnitudes of the sampled accelerations of [`track_velocity`], as fractions of `max_accel`.
+pub const TRACK_MAGNITUDES: [f64; 3] = [1.0 / 3.0, 2.0 / 3.0, 1.0];
+
+/// The acceleration (m/s²) that brings the velocity nearest `desired` (m/s) after one step of
+/// `dt` (s) among those whose step and the braking after it stay in `region`
+/// ([`step_then_brake_stays_in`], exact, no tolerance), or `None` when none does.
+///
+/// The candidates: the acceleration that reaches `desired` in one step, clamped to `max_accel`
+/// (tried first, and taken whenever it passes); then [`TRACK_DIRECTIONS`] directions at each of the
+/// [`TRACK_MAGNITUDES`] of `max_accel` (the first at angle 0, then counter-clockwise), and zero.
+/// "Nearest" is the distance between the velocity after the step and `desired`; ties keep the
+/// earlier candidate. Every candidate is clamped as [`DoubleIntegrator`] applies it (`|u| <=
+/// max_accel`, end speed at most `max_speed`), so the check sees the motion the agent will make.
+///
+/// This is a dynamic-window choice (a fixed window of sampled accelerations scored by a desired
+/// velocity): whatever is chosen keeps the agent's braking path in the region, which is what
+/// passive safety needs; the desired velocity only decides how fast it gets where it goes.
+///
+/// ```
+/// use vrvo_dynamics::{track_velocity, KinematicState, Limits};
+/// use vrvo_geometry::{Aabb, ConvexPolygon, DVec2};
+///
+/// let limits = Limits::new(2.0, 1.0)?;
+/// let cell = ConvexPolygon::from_aabb(&Aabb::new(DVec2::new(-1.0, -1.0), DVec2::new(1.0, 1.0))?);
+/// // At rest in the middle: full acceleration towards the desired velocity.
+/// let rest = KinematicState::new(DVec2::ZERO, DVec2::ZERO);
+/// let u = track_velocity(&rest, DVec2::new(2.0, 0.0), &limits, 0.1, &cell).unwrap();
+/// assert!((u - DVec2::new(1.0, 0.0)).length() < 1e-12);
+/// // 1.2 m/s towards the wall 0.9 m ahead, asked for 2 m/s: full acceleration would leave it
+/// // unable to stop before the wall, so it takes the most that still lets it (a third of a_max).
+/// let fast = KinematicState::new(DVec2::new(0.1, 0.0), DVec2::new(1.2, 0.0));
+/// let u = track_velocity(&fast, DVec2::new(2.0, 0.0), &limits, 0.1, &cell).unwrap();
+/// assert!((u - DVec2::new(1.0 / 3.0, 0.0)).length() < 1e-12);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn track_velocity<R: ConvexRegion + ?Sized>(
+    state: &KinematicState,
+    desired: DVec2,
+    limits: &Limits,
+    dt: f64,
+    region: &R,
+) -> Option<DVec2> {
+    let v = state.velocity;
+    let passes = |u: DVec2| step_then_brake_stays_in(state, u, limits, dt, region, 0.0);
+    let exact = DoubleIntegrator::applied_accel(v, (desired - v) / dt, limits, dt);
+    if passes(exact) {
+        return Some(exact);
+    }
+    let ring = TRACK_MAGNITUDES.iter().flat_map(|&m| {
+        (0..TRACK_DIRECTIONS).map(move |k| {
+            let angle = k as f64 * std::f64::consts::TAU / TRACK_DIRECTIONS as f64;
+            DVec2::from_angle(angle) * (m * limits.max_accel)
+        })
+    });
+    let mut best: Option<(f64, DVec2)> = None;
+    for u in ring.chain(std::iter::once(DVec2::ZERO)) {
+        let u = DoubleIntegrator::applied_accel(v, u, limits, dt);
+        let miss = (v + u * dt - desired).length_squared();
+        if best.is_none_or(|(m, _)| miss < m) && passes(u) {
+            best = Some((miss, u));
+        }
+    }
+    best.map(|(_, u)| u)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

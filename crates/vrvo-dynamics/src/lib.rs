@@ -8,8 +8,8 @@ mod region;
 
 pub use braking::{
     intermediate_velocity, plan_stop_at, plan_stop_in, plan_with_rollout, step_then_brake,
-    step_then_brake_stays_in, stopping_distance, stopping_point, BrakingPlan, PlanAxes,
-    HORIZON_SCHEDULE,
+    step_then_brake_stays_in, stopping_distance, stopping_point, track_velocity, BrakingPlan,
+    PlanAxes, HORIZON_SCHEDULE, TRACK_DIRECTIONS, TRACK_MAGNITUDES,
 };
 pub use kind::{DynamicsKind, ParseKindError};
 pub use model::{

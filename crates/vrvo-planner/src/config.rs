@@ -95,12 +95,18 @@ vrvo_dynamics::spelled_enum! {
     /// from their goals for hundreds of steps on the random suites).
     ///
     /// Scenario key `cone_horizon`.
-    ConeHorizon, "cone horizon", default UntilGoal {
+    ConeHorizon, "cone horizon", default ToGoal {
         /// `min(tau, dt + GOAL_HORIZON_FACTOR · |g_i - p_i| / v_max)`: the cones look no further
         /// than the time the agent needs to reach its goal. A reciprocal cone counts both agents'
         /// motion, so half the time to the goal at full speed ([`GOAL_HORIZON_FACTOR`]) covers
         /// the agent's own distance to it against a neighbour at rest. The default.
         UntilGoal => "until-goal",
+        /// `min(tau, GOAL_HORIZON_FACTOR · |g_i - p_i| / v_max)`, at least
+        /// [`MIN_CONE_HORIZON`]: as [`ConeHorizon::UntilGoal`] without the step, so that a cone
+        /// tested at full speed reaches no further than the goal. With the step, a neighbour parked
+        /// just beyond the goal blocks the last metres to it, and an agent that has been moved off
+        /// its goal (yielding) cannot go back between its parked neighbours.
+        ToGoal => "to-goal",
         /// `tau` ([`VRvoConfig::time_horizon`]) whatever the goal's distance: the paper's reading.
         Fixed => "fixed",
     }
@@ -109,6 +115,10 @@ vrvo_dynamics::spelled_enum! {
 /// The factor of [`ConeHorizon::UntilGoal`]: 0.5, for the two agents' shares of a reciprocal cone.
 pub const GOAL_HORIZON_FACTOR: f64 = 0.5;
 
+/// The shortest horizon of [`ConeHorizon::ToGoal`] (s), for an agent on its goal: cones need a
+/// positive horizon.
+pub const MIN_CONE_HORIZON: f64 = 1e-3;
+
 impl ConeHorizon {
     /// The horizon (s) for an agent `distance` m from its goal, with `max_speed` (m/s), cone
     /// horizon `tau` (s) and time step `dt` (s).
@@ -116,6 +126,9 @@ impl ConeHorizon {
         match self {
             ConeHorizon::Fixed => tau,
             ConeHorizon::UntilGoal => tau.min(dt + GOAL_HORIZON_FACTOR * distance / max_speed),
+            ConeHorizon::ToGoal => tau
+                .min(GOAL_HORIZON_FACTOR * distance / max_speed)
+                .max(MIN_CONE_HORIZON.min(tau)),
         }
     }
 }
@@ -131,6 +144,30 @@ vrvo_dynamics::spelled_enum! {
         /// The paper's reading: cells from positions ([`vrvo_geometry::babvc`]), Eq. 7 plans
         /// checked over `[0, t_h]` in today's cell only.
         Paper => "paper",
+    }
+}
+
+vrvo_dynamics::spelled_enum! {
+    /// How a double-integrator V-RVO agent turns its target into an acceleration. Scenario key
+    /// `di_control`.
+    ///
+    /// Whatever the rule, the chosen acceleration is checked against the cell (with
+    /// [`DiCell::BrakingSegments`]: the step and the braking after it stay in it), so the rule only
+    /// decides how fast the agent gets where it goes, never whether it stays safe. Measured on the
+    /// randomised double-integrator suite, tracking takes about twice as many agents home as the
+    /// paper's plan in the first 40 s (`docs/results.md`, "Liveness"): the paper's plan heads to
+    /// *stop at* `p_rvo` over `t_h`, so an agent whose target is a boundary point a few centimetres
+    /// away creeps, and one whose target moves (a yielding neighbour's) keeps braking.
+    DiControl, "double-integrator control", default Track {
+        /// Track the velocity a single integrator would command towards the target (the speed
+        /// rule, its step clamped to the cell), capped by the braking curve `√(2 a_max d)` when
+        /// the target is the goal, `d` away, so that the agent can stop on it: the feasible
+        /// acceleration nearest it ([`vrvo_dynamics::track_velocity`]); when none is feasible,
+        /// the paper's plan, then braking. The default.
+        Track => "track",
+        /// The paper's braking-aware plan, Eqs. 7 and 10 with the rollout check
+        /// ([`vrvo_dynamics::plan_with_rollout`]); none passes: brake.
+        BrakingPlan => "braking-plan",
     }
 }
 
@@ -168,6 +205,8 @@ pub struct VRvoConfig {
     pub braking_horizon: f64,
     /// Cell construction for double integrators.
     pub di_cell: DiCell,
+    /// How a double integrator turns its target into an acceleration.
+    pub di_control: DiControl,
     /// What to do when the whole boundary is blocked.
     pub blocked_fallback: BlockedFallback,
     /// What closes the cell off: workspace walls or a box around the agent.
@@ -180,7 +219,8 @@ impl Default for VRvoConfig {
     /// The paper's parameters where it gives them, and the notes' choices where it does not:
     /// `tau` 2 s, `t_h` 1 s, the fast speed rule, cones tested at the preferred speed and looking
     /// no further than the goal, `p_rvo` the free point nearest the goal (the paper's least angle
-    /// is [`TargetRule::LeastAngle`]), 0.1 rad right preference, braking-segment cells,
+    /// is [`TargetRule::LeastAngle`]), 0.1 rad right preference, braking-segment cells and
+    /// velocity tracking for double integrators,
     /// a 5 m box around the agent and a 5 m obstacle range.
     fn default() -> Self {
         Self {
@@ -188,11 +228,12 @@ impl Default for VRvoConfig {
             time_horizon: 2.0,
             speed_rule: SpeedRuleKind::Fast,
             cone_speed: ConeSpeed::Preferred,
-            cone_horizon: ConeHorizon::UntilGoal,
+            cone_horizon: ConeHorizon::ToGoal,
             target_rule: TargetRule::NearestGoal,
             right_preference: 0.1,
             braking_horizon: 1.0,
             di_cell: DiCell::BrakingSegments,
+            di_control: DiControl::Track,
             blocked_fallback: BlockedFallback::ClosestToGoal,
             bounds: Bounds::Local { half_extent: 5.0 },
             obstacle_range: 5.0,

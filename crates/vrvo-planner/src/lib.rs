@@ -16,8 +16,8 @@ pub use arcs::{
 };
 pub use bvc::Bvc;
 pub use config::{
-    BlockedFallback, ConeHorizon, ConeSpeed, DiCell, SpeedRuleKind, TargetRule, VRvoConfig,
-    GOAL_HORIZON_FACTOR,
+    BlockedFallback, ConeHorizon, ConeSpeed, DiCell, DiControl, SpeedRuleKind, TargetRule,
+    VRvoConfig, GOAL_HORIZON_FACTOR, MIN_CONE_HORIZON,
 };
 pub use orca::{preferred_velocity, Orca, OrcaConfig, OrcaSolverKind};
 pub use select::{Body, Cooperation, Indexed, Nearby, Selection, Surroundings};

@@ -1,7 +1,9 @@
 //! V-RVO: Algorithm 1 of the paper, as a per-agent planner.
 
 use glam::DVec2;
-use vrvo_dynamics::{plan_with_rollout, step_then_brake_stays_in, KinematicState, Limits};
+use vrvo_dynamics::{
+    plan_with_rollout, step_then_brake_stays_in, track_velocity, KinematicState, Limits,
+};
 use vrvo_geometry::{babvc_into, braking_cell_into, bvc_into, Cell, Disc, GeometryError};
 use vrvo_vo::{RvoCone, SpeedRule};
 
@@ -9,9 +11,9 @@ use crate::arcs::{free_arcs, free_arcs_by_direction, nearest_free_point, select_
 use crate::types::{record_cell, start_call};
 use crate::work::{with_work, Work};
 use crate::{
-    AgentState, BlockedFallback, Command, ConeSpeed, Cooperation, DiCell, DynamicsKind, Fallback,
-    MovingObstacle, Neighbour, PlanError, PlanReport, Planner, StaticObstacles, TargetRule,
-    VRvoConfig, EPSILON,
+    AgentState, BlockedFallback, Command, ConeSpeed, Cooperation, DiCell, DiControl, DynamicsKind,
+    Fallback, MovingObstacle, Neighbour, PlanError, PlanReport, Planner, StaticObstacles,
+    TargetRule, VRvoConfig, EPSILON,
 };
 
 /// The V-RVO planner (Algorithm 1), for one agent. Keep one per agent and call
@@ -213,12 +215,14 @@ impl Work {
     }
 }
 
-/// Step 3, double integrator: the acceleration towards `target`, or `None` to brake.
+/// Step 3, double integrator: the acceleration towards `target` by the configured
+/// [`DiControl`], or `None` to brake.
 fn double_integrator_accel(
     config: &VRvoConfig,
     agent: &AgentState,
     cell: &Cell,
     target: DVec2,
+    rule: &SpeedRule,
     dt: f64,
     report: &mut PlanReport,
 ) -> Option<DVec2> {
@@ -227,27 +231,44 @@ fn double_integrator_accel(
         max_speed: agent.max_speed,
         max_accel: agent.max_accel,
     };
+    if config.di_control == DiControl::Track {
+        let mut desired = single_integrator_velocity(agent.position, target, rule, cell, dt);
+        if report.goal_in_cell {
+            let cap = (2.0 * agent.max_accel * agent.position.distance(target)).sqrt();
+            desired = desired.clamp_length_max(cap);
+        }
+        if let Some(u) = track_velocity(&state, desired, &limits, dt, cell) {
+            return Some(u);
+        }
+    }
+    braking_plan_accel(config, &state, &limits, cell, target, dt, report)
+}
+
+/// The paper's braking-aware plan towards `target` (Eqs. 7 and 10, the rollout check and, with
+/// braking-segment cells, the step-then-brake check), or `None` to brake.
+fn braking_plan_accel(
+    config: &VRvoConfig,
+    state: &KinematicState,
+    limits: &Limits,
+    cell: &Cell,
+    target: DVec2,
+    dt: f64,
+    report: &mut PlanReport,
+) -> Option<DVec2> {
+    let agent_position = state.position;
     // A boundary point is aimed at from just inside: the plans are checked against the cell's
     // exact half-planes with no tolerance, and a stop exactly on the line fails by rounding.
-    let d = target - agent.position;
+    let d = target - agent_position;
     let target = if d.length() > AIM_INSIDE {
         target - d * (AIM_INSIDE / d.length())
     } else {
         target
     };
-    let plan = plan_with_rollout(
-        &state,
-        target,
-        &limits,
-        config.braking_horizon,
-        dt,
-        cell,
-        0.0,
-    )?;
+    let plan = plan_with_rollout(state, target, limits, config.braking_horizon, dt, cell, 0.0)?;
     report.p_int = Some(plan.p_int);
     // Recursive feasibility: the step and the braking after it stay in the cell.
     if config.di_cell == DiCell::BrakingSegments
-        && !step_then_brake_stays_in(&state, plan.accel, &limits, dt, cell, 0.0)
+        && !step_then_brake_stays_in(state, plan.accel, limits, dt, cell, 0.0)
     {
         return None;
     }
@@ -310,7 +331,7 @@ impl Planner for VRvo {
                         single_integrator_velocity(agent.position, q, &rule, cell, dt),
                     ),
                     (Some(q), DynamicsKind::Double) => {
-                        match double_integrator_accel(config, agent, cell, q, dt, report) {
+                        match double_integrator_accel(config, agent, cell, q, &rule, dt, report) {
                             Some(u) => Command::Acceleration(u),
                             None => {
                                 report.fallback.get_or_insert(Fallback::NoSafePlan);

@@ -4,7 +4,7 @@
 //! crate turns into one, here.
 
 pub use vrvo_dynamics::{DynamicsKind, ParseKindError};
-pub use vrvo_planner::{ConeHorizon, DiCell, SpeedRuleKind, TargetRule};
+pub use vrvo_planner::{ConeHorizon, DiCell, DiControl, SpeedRuleKind, TargetRule};
 
 vrvo_dynamics::spelled_enum! {
     /// Which collision-avoidance method an agent runs.

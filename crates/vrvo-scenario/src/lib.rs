@@ -14,7 +14,8 @@ use std::path::Path;
 pub use error::{Location, ScenarioError};
 pub use generate::RANDOM_ATTEMPTS;
 pub use kinds::{
-    ConeHorizon, DiCell, DynamicsKind, ParseKindError, PlannerKind, SpeedRuleKind, TargetRule,
+    ConeHorizon, DiCell, DiControl, DynamicsKind, ParseKindError, PlannerKind, SpeedRuleKind,
+    TargetRule,
 };
 pub use spec::{AgentSpec, Bounds, Motion, MovingObstacleSpec, Scenario, DEFAULT_GOAL_TOLERANCE};
 

@@ -15,8 +15,8 @@ use toml::Spanned;
 use crate::check::{self, Unit};
 use crate::error::Source;
 use crate::{
-    AgentSpec, ConeHorizon, DiCell, DynamicsKind, PlannerKind, ScenarioError, SpeedRuleKind,
-    TargetRule,
+    AgentSpec, ConeHorizon, DiCell, DiControl, DynamicsKind, PlannerKind, ScenarioError,
+    SpeedRuleKind, TargetRule,
 };
 
 /// A point or vector written `[x, y]`: exactly two numbers (toml's own fixed-size arrays accept
@@ -90,6 +90,7 @@ macro_rules! with_agent_params {
             pub(crate) speed_rule: Option<SpeedRuleKind>,
             pub(crate) right_preference: Option<Spanned<f64>>,
             pub(crate) di_cell: Option<DiCell>,
+            pub(crate) di_control: Option<DiControl>,
             pub(crate) target_rule: Option<TargetRule>,
             pub(crate) cone_horizon: Option<ConeHorizon>,
         }
@@ -112,6 +113,7 @@ macro_rules! with_agent_params {
                     speed_rule: self.speed_rule,
                     right_preference: self.right_preference.clone(),
                     di_cell: self.di_cell,
+                    di_control: self.di_control,
                     target_rule: self.target_rule,
                     cone_horizon: self.cone_horizon,
                 }
@@ -195,6 +197,9 @@ impl RawParams {
         }
         if let Some(v) = self.di_cell {
             spec.di_cell = v;
+        }
+        if let Some(v) = self.di_control {
+            spec.di_control = v;
         }
         if let Some(v) = self.target_rule {
             spec.target_rule = v;

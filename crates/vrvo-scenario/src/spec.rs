@@ -4,7 +4,8 @@ use glam::DVec2;
 use serde::Serialize;
 
 use crate::{
-    ConeHorizon, DiCell, DynamicsKind, PlannerKind, ScenarioError, SpeedRuleKind, TargetRule,
+    ConeHorizon, DiCell, DiControl, DynamicsKind, PlannerKind, ScenarioError, SpeedRuleKind,
+    TargetRule,
 };
 
 /// Goal tolerance used when a file gives none (m).
@@ -144,6 +145,8 @@ pub struct AgentSpec {
     pub right_preference: f64,
     /// Cell of double-integrator V-RVO agents.
     pub di_cell: DiCell,
+    /// How double-integrator V-RVO agents turn their target into an acceleration.
+    pub di_control: DiControl,
     /// Which free boundary point V-RVO heads for.
     pub target_rule: TargetRule,
     /// How far ahead V-RVO's RVO cones look.
@@ -170,8 +173,9 @@ impl Default for AgentSpec {
             speed_rule: SpeedRuleKind::Fast,
             right_preference: 0.1,
             di_cell: DiCell::BrakingSegments,
+            di_control: DiControl::Track,
             target_rule: TargetRule::NearestGoal,
-            cone_horizon: ConeHorizon::UntilGoal,
+            cone_horizon: ConeHorizon::ToGoal,
         }
     }
 }

@@ -16,6 +16,7 @@ pub fn vrvo_config(spec: &AgentSpec, walls: Option<Aabb>) -> VRvoConfig {
         right_preference: spec.right_preference,
         braking_horizon: spec.braking_horizon,
         di_cell: spec.di_cell,
+        di_control: spec.di_control,
         bounds: match walls {
             Some(b) => Bounds::Workspace(b),
             None => Bounds::Local {
