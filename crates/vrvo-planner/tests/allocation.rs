@@ -1,41 +1,18 @@
 //! Planning is allocation-free in the steady state: after a first pass over a sequence of inputs
 //! has sized the planner's buffers, a second pass over the same inputs allocates nothing (counted
-//! by a global allocator that wraps the system one).
-#![allow(clippy::unwrap_used, clippy::expect_used, unsafe_code)]
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+//! on the test's own thread only, by `vrvo_testkit`'s allocator: the harness's other threads, which
+//! print and allocate when a loaded machine makes a test slow, are not charged to the planner).
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use vrvo_geometry::DVec2;
 use vrvo_planner::{
     AgentState, DynamicsKind, Neighbour, Orca, OrcaConfig, PlanReport, Planner, StaticObstacles,
     VRvo, VRvoConfig,
 };
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to the system allocator; only counts calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+use vrvo_testkit::{CountingAllocator, Meter};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 /// An agent in a crowd: 20 neighbours on two rings, moving.
 fn crowd() -> (AgentState, Vec<Neighbour>) {
@@ -85,9 +62,8 @@ fn allocations_of(planner: &mut dyn Planner) -> usize {
         }
     };
     pass(planner);
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
-    pass(planner);
-    ALLOCATIONS.load(Ordering::Relaxed) - before
+    let meter = Meter::start();
+    meter.count(|| pass(planner)).0
 }
 
 #[test]

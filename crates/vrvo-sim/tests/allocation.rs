@@ -1,38 +1,19 @@
 //! A world's step allocates nothing in the steady state: after a few steps have sized every
 //! buffer (the agents', the planners', the indexes' and the monitor's), further steps of a crowd
-//! allocate nothing, counted by a global allocator that wraps the system one. Crowds without
-//! deadlock resolution, as the step benchmarks run them (`vrvo_sim::crowd_world`).
-#![allow(clippy::unwrap_used, clippy::expect_used, unsafe_code)]
+//! allocate nothing. Counted by `vrvo_testkit`'s allocator on the stepping thread and the world's
+//! planning threads only (enlisted before counting, with `World::on_each_thread`): the harness's
+//! other threads, which print and allocate when a loaded machine makes a test slow, are not
+//! charged to the step. Crowds without deadlock resolution, as the step benchmarks run them
+//! (`vrvo_sim::crowd_world`).
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::hint::black_box;
 
 use vrvo_sim::{crowd_world, PlannerKind};
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to the system allocator; only counts calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+use vrvo_testkit::{CountingAllocator, Meter};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 /// Steps counted, after [`WARM_UP`]: the number of jobs per block of rayon's queue.
 const STEPS: usize = 63;
@@ -52,12 +33,14 @@ fn allocations(planner: PlannerKind, threads: usize) -> (usize, usize) {
         w.clear_events();
     }
     let pairs = w.metrics().colliding_pairs;
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
-    for _ in 0..STEPS {
-        w.step().unwrap();
-        w.clear_events();
-    }
-    let allocations = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    let meter = Meter::start();
+    w.on_each_thread(|| meter.enlist_this_thread());
+    let (allocations, ()) = meter.count(|| {
+        for _ in 0..STEPS {
+            w.step().unwrap();
+            w.clear_events();
+        }
+    });
     (allocations, w.metrics().colliding_pairs - pairs)
 }
 
@@ -86,4 +69,29 @@ fn a_crowd_step_allocates_nothing_in_the_steady_state() {
         .filter(|c| c.0 != PlannerKind::Orca)
         .all(|c| c.3 == 0));
     println!("(planner, threads, allocations in {STEPS} steps, new colliding pairs): {counts:?}");
+}
+
+#[test]
+fn the_worlds_planning_threads_are_counted_once_enlisted() {
+    // What each planning thread allocates, counted with the threads enlisted, and not.
+    let counted = |threads: usize, enlist: bool| {
+        let w = crowd_world(20, PlannerKind::Vrvo, threads).unwrap();
+        let meter = Meter::start();
+        if enlist {
+            w.on_each_thread(|| meter.enlist_this_thread());
+        }
+        meter
+            .count(|| {
+                w.on_each_thread(|| {
+                    for k in 0..100u64 {
+                        drop(black_box(Box::new(k)));
+                    }
+                })
+            })
+            .0
+    };
+    // One thread: the steps run on the caller, enlisted by the meter.
+    assert_eq!(counted(1, true), 100);
+    assert!(counted(2, true) >= 200);
+    assert!(counted(2, false) < 100);
 }

@@ -282,6 +282,19 @@ impl World {
         })
     }
 
+    /// Runs `f` once on each thread that steps plan on, and returns when every run has returned:
+    /// on each thread of the world's pool when [`WorldConfig::threads`] is more than one, else on
+    /// the calling thread (where the steps then run). For per-thread setup that a step's work
+    /// should see, such as a profiler's or an allocation counter's thread-local state.
+    pub fn on_each_thread(&self, f: impl Fn() + Sync) {
+        match &self.pool {
+            Some(pool) => {
+                pool.broadcast(|_| f());
+            }
+            None => f(),
+        }
+    }
+
     /// The configuration.
     pub fn config(&self) -> &WorldConfig {
         &self.config
