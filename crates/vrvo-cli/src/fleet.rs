@@ -38,12 +38,32 @@ use crate::{
     REPLAY_MAX_BYTES,
 };
 
-/// How long an agent waits for the fleet's start before it gives up (s).
-pub const START_TIMEOUT_S: f64 = 60.0;
+/// How long the fleet process waits for its `agents` agents to connect and hear each other before
+/// it gives up (s): minutes, so that a loaded machine, slow to start processes, does not end a run
+/// that would have started.
+pub fn setup_limit_s(agents: usize) -> f64 {
+    120.0 + agents as f64
+}
+
+/// How long an agent of a fleet of `agents` waits for the fleet's start before it gives up (s):
+/// longer than the fleet process waits ([`setup_limit_s`]), which then reports the failure.
+pub fn start_timeout_s(agents: usize) -> f64 {
+    setup_limit_s(agents) + 60.0
+}
+
+/// How many times `vrvo fleet` starts its agents, on new ports each time, when an agent exits
+/// before the start or the monitor cannot listen: a free port picked for a process can be taken
+/// by another before the process listens on it.
+pub const SETUP_ATTEMPTS: usize = 5;
 
 /// The monitor checks a step without the state of an agent still running once the fleet clock is
-/// this much wall time past it (s).
+/// this much wall time past it (s), by default (`--monitor-grace`).
 pub const MONITOR_GRACE_S: f64 = 10.0;
+
+/// How long the fleet process waits, after stopping the agents, for the figures of those still
+/// running (s): they report as they exit, so the wait ends as soon as each has reported or exited,
+/// and only an agent that neither reports nor exits makes it last.
+pub const REPORT_WAIT_S: f64 = 60.0;
 
 /// A neighbour is stale after this many steps without news, by default.
 pub const DEFAULT_STALE_STEPS: u64 = 5;
@@ -135,6 +155,7 @@ pub fn agent(opts: &AgentOptions, interrupt: &AtomicBool) -> Result<NodeStats, C
     )
     .map_err(fleet_error)?;
     let others = scenario.agents.len() - 1;
+    let start_timeout = start_timeout_s(scenario.agents.len());
     let mut heard = BTreeSet::new();
     let mut controls = Vec::new();
     let waiting_since = Instant::now();
@@ -145,10 +166,10 @@ pub fn agent(opts: &AgentOptions, interrupt: &AtomicBool) -> Result<NodeStats, C
             stopped = true;
             break;
         }
-        if waiting_since.elapsed().as_secs_f64() > START_TIMEOUT_S {
+        if waiting_since.elapsed().as_secs_f64() > start_timeout {
             let _ = net.close();
             return Err(CliError::Fleet(format!(
-                "agent {}: no start from the fleet within {START_TIMEOUT_S} s (heard {} of {others} agents)",
+                "agent {}: no start from the fleet within {start_timeout} s (heard {} of {others} agents)",
                 opts.id,
                 heard.len()
             )));
@@ -275,6 +296,9 @@ pub struct FleetOptions {
     pub rate: f64,
     /// Neighbours are stale after this many steps without news.
     pub stale_steps: u64,
+    /// The monitor checks a step without the state of an agent still running once the clock is
+    /// this much wall time past it (s; [`MONITOR_GRACE_S`] by default).
+    pub monitor_grace_s: f64,
     /// The fleet's name (default `vrvo-<pid>`).
     pub fleet: Option<String>,
     /// The agent executable (default: this one).
@@ -355,6 +379,9 @@ pub struct FleetReport {
     pub kills: Vec<Kill>,
     /// Neighbours were stale after this long without news (s).
     pub stale_after_s: f64,
+    /// The monitor checked a step without a running agent's state once the clock was this much
+    /// wall time past it (s).
+    pub monitor_grace_s: f64,
     /// Agents not killed.
     pub survivors: usize,
     /// Of those, how many reached their goals.
@@ -480,6 +507,118 @@ fn endpoint(port: u16) -> String {
     format!("tcp/127.0.0.1:{port}")
 }
 
+/// Why the agents of a fleet did not start.
+enum SetupFailure {
+    /// An agent exited before the start, or the monitor could not listen: perhaps a port picked
+    /// free was taken by another process meanwhile, so starting again on new ports may succeed.
+    Retry(String),
+    /// Interrupted, an agent that cannot be spawned, or agents that did not connect in time.
+    Fatal(CliError),
+}
+
+/// Starts the monitor's session and `n` agents on free loopback ports, and waits until every
+/// agent has heard every other ([`setup_limit_s`] at most). On failure the agents started are
+/// killed and waited for.
+fn start_agents(
+    opts: &FleetOptions,
+    n: usize,
+    fleet_name: &str,
+    exe: &std::path::Path,
+    interrupt: &AtomicBool,
+) -> Result<(ZenohNet, Children), SetupFailure> {
+    let ports = free_ports(n + 1).map_err(SetupFailure::Fatal)?;
+    let net =
+        ZenohNet::open(fleet_name, Role::Monitor, &[endpoint(ports[0])], &[]).map_err(|e| {
+            SetupFailure::Retry(format!(
+                "the monitor cannot listen on port {}: {e}",
+                ports[0]
+            ))
+        })?;
+    let mut children = Children {
+        procs: Vec::with_capacity(n),
+        exited: vec![None; n],
+    };
+    for id in 0..n {
+        let mut cmd = Command::new(exe);
+        cmd.arg("agent")
+            .arg("--fleet")
+            .arg(fleet_name)
+            .arg("--id")
+            .arg(id.to_string())
+            .arg("--listen")
+            .arg(endpoint(ports[id + 1]))
+            .arg("--connect")
+            .arg(endpoint(ports[0]));
+        for j in 0..id {
+            cmd.arg("--connect").arg(endpoint(ports[j + 1]));
+        }
+        let f = &opts.faults;
+        cmd.arg("--loss")
+            .arg(f.loss.to_string())
+            .arg("--delay")
+            .arg(f.delay.to_string())
+            .arg("--jitter")
+            .arg(f.jitter.to_string())
+            .arg("--fault-seed")
+            .arg(agent_seed(f.seed, id as u32).to_string())
+            .arg("--stale-steps")
+            .arg(opts.stale_steps.to_string())
+            .arg("--watch-stdin");
+        forward_run_options(&mut cmd, &opts.run);
+        cmd.arg(&opts.scenario)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::null())
+            .stderr(Stdio::inherit());
+        let child = cmd.spawn().map_err(|e| {
+            SetupFailure::Fatal(fleet_error(format!(
+                "starting agent {id} ({}): {e}",
+                exe.display()
+            )))
+        })?;
+        children.procs.push(Some(child));
+    }
+
+    let mut controls = Vec::new();
+    let mut ready = vec![false; n];
+    let setup_limit = Duration::from_secs_f64(setup_limit_s(n));
+    let since = Instant::now();
+    while !ready.iter().all(|&r| r) {
+        if interrupt.load(Ordering::SeqCst) {
+            let _ = net.send_control(&Control::Stop { v: WIRE_VERSION });
+            children.finish(Duration::from_secs(2));
+            return Err(SetupFailure::Fatal(CliError::Fleet(
+                "interrupted before the fleet started".into(),
+            )));
+        }
+        if let Some(&id) = children.newly_exited().first() {
+            let why = format!(
+                "agent {id} exited before the fleet started ({})",
+                children.exited[id].clone().unwrap_or_default()
+            );
+            drop(children);
+            let _ = net.close();
+            return Err(SetupFailure::Retry(why));
+        }
+        if since.elapsed() > setup_limit {
+            let missing: Vec<usize> = (0..n).filter(|&i| !ready[i]).collect();
+            return Err(SetupFailure::Fatal(CliError::Fleet(format!(
+                "the agents did not all connect within {:.0} s: not ready: {missing:?}",
+                setup_limit.as_secs_f64()
+            ))));
+        }
+        net.receive_controls(&mut controls);
+        for c in controls.drain(..) {
+            if let Control::Hello { id, heard, .. } = c {
+                if let Some(r) = ready.get_mut(id as usize) {
+                    *r = heard + 1 >= n;
+                }
+            }
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    Ok((net, children))
+}
+
 /// Runs a scenario as a fleet on this machine: one `vrvo agent` process per agent and this
 /// process as the monitor. Writes `trajectory.csv`, `events.csv`, `metrics.json`, `plot.svg`,
 /// `replay.html` (as `vrvo run`) and `fleet.json` ([`FleetReport`]) into the output directory.
@@ -495,6 +634,12 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
         return Err(CliError::Usage(format!(
             "--rate {} must be a positive number",
             opts.rate
+        )));
+    }
+    if !(opts.monitor_grace_s.is_finite() && opts.monitor_grace_s > 0.0) {
+        return Err(CliError::Usage(format!(
+            "--monitor-grace {} must be a positive number of seconds",
+            opts.monitor_grace_s
         )));
     }
     let n = scenario.agents.len();
@@ -524,87 +669,29 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
         None => std::env::current_exe().map_err(|e| fleet_error(format!("own executable: {e}")))?,
     };
 
-    let ports = free_ports(n + 1)?;
-    let mut net = ZenohNet::open(&fleet_name, Role::Monitor, &[endpoint(ports[0])], &[])
-        .map_err(fleet_error)?;
-    let mut children = Children {
-        procs: Vec::with_capacity(n),
-        exited: vec![None; n],
-    };
-    for id in 0..n {
-        let mut cmd = Command::new(&exe);
-        cmd.arg("agent")
-            .arg("--fleet")
-            .arg(&fleet_name)
-            .arg("--id")
-            .arg(id.to_string())
-            .arg("--listen")
-            .arg(endpoint(ports[id + 1]))
-            .arg("--connect")
-            .arg(endpoint(ports[0]));
-        for j in 0..id {
-            cmd.arg("--connect").arg(endpoint(ports[j + 1]));
+    let mut attempt = 1;
+    let (mut net, mut children) = loop {
+        match start_agents(opts, n, &fleet_name, &exe, interrupt) {
+            Ok(started) => break started,
+            Err(SetupFailure::Retry(why)) if attempt < SETUP_ATTEMPTS => {
+                attempt += 1;
+                eprintln!(
+                    "vrvo fleet: {why}; starting the agents again on new ports (attempt \
+                     {attempt} of {SETUP_ATTEMPTS})"
+                );
+            }
+            Err(SetupFailure::Retry(why)) => {
+                return Err(CliError::Fleet(format!(
+                    "{why} (in each of {SETUP_ATTEMPTS} attempts)"
+                )))
+            }
+            Err(SetupFailure::Fatal(e)) => return Err(e),
         }
-        let f = &opts.faults;
-        cmd.arg("--loss")
-            .arg(f.loss.to_string())
-            .arg("--delay")
-            .arg(f.delay.to_string())
-            .arg("--jitter")
-            .arg(f.jitter.to_string())
-            .arg("--fault-seed")
-            .arg(agent_seed(f.seed, id as u32).to_string())
-            .arg("--stale-steps")
-            .arg(opts.stale_steps.to_string())
-            .arg("--watch-stdin");
-        forward_run_options(&mut cmd, &opts.run);
-        cmd.arg(&opts.scenario)
-            .stdin(Stdio::piped())
-            .stdout(Stdio::null())
-            .stderr(Stdio::inherit());
-        let child = cmd
-            .spawn()
-            .map_err(|e| fleet_error(format!("starting agent {id} ({}): {e}", exe.display())))?;
-        children.procs.push(Some(child));
-    }
+    };
+    let mut controls = Vec::new();
+    let mut reports: Vec<Option<NodeStats>> = vec![None; n];
 
     // Every agent has heard every other: start a little ahead, so that all have the time.
-    let mut controls = Vec::new();
-    let mut ready = vec![false; n];
-    let mut reports: Vec<Option<NodeStats>> = vec![None; n];
-    let setup_limit = Duration::from_secs_f64(30.0 + 0.5 * n as f64);
-    let since = Instant::now();
-    while !ready.iter().all(|&r| r) {
-        if interrupt.load(Ordering::SeqCst) {
-            let _ = net.send_control(&Control::Stop { v: WIRE_VERSION });
-            children.finish(Duration::from_secs(2));
-            return Err(CliError::Fleet(
-                "interrupted before the fleet started".into(),
-            ));
-        }
-        if let Some(&id) = children.newly_exited().first() {
-            return Err(CliError::Fleet(format!(
-                "agent {id} exited before the fleet started ({})",
-                children.exited[id].clone().unwrap_or_default()
-            )));
-        }
-        if since.elapsed() > setup_limit {
-            let missing: Vec<usize> = (0..n).filter(|&i| !ready[i]).collect();
-            return Err(CliError::Fleet(format!(
-                "the agents did not all connect within {:.0} s: not ready: {missing:?}",
-                setup_limit.as_secs_f64()
-            )));
-        }
-        net.receive_controls(&mut controls);
-        for c in controls.drain(..) {
-            if let Control::Hello { id, heard, .. } = c {
-                if let Some(r) = ready.get_mut(id as usize) {
-                    *r = heard + 1 >= n;
-                }
-            }
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
     let clock = Clock {
         epoch_ns: unix_ns() + 300_000_000,
         period_ns: scenario.dt * 1e9 / opts.rate,
@@ -654,9 +741,10 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
     let mut last: Option<CheckedStep> = None;
     let mut interrupted = false;
     let mut start_resends = 0;
-    // A step is checked without the state of an agent still running only once the clock is 10 s
-    // of wall time past it (a late state would otherwise make a held body collide).
-    let grace_ticks = (MONITOR_GRACE_S * opts.rate / scenario.dt).ceil() as u64;
+    // A step is checked without the state of an agent still running only once the clock is the
+    // grace (10 s by default) of wall time past it (a late state would otherwise make a held body
+    // collide).
+    let grace_ticks = (opts.monitor_grace_s * opts.rate / scenario.dt).ceil() as u64;
     loop {
         if interrupt.load(Ordering::SeqCst) {
             interrupted = true;
@@ -721,7 +809,7 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
     let wall_s = unix_ns().saturating_sub(clock.epoch_ns) as f64 * 1e-9;
     let _ = net.send_control(&Control::Stop { v: WIRE_VERSION });
     // Collect the agents' reports.
-    let until = Instant::now() + Duration::from_secs(5);
+    let until = Instant::now() + Duration::from_secs_f64(REPORT_WAIT_S);
     while Instant::now() < until
         && (0..n).any(|i| {
             reports[i].is_none() && !killed.contains(&(i as u32)) && children.exited[i].is_none()
@@ -851,6 +939,7 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
         faults: opts.faults,
         kills: opts.kills.clone(),
         stale_after_s: opts.stale_steps as f64 * scenario.dt,
+        monitor_grace_s: opts.monitor_grace_s,
         survivors,
         survivors_arrived: (0..n)
             .filter(|&i| !killed.contains(&(i as u32)) && totals.arrived_at[i].is_some())
@@ -926,6 +1015,9 @@ fn command_line(opts: &FleetOptions) -> String {
     }
     if opts.stale_steps != DEFAULT_STALE_STEPS {
         let _ = write!(c, " --stale-steps {}", opts.stale_steps);
+    }
+    if opts.monitor_grace_s != MONITOR_GRACE_S {
+        let _ = write!(c, " --monitor-grace {}", opts.monitor_grace_s);
     }
     c
 }

@@ -205,6 +205,10 @@ enum Command {
         /// The fleet's name in the key expressions (default `vrvo-<pid>`).
         #[arg(long)]
         fleet: Option<String>,
+        /// The monitor checks a step without the state of an agent still running (holding it
+        /// still where it was last heard) once the clock is this many seconds of wall time past it.
+        #[arg(long, value_name = "SECONDS", default_value_t = vrvo_cli::fleet::MONITOR_GRACE_S)]
+        monitor_grace: f64,
         #[command(flatten)]
         fleet_common: FleetCommon,
     },
@@ -423,6 +427,7 @@ fn main() -> ExitCode {
             out,
             quiet,
             fleet,
+            monitor_grace,
             fleet_common,
         } => {
             let opts = vrvo_cli::fleet::FleetOptions {
@@ -436,6 +441,7 @@ fn main() -> ExitCode {
                 kills: kill,
                 rate,
                 stale_steps: fleet_common.stale_steps,
+                monitor_grace_s: monitor_grace,
                 fleet,
                 executable: None,
             };

@@ -359,13 +359,23 @@ fn ctrl_c_stops_the_run_writes_what_it_has_and_exits_130() {
         .current_dir(root())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1500));
+    // Interrupted once steps have run, however long the start takes: the streamed trajectory has
+    // reached its file, past the header and the first frame (200 rows of at most about 110 bytes;
+    // it is buffered in 64 KiB).
+    assert!(
+        common::eventually(common::WATCHDOG, || common::streaming(
+            &dir,
+            "trajectory.csv",
+            32 << 10
+        )),
+        "no step written"
+    );
     let kill = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
         .unwrap();
     assert!(kill.success());
-    let status = child.wait().unwrap();
+    let status = common::wait_or_kill(&mut child, common::WATCHDOG, "vrvo run after Ctrl-C");
     assert_eq!(status.code(), Some(130));
     let m = metrics(&dir);
     assert_eq!(m["interrupted"], true);

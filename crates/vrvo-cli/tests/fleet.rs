@@ -1,12 +1,20 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 //! `vrvo fleet` with real processes over Zenoh on loopback: outcomes, faults, a crash, Ctrl-C and
 //! a killed fleet process, each under a watchdog so that no test can hang.
+//!
+//! The fleets run on the wall clock, so how late their ticks are depends on the machine's load;
+//! no verdict here does. Safety holds by construction with late and lost states (the agents plan
+//! around what they have not heard); arrival has the scenario's 2,000 steps, some twenty times
+//! what the agents need; the monitor waits minutes, not 10 s, for a running agent's state before
+//! it holds the agent still (`--monitor-grace`); every wait for a process or an event is a
+//! watchdog of minutes that ends as soon as the event happens; and the Ctrl-C test interrupts the
+//! fleet once its run has started, not after a fixed sleep.
 
 mod common;
 
+use common::{eventually, WATCHDOG};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
-use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
@@ -16,13 +24,18 @@ fn scenario(name: &str) -> PathBuf {
         .join(name)
 }
 
+/// How long the monitor of a test's fleet waits for a running agent's state before it checks the
+/// step without it (s): minutes, which no load delays a live process by.
+const MONITOR_GRACE: &str = "120";
+
 /// Starts `vrvo fleet` with `args`, named `fleet` (so that its agents can be found), at four
 /// times real time.
 fn start(fleet: &str, out: &Path, args: &[&str]) -> Child {
     Command::new(env!("CARGO_BIN_EXE_vrvo"))
         .arg("fleet")
         .args(args)
-        .args(["--rate", "4", "--quiet", "--fleet", fleet, "--out"])
+        .args(["--rate", "4", "--monitor-grace", MONITOR_GRACE])
+        .args(["--quiet", "--fleet", fleet, "--out"])
         .arg(out)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -30,20 +43,9 @@ fn start(fleet: &str, out: &Path, args: &[&str]) -> Child {
         .unwrap()
 }
 
-/// Waits for `child` at most `limit`; kills it and fails if it takes longer.
-fn wait(child: &mut Child, limit: Duration) -> ExitStatus {
-    let since = Instant::now();
-    loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            return status;
-        }
-        if since.elapsed() > limit {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("vrvo fleet took more than {limit:?}");
-        }
-        std::thread::sleep(Duration::from_millis(50));
-    }
+/// Waits for the fleet process `child` (the watchdog: kills it and fails after [`WATCHDOG`]).
+fn wait(child: &mut Child) -> ExitStatus {
+    common::wait_or_kill(child, WATCHDOG, "vrvo fleet")
 }
 
 fn stderr(child: &mut Child) -> String {
@@ -71,16 +73,10 @@ fn processes_of(fleet: &str) -> Vec<u32> {
     found
 }
 
-/// Waits up to `limit` for every process of `fleet` to be gone.
-fn all_gone(fleet: &str, limit: Duration) -> Vec<u32> {
-    let since = Instant::now();
-    loop {
-        let left = processes_of(fleet);
-        if left.is_empty() || since.elapsed() > limit {
-            return left;
-        }
-        std::thread::sleep(Duration::from_millis(100));
-    }
+/// Waits up to [`WATCHDOG`] for every process of `fleet` to be gone; returns those left.
+fn all_gone(fleet: &str) -> Vec<u32> {
+    eventually(WATCHDOG, || processes_of(fleet).is_empty());
+    processes_of(fleet)
 }
 
 fn report(out: &Path) -> Value {
@@ -100,7 +96,7 @@ fn four_head_on_pairs_as_eight_processes_arrive_without_collisions() {
         &out,
         &[scenario("head-on-4-pairs.toml").to_str().unwrap()],
     );
-    let status = wait(&mut child, Duration::from_secs(120));
+    let status = wait(&mut child);
     assert!(status.success(), "{status}: {}", stderr(&mut child));
     let r = report(&out);
     let m = &r["metrics"];
@@ -117,7 +113,7 @@ fn four_head_on_pairs_as_eight_processes_arrive_without_collisions() {
     ] {
         assert!(out.join(file).is_file(), "{file} missing");
     }
-    assert!(all_gone(&fleet, Duration::from_secs(5)).is_empty());
+    assert!(all_gone(&fleet).is_empty());
 }
 
 #[test]
@@ -137,7 +133,7 @@ fn with_a_fifth_lost_a_tick_of_delay_and_an_agent_killed_the_others_stay_collisi
         "5",
     ];
     let mut child = start(&fleet, &out, &args);
-    let status = wait(&mut child, Duration::from_secs(150));
+    let status = wait(&mut child);
     assert!(status.success(), "{status}: {}", stderr(&mut child));
     let r = report(&out);
     assert_eq!(r["metrics"]["collisions"], 0, "{r:#}");
@@ -150,11 +146,12 @@ fn with_a_fifth_lost_a_tick_of_delay_and_an_agent_killed_the_others_stay_collisi
         .filter_map(|a| a["stats"]["dropped"].as_u64())
         .sum();
     assert!(dropped > 0, "no message was dropped: {r:#}");
-    assert!(all_gone(&fleet, Duration::from_secs(5)).is_empty());
+    assert!(all_gone(&fleet).is_empty());
 }
 
 /// Starts `vrvo fleet` on circle-10 as fleet `fleet`, writing to `out`, in real time (so that the
-/// run is still going when a test stops it), and returns once its ten agents are up.
+/// run is still going when a test stops it), and returns once its ten agents are up (they may not
+/// have connected yet).
 fn start_circle_10(out: &Path, fleet: &str) -> Child {
     let child = Command::new(env!("CARGO_BIN_EXE_vrvo"))
         .arg("fleet")
@@ -165,11 +162,12 @@ fn start_circle_10(out: &Path, fleet: &str) -> Child {
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    let since = Instant::now();
-    while processes_of(fleet).len() < 11 && since.elapsed() < Duration::from_secs(60) {
-        std::thread::sleep(Duration::from_millis(100));
-    }
-    assert_eq!(processes_of(fleet).len(), 11, "the agents did not start");
+    let mut seen = 0;
+    eventually(WATCHDOG, || {
+        seen = processes_of(fleet).len();
+        seen >= 11
+    });
+    assert_eq!(seen, 11, "the agents did not start");
     child
 }
 
@@ -178,18 +176,23 @@ fn ctrl_c_stops_every_process_and_writes_what_was_recorded() {
     let out = common::fresh_dir("fleet-sigint");
     let fleet = unique("t-sigint");
     let mut child = start_circle_10(&out, &fleet);
-    std::thread::sleep(Duration::from_secs(3));
+    // Once the run has started (the agents have connected and the monitor records: its streamed
+    // trajectory exists), however long the start takes on a loaded machine.
+    assert!(
+        eventually(WATCHDOG, || common::streaming(&out, "trajectory.csv", 0)),
+        "the fleet did not start"
+    );
     let sent = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
         .unwrap();
     assert!(sent.success());
-    let status = wait(&mut child, Duration::from_secs(60));
+    let status = wait(&mut child);
     assert_eq!(status.code(), Some(130));
     let metrics: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
     assert_eq!(metrics["interrupted"], true);
-    assert!(all_gone(&fleet, Duration::from_secs(5)).is_empty());
+    assert!(all_gone(&fleet).is_empty());
 }
 
 #[test]
@@ -199,7 +202,7 @@ fn agents_exit_by_themselves_when_the_fleet_process_is_killed() {
     let mut child = start_circle_10(&out, &fleet);
     child.kill().unwrap();
     child.wait().unwrap();
-    let left = all_gone(&fleet, Duration::from_secs(10));
+    let left = all_gone(&fleet);
     assert!(left.is_empty(), "left behind: {left:?}");
 }
 
@@ -215,6 +218,10 @@ fn invalid_fleet_options_are_usage_errors_that_name_the_option() {
         ),
         (vec!["--kill", "three"], "expected ID@STEP"),
         (vec!["--rate", "0"], "--rate 0 must be a positive number"),
+        (
+            vec!["--monitor-grace", "0"],
+            "--monitor-grace 0 must be a positive number of seconds",
+        ),
     ] {
         let o = Command::new(env!("CARGO_BIN_EXE_vrvo"))
             .arg("fleet")

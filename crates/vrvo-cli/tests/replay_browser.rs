@@ -25,8 +25,10 @@ use vrvo_cli::*;
 const WINDOW: (u32, u32) = (800, 600);
 /// The fixed canvas (CSS px) asked for with `?canvas=WxH`; it fits below the toolbar in the window.
 const CANVAS: (f64, f64) = (760.0, 480.0);
-/// How long one browser run may take before the test gives up.
-const BROWSER_TIMEOUT: Duration = Duration::from_secs(90);
+/// How long one browser run may take before the test gives up: the watchdog of a hung browser
+/// (a run takes seconds; the page's clock is Chromium's virtual time, so what the page shows does
+/// not depend on how long the run takes).
+const BROWSER_TIMEOUT: Duration = common::WATCHDOG;
 
 /// One browser at a time: the machine has two cores.
 static BROWSER: Mutex<()> = Mutex::new(());

@@ -2,6 +2,9 @@
 
 import os
 import pathlib
+import sys
+import threading
+import time
 
 import pytest
 
@@ -25,3 +28,43 @@ def import_pyrvo():
 
         return pyrvo
     return pytest.importorskip("pyrvo")
+
+
+def releases_the_gil(call, attempts=1000, limit_s=120.0):
+    """Whether `call()` lets another Python thread run while it runs: whether it releases the GIL.
+
+    Decided without a timing threshold. Forced GIL switches are turned off (a switch interval of
+    1000 s), so this thread runs Python code only when the other thread releases the GIL. The other
+    thread calls `call()` again and again, until this thread has recorded a time strictly between
+    the start and the end of one call (True), for at most `attempts` calls or `limit_s` seconds
+    (False). A loaded machine only makes it take more calls.
+    """
+    ticks = []
+    seen = []
+
+    def worker():
+        deadline = time.perf_counter() + limit_s
+        for _ in range(attempts):
+            first = len(ticks)
+            start = time.perf_counter()
+            call()
+            end = time.perf_counter()
+            if any(start < t < end for t in ticks[first:]):
+                seen.append(True)
+                return
+            if end > deadline:
+                return
+
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1000.0)
+    try:
+        thread = threading.Thread(target=worker)
+        thread.start()
+        while thread.is_alive():
+            ticks.append(time.perf_counter())
+            # Releases the GIL, so that the worker can go on once its call has returned.
+            time.sleep(0.001)
+        thread.join()
+    finally:
+        sys.setswitchinterval(interval)
+    return bool(seen)

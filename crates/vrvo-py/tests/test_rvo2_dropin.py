@@ -3,13 +3,11 @@
 import csv
 import math
 import struct
-import threading
-import time
 
 import pytest
 
 import vrvo.rvo2 as rvo2
-from conftest import CONFORMANCE_TOLERANCE, RVO2_DATA, import_pyrvo
+from conftest import CONFORMANCE_TOLERANCE, RVO2_DATA, import_pyrvo, releases_the_gil
 
 # RVO2's example program, in our words: four agents on the corners of a unit square, each asked to
 # cross to the opposite corner, and a small triangle near the first one.
@@ -200,24 +198,8 @@ def test_vrvo_circle_has_no_collision():
 def test_do_step_releases_the_gil():
     sim = circle_sim("vrvo", 1, n=400)
     run_circle(sim, 1)
-    span = {}
-
-    def worker():
-        span["start"] = time.perf_counter()
-        for _ in range(30):
-            sim.doStep()
-        span["end"] = time.perf_counter()
-
-    t = threading.Thread(target=worker)
-    ticks = []
-    t.start()
-    while t.is_alive():
-        ticks.append(time.perf_counter())
-    t.join()
-    inside = [x for x in ticks if span["start"] < x < span["end"]]
-    # While doStep holds the GIL this thread cannot run at all; released, it keeps ticking.
-    assert span["end"] - span["start"] > 0.01
-    assert len(inside) > 100
+    # While doStep holds the GIL no other thread can run Python code; released, it can.
+    assert releases_the_gil(sim.doStep)
 
 
 def test_setters_and_getters_round_trip():

@@ -1,13 +1,12 @@
 """vrvo.World: built by hand or from a scenario, stepped, read as numpy arrays."""
 
-import threading
 import time
 
 import numpy as np
 import pytest
 
 import vrvo
-from conftest import SCENARIOS
+from conftest import SCENARIOS, releases_the_gil
 
 #: The keys of metrics.json (vrvo_sim::Metrics).
 METRICS_KEYS = {
@@ -124,23 +123,8 @@ def test_step_releases_the_gil():
     xs = np.arange(n, dtype=float)
     starts = np.array([[x, y] for x in xs for y in xs])
     w.add_agents(starts, starts[::-1])
-    span = {}
-
-    def worker():
-        span["start"] = time.perf_counter()
-        w.step(10)
-        span["end"] = time.perf_counter()
-
-    t = threading.Thread(target=worker)
-    ticks = []
-    t.start()
-    while t.is_alive():
-        ticks.append(time.perf_counter())
-    t.join()
-    inside = [x for x in ticks if span["start"] < x < span["end"]]
     # Had step held the GIL, this thread could not have run between its start and its end.
-    assert span["end"] - span["start"] > 0.01
-    assert len(inside) > 100
+    assert releases_the_gil(lambda: w.step(10))
 
 
 def fig4(deadlock):

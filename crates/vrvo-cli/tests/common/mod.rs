@@ -2,6 +2,9 @@
 
 #![allow(dead_code)]
 
+use std::process::{Child, ExitStatus};
+use std::time::{Duration, Instant};
+
 use vrvo_cli::{
     AgentFrame, AgentInfo, Collider, Collision, DVec2, Frame, Mode, MovingObstacleFrame, Recording,
 };
@@ -32,6 +35,53 @@ impl AsRef<std::path::Path> for TestDir {
     fn as_ref(&self) -> &std::path::Path {
         self.0.path()
     }
+}
+
+/// How long a test waits for a process or an event before it fails: minutes, far beyond what the
+/// awaited thing takes on a loaded machine, so that it only ends a test that hangs. The waits
+/// below return as soon as what they wait for has happened.
+pub const WATCHDOG: Duration = Duration::from_secs(600);
+
+/// Waits for `child` at most `limit`; kills it and fails, naming `what`, if it takes longer.
+pub fn wait_or_kill(child: &mut Child, limit: Duration, what: &str) -> ExitStatus {
+    let since = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status;
+        }
+        if since.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{what} took more than {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+/// Polls `done` until it holds, for at most `limit`; returns whether it held.
+pub fn eventually(limit: Duration, mut done: impl FnMut() -> bool) -> bool {
+    let since = Instant::now();
+    loop {
+        if done() {
+            return true;
+        }
+        if since.elapsed() > limit {
+            return false;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+/// Whether `dir` holds a temporary file of the streamed output `name` (`.<name>.<random>.tmp`,
+/// as the atomic writers create them) with at least `bytes` bytes written to it.
+pub fn streaming(dir: &std::path::Path, name: &str, bytes: u64) -> bool {
+    let prefix = format!(".{name}.");
+    std::fs::read_dir(dir).unwrap().flatten().any(|e| {
+        let file = e.file_name().to_string_lossy().into_owned();
+        file.starts_with(&prefix)
+            && file.ends_with(".tmp")
+            && e.metadata().is_ok_and(|m| m.len() >= bytes)
+    })
 }
 
 /// The names of the files in `dir`, sorted.
