@@ -236,3 +236,45 @@ fn invalid_fleet_options_are_usage_errors_that_name_the_option() {
         assert!(err.contains(expected), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn a_fleet_whose_agent_exits_before_the_start_starts_its_agents_again() {
+    // The agent executable: the first agent started exits at once (as one whose port another
+    // process took would), every other is `vrvo agent`.
+    let dir = common::fresh_dir("fleet-retry");
+    let marker = dir.join("one-agent-exited");
+    let exe = dir.join("agent.sh");
+    std::fs::write(
+        &exe,
+        format!(
+            "#!/bin/sh\nif mkdir {} 2>/dev/null; then exit 3; fi\nexec {} \"$@\"\n",
+            marker.display(),
+            env!("CARGO_BIN_EXE_vrvo")
+        ),
+    )
+    .unwrap();
+    let mut permissions = std::fs::metadata(&exe).unwrap().permissions();
+    std::os::unix::fs::PermissionsExt::set_mode(&mut permissions, 0o755);
+    std::fs::set_permissions(&exe, permissions).unwrap();
+    let out = dir.join("out");
+    let opts = vrvo_cli::fleet::FleetOptions {
+        scenario: scenario("head-on-4-pairs.toml"),
+        run: vrvo_cli::app::RunOptions {
+            out: Some(out.clone()),
+            quiet: true,
+            ..Default::default()
+        },
+        faults: vrvo_fleet::Faults::none(),
+        kills: Vec::new(),
+        rate: 4.0,
+        stale_steps: vrvo_cli::fleet::DEFAULT_STALE_STEPS,
+        monitor_grace_s: 120.0,
+        fleet: Some(unique("t-retry")),
+        executable: Some(exe),
+    };
+    let outcome = vrvo_cli::fleet::fleet(&opts, &std::sync::atomic::AtomicBool::new(false))
+        .expect("the second attempt starts");
+    assert!(marker.is_dir(), "no agent exited");
+    assert_eq!(outcome.report.metrics.collisions, 0);
+    assert_eq!(outcome.report.survivors_arrived, 8);
+}
