@@ -13,7 +13,8 @@
 //! zero. Figures: `docs/results.md`, section "Safety".
 //!
 //! The default run takes 100 scenes; the full 1,000 are `#[ignore]`d
-//! (`cargo test --release -p vrvo-sim --test safety_di -- --ignored`, run by `.ci/run`).
+//! (`cargo test --release -p vrvo-sim --test safety_di -- --ignored`; `.ci/run` runs them in its
+//! profile `ci`).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use vrvo_sim::safety::{run_suite, summarise, Suite};

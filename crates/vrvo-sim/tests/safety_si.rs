@@ -13,7 +13,8 @@
 //! tests of `tests/safety_known_failures.rs`. Figures: `docs/results.md`, section "Safety".
 //!
 //! The default run takes 120 scenes; the full 1,000 are `#[ignore]`d
-//! (`cargo test --release -p vrvo-sim --test safety_si -- --ignored`, run by `.ci/run`).
+//! (`cargo test --release -p vrvo-sim --test safety_si -- --ignored`; `.ci/run` runs them in its
+//! profile `ci`).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use vrvo_sim::safety::{run_suite, summarise, Suite};
