@@ -123,8 +123,10 @@ pub(super) fn resolves_by(a: &Agent, params: Option<&DeadlockParams>) -> Resolut
     }
 }
 
-/// Updates the progress of every yielding agent along its route (towards the goal, or the
-/// waypoint guidance gave), after the agents moved.
+/// Updates the progress of every yielding agent along its route, after the agents moved: towards
+/// the waypoint guidance chose, or the goal. Not towards the route point itself, which guidance
+/// leads a little past the waypoint on the line from the agent, so that it moves whenever the
+/// agent does and each step would look like a new stretch (no request would ever be made).
 pub(super) fn observe_progress(
     agents: &mut [Agent],
     frozen: &Frozen,
@@ -134,8 +136,13 @@ pub(super) fn observe_progress(
     for (a, y) in agents.iter_mut().zip(&frozen.yields) {
         if y.yields {
             let arrived = a.position.distance(a.spec.goal) <= goal_tolerance;
+            let towards = a
+                .guide
+                .as_ref()
+                .and_then(|g| g.waypoint())
+                .unwrap_or(a.spec.goal);
             a.progress
-                .observe(a.position.distance(a.route), a.route, arrived, params);
+                .observe(a.position.distance(towards), towards, arrived, params);
         }
     }
 }
