@@ -109,6 +109,17 @@ impl Guide {
         }
     }
 
+    /// How far the agent at `position` (m) still has to go along the route of the last call of
+    /// [`Guide::target`] (m): to the waypoint and from there along the roadmap to the goal, or
+    /// straight to the goal. Unlike the distance to the point [`Guide::target`] returns, it does not
+    /// jump when the waypoint moves on along the path, so it measures progress along the route.
+    pub fn remaining(&self, position: DVec2) -> f64 {
+        match self.aim {
+            Aim::Node(i) => position.distance(self.roadmap.nodes()[i]) + self.field.cost[i],
+            Aim::Unset | Aim::Goal => position.distance(self.goal),
+        }
+    }
+
     /// How many times it has queried the roadmap (step 3 of the type docs).
     pub fn queries(&self) -> u64 {
         self.queries

@@ -123,10 +123,11 @@ pub(super) fn resolves_by(a: &Agent, params: Option<&DeadlockParams>) -> Resolut
     }
 }
 
-/// Updates the progress of every yielding agent along its route, after the agents moved: towards
-/// the waypoint guidance chose, or the goal. Not towards the route point itself, which guidance
-/// leads a little past the waypoint on the line from the agent, so that it moves whenever the
-/// agent does and each step would look like a new stretch (no request would ever be made).
+/// Updates the progress of every yielding agent along its route, after the agents moved: the
+/// distance it still has to go to its goal along guidance's route ([`vrvo_guidance::Guide::remaining`]),
+/// or straight. Not the distance to the route point, which guidance leads a little past its
+/// waypoint on the line from the agent and moves on along the path: it moved every step, each
+/// step started a new stretch, and an agent stuck behind parked ones never asked for way.
 pub(super) fn observe_progress(
     agents: &mut [Agent],
     frozen: &Frozen,
@@ -136,13 +137,12 @@ pub(super) fn observe_progress(
     for (a, y) in agents.iter_mut().zip(&frozen.yields) {
         if y.yields {
             let arrived = a.position.distance(a.spec.goal) <= goal_tolerance;
-            let towards = a
-                .guide
-                .as_ref()
-                .and_then(|g| g.waypoint())
-                .unwrap_or(a.spec.goal);
+            let remaining = a.guide.as_ref().map_or_else(
+                || a.position.distance(a.spec.goal),
+                |g| g.remaining(a.position),
+            );
             a.progress
-                .observe(a.position.distance(towards), towards, arrived, params);
+                .observe(remaining, a.spec.goal, arrived, params);
         }
     }
 }
