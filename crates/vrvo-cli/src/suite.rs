@@ -2,7 +2,7 @@
 //! step limit, as one row of the liveness table (arrival and collisions).
 
 use std::ops::Range;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
 use vrvo_scenario::PlannerKind;
@@ -91,6 +91,23 @@ pub const HEADER: &str = "| planner | dynamics | deadlock resolution | steps | s
 scenes where all arrived | collisions (pair-steps) | at fault with agents | at fault with moving obstacles |\n\
 |---|---|---|---|---|---|---|---|---|---|\n";
 
+/// The table's "deadlock resolution" cell for configuration `c` in `suite`: `off`, `on: ` and
+/// what agents with the flag do (`nothing`, `yield`, `swap`, `yield and swap`), or `–` for
+/// planners that never resolve deadlocks (ORCA, non-reactive agents).
+pub fn resolution_label(suite: Suite, c: &SuiteConfig) -> &'static str {
+    let how = match c.resolution_in(suite) {
+        Resolution::Off => "on: nothing",
+        Resolution::Yield => "on: yield",
+        Resolution::Swap => "on: swap",
+        Resolution::YieldAndSwap => "on: yield and swap",
+    };
+    match (c.planner, c.deadlock) {
+        (PlannerKind::Vrvo | PlannerKind::Bvc, true) => how,
+        (PlannerKind::Vrvo | PlannerKind::Bvc, false) => "off",
+        _ => "–",
+    }
+}
+
 /// One row of the table for `summary`, run with `c` on the seeds of `opts`.
 pub fn row(opts: &SuiteOptions, c: &SuiteConfig, summary: &SuiteSummary) -> String {
     let percent = if summary.agents == 0 {
@@ -98,21 +115,8 @@ pub fn row(opts: &SuiteOptions, c: &SuiteConfig, summary: &SuiteSummary) -> Stri
     } else {
         100.0 * summary.arrived as f64 / summary.agents as f64
     };
-    let dynamics = match opts.suite {
-        Suite::SingleIntegrator => "single",
-        Suite::DoubleIntegrator => "double",
-    };
-    let how = match c.resolution_in(opts.suite) {
-        Resolution::Off => "on: nothing",
-        Resolution::Yield => "on: yield",
-        Resolution::Swap => "on: swap",
-        Resolution::YieldAndSwap => "on: yield and swap",
-    };
-    let resolution = match (c.planner, c.deadlock) {
-        (PlannerKind::Vrvo | PlannerKind::Bvc, true) => how,
-        (PlannerKind::Vrvo | PlannerKind::Bvc, false) => "off",
-        _ => "–",
-    };
+    let dynamics = dynamics_name(opts.suite);
+    let resolution = resolution_label(opts.suite, c);
     format!(
         "| {} | {dynamics} | {resolution} | {} | {}..{} | {percent:.1} % ({} / {}) | {} / {} | {} | {} | {} |\n",
         c.planner,
@@ -129,61 +133,130 @@ pub fn row(opts: &SuiteOptions, c: &SuiteConfig, summary: &SuiteSummary) -> Stri
     )
 }
 
-/// Runs the suite once per configuration and returns the table (header and one row each) and the
-/// summaries; draws the arrival plot when asked.
-///
-/// # Errors
-/// [`CliError::Sim`] when a scene fails to run, [`CliError::Output`] when the plot cannot be
-/// written.
-pub fn suite(opts: &SuiteOptions) -> Result<(String, Vec<SuiteSummary>), CliError> {
-    let mut table = HEADER.to_string();
-    let mut summaries = Vec::new();
-    let mut series = Vec::new();
-    let mut short = Vec::new();
-    let mut why = String::new();
-    for c in &opts.configs {
-        let outcomes = run_suite_with(opts.suite, c, opts.seeds.clone(), opts.threads)?;
-        let summary = summarise(&outcomes);
-        table.push_str(&row(opts, c, &summary));
-        let agents: Vec<&ShortAgent> = outcomes.iter().flat_map(|o| &o.short).collect();
-        why.push_str(&why_short(&c.planner.to_string(), &agents));
-        short.push(serde_json::json!({
-            "planner": c.planner.to_string(),
-            "deadlock": c.deadlock,
-            "steps": c.steps,
-            "short": agents,
-        }));
-        summaries.push(summary);
-        let curve = arrival_curve(&outcomes, c.steps);
+/// One configuration's run of a suite: what its table row, its line of the arrival plot and its
+/// table of blockers are made of.
+#[derive(Debug, Clone)]
+pub struct SuiteRun {
+    /// The configuration.
+    pub config: SuiteConfig,
+    /// The summary over the seeds.
+    pub summary: SuiteSummary,
+    /// Every agent short of its goal at the end of its scene, scene by scene.
+    pub short: Vec<ShortAgent>,
+    /// The fraction of all agents arrived after each step, `config.steps` entries
+    /// ([`arrival_curve`]).
+    pub arrival: Vec<f64>,
+}
+
+impl SuiteRun {
+    /// The arrival curve as a line of the plot: time (s) against agents arrived (%), a point
+    /// every [`PLOT_EVERY_STEPS`] steps and at the last, named by the planner (and ", resolution
+    /// off" without deadlock resolution).
+    pub fn arrival_series(&self) -> Series {
         let dt = vrvo_sim::WorldConfig::default().dt;
+        let curve = &self.arrival;
         let points = curve
             .iter()
             .enumerate()
             .filter(|(k, _)| (k + 1) % PLOT_EVERY_STEPS == 0 || k + 1 == curve.len())
             .map(|(k, &f)| ((k + 1) as f64 * dt, 100.0 * f))
             .collect();
-        let resolution = if c.deadlock { "" } else { ", resolution off" };
-        series.push(Series {
-            name: format!("{}{resolution}", c.planner),
+        let resolution = if self.config.deadlock {
+            ""
+        } else {
+            ", resolution off"
+        };
+        Series {
+            name: format!("{}{resolution}", self.config.planner),
             points,
-        });
+        }
+    }
+}
+
+/// Runs the suite of `opts` once per configuration, on its seeds and threads (the plot and the
+/// JSON of `opts` are not written: [`suite`] writes them).
+///
+/// # Errors
+/// [`CliError::Sim`] when a scene fails to run.
+pub fn run_configs(opts: &SuiteOptions) -> Result<Vec<SuiteRun>, CliError> {
+    opts.configs
+        .iter()
+        .map(|c| {
+            let outcomes = run_suite_with(opts.suite, c, opts.seeds.clone(), opts.threads)?;
+            Ok(SuiteRun {
+                config: *c,
+                summary: summarise(&outcomes),
+                arrival: arrival_curve(&outcomes, c.steps),
+                short: outcomes.into_iter().flat_map(|o| o.short).collect(),
+            })
+        })
+        .collect()
+}
+
+/// Draws `series` (agents arrived against time) as the arrival plot of `suite` on `seeds`, an SVG
+/// file at `path`.
+///
+/// # Errors
+/// [`CliError::Output`] when the file cannot be written.
+pub fn write_arrival_plot(
+    path: &Path,
+    suite: Suite,
+    seeds: &Range<u64>,
+    series: &[Series],
+) -> Result<(), CliError> {
+    let title = format!(
+        "Agents arrived, {}-integrator suite, seeds {}..{}",
+        dynamics_name(suite),
+        seeds.start,
+        seeds.end
+    );
+    write_line_chart(path, &title, "time (s)", "agents arrived (%)", series)?;
+    Ok(())
+}
+
+/// `single` or `double`: the suite's dynamics as the table and the command line spell it.
+pub fn dynamics_name(suite: Suite) -> &'static str {
+    match suite {
+        Suite::SingleIntegrator => "single",
+        Suite::DoubleIntegrator => "double",
+    }
+}
+
+/// Runs the suite once per configuration and returns the table (header and one row each) and the
+/// summaries; draws the arrival plot and writes the agents short of their goals when asked.
+///
+/// # Errors
+/// [`CliError::Sim`] when a scene fails to run, [`CliError::Output`] when the plot or the JSON
+/// cannot be written.
+pub fn suite(opts: &SuiteOptions) -> Result<(String, Vec<SuiteSummary>), CliError> {
+    let runs = run_configs(opts)?;
+    let mut table = HEADER.to_string();
+    for r in &runs {
+        table.push_str(&row(opts, &r.config, &r.summary));
     }
     if let Some(path) = &opts.plot {
-        let dynamics = match opts.suite {
-            Suite::SingleIntegrator => "single",
-            Suite::DoubleIntegrator => "double",
-        };
-        let title = format!(
-            "Agents arrived, {dynamics}-integrator suite, seeds {}..{}",
-            opts.seeds.start, opts.seeds.end
-        );
-        write_line_chart(path, &title, "time (s)", "agents arrived (%)", &series)?;
+        let series: Vec<Series> = runs.iter().map(SuiteRun::arrival_series).collect();
+        write_arrival_plot(path, opts.suite, &opts.seeds, &series)?;
     }
     if let Some(path) = &opts.why_short {
+        let short: Vec<serde_json::Value> = runs
+            .iter()
+            .map(|r| {
+                serde_json::json!({
+                    "planner": r.config.planner.to_string(),
+                    "deadlock": r.config.deadlock,
+                    "steps": r.config.steps,
+                    "short": r.short,
+                })
+            })
+            .collect();
         crate::write_json(path, &short)?;
-        table.push_str(&why);
+        for r in &runs {
+            let agents: Vec<&ShortAgent> = r.short.iter().collect();
+            table.push_str(&why_short(&r.config.planner.to_string(), &agents));
+        }
     }
-    Ok((table, summaries))
+    Ok((table, runs.into_iter().map(|r| r.summary).collect()))
 }
 
 /// What blocks the agents short of their goals: one line per kind of blocker, with how many agents,
