@@ -210,7 +210,7 @@ mod tests {
         assert_eq!((short.seed, short.agent), (3, 0));
         assert!(matches!(
             short.blocker,
-            Blocker::Agent { agent: 1, parked: true, gap } if gap >= 0.0 && gap < 0.5
+            Blocker::Agent { agent: 1, parked: true, gap } if (0.0..0.5).contains(&gap)
         ));
         assert!(
             short.distance > 0.6 && short.stalled_for <= 3.0,
