@@ -524,16 +524,49 @@ fn convert_event(e: SimEvent, dt: f64) -> (Event, Option<Collision>) {
     }
 }
 
-/// The one-line summary `vrvo run` prints.
+/// The least clearance of a run (m) as the summary prints it. A collision is a clearance below
+/// `-vrvo_sim::COLLISION_TOLERANCE` (1e-9 m); a clearance within that tolerance of zero is two
+/// discs touching, printed as `0.0000 m` with the tolerance named, never as `-0.0000 m`. Within
+/// 1 mm of zero the figure has two significant digits, so that it does not read as zero.
+pub fn clearance_text(c: f64) -> String {
+    let tolerance = vrvo_sim::COLLISION_TOLERANCE;
+    let value = if c.abs() < 1e-3 {
+        format!("{c:.1e} m")
+    } else {
+        format!("{c:.4} m")
+    };
+    if c < -tolerance {
+        format!("{value} (overlapping: a collision)")
+    } else if c <= tolerance {
+        format!("0.0000 m (touching, within the monitor's {tolerance:e} m tolerance)")
+    } else {
+        value
+    }
+}
+
+/// The one-line summary `vrvo run` prints. Fallbacks are agent-steps in which a planner could
+/// not use its main rule and took its safe fallback (`vrvo_planner::Fallback`), listed by kind.
 pub fn summary(m: &Metrics) -> String {
-    let clearance = m
-        .min_clearance_m
-        .map_or("-".to_owned(), |c| format!("{c:.4} m"));
+    let clearance = m.min_clearance_m.map_or("-".to_owned(), clearance_text);
     let makespan = m
         .makespan_s
         .map_or(String::new(), |t| format!(" in {t:.1} s"));
+    let kinds: Vec<String> = m
+        .fallbacks_by_kind
+        .iter()
+        .map(|(k, n)| format!("{k} {n}"))
+        .collect();
+    let fallbacks = if kinds.is_empty() {
+        format!("{} fallback agent-steps", m.fallbacks)
+    } else {
+        format!(
+            "{} fallback agent-steps ({}: the planner's safe substitute where its main rule has no answer)",
+            m.fallbacks,
+            kinds.join(", ")
+        )
+    };
     format!(
-        "{} ({}, {}): {}/{} arrived{makespan}, {} steps, {} collisions ({} at fault, {} with obstacles), min clearance {clearance}, {} fallbacks, {:.2} µs/agent-step{}",
+        "{} ({}, {}): {}/{} arrived{makespan}, {} steps, {} collisions ({} at fault, {} with obstacles), min clearance {clearance}, {fallbacks}, {:.2} µs/agent-step{}",
         m.scenario,
         m.planner,
         m.dynamics,
@@ -543,7 +576,6 @@ pub fn summary(m: &Metrics) -> String {
         m.collisions,
         m.at_fault_collisions,
         m.obstacle_collisions + m.moving_obstacle_collisions,
-        m.fallbacks,
         m.us_per_agent_step,
         if m.interrupted { " (interrupted)" } else { "" },
     )
@@ -681,4 +713,27 @@ pub fn check(paths: &[PathBuf]) -> Result<Vec<String>, CliError> {
             ))
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::clearance_text;
+
+    #[test]
+    fn a_clearance_within_the_collision_tolerance_prints_as_touching_not_negative() {
+        let touching = "0.0000 m (touching, within the monitor's 1e-9 m tolerance)";
+        for c in [-5.551115123125783e-17, 0.0, -1e-9, 1e-9, 3e-12] {
+            assert_eq!(clearance_text(c), touching, "{c}");
+        }
+        assert_eq!(
+            clearance_text(-2e-9),
+            "-2.0e-9 m (overlapping: a collision)"
+        );
+        assert_eq!(
+            clearance_text(-0.3725),
+            "-0.3725 m (overlapping: a collision)"
+        );
+        assert_eq!(clearance_text(4.2e-6), "4.2e-6 m");
+        assert_eq!(clearance_text(0.1017), "0.1017 m");
+    }
 }

@@ -31,6 +31,50 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
+/// The README's first command: its summary reads a touching pair as touching (within the monitor's
+/// tolerance), not as a collision, and names the kinds of its fallbacks.
+#[test]
+fn run_summary_of_the_readme_circle_says_touching_and_names_the_fallbacks() {
+    let dir = common::fresh_dir("run-summary");
+    let o = vrvo(&[
+        "run",
+        "scenarios/paper/circle-25.toml",
+        "--out",
+        s(&dir),
+        "--no-replay",
+        "--no-plot",
+    ]);
+    assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let m = metrics(&dir);
+    // The run's least clearance is a rounding-level overlap, within the tolerance.
+    let c = m["min_clearance_m"].as_f64().unwrap();
+    assert!(c.abs() <= vrvo_sim::COLLISION_TOLERANCE, "{c}");
+    assert_eq!(m["collisions"], 0);
+    assert!(
+        stdout.contains(
+            "0 collisions (0 at fault, 0 with obstacles), min clearance 0.0000 m (touching, within the monitor's 1e-9 m tolerance), "
+        ),
+        "{stdout}"
+    );
+    assert!(!stdout.contains("-0.0000"), "{stdout}");
+    let kinds: Vec<String> = m["fallbacks_by_kind"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .map(|(k, n)| format!("{k} {n}"))
+        .collect();
+    assert!(!kinds.is_empty());
+    assert!(
+        stdout.contains(&format!(
+            "{} fallback agent-steps ({}: the planner's safe substitute where its main rule has no answer)",
+            m["fallbacks"],
+            kinds.join(", ")
+        )),
+        "{stdout}"
+    );
+}
+
 #[test]
 fn run_writes_every_output_with_the_documented_layout() {
     let dir = common::fresh_dir("run-outputs");
