@@ -37,6 +37,9 @@ pub enum CliError {
     /// A fleet run (`vrvo agent`, `vrvo fleet`) failed: the network, a process. Exit code 1.
     #[error("fleet: {0}")]
     Fleet(String),
+    /// A README's figures could not be spliced (`vrvo report`). Exit code 1.
+    #[error("{0}")]
+    Readme(#[from] crate::report::readme::ReadmeError),
     /// A directory could not be created. Exit code 1.
     #[error("cannot create {path}: {source}")]
     Io {

@@ -4,7 +4,7 @@
 //! (message on stderr, `file:line:col: ...` for a scenario file), 1 for other errors, 130 when
 //! interrupted by Ctrl-C (after writing everything recorded so far).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -117,12 +117,21 @@ enum Command {
         /// The scenario folder.
         #[arg(long, default_value = "scenarios")]
         scenarios: PathBuf,
-        /// A short run (under 3 minutes) with fewer steps, repeats and sizes.
+        /// A short run (under 3 minutes) with fewer steps, repeats, seeds and sizes.
         #[arg(long)]
         quick: bool,
         /// No progress lines.
         #[arg(long)]
         quiet: bool,
+        /// The repository whose README.md and crate READMEs get the figures of the files written,
+        /// between their `<!-- vrvo report: NAME -->` markers (default: the directory that holds
+        /// --out; READMEs that are not there are skipped).
+        #[arg(long)]
+        readmes: Option<PathBuf>,
+        /// Run nothing: splice the figures of the results.md and performance.md already in --out
+        /// into the READMEs (after a change to the text around a README's blocks).
+        #[arg(long)]
+        splice_only: bool,
     },
     /// Run a randomised suite (`vrvo_sim::safety`) with one configuration: arrival and collisions.
     Suite {
@@ -342,25 +351,39 @@ fn main() -> ExitCode {
             scenarios,
             quick,
             quiet,
+            readmes,
+            splice_only,
         } => {
-            let opts = vrvo_cli::report::ReportOptions {
-                out,
-                scenarios,
-                quick,
-            };
-            let mut log = |line: &str| {
-                if !quiet {
-                    eprintln!("{line}");
-                }
-            };
-            vrvo_cli::report::report(&opts, &interrupt, &mut log).map(|()| {
-                if !quiet {
-                    println!(
-                        "wrote {0}/results.md, {0}/performance.md and {0}/figures/",
-                        opts.out.display()
-                    );
-                }
-            })
+            let readmes = readmes.or_else(|| out.parent().map(Path::to_path_buf));
+            if splice_only {
+                vrvo_cli::report::splice_only(&out, readmes.as_deref()).map(|files| {
+                    if !quiet {
+                        for f in files {
+                            println!("spliced {}", f.display());
+                        }
+                    }
+                })
+            } else {
+                let opts = vrvo_cli::report::ReportOptions {
+                    out,
+                    scenarios,
+                    quick,
+                    readmes,
+                };
+                let mut log = |line: &str| {
+                    if !quiet {
+                        eprintln!("{line}");
+                    }
+                };
+                vrvo_cli::report::report(&opts, &interrupt, &mut log).map(|()| {
+                    if !quiet {
+                        println!(
+                            "wrote {0}/results.md, {0}/performance.md and {0}/figures/",
+                            opts.out.display()
+                        );
+                    }
+                })
+            }
         }
         Command::Suite {
             suite,

@@ -5,10 +5,11 @@
 //! the command runs (or, for the criterion section, read from criterion's own output files), and
 //! each file says which command and which commit produced it.
 //!
-//! One job per module: `experiments` (the paper's runs and their rows), `performance` (the
-//! scalability and large-crowd timings), `criterion` (reading criterion's estimate files) and
-//! `markdown` (tables and layout; the prose is in `text/*.md`). This module runs them in order and
-//! writes the files.
+//! One job per module: `experiments` (the paper's runs and their rows), `safety` and `liveness`
+//! (the randomised suites), `performance` (the scalability and large-crowd timings), `criterion`
+//! (reading criterion's estimate files), `markdown` (tables and layout; the prose is in
+//! `text/*.md`) and [`readme`] (the READMEs' figures, read back from the files written). This
+//! module runs them in order and writes the files.
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -30,8 +31,10 @@ macro_rules! text {
 mod criterion;
 mod experiments;
 mod fleet;
+mod liveness;
 mod markdown;
 mod performance;
+pub mod readme;
 mod safety;
 
 pub use performance::{circle_radius, crowd, crowd_world};
@@ -51,8 +54,12 @@ pub struct ReportOptions {
     pub out: PathBuf,
     /// The scenario folder (the repository's `scenarios/`).
     pub scenarios: PathBuf,
-    /// A short run (under 3 minutes): fewer steps, repeats and sizes. The tables keep their shape.
+    /// A short run (under 3 minutes): fewer steps, repeats, seeds and sizes. The tables keep
+    /// their shape.
     pub quick: bool,
+    /// The repository whose READMEs ([`readme::READMES`]) get the figures of the files written,
+    /// between their markers; `None` leaves every README alone.
+    pub readmes: Option<PathBuf>,
 }
 
 /// What every experiment needs: the options, the Ctrl-C flag, where figures go and the log.
@@ -66,8 +73,8 @@ struct Ctx<'a> {
 }
 
 /// The experiments of a report, each one call of [`Ctx::begin`]: the nine of results.md's tables,
-/// its safety suites, the scalability runs and the large-crowd runs.
-const EXPERIMENTS: usize = 12;
+/// its safety suites, its liveness suites, the scalability runs and the large-crowd runs.
+const EXPERIMENTS: usize = 13;
 
 impl Ctx<'_> {
     /// Logs the start of the next experiment: `[3/11] four head-on pairs (8 more after it)`.
@@ -115,9 +122,9 @@ impl Ctx<'_> {
     }
 }
 
-/// Runs every experiment (the safety suites included) and writes `results.md`, `performance.md`
-/// and `figures/` into
-/// `opts.out`. `log` receives a line per run.
+/// Runs every experiment (the safety and liveness suites included) and writes `results.md`,
+/// `performance.md` and `figures/` into `opts.out`, then the READMEs' figures into the READMEs
+/// under `opts.readmes`. `log` receives a line per run.
 pub fn report(
     opts: &ReportOptions,
     interrupt: &AtomicBool,
@@ -144,30 +151,54 @@ pub fn report(
         di_cells(&mut ctx)?,
     ];
     let safety = safety::safety(&mut ctx)?;
+    let liveness = liveness::liveness(&mut ctx)?;
     let fleet = fleet_section(&opts.out.join("fleet"))?;
-    let header = header(opts);
     let results = opts.out.join("results.md");
     let old = std::fs::read_to_string(&results).unwrap_or_default();
-    write_text(
-        &results,
-        &(results_md(&header, &experiments)
-            + &safety
-            + "\n"
-            + &fleet
-            + "\n"
-            + &kept_sections(&old, &KEPT_SECTIONS)),
-    )?;
+    let results_text = results_md(&header(opts, &KEPT_SECTIONS), &experiments)
+        + &safety
+        + "\n"
+        + &liveness
+        + "\n"
+        + &fleet
+        + "\n"
+        + &kept_sections(&old, &KEPT_SECTIONS);
+    write_text(&results, &results_text)?;
     let scalability = scalability(&mut ctx)?;
     let crowd = crowd_scaling(&mut ctx)?;
     let criterion = criterion_section(Path::new("target/criterion"));
     let performance = opts.out.join("performance.md");
     let old = std::fs::read_to_string(&performance).unwrap_or_default();
-    write_text(
-        &performance,
-        &(performance_md(&header, &scalability, &crowd, &criterion)
-            + &kept_sections(&old, &KEPT_PERFORMANCE_SECTIONS)),
-    )?;
+    let performance_text = performance_md(
+        &header(opts, &KEPT_PERFORMANCE_SECTIONS),
+        &scalability,
+        &crowd,
+        &criterion,
+    ) + &kept_sections(&old, &KEPT_PERFORMANCE_SECTIONS);
+    write_text(&performance, &performance_text)?;
+    if let Some(root) = &opts.readmes {
+        for path in readme::splice_readmes(root, &results_text, &performance_text)? {
+            (ctx.log)(&format!("  figures spliced into {}", path.display()));
+        }
+    }
     Ok(())
+}
+
+/// Splices the figures of `out/results.md` and `out/performance.md`, as they are, into the
+/// READMEs under `readmes` (none when `None`), running nothing; returns the files rewritten.
+///
+/// # Errors
+/// [`CliError::Readme`] when a document cannot be read or a README cannot be spliced.
+pub fn splice_only(out: &Path, readmes: Option<&Path>) -> Result<Vec<PathBuf>, CliError> {
+    let read = |name: &str| {
+        let path = out.join(name);
+        std::fs::read_to_string(&path).map_err(|source| readme::ReadmeError::Io { path, source })
+    };
+    let (results, performance) = (read("results.md")?, read("performance.md")?);
+    match readmes {
+        Some(root) => Ok(readme::splice_readmes(root, &results, &performance)?),
+        None => Ok(Vec::new()),
+    }
 }
 
 /// The Fleet section of `results.md` (from its `## Fleet` heading) for the `fleet.json` files in
@@ -181,8 +212,9 @@ fn write_text(path: &Path, text: &str) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The command, commit and machine, for the top of each file.
-fn header(opts: &ReportOptions) -> String {
+/// The command, commit and machine, for the top of a file whose sections headed by `kept` are
+/// written by hand (and kept by the command).
+fn header(opts: &ReportOptions, kept: &[&str]) -> String {
     let commit = std::process::Command::new("git")
         .args(["rev-parse", "--short=12", "HEAD"])
         .output()
@@ -204,21 +236,34 @@ fn header(opts: &ReportOptions) -> String {
                 .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_owned())
         })
         .unwrap_or_else(|| "unknown CPU".into());
+    let kept: Vec<String> = kept
+        .iter()
+        .map(|h| format!("\"{}\"", h.trim_start_matches("## ")))
+        .collect();
+    let kept = match kept.len() {
+        0 => String::new(),
+        1 => format!(" The exception is the section {}, written by hand, which the command keeps as it is and which gives its own commands and commit.", kept[0]),
+        _ => format!(" The exceptions are the sections {}, written by hand, which the command keeps as they are and which give their own commands and commits.", kept.join(", ")),
+    };
     format!(
-        "Generated by `cargo run --release -p vrvo-cli -- report{}` at commit `{commit}`{}, on {cores} cores ({cpu}).\nDo not edit by hand: run the command again.\n",
+        "Generated by `cargo run --release -p vrvo-cli -- report{}` at commit `{commit}`{}, on {cores} cores ({cpu}).\nDo not edit by hand: run the command again.{kept}\n",
         if opts.quick { " --quick" } else { "" },
         if dirty { " (with uncommitted changes)" } else { "" },
     )
 }
 
-/// Sections of `results.md` written by hand from the output of tests and of `vrvo suite` (each
-/// gives its commands): the report keeps them as they are, after its own. Every generated section
-/// of `results.md` is the report's.
-const KEPT_SECTIONS: [&str; 2] = ["## Deadlock resolution", "## Liveness"];
+/// Sections of `results.md` written by hand from the output of tests (each gives its commands and
+/// commit): the report keeps them as they are, after its own. Every other section of `results.md`
+/// is the report's.
+const KEPT_SECTIONS: [&str; 2] = ["## Deadlock resolution", "## ORCA beside RVO2: conformance"];
 
 /// Sections of `performance.md` written by hand from measurements of other commands (each gives
 /// its commands): the report keeps them as they are, after its own.
-const KEPT_PERFORMANCE_SECTIONS: [&str; 2] = ["## Beside RVO2", "## Outputs and memory"];
+const KEPT_PERFORMANCE_SECTIONS: [&str; 3] = [
+    "## Beside RVO2",
+    "## Outputs and memory",
+    "## Python binding",
+];
 
 /// The sections of `old` headed by one of `headings`, each from its heading to the next `## `
 /// heading, in the order they appear.
