@@ -45,8 +45,8 @@ pub enum SpeedTest {
     /// Progress towards the goal over a window of `progress_steps`: the agent got closer to its
     /// goal during the window than it had been before it (in this stretch away from the goal) by
     /// at most `eps_v` times the window's duration. Measured, V-RVO agents blocked by arrived neighbours rarely come to rest: they
-    /// oscillate in place (single integrator: at up to full speed, with a period of about four
-    /// steps; double integrator: at about 0.1 m/s), which neither speed test sees, while their
+    /// oscillate in place (single integrators at up to full speed; `docs/results.md`, section
+    /// "Deadlock resolution"), which neither speed test sees, while their
     /// distance to the goal stops improving.
     #[default]
     NoProgress,
@@ -66,28 +66,27 @@ pub struct DeadlockParams {
     /// An agent is "on the boundary of its cell" when its centre is within this distance of the
     /// boundary of the cell its planner used this step (m). Default 0.05 m: a double-integrator
     /// V-RVO agent whose braking-aware plans fail their checks for the last centimetres comes to
-    /// rest inside its cell, not on its boundary (measured up to 0.036 m inside with an earlier
-    /// braking-segment cell; on the paper's formation now within 1e-4 m, `docs/results.md`).
+    /// rest inside its cell, not on its boundary (the distances measured on the paper's formation:
+    /// `docs/results.md`, section "Deadlock resolution").
     pub boundary_tolerance: f64,
     /// Consecutive steps an agent must be stuck (not at its goal, slow, on its cell boundary)
     /// before it is in `Deadlock` mode: the length of the window of the mean speed test. Default 10
     /// (1 s at 0.1 s steps).
     pub detect_steps: u32,
     /// Window of the progress test (steps). Default 30 (3 s): with 10 it also fires on agents
-    /// that wait a second in a crowd; on the paper's formation (single integrator, 89 steps
-    /// without resolution) its swaps then delay the last arrival to 123 steps (84 with 30;
-    /// `docs/results.md`).
+    /// that wait a second in a crowd, and on the paper's formation its swaps then delayed the
+    /// last arrival (`docs/results.md`, section "Deadlock resolution", measured at `4315478`).
     pub progress_steps: u32,
     /// How "not getting anywhere" is tested for single integrators. Default
     /// [`SpeedTest::NoProgress`]: measured, blocked single-integrator V-RVO agents oscillate in
-    /// place instead of stopping, and on 100 random dense scenes (`docs/results.md`) this test
-    /// left the fewest agents short of their goals (162, against 217 with the paper's speed test
-    /// and 246 without resolution).
+    /// place instead of stopping, and on 100 random dense scenes this test left the fewest agents
+    /// short of their goals (`docs/results.md`, section "Deadlock resolution", measured at
+    /// `4315478`).
     pub single_integrator_test: SpeedTest,
     /// The same for double integrators. Default [`SpeedTest::Instantaneous`] (the paper's):
     /// blocked double-integrator agents come to rest, while the progress test also fires on agents
     /// that are slowly working their way out, and the swaps it starts left more agents short on
-    /// the same 100 scenes (V-RVO: 973, against 697 with the speed test and 728 without).
+    /// the same 100 scenes (same section).
     pub double_integrator_test: SpeedTest,
     /// Only neighbours within this angle of the goal direction are swap partners (rad): a swap
     /// with a neighbour behind the agent would move it away from its goal. Default π/2.
@@ -115,10 +114,10 @@ pub struct DeadlockParams {
     /// Bodies within this distance of the pair's midpoint are obstacles for planning a swap (m).
     /// Default 6 m.
     pub plan_range: f64,
-    /// How single integrators resolve deadlocks. Default [`Resolution::YieldAndSwap`]: measured on
-    /// seeds 0..200 of the single-integrator suite, V-RVO took 97.1 % of its agents home within 400
-    /// steps with it, against 89.2 % without resolution, 95.5 % with yielding alone and 93.2 % with
-    /// swaps alone (`docs/results.md`, "Liveness"); yielding alone cannot open the paper's Fig. 4,
+    /// How single integrators resolve deadlocks. Default [`Resolution::YieldAndSwap`]: with it
+    /// V-RVO takes more agents home than without resolution (`docs/results.md`, section
+    /// "Liveness"), and took more than yielding alone or swaps alone when the default was chosen
+    /// (commit `85ca10c`, `git show 6a1a36d:docs/results.md`); yielding alone cannot open the paper's Fig. 4,
     /// where a row of agents closes a corridor and there is no room beside it.
     pub single_integrator_resolution: Resolution,
     /// How double integrators resolve deadlocks. Default [`Resolution::Off`]: measured on the

@@ -15,7 +15,8 @@ vrvo_dynamics::spelled_enum! {
         /// Keeps the next position on the segment to the point, so inside the cell.
         Fast => "fast",
         /// The paper's Eq. 9: `v_max` beyond 1 m, and `u = p - p_i` (speed equal to the distance
-        /// in m) within 1 m. Measured to stall on the antipodal circle (see the crate docs).
+        /// in m) within 1 m. Measured side by side with `Fast` on the paper's circles in
+        /// `docs/results.md`, section "Ablation: the single-integrator speed rule".
         Paper => "paper",
     }
 }
@@ -67,12 +68,11 @@ impl ConeSpeed {
 vrvo_dynamics::spelled_enum! {
     /// Which free boundary point V-RVO heads for, `p_rvo` (Algorithm 1, line 8).
     ///
-    /// Measured on seeds 0..40 of the double-integrator suite (`vrvo suite --suite double --seeds 0..40
-    /// --deadlock off`, cones up to the goal, `target_rule` switched in the build): heading for the
-    /// free point nearest the goal took 67.9 % of the agents home within 400 steps against 54.5 %
-    /// for the paper's least angle: a point in the goal's direction
+    /// The default was chosen on prototype runs of the double-integrator suite (commit `85ca10c`;
+    /// `vrvo report` does not repeat them, and `docs/results.md`, section "Liveness", measures the
+    /// defaults): with the paper's least angle, a point in the goal's direction
     /// is often a few millimetres away, on the line the agent is squeezed against, and a double
-    /// integrator must stop at it. With single integrators the two are within a point of each other.
+    /// integrator must stop at it.
     ///
     /// Scenario key `target_rule`.
     TargetRule, "target rule", default NearestGoal {
@@ -91,8 +91,8 @@ vrvo_dynamics::spelled_enum! {
     ///
     /// An agent near its goal stops there, so a neighbour beyond the goal never meets it; with the
     /// fixed horizon the cones of agents that have arrived around a goal block every direction to it,
-    /// and the agent circles at full speed instead of going in (measured: agents oscillating a metre
-    /// from their goals for hundreds of steps on the random suites).
+    /// and the agent circles at full speed instead of going in (seen on the random suites; what
+    /// blocks the agents left short with the defaults: `docs/results.md`, section "Liveness").
     ///
     /// Scenario key `cone_horizon`.
     ConeHorizon, "cone horizon", default UntilGoal {

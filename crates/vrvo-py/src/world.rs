@@ -456,7 +456,8 @@ impl PyWorld {
             .enumerate()
             .map(|(k, id)| (*id, k))
             .collect();
-        // An agent no longer in the world (after `set_goals`) keeps its old number's place.
+        // Every agent keeps its number (the order of addition) for the life of the world: none is
+        // ever removed, `set_goals` included.
         let num = |id: AgentId| index.get(&id).copied();
         let events = self.world()?.take_events();
         let list = PyList::empty(py);
