@@ -248,7 +248,7 @@ fn readme_figures_are_the_reports_splice_of_the_committed_docs() {
                 .find(|(a, b)| a != b)
                 .unwrap_or(("(the lengths differ)", ""));
             panic!(
-                "{file}: a figure differs from what `vrvo report` writes from docs/:\n  README:    {old}\n  docs give: {new}\nRun `cargo run --release -p vrvo-cli -- report` (or edit docs/ and splice) instead of editing the README."
+                "{file}: a figure differs from what `vrvo report` writes from docs/:\n  README:    {old}\n  docs give: {new}\nDo not edit the figures between the README's markers: run `cargo run --release -p vrvo-cli -- report` to measure them again, or `cargo run --release -p vrvo-cli -- report --splice-only` to put back the figures the committed docs give."
             );
         }
     }
@@ -328,4 +328,44 @@ fn a_readme_figure_edited_by_hand_differs_from_the_splice() {
             "{file}: the splice did not restore the figure"
         );
     }
+}
+
+/// `vrvo report --splice-only` runs nothing: it splices the figures of the docs already in --out
+/// into the README beside them, and leaves a README without markers alone.
+#[test]
+fn splice_only_writes_the_figures_of_the_existing_docs_into_the_readme() {
+    let repo = common::fresh_dir("splice-only");
+    let docs = repo.join("docs");
+    std::fs::create_dir(&docs).unwrap();
+    let root = repository();
+    for doc in ["results.md", "performance.md"] {
+        std::fs::copy(root.join("docs").join(doc), docs.join(doc)).unwrap();
+    }
+    let readme = "# R\n<!-- vrvo report: results -->\n<!-- /vrvo report -->\n";
+    std::fs::write(repo.join("README.md"), readme).unwrap();
+    std::fs::create_dir_all(repo.join("crates/vrvo-vo")).unwrap();
+    std::fs::write(repo.join("crates/vrvo-vo/README.md"), "no markers\n").unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_vrvo"))
+        .args(["report", "--splice-only", "--out", docs.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let (_, blocks) = committed();
+    let spliced = std::fs::read_to_string(repo.join("README.md")).unwrap();
+    assert_eq!(
+        spliced,
+        splice(readme, &blocks, Path::new("README.md")).unwrap()
+    );
+    assert_eq!(
+        std::fs::read_to_string(repo.join("crates/vrvo-vo/README.md")).unwrap(),
+        "no markers\n"
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(stdout.lines().count(), 1, "{stdout}");
+    assert!(stdout.starts_with("spliced ") && stdout.trim_end().ends_with("README.md"));
 }
