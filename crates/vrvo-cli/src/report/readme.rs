@@ -283,6 +283,9 @@ fn thousands(n: &str) -> String {
 /// The width the READMEs' prose is wrapped at (characters).
 pub const WIDTH: usize = 100;
 
+/// Words that [`wrap`] keeps on the line of the number before them.
+const UNITS: [&str; 6] = ["%", "s", "ms", "µs", "m", "steps"];
+
 /// `text` with each paragraph and each list item (`- `) wrapped at `width` characters, list
 /// items continued with two spaces; tables and code are not wrapped. Ends with a newline.
 fn wrap(text: &str, width: usize) -> String {
@@ -297,9 +300,21 @@ fn wrap(text: &str, width: usize) -> String {
             Some(item) => ("- ", "  ", item.to_owned()),
             None => ("", "", joined),
         };
+        // A unit stays on the line of its number: `97.9 %`, `40 s`.
+        let mut tokens: Vec<String> = Vec::new();
+        for word in words.split_whitespace() {
+            let unit = UNITS.contains(&word.trim_end_matches([',', ';', '.', ')']));
+            match tokens.last_mut() {
+                Some(last) if unit => {
+                    last.push(' ');
+                    last.push_str(word);
+                }
+                _ => tokens.push(word.to_owned()),
+            }
+        }
         let mut line = first.to_owned();
         let mut empty = true;
-        for word in words.split_whitespace() {
+        for word in &tokens {
             if !empty && line.chars().count() + 1 + word.chars().count() > width {
                 out.push_str(line.trim_end());
                 out.push('\n');
@@ -393,7 +408,7 @@ impl Liveness {
         cell.split(" (").next().map(str::to_owned)
     }
 
-    /// `137` of `137 / 200`.
+    /// `137 of 200` of `137 / 200`.
     fn all_arrived(
         &self,
         planner: &str,
@@ -408,7 +423,7 @@ impl Liveness {
             steps,
             "scenes where all arrived",
         )?;
-        cell.split(" / ").next().map(str::to_owned)
+        Some(cell.replace(" / ", " of "))
     }
 
     fn collisions(
@@ -747,6 +762,8 @@ mod tests {
             wrap(text, 10),
             "one two\nthree four\nfive\n- six\n  seven\n  eight\n  nine\n\n| a | b |\n"
         );
+        // A unit is not wrapped away from its number.
+        assert_eq!(wrap("aaaaa 99.5 %, b", 8), "aaaaa\n99.5 %,\nb\n");
     }
 
     #[test]
