@@ -151,6 +151,11 @@ pub struct AgentView<'a> {
     /// the waypoint it was given, moved aside when it yielded to a stuck neighbour (its goal
     /// before the first step).
     pub target: DVec2,
+    /// Where guidance sent it in the last step (m): its goal, or the next waypoint round the
+    /// static obstacles (its goal before the first step).
+    pub route: DVec2,
+    /// Whether it is asking its neighbours for way (yielding, `vrvo_deadlock::Progress`).
+    pub requesting: bool,
 }
 
 /// An agent inside the world: description, state, planner, reused buffers and accumulators.
@@ -280,6 +285,19 @@ impl World {
             log: metrics::Log::default(),
             deadlock: None,
         })
+    }
+
+    /// Runs `f` once on each thread that steps plan on, and returns when every run has returned:
+    /// on each thread of the world's pool when [`WorldConfig::threads`] is more than one, else on
+    /// the calling thread (where the steps then run). For per-thread setup that a step's work
+    /// should see, such as a profiler's or an allocation counter's thread-local state.
+    pub fn on_each_thread(&self, f: impl Fn() + Sync) {
+        match &self.pool {
+            Some(pool) => {
+                pool.broadcast(|_| f());
+            }
+            None => f(),
+        }
     }
 
     /// The configuration.
@@ -487,6 +505,8 @@ impl World {
             report: &a.report,
             command: a.command,
             target: a.target,
+            route: a.route,
+            requesting: a.progress.requesting(),
         })
     }
 
