@@ -152,12 +152,25 @@ pub struct YieldAgent {
     pub goal: DVec2,
     /// Whether it is asking for way ([`Progress::requesting`]).
     pub requesting: bool,
+    /// Its priority among requesters: the requests it has made ([`Progress::requests`]), so that
+    /// the longer an agent has been stuck, the more others make way for it.
+    pub requests: u64,
+    /// Its id: the lower id has priority between requesters that made as many requests.
+    pub id: u64,
+}
+
+impl YieldAgent {
+    /// Whether `self` has priority over `other` as requesters: more requests made, then the lower id.
+    pub fn outranks(&self, other: &YieldAgent) -> bool {
+        (self.requests, std::cmp::Reverse(self.id)) > (other.requests, std::cmp::Reverse(other.id))
+    }
 }
 
 /// The goal `me` plans towards this step: its own goal, moved sideways out of the corridor of every
 /// requesting neighbour ahead of which `me` stands (in the order given), on the side of the
 /// corridor's line where `me` is (the right of the requester's direction when exactly on it). A
-/// requesting agent keeps its own goal.
+/// requesting agent yields only to requesters that outrank it ([`YieldAgent::outranks`]), so that
+/// of two requesters in each other's way one makes room.
 ///
 /// A corridor runs from the requester's position to its goal, extended by the two radii and the
 /// margin at both ends, and is `2 (r_me + r_j + margin)` wide. `me` is ahead when its position
@@ -170,11 +183,8 @@ pub fn yield_goal(
     params: &YieldParams,
 ) -> DVec2 {
     let mut goal = me.goal;
-    if me.requesting {
-        return goal;
-    }
     for j in neighbours {
-        if !j.requesting {
+        if !j.requesting || (me.requesting && !j.outranks(me)) {
             continue;
         }
         let along = j.goal - j.position;
@@ -214,6 +224,8 @@ mod tests {
             radius: 0.25,
             goal: DVec2::new(gx, gy),
             requesting,
+            requests: 0,
+            id: 0,
         }
     }
 

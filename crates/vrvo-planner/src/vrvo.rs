@@ -2,7 +2,8 @@
 
 use glam::DVec2;
 use vrvo_dynamics::{
-    plan_with_rollout, step_then_brake_stays_in, track_velocity, KinematicState, Limits,
+    intermediate_velocity, plan_with_rollout, step_then_brake_stays_in, track_velocity,
+    KinematicState, Limits,
 };
 use vrvo_geometry::{babvc_into, braking_cell_into, bvc_into, Cell, Disc, GeometryError};
 use vrvo_vo::{RvoCone, SpeedRule};
@@ -234,7 +235,16 @@ fn double_integrator_accel(
     if config.di_control == DiControl::Track {
         let mut desired = single_integrator_velocity(agent.position, target, rule, cell, dt);
         if report.goal_in_cell {
-            let cap = (2.0 * agent.max_accel * agent.position.distance(target)).sqrt();
+            // The speed at the end of the step from which braking at a_max still stops on the
+            // goal: Eq. 7 over one step (zero when it cannot).
+            let to_goal = target - agent.position;
+            let d = to_goal.length();
+            let along = if d > 0.0 {
+                agent.velocity.dot(to_goal) / d
+            } else {
+                0.0
+            };
+            let cap = intermediate_velocity(d, along, agent.max_accel, dt).unwrap_or(0.0);
             desired = desired.clamp_length_max(cap);
         }
         if let Some(u) = track_velocity(&state, desired, &limits, dt, cell) {

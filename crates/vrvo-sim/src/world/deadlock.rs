@@ -141,8 +141,7 @@ pub(super) fn observe_progress(
                 || a.position.distance(a.spec.goal),
                 |g| g.remaining(a.position),
             );
-            a.progress
-                .observe(remaining, a.spec.goal, arrived, params);
+            a.progress.observe(remaining, a.spec.goal, arrived, params);
         }
     }
 }

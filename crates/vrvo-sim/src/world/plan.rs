@@ -40,8 +40,11 @@ pub(super) struct Yielding {
     goal: DVec2,
     /// Whether it resolves deadlocks by yielding.
     pub(super) yields: bool,
-    /// Whether it is asking for way (yielding agents only).
+    /// Whether it is asking for way (yielding agents only): not while it yields to an
+    /// outranking requester (it did last step).
     requesting: bool,
+    /// Requests it has made, its priority among requesters.
+    requests: u64,
 }
 
 impl Frozen {
@@ -85,7 +88,8 @@ impl Frozen {
             *yielding = Yielding {
                 goal: a.target,
                 yields,
-                requesting: yields && a.progress.requesting(),
+                requesting: yields && a.progress.requesting() && a.target == a.route,
+                requests: a.progress.requests(),
             };
             *id = a.id;
         };
@@ -289,6 +293,8 @@ fn yielding_target(i: usize, a: &Agent, f: &Frame<'_>) -> DVec2 {
             radius: b.radius,
             goal: y.goal,
             requesting: y.requesting,
+            requests: y.requests,
+            id: f.frozen.ids[j].0,
         }
     };
     let others = a
