@@ -120,12 +120,25 @@ pub struct DeadlockParams {
     /// (commit `85ca10c`, `git show 6a1a36d:docs/results.md`); yielding alone cannot open the paper's Fig. 4,
     /// where a row of agents closes a corridor and there is no room beside it.
     pub single_integrator_resolution: Resolution,
-    /// How double integrators resolve deadlocks. Default [`Resolution::Off`]: measured on the
-    /// double-integrator suite, both yielding and swaps took fewer agents home than no resolution
-    /// (`docs/results.md`, "Liveness"), so the flag does nothing for them unless this is set.
+    /// How double integrators resolve deadlocks. Default [`Resolution::Yield`]: with V-RVO's
+    /// tracking control (`vrvo_planner::DiControl::Track`) yielding takes more of them home than no
+    /// resolution (`docs/results.md`, "Liveness"). Swaps are not the default: a swap's commands
+    /// override the planner's, and on the double-integrator suite they were at fault with moving
+    /// obstacles.
     pub double_integrator_resolution: Resolution,
-    /// Parameters of [`Resolution::Yield`].
+    /// Parameters of [`Resolution::Yield`], for both dynamics but
+    /// [`YieldParams::requesters_yield`], which [`DeadlockParams::yielding`] sets from the two
+    /// fields below.
     pub yielding: YieldParams,
+    /// Whether single-integrator requesters yield to the requesters that outrank them. Default
+    /// `false`: measured on the single-integrator suite (seeds 0..500, 1500 steps, at `3cd3dd2`),
+    /// it took fewer agents home than requesters that keep their goals; their swaps already open
+    /// head-on standoffs between requesters.
+    pub single_integrator_requesters_yield: bool,
+    /// The same for double integrators. Default `true`: they do not swap, and two double
+    /// integrators asking each other for way otherwise wait for each other for good (measured
+    /// on the same seeds of the double-integrator suite, it took more agents home).
+    pub double_integrator_requesters_yield: bool,
 }
 
 impl Default for DeadlockParams {
@@ -150,6 +163,8 @@ impl Default for DeadlockParams {
             single_integrator_resolution: Resolution::YieldAndSwap,
             double_integrator_resolution: Resolution::Yield,
             yielding: YieldParams::default(),
+            single_integrator_requesters_yield: false,
+            double_integrator_requesters_yield: true,
         }
     }
 }
@@ -160,6 +175,19 @@ impl DeadlockParams {
         match dynamics {
             crate::DynamicsKind::Single => self.single_integrator_resolution,
             crate::DynamicsKind::Double => self.double_integrator_resolution,
+        }
+    }
+
+    /// The yielding parameters of agents with `dynamics`: [`DeadlockParams::yielding`] with
+    /// [`YieldParams::requesters_yield`] set for those dynamics.
+    pub fn yielding(&self, dynamics: crate::DynamicsKind) -> YieldParams {
+        let requesters_yield = match dynamics {
+            crate::DynamicsKind::Single => self.single_integrator_requesters_yield,
+            crate::DynamicsKind::Double => self.double_integrator_requesters_yield,
+        };
+        YieldParams {
+            requesters_yield,
+            ..self.yielding
         }
     }
 

@@ -36,6 +36,11 @@ pub struct YieldParams {
     /// Clearance (m) a yielding agent leaves beside a requester's corridor, beyond the two radii.
     /// Default 0.1 m.
     pub margin: f64,
+    /// Whether a requester yields to the requesters that outrank it ([`YieldAgent::outranks`]),
+    /// and asks for nothing while it does. Without it a requester keeps its own goal, and two
+    /// requesters in each other's way both wait for the other. Default `false`; the deadlock
+    /// parameters set it per dynamics ([`crate::DeadlockParams::yielding`]).
+    pub requesters_yield: bool,
 }
 
 impl Default for YieldParams {
@@ -45,6 +50,7 @@ impl Default for YieldParams {
             progress: 0.05,
             request_steps: 30,
             margin: 0.1,
+            requesters_yield: false,
         }
     }
 }
@@ -169,8 +175,9 @@ impl YieldAgent {
 /// The goal `me` plans towards this step: its own goal, moved sideways out of the corridor of every
 /// requesting neighbour ahead of which `me` stands (in the order given), on the side of the
 /// corridor's line where `me` is (the right of the requester's direction when exactly on it). A
-/// requesting agent yields only to requesters that outrank it ([`YieldAgent::outranks`]), so that
-/// of two requesters in each other's way one makes room.
+/// requesting agent keeps its own goal, or with [`YieldParams::requesters_yield`] yields only to
+/// requesters that outrank it ([`YieldAgent::outranks`]), so that of two requesters in each
+/// other's way one makes room.
 ///
 /// A corridor runs from the requester's position to its goal, extended by the two radii and the
 /// margin at both ends, and is `2 (r_me + r_j + margin)` wide. `me` is ahead when its position
@@ -184,7 +191,7 @@ pub fn yield_goal(
 ) -> DVec2 {
     let mut goal = me.goal;
     for j in neighbours {
-        if !j.requesting || (me.requesting && !j.outranks(me)) {
+        if !j.requesting || (me.requesting && !(params.requesters_yield && j.outranks(me))) {
             continue;
         }
         let along = j.goal - j.position;
@@ -262,6 +269,29 @@ mod tests {
         let quiet = agent(0.0, 0.0, 4.0, 0.0, false);
         let me = agent(2.0, 0.0, 2.0, 0.0, false);
         assert_eq!(yield_goal(&me, [quiet], &params), me.goal);
+    }
+
+    #[test]
+    fn with_requesters_yield_a_requester_yields_only_to_the_requester_that_outranks_it() {
+        let params = YieldParams {
+            requesters_yield: true,
+            ..YieldParams::default()
+        };
+        // Two requesters in each other's corridors, head on.
+        let mut a = agent(0.0, 0.0, 4.0, 0.0, true);
+        let mut b = agent(2.0, 0.1, -2.0, 0.1, true);
+        (a.id, b.id) = (1, 2);
+        // Equal requests: the lower id outranks, so b steps aside and a keeps its goal.
+        assert_eq!(yield_goal(&a, [b], &params), a.goal);
+        assert_ne!(yield_goal(&b, [a], &params), b.goal);
+        // More requests outrank a lower id.
+        b.requests = 3;
+        assert_ne!(yield_goal(&a, [b], &params), a.goal);
+        assert_eq!(yield_goal(&b, [a], &params), b.goal);
+        // Without the rule both keep their goals.
+        let off = YieldParams::default();
+        assert_eq!(yield_goal(&a, [b], &off), a.goal);
+        assert_eq!(yield_goal(&b, [a], &off), b.goal);
     }
 
     #[test]

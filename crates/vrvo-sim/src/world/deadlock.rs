@@ -3,7 +3,6 @@
 
 use vrvo_deadlock::{
     AgentInput, DeadlockParams, Directive, Environment, ObstacleInput, Resolution, Resolver,
-    YieldParams,
 };
 use vrvo_dynamics::Limits;
 use vrvo_planner::Cooperation;
@@ -132,7 +131,7 @@ pub(super) fn observe_progress(
     agents: &mut [Agent],
     frozen: &Frozen,
     goal_tolerance: f64,
-    params: &YieldParams,
+    params: &DeadlockParams,
 ) {
     for (a, y) in agents.iter_mut().zip(&frozen.yields) {
         if y.yields {
@@ -141,7 +140,9 @@ pub(super) fn observe_progress(
                 || a.position.distance(a.spec.goal),
                 |g| g.remaining(a.position),
             );
-            a.progress.observe(remaining, a.spec.goal, arrived, params);
+            let yielding = params.yielding(a.spec.dynamics);
+            a.progress
+                .observe(remaining, a.spec.goal, arrived, &yielding);
         }
     }
 }

@@ -597,7 +597,7 @@ impl World {
             obstacles: &self.scene.obstacles,
             dt,
             keep_chosen: self.deadlock.is_some(),
-            yielding: params.map(|p| p.yielding).unwrap_or_default(),
+            deadlock: params.unwrap_or_default(),
         };
         // Without deadlock resolution nothing changes a command between planning and moving, so
         // each agent moves in the same pass as it plans (one visit of its memory, not two).
@@ -651,7 +651,7 @@ impl World {
         );
         self.log.record(self.step, self.time, &mut self.agents);
         if let Some(p) = params {
-            deadlock::observe_progress(&mut self.agents, &self.frozen, tol, &p.yielding);
+            deadlock::observe_progress(&mut self.agents, &self.frozen, tol, &p);
         }
         for (m, motion) in self.scene.moving.iter_mut().zip(&self.scene.motions) {
             m.advance(motion, dt);

@@ -4,7 +4,7 @@ use std::cell::RefCell;
 use std::time::Instant;
 
 use glam::DVec2;
-use vrvo_deadlock::{yield_goal, DeadlockParams, YieldAgent, YieldParams};
+use vrvo_deadlock::{yield_goal, DeadlockParams, YieldAgent};
 use vrvo_dynamics::{Command, Limits};
 use vrvo_planner::{
     AgentState, Body, Cooperation, Indexed, MovingObstacle, Nearby, Neighbour, StaticObstacles,
@@ -40,8 +40,9 @@ pub(super) struct Yielding {
     goal: DVec2,
     /// Whether it resolves deadlocks by yielding.
     pub(super) yields: bool,
-    /// Whether it is asking for way (yielding agents only): not while it yields to an
-    /// outranking requester (it did last step).
+    /// Whether it is asking for way (yielding agents only): with
+    /// `vrvo_deadlock::YieldParams::requesters_yield`, not while it yields to an outranking
+    /// requester (it did last step).
     requesting: bool,
     /// Requests it has made, its priority among requesters.
     requests: u64,
@@ -88,7 +89,10 @@ impl Frozen {
             *yielding = Yielding {
                 goal: a.target,
                 yields,
-                requesting: yields && a.progress.requesting() && a.target == a.route,
+                requesting: yields
+                    && a.progress.requesting()
+                    && (a.target == a.route
+                        || !params.is_some_and(|p| p.yielding(a.spec.dynamics).requesters_yield)),
                 requests: a.progress.requests(),
             };
             *id = a.id;
@@ -175,8 +179,8 @@ pub(super) struct Frame<'a> {
     /// Whether each agent keeps the indices of the bodies its planner was given (deadlock
     /// resolution reads them).
     pub(super) keep_chosen: bool,
-    /// Parameters of yielding.
-    pub(super) yielding: YieldParams,
+    /// Parameters of deadlock resolution (the defaults when it is off), for yielding's.
+    pub(super) deadlock: DeadlockParams,
 }
 
 thread_local! {
@@ -306,5 +310,5 @@ fn yielding_target(i: usize, a: &Agent, f: &Frame<'_>) -> DVec2 {
         goal: a.route,
         ..agent(i)
     };
-    yield_goal(&me, others, &f.yielding)
+    yield_goal(&me, others, &f.deadlock.yielding(a.spec.dynamics))
 }
