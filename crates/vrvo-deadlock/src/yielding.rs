@@ -277,9 +277,9 @@ mod tests {
             requesters_yield: true,
             ..YieldParams::default()
         };
-        // Two requesters in each other's corridors, head on.
-        let mut a = agent(0.0, 0.0, 4.0, 0.0, true);
-        let mut b = agent(2.0, 0.1, -2.0, 0.1, true);
+        // Two requesters head on, each with its goal in the other's corridor.
+        let mut a = agent(0.0, 0.0, 1.5, 0.0, true);
+        let mut b = agent(2.0, 0.1, 0.5, 0.1, true);
         (a.id, b.id) = (1, 2);
         // Equal requests: the lower id outranks, so b steps aside and a keeps its goal.
         assert_eq!(yield_goal(&a, [b], &params), a.goal);

@@ -236,7 +236,9 @@ fn double_integrator_accel(
         let mut desired = single_integrator_velocity(agent.position, target, rule, cell, dt);
         if report.goal_in_cell {
             // The speed at the end of the step from which braking at a_max still stops on the
-            // goal: Eq. 7 over one step (zero when it cannot).
+            // goal: Eq. 7 over one step. When there is none, even a stop within the step at
+            // constant deceleration passes the goal: braking at a_max now stops nearer (on the
+            // goal, when the last step ended at the speed of this cap).
             let to_goal = target - agent.position;
             let d = to_goal.length();
             let along = if d > 0.0 {
@@ -244,7 +246,7 @@ fn double_integrator_accel(
             } else {
                 0.0
             };
-            let cap = intermediate_velocity(d, along, agent.max_accel, dt).unwrap_or(0.0);
+            let cap = intermediate_velocity(d, along, agent.max_accel, dt)?;
             desired = desired.clamp_length_max(cap);
         }
         if let Some(u) = track_velocity(&state, desired, &limits, dt, cell) {

@@ -287,9 +287,14 @@ fn double_integrator_braking_segment_variant_brakes_before_a_wall_of_neighbours(
         step(&mut a, &cmd, DynamicsKind::Double);
         let stop = vrvo_dynamics::stopping_point(&KinematicState::new(a.position, a.velocity), 1.0);
         assert!(report.cell.contains(a.position, 1e-9) && report.cell.contains(stop, 1e-9));
+        // It may slide along the wall towards the gaps between its agents, never into one.
+        let clearance = wall
+            .iter()
+            .map(|n| a.position.distance(n.position) - (a.radius + n.radius))
+            .fold(f64::INFINITY, f64::min);
         assert!(
-            a.position.x + 0.25 <= 2.75 + 1e-9,
-            "never touches the wall: {:?}",
+            clearance >= -1e-9,
+            "never touches the wall: {:?}, clearance {clearance}",
             a.position
         );
     }

@@ -214,7 +214,11 @@ fn agent_keys() -> Vec<(&'static str, BoxedStrategy<String>)> {
             "target_rule",
             word(&["nearest-goal", "least-angle"]).boxed(),
         ),
-        ("cone_horizon", word(&["until-goal", "fixed"]).boxed()),
+        ("di_control", word(&["track", "braking-plan"]).boxed()),
+        (
+            "cone_horizon",
+            word(&["to-goal", "until-goal", "fixed"]).boxed(),
+        ),
     ]
 }
 

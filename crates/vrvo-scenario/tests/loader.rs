@@ -3,7 +3,7 @@
 //! the shape of errors.
 
 use vrvo_scenario::{
-    AgentSpec, ConeHorizon, DVec2, DiCell, DynamicsKind, LoadOptions, Location, Motion,
+    AgentSpec, ConeHorizon, DVec2, DiCell, DiControl, DynamicsKind, LoadOptions, Location, Motion,
     PlannerKind, Scenario, ScenarioError, SpeedRuleKind, TargetRule, MAX_AGENTS,
 };
 
@@ -415,24 +415,33 @@ fn kinds_parse_their_own_spellings_and_name_the_accepted_ones() {
 }
 
 #[test]
-fn target_rule_and_cone_horizon_default_to_ours_and_take_the_papers_readings() {
+fn target_rule_cone_horizon_and_di_control_default_to_ours_and_take_the_papers_readings() {
     let s = ok(&format!(
         "{HEAD}[[agents]]\nposition = [0, 0]\ngoal = [1, 0]\n"
     ));
     let a = &s.agents[0];
     assert_eq!(
-        (a.target_rule, a.cone_horizon),
-        (TargetRule::NearestGoal, ConeHorizon::UntilGoal)
+        (a.target_rule, a.cone_horizon, a.di_control),
+        (
+            TargetRule::NearestGoal,
+            ConeHorizon::ToGoal,
+            DiControl::Track
+        )
     );
     assert!(a.deadlock);
     let s = ok(&format!(
-        "{HEAD}[defaults]\ntarget_rule = \"least-angle\"\ncone_horizon = \"fixed\"\n[[agents]]\nposition = [0, 0]\ngoal = [1, 0]\n"
+        "{HEAD}[defaults]\ntarget_rule = \"least-angle\"\ncone_horizon = \"fixed\"\ndi_control = \"braking-plan\"\n[[agents]]\nposition = [0, 0]\ngoal = [1, 0]\n[[agents]]\nposition = [3, 0]\ngoal = [4, 0]\ncone_horizon = \"until-goal\"\n"
     ));
     let a = &s.agents[0];
     assert_eq!(
-        (a.target_rule, a.cone_horizon),
-        (TargetRule::LeastAngle, ConeHorizon::Fixed)
+        (a.target_rule, a.cone_horizon, a.di_control),
+        (
+            TargetRule::LeastAngle,
+            ConeHorizon::Fixed,
+            DiControl::BrakingPlan
+        )
     );
+    assert_eq!(s.agents[1].cone_horizon, ConeHorizon::UntilGoal);
     assert_eq!(
         "sideways".parse::<TargetRule>().unwrap_err().to_string(),
         "unknown target rule `sideways`, expected one of: nearest-goal, least-angle"

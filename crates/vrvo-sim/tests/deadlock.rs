@@ -3,24 +3,29 @@
 //! benchmark, the paper's Fig. 4 situation, and the decisions on what the paper leaves open.
 //!
 //! Most tests pin Algorithm 2 as the paper has it: V-RVO with the paper's readings (`p_rvo` of
-//! least angle, cones over the whole horizon) and swaps as the only resolution ([`paper`],
-//! [`swaps`]). The last ones pin what the defaults (the nearest free point, cones up to the goal,
-//! yielding and swaps for single integrators, nothing for double integrators) do on the same
-//! scenes.
+//! least angle, cones over the whole horizon, double integrators on the braking-aware plan of
+//! Eq. 7) and swaps as the only resolution ([`paper`], [`swaps`]). The last ones pin what the
+//! defaults (the nearest free point, cones up to the goal or half the way to it, double
+//! integrators tracking the single integrator's velocity, yielding and swaps for single
+//! integrators, yielding for double integrators) do on the same scenes.
 
 use std::collections::{BTreeMap, BTreeSet};
 
 use glam::DVec2;
 use vrvo_deadlock::{Cause, DeadlockParams, Mode, ModeChange, Resolution};
 use vrvo_geometry::Aabb;
-use vrvo_scenario::{AgentSpec, ConeHorizon, DynamicsKind, PlannerKind, Scenario, TargetRule};
+use vrvo_scenario::{
+    AgentSpec, ConeHorizon, DiControl, DynamicsKind, PlannerKind, Scenario, TargetRule,
+};
 use vrvo_sim::{AgentId, Metrics, SimEvent, World, WorldConfig};
 
-/// The paper's V-RVO: `p_rvo` of least angle (Eq. 4), cones over the whole horizon.
+/// The paper's V-RVO: `p_rvo` of least angle (Eq. 4), cones over the whole horizon, the
+/// braking-aware plan of Eq. 7 for double integrators.
 fn paper(a: AgentSpec) -> AgentSpec {
     AgentSpec {
         target_rule: TargetRule::LeastAngle,
         cone_horizon: ConeHorizon::Fixed,
+        di_control: DiControl::BrakingPlan,
         ..a
     }
 }
@@ -627,23 +632,19 @@ fn resolver_exists_only_when_an_agent_asks_for_it() {
     assert_eq!(w.deadlock().unwrap().params().eps_p, s.goal_tolerance);
 }
 
-/// The defaults on the same scenes, without a collision: every agent of the formations arrives
-/// but one double integrator of the reversed formation (double integrators resolve nothing by
-/// default; with swaps all 16 arrive, above), and the blocked agent of Fig. 4 gets through with
-/// single integrators.
+/// The defaults on the same scenes, without a collision: every agent of both formations arrives,
+/// with both dynamics (the reversed formation with double integrators left one short before they
+/// tracked the single integrator's velocity and yielded, and swaps took it home), and the blocked
+/// agent of Fig. 4 gets through with single integrators.
 #[test]
-fn with_the_defaults_the_formations_and_fig4_arrive_but_one_reversed_double_integrator() {
+fn with_the_defaults_every_agent_of_the_formations_and_fig4_arrives() {
     for name in ["formation-16", "formation-16-reversed"] {
         for dynamics in [DynamicsKind::Single, DynamicsKind::Double] {
             let mut s = shipped(name);
             s.set_dynamics(dynamics);
             let mut w = World::from_scenario(&s, 1).unwrap();
             let (m, changes, _) = run(&mut w, s.max_steps);
-            let expected = match (name, dynamics) {
-                ("formation-16-reversed", DynamicsKind::Double) => 15,
-                _ => 16,
-            };
-            assert_eq!(m.arrived, expected, "{name} {dynamics:?}: {m:?}");
+            assert_eq!(m.arrived, 16, "{name} {dynamics:?}: {m:?}");
             assert_eq!((m.collisions, m.at_fault_collisions), (0, 0), "{name}");
             assert_consistent(&changes);
             println!(

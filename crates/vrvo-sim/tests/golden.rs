@@ -24,12 +24,16 @@ fn run(n: usize, planner: PlannerKind, dynamics: DynamicsKind) -> Metrics {
 
 /// The makespans (steps until the last agent arrived) of V-RVO on the circles, measured with
 /// `vrvo run scenarios/paper/circle-N.toml` (single integrators) and the same with
-/// `--dynamics double`, at commit 41f0f23: the `steps` of their `metrics.json` (the run stops
-/// when all have arrived). A run may take up to [`MAKESPAN_BAND_STEPS`] more or fewer, so a
-/// change that slows the agents (twice as slow would double these) fails.
+/// `--dynamics double`: the `steps` of their `metrics.json` (the run stops when all have
+/// arrived). A run may take up to [`MAKESPAN_BAND_STEPS`] more or fewer, so a change that slows
+/// the agents (twice as slow would double these) fails. Single integrators measured at commit
+/// 41f0f23; the cone horizon of up to half the way to the goal (issue 34) moves them by at most
+/// the band.
 const SI_MAKESPAN_STEPS: [(usize, u64); 4] = [(4, 24), (10, 44), (25, 103), (70, 185)];
-/// As [`SI_MAKESPAN_STEPS`], double integrators.
-const DI_MAKESPAN_STEPS: [(usize, u64); 4] = [(4, 101), (10, 245), (25, 313), (70, 857)];
+/// As [`SI_MAKESPAN_STEPS`], double integrators, measured once they tracked the single
+/// integrator's velocity (`vrvo_planner::DiControl::Track`, issue 34); with the paper's
+/// braking-aware plan (Eq. 7) they took 101, 245, 313 and 857 steps at 41f0f23.
+const DI_MAKESPAN_STEPS: [(usize, u64); 4] = [(4, 81), (10, 132), (25, 220), (70, 404)];
 /// How far (steps of 0.1 s) a golden circle's makespan may move from the measured one.
 const MAKESPAN_BAND_STEPS: u64 = 3;
 

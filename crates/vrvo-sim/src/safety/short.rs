@@ -201,26 +201,32 @@ mod tests {
             position: p,
             goal: g,
             dynamics: DynamicsKind::Double,
+            // Without resolution the parked agent stays in the way.
+            deadlock: false,
             ..AgentSpec::default()
         };
-        let parked = DVec2::new(1.0, 0.0);
-        world
-            .add_agents(vec![
-                spec(DVec2::ZERO, DVec2::new(1.6, 0.0)),
-                spec(parked, parked),
-            ])
-            .unwrap_or_else(|e| panic!("{e}"));
-        let outcome = run_world(&mut world, 3, 30).unwrap_or_else(|e| panic!("{e}"));
+        // A wall of touching parked agents across the way, the goal just behind its middle one.
+        let mut agents = vec![spec(DVec2::ZERO, DVec2::new(1.6, 0.0))];
+        agents.extend((-3..=3).map(|k| {
+            let parked = DVec2::new(1.0, 0.5 * f64::from(k));
+            spec(parked, parked)
+        }));
+        world.add_agents(agents).unwrap_or_else(|e| panic!("{e}"));
+        let outcome = run_world(&mut world, 3, 100).unwrap_or_else(|e| panic!("{e}"));
         let [short] = outcome.short.as_slice() else {
             panic!("{:?}", outcome.short)
         };
         assert_eq!((short.seed, short.agent), (3, 0));
-        assert!(matches!(
-            short.blocker,
-            Blocker::Agent { agent: 1, parked: true, gap } if (0.0..0.5).contains(&gap)
-        ));
         assert!(
-            short.distance > 0.6 && short.stalled_for <= 3.0,
+            matches!(
+                short.blocker,
+                Blocker::Agent { agent: 1..=7, parked: true, gap } if (0.0..0.5).contains(&gap)
+            ),
+            "{short:?}"
+        );
+        assert!(
+            // At the wall within a couple of seconds, and no closer for the rest of the 10 s.
+            short.distance > 0.6 && (5.0..=10.0).contains(&short.stalled_for),
             "{short:?}"
         );
     }

@@ -3,7 +3,6 @@
 use std::sync::Arc;
 
 use vrvo_guidance::{Guide, GuideParams, Roadmap, DEFAULT_MARGIN};
-use vrvo_scenario::DynamicsKind;
 
 use super::World;
 use crate::SimError;
@@ -49,17 +48,14 @@ impl World {
                     m
                 }
             };
-            // A double integrator leads by its braking distance at full speed, so that it does
-            // not brake for a waypoint it will only turn at; a single integrator stops at once and
-            // aims at the waypoint itself (a lead measured no better on the single suite).
-            let lead = match a.spec.dynamics {
-                DynamicsKind::Single => 0.0,
-                DynamicsKind::Double => {
-                    a.spec.max_speed * a.spec.max_speed / (2.0 * a.spec.max_accel)
-                }
-            };
+            // Both dynamics aim at the waypoint itself. A double integrator that tracks the single
+            // integrator's velocity (`vrvo_planner::DiControl::Track`) brakes for its target only
+            // once it is in its cell, so it comes to the corner slowly enough to turn there; led
+            // past it by its braking distance, it swung across a gap faster than it could turn
+            // into it (`scenarios/guidance/wall-field.toml`), and took fewer agents home on the
+            // double-integrator suite.
             let params = GuideParams {
-                lead,
+                lead: 0.0,
                 ..GuideParams::default()
             };
             a.guide = Some(Box::new(Guide::new(roadmap, a.spec.goal, params)));
