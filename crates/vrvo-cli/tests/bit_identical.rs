@@ -1,9 +1,15 @@
 //! Every shipped scenario's trajectory and events, with its own planner and with each planner
-//! forced, are byte for byte those of commit 41f0f23: the state before the on-board API was
-//! refactored (issue 17), which changed no behaviour. `tests/data/outputs-41f0f23.sha256` holds
+//! forced, are byte for byte those of commit 9499bbf. `tests/data/outputs-9499bbf.sha256` holds
 //! the SHA-256 of `trajectory.csv` and `events.csv` as that commit's `vrvo run` wrote them
 //! (`vrvo run SCENARIO [--planner P] --no-replay --no-plot`). A change that moves any agent by
 //! one bit fails here; one that means to change behaviour writes a new file and says why.
+//!
+//! History: the hashes were those of 41f0f23, the state before the on-board API was refactored
+//! (issue 17, which changed no behaviour), until issue 34 changed V-RVO's behaviour on purpose:
+//! cones up to half the way to the goal, double integrators tracking the single integrator's
+//! velocity, yielding by default and aiming at guidance's waypoints, progress measured along
+//! guidance's route. ORCA's runs, and BVC's but on the bottleneck (guided agents that yield), hash
+//! as they did at 41f0f23.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::Path;
@@ -14,7 +20,7 @@ use sha2::{Digest, Sha256};
 #[test]
 fn shipped_scenarios_write_the_same_trajectories_and_events_as_before_the_refactor() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let expected = include_str!("data/outputs-41f0f23.sha256");
+    let expected = include_str!("data/outputs-9499bbf.sha256");
     let out = tempfile::tempdir().unwrap();
     let mut runs = 0;
     let mut lines = expected.lines().peekable();

@@ -50,16 +50,16 @@ fn suite_prints_the_arrivals_and_collisions_that_the_suite_measures() {
             if suite == Suite::SingleIntegrator {
                 vrvo_sim::Resolution::YieldAndSwap
             } else {
-                vrvo_sim::Resolution::Off
+                vrvo_sim::Resolution::Yield
             }
         );
         let s = summarise(&run_suite_with(suite, &config, 3..6, 1).unwrap());
         let percent = 100.0 * s.arrived as f64 / s.agents as f64;
-        // With the defaults, double-integrator V-RVO resolves nothing.
+        // With the defaults, double-integrator V-RVO yields.
         let resolution = if planner == PlannerKind::Orca {
             "–"
         } else {
-            "on: nothing"
+            "on: yield"
         };
         let row = format!(
             "| {flag} | {name} | {resolution} | 60 | 3..6 | {percent:.1} % ({} / {}) | {} / 3 | {} | {} | {} |",

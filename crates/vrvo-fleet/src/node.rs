@@ -640,7 +640,8 @@ impl Known {
     /// A cooperating neighbour known `age` s ago, as the planner is given it. Where it is now is
     /// uncertain: a single integrator is within `v_max · age` of where it was known (its velocity
     /// can change at once); a double integrator within `a_max · age² / 2` of its constant-velocity
-    /// extrapolation. Its radius grows by that uncertainty `u`, so the cell's line keeps half the
+    /// extrapolation, and the end of its braking segment within that plus
+    /// `(|v| + a_max · age) · age`. Its radius grows by that uncertainty `u`, so the cell's line keeps half the
     /// gap to every position it may have; and by `2 s · 2 sin(θ / 2)`, where `s` is how far this
     /// agent can travel in the step and `θ = asin(u / d)` the most the direction to it can turn at
     /// distance `d`, so that no point of this agent's reachable part of the cell is beyond the
@@ -651,7 +652,14 @@ impl Known {
         let (p, v, a) = (self.state.position, self.state.velocity, self.age);
         let (centre, u) = match m.dynamics {
             DynamicsKind::Single => (p, m.max_speed * a.abs()),
-            DynamicsKind::Double => (p + v * a, 0.5 * m.max_accel * a * a),
+            // Its velocity too is uncertain, by `a_max · age`, and its braking segment (the cell's
+            // input) ends where that velocity stops it: `v |v| / (2 a_max)` moves by at most
+            // `(|v| + a_max · age) · age` when `v` moves by `a_max · age`.
+            DynamicsKind::Double => {
+                let a = a.abs();
+                let stop = (v.length() + m.max_accel * a) * a;
+                (p + v * self.age, 0.5 * m.max_accel * a * a + stop)
+            }
         };
         let d = centre.distance(me);
         let turn = if u <= 0.0 {
