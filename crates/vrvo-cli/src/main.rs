@@ -144,8 +144,8 @@ enum Command {
         /// Deadlock resolution for every agent (V-RVO and BVC only; on by default, as in `vrvo run`).
         #[arg(long, value_enum, default_value = "on")]
         deadlock: OnOff,
-        /// How agents with resolution on resolve deadlocks, for both dynamics (default: yield for
-        /// single integrators, nothing for double integrators).
+        /// How agents with resolution on resolve deadlocks, for both dynamics (default: yield and
+        /// swap for single integrators, yield for double integrators).
         #[arg(long, value_enum)]
         resolution: Option<ResolutionArg>,
         /// Seeds of the scenes, A..B (B excluded).

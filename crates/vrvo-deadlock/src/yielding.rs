@@ -13,8 +13,10 @@
 //! `docs/results.md`, "Liveness"), it takes single-integrator V-RVO agents home where neither the
 //! planner alone nor the swaps of Algorithm 2 did.
 //!
-//! What an agent needs of its neighbours: position, radius, goal, and whether it is requesting. A
-//! robot that broadcasts its goal and its request flag with its state can yield the same way.
+//! What an agent needs of its neighbours: position, radius, goal, and whether it is requesting;
+//! with [`YieldParams::requesters_yield`] also how many requests it has made and its id. A robot
+//! that broadcasts its goal, its request flag and its request count with its state can yield the
+//! same way.
 
 use glam::DVec2;
 use serde::{Deserialize, Serialize};

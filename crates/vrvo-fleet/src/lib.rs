@@ -21,7 +21,7 @@ pub use scenario::{
     agent_seed, check_fleet_scenario, monitored_agents, scenario_node, FleetScenarioError,
 };
 pub use transport::{MemoryBus, MemoryEndpoint, Transport, TransportError};
-pub use wire::{StateMessage, WireError, WIRE_VERSION};
+pub use wire::{StateMessage, WireError, WireYield, WIRE_VERSION};
 
 /// The state and in-step motion types of `vrvo-dynamics`, re-exported for [`Drive`]rs.
 pub use vrvo_dynamics::{KinematicState, StepMotion};

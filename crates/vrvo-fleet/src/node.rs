@@ -4,6 +4,7 @@
 use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
+use vrvo_deadlock::{yield_goal, DeadlockError, Progress, YieldAgent, YieldParams};
 use vrvo_dynamics::{KinematicState, StepMotion};
 use vrvo_planner::{
     AgentState, Body, Command, Cooperation, DVec2, DynamicsKind, Limits, PlanError, PlanReport,
@@ -12,7 +13,7 @@ use vrvo_planner::{
 use vrvo_sim::Mode;
 
 use crate::faults::{FaultError, FaultInjector, Faults};
-use crate::wire::{StateMessage, WireCooperation, WIRE_VERSION};
+use crate::wire::{StateMessage, WireCooperation, WireYield, WIRE_VERSION};
 use crate::{Transport, TransportError};
 
 /// At most this many latency samples are kept per node (the first ones), so a long run's final
@@ -45,6 +46,9 @@ pub struct NodeConfig {
     /// other one at least once, since it cannot plan around a robot it knows nothing of (0 or 1:
     /// it does not wait).
     pub fleet_size: usize,
+    /// How it yields (`vrvo_deadlock::yield_goal`), or `None` to resolve no deadlock: it plans
+    /// towards its goal whatever its neighbours ask, and publishes no yielding state.
+    pub yielding: Option<YieldParams>,
 }
 
 impl NodeConfig {
@@ -73,6 +77,15 @@ impl NodeConfig {
                 what: "goal",
                 value: f64::NAN,
             });
+        }
+        if let Some(y) = &self.yielding {
+            y.validate().map_err(|e| match e {
+                DeadlockError::BadParameter { what, value } => NodeError::Config { what, value },
+                _ => NodeError::Config {
+                    what: "yielding",
+                    value: f64::NAN,
+                },
+            })?;
         }
         Ok(())
     }
@@ -269,6 +282,12 @@ pub struct Node {
     ids: Vec<u32>,
     inbox: Vec<StateMessage>,
     stats: NodeStats,
+    /// Its progress towards its goal, for yielding.
+    progress: Progress,
+    /// What it planned towards at its last tick (m): its goal, or its goal moved aside.
+    target: DVec2,
+    /// Whether it asked for way at its last tick.
+    requesting: bool,
 }
 
 impl std::fmt::Debug for Node {
@@ -296,7 +315,6 @@ impl Node {
         let cooperation = planner.cooperation();
         let mut node = Self {
             faults: FaultInjector::new(faults)?,
-            config,
             planner,
             cooperation,
             obstacles,
@@ -309,6 +327,10 @@ impl Node {
             ids: Vec::new(),
             inbox: Vec::new(),
             stats: NodeStats::default(),
+            progress: Progress::default(),
+            target: config.goal,
+            requesting: false,
+            config,
         };
         node.set_measured(start.position, start.velocity)?;
         Ok(node)
@@ -450,7 +472,7 @@ impl Node {
             self.bodies.push(body);
             self.ids.push(id);
         }
-        let agent = AgentState {
+        let mut agent = AgentState {
             position: self.position,
             velocity: self.velocity,
             radius: self.config.radius,
@@ -488,6 +510,7 @@ impl Node {
             return Ok(Command::Brake);
         }
         let (neighbours, moving) = if self.cooperation.is_reactive() {
+            agent.goal = self.yield_target(tick);
             (self.surroundings.neighbours(), self.surroundings.moving())
         } else {
             (&[][..], &[][..])
@@ -515,6 +538,43 @@ impl Node {
         }
     }
 
+    /// The goal to plan tick `tick` towards, as the world's yielding chooses it
+    /// (`vrvo_deadlock::yield_goal`): its own goal moved out of the corridors of the requesting
+    /// neighbours among the planner's inputs, from the yielding state each published. It asks for
+    /// way itself when its progress says so, and, with `requesters_yield`, not while it yields
+    /// (it did at its last tick). Without yielding, its goal.
+    fn yield_target(&mut self, tick: u64) -> DVec2 {
+        let goal = self.config.goal;
+        let Some(params) = self.config.yielding else {
+            return goal;
+        };
+        self.requesting =
+            self.progress.requesting() && (self.target == goal || !params.requesters_yield);
+        let me = YieldAgent {
+            position: self.position,
+            radius: self.config.radius,
+            goal,
+            requesting: self.requesting,
+            requests: self.progress.requests(),
+            id: u64::from(self.config.id),
+        };
+        let (bodies, ids, heard) = (&self.bodies, &self.ids, &self.heard);
+        let others = self.surroundings.chosen().iter().filter_map(|&k| {
+            let m = &pick(heard.get(&ids[k])?, tick)?.state;
+            let y = m.yielding?;
+            Some(YieldAgent {
+                position: bodies[k].position,
+                radius: m.radius,
+                goal: y.target,
+                requesting: y.requesting,
+                requests: y.requests,
+                id: u64::from(m.id),
+            })
+        });
+        self.target = yield_goal(&me, others, &params);
+        self.target
+    }
+
     /// The state message of tick `tick`: its state now, published at `now_unix_ns`, with the
     /// motion it takes over the step when known.
     pub fn message(&self, tick: u64, now_unix_ns: u64, motion: Option<StepMotion>) -> StateMessage {
@@ -535,6 +595,11 @@ impl Node {
             mode: Mode::Default,
             goal: c.goal,
             motion,
+            yielding: c.yielding.map(|_| WireYield {
+                target: self.target,
+                requesting: self.requesting,
+                requests: self.progress.requests(),
+            }),
         }
     }
 
@@ -570,6 +635,11 @@ impl Node {
             })?;
         transport.publish(&self.message(tick, now_unix_ns, measured.motion))?;
         self.set_measured(measured.position, measured.velocity)?;
+        if let Some(params) = &self.config.yielding {
+            let goal = self.config.goal;
+            let (distance, arrived) = (self.position.distance(goal), self.arrived());
+            self.progress.observe(distance, goal, arrived, params);
+        }
         Ok(Tick {
             command,
             plan_error,

@@ -2,8 +2,9 @@
 
 use vrvo_dynamics::KinematicState;
 use vrvo_geometry::Aabb;
-use vrvo_planner::{Selection, StaticObstacles};
+use vrvo_planner::{Cooperation, Selection, StaticObstacles};
 use vrvo_scenario::Scenario;
+use vrvo_sim::{DeadlockParams, YieldParams};
 
 use crate::{Faults, MonitoredAgent, Node, NodeConfig, NodeError, SimulatedBody};
 
@@ -101,6 +102,7 @@ pub fn scenario_node(
         dt: scenario.dt,
         stale_after,
         fleet_size: scenario.agents.len(),
+        yielding: yielding(spec, planner.cooperation()),
     };
     let start = KinematicState::new(spec.position, spec.velocity);
     let node = Node::new(config, planner, obstacles, start, faults)?;
@@ -109,6 +111,17 @@ pub fn scenario_node(
         limits,
     };
     Ok((node, body))
+}
+
+/// How the agent of `spec` yields in the fleet: as in the world with its default deadlock
+/// parameters ([`vrvo_sim::resolution_of`]), or `None`. Swaps need one resolver for every agent in
+/// the same step, which a fleet of processes does not have: a node whose resolution swaps only
+/// yields (with `yield-and-swap`) or resolves nothing (with `swap`).
+fn yielding(spec: &vrvo_scenario::AgentSpec, cooperation: Cooperation) -> Option<YieldParams> {
+    let params = DeadlockParams::default();
+    vrvo_sim::resolution_of(spec, cooperation, Some(&params))
+        .yields()
+        .then(|| params.yielding(spec.dynamics))
 }
 
 /// The monitor's view of a scenario's agents, by id.

@@ -82,6 +82,22 @@ pub struct StateMessage {
     /// simulated body does); the monitor checks it exactly. `None`: the monitor takes constant
     /// velocity from this state to the next.
     pub motion: Option<StepMotion>,
+    /// What yielding needs of it (`vrvo_deadlock::yield_goal`), when it yields; absent (`None`)
+    /// for an agent without deadlock resolution, which neighbours never yield to.
+    #[serde(default)]
+    pub yielding: Option<WireYield>,
+}
+
+/// An agent's part in yielding, as its neighbours need it (`vrvo_deadlock::YieldAgent`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WireYield {
+    /// The point it planned towards at this state's tick (m): its goal, or its goal moved aside
+    /// for a requester; for a requester, the end of its corridor.
+    pub target: DVec2,
+    /// Whether it is asking for way.
+    pub requesting: bool,
+    /// How many requests it has made: its priority among requesters.
+    pub requests: u64,
 }
 
 impl StateMessage {
@@ -98,10 +114,12 @@ impl StateMessage {
         if self.v != WIRE_VERSION {
             return Err(WireError::Version(self.v));
         }
+        let target = self.yielding.map_or(DVec2::ZERO, |y| y.target);
         let vectors = [
             ("position", self.position),
             ("velocity", self.velocity),
             ("goal", self.goal),
+            ("yielding.target", target),
         ];
         for (field, v) in vectors {
             if !v.is_finite() {
@@ -299,7 +317,33 @@ mod tests {
             mode: Mode::Default,
             goal: DVec2::new(3.0, 2.0),
             motion: None,
+            yielding: None,
         }
+    }
+
+    #[test]
+    fn a_state_without_yielding_decodes_and_a_non_finite_target_is_refused() {
+        let m = message(3, 7);
+        let mut json: serde_json::Value = serde_json::from_slice(&m.encode()).unwrap();
+        json.as_object_mut().unwrap().remove("yielding");
+        let bytes = serde_json::to_vec(&json).unwrap();
+        assert_eq!(StateMessage::decode(&bytes), Ok(m.clone()));
+        let forged = StateMessage {
+            yielding: Some(WireYield {
+                target: DVec2::new(f64::INFINITY, 0.0),
+                requesting: true,
+                requests: 1,
+            }),
+            ..m
+        };
+        assert!(matches!(
+            forged.validate(),
+            Err(WireError::Field {
+                field: "yielding.target",
+                ..
+            })
+        ));
+        assert!(StateMessage::decode(&forged.encode()).is_err());
     }
 
     #[test]

@@ -111,6 +111,17 @@ fn double_integrators_are_never_at_fault_with_a_fifth_lost_and_a_tick_of_delay()
     }
 }
 
+/// The paper's reversed formation with double integrators over the bus: the nodes yield as the
+/// world's agents do, from the yielding state in each other's messages, and every agent arrives
+/// (without yielding, measured, two of the 16 stayed short in 2000 ticks).
+#[test]
+fn reversed_formation_of_double_integrators_all_arrive_over_the_bus_without_collision() {
+    let s = scenario("formation-16-reversed.toml", DynamicsKind::Double);
+    let t = run(&s, Faults::none(), 2000, None);
+    assert_eq!(arrived(&t), 16, "{t:?}");
+    assert_eq!(t.collisions, 0, "{t:?}");
+}
+
 #[test]
 fn the_same_seed_gives_the_same_run() {
     let s = scenario("head-on-4-pairs.toml", DynamicsKind::Single);

@@ -99,13 +99,13 @@ vrvo_dynamics::spelled_enum! {
         /// `min(tau, dt + GOAL_HORIZON_FACTOR · |g_i - p_i| / v_max)`: the cones look no further
         /// than the time the agent needs to reach its goal. A reciprocal cone counts both agents'
         /// motion, so half the time to the goal at full speed ([`GOAL_HORIZON_FACTOR`]) covers
-        /// the agent's own distance to it against a neighbour at rest. The default.
+        /// the agent's own distance to it against a neighbour at rest.
         UntilGoal => "until-goal",
         /// `min(tau, GOAL_HORIZON_FACTOR · |g_i - p_i| / v_max)`, at least
         /// [`MIN_CONE_HORIZON`]: as [`ConeHorizon::UntilGoal`] without the step, so that a cone
         /// tested at full speed reaches no further than the goal. With the step, a neighbour parked
         /// just beyond the goal blocks the last metres to it, and an agent that has been moved off
-        /// its goal (yielding) cannot go back between its parked neighbours.
+        /// its goal (yielding) cannot go back between its parked neighbours. The default.
         ToGoal => "to-goal",
         /// `tau` ([`VRvoConfig::time_horizon`]) whatever the goal's distance: the paper's reading.
         Fixed => "fixed",

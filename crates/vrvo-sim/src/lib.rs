@@ -21,7 +21,7 @@ pub use monitor::{
     OBSTACLE_SAMPLES,
 };
 pub use moving::{MovingObstacleState, WAYPOINT_TOLERANCE};
-pub use world::{AgentId, AgentView, Other, SimEvent, World, WorldConfig};
+pub use world::{resolution_of, AgentId, AgentView, Other, SimEvent, World, WorldConfig};
 
 /// Deadlock resolution's modes, causes and parameters, re-exported from `vrvo-deadlock`.
 pub use vrvo_deadlock::{Cause, DeadlockParams, Mode, Resolution, YieldParams};

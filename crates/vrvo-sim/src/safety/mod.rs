@@ -77,7 +77,8 @@ pub struct SuiteConfig {
     /// Steps a scene runs at most (0.1 s each).
     pub steps: u64,
     /// How agents with the flag resolve deadlocks, for both dynamics; `None` for the defaults of
-    /// [`DeadlockParams`] (yielding for single integrators, nothing for double integrators).
+    /// [`DeadlockParams`] (yielding and swaps for single integrators, yielding for double
+    /// integrators).
     pub resolution: Option<Resolution>,
 }
 

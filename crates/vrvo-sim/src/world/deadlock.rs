@@ -114,10 +114,20 @@ impl World {
 /// How an agent resolves deadlocks: its `deadlock` flag, its planner (cell planners only: V-RVO
 /// and BVC) and the resolution the parameters give its dynamics.
 pub(super) fn resolves_by(a: &Agent, params: Option<&DeadlockParams>) -> Resolution {
+    resolution_of(&a.spec, a.cooperation, params)
+}
+
+/// How an agent of `spec` whose planner cooperates as `cooperation` resolves deadlocks under
+/// `params` (`None`: resolution off for everyone): with its `deadlock` flag set and a cell
+/// planner (V-RVO, BVC), the resolution `params` give its dynamics; else none. The world's rule,
+/// for the fleet's nodes too.
+pub fn resolution_of(
+    spec: &AgentSpec,
+    cooperation: Cooperation,
+    params: Option<&DeadlockParams>,
+) -> Resolution {
     match params {
-        Some(p) if a.spec.deadlock && a.cooperation == Cooperation::Cell => {
-            p.resolution(a.spec.dynamics)
-        }
+        Some(p) if spec.deadlock && cooperation == Cooperation::Cell => p.resolution(spec.dynamics),
         _ => Resolution::Off,
     }
 }

@@ -19,6 +19,7 @@ use crate::moving::MovingObstacleState;
 use crate::{Metrics, SimError};
 
 mod deadlock;
+pub use deadlock::resolution_of;
 mod guidance;
 mod metrics;
 mod monitor;
