@@ -70,6 +70,35 @@ fn with(s: &Scenario, planner: PlannerKind, dynamics: DynamicsKind) -> Scenario 
     s
 }
 const PLANNERS: [PlannerKind; 3] = [PlannerKind::Vrvo, PlannerKind::Orca, PlannerKind::Bvc];
+
+/// The heading of the circles' extra column.
+const MINIMUM_COLUMN: &str = "physical minimum (s), makespan / minimum";
+
+/// The least time (s) in which every agent of `s` could reach its goal alone: straight, at top
+/// speed, and for double integrators from rest to rest accelerating and braking at `max_accel`
+/// (`d / v + v / a`, or `2 sqrt(d / a)` when it never reaches top speed). The longest of them.
+fn physical_minimum(s: &Scenario) -> f64 {
+    s.agents
+        .iter()
+        .map(|a| {
+            let (d, v, acc) = (a.position.distance(a.goal), a.max_speed, a.max_accel);
+            match a.dynamics {
+                DynamicsKind::Single => d / v,
+                DynamicsKind::Double if d >= v * v / acc => d / v + v / acc,
+                DynamicsKind::Double => 2.0 * (d / acc).sqrt(),
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The extra column of a circle's row: its physical minimum and the makespan's ratio to it.
+fn against_minimum(s: &Scenario, m: &Metrics) -> String {
+    let least = physical_minimum(s);
+    match m.makespan_s {
+        Some(t) => format!("{least:.1}, {:.1}×", t / least),
+        None => format!("{least:.1}, -"),
+    }
+}
 const DYNAMICS: [DynamicsKind; 2] = [DynamicsKind::Single, DynamicsKind::Double];
 
 pub(super) fn circles(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
@@ -82,7 +111,8 @@ pub(super) fn circles(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
         ctx.max_steps(&mut base, 400)?;
         for dynamics in DYNAMICS {
             for planner in PLANNERS {
-                let r = ctx.run(&with(&base, planner, dynamics))?;
+                let scene = with(&base, planner, dynamics);
+                let r = ctx.run(&scene)?;
                 let claim = match (planner, dynamics, n) {
                     (PlannerKind::Vrvo, _, _) => Some(COLLISION_FREE),
                     (PlannerKind::Orca, DynamicsKind::Double, 25) => Some(COLLIDES),
@@ -103,14 +133,15 @@ pub(super) fn circles(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
                         r.metrics.arrived, r.metrics.steps, fmt_opt(r.metrics.min_clearance_m, 4)
                     ));
                 }
-                rows.push(Row::new(r.metrics, claim, None));
+                let extra = against_minimum(&scene, &r.metrics);
+                rows.push(Row::new(r.metrics, claim, Some(extra)));
             }
         }
     }
     Ok(Experiment {
         title: "Antipodal circle, N = 4, 10, 25 (paper Figs. SI and DI)".into(),
         paper: text!("circles").into(),
-        extra_column: None,
+        extra_column: Some(MINIMUM_COLUMN),
         rows,
         notes,
         figures,
@@ -125,7 +156,8 @@ pub(super) fn circle_70(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
     let mut figures = Vec::new();
     for dynamics in DYNAMICS {
         for planner in PLANNERS {
-            let r = ctx.run(&with(&base, planner, dynamics))?;
+            let scene = with(&base, planner, dynamics);
+            let r = ctx.run(&scene)?;
             let claim = match planner {
                 PlannerKind::Vrvo => Some(COLLISION_FREE),
                 PlannerKind::Orca => Some(COLLIDES),
@@ -134,13 +166,14 @@ pub(super) fn circle_70(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
             if dynamics == DynamicsKind::Single && planner != PlannerKind::Bvc {
                 figures.push(ctx.figure(&r, &format!("circle-70-{planner}-{dynamics}"))?);
             }
-            rows.push(Row::new(r.metrics, claim, None));
+            let extra = against_minimum(&scene, &r.metrics);
+            rows.push(Row::new(r.metrics, claim, Some(extra)));
         }
     }
     Ok(Experiment {
         title: "Antipodal circle, N = 70 (paper Fig. 70)".into(),
         paper: text!("circle-70").into(),
-        extra_column: None,
+        extra_column: Some(MINIMUM_COLUMN),
         rows,
         notes: Vec::new(),
         figures,
@@ -433,4 +466,27 @@ pub(super) fn di_cells(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
         notes: Vec::new(),
         figures: Vec::new(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn circle_25s_physical_minimum_is_5_s_for_single_and_7_s_for_double_integrators() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../scenarios/paper/circle-25.toml"
+        );
+        let mut s = Scenario::load(path).unwrap_or_else(|e| panic!("{e}"));
+        // 10 m across at 2 m/s; with 1 m/s², 2 s to top speed and 2 s to stop, 4 m of the 10.
+        assert!((physical_minimum(&s) - 5.0).abs() < 1e-9);
+        s.set_dynamics(DynamicsKind::Double);
+        assert!((physical_minimum(&s) - 7.0).abs() < 1e-9);
+        // Shorter than the 4 m it takes to reach top speed and stop: 2 sqrt(d / a).
+        for a in &mut s.agents {
+            a.goal = a.position + (a.goal - a.position).normalize() * 1.0;
+        }
+        assert!((physical_minimum(&s) - 2.0).abs() < 1e-9);
+    }
 }
