@@ -13,8 +13,10 @@
 //! `docs/results.md`, "Liveness"), it takes single-integrator V-RVO agents home where neither the
 //! planner alone nor the swaps of Algorithm 2 did.
 //!
-//! What an agent needs of its neighbours: position, radius, goal, and whether it is requesting. A
-//! robot that broadcasts its goal and its request flag with its state can yield the same way.
+//! What an agent needs of its neighbours: position, radius, goal, and whether it is requesting;
+//! with [`YieldParams::requesters_yield`] also how many requests it has made and its id. A robot
+//! that broadcasts its goal, its request flag and its request count with its state can yield the
+//! same way.
 
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
@@ -36,6 +38,11 @@ pub struct YieldParams {
     /// Clearance (m) a yielding agent leaves beside a requester's corridor, beyond the two radii.
     /// Default 0.1 m.
     pub margin: f64,
+    /// Whether a requester yields to the requesters that outrank it ([`YieldAgent::outranks`]),
+    /// and asks for nothing while it does. Without it a requester keeps its own goal, and two
+    /// requesters in each other's way both wait for the other. Default `false`; the deadlock
+    /// parameters set it per dynamics ([`crate::DeadlockParams::yielding`]).
+    pub requesters_yield: bool,
 }
 
 impl Default for YieldParams {
@@ -45,6 +52,7 @@ impl Default for YieldParams {
             progress: 0.05,
             request_steps: 30,
             margin: 0.1,
+            requesters_yield: false,
         }
     }
 }
@@ -152,12 +160,26 @@ pub struct YieldAgent {
     pub goal: DVec2,
     /// Whether it is asking for way ([`Progress::requesting`]).
     pub requesting: bool,
+    /// Its priority among requesters: the requests it has made ([`Progress::requests`]), so that
+    /// the longer an agent has been stuck, the more others make way for it.
+    pub requests: u64,
+    /// Its id: the lower id has priority between requesters that made as many requests.
+    pub id: u64,
+}
+
+impl YieldAgent {
+    /// Whether `self` has priority over `other` as requesters: more requests made, then the lower id.
+    pub fn outranks(&self, other: &YieldAgent) -> bool {
+        (self.requests, std::cmp::Reverse(self.id)) > (other.requests, std::cmp::Reverse(other.id))
+    }
 }
 
 /// The goal `me` plans towards this step: its own goal, moved sideways out of the corridor of every
 /// requesting neighbour ahead of which `me` stands (in the order given), on the side of the
 /// corridor's line where `me` is (the right of the requester's direction when exactly on it). A
-/// requesting agent keeps its own goal.
+/// requesting agent keeps its own goal, or with [`YieldParams::requesters_yield`] yields only to
+/// requesters that outrank it ([`YieldAgent::outranks`]), so that of two requesters in each
+/// other's way one makes room.
 ///
 /// A corridor runs from the requester's position to its goal, extended by the two radii and the
 /// margin at both ends, and is `2 (r_me + r_j + margin)` wide. `me` is ahead when its position
@@ -170,11 +192,8 @@ pub fn yield_goal(
     params: &YieldParams,
 ) -> DVec2 {
     let mut goal = me.goal;
-    if me.requesting {
-        return goal;
-    }
     for j in neighbours {
-        if !j.requesting {
+        if !j.requesting || (me.requesting && !(params.requesters_yield && j.outranks(me))) {
             continue;
         }
         let along = j.goal - j.position;
@@ -214,6 +233,8 @@ mod tests {
             radius: 0.25,
             goal: DVec2::new(gx, gy),
             requesting,
+            requests: 0,
+            id: 0,
         }
     }
 
@@ -250,6 +271,29 @@ mod tests {
         let quiet = agent(0.0, 0.0, 4.0, 0.0, false);
         let me = agent(2.0, 0.0, 2.0, 0.0, false);
         assert_eq!(yield_goal(&me, [quiet], &params), me.goal);
+    }
+
+    #[test]
+    fn with_requesters_yield_a_requester_yields_only_to_the_requester_that_outranks_it() {
+        let params = YieldParams {
+            requesters_yield: true,
+            ..YieldParams::default()
+        };
+        // Two requesters head on, each with its goal in the other's corridor.
+        let mut a = agent(0.0, 0.0, 1.5, 0.0, true);
+        let mut b = agent(2.0, 0.1, 0.5, 0.1, true);
+        (a.id, b.id) = (1, 2);
+        // Equal requests: the lower id outranks, so b steps aside and a keeps its goal.
+        assert_eq!(yield_goal(&a, [b], &params), a.goal);
+        assert_ne!(yield_goal(&b, [a], &params), b.goal);
+        // More requests outrank a lower id.
+        b.requests = 3;
+        assert_ne!(yield_goal(&a, [b], &params), a.goal);
+        assert_eq!(yield_goal(&b, [a], &params), b.goal);
+        // Without the rule both keep their goals.
+        let off = YieldParams::default();
+        assert_eq!(yield_goal(&a, [b], &off), a.goal);
+        assert_eq!(yield_goal(&b, [a], &off), b.goal);
     }
 
     #[test]

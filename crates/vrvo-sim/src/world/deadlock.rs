@@ -3,7 +3,6 @@
 
 use vrvo_deadlock::{
     AgentInput, DeadlockParams, Directive, Environment, ObstacleInput, Resolution, Resolver,
-    YieldParams,
 };
 use vrvo_dynamics::Limits;
 use vrvo_planner::Cooperation;
@@ -115,27 +114,45 @@ impl World {
 /// How an agent resolves deadlocks: its `deadlock` flag, its planner (cell planners only: V-RVO
 /// and BVC) and the resolution the parameters give its dynamics.
 pub(super) fn resolves_by(a: &Agent, params: Option<&DeadlockParams>) -> Resolution {
+    resolution_of(&a.spec, a.cooperation, params)
+}
+
+/// How an agent of `spec` whose planner cooperates as `cooperation` resolves deadlocks under
+/// `params` (`None`: resolution off for everyone): with its `deadlock` flag set and a cell
+/// planner (V-RVO, BVC), the resolution `params` give its dynamics; else none. The world's rule,
+/// for the fleet's nodes too.
+pub fn resolution_of(
+    spec: &AgentSpec,
+    cooperation: Cooperation,
+    params: Option<&DeadlockParams>,
+) -> Resolution {
     match params {
-        Some(p) if a.spec.deadlock && a.cooperation == Cooperation::Cell => {
-            p.resolution(a.spec.dynamics)
-        }
+        Some(p) if spec.deadlock && cooperation == Cooperation::Cell => p.resolution(spec.dynamics),
         _ => Resolution::Off,
     }
 }
 
-/// Updates the progress of every yielding agent along its route (towards the goal, or the
-/// waypoint guidance gave), after the agents moved.
+/// Updates the progress of every yielding agent along its route, after the agents moved: the
+/// distance it still has to go to its goal along guidance's route ([`vrvo_guidance::Guide::remaining`]),
+/// or straight. Not the distance to the route point, which guidance leads a little past its
+/// waypoint on the line from the agent and moves on along the path: it moved every step, each
+/// step started a new stretch, and an agent stuck behind parked ones never asked for way.
 pub(super) fn observe_progress(
     agents: &mut [Agent],
     frozen: &Frozen,
     goal_tolerance: f64,
-    params: &YieldParams,
+    params: &DeadlockParams,
 ) {
     for (a, y) in agents.iter_mut().zip(&frozen.yields) {
         if y.yields {
             let arrived = a.position.distance(a.spec.goal) <= goal_tolerance;
+            let remaining = a.guide.as_ref().map_or_else(
+                || a.position.distance(a.spec.goal),
+                |g| g.remaining(a.position),
+            );
+            let yielding = params.yielding(a.spec.dynamics);
             a.progress
-                .observe(a.position.distance(a.route), a.route, arrived, params);
+                .observe(remaining, a.spec.goal, arrived, &yielding);
         }
     }
 }
