@@ -11,7 +11,8 @@
 //! and keeps every step in it, so collision avoidance and, for double integrators, passive safety
 //! hold exactly as without resolution. Measured on the randomised suites (`vrvo suite`,
 //! `docs/results.md`, "Liveness"), it takes single-integrator V-RVO agents home where neither the
-//! planner alone nor the swaps of Algorithm 2 did.
+//! planner alone nor the swaps of Algorithm 2 did, and double integrators that track the single
+//! integrator's velocity (`vrvo_planner::DiControl::Track`) where the planner alone did not.
 //!
 //! What an agent needs of its neighbours: position, radius, goal, and whether it is requesting;
 //! with [`YieldParams::requesters_yield`] also how many requests it has made and its id. A robot

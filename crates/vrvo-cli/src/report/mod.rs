@@ -277,10 +277,11 @@ const KEPT_SECTIONS: [&str; 2] = ["## Deadlock resolution", "## ORCA beside RVO2
 
 /// Sections of `performance.md` written by hand from measurements of other commands (each gives
 /// its commands): the report keeps them as they are, after its own.
-const KEPT_PERFORMANCE_SECTIONS: [&str; 3] = [
+const KEPT_PERFORMANCE_SECTIONS: [&str; 4] = [
     "## Beside RVO2",
     "## Outputs and memory",
     "## Python binding",
+    "## CI",
 ];
 
 /// The sections of `old` headed by one of `headings`, each from its heading to the next `## `

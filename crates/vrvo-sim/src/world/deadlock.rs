@@ -134,9 +134,10 @@ pub fn resolution_of(
 
 /// Updates the progress of every yielding agent along its route, after the agents moved: the
 /// distance it still has to go to its goal along guidance's route ([`vrvo_guidance::Guide::remaining`]),
-/// or straight. Not the distance to the route point, which guidance leads a little past its
-/// waypoint on the line from the agent and moves on along the path: it moved every step, each
-/// step started a new stretch, and an agent stuck behind parked ones never asked for way.
+/// or straight. Not the distance to the route point, which moves on along the path when the next
+/// waypoint comes into sight (and, with a lead, past the waypoint on the line from the agent):
+/// it moved every step, each step started a new stretch, and an agent stuck behind parked ones
+/// never asked for way.
 pub(super) fn observe_progress(
     agents: &mut [Agent],
     frozen: &Frozen,
