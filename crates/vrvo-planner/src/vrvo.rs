@@ -267,10 +267,9 @@ fn braking_plan_accel(
     dt: f64,
     report: &mut PlanReport,
 ) -> Option<DVec2> {
-    let agent_position = state.position;
     // A boundary point is aimed at from just inside: the plans are checked against the cell's
     // exact half-planes with no tolerance, and a stop exactly on the line fails by rounding.
-    let d = target - agent_position;
+    let d = target - state.position;
     let target = if d.length() > AIM_INSIDE {
         target - d * (AIM_INSIDE / d.length())
     } else {
