@@ -126,19 +126,19 @@ pub struct DeadlockParams {
     /// override the planner's, and on the double-integrator suite they were at fault with moving
     /// obstacles.
     pub double_integrator_resolution: Resolution,
-    /// Parameters of [`Resolution::Yield`], for both dynamics but
-    /// [`YieldParams::requesters_yield`], which [`DeadlockParams::yielding`] sets from the two
-    /// fields below.
-    pub yielding: YieldParams,
-    /// Whether single-integrator requesters yield to the requesters that outrank them. Default
-    /// `false`: measured on the single-integrator suite (seeds 0..500, 1500 steps, at `3cd3dd2`),
-    /// it took fewer agents home than requesters that keep their goals; their swaps already open
-    /// head-on standoffs between requesters.
-    pub single_integrator_requesters_yield: bool,
-    /// The same for double integrators. Default `true`: they do not swap, and two double
-    /// integrators asking each other for way otherwise wait for each other for good (measured
-    /// on the same seeds of the double-integrator suite, it took more agents home).
-    pub double_integrator_requesters_yield: bool,
+    /// Parameters of [`Resolution::Yield`] for single integrators: [`YieldParams::default`],
+    /// requesters keeping their goals. Measured on the single-integrator suite (seeds 0..500,
+    /// 1500 steps, at `3cd3dd2`), requesters that yield took fewer agents home; their swaps
+    /// already open head-on standoffs between requesters.
+    pub single_integrator_yielding: YieldParams,
+    /// The same for double integrators: requesters yield to the requesters that outrank them
+    /// ([`YieldParams::requesters_yield`]), since they do not swap and two double integrators
+    /// asking each other for way otherwise wait for each other for good; and an agent asks for
+    /// way after 50 steps (5 s) without progress, not 20: a double integrator working its way
+    /// round a crowd takes longer to get closer, and the earlier requests displaced agents that
+    /// were about to arrive. Both measured on seeds 0..500 of the double-integrator suite (issue
+    /// 34), each taking more agents home at 400 and at 1500 steps.
+    pub double_integrator_yielding: YieldParams,
 }
 
 impl Default for DeadlockParams {
@@ -162,9 +162,12 @@ impl Default for DeadlockParams {
             plan_range: 6.0,
             single_integrator_resolution: Resolution::YieldAndSwap,
             double_integrator_resolution: Resolution::Yield,
-            yielding: YieldParams::default(),
-            single_integrator_requesters_yield: false,
-            double_integrator_requesters_yield: true,
+            single_integrator_yielding: YieldParams::default(),
+            double_integrator_yielding: YieldParams {
+                stuck_steps: 50,
+                requesters_yield: true,
+                ..YieldParams::default()
+            },
         }
     }
 }
@@ -178,23 +181,19 @@ impl DeadlockParams {
         }
     }
 
-    /// The yielding parameters of agents with `dynamics`: [`DeadlockParams::yielding`] with
-    /// [`YieldParams::requesters_yield`] set for those dynamics.
+    /// The yielding parameters of agents with `dynamics`.
     pub fn yielding(&self, dynamics: crate::DynamicsKind) -> YieldParams {
-        let requesters_yield = match dynamics {
-            crate::DynamicsKind::Single => self.single_integrator_requesters_yield,
-            crate::DynamicsKind::Double => self.double_integrator_requesters_yield,
-        };
-        YieldParams {
-            requesters_yield,
-            ..self.yielding
+        match dynamics {
+            crate::DynamicsKind::Single => self.single_integrator_yielding,
+            crate::DynamicsKind::Double => self.double_integrator_yielding,
         }
     }
 
     /// Checks the parameters: tolerances and times finite and positive (the margin may be zero),
     /// the angle in `(0, π]`, counts at least 1 (two for the rotation's vertices).
     pub fn validate(&self) -> Result<(), DeadlockError> {
-        self.yielding.validate()?;
+        self.single_integrator_yielding.validate()?;
+        self.double_integrator_yielding.validate()?;
         for (what, v) in [
             ("eps_p", self.eps_p),
             ("eps_v", self.eps_v),

@@ -42,7 +42,7 @@ pub struct YieldParams {
     /// Whether a requester yields to the requesters that outrank it ([`YieldAgent::outranks`]),
     /// and asks for nothing while it does. Without it a requester keeps its own goal, and two
     /// requesters in each other's way both wait for the other. Default `false`; the deadlock
-    /// parameters set it per dynamics ([`crate::DeadlockParams::yielding`]).
+    /// parameters set it per dynamics ([`crate::DeadlockParams::double_integrator_yielding`]).
     pub requesters_yield: bool,
 }
 

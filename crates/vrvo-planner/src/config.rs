@@ -153,15 +153,20 @@ vrvo_dynamics::spelled_enum! {
     ///
     /// Whatever the rule, the chosen acceleration is checked against the cell (with
     /// [`DiCell::BrakingSegments`]: the step and the braking after it stay in it), so the rule only
-    /// decides how fast the agent gets where it goes, never whether it stays safe. Measured on the
-    /// randomised double-integrator suite, tracking takes about twice as many agents home as the
-    /// paper's plan in the first 40 s (`docs/results.md`, "Liveness"): the paper's plan heads to
-    /// *stop at* `p_rvo` over `t_h`, so an agent whose target is a boundary point a few centimetres
-    /// away creeps, and one whose target moves (a yielding neighbour's) keeps braking.
+    /// decides how fast the agent gets where it goes, never whether it stays safe. Tracking runs
+    /// in the braking-segment cells only, whose recursive feasibility its check relies on; with
+    /// [`DiCell::Paper`] (cells from positions, which do not keep braking paths apart) the agent
+    /// keeps the paper's plan whatever this says. Measured on the randomised double-integrator
+    /// suite, tracking took more agents home than the paper's plan, and made yielding take more
+    /// home than no resolution (issue 34; `docs/results.md`, "Liveness", measures the defaults):
+    /// the paper's plan heads to *stop at* `p_rvo` over `t_h`, so an agent whose target is a
+    /// boundary point a few centimetres away creeps, and one whose target moves (a yielding
+    /// neighbour's) keeps braking.
     DiControl, "double-integrator control", default Track {
         /// Track the velocity a single integrator would command towards the target (the speed
-        /// rule, its step clamped to the cell), capped by the braking curve `√(2 a_max d)` when
-        /// the target is the goal, `d` away, so that the agent can stop on it: the feasible
+        /// rule, its step clamped to the cell), capped when the goal is in the cell by Eq. 7 over
+        /// one step (the speed at the end of the step from which braking at `a_max` stops on the
+        /// goal; braking now when there is none), so that the agent stops on it: the feasible
         /// acceleration nearest it ([`vrvo_dynamics::track_velocity`]); when none is feasible,
         /// the paper's plan, then braking. The default.
         Track => "track",

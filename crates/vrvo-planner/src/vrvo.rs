@@ -232,7 +232,10 @@ fn double_integrator_accel(
         max_speed: agent.max_speed,
         max_accel: agent.max_accel,
     };
-    if config.di_control == DiControl::Track {
+    // Tracking relies on the braking-segment cell's recursive feasibility: its candidates are
+    // checked in the cell from the end of the step on. The paper's cell, from positions only, does
+    // not keep a braking path clear of the neighbours', so it keeps the paper's control.
+    if config.di_control == DiControl::Track && config.di_cell == DiCell::BrakingSegments {
         let mut desired = single_integrator_velocity(agent.position, target, rule, cell, dt);
         if report.goal_in_cell {
             // The speed at the end of the step from which braking at a_max still stops on the

@@ -31,9 +31,12 @@ fn run(n: usize, planner: PlannerKind, dynamics: DynamicsKind) -> Metrics {
 /// the band.
 const SI_MAKESPAN_STEPS: [(usize, u64); 4] = [(4, 24), (10, 44), (25, 103), (70, 185)];
 /// As [`SI_MAKESPAN_STEPS`], double integrators, measured once they tracked the single
-/// integrator's velocity (`vrvo_planner::DiControl::Track`, issue 34); with the paper's
-/// braking-aware plan (Eq. 7) they took 101, 245, 313 and 857 steps at 41f0f23.
-const DI_MAKESPAN_STEPS: [(usize, u64); 4] = [(4, 81), (10, 132), (25, 220), (70, 404)];
+/// integrator's velocity (`vrvo_planner::DiControl::Track`) and yielded after 5 s without
+/// progress (issue 34); with the paper's braking-aware plan (Eq. 7) they took 101, 245, 313 and
+/// 857 steps at 41f0f23. Yielding is not free here: with resolution off N = 25 and 70 take 234
+/// and 398 steps (agents that stall for 5 s at the centre ask for way); asking after 2 s took 220
+/// and 404, and fewer agents of the randomised suite home in 40 s.
+const DI_MAKESPAN_STEPS: [(usize, u64); 4] = [(4, 81), (10, 132), (25, 255), (70, 422)];
 /// How far (steps of 0.1 s) a golden circle's makespan may move from the measured one.
 const MAKESPAN_BAND_STEPS: u64 = 3;
 
