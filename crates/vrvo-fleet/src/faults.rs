@@ -46,6 +46,10 @@ pub enum FaultError {
     Loss(f64),
 }
 
+/// At most this many messages are held in a receive path's delay: a flood beyond it is dropped
+/// (and counted), so no sender can grow a receiver's memory without bound.
+pub const MAX_HELD: usize = 1 << 16;
+
 /// A receive path with [`Faults`]: messages are [offered](FaultInjector::offer) as they arrive at
 /// some tick and [delivered](FaultInjector::deliver) at the tick their delay ends, in order of
 /// that tick and then of arrival. Dropped messages are counted.
@@ -71,10 +75,15 @@ impl<T> FaultInjector<T> {
         })
     }
 
-    /// A message arrived during `tick`: dropped, or held until its delay ends.
+    /// A message arrived during `tick`: dropped, or held until its delay ends (dropped too when
+    /// [`MAX_HELD`] are held).
     pub fn offer(&mut self, tick: u64, message: T) {
         self.arrivals += 1;
         if self.faults.loss > 0.0 && self.rng.random::<f64>() < self.faults.loss {
+            self.dropped += 1;
+            return;
+        }
+        if self.held.len() >= MAX_HELD {
             self.dropped += 1;
             return;
         }
@@ -83,7 +92,9 @@ impl<T> FaultInjector<T> {
         } else {
             0
         };
-        let due = tick + self.faults.delay + jitter;
+        let due = tick
+            .saturating_add(self.faults.delay)
+            .saturating_add(jitter);
         self.held.push((due, self.arrivals, message));
     }
 

@@ -1,26 +1,33 @@
 #![doc = include_str!("../README.md")]
 
 mod faults;
+mod gate;
 mod monitor;
 mod node;
 mod scenario;
+#[cfg(feature = "zenoh")]
+pub mod security;
 mod transport;
+pub mod watchdog;
 pub mod wire;
 #[cfg(feature = "zenoh")]
 pub mod zenoh_net;
 
-pub use faults::{FaultError, FaultInjector, Faults};
+pub use faults::{FaultError, FaultInjector, Faults, MAX_HELD};
+pub use gate::{Admitted, Gate, Plausibility, Refusal, RefusalLog, Refused, Roster, RosterEntry};
 pub use monitor::{
-    AgentStep, CheckedStep, FleetCollision, FleetMonitor, MonitorTotals, MonitoredAgent,
+    AgentStep, CheckedStep, FleetCollision, FleetMonitor, FleetOther, MonitorTotals,
 };
 pub use node::{
     Drive, Measured, Node, NodeConfig, NodeError, NodeStats, SimulatedBody, Tick, HISTORY,
     MAX_LATENCY_SAMPLES,
 };
 pub use scenario::{
-    agent_seed, check_fleet_scenario, monitored_agents, scenario_node, FleetScenarioError,
+    agent_seed, check_fleet_scenario, scenario_goals, scenario_node, scenario_obstacles,
+    scenario_roster, set_watchdog, FleetScenarioError,
 };
-pub use transport::{MemoryBus, MemoryEndpoint, Transport, TransportError};
+pub use transport::{Inbound, MemoryBus, MemoryEndpoint, Transport, TransportError};
+pub use watchdog::{watchdog_fires, WatchdogBody};
 pub use wire::{StateMessage, WireError, WIRE_VERSION};
 
 /// The state and in-step motion types of `vrvo-dynamics`, re-exported for [`Drive`]rs.

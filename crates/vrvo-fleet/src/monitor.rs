@@ -1,24 +1,16 @@
-//! The fleet monitor: every agent's published states, assembled step by step and checked with the
-//! world's continuous-time safety monitor (`vrvo_sim::check_pair`).
+//! The fleet monitor: every agent's published states, checked on arrival ([`Gate`]), assembled
+//! step by step and checked with the world's continuous-time safety monitor
+//! (`vrvo_sim::check_pair` between agents, `vrvo_sim::check_static` against static obstacles).
 
 use std::collections::{BTreeMap, BTreeSet};
 
 use vrvo_dynamics::StepMotion;
-use vrvo_planner::{Cooperation, DVec2};
-use vrvo_sim::{check_pair, PairCheck, MONITOR_MARGIN};
+use vrvo_planner::{Cooperation, DVec2, StaticObstacles};
+use vrvo_sim::{check_pair, check_static, PairCheck, MONITOR_MARGIN};
 
+use crate::gate::{Gate, Plausibility, RefusalLog, Refused, Roster};
+use crate::watchdog::WatchdogBody;
 use crate::wire::StateMessage;
-
-/// An agent as the monitor knows it before it hears from it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MonitoredAgent {
-    /// Start (m).
-    pub start: DVec2,
-    /// Goal (m).
-    pub goal: DVec2,
-    /// Radius (m).
-    pub radius: f64,
-}
 
 /// One agent in one checked step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -32,8 +24,18 @@ pub struct AgentStep {
     /// Velocity at the end of the step (m/s).
     pub end_velocity: DVec2,
     /// Whether its state of this step was heard; if not (it crashed, or it was late), it is held
-    /// still at its last known position and counted as non-reactive.
+    /// still at its last known position, or driven by its base's watchdog if it is gone and has
+    /// one, and counted as non-reactive.
     pub heard: bool,
+}
+
+/// What an agent collided with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FleetOther {
+    /// Another agent, by id (higher than the first agent's).
+    Agent(u32),
+    /// A static obstacle, by its index in the scenario.
+    StaticObstacle(usize),
 }
 
 /// A collision the monitor found.
@@ -43,13 +45,16 @@ pub struct FleetCollision {
     pub step: u64,
     /// Time of the least clearance (s since the start).
     pub time: f64,
-    /// The two agents.
-    pub agents: (u32, u32),
+    /// The agent.
+    pub agent: u32,
+    /// What it collided with.
+    pub other: FleetOther,
     /// Least clearance (m, negative).
     pub clearance: f64,
     /// Where (m).
     pub point: DVec2,
-    /// Whether a reactive agent of the pair moved towards the other at first contact.
+    /// The world's rule: whether a reactive agent moved towards the other (towards a static
+    /// obstacle: whether the agent is reactive) at first contact.
     pub at_fault: bool,
 }
 
@@ -64,69 +69,121 @@ pub struct CheckedStep {
     pub collisions: Vec<FleetCollision>,
 }
 
-/// Assembles the agents' states into steps and checks each step, as the world's monitor does:
-/// every pair's exact closest approach over the step, from the motion each agent published (or
+/// Checks the agents' states on arrival, assembles them into steps and checks each step, as the
+/// world's monitor does: every pair's exact closest approach over the step and every agent's
+/// least clearance from every static obstacle, from the motion each agent published (or
 /// constant velocity from its state), a collision below `-1e-9` m, and who was at fault.
+///
+/// A state is taken only through [`FleetMonitor::receive`], which refuses what a node refuses
+/// ([`Gate`]). An agent gone (its process ended) is non-reactive from then on: with a watchdog
+/// in the roster its body follows its last command until the watchdog fires and then brakes to a
+/// stop ([`WatchdogBody`]), without one it is held still where its last published motion ended.
 #[derive(Debug, Clone)]
 pub struct FleetMonitor {
-    dt: f64,
+    gate: Gate,
+    goals: Vec<DVec2>,
     goal_tolerance: f64,
-    agents: Vec<MonitoredAgent>,
+    obstacles: StaticObstacles,
     pending: BTreeMap<u64, Vec<Option<StateMessage>>>,
     last: Vec<Option<StateMessage>>,
     gone: Vec<bool>,
+    ghosts: Vec<Option<WatchdogBody>>,
     next: u64,
     arrived_at: Vec<Option<f64>>,
     path_length: Vec<f64>,
     collisions: u64,
+    obstacle_collisions: u64,
     at_fault: u64,
     pairs: BTreeSet<(u32, u32)>,
     min_clearance: Option<f64>,
+    min_obstacle_clearance: Option<f64>,
     late: u64,
     missing: u64,
 }
 
 impl FleetMonitor {
-    /// A monitor of `agents` (by id), with the step `dt` (s) and goal tolerance (m).
-    pub fn new(agents: Vec<MonitoredAgent>, dt: f64, goal_tolerance: f64) -> Self {
-        let n = agents.len();
+    /// A monitor of the agents of `roster` (by id), with their goals (m), the goal tolerance
+    /// (m), the scenario's static obstacles, and the receive path's tolerances.
+    pub fn new(
+        roster: Roster,
+        goals: Vec<DVec2>,
+        goal_tolerance: f64,
+        obstacles: StaticObstacles,
+        plausibility: Plausibility,
+    ) -> Self {
+        let n = roster.len();
         Self {
-            dt,
+            gate: Gate::new(roster, None, plausibility),
+            goals,
             goal_tolerance,
-            agents,
+            obstacles,
             pending: BTreeMap::new(),
             last: vec![None; n],
             gone: vec![false; n],
+            ghosts: vec![None; n],
             next: 0,
             arrived_at: vec![None; n],
             path_length: vec![0.0; n],
             collisions: 0,
+            obstacle_collisions: 0,
             at_fault: 0,
             pairs: BTreeSet::new(),
             min_clearance: None,
+            min_obstacle_clearance: None,
             late: 0,
             missing: 0,
         }
     }
 
-    /// Takes a published state. States of steps already checked are counted as late and
-    /// otherwise ignored, as are states of unknown agents.
-    pub fn push(&mut self, m: StateMessage) {
+    /// The roster.
+    pub fn roster(&self) -> &Roster {
+        self.gate.roster()
+    }
+
+    /// A state arrived on `key` while the fleet clock is at step `tick`: checked ([`Gate`]), and
+    /// kept for its step if taken. States of steps already checked are counted as late and
+    /// otherwise ignored.
+    pub fn receive(&mut self, key: &str, payload: &[u8], tick: u64) {
+        if let Ok((m, _)) = self.gate.admit(key, payload, tick) {
+            self.push(m);
+        }
+    }
+
+    fn push(&mut self, m: StateMessage) {
         let id = m.id as usize;
-        if id >= self.agents.len() {
+        if id >= self.last.len() {
             return;
         }
         if m.step < self.next {
             self.late += 1;
             return;
         }
-        let n = self.agents.len();
-        let step = m.step;
-        self.pending.entry(step).or_insert_with(|| vec![None; n])[id] = Some(m);
+        // At most as many pending steps as the gate lets a state be ahead of the clock, per agent.
+        let n = self.last.len();
+        let slot = &mut self.pending.entry(m.step).or_insert_with(|| vec![None; n])[id];
+        // A state completed by its motion replaces the one without.
+        if slot.as_ref().is_none_or(|s| s.motion.is_none()) {
+            *slot = Some(m);
+        }
     }
 
-    /// Agent `id` will publish no more (its process ended): from now on it is held still at its
-    /// last known state.
+    /// Counts a message refused elsewhere (a control message).
+    pub fn refuse(&mut self, r: Refused) {
+        self.gate.refuse(r);
+    }
+
+    /// The refusals so far, by reason.
+    pub fn refusals(&self) -> &RefusalLog {
+        self.gate.log()
+    }
+
+    /// The first refusal of each reason not yet returned (for the caller to log).
+    pub fn new_refusals(&mut self) -> Vec<Refused> {
+        self.gate.log_mut().new_firsts().to_vec()
+    }
+
+    /// Agent `id` will publish no more (its process ended): from now on its body is driven by
+    /// its watchdog, or held still without one.
     pub fn mark_gone(&mut self, id: u32) {
         if let Some(g) = self.gone.get_mut(id as usize) {
             *g = true;
@@ -154,56 +211,81 @@ impl FleetMonitor {
         self.pending.keys().next_back().copied()
     }
 
+    /// The motion of agent `i` over step `step` when its state of the step was not heard.
+    fn unheard_motion(&mut self, i: usize, step: u64) -> StepMotion {
+        let dt = self.gate.roster().dt;
+        if self.gone[i] {
+            if self.ghosts[i].is_none() {
+                let entry = &self.gate.roster().agents[i];
+                if let (Some(w), Some(m)) = (entry.watchdog_s, &self.last[i]) {
+                    let end = m.motion.map_or(
+                        vrvo_dynamics::KinematicState::new(m.position, m.velocity),
+                        |mo| mo.end_state(),
+                    );
+                    self.ghosts[i] = Some(WatchdogBody::new(
+                        entry.dynamics,
+                        entry.limits,
+                        dt,
+                        m.step,
+                        end,
+                        m.motion.as_ref(),
+                        w,
+                    ));
+                }
+            }
+            if let Some(ghost) = &mut self.ghosts[i] {
+                return ghost.step(step);
+            }
+        }
+        let p = self.last[i]
+            .as_ref()
+            .map_or(self.gate.roster().agents[i].start.position, |m| {
+                m.motion.map_or(m.position, |mo| mo.end_state().position)
+            });
+        StepMotion::Linear {
+            start: p,
+            velocity: DVec2::ZERO,
+            duration: dt,
+        }
+    }
+
     /// Checks the next step with what it has: an agent without a state of this step is held
-    /// still at its last known one (counted as missing unless it is gone).
+    /// still at its last known one (counted as missing unless it is gone), or driven by its
+    /// watchdog when it is gone.
     pub fn check_next(&mut self) -> CheckedStep {
         let step = self.next;
-        let n = self.agents.len();
+        let n = self.last.len();
+        let dt = self.gate.roster().dt;
         let states = self.pending.remove(&step).unwrap_or_else(|| vec![None; n]);
-        let dt = self.dt;
         let mut motions = Vec::with_capacity(n);
         let mut agents = Vec::with_capacity(n);
         let mut reactive = Vec::with_capacity(n);
         for (i, s) in states.into_iter().enumerate() {
             let heard = s.is_some();
-            if heard {
-                self.last[i] = s;
-            } else if !self.gone[i] {
-                self.missing += 1;
-            }
-            let (position, velocity, motion, coop) = match &self.last[i] {
-                Some(m) if heard => (
-                    m.position,
-                    m.velocity,
-                    m.motion
-                        .filter(|mo| mo.position_at(0.0).distance(m.position) < 1e-9)
-                        .unwrap_or(StepMotion::Linear {
-                            start: m.position,
-                            velocity: m.velocity,
-                            duration: dt,
-                        }),
-                    Cooperation::from(m.cooperation),
-                ),
-                last => {
-                    let p = last
-                        .as_ref()
-                        .map_or(self.agents[i].start, |m| held_position(m, dt));
-                    (
-                        p,
-                        DVec2::ZERO,
-                        StepMotion::Linear {
-                            start: p,
-                            velocity: DVec2::ZERO,
-                            duration: dt,
-                        },
-                        Cooperation::None,
-                    )
+            let (motion, coop) = match s {
+                Some(m) => {
+                    // Validated: a motion starts at its state and lasts at most the step.
+                    let motion = m.motion.unwrap_or(StepMotion::Linear {
+                        start: m.position,
+                        velocity: m.velocity,
+                        duration: dt,
+                    });
+                    let coop = Cooperation::from(m.cooperation);
+                    self.last[i] = Some(m);
+                    (motion, coop)
+                }
+                None => {
+                    if !self.gone[i] {
+                        self.missing += 1;
+                    }
+                    (self.unheard_motion(i, step), Cooperation::None)
                 }
             };
+            let start = motion.start_state();
             let end = motion.end_state();
             agents.push(AgentStep {
-                position,
-                velocity,
+                position: start.position,
+                velocity: if heard { start.velocity } else { DVec2::ZERO },
                 end_position: end.position,
                 end_velocity: end.velocity,
                 heard,
@@ -211,26 +293,23 @@ impl FleetMonitor {
             motions.push(motion);
             reactive.push(heard && coop.is_reactive());
         }
+        let radius = |i: usize| self.gate.roster().agents[i].radius;
         let mut collisions = Vec::new();
+        let mut min_clearance = self.min_clearance;
         for i in 0..n {
             for j in i + 1..n {
-                let (ri, rj) = (self.agents[i].radius, self.agents[j].radius);
-                let c: PairCheck = check_pair(&motions[i], ri, &motions[j], rj);
+                let c: PairCheck = check_pair(&motions[i], radius(i), &motions[j], radius(j));
                 if c.clearance < MONITOR_MARGIN {
-                    self.min_clearance = Some(
-                        self.min_clearance
-                            .map_or(c.clearance, |m| m.min(c.clearance)),
-                    );
+                    min_clearance = Some(min_clearance.map_or(c.clearance, |m| m.min(c.clearance)));
                 }
                 if c.is_collision() {
                     let at_fault = (c.towards[0] && reactive[i]) || (c.towards[1] && reactive[j]);
-                    self.collisions += 1;
-                    self.at_fault += u64::from(at_fault);
                     self.pairs.insert((i as u32, j as u32));
                     collisions.push(FleetCollision {
                         step,
                         time: step as f64 * dt + c.time,
-                        agents: (i as u32, j as u32),
+                        agent: i as u32,
+                        other: FleetOther::Agent(j as u32),
                         clearance: c.clearance,
                         point: c.point,
                         at_fault,
@@ -238,13 +317,47 @@ impl FleetMonitor {
                 }
             }
         }
+        self.min_clearance = min_clearance;
+        for (i, m) in motions.iter().enumerate() {
+            let (r, p) = (radius(i), m.position_at(0.0));
+            for (k, o) in self.obstacles.shapes().iter().enumerate() {
+                if o.distance_to_point(p) > r + m.duration() * max_speed(m) + MONITOR_MARGIN {
+                    continue;
+                }
+                let c = check_static(m, r, o);
+                self.min_obstacle_clearance = Some(
+                    self.min_obstacle_clearance
+                        .map_or(c.clearance, |x| x.min(c.clearance)),
+                );
+                if c.is_collision() {
+                    collisions.push(FleetCollision {
+                        step,
+                        time: step as f64 * dt + c.time,
+                        agent: i as u32,
+                        other: FleetOther::StaticObstacle(k),
+                        clearance: c.clearance,
+                        point: c.point,
+                        at_fault: reactive[i],
+                    });
+                }
+            }
+        }
+        for c in &collisions {
+            match c.other {
+                FleetOther::Agent(_) => self.collisions += 1,
+                FleetOther::StaticObstacle(_) => self.obstacle_collisions += 1,
+            }
+            self.at_fault += u64::from(c.at_fault);
+        }
         let end_time = (step + 1) as f64 * dt;
         for (i, m) in motions.iter().enumerate() {
             let end = m.end_state().position;
             self.path_length[i] += end.distance(m.position_at(0.0));
-            if self.arrived_at[i].is_none()
-                && end.distance(self.agents[i].goal) <= self.goal_tolerance
-            {
+            let arrived = self
+                .goals
+                .get(i)
+                .is_some_and(|g| end.distance(*g) <= self.goal_tolerance);
+            if self.arrived_at[i].is_none() && arrived {
                 self.arrived_at[i] = Some(end_time);
             }
         }
@@ -262,8 +375,10 @@ impl FleetMonitor {
             steps: self.next,
             collisions: self.collisions,
             colliding_pairs: self.pairs.len(),
+            obstacle_collisions: self.obstacle_collisions,
             at_fault_collisions: self.at_fault,
             min_clearance_m: self.min_clearance,
+            min_obstacle_clearance_m: self.min_obstacle_clearance,
             arrived_at: self.arrived_at.clone(),
             path_length_m: self.path_length.clone(),
             late_states: self.late,
@@ -272,13 +387,12 @@ impl FleetMonitor {
     }
 }
 
-/// Where a body last heard at state `m` is held: the end of the motion it published (where a
-/// simulated body stopped being driven), else its position.
-fn held_position(m: &StateMessage, dt: f64) -> DVec2 {
-    match m.motion {
-        Some(mo) if mo.position_at(0.0).distance(m.position) < 1e-9 => mo.position_at(dt),
-        _ => m.position,
-    }
+/// The largest speed along a motion (m/s): at one of its ends (the speed of a constant
+/// acceleration is convex in time).
+fn max_speed(m: &StepMotion) -> f64 {
+    m.velocity_at(0.0)
+        .length()
+        .max(m.velocity_at(m.duration()).length())
 }
 
 /// The monitor's totals.
@@ -290,10 +404,16 @@ pub struct MonitorTotals {
     pub collisions: u64,
     /// Distinct pairs that collided.
     pub colliding_pairs: usize,
-    /// Collisions in which a reactive agent moved towards the other at first contact.
+    /// Agent-steps below `-1e-9` m clearance from a static obstacle.
+    pub obstacle_collisions: u64,
+    /// Collisions (with agents and obstacles) in which a reactive agent was at fault (the world's
+    /// rule).
     pub at_fault_collisions: u64,
-    /// Least clearance within [`MONITOR_MARGIN`] of touching (m), if any pair came that close.
+    /// Least agent–agent clearance within [`MONITOR_MARGIN`] of touching (m), if any pair came
+    /// that close.
     pub min_clearance_m: Option<f64>,
+    /// Least agent–obstacle clearance within [`MONITOR_MARGIN`] of touching (m), if any.
+    pub min_obstacle_clearance_m: Option<f64>,
     /// When each agent first reached its goal (s), by id.
     pub arrived_at: Vec<Option<f64>>,
     /// Each agent's path length (m), summed over steps as straight segments.

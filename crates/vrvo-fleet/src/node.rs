@@ -12,8 +12,10 @@ use vrvo_planner::{
 use vrvo_sim::Mode;
 
 use crate::faults::{FaultError, FaultInjector, Faults};
-use crate::wire::{StateMessage, WireCooperation, WIRE_VERSION};
-use crate::{Transport, TransportError};
+use crate::gate::{Admitted, Gate, Plausibility, Refused, Roster, RosterEntry};
+use crate::watchdog::watchdog_fires;
+use crate::wire::{StateMessage, WireCooperation, MAX_WATCHDOG_S, WIRE_VERSION};
+use crate::{Inbound, Transport, TransportError};
 
 /// At most this many latency samples are kept per node (the first ones), so a long run's final
 /// report stays one message of bounded size.
@@ -41,10 +43,12 @@ pub struct NodeConfig {
     /// A neighbour whose newest state is older than this (s) is stale: no longer trusted to
     /// cooperate (see the crate docs).
     pub stale_after: f64,
-    /// The fleet's agents are ids `0..fleet_size`: the node brakes until it has heard from every
-    /// other one at least once, since it cannot plan around a robot it knows nothing of (0 or 1:
-    /// it does not wait).
-    pub fleet_size: usize,
+    /// Its base's watchdog (s), declared in its state: after this long without a new command the
+    /// base brakes at its limits to a stop. `None`: no watchdog.
+    pub watchdog_s: Option<f64>,
+    /// How much a received state may differ from what the node expects (the receive path's
+    /// checks, [`Gate`]).
+    pub plausibility: Plausibility,
 }
 
 impl NodeConfig {
@@ -74,6 +78,45 @@ impl NodeConfig {
                 value: f64::NAN,
             });
         }
+        if let Some(w) = self.watchdog_s {
+            if !(w.is_finite() && w > 0.0 && w <= MAX_WATCHDOG_S) {
+                return Err(NodeError::Config {
+                    what: "watchdog_s",
+                    value: w,
+                });
+            }
+        }
+        self.plausibility
+            .validate()
+            .map_err(|why| NodeError::Roster { id: self.id, why })?;
+        Ok(())
+    }
+
+    /// Checks that the roster has this agent as configured.
+    fn check_roster(&self, roster: &Roster, cooperation: Cooperation) -> Result<(), NodeError> {
+        let why = |why: String| NodeError::Roster { id: self.id, why };
+        let entry = roster
+            .get(self.id)
+            .ok_or_else(|| why(format!("the roster has {} agents", roster.len())))?;
+        let own = RosterEntry {
+            start: entry.start,
+            radius: self.radius,
+            limits: self.limits,
+            dynamics: self.dynamics,
+            cooperation,
+            watchdog_s: self.watchdog_s,
+        };
+        if *entry != own {
+            return Err(why(format!(
+                "its entry {entry:?} differs from its configuration {own:?}"
+            )));
+        }
+        if (roster.dt - self.dt).abs() > 1e-12 * self.dt {
+            return Err(why(format!(
+                "the roster's step is {} s, the node's {} s",
+                roster.dt, self.dt
+            )));
+        }
         Ok(())
     }
 }
@@ -96,6 +139,14 @@ pub enum NodeError {
         id: u32,
         /// Which.
         what: &'static str,
+    },
+    /// The roster does not have this agent as configured.
+    #[error("agent {id}: roster: {why}")]
+    Roster {
+        /// The agent.
+        id: u32,
+        /// What differs.
+        why: String,
     },
     /// Invalid faults.
     #[error(transparent)]
@@ -198,8 +249,11 @@ pub struct NodeStats {
     pub received: u64,
     /// Of those, dropped by the injected loss.
     pub dropped: u64,
-    /// States refused (undecodable, another version, out of range).
+    /// Messages refused by the receive path's checks ([`Gate`]), all reasons.
     pub refused: u64,
+    /// Of those, how many for each reason ([`crate::Refusal::name`]).
+    #[serde(default)]
+    pub refusals: BTreeMap<String, u64>,
     /// Neighbour-ticks in which a neighbour was fresh (planned with as cooperating).
     pub fresh: u64,
     /// Neighbour-ticks in which a neighbour was stale (planned around as a moving obstacle of
@@ -225,6 +279,25 @@ pub struct NodeStats {
     pub arrived: bool,
 }
 
+impl NodeStats {
+    /// Checks a report received from the network: finite figures, at most
+    /// [`MAX_LATENCY_SAMPLES`] latencies, at most 64 refusal reasons of at most 32 bytes.
+    pub fn validate(&self) -> Result<(), &'static str> {
+        if self.latencies_ms.len() > MAX_LATENCY_SAMPLES {
+            return Err("a report with more latency samples than a node keeps");
+        }
+        if !self.latencies_ms.iter().all(|x| x.is_finite() && *x >= 0.0)
+            || !(self.max_lag_ms.is_finite() && self.max_lag_ms >= 0.0)
+        {
+            return Err("a report with a latency that is not a finite number >= 0");
+        }
+        if self.refusals.len() > 64 || self.refusals.keys().any(|k| k.len() > 32) {
+            return Err("a report with more refusal reasons than there are");
+        }
+        Ok(())
+    }
+}
+
 /// How many of a neighbour's newest states a node keeps: a node running late plans from the state
 /// of its own tick, not from a neighbour's later one.
 pub const HISTORY: usize = 4;
@@ -238,10 +311,12 @@ struct Heard {
 }
 
 /// One agent's node: its own measured state, the newest state heard from each other agent, its
-/// planner and its receive path (with [`Faults`]).
+/// planner and its receive path (the checks of a [`Gate`], then the injected [`Faults`]).
 ///
 /// Each tick `k` (fleet time `t = k · dt`), [`Node::step`]:
-/// 1. takes every message the transport has, through the fault injector;
+/// 1. takes every message the transport has, checks it against the roster, the session, the key
+///    and its sender's last states ([`Gate`]: a refused one is counted by reason and dropped),
+///    and passes the rest through the fault injector;
 /// 2. keeps the newest state of each neighbour (an older one arriving late is dropped);
 /// 3. builds a [`Body`] of each from the last instant its state is known exactly (the end of the
 ///    motion it published with its state, else the state itself), `age` s before `t`: a fresh one
@@ -249,7 +324,9 @@ struct Heard {
 ///    grown by how far it may be from that extrapolation (zero when its motion reaches `t`: one
 ///    tick late is exact); a stale one as a non-reactive body ([`Cooperation::None`]) at its last
 ///    known position, its radius grown by its reach over its age and the step ahead
-///    ([`DynamicsKind::reach`]), so that it may be anywhere its limits allow since then;
+///    ([`DynamicsKind::reach`]), so that it may be anywhere its limits allow since then; with a
+///    watchdog in the roster, its reach only until its watchdog fires ([`watchdog_fires`]) and
+///    its braking after, and at rest once the watchdog has fired;
 /// 4. chooses the planner's inputs with [`Surroundings::select`] and calls
 ///    [`Planner::plan_into`], as the world does;
 /// 5. drives the body and publishes the state it planned from, with the motion it takes.
@@ -262,12 +339,13 @@ pub struct Node {
     velocity: DVec2,
     /// Each neighbour's newest states, oldest first, at most [`HISTORY`].
     heard: BTreeMap<u32, Vec<Heard>>,
+    gate: Gate,
     faults: FaultInjector<StateMessage>,
     surroundings: Surroundings,
     report: PlanReport,
     bodies: Vec<Body>,
     ids: Vec<u32>,
-    inbox: Vec<StateMessage>,
+    inbox: Vec<Inbound>,
     stats: NodeStats,
 }
 
@@ -283,10 +361,12 @@ impl std::fmt::Debug for Node {
 }
 
 impl Node {
-    /// A node for the agent of `config`, at `start`, planning with `planner` around `obstacles`,
-    /// its receive path injecting `faults`.
+    /// A node for the agent of `config` in the fleet of `roster` (which must list it as
+    /// configured), at `start`, planning with `planner` around `obstacles`, its receive path
+    /// injecting `faults`.
     pub fn new(
         config: NodeConfig,
+        roster: Roster,
         planner: Box<dyn Planner>,
         obstacles: StaticObstacles,
         start: KinematicState,
@@ -294,7 +374,9 @@ impl Node {
     ) -> Result<Self, NodeError> {
         config.validate()?;
         let cooperation = planner.cooperation();
+        config.check_roster(&roster, cooperation)?;
         let mut node = Self {
+            gate: Gate::new(roster, Some(config.id), config.plausibility),
             faults: FaultInjector::new(faults)?,
             config,
             planner,
@@ -375,25 +457,67 @@ impl Node {
         Ok(())
     }
 
-    /// A message arrived during tick `tick`: into the receive path (faults), then, when it is
-    /// delivered, into what the node has heard. Its own messages and invalid ones are ignored
-    /// (invalid ones counted as refused).
-    pub fn receive(&mut self, tick: u64, message: StateMessage) {
-        if message.id == self.config.id {
-            return;
-        }
-        if message.validate().is_err() {
-            self.stats.refused += 1;
-            return;
-        }
-        self.stats.received += 1;
-        self.faults.offer(tick, message);
-        self.stats.dropped = self.faults.dropped();
+    /// The roster it checks states against.
+    pub fn roster(&self) -> &Roster {
+        self.gate.roster()
     }
 
-    /// Counts a message that could not be decoded.
-    pub fn refuse(&mut self) {
-        self.stats.refused += 1;
+    /// A message arrived on `key` during tick `tick`: checked ([`Gate::admit`]), then into the
+    /// fault injector, then, when it is delivered, into what the node has heard. Nothing in it
+    /// can make the node panic or keep more than [`HISTORY`] states of each agent of the roster.
+    pub fn receive(&mut self, tick: u64, key: &str, payload: &[u8]) {
+        self.stats.received += 1;
+        match self.gate.admit(key, payload, tick) {
+            Ok((m, admitted)) => self.offer(tick, m, admitted),
+            Err(_) => self.count_refusals(),
+        }
+    }
+
+    /// A state that arrived decoded (with a hello, on agent `key_id`'s control key; `None`: on
+    /// no agent's key) during tick `tick`: checked as [`Node::receive`] checks states.
+    pub fn receive_state(&mut self, tick: u64, key_id: Option<u32>, m: StateMessage) {
+        self.stats.received += 1;
+        if let Err(e) = m.validate() {
+            self.gate.refuse(Refused {
+                reason: crate::Refusal::of_wire(&e),
+                message: e.to_string(),
+            });
+            self.count_refusals();
+            return;
+        }
+        match self.gate.check(key_id, &m, tick) {
+            Ok(admitted) => self.offer(tick, m, admitted),
+            Err(r) => {
+                self.gate.refuse(r);
+                self.count_refusals();
+            }
+        }
+    }
+
+    /// Counts a message refused elsewhere on the receive path (a control message), with its
+    /// reason.
+    pub fn refuse(&mut self, r: Refused) {
+        self.gate.refuse(r);
+        self.count_refusals();
+    }
+
+    /// The first refusal of each reason not yet returned (for the caller to log).
+    pub fn new_refusals(&mut self) -> Vec<Refused> {
+        self.gate.log_mut().new_firsts().to_vec()
+    }
+
+    fn count_refusals(&mut self) {
+        let log = self.gate.log();
+        self.stats.refused = log.total();
+        self.stats.refusals = log.by_name();
+    }
+
+    fn offer(&mut self, tick: u64, m: StateMessage, admitted: Admitted) {
+        if admitted == Admitted::Again {
+            return;
+        }
+        self.faults.offer(tick, m);
+        self.stats.dropped = self.faults.dropped();
     }
 
     fn deliver(&mut self, tick: u64) {
@@ -435,17 +559,18 @@ impl Node {
             .dynamics
             .reach(self.velocity.length(), &self.config.limits, dt)
             .1;
+        let roster = self.gate.roster();
         for (&id, states) in &self.heard {
-            let Some(h) = pick(states, tick) else {
+            let (Some(h), Some(entry)) = (pick(states, tick), roster.get(id)) else {
                 continue;
             };
             let known = Known::of(&h.state, time);
             let body = if known.age.abs() <= self.config.stale_after {
                 self.stats.fresh += 1;
-                known.neighbour(&h.state, self.position, own_travel, dt)
+                known.neighbour(&h.state, entry, self.position, own_travel, dt)
             } else {
                 self.stats.stale += 1;
-                known.stale(&h.state, dt)
+                known.stale(&h.state, entry, time, dt)
             };
             self.bodies.push(body);
             self.ids.push(id);
@@ -471,7 +596,8 @@ impl Node {
                 if let Some(h) = states.and_then(|st| pick_mut(st, tick)) {
                     if !h.used {
                         h.used = true;
-                        let timed = h.state.sent_unix_ns > 0;
+                        // Untimed (0), or sent after this plan by the sender's clock: not a latency.
+                        let timed = h.state.sent_unix_ns > 0 && h.state.sent_unix_ns <= now_unix_ns;
                         if timed && self.stats.latencies_ms.len() < MAX_LATENCY_SAMPLES {
                             let ns = now_unix_ns.saturating_sub(h.state.sent_unix_ns);
                             self.stats.latencies_ms.push(ns as f64 * 1e-6);
@@ -481,7 +607,7 @@ impl Node {
             }
         }
         let unheard =
-            (0..self.config.fleet_size as u32).any(|j| j != id && !self.heard.contains_key(&j));
+            (0..self.gate.roster().len() as u32).any(|j| j != id && !self.heard.contains_key(&j));
         if unheard && self.cooperation.is_reactive() {
             self.stats.waiting += 1;
             self.report.reset();
@@ -521,6 +647,7 @@ impl Node {
         let c = &self.config;
         StateMessage {
             v: WIRE_VERSION,
+            session: self.gate.roster().session.clone(),
             id: c.id,
             step: tick,
             time: tick as f64 * c.dt,
@@ -534,6 +661,7 @@ impl Node {
             cooperation: WireCooperation::from(self.cooperation),
             mode: Mode::Default,
             goal: c.goal,
+            watchdog_s: c.watchdog_s,
             motion,
         }
     }
@@ -550,10 +678,9 @@ impl Node {
     ) -> Result<Tick, NodeError> {
         let mut inbox = std::mem::take(&mut self.inbox);
         inbox.clear();
-        let refused = transport.receive(&mut inbox)?;
-        self.stats.refused += refused;
+        transport.receive(&mut inbox)?;
         for m in inbox.drain(..) {
-            self.receive(tick, m);
+            self.receive(tick, &m.key, &m.payload);
         }
         self.inbox = inbox;
         let (command, plan_error) = match self.plan(tick, now_unix_ns) {
@@ -616,9 +743,10 @@ struct Known {
 }
 
 impl Known {
+    /// `m` must be [validated](StateMessage::validate) (its motion of positive duration,
+    /// starting at the state).
     fn of(m: &StateMessage, time: f64) -> Self {
-        let exact = |mo: &StepMotion| mo.position_at(0.0).distance(m.position) < 1e-9;
-        match m.motion.filter(exact) {
+        match m.motion {
             Some(mo) if m.time <= time && time <= m.time + mo.duration() => {
                 let t = time - m.time;
                 Known {
@@ -646,12 +774,19 @@ impl Known {
     /// distance `d`, so that no point of this agent's reachable part of the cell is beyond the
     /// bisector of any of those positions. With `u = 0` (its motion to now was published) it is
     /// the exact neighbour of the world.
-    fn neighbour(&self, m: &StateMessage, me: DVec2, own_travel: f64, dt: f64) -> Body {
-        let limits = m.limits();
+    fn neighbour(
+        &self,
+        m: &StateMessage,
+        entry: &RosterEntry,
+        me: DVec2,
+        own_travel: f64,
+        dt: f64,
+    ) -> Body {
+        let limits = entry.limits;
         let (p, v, a) = (self.state.position, self.state.velocity, self.age);
-        let (centre, u) = match m.dynamics {
-            DynamicsKind::Single => (p, m.max_speed * a.abs()),
-            DynamicsKind::Double => (p + v * a, 0.5 * m.max_accel * a * a),
+        let (centre, u) = match entry.dynamics {
+            DynamicsKind::Single => (p, limits.max_speed * a.abs()),
+            DynamicsKind::Double => (p + v * a, 0.5 * limits.max_accel * a * a),
         };
         let d = centre.distance(me);
         let turn = if u <= 0.0 {
@@ -665,26 +800,42 @@ impl Known {
         Body::new(
             centre,
             v,
-            m.radius + grown,
-            m.dynamics,
+            entry.radius + grown,
+            entry.dynamics,
             limits,
             Cooperation::from(m.cooperation),
             dt,
         )
     }
 
-    /// A neighbour not heard from for longer than the timeout, as the planner is given it: a
-    /// non-reactive body at its last known position, with its last velocity, whose radius covers
-    /// everywhere its limits let it get by the end of this step.
-    fn stale(&self, m: &StateMessage, dt: f64) -> Body {
-        let limits = m.limits();
+    /// A neighbour not heard from for longer than the timeout, as the planner is given it at
+    /// fleet time `time`: a non-reactive body at its last known position, with its last velocity,
+    /// whose radius covers everywhere its limits let it get by the end of this step. With a
+    /// watchdog, it is driven at most until its watchdog fires (a command at the state's time is
+    /// its last: [`watchdog_fires`]) and then brakes, so its radius stops growing there
+    /// (`DynamicsKind::reach` includes the braking distance), and it is at rest once the
+    /// watchdog has fired: a static disc the others plan around.
+    fn stale(&self, m: &StateMessage, entry: &RosterEntry, time: f64, dt: f64) -> Body {
+        let limits = entry.limits;
         let v = self.state.velocity;
-        let (grown, _) = m.dynamics.reach(v.length(), &limits, self.age.abs() + dt);
+        let ahead = self.age.abs() + dt;
+        let (driven, velocity) = match entry.watchdog_s {
+            // Known from after the planning time (a node running behind): as uncertain backwards
+            // as forwards, which no watchdog bounds.
+            Some(w) if self.age >= 0.0 => {
+                let fires = watchdog_fires(m.time, w, dt);
+                let known_at = time - self.age;
+                let driven = ahead.min((fires - known_at).max(0.0));
+                (driven, if time >= fires { DVec2::ZERO } else { v })
+            }
+            _ => (ahead, v),
+        };
+        let (grown, _) = entry.dynamics.reach(v.length(), &limits, driven);
         Body::new(
             self.state.position,
-            v,
-            m.radius + grown,
-            m.dynamics,
+            velocity,
+            entry.radius + grown,
+            entry.dynamics,
             limits,
             Cooperation::None,
             dt,

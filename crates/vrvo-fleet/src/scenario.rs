@@ -2,10 +2,11 @@
 
 use vrvo_dynamics::KinematicState;
 use vrvo_geometry::Aabb;
-use vrvo_planner::{Selection, StaticObstacles};
+use vrvo_planner::{DVec2, Selection, StaticObstacles};
 use vrvo_scenario::Scenario;
 
-use crate::{Faults, MonitoredAgent, Node, NodeConfig, NodeError, SimulatedBody};
+use crate::gate::{Plausibility, Roster, RosterEntry};
+use crate::{Faults, Node, NodeConfig, NodeError, SimulatedBody};
 
 /// Why a scenario cannot run as a fleet.
 #[derive(Debug, thiserror::Error)]
@@ -52,11 +53,71 @@ pub fn check_fleet_scenario(scenario: &Scenario) -> Result<(), FleetScenarioErro
     Ok(())
 }
 
-/// The node of agent `id` of `scenario`, planning with the world's planner for it
-/// (`vrvo_sim::make_planner`), its receive path injecting `faults`, and its simulated body;
-/// neighbours are stale after `stale_after` s.
+/// The walls of `scenario` as a planner takes them.
+fn walls(scenario: &Scenario) -> Result<Option<Aabb>, FleetScenarioError> {
+    scenario
+        .bounds
+        .map(|b| Aabb::new(b.min, b.max))
+        .transpose()
+        .map_err(|e| FleetScenarioError::Scene {
+            scenario: scenario.name.clone(),
+            what: format!("bounds: {e}"),
+        })
+}
+
+/// The roster of `scenario` as fleet `fleet` in the run of `session`: every agent's radius,
+/// limits, dynamics, cooperation (its planner's), watchdog and start.
+pub fn scenario_roster(
+    scenario: &Scenario,
+    fleet: &str,
+    session: &str,
+) -> Result<Roster, FleetScenarioError> {
+    check_fleet_scenario(scenario)?;
+    let walls = walls(scenario)?;
+    let agents = scenario
+        .agents
+        .iter()
+        .enumerate()
+        .map(|(id, spec)| {
+            let planner =
+                vrvo_sim::make_planner(spec, walls).map_err(|e| FleetScenarioError::Scene {
+                    scenario: scenario.name.clone(),
+                    what: format!("agent {id}: {e}"),
+                })?;
+            Ok(RosterEntry {
+                radius: spec.radius,
+                limits: vrvo_planner::Limits {
+                    max_speed: spec.max_speed,
+                    max_accel: spec.max_accel,
+                },
+                dynamics: spec.dynamics,
+                cooperation: planner.cooperation(),
+                watchdog_s: spec.watchdog_s,
+                start: KinematicState::new(spec.position, spec.velocity),
+            })
+        })
+        .collect::<Result<Vec<_>, FleetScenarioError>>()?;
+    Ok(Roster {
+        fleet: fleet.to_owned(),
+        session: session.to_owned(),
+        dt: scenario.dt,
+        agents,
+    })
+}
+
+/// Sets every agent's watchdog to `watchdog_s` (`vrvo fleet --watchdog`).
+pub fn set_watchdog(scenario: &mut Scenario, watchdog_s: f64) {
+    for a in &mut scenario.agents {
+        a.watchdog_s = Some(watchdog_s);
+    }
+}
+
+/// The node of agent `id` of `scenario` in `roster` ([`scenario_roster`]), planning with the
+/// world's planner for it (`vrvo_sim::make_planner`), its receive path injecting `faults`, and
+/// its simulated body; neighbours are stale after `stale_after` s.
 pub fn scenario_node(
     scenario: &Scenario,
+    roster: Roster,
     id: u32,
     stale_after: f64,
     faults: Faults,
@@ -74,15 +135,9 @@ pub fn scenario_node(
             id,
             count: scenario.agents.len(),
         })?;
-    let walls = scenario
-        .bounds
-        .map(|b| Aabb::new(b.min, b.max))
-        .transpose()
-        .map_err(|e| scene(format!("bounds: {e}")))?;
-    let planner =
-        vrvo_sim::make_planner(spec, walls).map_err(|e| scene(format!("agent {id}: {e}")))?;
-    let obstacles = StaticObstacles::from_polygons(&scenario.obstacles)
-        .map_err(|e| scene(format!("obstacles: {e}")))?;
+    let planner = vrvo_sim::make_planner(spec, walls(scenario)?)
+        .map_err(|e| scene(format!("agent {id}: {e}")))?;
+    let obstacles = scenario_obstacles(scenario)?;
     let limits = vrvo_planner::Limits {
         max_speed: spec.max_speed,
         max_accel: spec.max_accel,
@@ -100,10 +155,11 @@ pub fn scenario_node(
         },
         dt: scenario.dt,
         stale_after,
-        fleet_size: scenario.agents.len(),
+        watchdog_s: spec.watchdog_s,
+        plausibility: Plausibility::default(),
     };
     let start = KinematicState::new(spec.position, spec.velocity);
-    let node = Node::new(config, planner, obstacles, start, faults)?;
+    let node = Node::new(config, roster, planner, obstacles, start, faults)?;
     let body = SimulatedBody {
         dynamics: spec.dynamics,
         limits,
@@ -111,17 +167,17 @@ pub fn scenario_node(
     Ok((node, body))
 }
 
-/// The monitor's view of a scenario's agents, by id.
-pub fn monitored_agents(scenario: &Scenario) -> Vec<MonitoredAgent> {
-    scenario
-        .agents
-        .iter()
-        .map(|a| MonitoredAgent {
-            start: a.position,
-            goal: a.goal,
-            radius: a.radius,
-        })
-        .collect()
+/// The static obstacles of `scenario`, as the planners and the monitor take them.
+pub fn scenario_obstacles(scenario: &Scenario) -> Result<StaticObstacles, FleetScenarioError> {
+    StaticObstacles::from_polygons(&scenario.obstacles).map_err(|e| FleetScenarioError::Scene {
+        scenario: scenario.name.clone(),
+        what: format!("obstacles: {e}"),
+    })
+}
+
+/// The goals of `scenario`'s agents, by id (m).
+pub fn scenario_goals(scenario: &Scenario) -> Vec<DVec2> {
+    scenario.agents.iter().map(|a| a.goal).collect()
 }
 
 /// The seed of agent `id`'s receive path in a fleet seeded with `seed`: distinct per agent.

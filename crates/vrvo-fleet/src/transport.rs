@@ -4,7 +4,17 @@ use std::collections::VecDeque;
 use std::sync::{Arc, Mutex};
 
 use crate::faults::{FaultError, FaultInjector, Faults};
-use crate::wire::StateMessage;
+use crate::wire::{state_key, StateMessage};
+
+/// A message as it arrived: the key expression it was published on and its bytes, not yet
+/// decoded or checked (the receive path does both: [`crate::Gate`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Inbound {
+    /// The key expression (`vrvo/<fleet>/agent/<id>/state`).
+    pub key: String,
+    /// The payload.
+    pub payload: Vec<u8>,
+}
 
 /// A transport failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -27,9 +37,9 @@ pub trait Transport {
     /// Sends this agent's state to every subscriber of the fleet.
     fn publish(&mut self, state: &StateMessage) -> Result<(), TransportError>;
 
-    /// Appends every state that has arrived since the last call to `out`, in arrival order;
-    /// returns how many messages could not be decoded (dropped).
-    fn receive(&mut self, out: &mut Vec<StateMessage>) -> Result<u64, TransportError>;
+    /// Appends the states that have arrived since the last call to `out`, in arrival order, as
+    /// they arrived (undecoded); at most a bounded number per call (a flood waits for the next).
+    fn receive(&mut self, out: &mut Vec<Inbound>) -> Result<(), TransportError>;
 }
 
 /// An in-memory network between endpoints of one process: every published state goes, as encoded
@@ -49,8 +59,8 @@ struct Bus {
 
 #[derive(Debug)]
 struct Link {
-    faults: FaultInjector<Vec<u8>>,
-    inbox: VecDeque<Vec<u8>>,
+    faults: FaultInjector<Inbound>,
+    inbox: VecDeque<Inbound>,
 }
 
 impl MemoryBus {
@@ -59,8 +69,9 @@ impl MemoryBus {
         Self::default()
     }
 
-    /// A new endpoint that receives through `faults` (seeded per endpoint by the caller).
-    pub fn endpoint(&self, faults: Faults) -> Result<MemoryEndpoint, FaultError> {
+    /// A new endpoint of fleet `fleet` that receives through `faults` (seeded per endpoint by
+    /// the caller).
+    pub fn endpoint(&self, fleet: &str, faults: Faults) -> Result<MemoryEndpoint, FaultError> {
         let link = Link {
             faults: FaultInjector::new(faults)?,
             inbox: VecDeque::new(),
@@ -70,6 +81,7 @@ impl MemoryBus {
         Ok(MemoryEndpoint {
             bus: self.clone(),
             index: bus.links.len() - 1,
+            fleet: fleet.to_owned(),
         })
     }
 
@@ -95,37 +107,43 @@ impl MemoryBus {
     }
 }
 
-/// One endpoint of a [`MemoryBus`].
+/// One endpoint of a [`MemoryBus`]: it publishes states on the keys of fleet `fleet`.
 #[derive(Debug, Clone)]
 pub struct MemoryEndpoint {
     bus: MemoryBus,
     index: usize,
+    fleet: String,
 }
 
-impl Transport for MemoryEndpoint {
-    fn publish(&mut self, state: &StateMessage) -> Result<(), TransportError> {
-        let bytes = state.encode();
+impl MemoryEndpoint {
+    /// Sends `payload` on `key` to every other endpoint, whatever it is (a test's hostile
+    /// sender).
+    pub fn publish_raw(&mut self, key: &str, payload: Vec<u8>) {
         let mut bus = self.bus.lock();
         let tick = bus.tick;
         for (k, link) in bus.links.iter_mut().enumerate() {
             if k != self.index {
                 let Link { faults, inbox } = link;
-                faults.offer(tick, bytes.clone());
+                let m = Inbound {
+                    key: key.to_owned(),
+                    payload: payload.clone(),
+                };
+                faults.offer(tick, m);
                 faults.deliver(tick, |m| inbox.push_back(m));
             }
         }
+    }
+}
+
+impl Transport for MemoryEndpoint {
+    fn publish(&mut self, state: &StateMessage) -> Result<(), TransportError> {
+        self.publish_raw(&state_key(&self.fleet, state.id), state.encode());
         Ok(())
     }
 
-    fn receive(&mut self, out: &mut Vec<StateMessage>) -> Result<u64, TransportError> {
+    fn receive(&mut self, out: &mut Vec<Inbound>) -> Result<(), TransportError> {
         let mut bus = self.bus.lock();
-        let mut refused = 0;
-        for bytes in bus.links[self.index].inbox.drain(..) {
-            match StateMessage::decode(&bytes) {
-                Ok(m) => out.push(m),
-                Err(_) => refused += 1,
-            }
-        }
-        Ok(refused)
+        out.extend(bus.links[self.index].inbox.drain(..));
+        Ok(())
     }
 }

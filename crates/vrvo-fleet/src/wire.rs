@@ -1,13 +1,40 @@
 //! What goes over the network: an agent's state, the fleet's control messages, and their key
 //! expressions. JSON, with a version number in every message.
+//!
+//! Everything here is input from the network: [`StateMessage::decode`] and [`Control::decode`]
+//! refuse oversized payloads before parsing them, and the decoded state is checked field by field
+//! ([`StateMessage::validate`]) before any arithmetic sees it. What a message can only be checked
+//! against (the fleet's roster, the receiver's clock, the sender's last state) is checked by
+//! [`crate::Gate`].
+//!
+//! **Extending the encoding.** A new field that older senders do not send is added with
+//! `#[serde(default)]` (its default meaning "not said") and checked in `validate`; receivers of
+//! this version ignore fields they do not know, so a newer sender's extra fields do not break
+//! them. [`WIRE_VERSION`] goes up when the meaning of an existing field changes or a new field
+//! must be present: then every receiver refuses the other version, naming both.
 
 use serde::{Deserialize, Serialize};
 use vrvo_dynamics::StepMotion;
-use vrvo_planner::{Cooperation, DVec2, DynamicsKind, Limits};
+use vrvo_planner::{Cooperation, DVec2, DynamicsKind, Limits, MAX_MAGNITUDE, MIN_POSITIVE};
 use vrvo_sim::Mode;
 
 /// The version of the encoding, carried in every message as `"v"`. A receiver refuses any other.
-pub const WIRE_VERSION: u32 = 1;
+/// Version 2 added the run's session and the watchdog.
+pub const WIRE_VERSION: u32 = 2;
+
+/// The largest state message a receiver decodes (bytes): an encoded state is a few hundred bytes.
+pub const MAX_STATE_BYTES: usize = 4096;
+
+/// The largest control message a receiver decodes (bytes): an agent's final report carries up to
+/// [`crate::MAX_LATENCY_SAMPLES`] latencies.
+pub const MAX_CONTROL_BYTES: usize = 1 << 20;
+
+/// The longest watchdog a state may declare (s): the scenario's bound.
+pub use vrvo_scenario::MAX_WATCHDOG_S;
+
+/// Relative tolerance of the checks that compare numbers computed by the sender with the limits
+/// they must respect (speeds, accelerations, a motion's start): rounding, not slack.
+pub const WIRE_TOLERANCE: f64 = 1e-6;
 
 /// How a body takes part in avoidance, as written on the wire (`vrvo_planner::Cooperation`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -49,12 +76,15 @@ impl From<WireCooperation> for Cooperation {
 pub struct StateMessage {
     /// [`WIRE_VERSION`].
     pub v: u32,
+    /// The run's session: a random id the fleet draws for each run (hex digits), so that states
+    /// recorded in another run are refused ([`check_session`]).
+    pub session: String,
     /// The agent's id (its index in the scenario).
     pub id: u32,
     /// The tick this state belongs to; increases by one every tick, so a receiver keeps the
     /// newest and drops older ones that arrive late.
     pub step: u64,
-    /// Fleet time of the state (s).
+    /// Fleet time of the state (s): `step · dt`.
     pub time: f64,
     /// When it was published, in nanoseconds since the Unix epoch (the latency measurement); 0
     /// for a state sent before the fleet's start, which is not timed.
@@ -74,14 +104,29 @@ pub struct StateMessage {
     /// How its planner takes part in avoidance.
     pub cooperation: WireCooperation,
     /// Its deadlock mode (the node runs no deadlock resolution: always `Default`, see the crate
-    /// docs).
+    /// docs; receivers do not use it).
     pub mode: Mode,
     /// Its goal (m), for the monitor's arrival and outputs.
     pub goal: DVec2,
+    /// Its base's watchdog (s), if it has one: after this long without a new command the base
+    /// brakes at its limits to a stop, so a neighbour that falls silent is bounded (see the crate
+    /// docs). `None`: no watchdog declared.
+    #[serde(default)]
+    pub watchdog_s: Option<f64>,
     /// The motion it takes over the step that starts at this state, when it knows it (a
     /// simulated body does); the monitor checks it exactly. `None`: the monitor takes constant
     /// velocity from this state to the next.
     pub motion: Option<StepMotion>,
+}
+
+/// A field out of range: its name and what is wrong.
+fn field(id: u32, field: &'static str, why: &'static str) -> WireError {
+    WireError::Field { id, field, why }
+}
+
+/// Whether `x` is at most `bound`, up to [`WIRE_TOLERANCE`] (relative, with an absolute floor).
+pub fn within(x: f64, bound: f64) -> bool {
+    x <= bound + WIRE_TOLERANCE * bound.abs().max(1.0)
 }
 
 impl StateMessage {
@@ -93,45 +138,130 @@ impl StateMessage {
         }
     }
 
-    /// Checks what a receiver relies on: the version, finite numbers, positive radius and limits.
+    /// Checks everything a receiver can check of the message alone: the version, the session's
+    /// form, every number finite and within the planners' accepted ranges (lengths and speeds
+    /// within `vrvo_planner::MAX_MAGNITUDE`, radius and limits at least `MIN_POSITIVE`), the
+    /// velocity within the speed bound, the watchdog positive and at most [`MAX_WATCHDOG_S`], and
+    /// the motion finite, of positive duration, starting at this state and within its limits.
     pub fn validate(&self) -> Result<(), WireError> {
         if self.v != WIRE_VERSION {
             return Err(WireError::Version(self.v));
         }
-        let vectors = [
+        let id = self.id;
+        check_session(&self.session).map_err(|why| field(id, "session", why))?;
+        for (name, v) in [
             ("position", self.position),
             ("velocity", self.velocity),
             ("goal", self.goal),
-        ];
-        for (field, v) in vectors {
+        ] {
             if !v.is_finite() {
-                return Err(WireError::Field {
-                    id: self.id,
-                    field,
-                    why: "not finite",
-                });
+                return Err(field(id, name, "not finite"));
+            }
+            if v.length() > MAX_MAGNITUDE {
+                return Err(field(id, name, "beyond 1e6 (m or m/s)"));
             }
         }
-        let scalars = [
+        for (name, x) in [
             ("radius", self.radius),
             ("max_speed", self.max_speed),
             ("max_accel", self.max_accel),
-        ];
-        for (field, x) in scalars {
-            if !(x.is_finite() && x > 0.0) {
-                return Err(WireError::Field {
-                    id: self.id,
-                    field,
-                    why: "not a positive finite number",
-                });
+        ] {
+            if !(x.is_finite() && (MIN_POSITIVE..=MAX_MAGNITUDE).contains(&x)) {
+                return Err(field(id, name, "not a number in [1e-6, 1e6]"));
             }
         }
-        if !(self.time.is_finite() && self.time >= 0.0) {
-            return Err(WireError::Field {
-                id: self.id,
-                field: "time",
-                why: "not a finite time since the fleet's start",
-            });
+        if !within(self.velocity.length(), self.max_speed) {
+            return Err(field(id, "velocity", "faster than its max_speed"));
+        }
+        if !(self.time.is_finite() && self.time >= 0.0 && self.time <= MAX_MAGNITUDE * 1e3) {
+            return Err(field(
+                id,
+                "time",
+                "not a finite time since the fleet's start",
+            ));
+        }
+        if let Some(w) = self.watchdog_s {
+            if !(w.is_finite() && w > 0.0 && w <= MAX_WATCHDOG_S) {
+                return Err(field(
+                    id,
+                    "watchdog_s",
+                    "not a number of seconds in (0, 3600]",
+                ));
+            }
+        }
+        if let Some(m) = &self.motion {
+            self.validate_motion(m)?;
+        }
+        Ok(())
+    }
+
+    /// The motion: finite, of positive duration (at most 1e6 s; the receiver checks it against
+    /// its step), starting at this state, within the speed and acceleration bounds.
+    fn validate_motion(&self, m: &StepMotion) -> Result<(), WireError> {
+        let id = self.id;
+        let bad = |why| field(id, "motion", why);
+        let d = m.duration();
+        if !(d.is_finite() && d > 0.0 && d <= MAX_MAGNITUDE) {
+            return Err(bad(
+                "of a duration that is not a positive number of seconds",
+            ));
+        }
+        let (p0, v0, accel) = match *m {
+            StepMotion::Linear {
+                start, velocity, ..
+            } => (start, velocity, 0.0),
+            StepMotion::ConstantAcceleration {
+                start,
+                velocity,
+                accel,
+                ..
+            } => {
+                if !accel.is_finite() {
+                    return Err(bad("not finite"));
+                }
+                (start, velocity, accel.length())
+            }
+            StepMotion::Braking {
+                start,
+                velocity,
+                decel,
+                ..
+            } => {
+                if !(decel.is_finite() && decel > 0.0) {
+                    return Err(bad("braking at a deceleration that is not positive"));
+                }
+                (start, velocity, decel)
+            }
+            // A kind this build does not know cannot come from the wire (serde refuses it).
+            _ => return Err(bad("of an unknown kind")),
+        };
+        if !(p0.is_finite() && v0.is_finite()) {
+            return Err(bad("not finite"));
+        }
+        let scale = self.position.length().max(1.0);
+        if p0.distance(self.position) > WIRE_TOLERANCE * scale {
+            return Err(bad("not starting at the state's position"));
+        }
+        // A single integrator's velocity is its command, which changes at once; a double
+        // integrator's is continuous.
+        if self.dynamics == DynamicsKind::Double && !within(v0.distance(self.velocity), 0.0) {
+            return Err(bad("not starting at the state's velocity"));
+        }
+        if !within(v0.length(), self.max_speed) {
+            return Err(bad("faster than its max_speed"));
+        }
+        if !within(accel, self.max_accel) {
+            return Err(bad("accelerating beyond its max_accel"));
+        }
+        let end = m.end_state();
+        if !(end.position.is_finite() && end.velocity.is_finite()) {
+            return Err(bad("not finite"));
+        }
+        if !within(end.velocity.length(), self.max_speed) {
+            return Err(bad("ending faster than its max_speed"));
+        }
+        if end.position.length() > MAX_MAGNITUDE {
+            return Err(bad("ending beyond 1e6 m"));
         }
         Ok(())
     }
@@ -143,12 +273,39 @@ impl StateMessage {
         serde_json::to_vec(self).unwrap_or_default()
     }
 
-    /// Decodes and [validates](StateMessage::validate) received bytes.
+    /// Decodes and [validates](StateMessage::validate) received bytes, refusing more than
+    /// [`MAX_STATE_BYTES`] before parsing them.
     pub fn decode(bytes: &[u8]) -> Result<Self, WireError> {
+        if bytes.len() > MAX_STATE_BYTES {
+            return Err(WireError::TooLarge {
+                bytes: bytes.len(),
+                max: MAX_STATE_BYTES,
+            });
+        }
         let m: Self = serde_json::from_slice(bytes).map_err(|e| WireError::Json(e.to_string()))?;
         m.validate()?;
         Ok(m)
     }
+}
+
+/// Checks a session's form: 1 to 64 ASCII hex digits.
+pub fn check_session(session: &str) -> Result<(), &'static str> {
+    if session.is_empty() || session.len() > 64 {
+        return Err("not 1 to 64 hex digits");
+    }
+    if !session.bytes().all(|b| b.is_ascii_hexdigit()) {
+        return Err("not 1 to 64 hex digits");
+    }
+    Ok(())
+}
+
+/// A new random session id for a run: 128 bits from the operating system's generator, as 32
+/// lowercase hex digits.
+pub fn new_session() -> String {
+    use rand::RngCore;
+    let mut bytes = [0u8; 16];
+    rand::rng().fill_bytes(&mut bytes);
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// The fleet's control messages, on [`control_key`], from the fleet (the monitor) to its agents,
@@ -165,13 +322,15 @@ pub enum Control {
         /// How many other agents' hellos it has heard.
         heard: usize,
         /// Its state before the start (tick 0, at rest where it stands), so that every node
-        /// knows every other before its first plan.
+        /// knows every other before its first plan; it carries the session.
         state: Box<StateMessage>,
     },
     /// The fleet starts: tick `k` is at `epoch_unix_ns + k · dt / rate` wall time.
     Start {
         /// [`WIRE_VERSION`].
         v: u32,
+        /// The run's session ([`StateMessage::session`]).
+        session: String,
         /// Wall time of tick 0 (ns since the Unix epoch).
         epoch_unix_ns: u64,
         /// Ticks per scenario step of wall time: 1 is real time, 4 runs four times faster.
@@ -181,11 +340,15 @@ pub enum Control {
     Stop {
         /// [`WIRE_VERSION`].
         v: u32,
+        /// The run's session.
+        session: String,
     },
     /// An agent's report as it exits.
     Done {
         /// [`WIRE_VERSION`].
         v: u32,
+        /// The run's session.
+        session: String,
         /// The agent.
         id: u32,
         /// Its figures.
@@ -199,17 +362,53 @@ impl Control {
         serde_json::to_vec(self).unwrap_or_default()
     }
 
-    /// Decodes received bytes, refusing another [`WIRE_VERSION`].
+    /// The session it carries.
+    pub fn session(&self) -> &str {
+        match self {
+            Control::Hello { state, .. } => &state.session,
+            Control::Start { session, .. }
+            | Control::Stop { session, .. }
+            | Control::Done { session, .. } => session,
+        }
+    }
+
+    /// Decodes received bytes, refusing more than [`MAX_CONTROL_BYTES`] before parsing, another
+    /// [`WIRE_VERSION`], a session of the wrong form, a hello whose state is invalid or of
+    /// another agent, a start at a rate that is not a positive number, and a report whose figures
+    /// are not finite.
     pub fn decode(bytes: &[u8]) -> Result<Self, WireError> {
+        if bytes.len() > MAX_CONTROL_BYTES {
+            return Err(WireError::TooLarge {
+                bytes: bytes.len(),
+                max: MAX_CONTROL_BYTES,
+            });
+        }
         let c: Self = serde_json::from_slice(bytes).map_err(|e| WireError::Json(e.to_string()))?;
         let v = match &c {
             Control::Hello { v, .. }
             | Control::Start { v, .. }
-            | Control::Stop { v }
+            | Control::Stop { v, .. }
             | Control::Done { v, .. } => *v,
         };
         if v != WIRE_VERSION {
             return Err(WireError::Version(v));
+        }
+        let control = |why| WireError::Control { why };
+        check_session(c.session()).map_err(|_| control("the session is not 1 to 64 hex digits"))?;
+        match &c {
+            Control::Hello { id, state, .. } => {
+                state.validate()?;
+                if state.id != *id {
+                    return Err(control("a hello carries the state of another agent"));
+                }
+            }
+            Control::Start { rate, .. } => {
+                if !(rate.is_finite() && *rate > 0.0 && *rate <= MAX_MAGNITUDE) {
+                    return Err(control("a start at a rate that is not a positive number"));
+                }
+            }
+            Control::Stop { .. } => {}
+            Control::Done { stats, .. } => stats.validate().map_err(control)?,
         }
         Ok(c)
     }
@@ -218,6 +417,14 @@ impl Control {
 /// Why a received message was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum WireError {
+    /// Larger than a receiver decodes.
+    #[error("message of {bytes} bytes, more than the {max} a receiver decodes")]
+    TooLarge {
+        /// Its size.
+        bytes: usize,
+        /// The largest decoded.
+        max: usize,
+    },
     /// Not JSON of a message.
     #[error("undecodable message: {0}")]
     Json(String),
@@ -231,6 +438,12 @@ pub enum WireError {
         id: u32,
         /// The field.
         field: &'static str,
+        /// What is wrong with it.
+        why: &'static str,
+    },
+    /// A control message out of range.
+    #[error("control message: {why}")]
+    Control {
         /// What is wrong with it.
         why: &'static str,
     },
@@ -278,6 +491,25 @@ pub fn agent_controls_key(fleet: &str) -> String {
     format!("vrvo/{fleet}/agent/*/control")
 }
 
+/// The agent id in a key expression of fleet `fleet`: `k` for `vrvo/<fleet>/agent/<k>/<leaf>`
+/// with `leaf` `state` or `control`, written as a plain decimal number (no sign, no leading
+/// zero); `None` for any other key.
+pub fn key_agent(fleet: &str, key: &str) -> Option<u32> {
+    let rest = key.strip_prefix("vrvo/")?.strip_prefix(fleet)?;
+    let rest = rest.strip_prefix("/agent/")?;
+    let (id, leaf) = rest.split_once('/')?;
+    if !(leaf == "state" || leaf == "control") {
+        return None;
+    }
+    if id.is_empty()
+        || !id.bytes().all(|b| b.is_ascii_digit())
+        || (id.len() > 1 && id.starts_with('0'))
+    {
+        return None;
+    }
+    id.parse().ok()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -285,6 +517,7 @@ mod tests {
     pub(crate) fn message(id: u32, step: u64) -> StateMessage {
         StateMessage {
             v: WIRE_VERSION,
+            session: "c0ffee".into(),
             id,
             step,
             time: step as f64 * 0.1,
@@ -298,6 +531,7 @@ mod tests {
             cooperation: WireCooperation::Cell,
             mode: Mode::Default,
             goal: DVec2::new(3.0, 2.0),
+            watchdog_s: None,
             motion: None,
         }
     }
@@ -311,10 +545,10 @@ mod tests {
     #[test]
     fn another_wire_version_is_refused() {
         let mut m = message(3, 7);
-        m.v = 2;
+        m.v = 1;
         assert_eq!(
             StateMessage::decode(&m.encode()),
-            Err(WireError::Version(2))
+            Err(WireError::Version(1))
         );
     }
 
@@ -325,7 +559,7 @@ mod tests {
         let e = StateMessage::decode(&m.encode()).unwrap_err();
         assert_eq!(
             e.to_string(),
-            "state of agent 3: radius is not a positive finite number"
+            "state of agent 3: radius is not a number in [1e-6, 1e6]"
         );
     }
 
@@ -344,6 +578,84 @@ mod tests {
             Err(WireError::Json(_))
         ));
         assert!(Control::decode(b"{\"kind\":\"stop\",\"v\":9}").is_err());
+        // Version 1's stop, which any process could send: no session, another version.
+        assert!(Control::decode(b"{\"kind\":\"stop\",\"v\":1}").is_err());
+    }
+
+    #[test]
+    fn a_motion_of_negative_duration_is_refused_naming_the_motion() {
+        let mut m = message(3, 7);
+        m.motion = Some(StepMotion::Linear {
+            start: m.position,
+            velocity: m.velocity,
+            duration: -1.0,
+        });
+        let e = StateMessage::decode(&m.encode()).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "state of agent 3: motion is of a duration that is not a positive number of seconds"
+        );
+    }
+
+    #[test]
+    fn a_motion_that_does_not_start_at_the_state_is_refused() {
+        let mut m = message(3, 7);
+        m.motion = Some(StepMotion::Linear {
+            start: m.position + DVec2::new(0.5, 0.0),
+            velocity: m.velocity,
+            duration: 0.1,
+        });
+        assert!(matches!(
+            StateMessage::decode(&m.encode()),
+            Err(WireError::Field {
+                field: "motion",
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn extreme_radius_speed_and_positions_are_refused() {
+        for edit in [
+            (|m: &mut StateMessage| m.radius = 1e7) as fn(&mut StateMessage),
+            |m| m.max_speed = 1e300,
+            |m| m.max_accel = 1e-300,
+            |m| m.position.x = 1e300,
+            |m| m.velocity.x = 3.0,
+            |m| m.watchdog_s = Some(-1.0),
+            |m| m.session = "not hex".into(),
+            |m| m.time = f64::MAX,
+        ] {
+            let mut m = message(3, 7);
+            edit(&mut m);
+            assert!(StateMessage::decode(&m.encode()).is_err(), "{m:?}");
+        }
+    }
+
+    #[test]
+    fn a_payload_larger_than_a_state_is_refused_before_parsing() {
+        let big = vec![b' '; MAX_STATE_BYTES + 1];
+        assert!(matches!(
+            StateMessage::decode(&big),
+            Err(WireError::TooLarge { .. })
+        ));
+    }
+
+    #[test]
+    fn the_agent_id_of_a_key_is_read_only_from_this_fleets_keys() {
+        assert_eq!(key_agent("f", "vrvo/f/agent/3/state"), Some(3));
+        assert_eq!(key_agent("f", "vrvo/f/agent/12/control"), Some(12));
+        for bad in [
+            "vrvo/g/agent/3/state",
+            "vrvo/f/agent/03/state",
+            "vrvo/f/agent/-3/state",
+            "vrvo/f/agent/3/other",
+            "vrvo/f/agent//state",
+            "vrvo/f/agent/99999999999/state",
+            "vrvo/f/control",
+        ] {
+            assert_eq!(key_agent("f", bad), None, "{bad}");
+        }
     }
 
     #[test]

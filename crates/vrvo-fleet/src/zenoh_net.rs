@@ -1,5 +1,6 @@
-//! The fleet over Zenoh: a peer-mode session on explicit TCP endpoints (no multicast, no gossip),
-//! as a [`Transport`] for states and a channel for the fleet's control messages.
+//! The fleet over Zenoh: a peer-mode session on explicit endpoints (no multicast, no gossip),
+//! over mutual TLS with access control by default ([`crate::security`]), as a [`Transport`] for
+//! states and a channel for the fleet's control messages.
 
 use zenoh::handlers::FifoChannelHandler;
 use zenoh::pubsub::{Publisher, Subscriber};
@@ -10,7 +11,7 @@ use crate::wire::{
     agent_control_key, agent_controls_key, control_key, state_key, states_key, Control,
     StateMessage,
 };
-use crate::{Transport, TransportError};
+use crate::{Inbound, Transport, TransportError};
 
 /// Received samples a subscriber buffers before Zenoh waits for the node to take them: more than
 /// a second of states of a 1,000-agent fleet at 10 Hz.
@@ -48,37 +49,32 @@ fn setup(e: impl std::fmt::Display) -> TransportError {
     TransportError::Setup(e.to_string())
 }
 
-/// The session's configuration: peer mode, these endpoints, multicast scouting and gossip off.
+/// A plain-TCP session's configuration (`--insecure`): peer mode, these endpoints, multicast
+/// scouting and gossip off ([`crate::security::base_config`]), no authentication.
 pub fn peer_config(listen: &[String], connect: &[String]) -> Result<zenoh::Config, TransportError> {
-    let mut c = zenoh::Config::default();
-    let list = |v: &[String]| serde_json::to_string(v).map_err(setup);
-    let settings = [
-        ("mode", "\"peer\"".to_owned()),
-        ("listen/endpoints", list(listen)?),
-        ("connect/endpoints", list(connect)?),
-        ("scouting/multicast/enabled", "false".to_owned()),
-        ("scouting/gossip/enabled", "false".to_owned()),
-    ];
-    for (key, value) in settings {
-        c.insert_json5(key, &value)
-            .map_err(|e| TransportError::Setup(format!("zenoh config {key} = {value}: {e}")))?;
+    crate::security::base_config(listen, connect)
+}
+
+/// Takes at most [`CHANNEL_CAPACITY`] samples from `sub` into `out`: a flood waits for the next
+/// call instead of holding the caller.
+fn drain(sub: &Subscriber<FifoChannelHandler<Sample>>, out: &mut Vec<Inbound>) {
+    for _ in 0..CHANNEL_CAPACITY {
+        match sub.try_recv() {
+            Ok(Some(sample)) => out.push(Inbound {
+                key: sample.key_expr().as_str().to_owned(),
+                payload: sample.payload().to_bytes().into_owned(),
+            }),
+            _ => break,
+        }
     }
-    Ok(c)
 }
 
 impl ZenohNet {
-    /// Opens a peer session listening on `listen` and connecting to `connect` (Zenoh endpoints,
-    /// such as `tcp/127.0.0.1:7447`), and declares the subscribers and publisher of `role`.
-    pub fn open(
-        fleet: &str,
-        role: Role,
-        listen: &[String],
-        connect: &[String],
-    ) -> Result<Self, TransportError> {
+    /// Opens a session with `config` (such as [`crate::security::tls_peer_config`] or
+    /// [`peer_config`]), and declares the subscribers and publisher of `role`.
+    pub fn open(fleet: &str, role: Role, config: zenoh::Config) -> Result<Self, TransportError> {
         crate::wire::check_fleet_name(fleet).map_err(TransportError::Setup)?;
-        let session = zenoh::open(peer_config(listen, connect)?)
-            .wait()
-            .map_err(setup)?;
+        let session = zenoh::open(config).wait().map_err(setup)?;
         let channel = || zenoh::handlers::FifoChannel::new(CHANNEL_CAPACITY);
         let states = session
             .declare_subscriber(states_key(fleet))
@@ -133,19 +129,12 @@ impl ZenohNet {
             })
     }
 
-    /// Appends the control messages received since the last call; returns how many could not be
-    /// decoded.
-    pub fn receive_controls(&self, out: &mut Vec<Control>) -> u64 {
-        let mut refused = 0;
+    /// Appends the control messages received since the last call, as they arrived (undecoded:
+    /// [`crate::Gate::admit_control`] checks them), at most [`CHANNEL_CAPACITY`] per subscriber.
+    pub fn receive_controls(&self, out: &mut Vec<Inbound>) {
         for sub in &self.controls {
-            while let Ok(Some(sample)) = sub.try_recv() {
-                match Control::decode(&sample.payload().to_bytes()) {
-                    Ok(c) => out.push(c),
-                    Err(_) => refused += 1,
-                }
-            }
+            drain(sub, out);
         }
-        refused
     }
 
     /// Closes the session.
@@ -170,14 +159,8 @@ impl Transport for ZenohNet {
             })
     }
 
-    fn receive(&mut self, out: &mut Vec<StateMessage>) -> Result<u64, TransportError> {
-        let mut refused = 0;
-        while let Ok(Some(sample)) = self.states.try_recv() {
-            match StateMessage::decode(&sample.payload().to_bytes()) {
-                Ok(m) => out.push(m),
-                Err(_) => refused += 1,
-            }
-        }
-        Ok(refused)
+    fn receive(&mut self, out: &mut Vec<Inbound>) -> Result<(), TransportError> {
+        drain(&self.states, out);
+        Ok(())
     }
 }

@@ -4,9 +4,11 @@
 
 use std::path::PathBuf;
 
+use vrvo_fleet::wire::state_key;
 use vrvo_fleet::{
-    agent_seed, monitored_agents, scenario_node, Faults, FleetMonitor, KinematicState, MemoryBus,
-    MemoryEndpoint, MonitorTotals, Node, SimulatedBody, StateMessage, Transport,
+    agent_seed, scenario_goals, scenario_node, scenario_obstacles, scenario_roster, Faults,
+    FleetMonitor, KinematicState, MemoryBus, MemoryEndpoint, MonitorTotals, Node, Plausibility,
+    Roster, SimulatedBody, StateMessage, Transport,
 };
 use vrvo_planner::{Command, Cooperation, DVec2, DynamicsKind};
 use vrvo_scenario::Scenario;
@@ -20,6 +22,18 @@ fn scenario(name: &str, dynamics: DynamicsKind) -> Scenario {
     s
 }
 
+const FLEET: &str = "test";
+const SESSION: &str = "5e55";
+
+fn roster(s: &Scenario) -> Roster {
+    scenario_roster(s, FLEET, SESSION).expect("roster")
+}
+
+/// Sends `m` to `node` at `tick` on its own key, encoded.
+fn send(node: &mut Node, tick: u64, m: &StateMessage) {
+    node.receive(tick, &state_key(FLEET, m.id), &m.encode());
+}
+
 /// Runs every agent of `s` as a node on one bus whose links inject `faults` (seeded per agent),
 /// with a fault-free monitor, for at most `steps` ticks or until all have arrived; agent `kill`
 /// stops at its tick.
@@ -27,16 +41,23 @@ fn run(s: &Scenario, faults: Faults, steps: u64, kill: Option<(u32, u64)>) -> Mo
     let bus = MemoryBus::new();
     let mut agents: Vec<(Node, MemoryEndpoint, SimulatedBody)> = (0..s.agents.len() as u32)
         .map(|id| {
-            let (node, body) = scenario_node(s, id, 3.0 * s.dt, Faults::none()).expect("node");
+            let (node, body) =
+                scenario_node(s, roster(s), id, 3.0 * s.dt, Faults::none()).expect("node");
             let link = Faults {
                 seed: agent_seed(faults.seed, id),
                 ..faults
             };
-            (node, bus.endpoint(link).expect("faults"), body)
+            (node, bus.endpoint(FLEET, link).expect("faults"), body)
         })
         .collect();
-    let mut watch = bus.endpoint(Faults::none()).expect("no faults");
-    let mut monitor = FleetMonitor::new(monitored_agents(s), s.dt, s.goal_tolerance);
+    let mut watch = bus.endpoint(FLEET, Faults::none()).expect("no faults");
+    let mut monitor = FleetMonitor::new(
+        roster(s),
+        scenario_goals(s),
+        s.goal_tolerance,
+        scenario_obstacles(s).expect("obstacles"),
+        Plausibility::default(),
+    );
     let mut heard = Vec::new();
     for tick in 0..steps {
         for (id, (node, link, body)) in agents.iter_mut().enumerate() {
@@ -49,7 +70,9 @@ fn run(s: &Scenario, faults: Faults, steps: u64, kill: Option<(u32, u64)>) -> Mo
             node.step(tick, 0, link, body).expect("tick");
         }
         watch.receive(&mut heard).expect("receive");
-        heard.drain(..).for_each(|m| monitor.push(m));
+        heard
+            .drain(..)
+            .for_each(|m| monitor.receive(&m.key, &m.payload, tick));
         while monitor.ready() {
             monitor.check_next();
         }
@@ -63,6 +86,15 @@ fn run(s: &Scenario, faults: Faults, steps: u64, kill: Option<(u32, u64)>) -> Mo
         if all {
             break;
         }
+    }
+    // Every state of an honest fleet passes the receive path's checks, whatever the faults.
+    assert_eq!(
+        monitor.new_refusals(),
+        vec![],
+        "the monitor refused honest states"
+    );
+    for (node, _, _) in &mut agents {
+        assert_eq!(node.new_refusals(), vec![], "a node refused honest states");
     }
     monitor.totals()
 }
@@ -131,8 +163,8 @@ fn the_others_avoid_an_agent_that_stops_publishing() {
 /// A node of the first head-on pair, and the state messages of its opposite agent.
 fn pair() -> (Node, SimulatedBody, impl Fn(u64, DVec2) -> StateMessage) {
     let s = scenario("head-on-4-pairs.toml", DynamicsKind::Single);
-    let (node, body) = scenario_node(&s, 0, 0.3, Faults::none()).expect("node");
-    let (other, _) = scenario_node(&s, 4, 0.3, Faults::none()).expect("node");
+    let (node, body) = scenario_node(&s, roster(&s), 0, 0.3, Faults::none()).expect("node");
+    let (other, _) = scenario_node(&s, roster(&s), 4, 0.3, Faults::none()).expect("node");
     let msg = move |step: u64, position: DVec2| {
         let mut m = other.message(step, 0, None);
         m.position = position;
@@ -145,8 +177,9 @@ fn pair() -> (Node, SimulatedBody, impl Fn(u64, DVec2) -> StateMessage) {
 #[test]
 fn a_late_state_does_not_replace_a_newer_one() {
     let (mut node, _, msg) = pair();
-    node.receive(0, msg(5, DVec2::new(1.0, -2.25)));
-    node.receive(0, msg(4, DVec2::new(3.0, -2.25)));
+    // Agent 4 starts at (4, -2.25) and moves at up to 2 m/s.
+    send(&mut node, 0, &msg(5, DVec2::new(3.2, -2.25)));
+    send(&mut node, 0, &msg(4, DVec2::new(3.4, -2.25)));
     node.plan(0, 0).expect("plan");
     assert_eq!(node.heard(4).map(|m| m.step), Some(5));
 }
@@ -154,7 +187,7 @@ fn a_late_state_does_not_replace_a_newer_one() {
 #[test]
 fn a_fresh_neighbour_is_extrapolated_to_the_planning_time() {
     let (mut node, _, msg) = pair();
-    node.receive(2, msg(1, DVec2::new(1.0, -2.25)));
+    send(&mut node, 2, &msg(1, DVec2::new(3.9, -2.25)));
     node.plan(2, 0).expect("plan");
     let (id, b) = node.bodies().next().expect("one body");
     assert_eq!(id, 4);
@@ -162,14 +195,14 @@ fn a_fresh_neighbour_is_extrapolated_to_the_planning_time() {
     // Its state is one step old, without its motion: the single integrator may be anywhere
     // within 2 m/s · 0.1 s of where it was, so it is kept there with that much more radius, and
     // more for the turn of the direction to it.
-    assert_eq!(b.position, DVec2::new(1.0, -2.25));
+    assert_eq!(b.position, DVec2::new(3.9, -2.25));
     assert!(b.radius > 0.25 + 0.2, "{b:?}");
 }
 
 #[test]
 fn a_silent_neighbour_is_planned_around_as_a_non_reactive_body_that_keeps_growing() {
     let (mut node, _, msg) = pair();
-    node.receive(0, msg(0, DVec2::new(1.0, -2.25)));
+    send(&mut node, 0, &msg(0, DVec2::new(4.0, -2.25)));
     let mut radii = Vec::new();
     for tick in [2, 4, 10, 50] {
         node.plan(tick, 0).expect("plan");
@@ -181,7 +214,7 @@ fn a_silent_neighbour_is_planned_around_as_a_non_reactive_body_that_keeps_growin
         }
         assert_eq!(b.cooperation, Cooperation::None);
         // At its last position, its radius grown by 2 m/s over its age and the step ahead.
-        assert_eq!(b.position, DVec2::new(1.0, -2.25));
+        assert_eq!(b.position, DVec2::new(4.0, -2.25));
         let age = tick as f64 * 0.1;
         assert!(
             (b.radius - (0.25 + 2.0 * (age + 0.1))).abs() < 1e-9,
@@ -195,14 +228,16 @@ fn a_silent_neighbour_is_planned_around_as_a_non_reactive_body_that_keeps_growin
 #[test]
 fn an_agent_never_steps_into_the_reach_of_a_silent_neighbour() {
     let (mut node, mut body, msg) = pair();
-    node.receive(0, msg(0, DVec2::new(-1.0, -2.25)));
-    let mut link = MemoryBus::new().endpoint(Faults::none()).expect("endpoint");
+    send(&mut node, 0, &msg(0, DVec2::new(4.0, -2.25)));
+    let mut link = MemoryBus::new()
+        .endpoint(FLEET, Faults::none())
+        .expect("endpoint");
     for tick in 0..40u64 {
         let t = node.step(tick, 0, &mut link, &mut body).expect("tick");
         let age = tick as f64 * 0.1;
         if age > 0.3 {
             let reach = 0.25 + 2.0 * (age + 0.1);
-            let gap = node.state().position.distance(DVec2::new(-1.0, -2.25)) - 0.25 - reach;
+            let gap = node.state().position.distance(DVec2::new(4.0, -2.25)) - 0.25 - reach;
             // Either outside the grown disc, or braked to a stop once it arrived there.
             assert!(
                 gap >= -1e-9 || t.command == Command::Brake || node.state().velocity == DVec2::ZERO,
@@ -219,28 +254,32 @@ fn a_node_behind_its_neighbours_plans_from_the_state_of_its_own_tick() {
     let (mut node, _, msg) = pair();
     // States of ticks 2, 3 and 4 have arrived; the node plans tick 3.
     for step in [2, 3, 4] {
-        node.receive(0, msg(step, DVec2::new(3.0 - step as f64 * 0.1, -2.25)));
+        send(
+            &mut node,
+            0,
+            &msg(step, DVec2::new(4.0 - step as f64 * 0.1, -2.25)),
+        );
     }
     node.plan(3, 0).expect("plan");
     let (_, b) = node.bodies().next().expect("one body");
-    assert_eq!(b.position, DVec2::new(2.7, -2.25), "{b:?}");
+    assert_eq!(b.position, DVec2::new(3.7, -2.25), "{b:?}");
     // Only a later state: kept where it was then, as uncertain back in time as forwards.
     let (mut node, _, msg) = pair();
-    node.receive(0, msg(5, DVec2::new(2.5, -2.25)));
+    send(&mut node, 0, &msg(5, DVec2::new(3.5, -2.25)));
     node.plan(3, 0).expect("plan");
     let (_, b) = node.bodies().next().expect("one body");
-    assert_eq!(b.position, DVec2::new(2.5, -2.25));
+    assert_eq!(b.position, DVec2::new(3.5, -2.25));
     assert!(b.radius >= 0.25 + 2.0 * 0.2 - 1e-9, "{b:?}");
 }
 
 #[test]
 fn a_node_does_not_move_before_it_has_heard_from_every_agent() {
     let s = scenario("head-on-4-pairs.toml", DynamicsKind::Single);
-    let (mut node, _) = scenario_node(&s, 0, 0.3, Faults::none()).expect("node");
+    let (mut node, _) = scenario_node(&s, roster(&s), 0, 0.3, Faults::none()).expect("node");
     assert_eq!(node.plan(0, 0).expect("plan"), Command::Brake);
     for id in 1..8 {
-        let (other, _) = scenario_node(&s, id, 0.3, Faults::none()).expect("node");
-        node.receive(1, other.message(0, 0, None));
+        let (other, _) = scenario_node(&s, roster(&s), id, 0.3, Faults::none()).expect("node");
+        send(&mut node, 1, &other.message(0, 0, None));
     }
     assert_ne!(node.plan(1, 0).expect("plan"), Command::Brake);
     assert_eq!(node.stats().waiting, 1);

@@ -70,6 +70,30 @@ pub(crate) fn finite(src: &Source<'_>, key: &str, v: &Spanned<f64>) -> Result<f6
     }
 }
 
+/// The longest watchdog a scenario may declare (s): an hour.
+pub const MAX_WATCHDOG_S: f64 = 3600.0;
+
+/// A watchdog: a number of seconds in `(0, MAX_WATCHDOG_S]`.
+pub(crate) fn watchdog(
+    src: &Source<'_>,
+    key: &str,
+    v: &Spanned<f64>,
+) -> Result<f64, ScenarioError> {
+    let x = positive(src, key, v, Unit::S)?;
+    if x <= MAX_WATCHDOG_S {
+        Ok(x)
+    } else {
+        Err(src.at(
+            v.span(),
+            format!(
+                "`{key}` must be at most {} s (an hour), got {} s",
+                num(MAX_WATCHDOG_S),
+                num(x)
+            ),
+        ))
+    }
+}
+
 /// A finite, positive number given in `unit`.
 pub(crate) fn positive(
     src: &Source<'_>,

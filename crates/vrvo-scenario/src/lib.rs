@@ -11,6 +11,7 @@ mod spec;
 
 use std::path::Path;
 
+pub use check::MAX_WATCHDOG_S;
 pub use error::{Location, ScenarioError};
 pub use generate::RANDOM_ATTEMPTS;
 pub use kinds::{

@@ -92,6 +92,7 @@ macro_rules! with_agent_params {
             pub(crate) di_cell: Option<DiCell>,
             pub(crate) target_rule: Option<TargetRule>,
             pub(crate) cone_horizon: Option<ConeHorizon>,
+            pub(crate) watchdog_s: Option<Spanned<f64>>,
         }
 
         impl $name {
@@ -114,6 +115,7 @@ macro_rules! with_agent_params {
                     di_cell: self.di_cell,
                     target_rule: self.target_rule,
                     cone_horizon: self.cone_horizon,
+                    watchdog_s: self.watchdog_s.clone(),
                 }
             }
         }
@@ -177,6 +179,9 @@ impl RawParams {
         )?;
         if let Some(v) = &self.max_neighbors {
             spec.max_neighbors = check::count(src, "max_neighbors", v, 0)?;
+        }
+        if let Some(v) = &self.watchdog_s {
+            spec.watchdog_s = Some(check::watchdog(src, "watchdog_s", v)?);
         }
         if let Some(v) = &self.right_preference {
             spec.right_preference = check::angle_penalty(src, "right_preference", v)?;

@@ -148,6 +148,12 @@ pub struct AgentSpec {
     pub target_rule: TargetRule,
     /// How far ahead V-RVO's RVO cones look.
     pub cone_horizon: ConeHorizon,
+    /// Its base's watchdog (s), in `(0, 3600]`: after this long without a new command the base
+    /// brakes at its limits to a stop. A fleet's agents declare it in their states, and their
+    /// neighbours bound a silent one by it (`vrvo-fleet`); the simulator does not use it. `None`:
+    /// no watchdog.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub watchdog_s: Option<f64>,
 }
 
 impl Default for AgentSpec {
@@ -172,6 +178,7 @@ impl Default for AgentSpec {
             di_cell: DiCell::BrakingSegments,
             target_rule: TargetRule::NearestGoal,
             cone_horizon: ConeHorizon::UntilGoal,
+            watchdog_s: None,
         }
     }
 }

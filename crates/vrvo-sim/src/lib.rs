@@ -17,8 +17,8 @@ pub use crowd::{crowd, crowd_world, CROWD_START_STEPS};
 pub use error::SimError;
 pub use metrics::Metrics;
 pub use monitor::{
-    check_pair, obstacle_clearance, PairCheck, COLLISION_TOLERANCE, FAULT_SPEED, MONITOR_MARGIN,
-    OBSTACLE_SAMPLES,
+    check_pair, check_static, obstacle_clearance, PairCheck, COLLISION_TOLERANCE, FAULT_SPEED,
+    MONITOR_MARGIN, OBSTACLE_SAMPLES,
 };
 pub use moving::{MovingObstacleState, WAYPOINT_TOLERANCE};
 pub use world::{AgentId, AgentView, Other, SimEvent, World, WorldConfig};

@@ -107,6 +107,20 @@ pub fn obstacle_clearance(m: &StepMotion, r: f64, o: &StaticObstacle) -> (f64, D
     }
 }
 
+/// Checks a disc of radius `r` moving along `m` against a static obstacle, as the world's monitor
+/// does: the least clearance and where ([`obstacle_clearance`]), the obstacle never moving
+/// towards the disc and the disc counted as moving towards it (a reactive agent that touches a
+/// wall is at fault).
+pub fn check_static(m: &StepMotion, r: f64, o: &StaticObstacle) -> PairCheck {
+    let (clearance, point) = obstacle_clearance(m, r, o);
+    PairCheck {
+        clearance,
+        time: 0.0,
+        point,
+        towards: [true, false],
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -8,7 +8,7 @@ use super::metrics::min_opt;
 use super::metrics::AgentTally;
 use super::{for_each_with, plan::Frozen, plan::Index, Agent, AgentId, Other, Scene};
 use crate::grid::Grid;
-use crate::monitor::{check_pair, obstacle_clearance, PairCheck, MONITOR_MARGIN};
+use crate::monitor::{check_pair, check_static, PairCheck, MONITOR_MARGIN};
 use crate::moving::MovingObstacleState;
 
 /// What the monitor found for one agent in one step (pairs with higher-index agents only).
@@ -191,15 +191,9 @@ fn monitor_agent(i: usize, a: &mut Agent, f: &CheckFrame<'_>) {
         if o.distance_to_point(p) > r + travel + MONITOR_MARGIN {
             continue;
         }
-        let (clearance, point) = obstacle_clearance(&m, r, o);
-        checks.min_obstacle_clearance = min_opt(checks.min_obstacle_clearance, Some(clearance));
-        if clearance < -crate::COLLISION_TOLERANCE {
-            let c = PairCheck {
-                clearance,
-                time: 0.0,
-                point,
-                towards: [true, false],
-            };
+        let c = check_static(&m, r, o);
+        checks.min_obstacle_clearance = min_opt(checks.min_obstacle_clearance, Some(c.clearance));
+        if c.is_collision() {
             checks
                 .collisions
                 .push((Other::StaticObstacle(k), c, reactive(i)));

@@ -1,0 +1,173 @@
+//! A robot base's watchdog: after `watchdog_s` without a new command the base brakes at its
+//! limits to a stop. What a silent neighbour may do is then bounded, and the monitor models a
+//! killed robot's body the same way ([`WatchdogBody`]).
+//!
+//! The base checks its watchdog once a tick: a command given at fleet time `t` is followed until
+//! the first tick at least `watchdog_s` later ([`watchdog_fires`]), and from that tick on the
+//! base brakes (`Command::Brake`: a single integrator stops at once, a double integrator
+//! decelerates at `max_accel` until it stops) and stays at rest.
+
+use vrvo_dynamics::{Command, KinematicState, StepMotion};
+use vrvo_planner::{DVec2, DynamicsKind, Limits};
+
+/// The fleet time (s) at which a base whose last command came at `command_time` (s) starts to
+/// brake: the first tick, on the grid of `dt`, at least `watchdog_s` after it (and at least one
+/// step after it: the command is followed over its own step).
+pub fn watchdog_fires(command_time: f64, watchdog_s: f64, dt: f64) -> f64 {
+    command_time + watchdog_steps(watchdog_s, dt) as f64 * dt
+}
+
+/// The number of steps a command is followed for before the watchdog fires (at least 1).
+pub fn watchdog_steps(watchdog_s: f64, dt: f64) -> u64 {
+    // Rounding: 0.5 s of 0.1 s steps is 5 steps, not 6.
+    ((watchdog_s / dt) - 1e-9).ceil().max(1.0) as u64
+}
+
+/// The command a base keeps following after `motion`: the velocity of a constant-velocity step,
+/// the acceleration of a constant-acceleration step, braking after a braking step, and the
+/// velocity `velocity` when the motion is not known.
+pub fn last_command(motion: Option<&StepMotion>, velocity: DVec2) -> Command {
+    match motion {
+        Some(StepMotion::Linear { velocity, .. }) => Command::Velocity(*velocity),
+        Some(StepMotion::ConstantAcceleration { accel, .. }) => Command::Acceleration(*accel),
+        Some(StepMotion::Braking { .. }) => Command::Brake,
+        _ => Command::Velocity(velocity),
+    }
+}
+
+/// The body of a robot whose node has gone (its process killed), driven by its base alone: it
+/// follows its last command until its watchdog fires, then brakes to a stop and stays there.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WatchdogBody {
+    dynamics: DynamicsKind,
+    limits: Limits,
+    dt: f64,
+    state: KinematicState,
+    command: Command,
+    /// The first step at which it brakes.
+    brakes_from: u64,
+}
+
+impl WatchdogBody {
+    /// The body after its last known step `step` (whose command came at `step · dt` and whose
+    /// motion, if known, was `motion`; the step ends at `end`), with a watchdog of `watchdog_s`.
+    pub fn new(
+        dynamics: DynamicsKind,
+        limits: Limits,
+        dt: f64,
+        step: u64,
+        end: KinematicState,
+        motion: Option<&StepMotion>,
+        watchdog_s: f64,
+    ) -> Self {
+        Self {
+            dynamics,
+            limits,
+            dt,
+            state: end,
+            command: last_command(motion, end.velocity),
+            brakes_from: step + watchdog_steps(watchdog_s, dt),
+        }
+    }
+
+    /// Its motion over step `step` (the next after the last one asked for), from where the
+    /// previous ended; held still if its dynamics refuse the state.
+    pub fn step(&mut self, step: u64) -> StepMotion {
+        let command = if step < self.brakes_from {
+            self.command
+        } else {
+            Command::Brake
+        };
+        let motion = self
+            .dynamics
+            .motion(&self.state, &command, &self.limits, self.dt)
+            .unwrap_or(StepMotion::Linear {
+                start: self.state.position,
+                velocity: DVec2::ZERO,
+                duration: self.dt,
+            });
+        self.state = motion.end_state();
+        motion
+    }
+
+    /// Where it is now (m, m/s).
+    pub fn state(&self) -> KinematicState {
+        self.state
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn half_a_second_of_tenth_second_steps_is_five_steps() {
+        assert_eq!(watchdog_steps(0.5, 0.1), 5);
+        assert_eq!(watchdog_steps(0.05, 0.1), 1);
+        assert_eq!(watchdog_steps(0.55, 0.1), 6);
+        assert!((watchdog_fires(2.0, 0.5, 0.1) - 2.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_killed_single_integrator_keeps_its_velocity_until_the_watchdog_then_stops() {
+        let limits = Limits::new(2.0, 1.0).unwrap();
+        let v = DVec2::new(1.0, 0.0);
+        let motion = StepMotion::Linear {
+            start: DVec2::ZERO,
+            velocity: v,
+            duration: 0.1,
+        };
+        let end = motion.end_state();
+        let mut body = WatchdogBody::new(
+            DynamicsKind::Single,
+            limits,
+            0.1,
+            20,
+            end,
+            Some(&motion),
+            0.5,
+        );
+        // Steps 21-24 follow the command; from step 25 it is at rest.
+        for s in 21..25 {
+            body.step(s);
+        }
+        assert!((body.state().position.x - 0.5).abs() < 1e-12);
+        for s in 25..40 {
+            body.step(s);
+        }
+        assert!((body.state().position.x - 0.5).abs() < 1e-12);
+        assert_eq!(body.state().velocity, DVec2::ZERO);
+    }
+
+    #[test]
+    fn a_killed_double_integrator_brakes_to_a_stop_within_its_reach() {
+        let limits = Limits::new(2.0, 1.0).unwrap();
+        let start = KinematicState::new(DVec2::ZERO, DVec2::new(1.0, 0.0));
+        let motion = DynamicsKind::Double
+            .motion(
+                &start,
+                &Command::Acceleration(DVec2::new(1.0, 0.0)),
+                &limits,
+                0.1,
+            )
+            .unwrap();
+        let end = motion.end_state();
+        let mut body = WatchdogBody::new(
+            DynamicsKind::Double,
+            limits,
+            0.1,
+            0,
+            end,
+            Some(&motion),
+            0.5,
+        );
+        for s in 1..200 {
+            body.step(s);
+        }
+        let rest = body.state();
+        assert_eq!(rest.velocity, DVec2::ZERO);
+        // Within the reach a neighbour allows it from the end of its last step to the watchdog.
+        let (reach, _) = DynamicsKind::Double.reach(end.velocity.length(), &limits, 0.4);
+        assert!(rest.position.distance(end.position) <= reach + 1e-9);
+    }
+}
