@@ -11,7 +11,7 @@
 //! an agent started with `--watch-stdin` (as the fleet starts them) also exits when its standard
 //! input closes, so none outlives a fleet process that was killed.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::io::Read;
 use std::net::TcpListener;
@@ -22,12 +22,14 @@ use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use serde::Serialize;
-use vrvo_fleet::wire::Control;
-use vrvo_fleet::zenoh_net::{Role, ZenohNet};
+use vrvo_fleet::wire::{key_agent, new_session, Control, MAX_WATCHDOG_S};
+use vrvo_fleet::zenoh_net::{peer_config, Role, ZenohNet};
 use vrvo_fleet::{
-    agent_seed, check_fleet_scenario, median_p99, monitored_agents, scenario_node, CheckedStep,
-    Faults, FleetMonitor, NodeStats, Transport, WIRE_VERSION,
+    agent_seed, check_fleet_scenario, median_p99, scenario_goals, scenario_node,
+    scenario_obstacles, scenario_roster, set_watchdog, CheckedStep, Faults, FleetMonitor,
+    FleetOther, NodeStats, Plausibility, Refused, Transport, WIRE_VERSION,
 };
+use vrvo_scenario::Scenario;
 use vrvo_sim::Metrics;
 
 use crate::app::{create_dir, load, CliError, RunOptions};
@@ -88,7 +90,8 @@ struct Clock {
 
 impl Clock {
     fn due(&self, tick: u64) -> u64 {
-        self.epoch_ns + (tick as f64 * self.period_ns) as u64
+        self.epoch_ns
+            .saturating_add((tick as f64 * self.period_ns) as u64)
     }
 
     /// The newest tick due by `now` (`None` before tick 0).
@@ -119,6 +122,10 @@ pub struct AgentOptions {
     pub listen: Vec<String>,
     /// Zenoh endpoints to connect to.
     pub connect: Vec<String>,
+    /// The run's session (hex digits, from `vrvo fleet`): states of another session are refused.
+    pub session: String,
+    /// Every agent's watchdog (s), replacing the scenario's (`--watchdog`).
+    pub watchdog_s: Option<f64>,
     /// Faults of the receive path (the seed is this agent's own).
     pub faults: Faults,
     /// Neighbours are stale after this many steps without news.
@@ -127,15 +134,49 @@ pub struct AgentOptions {
     pub watch_stdin: bool,
 }
 
+/// How far from the agent's clock a start's tick 0 may be (s): further is refused (a start far in
+/// the future would hold the agent, one far in the past would make it skip its run).
+pub const START_WINDOW_S: f64 = 60.0;
+
+/// Loads the scenario of a fleet with `--watchdog` applied, checking it.
+pub fn load_fleet_scenario(
+    path: &std::path::Path,
+    run: &RunOptions,
+    watchdog_s: Option<f64>,
+) -> Result<Scenario, CliError> {
+    let mut scenario = load(path, run)?;
+    if let Some(w) = watchdog_s {
+        if !(w.is_finite() && w > 0.0 && w <= MAX_WATCHDOG_S) {
+            return Err(CliError::Usage(format!(
+                "--watchdog {w} must be a number of seconds in (0, {MAX_WATCHDOG_S}]"
+            )));
+        }
+        set_watchdog(&mut scenario, w);
+    }
+    check_fleet_scenario(&scenario).map_err(|e| CliError::Usage(e.to_string()))?;
+    Ok(scenario)
+}
+
+/// Prints the first refusal of each reason that `who` has not printed yet.
+fn log_refusals(who: &str, firsts: Vec<Refused>) {
+    for r in firsts {
+        eprintln!("{who}: {r} (the first of its reason; all are counted in fleet.json)");
+    }
+}
+
 /// Runs one agent of a scenario as a Zenoh peer until the fleet stops it, the scenario's
 /// `max_steps` have passed, `interrupt` is set, or (with `watch_stdin`) its standard input
 /// closes. It publishes its figures ([`Control::Done`]) as it exits.
 pub fn agent(opts: &AgentOptions, interrupt: &AtomicBool) -> Result<NodeStats, CliError> {
-    let scenario = load(&opts.scenario, &opts.run)?;
+    let scenario = load_fleet_scenario(&opts.scenario, &opts.run, opts.watchdog_s)?;
     vrvo_fleet::wire::check_fleet_name(&opts.fleet).map_err(CliError::Usage)?;
+    vrvo_fleet::wire::check_session(&opts.session)
+        .map_err(|why| CliError::Usage(format!("--session {:?}: {why}", opts.session)))?;
     let stale_after = opts.stale_steps as f64 * scenario.dt;
+    let roster = scenario_roster(&scenario, &opts.fleet, &opts.session).map_err(fleet_error)?;
     let (mut node, mut body) =
-        scenario_node(&scenario, opts.id, stale_after, opts.faults).map_err(fleet_error)?;
+        scenario_node(&scenario, roster, opts.id, stale_after, opts.faults).map_err(fleet_error)?;
+    let who = format!("vrvo agent {}", opts.id);
     let parent_gone = Arc::new(AtomicBool::new(false));
     if opts.watch_stdin {
         let flag = Arc::clone(&parent_gone);
@@ -147,13 +188,8 @@ pub fn agent(opts: &AgentOptions, interrupt: &AtomicBool) -> Result<NodeStats, C
         });
     }
     let stop = || interrupt.load(Ordering::SeqCst) || parent_gone.load(Ordering::SeqCst);
-    let mut net = ZenohNet::open(
-        &opts.fleet,
-        Role::Agent(opts.id),
-        &opts.listen,
-        &opts.connect,
-    )
-    .map_err(fleet_error)?;
+    let config = peer_config(&opts.listen, &opts.connect).map_err(fleet_error)?;
+    let mut net = ZenohNet::open(&opts.fleet, Role::Agent(opts.id), config).map_err(fleet_error)?;
     let others = scenario.agents.len() - 1;
     let start_timeout = start_timeout_s(scenario.agents.len());
     let mut heard = BTreeSet::new();
@@ -185,26 +221,45 @@ pub fn agent(opts: &AgentOptions, interrupt: &AtomicBool) -> Result<NodeStats, C
         std::thread::sleep(Duration::from_millis(50));
         net.receive_controls(&mut controls);
         for c in controls.drain(..) {
-            match c {
-                // The first hello of each agent: its state goes through the receive path, faults
-                // and all, as every state.
-                Control::Hello { id, state, .. } if id != opts.id && heard.insert(id) => {
-                    node.receive(0, *state);
+            let Some(control) = node.admit_control(&c.key, &c.payload) else {
+                continue;
+            };
+            match control {
+                // The first hello of each agent taken by the checks: its state goes through the
+                // receive path, faults and all, as every state.
+                Control::Hello { id, state, .. } => {
+                    let first = id != opts.id && !heard.contains(&id);
+                    if first && node.receive_state(0, key_agent(&opts.fleet, &c.key), *state) {
+                        heard.insert(id);
+                    }
                 }
                 Control::Start {
                     epoch_unix_ns,
                     rate,
                     ..
                 } => {
-                    clock = Some(Clock {
-                        epoch_ns: epoch_unix_ns,
-                        period_ns: scenario.dt * 1e9 / rate,
-                    })
+                    let off_s = epoch_unix_ns.abs_diff(unix_ns()) as f64 * 1e-9;
+                    if off_s <= START_WINDOW_S {
+                        clock = Some(Clock {
+                            epoch_ns: epoch_unix_ns,
+                            period_ns: scenario.dt * 1e9 / rate,
+                        });
+                    } else {
+                        node.refuse(Refused {
+                            reason: vrvo_fleet::Refusal::Control,
+                            message: format!(
+                                "on {}: a start {off_s:.0} s away from this agent's clock, more \
+                                 than {START_WINDOW_S} s",
+                                c.key
+                            ),
+                        });
+                    }
                 }
                 Control::Stop { .. } => stopped = true,
                 _ => {}
             }
         }
+        log_refusals(&who, node.new_refusals());
     }
     let mut result = Ok(());
     if let (Some(clock), false) = (clock, stopped) {
@@ -234,11 +289,12 @@ pub fn agent(opts: &AgentOptions, interrupt: &AtomicBool) -> Result<NodeStats, C
                 }
             }
             net.receive_controls(&mut controls);
-            if controls
-                .drain(..)
-                .any(|c| matches!(c, Control::Stop { .. }))
-                || stop()
-            {
+            let stop_sent = controls.drain(..).fold(false, |stop, c| {
+                let control = node.admit_control(&c.key, &c.payload);
+                stop || matches!(control, Some(Control::Stop { .. }))
+            });
+            log_refusals(&who, node.new_refusals());
+            if stop_sent || stop() {
                 break;
             }
         }
@@ -246,6 +302,7 @@ pub fn agent(opts: &AgentOptions, interrupt: &AtomicBool) -> Result<NodeStats, C
     let stats = node.stats().clone();
     let done = Control::Done {
         v: WIRE_VERSION,
+        session: opts.session.clone(),
         id: opts.id,
         stats: stats.clone(),
     };
@@ -296,6 +353,8 @@ pub struct FleetOptions {
     pub rate: f64,
     /// Neighbours are stale after this many steps without news.
     pub stale_steps: u64,
+    /// Every agent's watchdog (s), replacing the scenario's (`--watchdog`).
+    pub watchdog_s: Option<f64>,
     /// The monitor checks a step without the state of an agent still running once the clock is
     /// this much wall time past it (s; [`MONITOR_GRACE_S`] by default).
     pub monitor_grace_s: f64,
@@ -340,6 +399,10 @@ pub struct NodeStatsSummary {
     pub late_ticks: u64,
     /// Longest lag of a tick (ms).
     pub max_lag_ms: f64,
+    /// Messages its receive path refused, all reasons.
+    pub refused: u64,
+    /// Of those, by reason (`vrvo_fleet::Refusal::name`).
+    pub refusals: BTreeMap<String, u64>,
 }
 
 impl From<&NodeStats> for NodeStatsSummary {
@@ -353,6 +416,8 @@ impl From<&NodeStats> for NodeStatsSummary {
             plan_errors: s.plan_errors,
             late_ticks: s.late_ticks,
             max_lag_ms: s.max_lag_ms,
+            refused: s.refused,
+            refusals: s.refusals.clone(),
         }
     }
 }
@@ -379,6 +444,12 @@ pub struct FleetReport {
     pub kills: Vec<Kill>,
     /// Neighbours were stale after this long without news (s).
     pub stale_after_s: f64,
+    /// Every agent's watchdog set by `--watchdog` (s), if any (else the scenario's apply).
+    pub watchdog_s: Option<f64>,
+    /// Messages refused by the receive paths' checks, by reason
+    /// (`vrvo_fleet::Refusal::name`): the monitor's, and the agents' summed over those that
+    /// reported. Each process logs the first of each reason on its standard error.
+    pub refusals: RefusalCounts,
     /// The monitor checked a step without a running agent's state once the clock was this much
     /// wall time past it (s).
     pub monitor_grace_s: f64,
@@ -416,6 +487,34 @@ pub struct FleetReport {
     pub wall_s: f64,
     /// Per agent.
     pub agents: Vec<AgentReport>,
+}
+
+/// Refused messages in `fleet.json`, by reason.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct RefusalCounts {
+    /// All refusals: the monitor's and the agents'.
+    pub total: u64,
+    /// The monitor's, by reason.
+    pub monitor: BTreeMap<String, u64>,
+    /// The agents' (as they reported them), summed by reason.
+    pub agents: BTreeMap<String, u64>,
+}
+
+impl RefusalCounts {
+    fn new(monitor: BTreeMap<String, u64>, agents: &[&NodeStats]) -> Self {
+        let mut summed = BTreeMap::new();
+        for s in agents {
+            for (k, n) in &s.refusals {
+                *summed.entry(k.clone()).or_insert(0) += n;
+            }
+        }
+        let total = monitor.values().chain(summed.values()).sum();
+        Self {
+            total,
+            monitor,
+            agents: summed,
+        }
+    }
 }
 
 /// What `vrvo fleet` did.
@@ -521,19 +620,22 @@ enum SetupFailure {
 /// killed and waited for.
 fn start_agents(
     opts: &FleetOptions,
-    n: usize,
-    fleet_name: &str,
+    monitor: &mut FleetMonitor,
     exe: &std::path::Path,
     interrupt: &AtomicBool,
 ) -> Result<(ZenohNet, Children), SetupFailure> {
+    let n = monitor.roster().len();
+    let fleet_name = monitor.roster().fleet.clone();
+    let session = monitor.roster().session.clone();
     let ports = free_ports(n + 1).map_err(SetupFailure::Fatal)?;
-    let net =
-        ZenohNet::open(fleet_name, Role::Monitor, &[endpoint(ports[0])], &[]).map_err(|e| {
-            SetupFailure::Retry(format!(
-                "the monitor cannot listen on port {}: {e}",
-                ports[0]
-            ))
-        })?;
+    let config =
+        peer_config(&[endpoint(ports[0])], &[]).map_err(|e| SetupFailure::Fatal(fleet_error(e)))?;
+    let net = ZenohNet::open(&fleet_name, Role::Monitor, config).map_err(|e| {
+        SetupFailure::Retry(format!(
+            "the monitor cannot listen on port {}: {e}",
+            ports[0]
+        ))
+    })?;
     let mut children = Children {
         procs: Vec::with_capacity(n),
         exited: vec![None; n],
@@ -542,7 +644,9 @@ fn start_agents(
         let mut cmd = Command::new(exe);
         cmd.arg("agent")
             .arg("--fleet")
-            .arg(fleet_name)
+            .arg(&fleet_name)
+            .arg("--session")
+            .arg(&session)
             .arg("--id")
             .arg(id.to_string())
             .arg("--listen")
@@ -564,6 +668,9 @@ fn start_agents(
             .arg("--stale-steps")
             .arg(opts.stale_steps.to_string())
             .arg("--watch-stdin");
+        if let Some(w) = opts.watchdog_s {
+            cmd.arg("--watchdog").arg(w.to_string());
+        }
         forward_run_options(&mut cmd, &opts.run);
         cmd.arg(&opts.scenario)
             .stdin(Stdio::piped())
@@ -584,7 +691,10 @@ fn start_agents(
     let since = Instant::now();
     while !ready.iter().all(|&r| r) {
         if interrupt.load(Ordering::SeqCst) {
-            let _ = net.send_control(&Control::Stop { v: WIRE_VERSION });
+            let _ = net.send_control(&Control::Stop {
+                v: WIRE_VERSION,
+                session,
+            });
             children.finish(Duration::from_secs(2));
             return Err(SetupFailure::Fatal(CliError::Fleet(
                 "interrupted before the fleet started".into(),
@@ -608,12 +718,15 @@ fn start_agents(
         }
         net.receive_controls(&mut controls);
         for c in controls.drain(..) {
-            if let Control::Hello { id, heard, .. } = c {
+            if let Some(Control::Hello { id, heard, .. }) =
+                monitor.admit_control(&c.key, &c.payload)
+            {
                 if let Some(r) = ready.get_mut(id as usize) {
                     *r = heard + 1 >= n;
                 }
             }
         }
+        log_refusals("vrvo fleet: monitor", monitor.new_refusals());
         std::thread::sleep(Duration::from_millis(20));
     }
     Ok((net, children))
@@ -625,8 +738,7 @@ fn start_agents(
 /// Stops at the scenario's `max_steps`, when every agent not killed has arrived, when every
 /// process has ended, or on `interrupt` (then with `"interrupted": true`).
 pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome, CliError> {
-    let scenario = load(&opts.scenario, &opts.run)?;
-    check_fleet_scenario(&scenario).map_err(|e| CliError::Usage(e.to_string()))?;
+    let scenario = load_fleet_scenario(&opts.scenario, &opts.run, opts.watchdog_s)?;
     opts.faults
         .validate()
         .map_err(|e| CliError::Usage(format!("--loss: {e}")))?;
@@ -669,9 +781,19 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
         None => std::env::current_exe().map_err(|e| fleet_error(format!("own executable: {e}")))?,
     };
 
+    // A new session for every run: states recorded in another are refused.
+    let session = new_session();
+    let roster = scenario_roster(&scenario, &fleet_name, &session).map_err(fleet_error)?;
+    let mut monitor = FleetMonitor::new(
+        roster,
+        scenario_goals(&scenario),
+        scenario.goal_tolerance,
+        scenario_obstacles(&scenario).map_err(fleet_error)?,
+        Plausibility::default(),
+    );
     let mut attempt = 1;
     let (mut net, mut children) = loop {
-        match start_agents(opts, n, &fleet_name, &exe, interrupt) {
+        match start_agents(opts, &mut monitor, &exe, interrupt) {
             Ok(started) => break started,
             Err(SetupFailure::Retry(why)) if attempt < SETUP_ATTEMPTS => {
                 attempt += 1;
@@ -698,17 +820,12 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
     };
     let start = Control::Start {
         v: WIRE_VERSION,
+        session: session.clone(),
         epoch_unix_ns: clock.epoch_ns,
         rate: opts.rate,
     };
     net.send_control(&start).map_err(fleet_error)?;
 
-    // Monitor.
-    let mut monitor = FleetMonitor::new(
-        monitored_agents(&scenario),
-        scenario.dt,
-        scenario.goal_tolerance,
-    );
     let mut trajectory = TrajectoryWriter::create(&dir, TrajectoryFormat::Csv)?
         .ok_or_else(|| fleet_error("no CSV writer"))?;
     let mut events = EventsCsvWriter::create(dir.join("events.csv"))?;
@@ -771,19 +888,14 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
         net.receive(&mut states).map_err(fleet_error)?;
         let arrival = unix_ns();
         for m in states.drain(..) {
-            if m.sent_unix_ns > 0 && deliveries.len() < MAX_DELIVERY_SAMPLES {
-                deliveries.push(arrival.saturating_sub(m.sent_unix_ns) as f64 * 1e-6);
-            }
-            monitor.push(m);
-        }
-        net.receive_controls(&mut controls);
-        for c in controls.drain(..) {
-            if let Control::Done { id, stats, .. } = c {
-                if let Some(r) = reports.get_mut(id as usize) {
-                    *r = Some(stats);
+            let sent = monitor.receive(&m.key, &m.payload, clock_tick.unwrap_or(0));
+            if let Some(sent) = sent.filter(|&s| s > 0) {
+                if deliveries.len() < MAX_DELIVERY_SAMPLES {
+                    deliveries.push(arrival.saturating_sub(sent) as f64 * 1e-6);
                 }
             }
         }
+        take_reports(&net, &mut monitor, &mut controls, &mut reports);
         while monitor.next_step() < scenario.max_steps
             && (monitor.ready()
                 || clock_tick.is_some_and(|t| t > monitor.next_step() + grace_ticks))
@@ -807,7 +919,10 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
         std::thread::sleep(Duration::from_millis(2));
     }
     let wall_s = unix_ns().saturating_sub(clock.epoch_ns) as f64 * 1e-9;
-    let _ = net.send_control(&Control::Stop { v: WIRE_VERSION });
+    let _ = net.send_control(&Control::Stop {
+        v: WIRE_VERSION,
+        session: session.clone(),
+    });
     // Collect the agents' reports.
     let until = Instant::now() + Duration::from_secs_f64(REPORT_WAIT_S);
     while Instant::now() < until
@@ -815,14 +930,7 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
             reports[i].is_none() && !killed.contains(&(i as u32)) && children.exited[i].is_none()
         })
     {
-        net.receive_controls(&mut controls);
-        for c in controls.drain(..) {
-            if let Control::Done { id, stats, .. } = c {
-                if let Some(r) = reports.get_mut(id as usize) {
-                    *r = Some(stats);
-                }
-            }
-        }
+        take_reports(&net, &mut monitor, &mut controls, &mut reports);
         children.newly_exited();
         std::thread::sleep(Duration::from_millis(10));
     }
@@ -894,10 +1002,10 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
         collisions: totals.collisions,
         colliding_pairs: totals.colliding_pairs,
         at_fault_collisions: totals.at_fault_collisions,
-        obstacle_collisions: 0,
+        obstacle_collisions: totals.obstacle_collisions,
         moving_obstacle_collisions: 0,
         min_clearance_m: totals.min_clearance_m,
-        min_obstacle_clearance_m: None,
+        min_obstacle_clearance_m: totals.min_obstacle_clearance_m,
         deadlocks_detected: 0,
         deadlocks_resolved: 0,
         deadlocks_cleared: 0,
@@ -939,6 +1047,8 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
         faults: opts.faults,
         kills: opts.kills.clone(),
         stale_after_s: opts.stale_steps as f64 * scenario.dt,
+        watchdog_s: opts.watchdog_s,
+        refusals: RefusalCounts::new(monitor.refusals().by_name(), &stats),
         monitor_grace_s: opts.monitor_grace_s,
         survivors,
         survivors_arrived: (0..n)
@@ -973,6 +1083,24 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
     write_svg_plot(dir.join("plot.svg"), &recording)?;
     write_replay_html(dir.join("replay.html"), &recording)?;
     Ok(FleetOutcome { report, dir })
+}
+
+/// Takes the agents' reports among the control messages received, through the monitor's checks.
+fn take_reports(
+    net: &ZenohNet,
+    monitor: &mut FleetMonitor,
+    controls: &mut Vec<vrvo_fleet::Inbound>,
+    reports: &mut [Option<NodeStats>],
+) {
+    net.receive_controls(controls);
+    for c in controls.drain(..) {
+        if let Some(Control::Done { id, stats, .. }) = monitor.admit_control(&c.key, &c.payload) {
+            if let Some(r) = reports.get_mut(id as usize) {
+                *r = Some(stats);
+            }
+        }
+    }
+    log_refusals("vrvo fleet: monitor", monitor.new_refusals());
 }
 
 /// The monitor keeps at most this many delivery latencies.
@@ -1018,6 +1146,9 @@ fn command_line(opts: &FleetOptions) -> String {
     }
     if opts.monitor_grace_s != MONITOR_GRACE_S {
         let _ = write!(c, " --monitor-grace {}", opts.monitor_grace_s);
+    }
+    if let Some(w) = opts.watchdog_s {
+        let _ = write!(c, " --watchdog {w}");
     }
     c
 }
@@ -1092,13 +1223,17 @@ fn record_step(
     trajectory.write_frame(&frame)?;
     keeper.push(frame);
     for k in &c.collisions {
-        let (a, b) = (k.agents.0 as usize, k.agents.1 as usize);
+        let a = k.agent as usize;
+        let b = match k.other {
+            FleetOther::Agent(j) => Collider::Agent(j as usize),
+            FleetOther::StaticObstacle(o) => Collider::StaticObstacle(o),
+        };
         events.write_event(&Event {
             step: k.step,
             time: k.time,
             kind: EventKind::Collision {
                 a,
-                b: Collider::Agent(b),
+                b,
                 clearance: k.clearance,
                 at_fault: k.at_fault,
             },
@@ -1108,7 +1243,7 @@ fn record_step(
                 step: k.step,
                 time: k.time,
                 agent: a,
-                other: Collider::Agent(b),
+                other: b,
                 position: k.point,
                 clearance: k.clearance,
             });

@@ -182,6 +182,10 @@ enum Command {
         /// Zenoh endpoints to connect to.
         #[arg(long)]
         connect: Vec<String>,
+        /// The run's session, 1 to 64 hex digits (vrvo fleet draws one per run): states and
+        /// control messages of another session are refused.
+        #[arg(long)]
+        session: String,
         /// Seed of the receive path's faults.
         #[arg(long, default_value_t = 0)]
         fault_seed: u64,
@@ -257,6 +261,10 @@ struct FleetCommon {
     /// without news.
     #[arg(long, default_value_t = vrvo_cli::fleet::DEFAULT_STALE_STEPS)]
     stale_steps: u64,
+    /// Every agent's base watchdog (s), replacing the scenario's `watchdog_s`: a base brakes at
+    /// its limits after this long without a command, so a silent robot is bounded.
+    #[arg(long, value_name = "SECONDS")]
+    watchdog: Option<f64>,
 }
 
 impl FleetCommon {
@@ -425,6 +433,7 @@ fn main() -> ExitCode {
             scenario,
             listen,
             connect,
+            session,
             fault_seed,
             watch_stdin,
             fleet_common,
@@ -436,6 +445,8 @@ fn main() -> ExitCode {
                 run: fleet_common.run_options(),
                 listen,
                 connect,
+                session,
+                watchdog_s: fleet_common.watchdog,
                 faults: fleet_common.faults(fault_seed),
                 stale_steps: fleet_common.stale_steps,
                 watch_stdin,
@@ -464,6 +475,7 @@ fn main() -> ExitCode {
                 kills: kill,
                 rate,
                 stale_steps: fleet_common.stale_steps,
+                watchdog_s: fleet_common.watchdog,
                 monitor_grace_s: monitor_grace,
                 fleet,
                 executable: None,

@@ -142,11 +142,19 @@ impl FleetMonitor {
 
     /// A state arrived on `key` while the fleet clock is at step `tick`: checked ([`Gate`]), and
     /// kept for its step if taken. States of steps already checked are counted as late and
-    /// otherwise ignored.
-    pub fn receive(&mut self, key: &str, payload: &[u8], tick: u64) {
-        if let Ok((m, _)) = self.gate.admit(key, payload, tick) {
-            self.push(m);
-        }
+    /// otherwise ignored. Returns when the state taken was published (ns since the Unix epoch,
+    /// 0 if untimed), `None` when it was refused.
+    pub fn receive(&mut self, key: &str, payload: &[u8], tick: u64) -> Option<u64> {
+        let (m, _) = self.gate.admit(key, payload, tick).ok()?;
+        let sent = m.sent_unix_ns;
+        self.push(m);
+        Some(sent)
+    }
+
+    /// A control message arrived on `key`: decoded and checked ([`Gate::admit_control`]); `None`
+    /// (counted by reason) when refused.
+    pub fn admit_control(&mut self, key: &str, payload: &[u8]) -> Option<crate::wire::Control> {
+        self.gate.admit_control(key, payload).ok()
     }
 
     fn push(&mut self, m: StateMessage) {

@@ -286,9 +286,8 @@ impl NodeStats {
         if self.latencies_ms.len() > MAX_LATENCY_SAMPLES {
             return Err("a report with more latency samples than a node keeps");
         }
-        if !self.latencies_ms.iter().all(|x| x.is_finite() && *x >= 0.0)
-            || !(self.max_lag_ms.is_finite() && self.max_lag_ms >= 0.0)
-        {
+        let time = |x: f64| x.is_finite() && x >= 0.0;
+        if !(self.latencies_ms.iter().all(|&x| time(x)) && time(self.max_lag_ms)) {
             return Err("a report with a latency that is not a finite number >= 0");
         }
         if self.refusals.len() > 64 || self.refusals.keys().any(|k| k.len() > 32) {
@@ -474,8 +473,9 @@ impl Node {
     }
 
     /// A state that arrived decoded (with a hello, on agent `key_id`'s control key; `None`: on
-    /// no agent's key) during tick `tick`: checked as [`Node::receive`] checks states.
-    pub fn receive_state(&mut self, tick: u64, key_id: Option<u32>, m: StateMessage) {
+    /// no agent's key) during tick `tick`: checked as [`Node::receive`] checks states. Returns
+    /// whether the checks took it (it may still be lost to the injected faults).
+    pub fn receive_state(&mut self, tick: u64, key_id: Option<u32>, m: StateMessage) -> bool {
         self.stats.received += 1;
         if let Err(e) = m.validate() {
             self.gate.refuse(Refused {
@@ -483,13 +483,17 @@ impl Node {
                 message: e.to_string(),
             });
             self.count_refusals();
-            return;
+            return false;
         }
         match self.gate.check(key_id, &m, tick) {
-            Ok(admitted) => self.offer(tick, m, admitted),
+            Ok(admitted) => {
+                self.offer(tick, m, admitted);
+                true
+            }
             Err(r) => {
                 self.gate.refuse(r);
                 self.count_refusals();
+                false
             }
         }
     }
@@ -499,6 +503,17 @@ impl Node {
     pub fn refuse(&mut self, r: Refused) {
         self.gate.refuse(r);
         self.count_refusals();
+    }
+
+    /// A control message arrived on `key`: decoded and checked ([`Gate::admit_control`]);
+    /// `None` (counted by reason) when refused. A hello's state is not taken here: give it to
+    /// [`Node::receive_state`].
+    pub fn admit_control(&mut self, key: &str, payload: &[u8]) -> Option<crate::wire::Control> {
+        let c = self.gate.admit_control(key, payload).ok();
+        if c.is_none() {
+            self.count_refusals();
+        }
+        c
     }
 
     /// The first refusal of each reason not yet returned (for the caller to log).

@@ -282,9 +282,23 @@ impl StateMessage {
                 max: MAX_STATE_BYTES,
             });
         }
+        check_version(bytes)?;
         let m: Self = serde_json::from_slice(bytes).map_err(|e| WireError::Json(e.to_string()))?;
         m.validate()?;
         Ok(m)
+    }
+}
+
+/// Refuses a message of another [`WIRE_VERSION`] before it is parsed as this version's (whose
+/// fields it may lack), so that a fleet of mixed versions says so.
+fn check_version(bytes: &[u8]) -> Result<(), WireError> {
+    #[derive(Deserialize)]
+    struct Versioned {
+        v: u32,
+    }
+    match serde_json::from_slice::<Versioned>(bytes) {
+        Ok(Versioned { v }) if v != WIRE_VERSION => Err(WireError::Version(v)),
+        _ => Ok(()),
     }
 }
 
@@ -383,6 +397,7 @@ impl Control {
                 max: MAX_CONTROL_BYTES,
             });
         }
+        check_version(bytes)?;
         let c: Self = serde_json::from_slice(bytes).map_err(|e| WireError::Json(e.to_string()))?;
         let v = match &c {
             Control::Hello { v, .. }

@@ -70,9 +70,9 @@ fn run(s: &Scenario, faults: Faults, steps: u64, kill: Option<(u32, u64)>) -> Mo
             node.step(tick, 0, link, body).expect("tick");
         }
         watch.receive(&mut heard).expect("receive");
-        heard
-            .drain(..)
-            .for_each(|m| monitor.receive(&m.key, &m.payload, tick));
+        for m in heard.drain(..) {
+            monitor.receive(&m.key, &m.payload, tick);
+        }
         while monitor.ready() {
             monitor.check_next();
         }
