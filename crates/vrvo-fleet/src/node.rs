@@ -13,7 +13,7 @@ use vrvo_sim::Mode;
 
 use crate::faults::{FaultError, FaultInjector, Faults};
 use crate::gate::{Admitted, Gate, Plausibility, Refused, Roster, RosterEntry};
-use crate::watchdog::watchdog_fires;
+use crate::watchdog::{watchdog_fires, watchdog_projection};
 use crate::wire::{StateMessage, WireCooperation, MAX_WATCHDOG_S, WIRE_VERSION};
 use crate::{Inbound, Transport, TransportError};
 
@@ -580,9 +580,29 @@ impl Node {
                 continue;
             };
             let known = Known::of(&h.state, time);
-            let body = if known.age.abs() <= self.config.stale_after {
+            // With a watchdog, a neighbour not known exactly now may be dead and driven by its
+            // base alone, which a cooperating body's cell would not contain: it is planned around
+            // as a non-reactive body at once, within its reach; once stale, it is taken for dead,
+            // where its base's watchdog takes it.
+            let watchdog = entry.watchdog_s.filter(|_| known.age > 0.0);
+            let body = if known.age.abs() <= self.config.stale_after && watchdog.is_none() {
                 self.stats.fresh += 1;
                 known.neighbour(&h.state, entry, self.position, own_travel, dt)
+            } else if let Some(w) = watchdog.filter(|_| known.age > self.config.stale_after) {
+                self.stats.stale += 1;
+                let mo = watchdog_projection(&h.state, entry.dynamics, entry.limits, w, tick, dt);
+                let (p, v) = (mo.position_at(0.0), mo.velocity_at(0.0));
+                // How far its motion over the step strays from constant velocity (braking).
+                let stray = mo.end_state().position.distance(p + v * mo.duration());
+                Body::new(
+                    p,
+                    v,
+                    entry.radius + stray,
+                    entry.dynamics,
+                    entry.limits,
+                    Cooperation::None,
+                    dt,
+                )
             } else {
                 self.stats.stale += 1;
                 known.stale(&h.state, entry, time, dt)

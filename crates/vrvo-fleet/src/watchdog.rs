@@ -96,6 +96,45 @@ impl WatchdogBody {
     }
 }
 
+/// Where the base of a neighbour last heard at state `m` (of a roster entry with `dynamics` and
+/// `limits`, and a watchdog of `watchdog_s`) takes it over step `tick`, if its node died right
+/// after `m`: the command of `m` (its published motion, else its velocity) until the watchdog
+/// fires, then braking to a stop. Simulated from `m` at most until it is at rest, so the work is
+/// bounded by the watchdog and the braking time, not by how long ago `m` was.
+pub fn watchdog_projection(
+    m: &crate::wire::StateMessage,
+    dynamics: DynamicsKind,
+    limits: Limits,
+    watchdog_s: f64,
+    tick: u64,
+    dt: f64,
+) -> StepMotion {
+    let start = KinematicState::new(m.position, m.velocity);
+    // A state with its motion is known to the end of its step; one without, at its start.
+    let (end, first) = match &m.motion {
+        Some(mo) => (mo.end_state(), m.step.saturating_add(1)),
+        None => (start, m.step),
+    };
+    let mut ghost = WatchdogBody::new(
+        dynamics,
+        limits,
+        dt,
+        m.step,
+        end,
+        m.motion.as_ref(),
+        watchdog_s,
+    );
+    let mut s = first;
+    while s < tick {
+        if s >= ghost.brakes_from && ghost.state.velocity == DVec2::ZERO {
+            break;
+        }
+        ghost.step(s);
+        s += 1;
+    }
+    ghost.step(tick.max(first))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -4,6 +4,7 @@
 
 use zenoh::handlers::FifoChannelHandler;
 use zenoh::pubsub::{Publisher, Subscriber};
+use zenoh::sample::Locality;
 use zenoh::sample::Sample;
 use zenoh::{Session, Wait};
 
@@ -76,8 +77,11 @@ impl ZenohNet {
         crate::wire::check_fleet_name(fleet).map_err(TransportError::Setup)?;
         let session = zenoh::open(config).wait().map_err(setup)?;
         let channel = || zenoh::handlers::FifoChannel::new(CHANNEL_CAPACITY);
+        // Only other processes' messages: this session's own states and announcements do not
+        // come back to it (a state of its own id that does arrive is another process's, refused).
         let states = session
             .declare_subscriber(states_key(fleet))
+            .allowed_origin(Locality::Remote)
             .with(channel())
             .wait()
             .map_err(setup)?;
@@ -90,6 +94,7 @@ impl ZenohNet {
             .map(|k| {
                 session
                     .declare_subscriber(k)
+                    .allowed_origin(Locality::Remote)
                     .with(channel())
                     .wait()
                     .map_err(setup)

@@ -6,9 +6,9 @@ use std::path::PathBuf;
 
 use vrvo_fleet::wire::state_key;
 use vrvo_fleet::{
-    agent_seed, scenario_goals, scenario_node, scenario_obstacles, scenario_roster, Faults,
-    FleetMonitor, KinematicState, MemoryBus, MemoryEndpoint, MonitorTotals, Node, Plausibility,
-    Roster, SimulatedBody, StateMessage, Transport,
+    agent_seed, scenario_goals, scenario_node, scenario_obstacles, scenario_roster, set_watchdog,
+    Faults, FleetMonitor, KinematicState, MemoryBus, MemoryEndpoint, MonitorTotals, Node,
+    Plausibility, Roster, SimulatedBody, StateMessage, Transport,
 };
 use vrvo_planner::{Command, Cooperation, DVec2, DynamicsKind};
 use vrvo_scenario::Scenario;
@@ -283,4 +283,76 @@ fn a_node_does_not_move_before_it_has_heard_from_every_agent() {
     }
     assert_ne!(node.plan(1, 0).expect("plan"), Command::Brake);
     assert_eq!(node.stats().waiting, 1);
+}
+
+/// The first head-on pair with every agent's watchdog at `watchdog_s`.
+fn pair_with_watchdog(watchdog_s: f64) -> (Node, impl Fn(u64, DVec2) -> StateMessage) {
+    let mut s = scenario("head-on-4-pairs.toml", DynamicsKind::Single);
+    set_watchdog(&mut s, watchdog_s);
+    let (node, _) = scenario_node(&s, roster(&s), 0, 0.3, Faults::none()).expect("node");
+    let (other, _) = scenario_node(&s, roster(&s), 4, 0.3, Faults::none()).expect("node");
+    let msg = move |step: u64, position: DVec2| {
+        let mut m = other.message(step, 0, None);
+        m.position = position;
+        m.velocity = DVec2::new(-1.0, 0.0);
+        m
+    };
+    (node, msg)
+}
+
+#[test]
+fn a_silent_neighbour_with_a_watchdog_is_within_its_reach_then_where_its_base_stops_it() {
+    let (mut node, msg) = pair_with_watchdog(0.5);
+    // Heard once, at step 0, moving at 1 m/s towards -x (its command: that velocity).
+    send(&mut node, 0, &msg(0, DVec2::new(4.0, -2.25)));
+    // 0.2 s old, within the 0.3 s after which it is stale: not known exactly, so not trusted to
+    // cooperate: a non-reactive disc covering its reach at 2 m/s over its age and the step.
+    node.plan(2, 0).expect("plan");
+    let (_, b) = node.bodies().next().expect("one body");
+    assert_eq!(b.cooperation, Cooperation::None);
+    assert_eq!(b.position, DVec2::new(4.0, -2.25));
+    assert!((b.radius - (0.25 + 2.0 * 0.3)).abs() < 1e-9, "{b:?}");
+    // Stale: taken for dead. Its base follows the command until the watchdog fires at 0.5 s,
+    // then stops (a single integrator at once): exactly where that takes it, at its radius.
+    for (tick, x, vx) in [
+        (4, 3.6, -1.0),
+        (5, 3.5, 0.0),
+        (10, 3.5, 0.0),
+        (500, 3.5, 0.0),
+    ] {
+        node.plan(tick, 0).expect("plan");
+        let (_, b) = node.bodies().next().expect("one body");
+        assert_eq!(b.cooperation, Cooperation::None, "tick {tick}");
+        assert!(
+            b.position.distance(DVec2::new(x, -2.25)) < 1e-9,
+            "tick {tick}: {b:?}"
+        );
+        assert_eq!(b.velocity, DVec2::new(vx, 0.0), "tick {tick}");
+        assert!((b.radius - 0.25).abs() < 1e-12, "tick {tick}: {b:?}");
+    }
+}
+
+#[test]
+fn the_others_arrive_past_a_killed_agent_whose_watchdog_stops_it() {
+    for dynamics in [DynamicsKind::Single, DynamicsKind::Double] {
+        for faults in [Faults::none(), lossy(5)] {
+            let mut s = scenario("circle-10.toml", dynamics);
+            set_watchdog(&mut s, 0.5);
+            let t = run(&s, faults, 2000, Some((3, 20)));
+            assert_eq!(t.at_fault_collisions, 0, "{dynamics:?} {faults:?}: {t:?}");
+            let others = (0..10).filter(|&i| i != 3 && t.arrived_at[i].is_some());
+            assert_eq!(others.count(), 9, "{dynamics:?} {faults:?}: {t:?}");
+        }
+    }
+}
+
+#[test]
+fn without_a_watchdog_a_killed_agent_still_freezes_its_neighbours() {
+    // Today's rule without a declared watchdog: the silent disc grows for ever, so at least one
+    // neighbour cannot get home (the cost that the watchdog removes).
+    let s = scenario("circle-10.toml", DynamicsKind::Single);
+    let t = run(&s, Faults::none(), 600, Some((3, 20)));
+    assert_eq!(t.at_fault_collisions, 0, "{t:?}");
+    let others = (0..10).filter(|&i| i != 3 && t.arrived_at[i].is_some());
+    assert!(others.count() < 9, "{t:?}");
 }
