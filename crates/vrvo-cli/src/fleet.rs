@@ -289,10 +289,14 @@ pub fn agent(opts: &AgentOptions, interrupt: &AtomicBool) -> Result<NodeStats, C
                 }
             }
             net.receive_controls(&mut controls);
-            let stop_sent = controls.drain(..).fold(false, |stop, c| {
-                let control = node.admit_control(&c.key, &c.payload);
-                stop || matches!(control, Some(Control::Stop { .. }))
-            });
+            let mut stop_sent = false;
+            for c in controls.drain(..) {
+                match node.admit_control(&c.key, &c.payload) {
+                    Some(Control::Stop { .. }) => stop_sent = true,
+                    Some(Control::Gone { id, last, .. }) => node.mark_gone(id, last.map(|b| *b)),
+                    _ => {}
+                }
+            }
             log_refusals(&who, node.new_refusals());
             if stop_sent || stop() {
                 break;
@@ -874,16 +878,24 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
             let _ = net.send_control(&start);
             start_resends += 1;
         }
+        let mut ended = Vec::new();
         for k in &opts.kills {
             if clock_tick.is_some_and(|t| t >= k.step) && killed.insert(k.id) {
                 children.kill(k.id as usize);
-                monitor.mark_gone(k.id);
-                gone[k.id as usize] = true;
+                ended.push(k.id as usize);
             }
         }
-        for id in children.newly_exited() {
+        ended.extend(children.newly_exited());
+        for id in ended {
             monitor.mark_gone(id as u32);
             gone[id] = true;
+            // Every agent projects its body from the newest state the monitor took.
+            let _ = net.send_control(&Control::Gone {
+                v: WIRE_VERSION,
+                session: session.clone(),
+                id: id as u32,
+                last: monitor.newest_state(id as u32).cloned().map(Box::new),
+            });
         }
         net.receive(&mut states).map_err(fleet_error)?;
         let arrival = unix_ns();

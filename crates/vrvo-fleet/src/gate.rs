@@ -373,10 +373,25 @@ impl Gate {
             ))
         } else {
             match &c {
-                Control::Start { .. } | Control::Stop { .. } if key != control_key(fleet) => {
+                Control::Start { .. } | Control::Stop { .. } | Control::Gone { .. }
+                    if key != control_key(fleet) =>
+                {
                     Some((
                         Refusal::Control,
-                        "a start or stop that is not on the fleet's control key".to_owned(),
+                        "a start, stop or gone that is not on the fleet's control key".to_owned(),
+                    ))
+                }
+                Control::Gone { id, last, .. }
+                    if self.roster.get(*id).is_none()
+                        || last
+                            .as_ref()
+                            .is_some_and(|s| s.session != self.roster.session) =>
+                {
+                    Some((
+                        Refusal::Control,
+                        format!(
+                            "agent {id} gone: not in the fleet, or its state of another session"
+                        ),
                     ))
                 }
                 Control::Hello { id, .. } | Control::Done { id, .. }

@@ -198,6 +198,16 @@ impl FleetMonitor {
         }
     }
 
+    /// The newest state of agent `id` taken, checked or not (for [`crate::wire::Control::Gone`]).
+    pub fn newest_state(&self, id: u32) -> Option<&StateMessage> {
+        let i = id as usize;
+        self.pending
+            .values()
+            .rev()
+            .find_map(|states| states.get(i).and_then(Option::as_ref))
+            .or_else(|| self.last.get(i).and_then(Option::as_ref))
+    }
+
     /// The next step to check.
     pub fn next_step(&self) -> u64 {
         self.next

@@ -13,7 +13,7 @@ use vrvo_sim::Mode;
 
 use crate::faults::{FaultError, FaultInjector, Faults};
 use crate::gate::{Admitted, Gate, Plausibility, Refused, Roster, RosterEntry};
-use crate::watchdog::{watchdog_fires, watchdog_projection};
+use crate::watchdog::{watchdog_body, watchdog_fires};
 use crate::wire::{StateMessage, WireCooperation, MAX_WATCHDOG_S, WIRE_VERSION};
 use crate::{Inbound, Transport, TransportError};
 
@@ -338,6 +338,8 @@ pub struct Node {
     velocity: DVec2,
     /// Each neighbour's newest states, oldest first, at most [`HISTORY`].
     heard: BTreeMap<u32, Vec<Heard>>,
+    /// The agents the fleet said are gone, with the newest state it took of each.
+    gone: BTreeMap<u32, Option<StateMessage>>,
     gate: Gate,
     faults: FaultInjector<StateMessage>,
     surroundings: Surroundings,
@@ -384,6 +386,7 @@ impl Node {
             position: DVec2::ZERO,
             velocity: DVec2::ZERO,
             heard: BTreeMap::new(),
+            gone: BTreeMap::new(),
             surroundings: Surroundings::new(),
             report: PlanReport::default(),
             bodies: Vec::new(),
@@ -516,6 +519,22 @@ impl Node {
         c
     }
 
+    /// The fleet says agent `id`'s process has ended ([`crate::wire::Control::Gone`]), its newest
+    /// state being `last` if the fleet took one. With a watchdog in the roster it is planned
+    /// around from now on as its base's watchdog leaves it (from the newer of `last` and the
+    /// newest state this node has of it); without one, as a stale neighbour. A `last` that is not
+    /// a valid state of `id` in this session is ignored; ids outside the roster, and this
+    /// node's own, are.
+    pub fn mark_gone(&mut self, id: u32, last: Option<StateMessage>) {
+        let roster = self.gate.roster();
+        if roster.get(id).is_none() || id == self.config.id {
+            return;
+        }
+        let last =
+            last.filter(|m| m.id == id && m.session == roster.session && m.validate().is_ok());
+        self.gone.insert(id, last);
+    }
+
     /// The first refusal of each reason not yet returned (for the caller to log).
     pub fn new_refusals(&mut self) -> Vec<Refused> {
         self.gate.log_mut().new_firsts().to_vec()
@@ -580,29 +599,26 @@ impl Node {
                 continue;
             };
             let known = Known::of(&h.state, time);
+            let gone = self.gone.get(&id);
             // With a watchdog, a neighbour not known exactly now may be dead and driven by its
             // base alone, which a cooperating body's cell would not contain: it is planned around
-            // as a non-reactive body at once, within its reach; once stale, it is taken for dead,
-            // where its base's watchdog takes it.
-            let watchdog = entry.watchdog_s.filter(|_| known.age > 0.0);
-            let body = if known.age.abs() <= self.config.stale_after && watchdog.is_none() {
+            // as a non-reactive body at once, within its reach; once stale, or once the fleet
+            // says it is gone, it is taken for dead, where its base's watchdog takes it (from
+            // the newer of its newest state heard and the one the fleet sent).
+            let watchdog = entry
+                .watchdog_s
+                .filter(|_| known.age > 0.0 || gone.is_some());
+            let stale = known.age.abs() > self.config.stale_after;
+            let body = if !stale && watchdog.is_none() && gone.is_none() {
                 self.stats.fresh += 1;
                 known.neighbour(&h.state, entry, self.position, own_travel, dt)
-            } else if let Some(w) = watchdog.filter(|_| known.age > self.config.stale_after) {
+            } else if let Some(w) = watchdog.filter(|_| stale || gone.is_some()) {
                 self.stats.stale += 1;
-                let mo = watchdog_projection(&h.state, entry.dynamics, entry.limits, w, tick, dt);
-                let (p, v) = (mo.position_at(0.0), mo.velocity_at(0.0));
-                // How far its motion over the step strays from constant velocity (braking).
-                let stray = mo.end_state().position.distance(p + v * mo.duration());
-                Body::new(
-                    p,
-                    v,
-                    entry.radius + stray,
-                    entry.dynamics,
-                    entry.limits,
-                    Cooperation::None,
-                    dt,
-                )
+                let newest = match gone {
+                    Some(Some(last)) if last.step > h.state.step => last,
+                    _ => &h.state,
+                };
+                watchdog_body(newest, entry, w, tick, dt)
             } else {
                 self.stats.stale += 1;
                 known.stale(&h.state, entry, time, dt)

@@ -135,6 +135,30 @@ pub fn watchdog_projection(
     ghost.step(tick.max(first))
 }
 
+/// A neighbour taken for dead, last heard at `m`, as a node plans around it at step `tick`:
+/// a non-reactive body where its base's watchdog takes it ([`watchdog_projection`]), with its
+/// radius grown by how far its motion over the step strays from constant velocity (braking).
+pub(crate) fn watchdog_body(
+    m: &crate::wire::StateMessage,
+    entry: &crate::gate::RosterEntry,
+    watchdog_s: f64,
+    tick: u64,
+    dt: f64,
+) -> vrvo_planner::Body {
+    let mo = watchdog_projection(m, entry.dynamics, entry.limits, watchdog_s, tick, dt);
+    let (p, v) = (mo.position_at(0.0), mo.velocity_at(0.0));
+    let stray = mo.end_state().position.distance(p + v * mo.duration());
+    vrvo_planner::Body::new(
+        p,
+        v,
+        entry.radius + stray,
+        entry.dynamics,
+        entry.limits,
+        vrvo_planner::Cooperation::None,
+        dt,
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

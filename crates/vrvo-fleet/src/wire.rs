@@ -357,6 +357,19 @@ pub enum Control {
         /// The run's session.
         session: String,
     },
+    /// From the fleet: agent `id`'s process has ended (it exited, or was killed), so its body
+    /// is left to its base's watchdog. It carries the newest state of it that the fleet took,
+    /// so that every agent projects the body from the same state even if it lost that one.
+    Gone {
+        /// [`WIRE_VERSION`].
+        v: u32,
+        /// The run's session.
+        session: String,
+        /// The agent.
+        id: u32,
+        /// The newest state of it the fleet took, if any.
+        last: Option<Box<StateMessage>>,
+    },
     /// An agent's report as it exits.
     Done {
         /// [`WIRE_VERSION`].
@@ -382,6 +395,7 @@ impl Control {
             Control::Hello { state, .. } => &state.session,
             Control::Start { session, .. }
             | Control::Stop { session, .. }
+            | Control::Gone { session, .. }
             | Control::Done { session, .. } => session,
         }
     }
@@ -403,6 +417,7 @@ impl Control {
             Control::Hello { v, .. }
             | Control::Start { v, .. }
             | Control::Stop { v, .. }
+            | Control::Gone { v, .. }
             | Control::Done { v, .. } => *v,
         };
         if v != WIRE_VERSION {
@@ -422,7 +437,17 @@ impl Control {
                     return Err(control("a start at a rate that is not a positive number"));
                 }
             }
-            Control::Stop { .. } => {}
+            Control::Stop { .. } | Control::Gone { last: None, .. } => {}
+            Control::Gone {
+                id,
+                last: Some(state),
+                ..
+            } => {
+                state.validate()?;
+                if state.id != *id {
+                    return Err(control("a gone carries the state of another agent"));
+                }
+            }
             Control::Done { stats, .. } => stats.validate().map_err(control)?,
         }
         Ok(c)

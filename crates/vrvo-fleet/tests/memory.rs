@@ -59,11 +59,19 @@ fn run(s: &Scenario, faults: Faults, steps: u64, kill: Option<(u32, u64)>) -> Mo
         Plausibility::default(),
     );
     let mut heard = Vec::new();
+    let mut gone = Vec::new();
     for tick in 0..steps {
+        // The fleet tells every agent of one gone, with the newest state it took of it.
+        for (id, last) in gone.drain(..) {
+            for (node, _, _) in &mut agents {
+                node.mark_gone(id, Clone::clone(&last));
+            }
+        }
         for (id, (node, link, body)) in agents.iter_mut().enumerate() {
             if kill.is_some_and(|(k, at)| k as usize == id && tick >= at) {
                 if tick == kill.map_or(0, |k| k.1) {
                     monitor.mark_gone(id as u32);
+                    gone.push((id as u32, monitor.newest_state(id as u32).cloned()));
                 }
                 continue;
             }
