@@ -149,6 +149,33 @@ fn with_a_fifth_lost_a_tick_of_delay_and_an_agent_killed_the_others_stay_collisi
     assert!(all_gone(&fleet).is_empty());
 }
 
+#[test]
+fn a_killed_agent_whose_watchdog_stops_it_leaves_the_nine_others_to_arrive() {
+    let out = common::fresh_dir("fleet-watchdog");
+    let fleet = unique("t-watchdog");
+    let path = scenario("circle-10.toml");
+    let args = [
+        path.to_str().unwrap(),
+        "--kill",
+        "3@20",
+        "--watchdog",
+        "0.5",
+        "--loss",
+        "0.2",
+        "--delay",
+        "1",
+    ];
+    let mut child = start(&fleet, &out, &args);
+    let status = wait(&mut child);
+    assert!(status.success(), "{status}: {}", stderr(&mut child));
+    let r = report(&out);
+    assert_eq!(r["metrics"]["at_fault_collisions"], 0, "{r:#}");
+    assert_eq!(r["agents"][3]["killed"], true);
+    assert_eq!(r["survivors_arrived"], 9, "{r:#}");
+    assert_eq!(r["watchdog_s"], 0.5);
+    assert!(all_gone(&fleet).is_empty());
+}
+
 /// Starts `vrvo fleet` on circle-10 as fleet `fleet`, writing to `out`, in real time (so that the
 /// run is still going when a test stops it), and returns once its ten agents are up (they may not
 /// have connected yet).

@@ -142,6 +142,19 @@ impl ZenohNet {
         }
     }
 
+    /// Publishes `payload` on `key`, whatever they are: what a hostile process can do, for
+    /// tests of the receive path (members publish with [`Transport::publish`] and
+    /// [`ZenohNet::send_control`]).
+    pub fn put_raw(&self, key: &str, payload: Vec<u8>) -> Result<(), TransportError> {
+        self.session
+            .put(key, payload)
+            .wait()
+            .map_err(|e| TransportError::Publish {
+                key: key.to_owned(),
+                message: e.to_string(),
+            })
+    }
+
     /// Closes the session.
     pub fn close(self) -> Result<(), TransportError> {
         self.session.close().wait().map_err(setup)
