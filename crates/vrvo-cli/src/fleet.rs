@@ -25,9 +25,9 @@ use serde::Serialize;
 use vrvo_fleet::wire::{key_agent, new_session, Control, MAX_WATCHDOG_S};
 use vrvo_fleet::zenoh_net::{peer_config, Role, ZenohNet};
 use vrvo_fleet::{
-    agent_seed, check_fleet_scenario, median_p99, scenario_goals, scenario_node,
-    scenario_obstacles, scenario_roster, set_watchdog, CheckedStep, Faults, FleetMonitor,
-    FleetOther, NodeStats, Plausibility, Refused, Transport, WIRE_VERSION,
+    agent_seed, check_fleet_scenario, median_p99, scenario_goals, scenario_moving_obstacles,
+    scenario_node, scenario_obstacles, scenario_roster, set_watchdog, CheckedStep, Faults,
+    FleetMonitor, FleetOther, NodeStats, Plausibility, Refused, Transport, WIRE_VERSION,
 };
 use vrvo_scenario::Scenario;
 use vrvo_sim::Metrics;
@@ -36,8 +36,8 @@ use crate::app::{create_dir, load, CliError, RunOptions};
 use crate::trajectory::TrajectoryWriter;
 use crate::{
     write_json, write_replay_html, write_svg_plot, AgentFrame, AgentInfo, Collider, Collision,
-    Event, EventKind, EventsCsvWriter, Frame, FrameKeeper, Recording, TrajectoryFormat,
-    REPLAY_MAX_BYTES,
+    Event, EventKind, EventsCsvWriter, Frame, FrameKeeper, MovingObstacleFrame, Recording,
+    TrajectoryFormat, REPLAY_MAX_BYTES,
 };
 
 /// How long the fleet process waits for its `agents` agents to connect and hear each other before
@@ -794,7 +794,8 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
         scenario.goal_tolerance,
         scenario_obstacles(&scenario).map_err(fleet_error)?,
         Plausibility::default(),
-    );
+    )
+    .with_moving_obstacles(scenario_moving_obstacles(&scenario).map_err(fleet_error)?);
     let mut attempt = 1;
     let (mut net, mut children) = loop {
         match start_agents(opts, &mut monitor, &exe, interrupt) {
@@ -966,7 +967,14 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
                     mode: None,
                 })
                 .collect(),
-            moving_obstacles: Vec::new(),
+            moving_obstacles: c
+                .moving_obstacles
+                .iter()
+                .map(|(m, radius)| MovingObstacleFrame {
+                    position: m.end_state().position,
+                    radius: *radius,
+                })
+                .collect(),
         };
         trajectory.write_frame(&frame)?;
         keeper.push(frame);
@@ -1015,7 +1023,7 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
         colliding_pairs: totals.colliding_pairs,
         at_fault_collisions: totals.at_fault_collisions,
         obstacle_collisions: totals.obstacle_collisions,
-        moving_obstacle_collisions: 0,
+        moving_obstacle_collisions: totals.moving_obstacle_collisions,
         min_clearance_m: totals.min_clearance_m,
         min_obstacle_clearance_m: totals.min_obstacle_clearance_m,
         deadlocks_detected: 0,
@@ -1230,7 +1238,14 @@ fn record_step(
                 mode: None,
             })
             .collect(),
-        moving_obstacles: Vec::new(),
+        moving_obstacles: c
+            .moving_obstacles
+            .iter()
+            .map(|(m, radius)| MovingObstacleFrame {
+                position: m.position_at(0.0),
+                radius: *radius,
+            })
+            .collect(),
     };
     trajectory.write_frame(&frame)?;
     keeper.push(frame);
@@ -1239,6 +1254,7 @@ fn record_step(
         let b = match k.other {
             FleetOther::Agent(j) => Collider::Agent(j as usize),
             FleetOther::StaticObstacle(o) => Collider::StaticObstacle(o),
+            FleetOther::MovingObstacle(o) => Collider::MovingObstacle(o),
         };
         events.write_event(&Event {
             step: k.step,

@@ -5,6 +5,7 @@ mod gate;
 mod monitor;
 mod node;
 mod scenario;
+mod scripted;
 #[cfg(feature = "zenoh")]
 pub mod security;
 mod transport;
@@ -23,9 +24,10 @@ pub use node::{
     MAX_LATENCY_SAMPLES,
 };
 pub use scenario::{
-    agent_seed, check_fleet_scenario, scenario_goals, scenario_node, scenario_obstacles,
-    scenario_roster, set_watchdog, FleetScenarioError,
+    agent_seed, check_fleet_scenario, scenario_goals, scenario_moving_obstacles, scenario_node,
+    scenario_obstacles, scenario_roster, set_watchdog, FleetScenarioError,
 };
+pub use scripted::ScriptedObstacles;
 pub use transport::{Inbound, MemoryBus, MemoryEndpoint, Transport, TransportError};
 pub use watchdog::{watchdog_fires, WatchdogBody};
 pub use wire::{StateMessage, WireError, WIRE_VERSION};

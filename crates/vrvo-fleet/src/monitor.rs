@@ -9,6 +9,7 @@ use vrvo_planner::{Cooperation, DVec2, StaticObstacles};
 use vrvo_sim::{check_pair, check_static, PairCheck, MONITOR_MARGIN};
 
 use crate::gate::{Gate, Plausibility, RefusalLog, Refused, Roster};
+use crate::scripted::ScriptedObstacles;
 use crate::watchdog::WatchdogBody;
 use crate::wire::StateMessage;
 
@@ -36,6 +37,8 @@ pub enum FleetOther {
     Agent(u32),
     /// A static obstacle, by its index in the scenario.
     StaticObstacle(usize),
+    /// A scripted moving obstacle, by its index in the scenario.
+    MovingObstacle(usize),
 }
 
 /// A collision the monitor found.
@@ -67,6 +70,8 @@ pub struct CheckedStep {
     pub agents: Vec<AgentStep>,
     /// Collisions in the step.
     pub collisions: Vec<FleetCollision>,
+    /// Each scripted moving obstacle's motion over the step and its radius (m).
+    pub moving_obstacles: Vec<(StepMotion, f64)>,
 }
 
 /// Checks the agents' states on arrival, assembles them into steps and checks each step, as the
@@ -84,6 +89,7 @@ pub struct FleetMonitor {
     goals: Vec<DVec2>,
     goal_tolerance: f64,
     obstacles: StaticObstacles,
+    scripted: ScriptedObstacles,
     pending: BTreeMap<u64, Vec<Option<StateMessage>>>,
     last: Vec<Option<StateMessage>>,
     gone: Vec<bool>,
@@ -93,6 +99,7 @@ pub struct FleetMonitor {
     path_length: Vec<f64>,
     collisions: u64,
     obstacle_collisions: u64,
+    moving_obstacle_collisions: u64,
     at_fault: u64,
     pairs: BTreeSet<(u32, u32)>,
     min_clearance: Option<f64>,
@@ -112,11 +119,13 @@ impl FleetMonitor {
         plausibility: Plausibility,
     ) -> Self {
         let n = roster.len();
+        let dt = roster.dt;
         Self {
             gate: Gate::new(roster, None, plausibility),
             goals,
             goal_tolerance,
             obstacles,
+            scripted: ScriptedObstacles::none(dt),
             pending: BTreeMap::new(),
             last: vec![None; n],
             gone: vec![false; n],
@@ -126,6 +135,7 @@ impl FleetMonitor {
             path_length: vec![0.0; n],
             collisions: 0,
             obstacle_collisions: 0,
+            moving_obstacle_collisions: 0,
             at_fault: 0,
             pairs: BTreeSet::new(),
             min_clearance: None,
@@ -133,6 +143,13 @@ impl FleetMonitor {
             late: 0,
             missing: 0,
         }
+    }
+
+    /// The monitor with the scenario's scripted moving obstacles, checked as the world checks
+    /// them (a collision is the agent's fault when it is reactive and moved towards the obstacle).
+    pub fn with_moving_obstacles(mut self, scripted: ScriptedObstacles) -> Self {
+        self.scripted = scripted;
+        self
     }
 
     /// The roster.
@@ -360,10 +377,35 @@ impl FleetMonitor {
                 }
             }
         }
+        self.scripted.seek(step);
+        let scripted: Vec<(StepMotion, f64)> = self.scripted.motions().collect();
+        for (i, m) in motions.iter().enumerate() {
+            for (k, (om, ro)) in scripted.iter().enumerate() {
+                let c = check_pair(m, radius(i), om, *ro);
+                if c.clearance < MONITOR_MARGIN {
+                    self.min_obstacle_clearance = Some(
+                        self.min_obstacle_clearance
+                            .map_or(c.clearance, |x| x.min(c.clearance)),
+                    );
+                }
+                if c.is_collision() {
+                    collisions.push(FleetCollision {
+                        step,
+                        time: step as f64 * dt + c.time,
+                        agent: i as u32,
+                        other: FleetOther::MovingObstacle(k),
+                        clearance: c.clearance,
+                        point: c.point,
+                        at_fault: c.towards[0] && reactive[i],
+                    });
+                }
+            }
+        }
         for c in &collisions {
             match c.other {
                 FleetOther::Agent(_) => self.collisions += 1,
                 FleetOther::StaticObstacle(_) => self.obstacle_collisions += 1,
+                FleetOther::MovingObstacle(_) => self.moving_obstacle_collisions += 1,
             }
             self.at_fault += u64::from(c.at_fault);
         }
@@ -384,6 +426,7 @@ impl FleetMonitor {
             step,
             agents,
             collisions,
+            moving_obstacles: scripted,
         }
     }
 
@@ -394,6 +437,7 @@ impl FleetMonitor {
             collisions: self.collisions,
             colliding_pairs: self.pairs.len(),
             obstacle_collisions: self.obstacle_collisions,
+            moving_obstacle_collisions: self.moving_obstacle_collisions,
             at_fault_collisions: self.at_fault,
             min_clearance_m: self.min_clearance,
             min_obstacle_clearance_m: self.min_obstacle_clearance,
@@ -424,13 +468,16 @@ pub struct MonitorTotals {
     pub colliding_pairs: usize,
     /// Agent-steps below `-1e-9` m clearance from a static obstacle.
     pub obstacle_collisions: u64,
+    /// Agent-steps below `-1e-9` m clearance from a scripted moving obstacle.
+    pub moving_obstacle_collisions: u64,
     /// Collisions (with agents and obstacles) in which a reactive agent was at fault (the world's
     /// rule).
     pub at_fault_collisions: u64,
     /// Least agent–agent clearance within [`MONITOR_MARGIN`] of touching (m), if any pair came
     /// that close.
     pub min_clearance_m: Option<f64>,
-    /// Least agent–obstacle clearance within [`MONITOR_MARGIN`] of touching (m), if any.
+    /// Least agent–obstacle clearance (static or moving) within [`MONITOR_MARGIN`] of touching
+    /// (m), if any.
     pub min_obstacle_clearance_m: Option<f64>,
     /// When each agent first reached its goal (s), by id.
     pub arrived_at: Vec<Option<f64>>,

@@ -6,13 +6,14 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 use vrvo_dynamics::{KinematicState, StepMotion};
 use vrvo_planner::{
-    AgentState, Body, Command, Cooperation, DVec2, DynamicsKind, Limits, PlanError, PlanReport,
-    Planner, Selection, StaticObstacles, Surroundings,
+    AgentState, Body, Command, Cooperation, DVec2, DynamicsKind, Limits, MovingObstacle, PlanError,
+    PlanReport, Planner, Selection, StaticObstacles, Surroundings,
 };
 use vrvo_sim::Mode;
 
 use crate::faults::{FaultError, FaultInjector, Faults};
 use crate::gate::{Admitted, Gate, Plausibility, Refused, Roster, RosterEntry};
+use crate::scripted::ScriptedObstacles;
 use crate::watchdog::{watchdog_body, watchdog_fires};
 use crate::wire::{StateMessage, WireCooperation, MAX_WATCHDOG_S, WIRE_VERSION};
 use crate::{Inbound, Transport, TransportError};
@@ -340,6 +341,8 @@ pub struct Node {
     heard: BTreeMap<u32, Vec<Heard>>,
     /// The agents the fleet said are gone, with the newest state it took of each.
     gone: BTreeMap<u32, Option<StateMessage>>,
+    scripted: ScriptedObstacles,
+    moving: Vec<MovingObstacle>,
     gate: Gate,
     faults: FaultInjector<StateMessage>,
     surroundings: Surroundings,
@@ -376,6 +379,7 @@ impl Node {
         config.validate()?;
         let cooperation = planner.cooperation();
         config.check_roster(&roster, cooperation)?;
+        let dt = config.dt;
         let mut node = Self {
             gate: Gate::new(roster, Some(config.id), config.plausibility),
             faults: FaultInjector::new(faults)?,
@@ -387,6 +391,8 @@ impl Node {
             velocity: DVec2::ZERO,
             heard: BTreeMap::new(),
             gone: BTreeMap::new(),
+            scripted: ScriptedObstacles::none(dt),
+            moving: Vec::new(),
             surroundings: Surroundings::new(),
             report: PlanReport::default(),
             bodies: Vec::new(),
@@ -457,6 +463,13 @@ impl Node {
         self.position = position;
         self.velocity = velocity;
         Ok(())
+    }
+
+    /// The node with the scenario's scripted moving obstacles, which it plans around as the
+    /// world's agents do (known exactly, on the fleet clock).
+    pub fn with_moving_obstacles(mut self, scripted: ScriptedObstacles) -> Self {
+        self.scripted = scripted;
+        self
     }
 
     /// The roster it checks states against.
@@ -588,6 +601,8 @@ impl Node {
         let time = tick as f64 * dt;
         self.bodies.clear();
         self.ids.clear();
+        self.scripted.seek(tick);
+        self.scripted.planner_inputs(&mut self.moving);
         let own_travel = self
             .config
             .dynamics
@@ -640,7 +655,7 @@ impl Node {
         self.stats.arrived = self.arrived();
         if self.cooperation.is_reactive() {
             self.surroundings
-                .select(&me, &self.config.selection, &self.bodies, &[])
+                .select(&me, &self.config.selection, &self.bodies, &self.moving)
                 .map_err(|source| NodeError::Plan { id, source })?;
             for &k in self.surroundings.chosen() {
                 let states = self.heard.get_mut(&self.ids[k]);

@@ -6,7 +6,7 @@ use vrvo_planner::{DVec2, Selection, StaticObstacles};
 use vrvo_scenario::Scenario;
 
 use crate::gate::{Plausibility, Roster, RosterEntry};
-use crate::{Faults, Node, NodeConfig, NodeError, SimulatedBody};
+use crate::{Faults, Node, NodeConfig, NodeError, ScriptedObstacles, SimulatedBody};
 
 /// Why a scenario cannot run as a fleet.
 #[derive(Debug, thiserror::Error)]
@@ -19,14 +19,6 @@ pub enum FleetScenarioError {
         /// The id asked for.
         id: u32,
         /// How many agents there are.
-        count: usize,
-    },
-    /// Moving obstacles are not simulated by a fleet.
-    #[error("{scenario}: the scenario has {count} moving obstacles, which a fleet does not simulate (they would have to be sensed)")]
-    MovingObstacles {
-        /// Scenario name.
-        scenario: String,
-        /// How many.
         count: usize,
     },
     /// The scenario's walls or obstacles were refused.
@@ -42,15 +34,26 @@ pub enum FleetScenarioError {
     Node(#[from] NodeError),
 }
 
-/// Checks that `scenario` can run as a fleet: no moving obstacles.
+/// Checks that `scenario` can run as a fleet: its walls, static and moving obstacles are ones the
+/// world takes.
 pub fn check_fleet_scenario(scenario: &Scenario) -> Result<(), FleetScenarioError> {
-    if !scenario.moving_obstacles.is_empty() {
-        return Err(FleetScenarioError::MovingObstacles {
-            scenario: scenario.name.clone(),
-            count: scenario.moving_obstacles.len(),
-        });
-    }
+    walls(scenario)?;
+    scenario_obstacles(scenario)?;
+    scenario_moving_obstacles(scenario)?;
     Ok(())
+}
+
+/// The scripted moving obstacles of `scenario`, which every node and the monitor run on the fleet
+/// clock.
+pub fn scenario_moving_obstacles(
+    scenario: &Scenario,
+) -> Result<ScriptedObstacles, FleetScenarioError> {
+    ScriptedObstacles::new(&scenario.moving_obstacles, scenario.dt).map_err(|e| {
+        FleetScenarioError::Scene {
+            scenario: scenario.name.clone(),
+            what: format!("moving obstacles: {e}"),
+        }
+    })
 }
 
 /// The walls of `scenario` as a planner takes them.
@@ -159,7 +162,8 @@ pub fn scenario_node(
         plausibility: Plausibility::default(),
     };
     let start = KinematicState::new(spec.position, spec.velocity);
-    let node = Node::new(config, roster, planner, obstacles, start, faults)?;
+    let node = Node::new(config, roster, planner, obstacles, start, faults)?
+        .with_moving_obstacles(scenario_moving_obstacles(scenario)?);
     let body = SimulatedBody {
         dynamics: spec.dynamics,
         limits,

@@ -6,17 +6,24 @@ use std::path::PathBuf;
 
 use vrvo_fleet::wire::state_key;
 use vrvo_fleet::{
-    agent_seed, scenario_goals, scenario_node, scenario_obstacles, scenario_roster, set_watchdog,
-    Faults, FleetMonitor, KinematicState, MemoryBus, MemoryEndpoint, MonitorTotals, Node,
-    Plausibility, Roster, SimulatedBody, StateMessage, Transport,
+    agent_seed, scenario_goals, scenario_moving_obstacles, scenario_node, scenario_obstacles,
+    scenario_roster, set_watchdog, Faults, FleetMonitor, FleetOther, KinematicState, MemoryBus,
+    MemoryEndpoint, MonitorTotals, Node, Plausibility, Roster, SimulatedBody, StateMessage,
+    Transport,
 };
 use vrvo_planner::{Command, Cooperation, DVec2, DynamicsKind};
 use vrvo_scenario::Scenario;
 
+/// A shipped scenario: `name` in `scenarios/paper/`, or a path under `scenarios/`.
 fn scenario(name: &str, dynamics: DynamicsKind) -> Scenario {
+    let file = if name.contains('/') {
+        name.to_owned()
+    } else {
+        format!("paper/{name}")
+    };
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../scenarios/paper")
-        .join(name);
+        .join("../../scenarios")
+        .join(file);
     let mut s = Scenario::load(&path).expect("shipped scenario loads");
     s.set_dynamics(dynamics);
     s
@@ -57,7 +64,8 @@ fn run(s: &Scenario, faults: Faults, steps: u64, kill: Option<(u32, u64)>) -> Mo
         s.goal_tolerance,
         scenario_obstacles(s).expect("obstacles"),
         Plausibility::default(),
-    );
+    )
+    .with_moving_obstacles(scenario_moving_obstacles(s).expect("moving obstacles"));
     let mut heard = Vec::new();
     let mut gone = Vec::new();
     for tick in 0..steps {
@@ -363,4 +371,87 @@ fn without_a_watchdog_a_killed_agent_still_freezes_its_neighbours() {
     assert_eq!(t.at_fault_collisions, 0, "{t:?}");
     let others = (0..10).filter(|&i| i != 3 && t.arrived_at[i].is_some());
     assert!(others.count() < 9, "{t:?}");
+}
+
+#[test]
+fn the_fleet_gives_way_to_a_scripted_moving_obstacle() {
+    for dynamics in [DynamicsKind::Single, DynamicsKind::Double] {
+        for faults in [Faults::none(), lossy(9)] {
+            let s = scenario("crowd/moving-obstacle.toml", dynamics);
+            let t = run(&s, faults, 3000, None);
+            // The world's rule: the obstacle avoids nothing, so it may run into agents (the world
+            // itself has 13 such agent-steps for single integrators, 19 for double ones), but no
+            // agent moves into it.
+            assert_eq!(t.at_fault_collisions, 0, "{dynamics:?} {faults:?}: {t:?}");
+            if faults == Faults::none() {
+                assert_eq!(arrived(&t), 9, "{dynamics:?}: {t:?}");
+            }
+            // With a fifth lost and a tick of delay, two single integrators of seed 9 flee ahead
+            // of the obstacle and never arrive (a liveness cost, not a safety one).
+        }
+    }
+}
+
+#[test]
+fn the_monitor_finds_an_agent_driven_into_a_moving_obstacle_at_fault() {
+    let text = r#"
+name = "into-the-obstacle"
+dt = 0.1
+duration = 10.0
+[[agents]]
+position = [0.0, 0.0]
+goal = [10.0, 0.0]
+radius = 0.25
+max_speed = 2.0
+max_accel = 1.0
+[[moving_obstacles]]
+position = [3.0, 0.0]
+radius = 0.5
+max_speed = 1.0
+max_accel = 1.0
+velocity = [-1.0, 0.0]
+"#;
+    let s = Scenario::from_toml_str(text, "into.toml").expect("scenario");
+    let (node, _) = scenario_node(&s, roster(&s), 0, 0.3, Faults::none()).expect("node");
+    let mut monitor = FleetMonitor::new(
+        roster(&s),
+        scenario_goals(&s),
+        s.goal_tolerance,
+        scenario_obstacles(&s).expect("obstacles"),
+        Plausibility::default(),
+    )
+    .with_moving_obstacles(scenario_moving_obstacles(&s).expect("moving obstacles"));
+    // The agent drives straight at 1 m/s into the obstacle coming the other way at 1 m/s: they
+    // touch when 0.75 m apart, 2.25 m closer than at the start, after 1.125 s.
+    let mut first = None;
+    for step in 0..20u64 {
+        let position = DVec2::new(0.1 * step as f64, 0.0);
+        let velocity = DVec2::new(1.0, 0.0);
+        let mut m = node.message(step, 0, None);
+        m.position = position;
+        m.velocity = velocity;
+        m.motion = Some(vrvo_fleet::StepMotion::Linear {
+            start: position,
+            velocity,
+            duration: 0.1,
+        });
+        monitor.receive(&state_key(FLEET, 0), &m.encode(), step);
+        assert!(monitor.ready(), "step {step}: {:?}", monitor.refusals());
+        let c = monitor.check_next();
+        if first.is_none() {
+            first = c.collisions.first().copied();
+        }
+    }
+    let c = first.expect("a collision");
+    assert_eq!(c.other, FleetOther::MovingObstacle(0));
+    assert!(c.at_fault, "{c:?}");
+    // First in contact at 1.125 s, in step 11 (from 1.1 s to 1.2 s); the time reported is that of
+    // the least clearance, at the step's end.
+    assert_eq!(c.step, 11, "{c:?}");
+    let t = monitor.totals();
+    assert!(
+        t.moving_obstacle_collisions > 0 && t.at_fault_collisions > 0,
+        "{t:?}"
+    );
+    assert_eq!(t.collisions, 0, "no agent pair: {t:?}");
 }

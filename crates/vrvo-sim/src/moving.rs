@@ -56,7 +56,7 @@ impl MovingObstacleState {
     /// `max_speed`, slowing so that it can stop at the last one (unless looped), with the
     /// acceleration bounded by `max_accel`: a double integrator tracking
     /// `min(v_max, sqrt(2 a d)) · direction`.
-    pub(crate) fn motion(&self, dt: f64) -> StepMotion {
+    pub fn motion(&self, dt: f64) -> StepMotion {
         let (points, looped) = match &self.spec.motion {
             Motion::Constant { velocity } => {
                 return StepMotion::Linear {
@@ -98,8 +98,9 @@ impl MovingObstacleState {
             })
     }
 
-    /// Moves to the end of `motion` and advances the waypoint when reached.
-    pub(crate) fn advance(&mut self, motion: &StepMotion, dt: f64) {
+    /// Moves to the end of `motion` (its [`MovingObstacleState::motion`] over a step of `dt` s)
+    /// and advances the waypoint when reached.
+    pub fn advance(&mut self, motion: &StepMotion, dt: f64) {
         let end = motion.end_state();
         self.position = end.position;
         self.velocity = end.velocity;
