@@ -22,8 +22,9 @@ use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use serde::Serialize;
+use vrvo_fleet::security::{member_config, FleetCredentials, Links, Member};
 use vrvo_fleet::wire::{key_agent, new_session, Control, MAX_WATCHDOG_S};
-use vrvo_fleet::zenoh_net::{peer_config, Role, ZenohNet};
+use vrvo_fleet::zenoh_net::{Role, ZenohNet};
 use vrvo_fleet::{
     agent_seed, check_fleet_scenario, median_p99, scenario_goals, scenario_moving_obstacles,
     scenario_node, scenario_obstacles, scenario_roster, set_watchdog, CheckedStep, Faults,
@@ -126,6 +127,12 @@ pub struct AgentOptions {
     pub session: String,
     /// Every agent's watchdog (s), replacing the scenario's (`--watchdog`).
     pub watchdog_s: Option<f64>,
+    /// The fleet's credentials (`--tls-dir`: the directory `vrvo fleet` writes them to).
+    pub tls_dir: Option<PathBuf>,
+    /// A Zenoh configuration file for the session (`--zenoh-config`).
+    pub zenoh_config: Option<PathBuf>,
+    /// Plain TCP without authentication (`--insecure`).
+    pub insecure: bool,
     /// Faults of the receive path (the seed is this agent's own).
     pub faults: Faults,
     /// Neighbours are stale after this many steps without news.
@@ -188,7 +195,28 @@ pub fn agent(opts: &AgentOptions, interrupt: &AtomicBool) -> Result<NodeStats, C
         });
     }
     let stop = || interrupt.load(Ordering::SeqCst) || parent_gone.load(Ordering::SeqCst);
-    let config = peer_config(&opts.listen, &opts.connect).map_err(fleet_error)?;
+    let links = match (&opts.zenoh_config, &opts.tls_dir, opts.insecure) {
+        (Some(path), _, insecure) => Links::File { path, insecure },
+        (None, _, true) => Links::Insecure,
+        (None, Some(dir), false) => Links::Tls(dir),
+        (None, None, false) => {
+            return Err(CliError::Usage(
+                "vrvo agent needs the fleet's certificates (--tls-dir DIR), a Zenoh \
+                 configuration (--zenoh-config FILE), or --insecure for plain TCP"
+                    .into(),
+            ))
+        }
+    };
+    let agents = scenario.agents.len() as u32;
+    let config = member_config(
+        &opts.fleet,
+        agents,
+        Member::Agent(opts.id),
+        links,
+        &opts.listen,
+        &opts.connect,
+    )
+    .map_err(fleet_error)?;
     let mut net = ZenohNet::open(&opts.fleet, Role::Agent(opts.id), config).map_err(fleet_error)?;
     let others = scenario.agents.len() - 1;
     let start_timeout = start_timeout_s(scenario.agents.len());
@@ -359,6 +387,9 @@ pub struct FleetOptions {
     pub stale_steps: u64,
     /// Every agent's watchdog (s), replacing the scenario's (`--watchdog`).
     pub watchdog_s: Option<f64>,
+    /// Plain TCP links without authentication (`--insecure`); by default every link is mutual
+    /// TLS with certificates made for the run in the output directory's `tls/`.
+    pub insecure: bool,
     /// The monitor checks a step without the state of an agent still running once the clock is
     /// this much wall time past it (s; [`MONITOR_GRACE_S`] by default).
     pub monitor_grace_s: f64,
@@ -450,6 +481,9 @@ pub struct FleetReport {
     pub stale_after_s: f64,
     /// Every agent's watchdog set by `--watchdog` (s), if any (else the scenario's apply).
     pub watchdog_s: Option<f64>,
+    /// Whether the links were plain TCP without authentication (`--insecure`) rather than
+    /// mutual TLS.
+    pub insecure: bool,
     /// Messages refused by the receive paths' checks, by reason
     /// (`vrvo_fleet::Refusal::name`): the monitor's, and the agents' summed over those that
     /// reported. Each process logs the first of each reason on its standard error.
@@ -606,8 +640,10 @@ fn free_ports(count: usize) -> Result<Vec<u16>, CliError> {
         .map_err(|e| CliError::Fleet(format!("no free loopback port: {e}")))
 }
 
-fn endpoint(port: u16) -> String {
-    format!("tcp/127.0.0.1:{port}")
+/// A loopback endpoint: TLS, or plain TCP with `--insecure`.
+fn endpoint(tls: bool, port: u16) -> String {
+    let scheme = if tls { "tls" } else { "tcp" };
+    format!("{scheme}/127.0.0.1:{port}")
 }
 
 /// Why the agents of a fleet did not start.
@@ -625,6 +661,7 @@ enum SetupFailure {
 fn start_agents(
     opts: &FleetOptions,
     monitor: &mut FleetMonitor,
+    tls_dir: Option<&std::path::Path>,
     exe: &std::path::Path,
     interrupt: &AtomicBool,
 ) -> Result<(ZenohNet, Children), SetupFailure> {
@@ -632,8 +669,18 @@ fn start_agents(
     let fleet_name = monitor.roster().fleet.clone();
     let session = monitor.roster().session.clone();
     let ports = free_ports(n + 1).map_err(SetupFailure::Fatal)?;
-    let config =
-        peer_config(&[endpoint(ports[0])], &[]).map_err(|e| SetupFailure::Fatal(fleet_error(e)))?;
+    let tls = tls_dir.is_some();
+    let endpoint = |port| endpoint(tls, port);
+    let links = tls_dir.map_or(Links::Insecure, Links::Tls);
+    let config = member_config(
+        &fleet_name,
+        n as u32,
+        Member::Monitor,
+        links,
+        &[endpoint(ports[0])],
+        &[],
+    )
+    .map_err(|e| SetupFailure::Fatal(fleet_error(e)))?;
     let net = ZenohNet::open(&fleet_name, Role::Monitor, config).map_err(|e| {
         SetupFailure::Retry(format!(
             "the monitor cannot listen on port {}: {e}",
@@ -675,6 +722,10 @@ fn start_agents(
         if let Some(w) = opts.watchdog_s {
             cmd.arg("--watchdog").arg(w.to_string());
         }
+        match tls_dir {
+            Some(dir) => cmd.arg("--tls-dir").arg(dir),
+            None => cmd.arg("--insecure"),
+        };
         forward_run_options(&mut cmd, &opts.run);
         cmd.arg(&opts.scenario)
             .stdin(Stdio::piped())
@@ -796,9 +847,14 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
         Plausibility::default(),
     )
     .with_moving_obstacles(scenario_moving_obstacles(&scenario).map_err(fleet_error)?);
+    // Mutual TLS by default: a throwaway authority and a certificate per member, for this run.
+    let tls_dir = (!opts.insecure).then(|| dir.join("tls"));
+    if let Some(d) = &tls_dir {
+        FleetCredentials::generate(d, &fleet_name, n as u32, &[]).map_err(fleet_error)?;
+    }
     let mut attempt = 1;
     let (mut net, mut children) = loop {
-        match start_agents(opts, &mut monitor, &exe, interrupt) {
+        match start_agents(opts, &mut monitor, tls_dir.as_deref(), &exe, interrupt) {
             Ok(started) => break started,
             Err(SetupFailure::Retry(why)) if attempt < SETUP_ATTEMPTS => {
                 attempt += 1;
@@ -1068,6 +1124,7 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
         kills: opts.kills.clone(),
         stale_after_s: opts.stale_steps as f64 * scenario.dt,
         watchdog_s: opts.watchdog_s,
+        insecure: opts.insecure,
         refusals: RefusalCounts::new(monitor.refusals().by_name(), &stats),
         monitor_grace_s: opts.monitor_grace_s,
         survivors,
@@ -1169,6 +1226,9 @@ fn command_line(opts: &FleetOptions) -> String {
     }
     if let Some(w) = opts.watchdog_s {
         let _ = write!(c, " --watchdog {w}");
+    }
+    if opts.insecure {
+        c.push_str(" --insecure");
     }
     c
 }

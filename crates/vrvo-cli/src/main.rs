@@ -186,6 +186,14 @@ enum Command {
         /// control messages of another session are refused.
         #[arg(long)]
         session: String,
+        /// The fleet's certificates: the directory with ca.pem, agent-<id>.pem and
+        /// agent-<id>.key (vrvo fleet writes them to its output directory's tls/).
+        #[arg(long, value_name = "DIR")]
+        tls_dir: Option<std::path::PathBuf>,
+        /// A Zenoh configuration file (JSON5) for a real deployment: it must enable mutual TLS
+        /// and access control unless --insecure.
+        #[arg(long, value_name = "FILE")]
+        zenoh_config: Option<std::path::PathBuf>,
         /// Seed of the receive path's faults.
         #[arg(long, default_value_t = 0)]
         fault_seed: u64,
@@ -265,6 +273,10 @@ struct FleetCommon {
     /// its limits after this long without a command, so a silent robot is bounded.
     #[arg(long, value_name = "SECONDS")]
     watchdog: Option<f64>,
+    /// Plain TCP links without authentication, instead of mutual TLS (every message is still
+    /// checked, but any process that reaches an endpoint can read and publish).
+    #[arg(long)]
+    insecure: bool,
 }
 
 impl FleetCommon {
@@ -434,6 +446,8 @@ fn main() -> ExitCode {
             listen,
             connect,
             session,
+            tls_dir,
+            zenoh_config,
             fault_seed,
             watch_stdin,
             fleet_common,
@@ -447,6 +461,9 @@ fn main() -> ExitCode {
                 connect,
                 session,
                 watchdog_s: fleet_common.watchdog,
+                tls_dir,
+                zenoh_config,
+                insecure: fleet_common.insecure,
                 faults: fleet_common.faults(fault_seed),
                 stale_steps: fleet_common.stale_steps,
                 watch_stdin,
@@ -476,6 +493,7 @@ fn main() -> ExitCode {
                 rate,
                 stale_steps: fleet_common.stale_steps,
                 watchdog_s: fleet_common.watchdog,
+                insecure: fleet_common.insecure,
                 monitor_grace_s: monitor_grace,
                 fleet,
                 executable: None,

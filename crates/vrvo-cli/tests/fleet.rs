@@ -296,6 +296,7 @@ fn a_fleet_whose_agent_exits_before_the_start_starts_its_agents_again() {
         rate: 4.0,
         stale_steps: vrvo_cli::fleet::DEFAULT_STALE_STEPS,
         watchdog_s: None,
+        insecure: false,
         monitor_grace_s: 120.0,
         fleet: Some(unique("t-retry")),
         executable: Some(exe),

@@ -2,8 +2,9 @@
 //! A hostile process on the same machine against `vrvo fleet` over Zenoh on loopback: it reads
 //! agent 0's endpoint and the run's session from agent 0's command line (as any local user can),
 //! connects to it as a Zenoh peer and, until the fleet ends, publishes the messages that crashed,
-//! froze or fooled the fleet before its receive path checked them. The fleet ends normally, every
-//! agent arrives without a collision, and agent 0 counts each message under its reason.
+//! froze or fooled the fleet before its receive path checked them. The fleet ends normally and
+//! every agent arrives without a collision; over plain TCP (`--insecure`) agent 0 counts each
+//! message under its reason, over mutual TLS (the default) none gets in.
 //!
 //! The fleet runs on the wall clock: its agents arrive with minutes to spare and the monitor
 //! waits minutes for a running agent's state (`--monitor-grace`), so load does not decide the
@@ -45,24 +46,28 @@ fn value_of(args: &[String], flag: &str) -> String {
     args[i + 1].clone()
 }
 
-#[test]
-fn hostile_messages_from_a_local_process_are_refused_and_the_fleet_arrives() {
+/// Runs the head-on pairs as a fleet (plain TCP with `insecure`, else mutual TLS) while a local
+/// process sends it hostile messages on agent 0's endpoint (over plain TCP: it has no
+/// certificate); returns `fleet.json` once the fleet has ended normally.
+fn attacked_fleet(insecure: bool) -> Value {
     let path =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper/head-on-4-pairs.toml");
     let out = common::fresh_dir("fleet-hostile");
-    let fleet = format!("t-hostile-{}", std::process::id());
-    let mut child = Command::new(env!("CARGO_BIN_EXE_vrvo"))
-        .arg("fleet")
-        .arg(&path)
-        .args([
-            "--rate",
-            "2",
-            "--monitor-grace",
-            "120",
-            "--quiet",
-            "--fleet",
-            &fleet,
-        ])
+    let fleet = format!("t-hostile-{insecure}-{}", std::process::id());
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_vrvo"));
+    cmd.arg("fleet").arg(&path).args([
+        "--rate",
+        "2",
+        "--monitor-grace",
+        "120",
+        "--quiet",
+        "--fleet",
+        &fleet,
+    ]);
+    if insecure {
+        cmd.arg("--insecure");
+    }
+    let mut child = cmd
         .arg("--out")
         .arg(&*out)
         .stdout(Stdio::null())
@@ -79,6 +84,8 @@ fn hostile_messages_from_a_local_process_are_refused_and_the_fleet_arrives() {
     );
     let args = args.unwrap();
     let (listen, session) = (value_of(&args, "--listen"), value_of(&args, "--session"));
+    // Without a certificate, the most it can do is plain TCP to the port.
+    let listen = listen.replacen("tls/", "tcp/", 1);
 
     // Agent 3's state at its start, as the scenario gives it, in this run's session.
     let s = Scenario::load(&path).unwrap();
@@ -130,9 +137,13 @@ fn hostile_messages_from_a_local_process_are_refused_and_the_fleet_arrives() {
     assert!(sent, "the fleet did not end");
     let status = common::wait_or_kill(&mut child, WATCHDOG, "vrvo fleet");
     assert!(status.success(), "{status}");
+    serde_json::from_str(&std::fs::read_to_string(out.join("fleet.json")).unwrap()).unwrap()
+}
 
-    let r: Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("fleet.json")).unwrap()).unwrap();
+#[test]
+fn with_insecure_links_hostile_messages_are_refused_each_under_its_reason_and_the_fleet_arrives() {
+    let r = attacked_fleet(true);
+    assert_eq!(r["insecure"], true);
     assert_eq!(r["metrics"]["collisions"], 0, "{r:#}");
     assert_eq!(r["survivors_arrived"], 8, "{r:#}");
     let counts = &r["agents"][0]["stats"]["refusals"];
@@ -150,4 +161,14 @@ fn hostile_messages_from_a_local_process_are_refused_and_the_fleet_arrives() {
         );
     }
     assert!(r["refusals"]["total"].as_u64().unwrap() > 0, "{r:#}");
+}
+
+#[test]
+fn over_mutual_tls_a_process_without_a_certificate_gets_nothing_in() {
+    let r = attacked_fleet(false);
+    assert_eq!(r["insecure"], false);
+    assert_eq!(r["metrics"]["collisions"], 0, "{r:#}");
+    assert_eq!(r["survivors_arrived"], 8, "{r:#}");
+    // Nothing it sent reached a receive path: no agent and not the monitor refused anything.
+    assert_eq!(r["refusals"]["total"], 0, "{r:#}");
 }

@@ -382,3 +382,46 @@ pub fn file_config(
     }
     Ok(c)
 }
+
+/// How a member's Zenoh session links to the others (the options of `vrvo agent` and
+/// `vrvo fleet`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Links<'a> {
+    /// Mutual TLS with the fleet's credentials in this directory ([`FleetCredentials::generate`]
+    /// names the files) and the fleet's access control: the default.
+    Tls(&'a Path),
+    /// A Zenoh configuration file ([`file_config`]), checked for mutual TLS and access control
+    /// unless `insecure`.
+    File {
+        /// The file (JSON5).
+        path: &'a Path,
+        /// Whether plain TCP and no access control are accepted (`--insecure`).
+        insecure: bool,
+    },
+    /// Plain TCP, no authentication (`--insecure`): the receive path's checks still refuse every
+    /// implausible message, but any process that reaches an endpoint can read and publish.
+    Insecure,
+}
+
+/// Member `member`'s configuration in fleet `fleet` of `agents` agents, listening on `listen`
+/// and connecting to `connect`.
+pub fn member_config(
+    fleet: &str,
+    agents: u32,
+    member: Member,
+    links: Links<'_>,
+    listen: &[String],
+    connect: &[String],
+) -> Result<zenoh::Config, TransportError> {
+    match links {
+        Links::Tls(dir) => tls_peer_config(
+            fleet,
+            agents,
+            &MemberCredentials::in_dir(dir, member),
+            listen,
+            connect,
+        ),
+        Links::File { path, insecure } => file_config(path, listen, connect, insecure),
+        Links::Insecure => base_config(listen, connect),
+    }
+}
