@@ -249,6 +249,10 @@ fn invalid_fleet_options_are_usage_errors_that_name_the_option() {
             vec!["--monitor-grace", "0"],
             "--monitor-grace 0 must be a positive number of seconds",
         ),
+        (
+            vec!["--watchdog", "0"],
+            "--watchdog 0 must be a number of seconds in (0, 3600]",
+        ),
     ] {
         let o = Command::new(env!("CARGO_BIN_EXE_vrvo"))
             .arg("fleet")
@@ -258,6 +262,28 @@ fn invalid_fleet_options_are_usage_errors_that_name_the_option() {
             .arg(&*out)
             .output()
             .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(expected), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn an_agent_without_credentials_or_insecure_is_a_usage_error_that_names_the_options() {
+    let path = scenario("head-on-4-pairs.toml");
+    for (args, expected) in [
+        (vec![], "--tls-dir DIR"),
+        (
+            vec!["--insecure", "--session", "not hex"],
+            "--session \"not hex\"",
+        ),
+    ] {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_vrvo"));
+        cmd.args(["agent", "--fleet", "f", "--id", "0"]);
+        if !args.contains(&"--session") {
+            cmd.args(["--session", "ab"]);
+        }
+        let o = cmd.args(&args).arg(&path).output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
         assert!(err.contains(expected), "{args:?}: {err}");

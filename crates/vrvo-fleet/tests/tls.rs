@@ -107,3 +107,37 @@ fn only_members_with_their_own_keys_are_heard() {
     let _ = monitor.close();
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_zenoh_configuration_without_mutual_tls_or_access_control_is_refused_unless_insecure() {
+    use vrvo_fleet::security::file_config;
+    let dir = std::env::temp_dir().join(format!("vrvo-zenoh-config-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let tcp = write(
+        "tcp.json5",
+        r#"{ mode: "peer", listen: { endpoints: ["tcp/127.0.0.1:7447"] } }"#,
+    );
+    let no_mtls = write(
+        "no-mtls.json5",
+        r#"{ mode: "peer", listen: { endpoints: ["tls/127.0.0.1:7447"] } }"#,
+    );
+    let no_acl = write(
+        "no-acl.json5",
+        r#"{ mode: "peer", listen: { endpoints: ["tls/127.0.0.1:7447"] },
+             transport: { link: { tls: { enable_mtls: true } } } }"#,
+    );
+    let err = |p: &std::path::Path| file_config(p, &[], &[], false).unwrap_err().to_string();
+    assert!(err(&tcp).contains("is not TLS"), "{}", err(&tcp));
+    assert!(err(&no_mtls).contains("enable_mtls"), "{}", err(&no_mtls));
+    assert!(err(&no_acl).contains("access_control"), "{}", err(&no_acl));
+    assert!(file_config(&tcp, &[], &[], true).is_ok());
+    // A TLS endpoint given on the command line does not make a TCP one in the file acceptable.
+    let given = ["tls/127.0.0.1:7448".to_owned()];
+    assert!(file_config(&tcp, &[], &given, false).is_err());
+    let _ = std::fs::remove_dir_all(&dir);
+}
