@@ -1,9 +1,13 @@
 //! `vrvo agent` and `vrvo fleet`: a scenario run as a fleet of processes over Zenoh, one agent
 //! node each, and the fleet process as their monitor.
 //!
-//! The fleet process picks free loopback ports, listens on the first as the monitor, and spawns
-//! one `vrvo agent` per agent (the current executable), each a Zenoh peer listening on its own port
-//! and connecting to the monitor's and to every lower id's, with multicast scouting and gossip off.
+//! The fleet process draws the run's session, makes the run's certificates (unless `--insecure`),
+//! picks free loopback ports, listens on the first as the monitor, and spawns one `vrvo agent`
+//! per agent (the current executable, [`agent`]), each a Zenoh peer listening on its own port
+//! and connecting to the monitor's and to every lower id's, over mutual TLS with access control,
+//! with multicast scouting and gossip off. Every message either receives goes through its
+//! receive path's checks (`vrvo_fleet::Gate`); the monitor tells the agents when one's process
+//! has ended (`Control::Gone`).
 //! Every agent says hello until it has heard all the others; the monitor then sends the start
 //! time, and each agent ticks on the wall clock from there. The monitor checks each step once
 //! every agent's state of it has arrived, writes `vrvo run`'s outputs and `fleet.json`, and stops
@@ -11,29 +15,35 @@
 //! an agent started with `--watch-stdin` (as the fleet starts them) also exits when its standard
 //! input closes, so none outlives a fleet process that was killed.
 
-use std::collections::{BTreeMap, BTreeSet};
-use std::fmt::Write as _;
-use std::io::Read;
+use std::collections::BTreeSet;
 use std::net::TcpListener;
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use serde::Serialize;
 use vrvo_fleet::security::{member_config, FleetCredentials, Links, Member};
-use vrvo_fleet::wire::{key_agent, new_session, Control, MAX_WATCHDOG_S};
+use vrvo_fleet::wire::{new_session, Control};
 use vrvo_fleet::zenoh_net::{Role, ZenohNet};
 use vrvo_fleet::{
-    agent_seed, check_fleet_scenario, median_p99, scenario_goals, scenario_moving_obstacles,
-    scenario_node, scenario_obstacles, scenario_roster, set_watchdog, CheckedStep, Faults,
-    FleetMonitor, FleetOther, NodeStats, Plausibility, Refused, Transport, WIRE_VERSION,
+    agent_seed, median_p99, scenario_goals, scenario_moving_obstacles, scenario_obstacles,
+    scenario_roster, CheckedStep, Faults, FleetMonitor, FleetOther, NodeStats, Plausibility,
+    Transport, WIRE_VERSION,
 };
-use vrvo_scenario::Scenario;
 use vrvo_sim::Metrics;
 
-use crate::app::{create_dir, load, CliError, RunOptions};
+mod agent;
+mod report;
+
+use agent::log_refusals;
+pub use agent::{agent, load_fleet_scenario, AgentOptions, START_WINDOW_S};
+use report::{command_line, commit};
+pub use report::{
+    summary, AgentReport, FleetOutcome, FleetReport, NodeStatsSummary, RefusalCounts,
+};
+
+use crate::app::{create_dir, CliError, RunOptions};
 use crate::trajectory::TrajectoryWriter;
 use crate::{
     write_json, write_replay_html, write_svg_plot, AgentFrame, AgentInfo, Collider, Collision,
@@ -108,245 +118,6 @@ impl Clock {
     }
 }
 
-/// Options of `vrvo agent`.
-#[derive(Debug, Clone)]
-pub struct AgentOptions {
-    /// The fleet's name (part of every key expression).
-    pub fleet: String,
-    /// The agent's id: its index in the scenario.
-    pub id: u32,
-    /// The scenario file.
-    pub scenario: PathBuf,
-    /// Changes to the scenario (planner, dynamics, seed, max steps); the rest is unused.
-    pub run: RunOptions,
-    /// Zenoh endpoints to listen on (`tcp/127.0.0.1:7447`).
-    pub listen: Vec<String>,
-    /// Zenoh endpoints to connect to.
-    pub connect: Vec<String>,
-    /// The run's session (hex digits, from `vrvo fleet`): states of another session are refused.
-    pub session: String,
-    /// Every agent's watchdog (s), replacing the scenario's (`--watchdog`).
-    pub watchdog_s: Option<f64>,
-    /// The fleet's credentials (`--tls-dir`: the directory `vrvo fleet` writes them to).
-    pub tls_dir: Option<PathBuf>,
-    /// A Zenoh configuration file for the session (`--zenoh-config`).
-    pub zenoh_config: Option<PathBuf>,
-    /// Plain TCP without authentication (`--insecure`).
-    pub insecure: bool,
-    /// Faults of the receive path (the seed is this agent's own).
-    pub faults: Faults,
-    /// Neighbours are stale after this many steps without news.
-    pub stale_steps: u64,
-    /// Exit when standard input closes (the fleet process holds it open).
-    pub watch_stdin: bool,
-}
-
-/// How far from the agent's clock a start's tick 0 may be (s): further is refused (a start far in
-/// the future would hold the agent, one far in the past would make it skip its run).
-pub const START_WINDOW_S: f64 = 60.0;
-
-/// Loads the scenario of a fleet with `--watchdog` applied, checking it.
-pub fn load_fleet_scenario(
-    path: &std::path::Path,
-    run: &RunOptions,
-    watchdog_s: Option<f64>,
-) -> Result<Scenario, CliError> {
-    let mut scenario = load(path, run)?;
-    if let Some(w) = watchdog_s {
-        if !(w.is_finite() && w > 0.0 && w <= MAX_WATCHDOG_S) {
-            return Err(CliError::Usage(format!(
-                "--watchdog {w} must be a number of seconds in (0, {MAX_WATCHDOG_S}]"
-            )));
-        }
-        set_watchdog(&mut scenario, w);
-    }
-    check_fleet_scenario(&scenario).map_err(|e| CliError::Usage(e.to_string()))?;
-    Ok(scenario)
-}
-
-/// Prints the first refusal of each reason that `who` has not printed yet.
-fn log_refusals(who: &str, firsts: Vec<Refused>) {
-    for r in firsts {
-        eprintln!("{who}: {r} (the first of its reason; all are counted in fleet.json)");
-    }
-}
-
-/// Runs one agent of a scenario as a Zenoh peer until the fleet stops it, the scenario's
-/// `max_steps` have passed, `interrupt` is set, or (with `watch_stdin`) its standard input
-/// closes. It publishes its figures ([`Control::Done`]) as it exits.
-pub fn agent(opts: &AgentOptions, interrupt: &AtomicBool) -> Result<NodeStats, CliError> {
-    let scenario = load_fleet_scenario(&opts.scenario, &opts.run, opts.watchdog_s)?;
-    vrvo_fleet::wire::check_fleet_name(&opts.fleet).map_err(CliError::Usage)?;
-    vrvo_fleet::wire::check_session(&opts.session)
-        .map_err(|why| CliError::Usage(format!("--session {:?}: {why}", opts.session)))?;
-    let stale_after = opts.stale_steps as f64 * scenario.dt;
-    let roster = scenario_roster(&scenario, &opts.fleet, &opts.session).map_err(fleet_error)?;
-    let (mut node, mut body) =
-        scenario_node(&scenario, roster, opts.id, stale_after, opts.faults).map_err(fleet_error)?;
-    let who = format!("vrvo agent {}", opts.id);
-    let parent_gone = Arc::new(AtomicBool::new(false));
-    if opts.watch_stdin {
-        let flag = Arc::clone(&parent_gone);
-        std::thread::spawn(move || {
-            let mut sink = [0u8; 64];
-            let mut stdin = std::io::stdin();
-            while matches!(stdin.read(&mut sink), Ok(n) if n > 0) {}
-            flag.store(true, Ordering::SeqCst);
-        });
-    }
-    let stop = || interrupt.load(Ordering::SeqCst) || parent_gone.load(Ordering::SeqCst);
-    let links = match (&opts.zenoh_config, &opts.tls_dir, opts.insecure) {
-        (Some(path), _, insecure) => Links::File { path, insecure },
-        (None, _, true) => Links::Insecure,
-        (None, Some(dir), false) => Links::Tls(dir),
-        (None, None, false) => {
-            return Err(CliError::Usage(
-                "vrvo agent needs the fleet's certificates (--tls-dir DIR), a Zenoh \
-                 configuration (--zenoh-config FILE), or --insecure for plain TCP"
-                    .into(),
-            ))
-        }
-    };
-    let agents = scenario.agents.len() as u32;
-    let config = member_config(
-        &opts.fleet,
-        agents,
-        Member::Agent(opts.id),
-        links,
-        &opts.listen,
-        &opts.connect,
-    )
-    .map_err(fleet_error)?;
-    let mut net = ZenohNet::open(&opts.fleet, Role::Agent(opts.id), config).map_err(fleet_error)?;
-    let others = scenario.agents.len() - 1;
-    let start_timeout = start_timeout_s(scenario.agents.len());
-    let mut heard = BTreeSet::new();
-    let mut controls = Vec::new();
-    let waiting_since = Instant::now();
-    let mut clock = None;
-    let mut stopped = false;
-    while clock.is_none() && !stopped {
-        if stop() {
-            stopped = true;
-            break;
-        }
-        if waiting_since.elapsed().as_secs_f64() > start_timeout {
-            let _ = net.close();
-            return Err(CliError::Fleet(format!(
-                "agent {}: no start from the fleet within {start_timeout} s (heard {} of {others} agents)",
-                opts.id,
-                heard.len()
-            )));
-        }
-        net.send_control(&Control::Hello {
-            v: WIRE_VERSION,
-            id: opts.id,
-            heard: heard.len(),
-            // Not timed (0): it says where the agent stands, long before any plan uses it.
-            state: Box::new(node.message(0, 0, None)),
-        })
-        .map_err(fleet_error)?;
-        std::thread::sleep(Duration::from_millis(50));
-        net.receive_controls(&mut controls);
-        for c in controls.drain(..) {
-            let Some(control) = node.admit_control(&c.key, &c.payload) else {
-                continue;
-            };
-            match control {
-                // The first hello of each agent taken by the checks: its state goes through the
-                // receive path, faults and all, as every state.
-                Control::Hello { id, state, .. } => {
-                    let first = id != opts.id && !heard.contains(&id);
-                    if first && node.receive_state(0, key_agent(&opts.fleet, &c.key), *state) {
-                        heard.insert(id);
-                    }
-                }
-                Control::Start {
-                    epoch_unix_ns,
-                    rate,
-                    ..
-                } => {
-                    let off_s = epoch_unix_ns.abs_diff(unix_ns()) as f64 * 1e-9;
-                    if off_s <= START_WINDOW_S {
-                        clock = Some(Clock {
-                            epoch_ns: epoch_unix_ns,
-                            period_ns: scenario.dt * 1e9 / rate,
-                        });
-                    } else {
-                        node.refuse(Refused {
-                            reason: vrvo_fleet::Refusal::Control,
-                            message: format!(
-                                "on {}: a start {off_s:.0} s away from this agent's clock, more \
-                                 than {START_WINDOW_S} s",
-                                c.key
-                            ),
-                        });
-                    }
-                }
-                Control::Stop { .. } => stopped = true,
-                _ => {}
-            }
-        }
-        log_refusals(&who, node.new_refusals());
-    }
-    let mut result = Ok(());
-    if let (Some(clock), false) = (clock, stopped) {
-        let mut plan_errors_shown = 0;
-        for tick in 0..=scenario.max_steps {
-            let due = clock.due(tick);
-            clock.sleep_until(due);
-            let now = unix_ns();
-            let lag_ms = now.saturating_sub(due) as f64 * 1e-6;
-            let stats = node.stats_mut();
-            stats.max_lag_ms = stats.max_lag_ms.max(lag_ms);
-            if now > due + clock.period_ns as u64 {
-                stats.late_ticks += 1;
-            }
-            match node.step(tick, now, &mut net, &mut body) {
-                Ok(t) => {
-                    if let Some(e) = t.plan_error {
-                        if plan_errors_shown < 5 {
-                            eprintln!("vrvo agent {}: tick {tick}: {e}; braking", opts.id);
-                            plan_errors_shown += 1;
-                        }
-                    }
-                }
-                Err(e) => {
-                    result = Err(fleet_error(e));
-                    break;
-                }
-            }
-            net.receive_controls(&mut controls);
-            let mut stop_sent = false;
-            for c in controls.drain(..) {
-                match node.admit_control(&c.key, &c.payload) {
-                    Some(Control::Stop { .. }) => stop_sent = true,
-                    Some(Control::Gone { id, last, .. }) => node.mark_gone(id, last.map(|b| *b)),
-                    _ => {}
-                }
-            }
-            log_refusals(&who, node.new_refusals());
-            if stop_sent || stop() {
-                break;
-            }
-        }
-    }
-    let stats = node.stats().clone();
-    let done = Control::Done {
-        v: WIRE_VERSION,
-        session: opts.session.clone(),
-        id: opts.id,
-        stats: stats.clone(),
-    };
-    let sent = net.send_control(&done);
-    // Zenoh sends in the background: give the report time to leave before the session closes.
-    std::thread::sleep(Duration::from_millis(300));
-    let _ = net.close();
-    result?;
-    sent.map_err(fleet_error)?;
-    Ok(stats)
-}
-
 /// An agent to kill during a fleet run: `ID@STEP`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct Kill {
@@ -397,171 +168,6 @@ pub struct FleetOptions {
     pub fleet: Option<String>,
     /// The agent executable (default: this one).
     pub executable: Option<PathBuf>,
-}
-
-/// One agent's figures in `fleet.json`.
-#[derive(Debug, Clone, Serialize)]
-pub struct AgentReport {
-    /// The agent.
-    pub id: u32,
-    /// Whether its process was killed (`--kill`).
-    pub killed: bool,
-    /// How its process ended, if it ended before the fleet stopped it (`"killed"`, an exit
-    /// status), else `None`.
-    pub exited_early: Option<String>,
-    /// When it first reached its goal (s), per the monitor.
-    pub arrived_at_s: Option<f64>,
-    /// What it reported as it exited (`None` if it did not: killed, or its report was lost).
-    pub stats: Option<NodeStatsSummary>,
-}
-
-/// [`NodeStats`] without the latency samples.
-#[derive(Debug, Clone, Serialize)]
-pub struct NodeStatsSummary {
-    /// Ticks planned.
-    pub ticks: u64,
-    /// States received.
-    pub received: u64,
-    /// Dropped by the injected loss.
-    pub dropped: u64,
-    /// Neighbour-ticks fresh.
-    pub fresh: u64,
-    /// Neighbour-ticks stale.
-    pub stale: u64,
-    /// Planner errors.
-    pub plan_errors: u64,
-    /// Late ticks.
-    pub late_ticks: u64,
-    /// Longest lag of a tick (ms).
-    pub max_lag_ms: f64,
-    /// Messages its receive path refused, all reasons.
-    pub refused: u64,
-    /// Of those, by reason (`vrvo_fleet::Refusal::name`).
-    pub refusals: BTreeMap<String, u64>,
-}
-
-impl From<&NodeStats> for NodeStatsSummary {
-    fn from(s: &NodeStats) -> Self {
-        Self {
-            ticks: s.ticks,
-            received: s.received,
-            dropped: s.dropped,
-            fresh: s.fresh,
-            stale: s.stale,
-            plan_errors: s.plan_errors,
-            late_ticks: s.late_ticks,
-            max_lag_ms: s.max_lag_ms,
-            refused: s.refused,
-            refusals: s.refusals.clone(),
-        }
-    }
-}
-
-/// What `vrvo fleet` measured: `fleet.json`.
-#[derive(Debug, Clone, Serialize)]
-pub struct FleetReport {
-    /// The scenario's name.
-    pub scenario: String,
-    /// The command that makes this run again.
-    pub command: String,
-    /// The commit of the build (`git rev-parse --short=12 HEAD`, with `-dirty` for uncommitted
-    /// changes), or `unknown`.
-    pub commit: String,
-    /// The world's figures of the run, as in `metrics.json` (from the monitor).
-    pub metrics: Metrics,
-    /// The scenario's step (s): a tick every `dt / rate` of wall time.
-    pub dt: f64,
-    /// The clock's rate (1 = real time).
-    pub rate: f64,
-    /// The injected faults.
-    pub faults: Faults,
-    /// The agents killed.
-    pub kills: Vec<Kill>,
-    /// Neighbours were stale after this long without news (s).
-    pub stale_after_s: f64,
-    /// Every agent's watchdog set by `--watchdog` (s), if any (else the scenario's apply).
-    pub watchdog_s: Option<f64>,
-    /// Whether the links were plain TCP without authentication (`--insecure`) rather than
-    /// mutual TLS.
-    pub insecure: bool,
-    /// Messages refused by the receive paths' checks, by reason
-    /// (`vrvo_fleet::Refusal::name`): the monitor's, and the agents' summed over those that
-    /// reported. Each process logs the first of each reason on its standard error.
-    pub refusals: RefusalCounts,
-    /// The monitor checked a step without a running agent's state once the clock was this much
-    /// wall time past it (s).
-    pub monitor_grace_s: f64,
-    /// Agents not killed.
-    pub survivors: usize,
-    /// Of those, how many reached their goals.
-    pub survivors_arrived: usize,
-    /// Latency from a state's publication to the first plan of a neighbour that used it (ms):
-    /// how many samples, their median and 99th percentile (with the injected delay, if any).
-    pub latency_samples: usize,
-    /// Median latency (ms).
-    pub latency_median_ms: Option<f64>,
-    /// 99th percentile latency (ms).
-    pub latency_p99_ms: Option<f64>,
-    /// Latency from a state's publication to its arrival at the monitor (ms): the network alone,
-    /// without waiting for a tick. Median.
-    pub delivery_median_ms: Option<f64>,
-    /// 99th percentile of the delivery latency (ms).
-    pub delivery_p99_ms: Option<f64>,
-    /// Agent-ticks planned, over the agents that reported.
-    pub ticks: u64,
-    /// Of those, ticks whose work started after the next tick was due.
-    pub late_ticks: u64,
-    /// The longest lag of a tick behind its due time (ms), over the agents that reported.
-    pub max_lag_ms: f64,
-    /// Neighbour-ticks in which a neighbour was stale.
-    pub stale_neighbour_ticks: u64,
-    /// Neighbour-ticks in which a neighbour was fresh.
-    pub fresh_neighbour_ticks: u64,
-    /// Agent-steps the monitor checked without the agent's state (not counting agents gone).
-    pub missing_states: u64,
-    /// States that reached the monitor after their step was checked.
-    pub late_states: u64,
-    /// Wall time from the start to the last step checked (s).
-    pub wall_s: f64,
-    /// Per agent.
-    pub agents: Vec<AgentReport>,
-}
-
-/// Refused messages in `fleet.json`, by reason.
-#[derive(Debug, Clone, Default, Serialize)]
-pub struct RefusalCounts {
-    /// All refusals: the monitor's and the agents'.
-    pub total: u64,
-    /// The monitor's, by reason.
-    pub monitor: BTreeMap<String, u64>,
-    /// The agents' (as they reported them), summed by reason.
-    pub agents: BTreeMap<String, u64>,
-}
-
-impl RefusalCounts {
-    fn new(monitor: BTreeMap<String, u64>, agents: &[&NodeStats]) -> Self {
-        let mut summed = BTreeMap::new();
-        for s in agents {
-            for (k, n) in &s.refusals {
-                *summed.entry(k.clone()).or_insert(0) += n;
-            }
-        }
-        let total = monitor.values().chain(summed.values()).sum();
-        Self {
-            total,
-            monitor,
-            agents: summed,
-        }
-    }
-}
-
-/// What `vrvo fleet` did.
-#[derive(Debug, Clone)]
-pub struct FleetOutcome {
-    /// `fleet.json`.
-    pub report: FleetReport,
-    /// Where the outputs are.
-    pub dir: PathBuf,
 }
 
 /// The agents' processes; all killed and waited for when dropped.
@@ -1183,81 +789,6 @@ fn take_reports(
 /// The monitor keeps at most this many delivery latencies.
 const MAX_DELIVERY_SAMPLES: usize = 1_000_000;
 
-/// The `vrvo fleet` command of `opts` (the options that differ from the defaults).
-fn command_line(opts: &FleetOptions) -> String {
-    let mut c = format!("vrvo fleet {}", opts.scenario.display());
-    let r = &opts.run;
-    if let Some(p) = r.planner {
-        let _ = write!(c, " --planner {p}");
-    }
-    if let Some(d) = r.dynamics {
-        let _ = write!(c, " --dynamics {d}");
-    }
-    if let Some(m) = r.max_steps {
-        let _ = write!(c, " --max-steps {m}");
-    }
-    if let Some(s) = r.seed {
-        let _ = write!(c, " --seed {s}");
-    }
-    let f = &opts.faults;
-    if f.loss > 0.0 {
-        let _ = write!(c, " --loss {}", f.loss);
-    }
-    if f.delay > 0 {
-        let _ = write!(c, " --delay {}", f.delay);
-    }
-    if f.jitter > 0 {
-        let _ = write!(c, " --jitter {}", f.jitter);
-    }
-    if f.seed != 0 {
-        let _ = write!(c, " --fault-seed {}", f.seed);
-    }
-    for k in &opts.kills {
-        let _ = write!(c, " --kill {}@{}", k.id, k.step);
-    }
-    if opts.rate != 1.0 {
-        let _ = write!(c, " --rate {}", opts.rate);
-    }
-    if opts.stale_steps != DEFAULT_STALE_STEPS {
-        let _ = write!(c, " --stale-steps {}", opts.stale_steps);
-    }
-    if opts.monitor_grace_s != MONITOR_GRACE_S {
-        let _ = write!(c, " --monitor-grace {}", opts.monitor_grace_s);
-    }
-    if let Some(w) = opts.watchdog_s {
-        let _ = write!(c, " --watchdog {w}");
-    }
-    if opts.insecure {
-        c.push_str(" --insecure");
-    }
-    c
-}
-
-/// The commit checked out in the current directory, `-dirty` with uncommitted changes to tracked
-/// files, or `unknown`.
-fn commit() -> String {
-    let git = |args: &[&str]| {
-        Command::new("git")
-            .args(args)
-            .output()
-            .ok()
-            .filter(|o| o.status.success())
-            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
-    };
-    match git(&["rev-parse", "--short=12", "HEAD"]) {
-        Some(c) => {
-            let dirty = git(&["status", "--porcelain", "--untracked-files=no"])
-                .is_some_and(|s| !s.is_empty());
-            if dirty {
-                format!("{c}-dirty")
-            } else {
-                c
-            }
-        }
-        None => "unknown".into(),
-    }
-}
-
 /// Passes `vrvo fleet`'s scenario changes on to an agent.
 fn forward_run_options(cmd: &mut Command, run: &RunOptions) {
     if let Some(p) = run.planner {
@@ -1338,24 +869,4 @@ fn record_step(
         }
     }
     Ok(())
-}
-
-/// The one-line summary `vrvo fleet` prints.
-pub fn summary(r: &FleetReport) -> String {
-    let lat = match (r.latency_median_ms, r.latency_p99_ms) {
-        (Some(m), Some(p)) => format!("latency median {m:.1} ms, p99 {p:.1} ms"),
-        _ => "no latency samples".into(),
-    };
-    format!(
-        "{} ({} processes, rate {}): {}; {}/{} survivors arrived; {} late ticks of {}; {}",
-        r.scenario,
-        r.metrics.agents,
-        r.rate,
-        crate::app::summary(&r.metrics),
-        r.survivors_arrived,
-        r.survivors,
-        r.late_ticks,
-        r.ticks,
-        lat
-    )
 }

@@ -186,8 +186,8 @@ enum Command {
         /// control messages of another session are refused.
         #[arg(long)]
         session: String,
-        /// The fleet's certificates: the directory with ca.pem, agent-<id>.pem and
-        /// agent-<id>.key (vrvo fleet writes them to its output directory's tls/).
+        /// The fleet's certificates: the directory with ca.pem, agent-ID.pem and
+        /// agent-ID.key (vrvo fleet writes them to its output directory's tls/).
         #[arg(long, value_name = "DIR")]
         tls_dir: Option<std::path::PathBuf>,
         /// A Zenoh configuration file (JSON5) for a real deployment: it must enable mutual TLS
