@@ -1,0 +1,120 @@
+//! What a neighbour's state tells of it at a planning time, and the body a node plans around.
+
+use vrvo_dynamics::KinematicState;
+use vrvo_planner::{Body, Cooperation, DVec2, DynamicsKind};
+
+use crate::gate::RosterEntry;
+use crate::watchdog::watchdog_fires;
+use crate::wire::StateMessage;
+
+/// What a neighbour's state tells of it at a planning time: its state at the last instant
+/// known exactly (the end of the motion it published, or else the state itself), and how long
+/// before the planning time that instant is.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Known {
+    pub(super) state: KinematicState,
+    /// Planning time minus the instant of `state` (s): negative when the state is from after the
+    /// planning time (a node running behind), and then as uncertain backwards as forwards.
+    pub(super) age: f64,
+}
+
+impl Known {
+    /// `m` must be [validated](StateMessage::validate) (its motion of positive duration,
+    /// starting at the state).
+    pub(super) fn of(m: &StateMessage, time: f64) -> Self {
+        match m.motion {
+            Some(mo) if m.time <= time && time <= m.time + mo.duration() => {
+                let t = time - m.time;
+                Known {
+                    state: KinematicState::new(mo.position_at(t), mo.velocity_at(t)),
+                    age: 0.0,
+                }
+            }
+            Some(mo) if time > m.time => Known {
+                state: mo.end_state(),
+                age: time - m.time - mo.duration(),
+            },
+            _ => Known {
+                state: KinematicState::new(m.position, m.velocity),
+                age: time - m.time,
+            },
+        }
+    }
+
+    /// A cooperating neighbour known `age` s ago, as the planner is given it. Where it is now is
+    /// uncertain: a single integrator is within `v_max · age` of where it was known (its velocity
+    /// can change at once); a double integrator within `a_max · age² / 2` of its constant-velocity
+    /// extrapolation. Its radius grows by that uncertainty `u`, so the cell's line keeps half the
+    /// gap to every position it may have; and by `2 s · 2 sin(θ / 2)`, where `s` is how far this
+    /// agent can travel in the step and `θ = asin(u / d)` the most the direction to it can turn at
+    /// distance `d`, so that no point of this agent's reachable part of the cell is beyond the
+    /// bisector of any of those positions. With `u = 0` (its motion to now was published) it is
+    /// the exact neighbour of the world.
+    pub(super) fn neighbour(
+        &self,
+        m: &StateMessage,
+        entry: &RosterEntry,
+        me: DVec2,
+        own_travel: f64,
+        dt: f64,
+    ) -> Body {
+        let limits = entry.limits;
+        let (p, v, a) = (self.state.position, self.state.velocity, self.age);
+        let (centre, u) = match entry.dynamics {
+            DynamicsKind::Single => (p, limits.max_speed * a.abs()),
+            DynamicsKind::Double => (p + v * a, 0.5 * limits.max_accel * a * a),
+        };
+        let d = centre.distance(me);
+        let turn = if u <= 0.0 {
+            0.0
+        } else if u >= d {
+            std::f64::consts::FRAC_PI_2
+        } else {
+            (u / d).asin()
+        };
+        let grown = u + 4.0 * own_travel * (0.5 * turn).sin();
+        Body::new(
+            centre,
+            v,
+            entry.radius + grown,
+            entry.dynamics,
+            limits,
+            Cooperation::from(m.cooperation),
+            dt,
+        )
+    }
+
+    /// A neighbour not heard from for longer than the timeout, as the planner is given it at
+    /// fleet time `time`: a non-reactive body at its last known position, with its last velocity,
+    /// whose radius covers everywhere its limits let it get by the end of this step. With a
+    /// watchdog, it is driven at most until its watchdog fires (a command at the state's time is
+    /// its last: [`watchdog_fires`]) and then brakes, so its radius stops growing there
+    /// (`DynamicsKind::reach` includes the braking distance), and it is at rest once the
+    /// watchdog has fired: a static disc the others plan around.
+    pub(super) fn stale(&self, m: &StateMessage, entry: &RosterEntry, time: f64, dt: f64) -> Body {
+        let limits = entry.limits;
+        let v = self.state.velocity;
+        let ahead = self.age.abs() + dt;
+        let (driven, velocity) = match entry.watchdog_s {
+            // Known from after the planning time (a node running behind): as uncertain backwards
+            // as forwards, which no watchdog bounds.
+            Some(w) if self.age >= 0.0 => {
+                let fires = watchdog_fires(m.time, w, dt);
+                let known_at = time - self.age;
+                let driven = ahead.min((fires - known_at).max(0.0));
+                (driven, if time >= fires { DVec2::ZERO } else { v })
+            }
+            _ => (ahead, v),
+        };
+        let (grown, _) = entry.dynamics.reach(v.length(), &limits, driven);
+        Body::new(
+            self.state.position,
+            velocity,
+            entry.radius + grown,
+            entry.dynamics,
+            limits,
+            Cooperation::None,
+            dt,
+        )
+    }
+}
