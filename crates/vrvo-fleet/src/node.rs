@@ -346,6 +346,12 @@ impl Node {
             // as a non-reactive body at once, within its reach; once stale, or once the fleet
             // says it is gone, it is taken for dead, where its base's watchdog takes it (from
             // the newer of its newest state heard and the one the fleet sent).
+            // Note: `age` is computed in floating point, so a state of the previous tick with its
+            // motion (exactly known: age 0) comes out a few 1e-17 s old about as often as not,
+            // and is then planned around as a non-reactive disc too. The in-memory kill tests
+            // pass with that; with a tolerance (age > 1e-6 s) agent 4 of the lossless circle of
+            // ten is struck, at rest and not at fault, by agent 3's body on its last command and
+            // stays stuck (8 of 9 arrive). See the crate README, "A dead robot and its watchdog".
             let watchdog = entry
                 .watchdog_s
                 .filter(|_| known.age > 0.0 || gone.is_some());
