@@ -1,9 +1,13 @@
 //! `vrvo agent` and `vrvo fleet`: a scenario run as a fleet of processes over Zenoh, one agent
 //! node each, and the fleet process as their monitor.
 //!
-//! The fleet process picks free loopback ports, listens on the first as the monitor, and spawns
-//! one `vrvo agent` per agent (the current executable), each a Zenoh peer listening on its own port
-//! and connecting to the monitor's and to every lower id's, with multicast scouting and gossip off.
+//! The fleet process draws the run's session, makes the run's certificates (unless `--insecure`),
+//! picks free loopback ports, listens on the first as the monitor, and spawns one `vrvo agent`
+//! per agent (the current executable, [`agent`]), each a Zenoh peer listening on its own port
+//! and connecting to the monitor's and to every lower id's, over mutual TLS with access control,
+//! with multicast scouting and gossip off. Every message either receives goes through its
+//! receive path's checks (`vrvo_fleet::Gate`); the monitor tells the agents when one's process
+//! has ended (`Control::Gone`).
 //! Every agent says hello until it has heard all the others; the monitor then sends the start
 //! time, and each agent ticks on the wall clock from there. The monitor checks each step once
 //! every agent's state of it has arrived, writes `vrvo run`'s outputs and `fleet.json`, and stops
@@ -12,30 +16,39 @@
 //! input closes, so none outlives a fleet process that was killed.
 
 use std::collections::BTreeSet;
-use std::fmt::Write as _;
-use std::io::Read;
 use std::net::TcpListener;
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use serde::Serialize;
-use vrvo_fleet::wire::Control;
+use vrvo_fleet::security::{member_config, FleetCredentials, Links, Member};
+use vrvo_fleet::wire::{new_session, Control};
 use vrvo_fleet::zenoh_net::{Role, ZenohNet};
 use vrvo_fleet::{
-    agent_seed, check_fleet_scenario, median_p99, monitored_agents, scenario_node, CheckedStep,
-    Faults, FleetMonitor, NodeStats, Transport, WIRE_VERSION,
+    agent_seed, median_p99, scenario_goals, scenario_moving_obstacles, scenario_obstacles,
+    scenario_roster, CheckedStep, Faults, FleetMonitor, FleetOther, NodeStats, Plausibility,
+    Transport, WIRE_VERSION,
 };
 use vrvo_sim::Metrics;
 
-use crate::app::{create_dir, load, CliError, RunOptions};
+mod agent;
+mod report;
+
+use agent::log_refusals;
+pub use agent::{agent, load_fleet_scenario, AgentOptions, START_WINDOW_S};
+use report::{command_line, commit};
+pub use report::{
+    summary, AgentReport, FleetOutcome, FleetReport, NodeStatsSummary, RefusalCounts,
+};
+
+use crate::app::{create_dir, CliError, RunOptions};
 use crate::trajectory::TrajectoryWriter;
 use crate::{
     write_json, write_replay_html, write_svg_plot, AgentFrame, AgentInfo, Collider, Collision,
-    Event, EventKind, EventsCsvWriter, Frame, FrameKeeper, Recording, TrajectoryFormat,
-    REPLAY_MAX_BYTES,
+    Event, EventKind, EventsCsvWriter, Frame, FrameKeeper, MovingObstacleFrame, Recording,
+    TrajectoryFormat, REPLAY_MAX_BYTES,
 };
 
 /// How long the fleet process waits for its `agents` agents to connect and hear each other before
@@ -88,7 +101,8 @@ struct Clock {
 
 impl Clock {
     fn due(&self, tick: u64) -> u64 {
-        self.epoch_ns + (tick as f64 * self.period_ns) as u64
+        self.epoch_ns
+            .saturating_add((tick as f64 * self.period_ns) as u64)
     }
 
     /// The newest tick due by `now` (`None` before tick 0).
@@ -102,160 +116,6 @@ impl Clock {
             std::thread::sleep(Duration::from_nanos(ns - now));
         }
     }
-}
-
-/// Options of `vrvo agent`.
-#[derive(Debug, Clone)]
-pub struct AgentOptions {
-    /// The fleet's name (part of every key expression).
-    pub fleet: String,
-    /// The agent's id: its index in the scenario.
-    pub id: u32,
-    /// The scenario file.
-    pub scenario: PathBuf,
-    /// Changes to the scenario (planner, dynamics, seed, max steps); the rest is unused.
-    pub run: RunOptions,
-    /// Zenoh endpoints to listen on (`tcp/127.0.0.1:7447`).
-    pub listen: Vec<String>,
-    /// Zenoh endpoints to connect to.
-    pub connect: Vec<String>,
-    /// Faults of the receive path (the seed is this agent's own).
-    pub faults: Faults,
-    /// Neighbours are stale after this many steps without news.
-    pub stale_steps: u64,
-    /// Exit when standard input closes (the fleet process holds it open).
-    pub watch_stdin: bool,
-}
-
-/// Runs one agent of a scenario as a Zenoh peer until the fleet stops it, the scenario's
-/// `max_steps` have passed, `interrupt` is set, or (with `watch_stdin`) its standard input
-/// closes. It publishes its figures ([`Control::Done`]) as it exits.
-pub fn agent(opts: &AgentOptions, interrupt: &AtomicBool) -> Result<NodeStats, CliError> {
-    let scenario = load(&opts.scenario, &opts.run)?;
-    vrvo_fleet::wire::check_fleet_name(&opts.fleet).map_err(CliError::Usage)?;
-    let stale_after = opts.stale_steps as f64 * scenario.dt;
-    let (mut node, mut body) =
-        scenario_node(&scenario, opts.id, stale_after, opts.faults).map_err(fleet_error)?;
-    let parent_gone = Arc::new(AtomicBool::new(false));
-    if opts.watch_stdin {
-        let flag = Arc::clone(&parent_gone);
-        std::thread::spawn(move || {
-            let mut sink = [0u8; 64];
-            let mut stdin = std::io::stdin();
-            while matches!(stdin.read(&mut sink), Ok(n) if n > 0) {}
-            flag.store(true, Ordering::SeqCst);
-        });
-    }
-    let stop = || interrupt.load(Ordering::SeqCst) || parent_gone.load(Ordering::SeqCst);
-    let mut net = ZenohNet::open(
-        &opts.fleet,
-        Role::Agent(opts.id),
-        &opts.listen,
-        &opts.connect,
-    )
-    .map_err(fleet_error)?;
-    let others = scenario.agents.len() - 1;
-    let start_timeout = start_timeout_s(scenario.agents.len());
-    let mut heard = BTreeSet::new();
-    let mut controls = Vec::new();
-    let waiting_since = Instant::now();
-    let mut clock = None;
-    let mut stopped = false;
-    while clock.is_none() && !stopped {
-        if stop() {
-            stopped = true;
-            break;
-        }
-        if waiting_since.elapsed().as_secs_f64() > start_timeout {
-            let _ = net.close();
-            return Err(CliError::Fleet(format!(
-                "agent {}: no start from the fleet within {start_timeout} s (heard {} of {others} agents)",
-                opts.id,
-                heard.len()
-            )));
-        }
-        net.send_control(&Control::Hello {
-            v: WIRE_VERSION,
-            id: opts.id,
-            heard: heard.len(),
-            // Not timed (0): it says where the agent stands, long before any plan uses it.
-            state: Box::new(node.message(0, 0, None)),
-        })
-        .map_err(fleet_error)?;
-        std::thread::sleep(Duration::from_millis(50));
-        net.receive_controls(&mut controls);
-        for c in controls.drain(..) {
-            match c {
-                // The first hello of each agent: its state goes through the receive path, faults
-                // and all, as every state.
-                Control::Hello { id, state, .. } if id != opts.id && heard.insert(id) => {
-                    node.receive(0, *state);
-                }
-                Control::Start {
-                    epoch_unix_ns,
-                    rate,
-                    ..
-                } => {
-                    clock = Some(Clock {
-                        epoch_ns: epoch_unix_ns,
-                        period_ns: scenario.dt * 1e9 / rate,
-                    })
-                }
-                Control::Stop { .. } => stopped = true,
-                _ => {}
-            }
-        }
-    }
-    let mut result = Ok(());
-    if let (Some(clock), false) = (clock, stopped) {
-        let mut plan_errors_shown = 0;
-        for tick in 0..=scenario.max_steps {
-            let due = clock.due(tick);
-            clock.sleep_until(due);
-            let now = unix_ns();
-            let lag_ms = now.saturating_sub(due) as f64 * 1e-6;
-            let stats = node.stats_mut();
-            stats.max_lag_ms = stats.max_lag_ms.max(lag_ms);
-            if now > due + clock.period_ns as u64 {
-                stats.late_ticks += 1;
-            }
-            match node.step(tick, now, &mut net, &mut body) {
-                Ok(t) => {
-                    if let Some(e) = t.plan_error {
-                        if plan_errors_shown < 5 {
-                            eprintln!("vrvo agent {}: tick {tick}: {e}; braking", opts.id);
-                            plan_errors_shown += 1;
-                        }
-                    }
-                }
-                Err(e) => {
-                    result = Err(fleet_error(e));
-                    break;
-                }
-            }
-            net.receive_controls(&mut controls);
-            if controls
-                .drain(..)
-                .any(|c| matches!(c, Control::Stop { .. }))
-                || stop()
-            {
-                break;
-            }
-        }
-    }
-    let stats = node.stats().clone();
-    let done = Control::Done {
-        v: WIRE_VERSION,
-        id: opts.id,
-        stats: stats.clone(),
-    };
-    let sent = net.send_control(&done);
-    // Zenoh sends in the background: give the report time to leave before the session closes.
-    std::thread::sleep(Duration::from_millis(300));
-    let _ = net.close();
-    result?;
-    sent.map_err(fleet_error)?;
-    Ok(stats)
 }
 
 /// An agent to kill during a fleet run: `ID@STEP`.
@@ -296,6 +156,11 @@ pub struct FleetOptions {
     pub rate: f64,
     /// Neighbours are stale after this many steps without news.
     pub stale_steps: u64,
+    /// Every agent's watchdog (s), replacing the scenario's (`--watchdog`).
+    pub watchdog_s: Option<f64>,
+    /// Plain TCP links without authentication (`--insecure`); by default every link is mutual
+    /// TLS with certificates made for the run in the output directory's `tls/`.
+    pub insecure: bool,
     /// The monitor checks a step without the state of an agent still running once the clock is
     /// this much wall time past it (s; [`MONITOR_GRACE_S`] by default).
     pub monitor_grace_s: f64,
@@ -303,128 +168,6 @@ pub struct FleetOptions {
     pub fleet: Option<String>,
     /// The agent executable (default: this one).
     pub executable: Option<PathBuf>,
-}
-
-/// One agent's figures in `fleet.json`.
-#[derive(Debug, Clone, Serialize)]
-pub struct AgentReport {
-    /// The agent.
-    pub id: u32,
-    /// Whether its process was killed (`--kill`).
-    pub killed: bool,
-    /// How its process ended, if it ended before the fleet stopped it (`"killed"`, an exit
-    /// status), else `None`.
-    pub exited_early: Option<String>,
-    /// When it first reached its goal (s), per the monitor.
-    pub arrived_at_s: Option<f64>,
-    /// What it reported as it exited (`None` if it did not: killed, or its report was lost).
-    pub stats: Option<NodeStatsSummary>,
-}
-
-/// [`NodeStats`] without the latency samples.
-#[derive(Debug, Clone, Serialize)]
-pub struct NodeStatsSummary {
-    /// Ticks planned.
-    pub ticks: u64,
-    /// States received.
-    pub received: u64,
-    /// Dropped by the injected loss.
-    pub dropped: u64,
-    /// Neighbour-ticks fresh.
-    pub fresh: u64,
-    /// Neighbour-ticks stale.
-    pub stale: u64,
-    /// Planner errors.
-    pub plan_errors: u64,
-    /// Late ticks.
-    pub late_ticks: u64,
-    /// Longest lag of a tick (ms).
-    pub max_lag_ms: f64,
-}
-
-impl From<&NodeStats> for NodeStatsSummary {
-    fn from(s: &NodeStats) -> Self {
-        Self {
-            ticks: s.ticks,
-            received: s.received,
-            dropped: s.dropped,
-            fresh: s.fresh,
-            stale: s.stale,
-            plan_errors: s.plan_errors,
-            late_ticks: s.late_ticks,
-            max_lag_ms: s.max_lag_ms,
-        }
-    }
-}
-
-/// What `vrvo fleet` measured: `fleet.json`.
-#[derive(Debug, Clone, Serialize)]
-pub struct FleetReport {
-    /// The scenario's name.
-    pub scenario: String,
-    /// The command that makes this run again.
-    pub command: String,
-    /// The commit of the build (`git rev-parse --short=12 HEAD`, with `-dirty` for uncommitted
-    /// changes), or `unknown`.
-    pub commit: String,
-    /// The world's figures of the run, as in `metrics.json` (from the monitor).
-    pub metrics: Metrics,
-    /// The scenario's step (s): a tick every `dt / rate` of wall time.
-    pub dt: f64,
-    /// The clock's rate (1 = real time).
-    pub rate: f64,
-    /// The injected faults.
-    pub faults: Faults,
-    /// The agents killed.
-    pub kills: Vec<Kill>,
-    /// Neighbours were stale after this long without news (s).
-    pub stale_after_s: f64,
-    /// The monitor checked a step without a running agent's state once the clock was this much
-    /// wall time past it (s).
-    pub monitor_grace_s: f64,
-    /// Agents not killed.
-    pub survivors: usize,
-    /// Of those, how many reached their goals.
-    pub survivors_arrived: usize,
-    /// Latency from a state's publication to the first plan of a neighbour that used it (ms):
-    /// how many samples, their median and 99th percentile (with the injected delay, if any).
-    pub latency_samples: usize,
-    /// Median latency (ms).
-    pub latency_median_ms: Option<f64>,
-    /// 99th percentile latency (ms).
-    pub latency_p99_ms: Option<f64>,
-    /// Latency from a state's publication to its arrival at the monitor (ms): the network alone,
-    /// without waiting for a tick. Median.
-    pub delivery_median_ms: Option<f64>,
-    /// 99th percentile of the delivery latency (ms).
-    pub delivery_p99_ms: Option<f64>,
-    /// Agent-ticks planned, over the agents that reported.
-    pub ticks: u64,
-    /// Of those, ticks whose work started after the next tick was due.
-    pub late_ticks: u64,
-    /// The longest lag of a tick behind its due time (ms), over the agents that reported.
-    pub max_lag_ms: f64,
-    /// Neighbour-ticks in which a neighbour was stale.
-    pub stale_neighbour_ticks: u64,
-    /// Neighbour-ticks in which a neighbour was fresh.
-    pub fresh_neighbour_ticks: u64,
-    /// Agent-steps the monitor checked without the agent's state (not counting agents gone).
-    pub missing_states: u64,
-    /// States that reached the monitor after their step was checked.
-    pub late_states: u64,
-    /// Wall time from the start to the last step checked (s).
-    pub wall_s: f64,
-    /// Per agent.
-    pub agents: Vec<AgentReport>,
-}
-
-/// What `vrvo fleet` did.
-#[derive(Debug, Clone)]
-pub struct FleetOutcome {
-    /// `fleet.json`.
-    pub report: FleetReport,
-    /// Where the outputs are.
-    pub dir: PathBuf,
 }
 
 /// The agents' processes; all killed and waited for when dropped.
@@ -503,8 +246,10 @@ fn free_ports(count: usize) -> Result<Vec<u16>, CliError> {
         .map_err(|e| CliError::Fleet(format!("no free loopback port: {e}")))
 }
 
-fn endpoint(port: u16) -> String {
-    format!("tcp/127.0.0.1:{port}")
+/// A loopback endpoint: TLS, or plain TCP with `--insecure`.
+fn endpoint(tls: bool, port: u16) -> String {
+    let scheme = if tls { "tls" } else { "tcp" };
+    format!("{scheme}/127.0.0.1:{port}")
 }
 
 /// Why the agents of a fleet did not start.
@@ -521,19 +266,33 @@ enum SetupFailure {
 /// killed and waited for.
 fn start_agents(
     opts: &FleetOptions,
-    n: usize,
-    fleet_name: &str,
+    monitor: &mut FleetMonitor,
+    tls_dir: Option<&std::path::Path>,
     exe: &std::path::Path,
     interrupt: &AtomicBool,
 ) -> Result<(ZenohNet, Children), SetupFailure> {
+    let n = monitor.roster().len();
+    let fleet_name = monitor.roster().fleet.clone();
+    let session = monitor.roster().session.clone();
     let ports = free_ports(n + 1).map_err(SetupFailure::Fatal)?;
-    let net =
-        ZenohNet::open(fleet_name, Role::Monitor, &[endpoint(ports[0])], &[]).map_err(|e| {
-            SetupFailure::Retry(format!(
-                "the monitor cannot listen on port {}: {e}",
-                ports[0]
-            ))
-        })?;
+    let tls = tls_dir.is_some();
+    let endpoint = |port| endpoint(tls, port);
+    let links = tls_dir.map_or(Links::Insecure, Links::Tls);
+    let config = member_config(
+        &fleet_name,
+        n as u32,
+        Member::Monitor,
+        links,
+        &[endpoint(ports[0])],
+        &[],
+    )
+    .map_err(|e| SetupFailure::Fatal(fleet_error(e)))?;
+    let net = ZenohNet::open(&fleet_name, Role::Monitor, config).map_err(|e| {
+        SetupFailure::Retry(format!(
+            "the monitor cannot listen on port {}: {e}",
+            ports[0]
+        ))
+    })?;
     let mut children = Children {
         procs: Vec::with_capacity(n),
         exited: vec![None; n],
@@ -542,7 +301,9 @@ fn start_agents(
         let mut cmd = Command::new(exe);
         cmd.arg("agent")
             .arg("--fleet")
-            .arg(fleet_name)
+            .arg(&fleet_name)
+            .arg("--session")
+            .arg(&session)
             .arg("--id")
             .arg(id.to_string())
             .arg("--listen")
@@ -564,6 +325,13 @@ fn start_agents(
             .arg("--stale-steps")
             .arg(opts.stale_steps.to_string())
             .arg("--watch-stdin");
+        if let Some(w) = opts.watchdog_s {
+            cmd.arg("--watchdog").arg(w.to_string());
+        }
+        match tls_dir {
+            Some(dir) => cmd.arg("--tls-dir").arg(dir),
+            None => cmd.arg("--insecure"),
+        };
         forward_run_options(&mut cmd, &opts.run);
         cmd.arg(&opts.scenario)
             .stdin(Stdio::piped())
@@ -584,7 +352,10 @@ fn start_agents(
     let since = Instant::now();
     while !ready.iter().all(|&r| r) {
         if interrupt.load(Ordering::SeqCst) {
-            let _ = net.send_control(&Control::Stop { v: WIRE_VERSION });
+            let _ = net.send_control(&Control::Stop {
+                v: WIRE_VERSION,
+                session,
+            });
             children.finish(Duration::from_secs(2));
             return Err(SetupFailure::Fatal(CliError::Fleet(
                 "interrupted before the fleet started".into(),
@@ -608,12 +379,15 @@ fn start_agents(
         }
         net.receive_controls(&mut controls);
         for c in controls.drain(..) {
-            if let Control::Hello { id, heard, .. } = c {
+            if let Some(Control::Hello { id, heard, .. }) =
+                monitor.admit_control(&c.key, &c.payload)
+            {
                 if let Some(r) = ready.get_mut(id as usize) {
                     *r = heard + 1 >= n;
                 }
             }
         }
+        log_refusals("vrvo fleet: monitor", monitor.new_refusals());
         std::thread::sleep(Duration::from_millis(20));
     }
     Ok((net, children))
@@ -625,8 +399,7 @@ fn start_agents(
 /// Stops at the scenario's `max_steps`, when every agent not killed has arrived, when every
 /// process has ended, or on `interrupt` (then with `"interrupted": true`).
 pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome, CliError> {
-    let scenario = load(&opts.scenario, &opts.run)?;
-    check_fleet_scenario(&scenario).map_err(|e| CliError::Usage(e.to_string()))?;
+    let scenario = load_fleet_scenario(&opts.scenario, &opts.run, opts.watchdog_s)?;
     opts.faults
         .validate()
         .map_err(|e| CliError::Usage(format!("--loss: {e}")))?;
@@ -669,9 +442,25 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
         None => std::env::current_exe().map_err(|e| fleet_error(format!("own executable: {e}")))?,
     };
 
+    // A new session for every run: states recorded in another are refused.
+    let session = new_session();
+    let roster = scenario_roster(&scenario, &fleet_name, &session).map_err(fleet_error)?;
+    let mut monitor = FleetMonitor::new(
+        roster,
+        scenario_goals(&scenario),
+        scenario.goal_tolerance,
+        scenario_obstacles(&scenario).map_err(fleet_error)?,
+        Plausibility::default(),
+    )
+    .with_moving_obstacles(scenario_moving_obstacles(&scenario).map_err(fleet_error)?);
+    // Mutual TLS by default: a throwaway authority and a certificate per member, for this run.
+    let tls_dir = (!opts.insecure).then(|| dir.join("tls"));
+    if let Some(d) = &tls_dir {
+        FleetCredentials::generate(d, &fleet_name, n as u32, &[]).map_err(fleet_error)?;
+    }
     let mut attempt = 1;
     let (mut net, mut children) = loop {
-        match start_agents(opts, n, &fleet_name, &exe, interrupt) {
+        match start_agents(opts, &mut monitor, tls_dir.as_deref(), &exe, interrupt) {
             Ok(started) => break started,
             Err(SetupFailure::Retry(why)) if attempt < SETUP_ATTEMPTS => {
                 attempt += 1;
@@ -698,17 +487,12 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
     };
     let start = Control::Start {
         v: WIRE_VERSION,
+        session: session.clone(),
         epoch_unix_ns: clock.epoch_ns,
         rate: opts.rate,
     };
     net.send_control(&start).map_err(fleet_error)?;
 
-    // Monitor.
-    let mut monitor = FleetMonitor::new(
-        monitored_agents(&scenario),
-        scenario.dt,
-        scenario.goal_tolerance,
-    );
     let mut trajectory = TrajectoryWriter::create(&dir, TrajectoryFormat::Csv)?
         .ok_or_else(|| fleet_error("no CSV writer"))?;
     let mut events = EventsCsvWriter::create(dir.join("events.csv"))?;
@@ -757,33 +541,36 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
             let _ = net.send_control(&start);
             start_resends += 1;
         }
+        let mut ended = Vec::new();
         for k in &opts.kills {
             if clock_tick.is_some_and(|t| t >= k.step) && killed.insert(k.id) {
                 children.kill(k.id as usize);
-                monitor.mark_gone(k.id);
-                gone[k.id as usize] = true;
+                ended.push(k.id as usize);
             }
         }
-        for id in children.newly_exited() {
+        ended.extend(children.newly_exited());
+        for id in ended {
             monitor.mark_gone(id as u32);
             gone[id] = true;
+            // Every agent projects its body from the newest state the monitor took.
+            let _ = net.send_control(&Control::Gone {
+                v: WIRE_VERSION,
+                session: session.clone(),
+                id: id as u32,
+                last: monitor.newest_state(id as u32).cloned().map(Box::new),
+            });
         }
         net.receive(&mut states).map_err(fleet_error)?;
         let arrival = unix_ns();
         for m in states.drain(..) {
-            if m.sent_unix_ns > 0 && deliveries.len() < MAX_DELIVERY_SAMPLES {
-                deliveries.push(arrival.saturating_sub(m.sent_unix_ns) as f64 * 1e-6);
-            }
-            monitor.push(m);
-        }
-        net.receive_controls(&mut controls);
-        for c in controls.drain(..) {
-            if let Control::Done { id, stats, .. } = c {
-                if let Some(r) = reports.get_mut(id as usize) {
-                    *r = Some(stats);
+            let sent = monitor.receive(&m.key, &m.payload, clock_tick.unwrap_or(0));
+            if let Some(sent) = sent.filter(|&s| s > 0) {
+                if deliveries.len() < MAX_DELIVERY_SAMPLES {
+                    deliveries.push(arrival.saturating_sub(sent) as f64 * 1e-6);
                 }
             }
         }
+        take_reports(&net, &mut monitor, &mut controls, &mut reports);
         while monitor.next_step() < scenario.max_steps
             && (monitor.ready()
                 || clock_tick.is_some_and(|t| t > monitor.next_step() + grace_ticks))
@@ -807,7 +594,10 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
         std::thread::sleep(Duration::from_millis(2));
     }
     let wall_s = unix_ns().saturating_sub(clock.epoch_ns) as f64 * 1e-9;
-    let _ = net.send_control(&Control::Stop { v: WIRE_VERSION });
+    let _ = net.send_control(&Control::Stop {
+        v: WIRE_VERSION,
+        session: session.clone(),
+    });
     // Collect the agents' reports.
     let until = Instant::now() + Duration::from_secs_f64(REPORT_WAIT_S);
     while Instant::now() < until
@@ -815,14 +605,7 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
             reports[i].is_none() && !killed.contains(&(i as u32)) && children.exited[i].is_none()
         })
     {
-        net.receive_controls(&mut controls);
-        for c in controls.drain(..) {
-            if let Control::Done { id, stats, .. } = c {
-                if let Some(r) = reports.get_mut(id as usize) {
-                    *r = Some(stats);
-                }
-            }
-        }
+        take_reports(&net, &mut monitor, &mut controls, &mut reports);
         children.newly_exited();
         std::thread::sleep(Duration::from_millis(10));
     }
@@ -846,7 +629,14 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
                     mode: None,
                 })
                 .collect(),
-            moving_obstacles: Vec::new(),
+            moving_obstacles: c
+                .moving_obstacles
+                .iter()
+                .map(|(m, radius)| MovingObstacleFrame {
+                    position: m.end_state().position,
+                    radius: *radius,
+                })
+                .collect(),
         };
         trajectory.write_frame(&frame)?;
         keeper.push(frame);
@@ -894,10 +684,10 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
         collisions: totals.collisions,
         colliding_pairs: totals.colliding_pairs,
         at_fault_collisions: totals.at_fault_collisions,
-        obstacle_collisions: 0,
-        moving_obstacle_collisions: 0,
+        obstacle_collisions: totals.obstacle_collisions,
+        moving_obstacle_collisions: totals.moving_obstacle_collisions,
         min_clearance_m: totals.min_clearance_m,
-        min_obstacle_clearance_m: None,
+        min_obstacle_clearance_m: totals.min_obstacle_clearance_m,
         deadlocks_detected: 0,
         deadlocks_resolved: 0,
         deadlocks_cleared: 0,
@@ -939,6 +729,9 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
         faults: opts.faults,
         kills: opts.kills.clone(),
         stale_after_s: opts.stale_steps as f64 * scenario.dt,
+        watchdog_s: opts.watchdog_s,
+        insecure: opts.insecure,
+        refusals: RefusalCounts::new(monitor.refusals().by_name(), &stats),
         monitor_grace_s: opts.monitor_grace_s,
         survivors,
         survivors_arrived: (0..n)
@@ -975,77 +768,26 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
     Ok(FleetOutcome { report, dir })
 }
 
-/// The monitor keeps at most this many delivery latencies.
-const MAX_DELIVERY_SAMPLES: usize = 1_000_000;
-
-/// The `vrvo fleet` command of `opts` (the options that differ from the defaults).
-fn command_line(opts: &FleetOptions) -> String {
-    let mut c = format!("vrvo fleet {}", opts.scenario.display());
-    let r = &opts.run;
-    if let Some(p) = r.planner {
-        let _ = write!(c, " --planner {p}");
-    }
-    if let Some(d) = r.dynamics {
-        let _ = write!(c, " --dynamics {d}");
-    }
-    if let Some(m) = r.max_steps {
-        let _ = write!(c, " --max-steps {m}");
-    }
-    if let Some(s) = r.seed {
-        let _ = write!(c, " --seed {s}");
-    }
-    let f = &opts.faults;
-    if f.loss > 0.0 {
-        let _ = write!(c, " --loss {}", f.loss);
-    }
-    if f.delay > 0 {
-        let _ = write!(c, " --delay {}", f.delay);
-    }
-    if f.jitter > 0 {
-        let _ = write!(c, " --jitter {}", f.jitter);
-    }
-    if f.seed != 0 {
-        let _ = write!(c, " --fault-seed {}", f.seed);
-    }
-    for k in &opts.kills {
-        let _ = write!(c, " --kill {}@{}", k.id, k.step);
-    }
-    if opts.rate != 1.0 {
-        let _ = write!(c, " --rate {}", opts.rate);
-    }
-    if opts.stale_steps != DEFAULT_STALE_STEPS {
-        let _ = write!(c, " --stale-steps {}", opts.stale_steps);
-    }
-    if opts.monitor_grace_s != MONITOR_GRACE_S {
-        let _ = write!(c, " --monitor-grace {}", opts.monitor_grace_s);
-    }
-    c
-}
-
-/// The commit checked out in the current directory, `-dirty` with uncommitted changes to tracked
-/// files, or `unknown`.
-fn commit() -> String {
-    let git = |args: &[&str]| {
-        Command::new("git")
-            .args(args)
-            .output()
-            .ok()
-            .filter(|o| o.status.success())
-            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
-    };
-    match git(&["rev-parse", "--short=12", "HEAD"]) {
-        Some(c) => {
-            let dirty = git(&["status", "--porcelain", "--untracked-files=no"])
-                .is_some_and(|s| !s.is_empty());
-            if dirty {
-                format!("{c}-dirty")
-            } else {
-                c
+/// Takes the agents' reports among the control messages received, through the monitor's checks.
+fn take_reports(
+    net: &ZenohNet,
+    monitor: &mut FleetMonitor,
+    controls: &mut Vec<vrvo_fleet::Inbound>,
+    reports: &mut [Option<NodeStats>],
+) {
+    net.receive_controls(controls);
+    for c in controls.drain(..) {
+        if let Some(Control::Done { id, stats, .. }) = monitor.admit_control(&c.key, &c.payload) {
+            if let Some(r) = reports.get_mut(id as usize) {
+                *r = Some(stats);
             }
         }
-        None => "unknown".into(),
     }
+    log_refusals("vrvo fleet: monitor", monitor.new_refusals());
 }
+
+/// The monitor keeps at most this many delivery latencies.
+const MAX_DELIVERY_SAMPLES: usize = 1_000_000;
 
 /// Passes `vrvo fleet`'s scenario changes on to an agent.
 fn forward_run_options(cmd: &mut Command, run: &RunOptions) {
@@ -1087,18 +829,30 @@ fn record_step(
                 mode: None,
             })
             .collect(),
-        moving_obstacles: Vec::new(),
+        moving_obstacles: c
+            .moving_obstacles
+            .iter()
+            .map(|(m, radius)| MovingObstacleFrame {
+                position: m.position_at(0.0),
+                radius: *radius,
+            })
+            .collect(),
     };
     trajectory.write_frame(&frame)?;
     keeper.push(frame);
     for k in &c.collisions {
-        let (a, b) = (k.agents.0 as usize, k.agents.1 as usize);
+        let a = k.agent as usize;
+        let b = match k.other {
+            FleetOther::Agent(j) => Collider::Agent(j as usize),
+            FleetOther::StaticObstacle(o) => Collider::StaticObstacle(o),
+            FleetOther::MovingObstacle(o) => Collider::MovingObstacle(o),
+        };
         events.write_event(&Event {
             step: k.step,
             time: k.time,
             kind: EventKind::Collision {
                 a,
-                b: Collider::Agent(b),
+                b,
                 clearance: k.clearance,
                 at_fault: k.at_fault,
             },
@@ -1108,31 +862,11 @@ fn record_step(
                 step: k.step,
                 time: k.time,
                 agent: a,
-                other: Collider::Agent(b),
+                other: b,
                 position: k.point,
                 clearance: k.clearance,
             });
         }
     }
     Ok(())
-}
-
-/// The one-line summary `vrvo fleet` prints.
-pub fn summary(r: &FleetReport) -> String {
-    let lat = match (r.latency_median_ms, r.latency_p99_ms) {
-        (Some(m), Some(p)) => format!("latency median {m:.1} ms, p99 {p:.1} ms"),
-        _ => "no latency samples".into(),
-    };
-    format!(
-        "{} ({} processes, rate {}): {}; {}/{} survivors arrived; {} late ticks of {}; {}",
-        r.scenario,
-        r.metrics.agents,
-        r.rate,
-        crate::app::summary(&r.metrics),
-        r.survivors_arrived,
-        r.survivors,
-        r.late_ticks,
-        r.ticks,
-        lat
-    )
 }

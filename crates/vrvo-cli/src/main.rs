@@ -182,6 +182,18 @@ enum Command {
         /// Zenoh endpoints to connect to.
         #[arg(long)]
         connect: Vec<String>,
+        /// The run's session, 1 to 64 hex digits (vrvo fleet draws one per run): states and
+        /// control messages of another session are refused.
+        #[arg(long)]
+        session: String,
+        /// The fleet's certificates: the directory with ca.pem, agent-ID.pem and
+        /// agent-ID.key (vrvo fleet writes them to its output directory's tls/).
+        #[arg(long, value_name = "DIR")]
+        tls_dir: Option<std::path::PathBuf>,
+        /// A Zenoh configuration file (JSON5) for a real deployment: it must enable mutual TLS
+        /// and access control unless --insecure.
+        #[arg(long, value_name = "FILE")]
+        zenoh_config: Option<std::path::PathBuf>,
         /// Seed of the receive path's faults.
         #[arg(long, default_value_t = 0)]
         fault_seed: u64,
@@ -257,6 +269,14 @@ struct FleetCommon {
     /// without news.
     #[arg(long, default_value_t = vrvo_cli::fleet::DEFAULT_STALE_STEPS)]
     stale_steps: u64,
+    /// Every agent's base watchdog (s), replacing the scenario's `watchdog_s`: a base brakes at
+    /// its limits after this long without a command, so a silent robot is bounded.
+    #[arg(long, value_name = "SECONDS")]
+    watchdog: Option<f64>,
+    /// Plain TCP links without authentication, instead of mutual TLS (every message is still
+    /// checked, but any process that reaches an endpoint can read and publish).
+    #[arg(long)]
+    insecure: bool,
 }
 
 impl FleetCommon {
@@ -425,6 +445,9 @@ fn main() -> ExitCode {
             scenario,
             listen,
             connect,
+            session,
+            tls_dir,
+            zenoh_config,
             fault_seed,
             watch_stdin,
             fleet_common,
@@ -436,6 +459,11 @@ fn main() -> ExitCode {
                 run: fleet_common.run_options(),
                 listen,
                 connect,
+                session,
+                watchdog_s: fleet_common.watchdog,
+                tls_dir,
+                zenoh_config,
+                insecure: fleet_common.insecure,
                 faults: fleet_common.faults(fault_seed),
                 stale_steps: fleet_common.stale_steps,
                 watch_stdin,
@@ -464,6 +492,8 @@ fn main() -> ExitCode {
                 kills: kill,
                 rate,
                 stale_steps: fleet_common.stale_steps,
+                watchdog_s: fleet_common.watchdog,
+                insecure: fleet_common.insecure,
                 monitor_grace_s: monitor_grace,
                 fleet,
                 executable: None,

@@ -149,6 +149,33 @@ fn with_a_fifth_lost_a_tick_of_delay_and_an_agent_killed_the_others_stay_collisi
     assert!(all_gone(&fleet).is_empty());
 }
 
+#[test]
+fn a_killed_agent_whose_watchdog_stops_it_leaves_the_nine_others_to_arrive() {
+    let out = common::fresh_dir("fleet-watchdog");
+    let fleet = unique("t-watchdog");
+    let path = scenario("circle-10.toml");
+    let args = [
+        path.to_str().unwrap(),
+        "--kill",
+        "3@20",
+        "--watchdog",
+        "0.5",
+        "--loss",
+        "0.2",
+        "--delay",
+        "1",
+    ];
+    let mut child = start(&fleet, &out, &args);
+    let status = wait(&mut child);
+    assert!(status.success(), "{status}: {}", stderr(&mut child));
+    let r = report(&out);
+    assert_eq!(r["metrics"]["at_fault_collisions"], 0, "{r:#}");
+    assert_eq!(r["agents"][3]["killed"], true);
+    assert_eq!(r["survivors_arrived"], 9, "{r:#}");
+    assert_eq!(r["watchdog_s"], 0.5);
+    assert!(all_gone(&fleet).is_empty());
+}
+
 /// Starts `vrvo fleet` on circle-10 as fleet `fleet`, writing to `out`, in real time (so that the
 /// run is still going when a test stops it), and returns once its ten agents are up (they may not
 /// have connected yet).
@@ -222,6 +249,10 @@ fn invalid_fleet_options_are_usage_errors_that_name_the_option() {
             vec!["--monitor-grace", "0"],
             "--monitor-grace 0 must be a positive number of seconds",
         ),
+        (
+            vec!["--watchdog", "0"],
+            "--watchdog 0 must be a number of seconds in (0, 3600]",
+        ),
     ] {
         let o = Command::new(env!("CARGO_BIN_EXE_vrvo"))
             .arg("fleet")
@@ -231,6 +262,28 @@ fn invalid_fleet_options_are_usage_errors_that_name_the_option() {
             .arg(&*out)
             .output()
             .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(expected), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn an_agent_without_credentials_or_insecure_is_a_usage_error_that_names_the_options() {
+    let path = scenario("head-on-4-pairs.toml");
+    for (args, expected) in [
+        (vec![], "--tls-dir DIR"),
+        (
+            vec!["--insecure", "--session", "not hex"],
+            "--session \"not hex\"",
+        ),
+    ] {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_vrvo"));
+        cmd.args(["agent", "--fleet", "f", "--id", "0"]);
+        if !args.contains(&"--session") {
+            cmd.args(["--session", "ab"]);
+        }
+        let o = cmd.args(&args).arg(&path).output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
         assert!(err.contains(expected), "{args:?}: {err}");
@@ -268,6 +321,8 @@ fn a_fleet_whose_agent_exits_before_the_start_starts_its_agents_again() {
         kills: Vec::new(),
         rate: 4.0,
         stale_steps: vrvo_cli::fleet::DEFAULT_STALE_STEPS,
+        watchdog_s: None,
+        insecure: false,
         monitor_grace_s: 120.0,
         fleet: Some(unique("t-retry")),
         executable: Some(exe),

@@ -3,244 +3,28 @@
 
 use std::collections::BTreeMap;
 
-use serde::{Deserialize, Serialize};
-use vrvo_deadlock::{yield_goal, DeadlockError, Progress, YieldAgent, YieldParams};
 use vrvo_dynamics::{KinematicState, StepMotion};
 use vrvo_planner::{
-    AgentState, Body, Command, Cooperation, DVec2, DynamicsKind, Limits, PlanError, PlanReport,
-    Planner, Selection, StaticObstacles, Surroundings,
+    AgentState, Body, Command, Cooperation, DVec2, MovingObstacle, PlanReport, Planner,
+    StaticObstacles, Surroundings,
 };
+use vrvo_deadlock::{yield_goal, Progress, YieldAgent};
 use vrvo_sim::Mode;
 
-use crate::faults::{FaultError, FaultInjector, Faults};
+use crate::faults::{FaultInjector, Faults};
+use crate::gate::{Admitted, Gate, Refused, Roster};
+use crate::scripted::ScriptedObstacles;
+use crate::watchdog::watchdog_body;
 use crate::wire::{StateMessage, WireCooperation, WireYield, WIRE_VERSION};
-use crate::{Transport, TransportError};
+use crate::{Inbound, Transport};
 
-/// At most this many latency samples are kept per node (the first ones), so a long run's final
-/// report stays one message of bounded size.
-pub const MAX_LATENCY_SAMPLES: usize = 20_000;
+mod config;
+mod known;
 
-/// What a node knows of its own agent and how it plans.
-#[derive(Debug, Clone, PartialEq)]
-pub struct NodeConfig {
-    /// The agent's id in the fleet.
-    pub id: u32,
-    /// Radius (m).
-    pub radius: f64,
-    /// Speed and acceleration bounds (m/s, m/s²).
-    pub limits: Limits,
-    /// Its dynamics.
-    pub dynamics: DynamicsKind,
-    /// Goal (m).
-    pub goal: DVec2,
-    /// Within this distance of the goal (m) it counts as arrived (reported, not used to plan).
-    pub goal_tolerance: f64,
-    /// RVO2's neighbour parameters (`vrvo_planner::Surroundings`).
-    pub selection: Selection,
-    /// The planning step (s): tick `k` is at fleet time `k · dt`.
-    pub dt: f64,
-    /// A neighbour whose newest state is older than this (s) is stale: no longer trusted to
-    /// cooperate (see the crate docs).
-    pub stale_after: f64,
-    /// The fleet's agents are ids `0..fleet_size`: the node brakes until it has heard from every
-    /// other one at least once, since it cannot plan around a robot it knows nothing of (0 or 1:
-    /// it does not wait).
-    pub fleet_size: usize,
-    /// How it yields (`vrvo_deadlock::yield_goal`), or `None` to resolve no deadlock: it plans
-    /// towards its goal whatever its neighbours ask, and publishes no yielding state.
-    pub yielding: Option<YieldParams>,
-}
-
-impl NodeConfig {
-    fn validate(&self) -> Result<(), NodeError> {
-        let positive = [
-            ("radius", self.radius),
-            ("max_speed", self.limits.max_speed),
-            ("max_accel", self.limits.max_accel),
-            ("goal_tolerance", self.goal_tolerance),
-            ("dt", self.dt),
-            ("neighbor_dist", self.selection.neighbor_dist),
-        ];
-        for (what, value) in positive {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(NodeError::Config { what, value });
-            }
-        }
-        if !(self.stale_after.is_finite() && self.stale_after >= 0.0) {
-            return Err(NodeError::Config {
-                what: "stale_after",
-                value: self.stale_after,
-            });
-        }
-        if !self.goal.is_finite() {
-            return Err(NodeError::Config {
-                what: "goal",
-                value: f64::NAN,
-            });
-        }
-        if let Some(y) = &self.yielding {
-            y.validate().map_err(|e| match e {
-                DeadlockError::BadParameter { what, value } => NodeError::Config { what, value },
-                _ => NodeError::Config {
-                    what: "yielding",
-                    value: f64::NAN,
-                },
-            })?;
-        }
-        Ok(())
-    }
-}
-
-/// What went wrong in a node.
-#[derive(Debug, thiserror::Error)]
-pub enum NodeError {
-    /// A setting is out of range.
-    #[error("agent node: {what} is {value}, must be a positive finite number")]
-    Config {
-        /// The setting.
-        what: &'static str,
-        /// Its value.
-        value: f64,
-    },
-    /// The start or a measured state is not finite.
-    #[error("agent {id}: the measured state {what} is not finite")]
-    Measured {
-        /// The agent.
-        id: u32,
-        /// Which.
-        what: &'static str,
-    },
-    /// Invalid faults.
-    #[error(transparent)]
-    Faults(#[from] FaultError),
-    /// The planner (or the neighbour rule) refused its inputs.
-    #[error("agent {id}: planning: {source}")]
-    Plan {
-        /// The agent.
-        id: u32,
-        /// The planner's error.
-        source: PlanError,
-    },
-    /// The transport failed.
-    #[error(transparent)]
-    Transport(#[from] TransportError),
-    /// The drive (simulated body or robot) failed.
-    #[error("agent {id}: drive: {message}")]
-    Drive {
-        /// The agent.
-        id: u32,
-        /// What the drive said.
-        message: String,
-    },
-}
-
-/// A state measured on the body after a step.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Measured {
-    /// Position (m).
-    pub position: DVec2,
-    /// Velocity (m/s).
-    pub velocity: DVec2,
-    /// The motion over the step just commanded, when the drive knows it (a simulated body does);
-    /// published for the monitor.
-    pub motion: Option<StepMotion>,
-}
-
-/// What moves the agent: a simulated body, or a real robot's callback.
-pub trait Drive {
-    /// Applies `command` for one step of `dt` s from `from`, the state the node planned from, and
-    /// returns the state measured at the end of the step (for a real robot: at the next tick).
-    fn drive(
-        &mut self,
-        from: &KinematicState,
-        command: &Command,
-        dt: f64,
-    ) -> Result<Measured, String>;
-}
-
-/// A simulated body: the exact motion of its dynamics (`vrvo_dynamics::DynamicsKind::motion`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SimulatedBody {
-    /// Its dynamics.
-    pub dynamics: DynamicsKind,
-    /// Its limits.
-    pub limits: Limits,
-}
-
-impl Drive for SimulatedBody {
-    fn drive(
-        &mut self,
-        from: &KinematicState,
-        command: &Command,
-        dt: f64,
-    ) -> Result<Measured, String> {
-        let motion = self
-            .dynamics
-            .motion(from, command, &self.limits, dt)
-            .map_err(|e| e.to_string())?;
-        let end = motion.end_state();
-        Ok(Measured {
-            position: end.position,
-            velocity: end.velocity,
-            motion: Some(motion),
-        })
-    }
-}
-
-/// A robot's callback as a [`Drive`]: any `FnMut(&KinematicState, &Command, dt) -> Result<Measured, String>`.
-impl<F> Drive for F
-where
-    F: FnMut(&KinematicState, &Command, f64) -> Result<Measured, String>,
-{
-    fn drive(
-        &mut self,
-        from: &KinematicState,
-        command: &Command,
-        dt: f64,
-    ) -> Result<Measured, String> {
-        self(from, command, dt)
-    }
-}
-
-/// A node's figures over its run, reported when it exits.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct NodeStats {
-    /// Ticks planned.
-    pub ticks: u64,
-    /// States received (before fault injection).
-    pub received: u64,
-    /// Of those, dropped by the injected loss.
-    pub dropped: u64,
-    /// States refused (undecodable, another version, out of range).
-    pub refused: u64,
-    /// Neighbour-ticks in which a neighbour was fresh (planned with as cooperating).
-    pub fresh: u64,
-    /// Neighbour-ticks in which a neighbour was stale (planned around as a moving obstacle of
-    /// grown radius).
-    pub stale: u64,
-    /// Planner errors (the node braked instead).
-    pub plan_errors: u64,
-    /// Ticks in which the planner used a fallback.
-    pub fallbacks: u64,
-    /// Ticks it braked because it had not yet heard from every agent of the fleet.
-    pub waiting: u64,
-    /// Total wall time in the planner (ns).
-    pub plan_ns: u64,
-    /// For each timed state first used by a plan (the neighbour rule chose it): the wall time
-    /// from its publication to that plan (ms). At most [`MAX_LATENCY_SAMPLES`].
-    pub latencies_ms: Vec<f64>,
-    /// Ticks whose work started after the next tick was due (set by the loop that runs the node).
-    pub late_ticks: u64,
-    /// The longest a tick's work started after it was due (ms; set by the loop that runs the
-    /// node).
-    pub max_lag_ms: f64,
-    /// Whether the agent was within its goal tolerance at its last tick.
-    pub arrived: bool,
-}
-
-/// How many of a neighbour's newest states a node keeps: a node running late plans from the state
-/// of its own tick, not from a neighbour's later one.
-pub const HISTORY: usize = 4;
+pub use config::{
+    Drive, Measured, NodeConfig, NodeError, NodeStats, SimulatedBody, HISTORY, MAX_LATENCY_SAMPLES,
+};
+use known::Known;
 
 /// A state heard from one neighbour.
 #[derive(Debug, Clone)]
@@ -251,10 +35,12 @@ struct Heard {
 }
 
 /// One agent's node: its own measured state, the newest state heard from each other agent, its
-/// planner and its receive path (with [`Faults`]).
+/// planner and its receive path (the checks of a [`Gate`], then the injected [`Faults`]).
 ///
 /// Each tick `k` (fleet time `t = k · dt`), [`Node::step`]:
-/// 1. takes every message the transport has, through the fault injector;
+/// 1. takes every message the transport has, checks it against the roster, the session, the key
+///    and its sender's last states ([`Gate`]: a refused one is counted by reason and dropped),
+///    and passes the rest through the fault injector;
 /// 2. keeps the newest state of each neighbour (an older one arriving late is dropped);
 /// 3. builds a [`Body`] of each from the last instant its state is known exactly (the end of the
 ///    motion it published with its state, else the state itself), `age` s before `t`: a fresh one
@@ -262,7 +48,12 @@ struct Heard {
 ///    grown by how far it may be from that extrapolation (zero when its motion reaches `t`: one
 ///    tick late is exact); a stale one as a non-reactive body ([`Cooperation::None`]) at its last
 ///    known position, its radius grown by its reach over its age and the step ahead
-///    ([`DynamicsKind::reach`]), so that it may be anywhere its limits allow since then;
+///    ([`DynamicsKind::reach`](vrvo_planner::DynamicsKind::reach)), so that it may be anywhere
+///    its limits allow since then. With a watchdog in the roster: a neighbour not known exactly
+///    at `t` is such a non-reactive disc at once (its reach bounded by its watchdog,
+///    [`crate::watchdog_fires`]), and a stale one, or one the fleet said is gone
+///    ([`Node::mark_gone`]), is taken for dead: a non-reactive body where its base's watchdog
+///    takes it ([`crate::watchdog::watchdog_projection`]);
 /// 4. chooses the planner's inputs with [`Surroundings::select`] and calls
 ///    [`Planner::plan_into`], as the world does;
 /// 5. drives the body and publishes the state it planned from, with the motion it takes.
@@ -275,12 +66,17 @@ pub struct Node {
     velocity: DVec2,
     /// Each neighbour's newest states, oldest first, at most [`HISTORY`].
     heard: BTreeMap<u32, Vec<Heard>>,
+    /// The agents the fleet said are gone, with the newest state it took of each.
+    gone: BTreeMap<u32, Option<StateMessage>>,
+    scripted: ScriptedObstacles,
+    moving: Vec<MovingObstacle>,
+    gate: Gate,
     faults: FaultInjector<StateMessage>,
     surroundings: Surroundings,
     report: PlanReport,
     bodies: Vec<Body>,
     ids: Vec<u32>,
-    inbox: Vec<StateMessage>,
+    inbox: Vec<Inbound>,
     stats: NodeStats,
     /// Its progress towards its goal, for yielding.
     progress: Progress,
@@ -302,10 +98,12 @@ impl std::fmt::Debug for Node {
 }
 
 impl Node {
-    /// A node for the agent of `config`, at `start`, planning with `planner` around `obstacles`,
-    /// its receive path injecting `faults`.
+    /// A node for the agent of `config` in the fleet of `roster` (which must list it as
+    /// configured), at `start`, planning with `planner` around `obstacles`, its receive path
+    /// injecting `faults`.
     pub fn new(
         config: NodeConfig,
+        roster: Roster,
         planner: Box<dyn Planner>,
         obstacles: StaticObstacles,
         start: KinematicState,
@@ -313,24 +111,30 @@ impl Node {
     ) -> Result<Self, NodeError> {
         config.validate()?;
         let cooperation = planner.cooperation();
+        config.check_roster(&roster, cooperation)?;
+        let dt = config.dt;
         let mut node = Self {
+            progress: Progress::default(),
+            target: config.goal,
+            requesting: false,
+            gate: Gate::new(roster, Some(config.id), config.plausibility),
             faults: FaultInjector::new(faults)?,
+            config,
             planner,
             cooperation,
             obstacles,
             position: DVec2::ZERO,
             velocity: DVec2::ZERO,
             heard: BTreeMap::new(),
+            gone: BTreeMap::new(),
+            scripted: ScriptedObstacles::none(dt),
+            moving: Vec::new(),
             surroundings: Surroundings::new(),
             report: PlanReport::default(),
             bodies: Vec::new(),
             ids: Vec::new(),
             inbox: Vec::new(),
             stats: NodeStats::default(),
-            progress: Progress::default(),
-            target: config.goal,
-            requesting: false,
-            config,
         };
         node.set_measured(start.position, start.velocity)?;
         Ok(node)
@@ -397,25 +201,106 @@ impl Node {
         Ok(())
     }
 
-    /// A message arrived during tick `tick`: into the receive path (faults), then, when it is
-    /// delivered, into what the node has heard. Its own messages and invalid ones are ignored
-    /// (invalid ones counted as refused).
-    pub fn receive(&mut self, tick: u64, message: StateMessage) {
-        if message.id == self.config.id {
-            return;
-        }
-        if message.validate().is_err() {
-            self.stats.refused += 1;
-            return;
-        }
-        self.stats.received += 1;
-        self.faults.offer(tick, message);
-        self.stats.dropped = self.faults.dropped();
+    /// The node with the scenario's scripted moving obstacles, which it plans around as the
+    /// world's agents do (known exactly, on the fleet clock).
+    pub fn with_moving_obstacles(mut self, scripted: ScriptedObstacles) -> Self {
+        self.scripted = scripted;
+        self
     }
 
-    /// Counts a message that could not be decoded.
-    pub fn refuse(&mut self) {
-        self.stats.refused += 1;
+    /// The roster it checks states against.
+    pub fn roster(&self) -> &Roster {
+        self.gate.roster()
+    }
+
+    /// A message arrived on `key` during tick `tick`: checked ([`Gate::admit`]), then into the
+    /// fault injector, then, when it is delivered, into what the node has heard. Nothing in it
+    /// can make the node panic or keep more than [`HISTORY`] states of each agent of the roster.
+    pub fn receive(&mut self, tick: u64, key: &str, payload: &[u8]) {
+        self.stats.received += 1;
+        match self.gate.admit(key, payload, tick) {
+            Ok((m, admitted)) => self.offer(tick, m, admitted),
+            Err(_) => self.count_refusals(),
+        }
+    }
+
+    /// A state that arrived decoded (with a hello, on agent `key_id`'s control key; `None`: on
+    /// no agent's key) during tick `tick`: checked as [`Node::receive`] checks states. Returns
+    /// whether the checks took it (it may still be lost to the injected faults).
+    pub fn receive_state(&mut self, tick: u64, key_id: Option<u32>, m: StateMessage) -> bool {
+        self.stats.received += 1;
+        if let Err(e) = m.validate() {
+            self.gate.refuse(Refused {
+                reason: crate::Refusal::of_wire(&e),
+                message: e.to_string(),
+            });
+            self.count_refusals();
+            return false;
+        }
+        match self.gate.check(key_id, &m, tick) {
+            Ok(admitted) => {
+                self.offer(tick, m, admitted);
+                true
+            }
+            Err(r) => {
+                self.gate.refuse(r);
+                self.count_refusals();
+                false
+            }
+        }
+    }
+
+    /// Counts a message refused elsewhere on the receive path (a control message), with its
+    /// reason.
+    pub fn refuse(&mut self, r: Refused) {
+        self.gate.refuse(r);
+        self.count_refusals();
+    }
+
+    /// A control message arrived on `key`: decoded and checked ([`Gate::admit_control`]);
+    /// `None` (counted by reason) when refused. A hello's state is not taken here: give it to
+    /// [`Node::receive_state`].
+    pub fn admit_control(&mut self, key: &str, payload: &[u8]) -> Option<crate::wire::Control> {
+        let c = self.gate.admit_control(key, payload).ok();
+        if c.is_none() {
+            self.count_refusals();
+        }
+        c
+    }
+
+    /// The fleet says agent `id`'s process has ended ([`crate::wire::Control::Gone`]), its newest
+    /// state being `last` if the fleet took one. With a watchdog in the roster it is planned
+    /// around from now on as its base's watchdog leaves it (from the newer of `last` and the
+    /// newest state this node has of it); without one, as a stale neighbour. A `last` that is not
+    /// a valid state of `id` in this session is ignored; ids outside the roster, and this
+    /// node's own, are.
+    pub fn mark_gone(&mut self, id: u32, last: Option<StateMessage>) {
+        let roster = self.gate.roster();
+        if roster.get(id).is_none() || id == self.config.id {
+            return;
+        }
+        let last =
+            last.filter(|m| m.id == id && m.session == roster.session && m.validate().is_ok());
+        self.gone.insert(id, last);
+    }
+
+    /// The first refusal of each reason not yet returned (for the caller to log).
+    pub fn new_refusals(&mut self) -> Vec<Refused> {
+        self.gate.log_mut().new_firsts().to_vec()
+    }
+
+    fn count_refusals(&mut self) {
+        let log = self.gate.log();
+        self.stats.refused = log.total();
+        self.stats.refusals = log.by_name();
+    }
+
+    fn offer(&mut self, tick: u64, m: StateMessage, admitted: Admitted) {
+        if admitted == Admitted::Again {
+            return;
+        }
+        self.faults.offer(tick, m);
+        self.stats.dropped = self.faults.dropped();
     }
 
     fn deliver(&mut self, tick: u64) {
@@ -452,22 +337,48 @@ impl Node {
         let time = tick as f64 * dt;
         self.bodies.clear();
         self.ids.clear();
+        self.scripted.seek(tick);
+        self.scripted.planner_inputs(&mut self.moving);
         let own_travel = self
             .config
             .dynamics
             .reach(self.velocity.length(), &self.config.limits, dt)
             .1;
+        let roster = self.gate.roster();
         for (&id, states) in &self.heard {
-            let Some(h) = pick(states, tick) else {
+            let (Some(h), Some(entry)) = (pick(states, tick), roster.get(id)) else {
                 continue;
             };
             let known = Known::of(&h.state, time);
-            let body = if known.age.abs() <= self.config.stale_after {
+            let gone = self.gone.get(&id);
+            // With a watchdog, a neighbour not known exactly now may be dead and driven by its
+            // base alone, which a cooperating body's cell would not contain: it is planned around
+            // as a non-reactive body at once, within its reach; once stale, or once the fleet
+            // says it is gone, it is taken for dead, where its base's watchdog takes it (from
+            // the newer of its newest state heard and the one the fleet sent).
+            // Note: `age` is computed in floating point, so a state of the previous tick with its
+            // motion (exactly known: age 0) comes out a few 1e-17 s old about as often as not,
+            // and is then planned around as a non-reactive disc too. The in-memory kill tests
+            // pass with that; with a tolerance (age > 1e-6 s) agent 4 of the lossless circle of
+            // ten is struck, at rest and not at fault, by agent 3's body on its last command and
+            // stays stuck (8 of 9 arrive). See the crate README, "A dead robot and its watchdog".
+            let watchdog = entry
+                .watchdog_s
+                .filter(|_| known.age > 0.0 || gone.is_some());
+            let stale = known.age.abs() > self.config.stale_after;
+            let body = if !stale && watchdog.is_none() && gone.is_none() {
                 self.stats.fresh += 1;
-                known.neighbour(&h.state, self.position, own_travel, dt)
+                known.neighbour(&h.state, entry, self.position, own_travel, dt)
+            } else if let Some(w) = watchdog.filter(|_| stale || gone.is_some()) {
+                self.stats.stale += 1;
+                let newest = match gone {
+                    Some(Some(last)) if last.step > h.state.step => last,
+                    _ => &h.state,
+                };
+                watchdog_body(newest, entry, w, tick, dt)
             } else {
                 self.stats.stale += 1;
-                known.stale(&h.state, dt)
+                known.stale(&h.state, entry, time, dt)
             };
             self.bodies.push(body);
             self.ids.push(id);
@@ -486,14 +397,15 @@ impl Node {
         self.stats.arrived = self.arrived();
         if self.cooperation.is_reactive() {
             self.surroundings
-                .select(&me, &self.config.selection, &self.bodies, &[])
+                .select(&me, &self.config.selection, &self.bodies, &self.moving)
                 .map_err(|source| NodeError::Plan { id, source })?;
             for &k in self.surroundings.chosen() {
                 let states = self.heard.get_mut(&self.ids[k]);
                 if let Some(h) = states.and_then(|st| pick_mut(st, tick)) {
                     if !h.used {
                         h.used = true;
-                        let timed = h.state.sent_unix_ns > 0;
+                        // Untimed (0), or sent after this plan by the sender's clock: not a latency.
+                        let timed = h.state.sent_unix_ns > 0 && h.state.sent_unix_ns <= now_unix_ns;
                         if timed && self.stats.latencies_ms.len() < MAX_LATENCY_SAMPLES {
                             let ns = now_unix_ns.saturating_sub(h.state.sent_unix_ns);
                             self.stats.latencies_ms.push(ns as f64 * 1e-6);
@@ -503,7 +415,7 @@ impl Node {
             }
         }
         let unheard =
-            (0..self.config.fleet_size as u32).any(|j| j != id && !self.heard.contains_key(&j));
+            (0..self.gate.roster().len() as u32).any(|j| j != id && !self.heard.contains_key(&j));
         if unheard && self.cooperation.is_reactive() {
             self.stats.waiting += 1;
             self.report.reset();
@@ -540,9 +452,10 @@ impl Node {
 
     /// The goal to plan tick `tick` towards, as the world's yielding chooses it
     /// (`vrvo_deadlock::yield_goal`): its own goal moved out of the corridors of the requesting
-    /// neighbours among the planner's inputs, from the yielding state each published. It asks for
-    /// way itself when its progress says so, and, with `requesters_yield`, not while it yields
-    /// (it did at its last tick). Without yielding, its goal.
+    /// neighbours among the planner's inputs, from the yielding state each published (radii from
+    /// the roster). It asks for way itself when its progress says so, and, with
+    /// `requesters_yield`, not while it yields (it did at its last tick). Without yielding, its
+    /// goal.
     fn yield_target(&mut self, tick: u64) -> DVec2 {
         let goal = self.config.goal;
         let Some(params) = self.config.yielding else {
@@ -558,17 +471,17 @@ impl Node {
             requests: self.progress.requests(),
             id: u64::from(self.config.id),
         };
-        let (bodies, ids, heard) = (&self.bodies, &self.ids, &self.heard);
+        let (bodies, ids, heard, roster) = (&self.bodies, &self.ids, &self.heard, self.gate.roster());
         let others = self.surroundings.chosen().iter().filter_map(|&k| {
-            let m = &pick(heard.get(&ids[k])?, tick)?.state;
-            let y = m.yielding?;
+            let id = ids[k];
+            let y = pick(heard.get(&id)?, tick)?.state.yielding?;
             Some(YieldAgent {
                 position: bodies[k].position,
-                radius: m.radius,
+                radius: roster.get(id)?.radius,
                 goal: y.target,
                 requesting: y.requesting,
                 requests: y.requests,
-                id: u64::from(m.id),
+                id: u64::from(id),
             })
         });
         self.target = yield_goal(&me, others, &params);
@@ -581,6 +494,7 @@ impl Node {
         let c = &self.config;
         StateMessage {
             v: WIRE_VERSION,
+            session: self.gate.roster().session.clone(),
             id: c.id,
             step: tick,
             time: tick as f64 * c.dt,
@@ -594,6 +508,7 @@ impl Node {
             cooperation: WireCooperation::from(self.cooperation),
             mode: Mode::Default,
             goal: c.goal,
+            watchdog_s: c.watchdog_s,
             motion,
             yielding: c.yielding.map(|_| WireYield {
                 target: self.target,
@@ -615,10 +530,9 @@ impl Node {
     ) -> Result<Tick, NodeError> {
         let mut inbox = std::mem::take(&mut self.inbox);
         inbox.clear();
-        let refused = transport.receive(&mut inbox)?;
-        self.stats.refused += refused;
+        transport.receive(&mut inbox)?;
         for m in inbox.drain(..) {
-            self.receive(tick, m);
+            self.receive(tick, &m.key, &m.payload);
         }
         self.inbox = inbox;
         let (command, plan_error) = match self.plan(tick, now_unix_ns) {
@@ -672,100 +586,4 @@ fn pick_mut(states: &mut [Heard], tick: u64) -> Option<&mut Heard> {
         .rposition(|h| h.state.step <= tick)
         .unwrap_or(0);
     states.get_mut(k)
-}
-
-/// What a neighbour's state tells of it at a planning time: its state at the last instant
-/// known exactly (the end of the motion it published, or else the state itself), and how long
-/// before the planning time that instant is.
-#[derive(Debug, Clone, Copy)]
-struct Known {
-    state: KinematicState,
-    /// Planning time minus the instant of `state` (s): negative when the state is from after the
-    /// planning time (a node running behind), and then as uncertain backwards as forwards.
-    age: f64,
-}
-
-impl Known {
-    fn of(m: &StateMessage, time: f64) -> Self {
-        let exact = |mo: &StepMotion| mo.position_at(0.0).distance(m.position) < 1e-9;
-        match m.motion.filter(exact) {
-            Some(mo) if m.time <= time && time <= m.time + mo.duration() => {
-                let t = time - m.time;
-                Known {
-                    state: KinematicState::new(mo.position_at(t), mo.velocity_at(t)),
-                    age: 0.0,
-                }
-            }
-            Some(mo) if time > m.time => Known {
-                state: mo.end_state(),
-                age: time - m.time - mo.duration(),
-            },
-            _ => Known {
-                state: KinematicState::new(m.position, m.velocity),
-                age: time - m.time,
-            },
-        }
-    }
-
-    /// A cooperating neighbour known `age` s ago, as the planner is given it. Where it is now is
-    /// uncertain: a single integrator is within `v_max · age` of where it was known (its velocity
-    /// can change at once); a double integrator within `a_max · age² / 2` of its constant-velocity
-    /// extrapolation, and the end of its braking segment within that plus
-    /// `(|v| + a_max · age) · age`. Its radius grows by that uncertainty `u`, so the cell's line keeps half the
-    /// gap to every position it may have; and by `2 s · 2 sin(θ / 2)`, where `s` is how far this
-    /// agent can travel in the step and `θ = asin(u / d)` the most the direction to it can turn at
-    /// distance `d`, so that no point of this agent's reachable part of the cell is beyond the
-    /// bisector of any of those positions. With `u = 0` (its motion to now was published) it is
-    /// the exact neighbour of the world.
-    fn neighbour(&self, m: &StateMessage, me: DVec2, own_travel: f64, dt: f64) -> Body {
-        let limits = m.limits();
-        let (p, v, a) = (self.state.position, self.state.velocity, self.age);
-        let (centre, u) = match m.dynamics {
-            DynamicsKind::Single => (p, m.max_speed * a.abs()),
-            // Its velocity too is uncertain, by `a_max · age`, and its braking segment (the cell's
-            // input) ends where that velocity stops it: `v |v| / (2 a_max)` moves by at most
-            // `(|v| + a_max · age) · age` when `v` moves by `a_max · age`.
-            DynamicsKind::Double => {
-                let a = a.abs();
-                let stop = (v.length() + m.max_accel * a) * a;
-                (p + v * self.age, 0.5 * m.max_accel * a * a + stop)
-            }
-        };
-        let d = centre.distance(me);
-        let turn = if u <= 0.0 {
-            0.0
-        } else if u >= d {
-            std::f64::consts::FRAC_PI_2
-        } else {
-            (u / d).asin()
-        };
-        let grown = u + 4.0 * own_travel * (0.5 * turn).sin();
-        Body::new(
-            centre,
-            v,
-            m.radius + grown,
-            m.dynamics,
-            limits,
-            Cooperation::from(m.cooperation),
-            dt,
-        )
-    }
-
-    /// A neighbour not heard from for longer than the timeout, as the planner is given it: a
-    /// non-reactive body at its last known position, with its last velocity, whose radius covers
-    /// everywhere its limits let it get by the end of this step.
-    fn stale(&self, m: &StateMessage, dt: f64) -> Body {
-        let limits = m.limits();
-        let v = self.state.velocity;
-        let (grown, _) = m.dynamics.reach(v.length(), &limits, self.age.abs() + dt);
-        Body::new(
-            self.state.position,
-            v,
-            m.radius + grown,
-            m.dynamics,
-            limits,
-            Cooperation::None,
-            dt,
-        )
-    }
 }

@@ -2,11 +2,12 @@
 
 use vrvo_dynamics::KinematicState;
 use vrvo_geometry::Aabb;
-use vrvo_planner::{Cooperation, Selection, StaticObstacles};
+use vrvo_planner::{Cooperation, DVec2, Selection, StaticObstacles};
 use vrvo_scenario::Scenario;
 use vrvo_sim::{DeadlockParams, YieldParams};
 
-use crate::{Faults, MonitoredAgent, Node, NodeConfig, NodeError, SimulatedBody};
+use crate::gate::{Plausibility, Roster, RosterEntry};
+use crate::{Faults, Node, NodeConfig, NodeError, ScriptedObstacles, SimulatedBody};
 
 /// Why a scenario cannot run as a fleet.
 #[derive(Debug, thiserror::Error)]
@@ -19,14 +20,6 @@ pub enum FleetScenarioError {
         /// The id asked for.
         id: u32,
         /// How many agents there are.
-        count: usize,
-    },
-    /// Moving obstacles are not simulated by a fleet.
-    #[error("{scenario}: the scenario has {count} moving obstacles, which a fleet does not simulate (they would have to be sensed)")]
-    MovingObstacles {
-        /// Scenario name.
-        scenario: String,
-        /// How many.
         count: usize,
     },
     /// The scenario's walls or obstacles were refused.
@@ -42,22 +35,93 @@ pub enum FleetScenarioError {
     Node(#[from] NodeError),
 }
 
-/// Checks that `scenario` can run as a fleet: no moving obstacles.
+/// Checks that `scenario` can run as a fleet: its walls, static and moving obstacles are ones the
+/// world takes.
 pub fn check_fleet_scenario(scenario: &Scenario) -> Result<(), FleetScenarioError> {
-    if !scenario.moving_obstacles.is_empty() {
-        return Err(FleetScenarioError::MovingObstacles {
-            scenario: scenario.name.clone(),
-            count: scenario.moving_obstacles.len(),
-        });
-    }
+    walls(scenario)?;
+    scenario_obstacles(scenario)?;
+    scenario_moving_obstacles(scenario)?;
     Ok(())
 }
 
-/// The node of agent `id` of `scenario`, planning with the world's planner for it
-/// (`vrvo_sim::make_planner`), its receive path injecting `faults`, and its simulated body;
-/// neighbours are stale after `stale_after` s.
+/// The scripted moving obstacles of `scenario`, which every node and the monitor run on the fleet
+/// clock.
+pub fn scenario_moving_obstacles(
+    scenario: &Scenario,
+) -> Result<ScriptedObstacles, FleetScenarioError> {
+    ScriptedObstacles::new(&scenario.moving_obstacles, scenario.dt).map_err(|e| {
+        FleetScenarioError::Scene {
+            scenario: scenario.name.clone(),
+            what: format!("moving obstacles: {e}"),
+        }
+    })
+}
+
+/// The walls of `scenario` as a planner takes them.
+fn walls(scenario: &Scenario) -> Result<Option<Aabb>, FleetScenarioError> {
+    scenario
+        .bounds
+        .map(|b| Aabb::new(b.min, b.max))
+        .transpose()
+        .map_err(|e| FleetScenarioError::Scene {
+            scenario: scenario.name.clone(),
+            what: format!("bounds: {e}"),
+        })
+}
+
+/// The roster of `scenario` as fleet `fleet` in the run of `session`: every agent's radius,
+/// limits, dynamics, cooperation (its planner's), watchdog and start.
+pub fn scenario_roster(
+    scenario: &Scenario,
+    fleet: &str,
+    session: &str,
+) -> Result<Roster, FleetScenarioError> {
+    check_fleet_scenario(scenario)?;
+    let walls = walls(scenario)?;
+    let agents = scenario
+        .agents
+        .iter()
+        .enumerate()
+        .map(|(id, spec)| {
+            let planner =
+                vrvo_sim::make_planner(spec, walls).map_err(|e| FleetScenarioError::Scene {
+                    scenario: scenario.name.clone(),
+                    what: format!("agent {id}: {e}"),
+                })?;
+            Ok(RosterEntry {
+                radius: spec.radius,
+                limits: vrvo_planner::Limits {
+                    max_speed: spec.max_speed,
+                    max_accel: spec.max_accel,
+                },
+                dynamics: spec.dynamics,
+                cooperation: planner.cooperation(),
+                watchdog_s: spec.watchdog_s,
+                start: KinematicState::new(spec.position, spec.velocity),
+            })
+        })
+        .collect::<Result<Vec<_>, FleetScenarioError>>()?;
+    Ok(Roster {
+        fleet: fleet.to_owned(),
+        session: session.to_owned(),
+        dt: scenario.dt,
+        agents,
+    })
+}
+
+/// Sets every agent's watchdog to `watchdog_s` (`vrvo fleet --watchdog`).
+pub fn set_watchdog(scenario: &mut Scenario, watchdog_s: f64) {
+    for a in &mut scenario.agents {
+        a.watchdog_s = Some(watchdog_s);
+    }
+}
+
+/// The node of agent `id` of `scenario` in `roster` ([`scenario_roster`]), planning with the
+/// world's planner for it (`vrvo_sim::make_planner`), its receive path injecting `faults`, and
+/// its simulated body; neighbours are stale after `stale_after` s.
 pub fn scenario_node(
     scenario: &Scenario,
+    roster: Roster,
     id: u32,
     stale_after: f64,
     faults: Faults,
@@ -75,15 +139,9 @@ pub fn scenario_node(
             id,
             count: scenario.agents.len(),
         })?;
-    let walls = scenario
-        .bounds
-        .map(|b| Aabb::new(b.min, b.max))
-        .transpose()
-        .map_err(|e| scene(format!("bounds: {e}")))?;
-    let planner =
-        vrvo_sim::make_planner(spec, walls).map_err(|e| scene(format!("agent {id}: {e}")))?;
-    let obstacles = StaticObstacles::from_polygons(&scenario.obstacles)
-        .map_err(|e| scene(format!("obstacles: {e}")))?;
+    let planner = vrvo_sim::make_planner(spec, walls(scenario)?)
+        .map_err(|e| scene(format!("agent {id}: {e}")))?;
+    let obstacles = scenario_obstacles(scenario)?;
     let limits = vrvo_planner::Limits {
         max_speed: spec.max_speed,
         max_accel: spec.max_accel,
@@ -101,11 +159,13 @@ pub fn scenario_node(
         },
         dt: scenario.dt,
         stale_after,
-        fleet_size: scenario.agents.len(),
+        watchdog_s: spec.watchdog_s,
+        plausibility: Plausibility::default(),
         yielding: yielding(spec, planner.cooperation()),
     };
     let start = KinematicState::new(spec.position, spec.velocity);
-    let node = Node::new(config, planner, obstacles, start, faults)?;
+    let node = Node::new(config, roster, planner, obstacles, start, faults)?
+        .with_moving_obstacles(scenario_moving_obstacles(scenario)?);
     let body = SimulatedBody {
         dynamics: spec.dynamics,
         limits,
@@ -124,17 +184,17 @@ fn yielding(spec: &vrvo_scenario::AgentSpec, cooperation: Cooperation) -> Option
         .then(|| params.yielding(spec.dynamics))
 }
 
-/// The monitor's view of a scenario's agents, by id.
-pub fn monitored_agents(scenario: &Scenario) -> Vec<MonitoredAgent> {
-    scenario
-        .agents
-        .iter()
-        .map(|a| MonitoredAgent {
-            start: a.position,
-            goal: a.goal,
-            radius: a.radius,
-        })
-        .collect()
+/// The static obstacles of `scenario`, as the planners and the monitor take them.
+pub fn scenario_obstacles(scenario: &Scenario) -> Result<StaticObstacles, FleetScenarioError> {
+    StaticObstacles::from_polygons(&scenario.obstacles).map_err(|e| FleetScenarioError::Scene {
+        scenario: scenario.name.clone(),
+        what: format!("obstacles: {e}"),
+    })
+}
+
+/// The goals of `scenario`'s agents, by id (m).
+pub fn scenario_goals(scenario: &Scenario) -> Vec<DVec2> {
+    scenario.agents.iter().map(|a| a.goal).collect()
 }
 
 /// The seed of agent `id`'s receive path in a fleet seeded with `seed`: distinct per agent.

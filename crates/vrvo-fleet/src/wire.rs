@@ -1,13 +1,40 @@
 //! What goes over the network: an agent's state, the fleet's control messages, and their key
 //! expressions. JSON, with a version number in every message.
+//!
+//! Everything here is input from the network: [`StateMessage::decode`] and [`Control::decode`]
+//! refuse oversized payloads before parsing them, and the decoded state is checked field by field
+//! ([`StateMessage::validate`]) before any arithmetic sees it. What a message can only be checked
+//! against (the fleet's roster, the receiver's clock, the sender's last state) is checked by
+//! [`crate::Gate`].
+//!
+//! **Extending the encoding.** A new field that older senders do not send is added with
+//! `#[serde(default)]` (its default meaning "not said") and checked in `validate`; receivers of
+//! this version ignore fields they do not know, so a newer sender's extra fields do not break
+//! them. [`WIRE_VERSION`] goes up when the meaning of an existing field changes or a new field
+//! must be present: then every receiver refuses the other version, naming both.
 
 use serde::{Deserialize, Serialize};
 use vrvo_dynamics::StepMotion;
-use vrvo_planner::{Cooperation, DVec2, DynamicsKind, Limits};
+use vrvo_planner::{Cooperation, DVec2, DynamicsKind, Limits, MAX_MAGNITUDE, MIN_POSITIVE};
 use vrvo_sim::Mode;
 
 /// The version of the encoding, carried in every message as `"v"`. A receiver refuses any other.
-pub const WIRE_VERSION: u32 = 1;
+/// Version 2 added the run's session and the watchdog.
+pub const WIRE_VERSION: u32 = 2;
+
+/// The largest state message a receiver decodes (bytes): an encoded state is a few hundred bytes.
+pub const MAX_STATE_BYTES: usize = 4096;
+
+/// The largest control message a receiver decodes (bytes): an agent's final report carries up to
+/// [`crate::MAX_LATENCY_SAMPLES`] latencies.
+pub const MAX_CONTROL_BYTES: usize = 1 << 20;
+
+/// The longest watchdog a state may declare (s): the scenario's bound.
+pub use vrvo_scenario::MAX_WATCHDOG_S;
+
+/// Relative tolerance of the checks that compare numbers computed by the sender with the limits
+/// they must respect (speeds, accelerations, a motion's start): rounding, not slack.
+pub const WIRE_TOLERANCE: f64 = 1e-6;
 
 /// How a body takes part in avoidance, as written on the wire (`vrvo_planner::Cooperation`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -49,12 +76,15 @@ impl From<WireCooperation> for Cooperation {
 pub struct StateMessage {
     /// [`WIRE_VERSION`].
     pub v: u32,
+    /// The run's session: a random id the fleet draws for each run (hex digits), so that states
+    /// recorded in another run are refused ([`check_session`]).
+    pub session: String,
     /// The agent's id (its index in the scenario).
     pub id: u32,
     /// The tick this state belongs to; increases by one every tick, so a receiver keeps the
     /// newest and drops older ones that arrive late.
     pub step: u64,
-    /// Fleet time of the state (s).
+    /// Fleet time of the state (s): `step · dt`.
     pub time: f64,
     /// When it was published, in nanoseconds since the Unix epoch (the latency measurement); 0
     /// for a state sent before the fleet's start, which is not timed.
@@ -74,10 +104,15 @@ pub struct StateMessage {
     /// How its planner takes part in avoidance.
     pub cooperation: WireCooperation,
     /// Its deadlock mode (the node runs no deadlock resolution: always `Default`, see the crate
-    /// docs).
+    /// docs; receivers do not use it).
     pub mode: Mode,
     /// Its goal (m), for the monitor's arrival and outputs.
     pub goal: DVec2,
+    /// Its base's watchdog (s), if it has one: after this long without a new command the base
+    /// brakes at its limits to a stop, so a neighbour that falls silent is bounded (see the crate
+    /// docs). `None`: no watchdog declared.
+    #[serde(default)]
+    pub watchdog_s: Option<f64>,
     /// The motion it takes over the step that starts at this state, when it knows it (a
     /// simulated body does); the monitor checks it exactly. `None`: the monitor takes constant
     /// velocity from this state to the next.
@@ -88,7 +123,8 @@ pub struct StateMessage {
     pub yielding: Option<WireYield>,
 }
 
-/// An agent's part in yielding, as its neighbours need it (`vrvo_deadlock::YieldAgent`).
+/// An agent's part in yielding, as its neighbours need it (`vrvo_deadlock::YieldAgent`). What a
+/// forged one can do is move a neighbour's goal aside for a while, never its cell.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct WireYield {
     /// The point it planned towards at this state's tick (m): its goal, or its goal moved aside
@@ -100,6 +136,16 @@ pub struct WireYield {
     pub requests: u64,
 }
 
+/// A field out of range: its name and what is wrong.
+fn field(id: u32, field: &'static str, why: &'static str) -> WireError {
+    WireError::Field { id, field, why }
+}
+
+/// Whether `x` is at most `bound`, up to [`WIRE_TOLERANCE`] (relative, with an absolute floor).
+pub fn within(x: f64, bound: f64) -> bool {
+    x <= bound + WIRE_TOLERANCE * bound.abs().max(1.0)
+}
+
 impl StateMessage {
     /// Its limits (unchecked: [`StateMessage::validate`] checks them).
     pub fn limits(&self) -> Limits {
@@ -109,47 +155,132 @@ impl StateMessage {
         }
     }
 
-    /// Checks what a receiver relies on: the version, finite numbers, positive radius and limits.
+    /// Checks everything a receiver can check of the message alone: the version, the session's
+    /// form, every number finite and within the planners' accepted ranges (lengths and speeds
+    /// within `vrvo_planner::MAX_MAGNITUDE`, radius and limits at least `MIN_POSITIVE`), the
+    /// velocity within the speed bound, the watchdog positive and at most [`MAX_WATCHDOG_S`], and
+    /// the motion finite, of positive duration, starting at this state and within its limits.
     pub fn validate(&self) -> Result<(), WireError> {
         if self.v != WIRE_VERSION {
             return Err(WireError::Version(self.v));
         }
+        let id = self.id;
+        check_session(&self.session).map_err(|why| field(id, "session", why))?;
         let target = self.yielding.map_or(DVec2::ZERO, |y| y.target);
-        let vectors = [
+        for (name, v) in [
             ("position", self.position),
             ("velocity", self.velocity),
             ("goal", self.goal),
             ("yielding.target", target),
-        ];
-        for (field, v) in vectors {
+        ] {
             if !v.is_finite() {
-                return Err(WireError::Field {
-                    id: self.id,
-                    field,
-                    why: "not finite",
-                });
+                return Err(field(id, name, "not finite"));
+            }
+            if v.length() > MAX_MAGNITUDE {
+                return Err(field(id, name, "beyond 1e6 (m or m/s)"));
             }
         }
-        let scalars = [
+        for (name, x) in [
             ("radius", self.radius),
             ("max_speed", self.max_speed),
             ("max_accel", self.max_accel),
-        ];
-        for (field, x) in scalars {
-            if !(x.is_finite() && x > 0.0) {
-                return Err(WireError::Field {
-                    id: self.id,
-                    field,
-                    why: "not a positive finite number",
-                });
+        ] {
+            if !(x.is_finite() && (MIN_POSITIVE..=MAX_MAGNITUDE).contains(&x)) {
+                return Err(field(id, name, "not a number in [1e-6, 1e6]"));
             }
         }
-        if !(self.time.is_finite() && self.time >= 0.0) {
-            return Err(WireError::Field {
-                id: self.id,
-                field: "time",
-                why: "not a finite time since the fleet's start",
-            });
+        if !within(self.velocity.length(), self.max_speed) {
+            return Err(field(id, "velocity", "faster than its max_speed"));
+        }
+        if !(self.time.is_finite() && self.time >= 0.0 && self.time <= MAX_MAGNITUDE * 1e3) {
+            return Err(field(
+                id,
+                "time",
+                "not a finite time since the fleet's start",
+            ));
+        }
+        if let Some(w) = self.watchdog_s {
+            if !(w.is_finite() && w > 0.0 && w <= MAX_WATCHDOG_S) {
+                return Err(field(
+                    id,
+                    "watchdog_s",
+                    "not a number of seconds in (0, 3600]",
+                ));
+            }
+        }
+        if let Some(m) = &self.motion {
+            self.validate_motion(m)?;
+        }
+        Ok(())
+    }
+
+    /// The motion: finite, of positive duration (at most 1e6 s; the receiver checks it against
+    /// its step), starting at this state, within the speed and acceleration bounds.
+    fn validate_motion(&self, m: &StepMotion) -> Result<(), WireError> {
+        let id = self.id;
+        let bad = |why| field(id, "motion", why);
+        let d = m.duration();
+        if !(d.is_finite() && d > 0.0 && d <= MAX_MAGNITUDE) {
+            return Err(bad(
+                "of a duration that is not a positive number of seconds",
+            ));
+        }
+        let (p0, v0, accel) = match *m {
+            StepMotion::Linear {
+                start, velocity, ..
+            } => (start, velocity, 0.0),
+            StepMotion::ConstantAcceleration {
+                start,
+                velocity,
+                accel,
+                ..
+            } => {
+                if !accel.is_finite() {
+                    return Err(bad("not finite"));
+                }
+                (start, velocity, accel.length())
+            }
+            StepMotion::Braking {
+                start,
+                velocity,
+                decel,
+                ..
+            } => {
+                if !(decel.is_finite() && decel > 0.0) {
+                    return Err(bad("braking at a deceleration that is not positive"));
+                }
+                (start, velocity, decel)
+            }
+            // A kind this build does not know cannot come from the wire (serde refuses it).
+            _ => return Err(bad("of an unknown kind")),
+        };
+        if !(p0.is_finite() && v0.is_finite()) {
+            return Err(bad("not finite"));
+        }
+        let scale = self.position.length().max(1.0);
+        if p0.distance(self.position) > WIRE_TOLERANCE * scale {
+            return Err(bad("not starting at the state's position"));
+        }
+        // A single integrator's velocity is its command, which changes at once; a double
+        // integrator's is continuous.
+        if self.dynamics == DynamicsKind::Double && !within(v0.distance(self.velocity), 0.0) {
+            return Err(bad("not starting at the state's velocity"));
+        }
+        if !within(v0.length(), self.max_speed) {
+            return Err(bad("faster than its max_speed"));
+        }
+        if !within(accel, self.max_accel) {
+            return Err(bad("accelerating beyond its max_accel"));
+        }
+        let end = m.end_state();
+        if !(end.position.is_finite() && end.velocity.is_finite()) {
+            return Err(bad("not finite"));
+        }
+        if !within(end.velocity.length(), self.max_speed) {
+            return Err(bad("ending faster than its max_speed"));
+        }
+        if end.position.length() > MAX_MAGNITUDE {
+            return Err(bad("ending beyond 1e6 m"));
         }
         Ok(())
     }
@@ -161,12 +292,53 @@ impl StateMessage {
         serde_json::to_vec(self).unwrap_or_default()
     }
 
-    /// Decodes and [validates](StateMessage::validate) received bytes.
+    /// Decodes and [validates](StateMessage::validate) received bytes, refusing more than
+    /// [`MAX_STATE_BYTES`] before parsing them.
     pub fn decode(bytes: &[u8]) -> Result<Self, WireError> {
+        if bytes.len() > MAX_STATE_BYTES {
+            return Err(WireError::TooLarge {
+                bytes: bytes.len(),
+                max: MAX_STATE_BYTES,
+            });
+        }
+        check_version(bytes)?;
         let m: Self = serde_json::from_slice(bytes).map_err(|e| WireError::Json(e.to_string()))?;
         m.validate()?;
         Ok(m)
     }
+}
+
+/// Refuses a message of another [`WIRE_VERSION`] before it is parsed as this version's (whose
+/// fields it may lack), so that a fleet of mixed versions says so.
+fn check_version(bytes: &[u8]) -> Result<(), WireError> {
+    #[derive(Deserialize)]
+    struct Versioned {
+        v: u32,
+    }
+    match serde_json::from_slice::<Versioned>(bytes) {
+        Ok(Versioned { v }) if v != WIRE_VERSION => Err(WireError::Version(v)),
+        _ => Ok(()),
+    }
+}
+
+/// Checks a session's form: 1 to 64 ASCII hex digits.
+pub fn check_session(session: &str) -> Result<(), &'static str> {
+    if session.is_empty() || session.len() > 64 {
+        return Err("not 1 to 64 hex digits");
+    }
+    if !session.bytes().all(|b| b.is_ascii_hexdigit()) {
+        return Err("not 1 to 64 hex digits");
+    }
+    Ok(())
+}
+
+/// A new random session id for a run: 128 bits from the operating system's generator, as 32
+/// lowercase hex digits.
+pub fn new_session() -> String {
+    use rand::RngCore;
+    let mut bytes = [0u8; 16];
+    rand::rng().fill_bytes(&mut bytes);
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// The fleet's control messages, on [`control_key`], from the fleet (the monitor) to its agents,
@@ -183,13 +355,15 @@ pub enum Control {
         /// How many other agents' hellos it has heard.
         heard: usize,
         /// Its state before the start (tick 0, at rest where it stands), so that every node
-        /// knows every other before its first plan.
+        /// knows every other before its first plan; it carries the session.
         state: Box<StateMessage>,
     },
     /// The fleet starts: tick `k` is at `epoch_unix_ns + k · dt / rate` wall time.
     Start {
         /// [`WIRE_VERSION`].
         v: u32,
+        /// The run's session ([`StateMessage::session`]).
+        session: String,
         /// Wall time of tick 0 (ns since the Unix epoch).
         epoch_unix_ns: u64,
         /// Ticks per scenario step of wall time: 1 is real time, 4 runs four times faster.
@@ -199,11 +373,28 @@ pub enum Control {
     Stop {
         /// [`WIRE_VERSION`].
         v: u32,
+        /// The run's session.
+        session: String,
+    },
+    /// From the fleet: agent `id`'s process has ended (it exited, or was killed), so its body
+    /// is left to its base's watchdog. It carries the newest state of it that the fleet took,
+    /// so that every agent projects the body from the same state even if it lost that one.
+    Gone {
+        /// [`WIRE_VERSION`].
+        v: u32,
+        /// The run's session.
+        session: String,
+        /// The agent.
+        id: u32,
+        /// The newest state of it the fleet took, if any.
+        last: Option<Box<StateMessage>>,
     },
     /// An agent's report as it exits.
     Done {
         /// [`WIRE_VERSION`].
         v: u32,
+        /// The run's session.
+        session: String,
         /// The agent.
         id: u32,
         /// Its figures.
@@ -217,17 +408,66 @@ impl Control {
         serde_json::to_vec(self).unwrap_or_default()
     }
 
-    /// Decodes received bytes, refusing another [`WIRE_VERSION`].
+    /// The session it carries.
+    pub fn session(&self) -> &str {
+        match self {
+            Control::Hello { state, .. } => &state.session,
+            Control::Start { session, .. }
+            | Control::Stop { session, .. }
+            | Control::Gone { session, .. }
+            | Control::Done { session, .. } => session,
+        }
+    }
+
+    /// Decodes received bytes, refusing more than [`MAX_CONTROL_BYTES`] before parsing, another
+    /// [`WIRE_VERSION`], a session of the wrong form, a hello whose state is invalid or of
+    /// another agent, a start at a rate that is not a positive number, and a report whose figures
+    /// are not finite.
     pub fn decode(bytes: &[u8]) -> Result<Self, WireError> {
+        if bytes.len() > MAX_CONTROL_BYTES {
+            return Err(WireError::TooLarge {
+                bytes: bytes.len(),
+                max: MAX_CONTROL_BYTES,
+            });
+        }
+        check_version(bytes)?;
         let c: Self = serde_json::from_slice(bytes).map_err(|e| WireError::Json(e.to_string()))?;
         let v = match &c {
             Control::Hello { v, .. }
             | Control::Start { v, .. }
-            | Control::Stop { v }
+            | Control::Stop { v, .. }
+            | Control::Gone { v, .. }
             | Control::Done { v, .. } => *v,
         };
         if v != WIRE_VERSION {
             return Err(WireError::Version(v));
+        }
+        let control = |why| WireError::Control { why };
+        check_session(c.session()).map_err(|_| control("the session is not 1 to 64 hex digits"))?;
+        match &c {
+            Control::Hello { id, state, .. } => {
+                state.validate()?;
+                if state.id != *id {
+                    return Err(control("a hello carries the state of another agent"));
+                }
+            }
+            Control::Start { rate, .. } => {
+                if !(rate.is_finite() && *rate > 0.0 && *rate <= MAX_MAGNITUDE) {
+                    return Err(control("a start at a rate that is not a positive number"));
+                }
+            }
+            Control::Stop { .. } | Control::Gone { last: None, .. } => {}
+            Control::Gone {
+                id,
+                last: Some(state),
+                ..
+            } => {
+                state.validate()?;
+                if state.id != *id {
+                    return Err(control("a gone carries the state of another agent"));
+                }
+            }
+            Control::Done { stats, .. } => stats.validate().map_err(control)?,
         }
         Ok(c)
     }
@@ -236,6 +476,14 @@ impl Control {
 /// Why a received message was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum WireError {
+    /// Larger than a receiver decodes.
+    #[error("message of {bytes} bytes, more than the {max} a receiver decodes")]
+    TooLarge {
+        /// Its size.
+        bytes: usize,
+        /// The largest decoded.
+        max: usize,
+    },
     /// Not JSON of a message.
     #[error("undecodable message: {0}")]
     Json(String),
@@ -249,6 +497,12 @@ pub enum WireError {
         id: u32,
         /// The field.
         field: &'static str,
+        /// What is wrong with it.
+        why: &'static str,
+    },
+    /// A control message out of range.
+    #[error("control message: {why}")]
+    Control {
         /// What is wrong with it.
         why: &'static str,
     },
@@ -296,105 +550,24 @@ pub fn agent_controls_key(fleet: &str) -> String {
     format!("vrvo/{fleet}/agent/*/control")
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    pub(crate) fn message(id: u32, step: u64) -> StateMessage {
-        StateMessage {
-            v: WIRE_VERSION,
-            id,
-            step,
-            time: step as f64 * 0.1,
-            sent_unix_ns: 0,
-            position: DVec2::new(1.0, 2.0),
-            velocity: DVec2::new(0.5, 0.0),
-            radius: 0.25,
-            max_speed: 2.0,
-            max_accel: 1.0,
-            dynamics: DynamicsKind::Single,
-            cooperation: WireCooperation::Cell,
-            mode: Mode::Default,
-            goal: DVec2::new(3.0, 2.0),
-            motion: None,
-            yielding: None,
-        }
+/// The agent id in a key expression of fleet `fleet`: `k` for `vrvo/<fleet>/agent/<k>/<leaf>`
+/// with `leaf` `state` or `control`, written as a plain decimal number (no sign, no leading
+/// zero); `None` for any other key.
+pub fn key_agent(fleet: &str, key: &str) -> Option<u32> {
+    let rest = key.strip_prefix("vrvo/")?.strip_prefix(fleet)?;
+    let rest = rest.strip_prefix("/agent/")?;
+    let (id, leaf) = rest.split_once('/')?;
+    if !(leaf == "state" || leaf == "control") {
+        return None;
     }
-
-    #[test]
-    fn a_state_without_yielding_decodes_and_a_non_finite_target_is_refused() {
-        let m = message(3, 7);
-        let mut json: serde_json::Value = serde_json::from_slice(&m.encode()).unwrap();
-        json.as_object_mut().unwrap().remove("yielding");
-        let bytes = serde_json::to_vec(&json).unwrap();
-        assert_eq!(StateMessage::decode(&bytes), Ok(m.clone()));
-        let forged = StateMessage {
-            yielding: Some(WireYield {
-                target: DVec2::new(f64::INFINITY, 0.0),
-                requesting: true,
-                requests: 1,
-            }),
-            ..m
-        };
-        assert!(matches!(
-            forged.validate(),
-            Err(WireError::Field {
-                field: "yielding.target",
-                ..
-            })
-        ));
-        assert!(StateMessage::decode(&forged.encode()).is_err());
+    if id.is_empty()
+        || !id.bytes().all(|b| b.is_ascii_digit())
+        || (id.len() > 1 && id.starts_with('0'))
+    {
+        return None;
     }
-
-    #[test]
-    fn state_round_trips_through_json() {
-        let m = message(3, 7);
-        assert_eq!(StateMessage::decode(&m.encode()), Ok(m));
-    }
-
-    #[test]
-    fn another_wire_version_is_refused() {
-        let mut m = message(3, 7);
-        m.v = 2;
-        assert_eq!(
-            StateMessage::decode(&m.encode()),
-            Err(WireError::Version(2))
-        );
-    }
-
-    #[test]
-    fn a_non_positive_radius_is_refused_naming_the_field() {
-        let mut m = message(3, 7);
-        m.radius = 0.0;
-        let e = StateMessage::decode(&m.encode()).unwrap_err();
-        assert_eq!(
-            e.to_string(),
-            "state of agent 3: radius is not a positive finite number"
-        );
-    }
-
-    #[test]
-    fn a_non_finite_position_is_refused() {
-        let mut m = message(3, 7);
-        m.position.x = f64::NAN;
-        // NaN is written as null, which is not a number: refused while decoding.
-        assert!(StateMessage::decode(&m.encode()).is_err());
-    }
-
-    #[test]
-    fn garbage_is_an_error_not_a_panic() {
-        assert!(matches!(
-            StateMessage::decode(b"\xff{not json"),
-            Err(WireError::Json(_))
-        ));
-        assert!(Control::decode(b"{\"kind\":\"stop\",\"v\":9}").is_err());
-    }
-
-    #[test]
-    fn fleet_names_with_key_expression_characters_are_refused() {
-        assert!(check_fleet_name("lab-2_a").is_ok());
-        for bad in ["", "a/b", "a*", "x y", "$z"] {
-            assert!(check_fleet_name(bad).is_err(), "{bad:?}");
-        }
-    }
+    id.parse().ok()
 }
+
+#[cfg(test)]
+mod tests;

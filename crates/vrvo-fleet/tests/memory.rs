@@ -4,20 +4,41 @@
 
 use std::path::PathBuf;
 
+use vrvo_fleet::wire::state_key;
 use vrvo_fleet::{
-    agent_seed, monitored_agents, scenario_node, Faults, FleetMonitor, KinematicState, MemoryBus,
-    MemoryEndpoint, MonitorTotals, Node, SimulatedBody, StateMessage, Transport,
+    agent_seed, scenario_goals, scenario_moving_obstacles, scenario_node, scenario_obstacles,
+    scenario_roster, set_watchdog, Faults, FleetMonitor, FleetOther, KinematicState, MemoryBus,
+    MemoryEndpoint, MonitorTotals, Node, Plausibility, Roster, SimulatedBody, StateMessage,
+    Transport,
 };
 use vrvo_planner::{Command, Cooperation, DVec2, DynamicsKind};
 use vrvo_scenario::Scenario;
 
+/// A shipped scenario: `name` in `scenarios/paper/`, or a path under `scenarios/`.
 fn scenario(name: &str, dynamics: DynamicsKind) -> Scenario {
+    let file = if name.contains('/') {
+        name.to_owned()
+    } else {
+        format!("paper/{name}")
+    };
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../scenarios/paper")
-        .join(name);
+        .join("../../scenarios")
+        .join(file);
     let mut s = Scenario::load(&path).expect("shipped scenario loads");
     s.set_dynamics(dynamics);
     s
+}
+
+const FLEET: &str = "test";
+const SESSION: &str = "5e55";
+
+fn roster(s: &Scenario) -> Roster {
+    scenario_roster(s, FLEET, SESSION).expect("roster")
+}
+
+/// Sends `m` to `node` at `tick` on its own key, encoded.
+fn send(node: &mut Node, tick: u64, m: &StateMessage) {
+    node.receive(tick, &state_key(FLEET, m.id), &m.encode());
 }
 
 /// Runs every agent of `s` as a node on one bus whose links inject `faults` (seeded per agent),
@@ -27,29 +48,47 @@ fn run(s: &Scenario, faults: Faults, steps: u64, kill: Option<(u32, u64)>) -> Mo
     let bus = MemoryBus::new();
     let mut agents: Vec<(Node, MemoryEndpoint, SimulatedBody)> = (0..s.agents.len() as u32)
         .map(|id| {
-            let (node, body) = scenario_node(s, id, 3.0 * s.dt, Faults::none()).expect("node");
+            let (node, body) =
+                scenario_node(s, roster(s), id, 3.0 * s.dt, Faults::none()).expect("node");
             let link = Faults {
                 seed: agent_seed(faults.seed, id),
                 ..faults
             };
-            (node, bus.endpoint(link).expect("faults"), body)
+            (node, bus.endpoint(FLEET, link).expect("faults"), body)
         })
         .collect();
-    let mut watch = bus.endpoint(Faults::none()).expect("no faults");
-    let mut monitor = FleetMonitor::new(monitored_agents(s), s.dt, s.goal_tolerance);
+    let mut watch = bus.endpoint(FLEET, Faults::none()).expect("no faults");
+    let mut monitor = FleetMonitor::new(
+        roster(s),
+        scenario_goals(s),
+        s.goal_tolerance,
+        scenario_obstacles(s).expect("obstacles"),
+        Plausibility::default(),
+    )
+    .with_moving_obstacles(scenario_moving_obstacles(s).expect("moving obstacles"));
     let mut heard = Vec::new();
+    let mut gone = Vec::new();
     for tick in 0..steps {
+        // The fleet tells every agent of one gone, with the newest state it took of it.
+        for (id, last) in gone.drain(..) {
+            for (node, _, _) in &mut agents {
+                node.mark_gone(id, Clone::clone(&last));
+            }
+        }
         for (id, (node, link, body)) in agents.iter_mut().enumerate() {
             if kill.is_some_and(|(k, at)| k as usize == id && tick >= at) {
                 if tick == kill.map_or(0, |k| k.1) {
                     monitor.mark_gone(id as u32);
+                    gone.push((id as u32, monitor.newest_state(id as u32).cloned()));
                 }
                 continue;
             }
             node.step(tick, 0, link, body).expect("tick");
         }
         watch.receive(&mut heard).expect("receive");
-        heard.drain(..).for_each(|m| monitor.push(m));
+        for m in heard.drain(..) {
+            monitor.receive(&m.key, &m.payload, tick);
+        }
         while monitor.ready() {
             monitor.check_next();
         }
@@ -63,6 +102,15 @@ fn run(s: &Scenario, faults: Faults, steps: u64, kill: Option<(u32, u64)>) -> Mo
         if all {
             break;
         }
+    }
+    // Every state of an honest fleet passes the receive path's checks, whatever the faults.
+    assert_eq!(
+        monitor.new_refusals(),
+        vec![],
+        "the monitor refused honest states"
+    );
+    for (node, _, _) in &mut agents {
+        assert_eq!(node.new_refusals(), vec![], "a node refused honest states");
     }
     monitor.totals()
 }
@@ -142,8 +190,8 @@ fn the_others_avoid_an_agent_that_stops_publishing() {
 /// A node of the first head-on pair, and the state messages of its opposite agent.
 fn pair() -> (Node, SimulatedBody, impl Fn(u64, DVec2) -> StateMessage) {
     let s = scenario("head-on-4-pairs.toml", DynamicsKind::Single);
-    let (node, body) = scenario_node(&s, 0, 0.3, Faults::none()).expect("node");
-    let (other, _) = scenario_node(&s, 4, 0.3, Faults::none()).expect("node");
+    let (node, body) = scenario_node(&s, roster(&s), 0, 0.3, Faults::none()).expect("node");
+    let (other, _) = scenario_node(&s, roster(&s), 4, 0.3, Faults::none()).expect("node");
     let msg = move |step: u64, position: DVec2| {
         let mut m = other.message(step, 0, None);
         m.position = position;
@@ -156,8 +204,9 @@ fn pair() -> (Node, SimulatedBody, impl Fn(u64, DVec2) -> StateMessage) {
 #[test]
 fn a_late_state_does_not_replace_a_newer_one() {
     let (mut node, _, msg) = pair();
-    node.receive(0, msg(5, DVec2::new(1.0, -2.25)));
-    node.receive(0, msg(4, DVec2::new(3.0, -2.25)));
+    // Agent 4 starts at (4, -2.25) and moves at up to 2 m/s.
+    send(&mut node, 0, &msg(5, DVec2::new(3.2, -2.25)));
+    send(&mut node, 0, &msg(4, DVec2::new(3.4, -2.25)));
     node.plan(0, 0).expect("plan");
     assert_eq!(node.heard(4).map(|m| m.step), Some(5));
 }
@@ -165,7 +214,7 @@ fn a_late_state_does_not_replace_a_newer_one() {
 #[test]
 fn a_fresh_neighbour_is_extrapolated_to_the_planning_time() {
     let (mut node, _, msg) = pair();
-    node.receive(2, msg(1, DVec2::new(1.0, -2.25)));
+    send(&mut node, 2, &msg(1, DVec2::new(3.9, -2.25)));
     node.plan(2, 0).expect("plan");
     let (id, b) = node.bodies().next().expect("one body");
     assert_eq!(id, 4);
@@ -173,14 +222,14 @@ fn a_fresh_neighbour_is_extrapolated_to_the_planning_time() {
     // Its state is one step old, without its motion: the single integrator may be anywhere
     // within 2 m/s · 0.1 s of where it was, so it is kept there with that much more radius, and
     // more for the turn of the direction to it.
-    assert_eq!(b.position, DVec2::new(1.0, -2.25));
+    assert_eq!(b.position, DVec2::new(3.9, -2.25));
     assert!(b.radius > 0.25 + 0.2, "{b:?}");
 }
 
 #[test]
 fn a_silent_neighbour_is_planned_around_as_a_non_reactive_body_that_keeps_growing() {
     let (mut node, _, msg) = pair();
-    node.receive(0, msg(0, DVec2::new(1.0, -2.25)));
+    send(&mut node, 0, &msg(0, DVec2::new(4.0, -2.25)));
     let mut radii = Vec::new();
     for tick in [2, 4, 10, 50] {
         node.plan(tick, 0).expect("plan");
@@ -192,7 +241,7 @@ fn a_silent_neighbour_is_planned_around_as_a_non_reactive_body_that_keeps_growin
         }
         assert_eq!(b.cooperation, Cooperation::None);
         // At its last position, its radius grown by 2 m/s over its age and the step ahead.
-        assert_eq!(b.position, DVec2::new(1.0, -2.25));
+        assert_eq!(b.position, DVec2::new(4.0, -2.25));
         let age = tick as f64 * 0.1;
         assert!(
             (b.radius - (0.25 + 2.0 * (age + 0.1))).abs() < 1e-9,
@@ -206,14 +255,16 @@ fn a_silent_neighbour_is_planned_around_as_a_non_reactive_body_that_keeps_growin
 #[test]
 fn an_agent_never_steps_into_the_reach_of_a_silent_neighbour() {
     let (mut node, mut body, msg) = pair();
-    node.receive(0, msg(0, DVec2::new(-1.0, -2.25)));
-    let mut link = MemoryBus::new().endpoint(Faults::none()).expect("endpoint");
+    send(&mut node, 0, &msg(0, DVec2::new(4.0, -2.25)));
+    let mut link = MemoryBus::new()
+        .endpoint(FLEET, Faults::none())
+        .expect("endpoint");
     for tick in 0..40u64 {
         let t = node.step(tick, 0, &mut link, &mut body).expect("tick");
         let age = tick as f64 * 0.1;
         if age > 0.3 {
             let reach = 0.25 + 2.0 * (age + 0.1);
-            let gap = node.state().position.distance(DVec2::new(-1.0, -2.25)) - 0.25 - reach;
+            let gap = node.state().position.distance(DVec2::new(4.0, -2.25)) - 0.25 - reach;
             // Either outside the grown disc, or braked to a stop once it arrived there.
             assert!(
                 gap >= -1e-9 || t.command == Command::Brake || node.state().velocity == DVec2::ZERO,
@@ -230,29 +281,188 @@ fn a_node_behind_its_neighbours_plans_from_the_state_of_its_own_tick() {
     let (mut node, _, msg) = pair();
     // States of ticks 2, 3 and 4 have arrived; the node plans tick 3.
     for step in [2, 3, 4] {
-        node.receive(0, msg(step, DVec2::new(3.0 - step as f64 * 0.1, -2.25)));
+        send(
+            &mut node,
+            0,
+            &msg(step, DVec2::new(4.0 - step as f64 * 0.1, -2.25)),
+        );
     }
     node.plan(3, 0).expect("plan");
     let (_, b) = node.bodies().next().expect("one body");
-    assert_eq!(b.position, DVec2::new(2.7, -2.25), "{b:?}");
+    assert_eq!(b.position, DVec2::new(3.7, -2.25), "{b:?}");
     // Only a later state: kept where it was then, as uncertain back in time as forwards.
     let (mut node, _, msg) = pair();
-    node.receive(0, msg(5, DVec2::new(2.5, -2.25)));
+    send(&mut node, 0, &msg(5, DVec2::new(3.5, -2.25)));
     node.plan(3, 0).expect("plan");
     let (_, b) = node.bodies().next().expect("one body");
-    assert_eq!(b.position, DVec2::new(2.5, -2.25));
+    assert_eq!(b.position, DVec2::new(3.5, -2.25));
     assert!(b.radius >= 0.25 + 2.0 * 0.2 - 1e-9, "{b:?}");
 }
 
 #[test]
 fn a_node_does_not_move_before_it_has_heard_from_every_agent() {
     let s = scenario("head-on-4-pairs.toml", DynamicsKind::Single);
-    let (mut node, _) = scenario_node(&s, 0, 0.3, Faults::none()).expect("node");
+    let (mut node, _) = scenario_node(&s, roster(&s), 0, 0.3, Faults::none()).expect("node");
     assert_eq!(node.plan(0, 0).expect("plan"), Command::Brake);
     for id in 1..8 {
-        let (other, _) = scenario_node(&s, id, 0.3, Faults::none()).expect("node");
-        node.receive(1, other.message(0, 0, None));
+        let (other, _) = scenario_node(&s, roster(&s), id, 0.3, Faults::none()).expect("node");
+        send(&mut node, 1, &other.message(0, 0, None));
     }
     assert_ne!(node.plan(1, 0).expect("plan"), Command::Brake);
     assert_eq!(node.stats().waiting, 1);
+}
+
+/// The first head-on pair with every agent's watchdog at `watchdog_s`.
+fn pair_with_watchdog(watchdog_s: f64) -> (Node, impl Fn(u64, DVec2) -> StateMessage) {
+    let mut s = scenario("head-on-4-pairs.toml", DynamicsKind::Single);
+    set_watchdog(&mut s, watchdog_s);
+    let (node, _) = scenario_node(&s, roster(&s), 0, 0.3, Faults::none()).expect("node");
+    let (other, _) = scenario_node(&s, roster(&s), 4, 0.3, Faults::none()).expect("node");
+    let msg = move |step: u64, position: DVec2| {
+        let mut m = other.message(step, 0, None);
+        m.position = position;
+        m.velocity = DVec2::new(-1.0, 0.0);
+        m
+    };
+    (node, msg)
+}
+
+#[test]
+fn a_silent_neighbour_with_a_watchdog_is_within_its_reach_then_where_its_base_stops_it() {
+    let (mut node, msg) = pair_with_watchdog(0.5);
+    // Heard once, at step 0, moving at 1 m/s towards -x (its command: that velocity).
+    send(&mut node, 0, &msg(0, DVec2::new(4.0, -2.25)));
+    // 0.2 s old, within the 0.3 s after which it is stale: not known exactly, so not trusted to
+    // cooperate: a non-reactive disc covering its reach at 2 m/s over its age and the step.
+    node.plan(2, 0).expect("plan");
+    let (_, b) = node.bodies().next().expect("one body");
+    assert_eq!(b.cooperation, Cooperation::None);
+    assert_eq!(b.position, DVec2::new(4.0, -2.25));
+    assert!((b.radius - (0.25 + 2.0 * 0.3)).abs() < 1e-9, "{b:?}");
+    // Stale: taken for dead. Its base follows the command until the watchdog fires at 0.5 s,
+    // then stops (a single integrator at once): exactly where that takes it, at its radius.
+    for (tick, x, vx) in [
+        (4, 3.6, -1.0),
+        (5, 3.5, 0.0),
+        (10, 3.5, 0.0),
+        (500, 3.5, 0.0),
+    ] {
+        node.plan(tick, 0).expect("plan");
+        let (_, b) = node.bodies().next().expect("one body");
+        assert_eq!(b.cooperation, Cooperation::None, "tick {tick}");
+        assert!(
+            b.position.distance(DVec2::new(x, -2.25)) < 1e-9,
+            "tick {tick}: {b:?}"
+        );
+        assert_eq!(b.velocity, DVec2::new(vx, 0.0), "tick {tick}");
+        assert!((b.radius - 0.25).abs() < 1e-12, "tick {tick}: {b:?}");
+    }
+}
+
+#[test]
+fn the_others_arrive_past_a_killed_agent_whose_watchdog_stops_it() {
+    for dynamics in [DynamicsKind::Single, DynamicsKind::Double] {
+        for faults in [Faults::none(), lossy(5)] {
+            let mut s = scenario("circle-10.toml", dynamics);
+            set_watchdog(&mut s, 0.5);
+            let t = run(&s, faults, 2000, Some((3, 20)));
+            assert_eq!(t.at_fault_collisions, 0, "{dynamics:?} {faults:?}: {t:?}");
+            let others = (0..10).filter(|&i| i != 3 && t.arrived_at[i].is_some());
+            assert_eq!(others.count(), 9, "{dynamics:?} {faults:?}: {t:?}");
+        }
+    }
+}
+
+#[test]
+fn without_a_watchdog_a_killed_agent_still_freezes_its_neighbours() {
+    // Today's rule without a declared watchdog: the silent disc grows for ever, so at least one
+    // neighbour cannot get home (the cost that the watchdog removes).
+    let s = scenario("circle-10.toml", DynamicsKind::Single);
+    let t = run(&s, Faults::none(), 600, Some((3, 20)));
+    assert_eq!(t.at_fault_collisions, 0, "{t:?}");
+    let others = (0..10).filter(|&i| i != 3 && t.arrived_at[i].is_some());
+    assert!(others.count() < 9, "{t:?}");
+}
+
+#[test]
+fn the_fleet_gives_way_to_a_scripted_moving_obstacle() {
+    for dynamics in [DynamicsKind::Single, DynamicsKind::Double] {
+        for faults in [Faults::none(), lossy(9)] {
+            let s = scenario("crowd/moving-obstacle.toml", dynamics);
+            let t = run(&s, faults, 3000, None);
+            // The world's rule: the obstacle avoids nothing, so it may run into agents (the world
+            // itself has 13 such agent-steps for single integrators, 19 for double ones), but no
+            // agent moves into it.
+            assert_eq!(t.at_fault_collisions, 0, "{dynamics:?} {faults:?}: {t:?}");
+            if faults == Faults::none() {
+                assert_eq!(arrived(&t), 9, "{dynamics:?}: {t:?}");
+            }
+            // With a fifth lost and a tick of delay, two single integrators of seed 9 flee ahead
+            // of the obstacle and never arrive (a liveness cost, not a safety one).
+        }
+    }
+}
+
+#[test]
+fn the_monitor_finds_an_agent_driven_into_a_moving_obstacle_at_fault() {
+    let text = r#"
+name = "into-the-obstacle"
+dt = 0.1
+duration = 10.0
+[[agents]]
+position = [0.0, 0.0]
+goal = [10.0, 0.0]
+radius = 0.25
+max_speed = 2.0
+max_accel = 1.0
+[[moving_obstacles]]
+position = [3.0, 0.0]
+radius = 0.5
+max_speed = 1.0
+max_accel = 1.0
+velocity = [-1.0, 0.0]
+"#;
+    let s = Scenario::from_toml_str(text, "into.toml").expect("scenario");
+    let (node, _) = scenario_node(&s, roster(&s), 0, 0.3, Faults::none()).expect("node");
+    let mut monitor = FleetMonitor::new(
+        roster(&s),
+        scenario_goals(&s),
+        s.goal_tolerance,
+        scenario_obstacles(&s).expect("obstacles"),
+        Plausibility::default(),
+    )
+    .with_moving_obstacles(scenario_moving_obstacles(&s).expect("moving obstacles"));
+    // The agent drives straight at 1 m/s into the obstacle coming the other way at 1 m/s: they
+    // touch when 0.75 m apart, 2.25 m closer than at the start, after 1.125 s.
+    let mut first = None;
+    for step in 0..20u64 {
+        let position = DVec2::new(0.1 * step as f64, 0.0);
+        let velocity = DVec2::new(1.0, 0.0);
+        let mut m = node.message(step, 0, None);
+        m.position = position;
+        m.velocity = velocity;
+        m.motion = Some(vrvo_fleet::StepMotion::Linear {
+            start: position,
+            velocity,
+            duration: 0.1,
+        });
+        monitor.receive(&state_key(FLEET, 0), &m.encode(), step);
+        assert!(monitor.ready(), "step {step}: {:?}", monitor.refusals());
+        let c = monitor.check_next();
+        if first.is_none() {
+            first = c.collisions.first().copied();
+        }
+    }
+    let c = first.expect("a collision");
+    assert_eq!(c.other, FleetOther::MovingObstacle(0));
+    assert!(c.at_fault, "{c:?}");
+    // First in contact at 1.125 s, in step 11 (from 1.1 s to 1.2 s); the time reported is that of
+    // the least clearance, at the step's end.
+    assert_eq!(c.step, 11, "{c:?}");
+    let t = monitor.totals();
+    assert!(
+        t.moving_obstacle_collisions > 0 && t.at_fault_collisions > 0,
+        "{t:?}"
+    );
+    assert_eq!(t.collisions, 0, "no agent pair: {t:?}");
 }
