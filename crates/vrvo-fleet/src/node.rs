@@ -3,18 +3,18 @@
 
 use std::collections::BTreeMap;
 
+use vrvo_deadlock::{yield_goal, Progress, YieldAgent};
 use vrvo_dynamics::{KinematicState, StepMotion};
 use vrvo_planner::{
-    AgentState, Body, Command, Cooperation, DVec2, MovingObstacle, PlanReport, Planner,
-    StaticObstacles, Surroundings,
+    AgentState, Body, Command, Cooperation, DVec2, DynamicsKind, MovingObstacle, PlanReport,
+    Planner, StaticObstacles, Surroundings,
 };
-use vrvo_deadlock::{yield_goal, Progress, YieldAgent};
 use vrvo_sim::Mode;
 
 use crate::faults::{FaultInjector, Faults};
 use crate::gate::{Admitted, Gate, Refused, Roster};
 use crate::scripted::ScriptedObstacles;
-use crate::watchdog::watchdog_body;
+use crate::watchdog::{watchdog_body, watchdog_steps};
 use crate::wire::{StateMessage, WireCooperation, WireYield, WIRE_VERSION};
 use crate::{Inbound, Transport};
 
@@ -49,11 +49,12 @@ struct Heard {
 ///    tick late is exact); a stale one as a non-reactive body ([`Cooperation::None`]) at its last
 ///    known position, its radius grown by its reach over its age and the step ahead
 ///    ([`DynamicsKind::reach`](vrvo_planner::DynamicsKind::reach)), so that it may be anywhere
-///    its limits allow since then. With a watchdog in the roster: a neighbour not known exactly
-///    at `t` is such a non-reactive disc at once (its reach bounded by its watchdog,
-///    [`crate::watchdog_fires`]), and a stale one, or one the fleet said is gone
-///    ([`Node::mark_gone`]), is taken for dead: a non-reactive body where its base's watchdog
-///    takes it ([`crate::watchdog::watchdog_projection`]);
+///    its limits allow since then. With a watchdog in the roster, a fresh neighbour
+///    cooperates, with the uncertainty of a state as much older as its base may keep its last
+///    command beyond the published step (it may have died since; none more for a watchdog of at
+///    most a step), and one the fleet said is gone ([`Node::mark_gone`]) is dead: a non-reactive
+///    body where its base's watchdog takes it ([`crate::watchdog::watchdog_projection`]), a
+///    static disc once it stands still;
 /// 4. chooses the planner's inputs with [`Surroundings::select`] and calls
 ///    [`Planner::plan_into`], as the world does;
 /// 5. drives the body and publishes the state it planned from, with the motion it takes.
@@ -351,34 +352,37 @@ impl Node {
             };
             let known = Known::of(&h.state, time);
             let gone = self.gone.get(&id);
-            // With a watchdog, a neighbour not known exactly now may be dead and driven by its
-            // base alone, which a cooperating body's cell would not contain: it is planned around
-            // as a non-reactive body at once, within its reach; once stale, or once the fleet
-            // says it is gone, it is taken for dead, where its base's watchdog takes it (from
-            // the newer of its newest state heard and the one the fleet sent).
-            // Note: `age` is computed in floating point, so a state of the previous tick with its
-            // motion (exactly known: age 0) comes out a few 1e-17 s old about as often as not,
-            // and is then planned around as a non-reactive disc too. The in-memory kill tests
-            // pass with that; with a tolerance (age > 1e-6 s) agent 4 of the lossless circle of
-            // ten is struck, at rest and not at fault, by agent 3's body on its last command and
-            // stays stuck (8 of 9 arrive). See the crate README, "A dead robot and its watchdog".
-            let watchdog = entry
-                .watchdog_s
-                .filter(|_| known.age > 0.0 || gone.is_some());
+            // With a watchdog of `w`, a neighbour may have died since its newest state, its base
+            // then keeping the last command beyond the published step until the watchdog fires:
+            // while fresh it cooperates, with the uncertainty of a state that much older (none
+            // more when `w` is at most a step, for a base that stops in the cell of its last
+            // plan). Once the fleet says it is gone, it is dead, where its base's watchdog takes
+            // it (from the newer of its newest state heard and the one the fleet sent). Silence
+            // alone is not death: a stale one is a non-reactive disc of its reach, as without a
+            // watchdog (stopped where its watchdog would leave it, a live one whose states were
+            // lost was run into).
             let stale = known.age.abs() > self.config.stale_after;
-            let body = if !stale && watchdog.is_none() && gone.is_none() {
-                self.stats.fresh += 1;
-                known.neighbour(&h.state, entry, self.position, own_travel, dt)
-            } else if let Some(w) = watchdog.filter(|_| stale || gone.is_some()) {
-                self.stats.stale += 1;
-                let newest = match gone {
-                    Some(Some(last)) if last.step > h.state.step => last,
-                    _ => &h.state,
-                };
-                watchdog_body(newest, entry, w, tick, dt)
-            } else {
-                self.stats.stale += 1;
-                known.stale(&h.state, entry, time, dt)
+            let body = match entry.watchdog_s {
+                Some(w) if gone.is_some() => {
+                    self.stats.stale += 1;
+                    let newest = match gone {
+                        Some(Some(last)) if last.step > h.state.step => last,
+                        _ => &h.state,
+                    };
+                    watchdog_body(newest, entry, w, tick, dt)
+                }
+                _ if !stale && gone.is_none() => {
+                    self.stats.fresh += 1;
+                    let beyond = entry
+                        .watchdog_s
+                        .map_or(0.0, |w| (watchdog_steps(w, dt) - 1) as f64 * dt);
+                    let (known, spread) = dead_reckoned(known, entry.dynamics, beyond, dt);
+                    known.neighbour(&h.state, entry, self.position, own_travel, spread, dt)
+                }
+                _ => {
+                    self.stats.stale += 1;
+                    known.stale(entry, dt)
+                }
             };
             self.bodies.push(body);
             self.ids.push(id);
@@ -471,7 +475,8 @@ impl Node {
             requests: self.progress.requests(),
             id: u64::from(self.config.id),
         };
-        let (bodies, ids, heard, roster) = (&self.bodies, &self.ids, &self.heard, self.gate.roster());
+        let (bodies, ids, heard, roster) =
+            (&self.bodies, &self.ids, &self.heard, self.gate.roster());
         let others = self.surroundings.chosen().iter().filter_map(|&k| {
             let id = ids[k];
             let y = pick(heard.get(&id)?, tick)?.state.yielding?;
@@ -568,6 +573,41 @@ pub struct Tick {
     pub command: Command,
     /// The planner's error, when it refused its inputs and the node braked instead.
     pub plan_error: Option<NodeError>,
+}
+
+/// A fresh neighbour, as [`Known::neighbour`] is to be given it, when it may have died since its
+/// newest state and its base then keeps that state's command for `beyond` s (after the published
+/// step, until its watchdog fires), and the spread (m) to add to its uncertainty. A single
+/// integrator known exactly now moves, if dead, along the segment its velocity (its command)
+/// traces in `beyond`: it is given at the segment's middle, spread by half its length (it may be
+/// alive at either end, or on it). Otherwise the command is unknown, or a double integrator's
+/// path bends: it is given as known `beyond` s earlier than it is. A state of a later tick
+/// (this node behind) is as uncertain backwards.
+fn dead_reckoned(known: Known, dynamics: DynamicsKind, beyond: f64, dt: f64) -> (Known, f64) {
+    let exact = known.age.abs() < 0.5 * dt;
+    let age = known.age;
+    match dynamics {
+        _ if beyond == 0.0 => (known, 0.0),
+        DynamicsKind::Single if exact => {
+            let mut k = known;
+            k.state.position += k.state.velocity * (0.5 * beyond);
+            (k, 0.5 * beyond * k.state.velocity.length())
+        }
+        _ if age < -0.5 * dt => (
+            Known {
+                age: age - beyond,
+                ..known
+            },
+            0.0,
+        ),
+        _ => (
+            Known {
+                age: age.max(0.0) + beyond,
+                ..known
+            },
+            0.0,
+        ),
+    }
 }
 
 /// The state of a neighbour to plan tick `tick` from: the newest of a step up to `tick`, else (a

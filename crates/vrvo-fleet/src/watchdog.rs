@@ -135,9 +135,14 @@ pub fn watchdog_projection(
     ghost.step(tick.max(first))
 }
 
-/// A neighbour taken for dead, last heard at `m`, as a node plans around it at step `tick`:
+/// A neighbour the fleet said is gone, last heard at `m`, as a node plans around it at step `tick`:
 /// a non-reactive body where its base's watchdog takes it ([`watchdog_projection`]), with its
 /// radius grown by how far its motion over the step strays from constant velocity (braking).
+/// Once its watchdog has fired and it stands still it stays there: a static disc, whose
+/// acceleration bound is then the least the planner accepts ([`vrvo_planner::MIN_POSITIVE`],
+/// 1e-6 m/s²: it needs a positive one) rather than its base's: with its base's, a double
+/// integrator's braking-segment cell keeps `a T² / 2` from it (the obstacle might start again),
+/// and an agent that stopped nearer than that never moves again.
 pub(crate) fn watchdog_body(
     m: &crate::wire::StateMessage,
     entry: &crate::gate::RosterEntry,
@@ -148,7 +153,7 @@ pub(crate) fn watchdog_body(
     let mo = watchdog_projection(m, entry.dynamics, entry.limits, watchdog_s, tick, dt);
     let (p, v) = (mo.position_at(0.0), mo.velocity_at(0.0));
     let stray = mo.end_state().position.distance(p + v * mo.duration());
-    vrvo_planner::Body::new(
+    let mut body = vrvo_planner::Body::new(
         p,
         v,
         entry.radius + stray,
@@ -156,7 +161,12 @@ pub(crate) fn watchdog_body(
         entry.limits,
         vrvo_planner::Cooperation::None,
         dt,
-    )
+    );
+    let fired = tick >= m.step.saturating_add(watchdog_steps(watchdog_s, dt));
+    if fired && v == DVec2::ZERO && mo.end_state().velocity == DVec2::ZERO {
+        body.max_accel = vrvo_planner::MIN_POSITIVE;
+    }
+    body
 }
 
 #[cfg(test)]

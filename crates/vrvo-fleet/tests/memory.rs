@@ -328,19 +328,28 @@ fn pair_with_watchdog(watchdog_s: f64) -> (Node, impl Fn(u64, DVec2) -> StateMes
 }
 
 #[test]
-fn a_silent_neighbour_with_a_watchdog_is_within_its_reach_then_where_its_base_stops_it() {
+fn a_silent_neighbour_with_a_watchdog_cooperates_within_its_reach_and_once_gone_is_where_its_base_stops_it(
+) {
     let (mut node, msg) = pair_with_watchdog(0.5);
     // Heard once, at step 0, moving at 1 m/s towards -x (its command: that velocity).
     send(&mut node, 0, &msg(0, DVec2::new(4.0, -2.25)));
-    // 0.2 s old, within the 0.3 s after which it is stale: not known exactly, so not trusted to
-    // cooperate: a non-reactive disc covering its reach at 2 m/s over its age and the step.
+    // 0.2 s old, within the 0.3 s after which it is stale: it cooperates, within its reach over
+    // its age and the 0.4 s its base keeps the command beyond its step if it died (2 m/s over
+    // 0.6 s, and more for the turn of the direction to it).
     node.plan(2, 0).expect("plan");
     let (_, b) = node.bodies().next().expect("one body");
-    assert_eq!(b.cooperation, Cooperation::None);
+    assert_eq!(b.cooperation, Cooperation::Cell);
     assert_eq!(b.position, DVec2::new(4.0, -2.25));
-    assert!((b.radius - (0.25 + 2.0 * 0.3)).abs() < 1e-9, "{b:?}");
-    // Stale: taken for dead. Its base follows the command until the watchdog fires at 0.5 s,
-    // then stops (a single integrator at once): exactly where that takes it, at its radius.
+    assert!((0.0..0.1).contains(&(b.radius - 0.25 - 2.0 * 0.6)), "{b:?}");
+    // Stale (0.4 s old): not known to be dead, so a non-reactive disc of its reach over its age
+    // and the step ahead, as without a watchdog.
+    node.plan(4, 0).expect("plan");
+    let (_, b) = node.bodies().next().expect("one body");
+    assert_eq!(b.cooperation, Cooperation::None);
+    assert!((b.radius - (0.25 + 2.0 * 0.5)).abs() < 1e-9, "{b:?}");
+    // The fleet says it is gone: its base follows the command until the watchdog fires at
+    // 0.5 s, then stops (a single integrator at once): exactly where that takes it, at its radius.
+    node.mark_gone(4, None);
     for (tick, x, vx) in [
         (4, 3.6, -1.0),
         (5, 3.5, 0.0),
@@ -360,16 +369,113 @@ fn a_silent_neighbour_with_a_watchdog_is_within_its_reach_then_where_its_base_st
 }
 
 #[test]
-fn the_others_arrive_past_a_killed_agent_whose_watchdog_stops_it() {
-    for dynamics in [DynamicsKind::Single, DynamicsKind::Double] {
-        for faults in [Faults::none(), lossy(5)] {
-            let mut s = scenario("circle-10.toml", dynamics);
-            set_watchdog(&mut s, 0.5);
-            let t = run(&s, faults, 2000, Some((3, 20)));
-            assert_eq!(t.at_fault_collisions, 0, "{dynamics:?} {faults:?}: {t:?}");
-            let others = (0..10).filter(|&i| i != 3 && t.arrived_at[i].is_some());
-            assert_eq!(others.count(), 9, "{dynamics:?} {faults:?}: {t:?}");
+fn a_neighbour_known_exactly_cooperates_covering_where_its_base_may_take_it_before_its_watchdog() {
+    // (watchdog, where the body is given, how much it grows beyond its radius).
+    for (watchdog_s, x, spread) in [(0.1, 3.9, 0.0), (0.5, 3.7, 0.2)] {
+        let (mut node, msg) = pair_with_watchdog(watchdog_s);
+        // Its state of step 0 with the motion of that step (1 m/s towards -x): known exactly at
+        // 0.1 s, at x = 3.9 (the age comes out a few 1e-17 s in floating point). It may have
+        // died since, its base then keeping that command until the watchdog fires: for 0.4 s
+        // after its step with 0.5 s, to x = 3.5. It cooperates, given at the middle of that
+        // segment with half its length more radius (and a little more for the turn of the
+        // direction to it); with 0.1 s the base stops after the step: exactly as it is.
+        let mut m = msg(0, DVec2::new(4.0, -2.25));
+        m.motion = Some(vrvo_fleet::StepMotion::Linear {
+            start: m.position,
+            velocity: m.velocity,
+            duration: 0.1,
+        });
+        send(&mut node, 1, &m);
+        node.plan(1, 0).expect("plan");
+        let (_, b) = node.bodies().next().expect("one body");
+        assert_eq!(b.cooperation, Cooperation::Cell);
+        assert!(b.position.distance(DVec2::new(x, -2.25)) < 1e-12, "{b:?}");
+        let turn = b.radius - 0.25 - spread;
+        assert!((0.0..0.05).contains(&turn), "{watchdog_s} s: {b:?}");
+        if spread == 0.0 {
+            assert_eq!(b.radius, 0.25);
         }
+    }
+}
+
+#[test]
+fn a_dead_neighbour_at_rest_after_its_watchdog_is_a_static_disc() {
+    let (mut node, msg) = pair_with_watchdog(0.5);
+    send(&mut node, 0, &msg(0, DVec2::new(4.0, -2.25)));
+    node.mark_gone(4, None);
+    // Moving until the watchdog fires at 0.5 s, it keeps its base's acceleration bound; at rest
+    // from then on, the least the planner accepts (it cannot start again).
+    node.plan(4, 0).expect("plan");
+    assert_eq!(node.bodies().next().expect("one body").1.max_accel, 1.0);
+    node.plan(5, 0).expect("plan");
+    let (_, b) = node.bodies().next().expect("one body");
+    assert_eq!(b.velocity, DVec2::ZERO);
+    assert_eq!(b.max_accel, vrvo_planner::MIN_POSITIVE);
+}
+
+/// Circle-10 with agent 3 killed at step 20, every agent's base with a watchdog of `watchdog_s`,
+/// over a perfect bus and over links losing a fifth with a tick of delay (fault seeds `seeds`):
+/// the number of the nine others that arrive within 200 s of each run.
+fn killed_circle(
+    watchdog_s: f64,
+    dynamics: DynamicsKind,
+    seeds: std::ops::Range<u64>,
+) -> Vec<usize> {
+    let mut s = scenario("circle-10.toml", dynamics);
+    set_watchdog(&mut s, watchdog_s);
+    let faults = std::iter::once(Faults::none()).chain(seeds.map(lossy));
+    faults
+        .map(|f| {
+            let t = run(&s, f, 2000, Some((3, 20)));
+            assert_eq!(
+                t.at_fault_collisions, 0,
+                "{watchdog_s} s {dynamics:?} {f:?}: {t:?}"
+            );
+            (0..10)
+                .filter(|&i| i != 3 && t.arrived_at[i].is_some())
+                .count()
+        })
+        .collect()
+}
+
+#[test]
+fn the_others_arrive_past_a_killed_agent_whose_watchdog_stops_it_after_a_step() {
+    // A base that brakes at the first step without a command keeps its robot in the cell of its
+    // last plan (its step and the braking after it): the others need no wariness.
+    for dynamics in [DynamicsKind::Single, DynamicsKind::Double] {
+        assert_eq!(
+            killed_circle(0.1, dynamics, 0..6),
+            vec![9; 7],
+            "{dynamics:?}"
+        );
+    }
+}
+
+#[test]
+fn the_others_arrive_past_a_killed_agent_whose_watchdog_fires_after_five_steps() {
+    // The base keeps the last command for 0.4 s beyond its step, so every neighbour with that
+    // watchdog is planned with that much more uncertainty (a single integrator's along the
+    // segment of its command): none at fault (asserted in `killed_circle`), and all arrive.
+    for dynamics in [DynamicsKind::Single, DynamicsKind::Double] {
+        assert_eq!(
+            killed_circle(0.5, dynamics, 0..6),
+            vec![9; 7],
+            "{dynamics:?}"
+        );
+    }
+}
+
+#[test]
+fn a_robot_whose_states_are_lost_is_not_taken_for_dead() {
+    // Fault seeds 18 and 28 lose three states in a row of some agents: taken for dead once
+    // stale, stopped where their watchdog would leave them, they were run into (two and one
+    // at-fault pair-steps). Silence is no proof of death: only the fleet's `Gone` is.
+    let mut s = scenario("circle-10.toml", DynamicsKind::Single);
+    set_watchdog(&mut s, 0.1);
+    for seed in [18, 28] {
+        let t = run(&s, lossy(seed), 2000, None);
+        assert_eq!(t.at_fault_collisions, 0, "seed {seed}: {t:?}");
+        assert_eq!(arrived(&t), 10, "seed {seed}: {t:?}");
     }
 }
 

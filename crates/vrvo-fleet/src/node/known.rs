@@ -4,7 +4,6 @@ use vrvo_dynamics::KinematicState;
 use vrvo_planner::{Body, Cooperation, DVec2, DynamicsKind};
 
 use crate::gate::RosterEntry;
-use crate::watchdog::watchdog_fires;
 use crate::wire::StateMessage;
 
 /// What a neighbour's state tells of it at a planning time: its state at the last instant
@@ -49,14 +48,16 @@ impl Known {
     /// gap to every position it may have; and by `2 s · 2 sin(θ / 2)`, where `s` is how far this
     /// agent can travel in the step and `θ = asin(u / d)` the most the direction to it can turn at
     /// distance `d`, so that no point of this agent's reachable part of the cell is beyond the
-    /// bisector of any of those positions. With `u = 0` (its motion to now was published) it is
-    /// the exact neighbour of the world.
+    /// bisector of any of those positions. `spread` (m) adds to `u`: how far the neighbour's
+    /// centre, as given, may be from where it is for another reason. With `u = 0` (its motion to
+    /// now was published) it is the exact neighbour of the world.
     pub(super) fn neighbour(
         &self,
         m: &StateMessage,
         entry: &RosterEntry,
         me: DVec2,
         own_travel: f64,
+        spread: f64,
         dt: f64,
     ) -> Body {
         let limits = entry.limits;
@@ -72,6 +73,7 @@ impl Known {
                 (p + v * self.age, 0.5 * limits.max_accel * a * a + stop)
             }
         };
+        let u = u + spread;
         let d = centre.distance(me);
         let turn = if u <= 0.0 {
             0.0
@@ -92,32 +94,21 @@ impl Known {
         )
     }
 
-    /// A neighbour not heard from for longer than the timeout, as the planner is given it at
-    /// fleet time `time`: a non-reactive body at its last known position, with its last velocity,
-    /// whose radius covers everywhere its limits let it get by the end of this step. With a
-    /// watchdog, it is driven at most until its watchdog fires (a command at the state's time is
-    /// its last: [`watchdog_fires`]) and then brakes, so its radius stops growing there
-    /// (`DynamicsKind::reach` includes the braking distance), and it is at rest once the
-    /// watchdog has fired: a static disc the others plan around.
-    pub(super) fn stale(&self, m: &StateMessage, entry: &RosterEntry, time: f64, dt: f64) -> Body {
+    /// A neighbour not heard from for longer than the timeout (and not said gone), as the
+    /// planner is given it: a non-reactive
+    /// body at its last known position, with its last velocity, whose radius covers everywhere
+    /// its limits let it get by the end of this step ([`DynamicsKind::reach`], which includes a
+    /// double integrator's braking distance). Its watchdog bounds nothing here: a robot whose
+    /// states are lost may be alive and commanded since.
+    pub(super) fn stale(&self, entry: &RosterEntry, dt: f64) -> Body {
         let limits = entry.limits;
         let v = self.state.velocity;
-        let ahead = self.age.abs() + dt;
-        let (driven, velocity) = match entry.watchdog_s {
-            // Known from after the planning time (a node running behind): as uncertain backwards
-            // as forwards, which no watchdog bounds.
-            Some(w) if self.age >= 0.0 => {
-                let fires = watchdog_fires(m.time, w, dt);
-                let known_at = time - self.age;
-                let driven = ahead.min((fires - known_at).max(0.0));
-                (driven, if time >= fires { DVec2::ZERO } else { v })
-            }
-            _ => (ahead, v),
-        };
-        let (grown, _) = entry.dynamics.reach(v.length(), &limits, driven);
+        let (grown, _) = entry
+            .dynamics
+            .reach(v.length(), &limits, self.age.abs() + dt);
         Body::new(
             self.state.position,
-            velocity,
+            v,
             entry.radius + grown,
             entry.dynamics,
             limits,
