@@ -201,7 +201,7 @@ mod tests {
             position: p,
             goal: g,
             dynamics: DynamicsKind::Double,
-            // Without resolution the parked agent stays in the way.
+            // Without resolution the parked agents stay in the way.
             deadlock: false,
             ..AgentSpec::default()
         };
