@@ -110,6 +110,13 @@ impl Progress {
         self.request_left > 0
     }
 
+    /// Whether the agent asks for way in the coming step, as its neighbours are told: when it is
+    /// [`requesting`](Progress::requesting), but not while it yields to another requester (it
+    /// did at its last step, `yielded`) if `params` has [`YieldParams::requesters_yield`].
+    pub fn asks_for_way(&self, params: &YieldParams, yielded: bool) -> bool {
+        self.requesting() && !(yielded && params.requesters_yield)
+    }
+
     /// Requests made so far.
     pub fn requests(&self) -> u64 {
         self.requests

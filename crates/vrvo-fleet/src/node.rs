@@ -548,8 +548,7 @@ impl Node {
         let Some(params) = self.config.yielding else {
             return goal;
         };
-        self.requesting =
-            self.progress.requesting() && (self.target == goal || !params.requesters_yield);
+        self.requesting = self.progress.asks_for_way(&params, self.target != goal);
         let me = YieldAgent {
             position: self.position,
             radius: self.config.radius,

@@ -90,9 +90,10 @@ impl Frozen {
                 goal: a.target,
                 yields,
                 requesting: yields
-                    && a.progress.requesting()
-                    && (a.target == a.route
-                        || !params.is_some_and(|p| p.yielding(a.spec.dynamics).requesters_yield)),
+                    && params.is_some_and(|p| {
+                        let yielding = p.yielding(a.spec.dynamics);
+                        a.progress.asks_for_way(&yielding, a.target != a.route)
+                    }),
                 requests: a.progress.requests(),
             };
             *id = a.id;
