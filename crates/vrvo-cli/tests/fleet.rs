@@ -151,29 +151,35 @@ fn with_a_fifth_lost_a_tick_of_delay_and_an_agent_killed_the_others_stay_collisi
 
 #[test]
 fn a_killed_agent_whose_watchdog_stops_it_leaves_the_nine_others_to_arrive() {
-    let out = common::fresh_dir("fleet-watchdog");
-    let fleet = unique("t-watchdog");
-    let path = scenario("circle-10.toml");
-    let args = [
-        path.to_str().unwrap(),
-        "--kill",
-        "3@20",
-        "--watchdog",
-        "0.5",
-        "--loss",
-        "0.2",
-        "--delay",
-        "1",
-    ];
-    let mut child = start(&fleet, &out, &args);
-    let status = wait(&mut child);
-    assert!(status.success(), "{status}: {}", stderr(&mut child));
-    let r = report(&out);
-    assert_eq!(r["metrics"]["at_fault_collisions"], 0, "{r:#}");
-    assert_eq!(r["agents"][3]["killed"], true);
-    assert_eq!(r["survivors_arrived"], 9, "{r:#}");
-    assert_eq!(r["watchdog_s"], 0.5);
-    assert!(all_gone(&fleet).is_empty());
+    // A watchdog of five steps over perfect links; one of a step with a fifth of the states lost
+    // and a tick of delay (with five steps and that delay no state is known exactly, every
+    // neighbour grows by 1 m and none arrives: crates/vrvo-fleet, "A dead robot and its
+    // watchdog").
+    for (watchdog, faults) in [
+        ("0.5", &[][..]),
+        ("0.1", &["--loss", "0.2", "--delay", "1"][..]),
+    ] {
+        let out = common::fresh_dir(&format!("fleet-watchdog-{watchdog}"));
+        let fleet = unique("t-watchdog");
+        let path = scenario("circle-10.toml");
+        let mut args = vec![
+            path.to_str().unwrap(),
+            "--kill",
+            "3@20",
+            "--watchdog",
+            watchdog,
+        ];
+        args.extend_from_slice(faults);
+        let mut child = start(&fleet, &out, &args);
+        let status = wait(&mut child);
+        assert!(status.success(), "{status}: {}", stderr(&mut child));
+        let r = report(&out);
+        assert_eq!(r["metrics"]["at_fault_collisions"], 0, "{r:#}");
+        assert_eq!(r["agents"][3]["killed"], true);
+        assert_eq!(r["survivors_arrived"], 9, "{watchdog} {faults:?}: {r:#}");
+        assert_eq!(r["watchdog_s"], watchdog.parse::<f64>().unwrap());
+        assert!(all_gone(&fleet).is_empty());
+    }
 }
 
 /// Starts `vrvo fleet` on circle-10 as fleet `fleet`, writing to `out`, in real time (so that the
