@@ -87,6 +87,9 @@ pub struct RunOptions {
     pub no_plot: bool,
     /// The trajectory file's format (an older trajectory file of the other format is removed).
     pub format: TrajectoryFormat,
+    /// Errors in what each agent observes of the others (`--position-error`,
+    /// `--velocity-error`, `--no-sensing-margin`), replacing the file's `[sensing]`.
+    pub sensing: Option<vrvo_scenario::Sensing>,
 }
 
 /// What `run` did.
@@ -113,7 +116,23 @@ pub fn load(path: &Path, options: &RunOptions) -> Result<Scenario, CliError> {
     if let Some(n) = options.max_steps {
         s.set_max_steps(n)?;
     }
+    if let Some(sensing) = options.sensing {
+        sensing_error(&sensing).map_err(CliError::Usage)?;
+        s.sensing = sensing;
+    }
     Ok(s)
+}
+
+/// Checks sensing bounds given on the command line: the planner's errors, or a message naming
+/// the option.
+pub fn sensing_error(s: &vrvo_scenario::Sensing) -> Result<vrvo_planner::SensingError, String> {
+    let (p, v) = (s.position_error, s.velocity_error);
+    let e = vrvo_planner::SensingError::new(p, v)
+        .map_err(|e| format!("--position-error {p} / --velocity-error {v}: {e}"))?;
+    Ok(vrvo_planner::SensingError {
+        margin: s.margin,
+        ..e
+    })
 }
 
 /// The label of a choice over all agents: its name when all agree, else `mixed`.

@@ -78,6 +78,8 @@ struct Common {
     /// Do not write replay.html.
     #[arg(long)]
     no_replay: bool,
+    #[command(flatten)]
+    sensing: SensingArgs,
     /// Do not write plot.svg.
     #[arg(long)]
     no_plot: bool,
@@ -164,6 +166,8 @@ enum Command {
         /// it last got closer and what blocks it (JSON), and print a table of the blockers.
         #[arg(long)]
         why_short: Option<PathBuf>,
+        #[command(flatten)]
+        sensing: SensingArgs,
     },
     /// Run one agent of a scenario as a Zenoh peer (as `vrvo fleet` starts them).
     Agent {
@@ -239,6 +243,43 @@ enum Command {
         #[arg(required = true)]
         scenarios: Vec<PathBuf>,
     },
+}
+
+/// Bounded errors in what each agent observes of the others (`vrvo run`, `vrvo suite`).
+#[derive(clap::Args)]
+struct SensingArgs {
+    /// Every agent sees each other body's position off by up to this much (m), drawn per
+    /// observer, body and step from the seed; replaces the scenario's `[sensing]`.
+    #[arg(long, value_name = "M")]
+    position_error: Option<f64>,
+    /// Every agent sees each other body's velocity off by up to this much (m/s).
+    #[arg(long, value_name = "MPS")]
+    velocity_error: Option<f64>,
+    /// Plan with the observations as they are, without the margin that keeps the guarantee.
+    #[arg(long)]
+    no_sensing_margin: bool,
+}
+
+impl SensingArgs {
+    /// The options as the scenario's `[sensing]` (checked when the scenario is loaded), or `None`
+    /// when no option is given.
+    fn sensing(&self) -> Option<vrvo_scenario::Sensing> {
+        let given = self.position_error.is_some()
+            || self.velocity_error.is_some()
+            || self.no_sensing_margin;
+        given.then(|| vrvo_scenario::Sensing {
+            position_error: self.position_error.unwrap_or(0.0),
+            velocity_error: self.velocity_error.unwrap_or(0.0),
+            margin: !self.no_sensing_margin,
+        })
+    }
+
+    /// The errors given, or `None` when no option is; a message naming a bad bound.
+    fn error(&self) -> Result<Option<vrvo_planner::SensingError>, String> {
+        self.sensing()
+            .map(|s| vrvo_cli::app::sensing_error(&s))
+            .transpose()
+    }
 }
 
 /// The options `vrvo agent` and `vrvo fleet` share.
@@ -321,6 +362,7 @@ fn options(common: Common, planner: Option<PlannerKind>) -> RunOptions {
         no_replay: common.no_replay,
         no_plot: common.no_plot,
         format: common.format,
+        sensing: common.sensing.sensing(),
     }
 }
 
@@ -419,26 +461,31 @@ fn main() -> ExitCode {
             threads,
             plot,
             why_short,
-        } => {
-            let configs = planner
-                .into_iter()
-                .map(|planner| vrvo_sim::safety::SuiteConfig {
-                    planner,
-                    deadlock: matches!(deadlock, OnOff::On),
-                    steps,
-                    resolution: resolution.map(Into::into),
-                })
-                .collect();
-            let opts = vrvo_cli::suite::SuiteOptions {
-                suite,
-                configs,
-                seeds,
-                threads: threads as usize,
-                plot,
-                why_short,
-            };
-            vrvo_cli::suite::suite(&opts).map(|(table, _)| print!("{table}"))
-        }
+            sensing,
+        } => sensing
+            .error()
+            .map_err(CliError::Usage)
+            .and_then(|sensing| {
+                let configs = planner
+                    .into_iter()
+                    .map(|planner| vrvo_sim::safety::SuiteConfig {
+                        planner,
+                        deadlock: matches!(deadlock, OnOff::On),
+                        steps,
+                        resolution: resolution.map(Into::into),
+                        sensing,
+                    })
+                    .collect();
+                let opts = vrvo_cli::suite::SuiteOptions {
+                    suite,
+                    configs,
+                    seeds,
+                    threads: threads as usize,
+                    plot,
+                    why_short,
+                };
+                vrvo_cli::suite::suite(&opts).map(|(table, _)| print!("{table}"))
+            }),
         Command::Agent {
             fleet,
             id,

@@ -15,7 +15,7 @@ use crate::app::CliError;
 use crate::{write_line_chart, Series};
 
 /// What `vrvo suite` runs.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct SuiteOptions {
     /// Which suite: single or double integrators.
     pub suite: Suite,

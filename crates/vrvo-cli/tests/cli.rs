@@ -324,6 +324,12 @@ fn usage_errors_exit_2_and_other_errors_exit_1() {
         &["run", "scenarios/paper/circle-4.toml", "--planner", "rvo3"],
         &["run", "scenarios/paper/circle-4.toml", "--threads", "0"],
         &["run", "scenarios/paper/circle-4.toml", "--max-steps", "0"],
+        &[
+            "run",
+            "scenarios/paper/circle-4.toml",
+            "--position-error=-0.1",
+        ],
+        &["suite", "--suite", "single", "--velocity-error", "inf"],
         &["frobnicate"],
         &["check"],
         &["run", "does/not/exist.toml"],

@@ -44,6 +44,7 @@ fn suite_prints_the_arrivals_and_collisions_that_the_suite_measures() {
             deadlock: true,
             steps: 60,
             resolution: None,
+            sensing: None,
         };
         assert_eq!(
             config.resolution_in(suite),

@@ -5,6 +5,7 @@ mod bvc;
 mod config;
 mod orca;
 mod select;
+mod sensing;
 mod straight;
 mod types;
 mod vrvo;
@@ -21,6 +22,7 @@ pub use config::{
 };
 pub use orca::{preferred_velocity, Orca, OrcaConfig, OrcaSolverKind};
 pub use select::{Body, Cooperation, Indexed, Nearby, Selection, Surroundings};
+pub use sensing::{uncertain_growth, SensingError};
 pub use straight::Straight;
 pub use types::{
     AgentState, Fallback, FallbackKind, FreeArc, FreeArcs, MovingObstacle, Neighbour, PlanError,

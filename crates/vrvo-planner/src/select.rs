@@ -213,8 +213,8 @@ pub struct Surroundings {
     nearest: AgentNeighbors,
     extra: Vec<(f64, usize)>,
     chosen: Vec<usize>,
-    neighbours: Vec<Neighbour>,
-    moving: Vec<MovingObstacle>,
+    pub(crate) neighbours: Vec<Neighbour>,
+    pub(crate) moving: Vec<MovingObstacle>,
 }
 
 impl Surroundings {

@@ -86,9 +86,7 @@ impl Work {
                 .extend(neighbours.iter().map(Neighbour::moving_disc));
             // Moving obstacles may keep going until the agent stands still: one step, and the
             // braking from the fastest speed it can have after it.
-            let speed = (agent.velocity.length() + agent.max_accel * dt)
-                .min(agent.max_speed.max(agent.velocity.length()));
-            let horizon = dt + speed / agent.max_accel;
+            let horizon = crate::sensing::obstacle_horizon(agent, dt);
             return braking_cell_into(
                 &agent.moving_disc(),
                 &self.movers,

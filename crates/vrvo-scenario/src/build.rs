@@ -15,7 +15,7 @@ use crate::generate::{Job, Surroundings};
 use crate::raw::{RawAgent, RawBounds, RawMovingObstacle, RawObstacle, RawScenario, Xy};
 use crate::spatial::{discs_overlap, first_overlap};
 use crate::{
-    AgentSpec, Bounds, LoadOptions, Motion, MovingObstacleSpec, Scenario, ScenarioError,
+    AgentSpec, Bounds, LoadOptions, Motion, MovingObstacleSpec, Scenario, ScenarioError, Sensing,
     DEFAULT_GOAL_TOLERANCE, EPSILON, MAX_AGENTS,
 };
 
@@ -202,6 +202,7 @@ pub(crate) fn build(
         bounds.as_ref(),
     )?;
 
+    let sensing = sensing(src, &raw)?;
     Ok(Scenario {
         name: raw.name.into_inner(),
         description: raw.description,
@@ -210,6 +211,7 @@ pub(crate) fn build(
         goal_tolerance,
         seed,
         guidance: raw.guidance.unwrap_or(true),
+        sensing,
         bounds,
         agents: agents.specs,
         obstacles: geometry
@@ -217,6 +219,22 @@ pub(crate) fn build(
             .map(|o| o.polygon().vertices().to_vec())
             .collect(),
         moving_obstacles,
+    })
+}
+
+/// `[sensing]`: bounds that are finite and not negative; none (exact sensing) without the table.
+fn sensing(src: &Source<'_>, raw: &RawScenario) -> Result<Sensing, ScenarioError> {
+    let Some(t) = &raw.sensing else {
+        return Ok(Sensing::default());
+    };
+    let bound = |key, v: &Option<Spanned<f64>>, unit| match v {
+        Some(v) => check::non_negative(src, key, v, unit),
+        None => Ok(0.0),
+    };
+    Ok(Sensing {
+        position_error: bound("position_error", &t.position_error, Unit::M)?,
+        velocity_error: bound("velocity_error", &t.velocity_error, Unit::MPerS)?,
+        margin: t.margin.unwrap_or(true),
     })
 }
 

@@ -112,6 +112,28 @@ pub(crate) fn positive(
     }
 }
 
+/// A finite, non-negative number given in `unit`.
+pub(crate) fn non_negative(
+    src: &Source<'_>,
+    key: &str,
+    v: &Spanned<f64>,
+    unit: Unit,
+) -> Result<f64, ScenarioError> {
+    let x = finite(src, key, v)?;
+    if x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(src.at(
+            v.span(),
+            format!(
+                "`{key}` must not be negative, got {} {}",
+                num(x),
+                unit.as_str()
+            ),
+        ))
+    }
+}
+
 /// An angular penalty in `[0, π]` (rad).
 pub(crate) fn angle_penalty(
     src: &Source<'_>,

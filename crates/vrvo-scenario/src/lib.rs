@@ -18,7 +18,9 @@ pub use kinds::{
     ConeHorizon, DiCell, DiControl, DynamicsKind, ParseKindError, PlannerKind, SpeedRuleKind,
     TargetRule,
 };
-pub use spec::{AgentSpec, Bounds, Motion, MovingObstacleSpec, Scenario, DEFAULT_GOAL_TOLERANCE};
+pub use spec::{
+    AgentSpec, Bounds, Motion, MovingObstacleSpec, Scenario, Sensing, DEFAULT_GOAL_TOLERANCE,
+};
 
 /// `glam`'s double-precision vector, re-exported so users need not depend on the same glam.
 pub use glam::DVec2;

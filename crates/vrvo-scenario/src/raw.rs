@@ -228,6 +228,7 @@ pub(crate) struct RawScenario {
     pub(crate) goal_tolerance: Option<Spanned<f64>>,
     pub(crate) seed: Option<u64>,
     pub(crate) guidance: Option<bool>,
+    pub(crate) sensing: Option<RawSensing>,
     pub(crate) bounds: Option<RawBounds>,
     pub(crate) defaults: Option<RawParams>,
     #[serde(default)]
@@ -238,6 +239,15 @@ pub(crate) struct RawScenario {
     pub(crate) obstacles: Vec<Spanned<RawObstacle>>,
     #[serde(default)]
     pub(crate) moving_obstacles: Vec<Spanned<RawMovingObstacle>>,
+}
+
+/// `[sensing]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawSensing {
+    pub(crate) position_error: Option<Spanned<f64>>,
+    pub(crate) velocity_error: Option<Spanned<f64>>,
+    pub(crate) margin: Option<bool>,
 }
 
 /// `[bounds]`.

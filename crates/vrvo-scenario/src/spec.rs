@@ -38,6 +38,9 @@ pub struct Scenario {
     /// planning agent heads for the next visible waypoint of a shortest path round the obstacles
     /// instead of straight for its goal. It changes nothing in a scene without static obstacles.
     pub guidance: bool,
+    /// Bounded errors in what each agent observes of the others (the file's `[sensing]`; none
+    /// without it).
+    pub sensing: Sensing,
     /// Workspace walls (m), if any: every start and goal disc lies inside them.
     pub bounds: Option<Bounds>,
     /// The agents, at least one.
@@ -79,6 +82,41 @@ impl Scenario {
         }
         self.max_steps = max_steps;
         Ok(())
+    }
+}
+
+/// Bounded errors in what each planning agent observes of the bodies around it (the file's
+/// `[sensing]`; the paper's future work). At every step, each agent sees each body it plans
+/// around off by an error drawn uniformly from the disc of radius `position_error` (m), and its
+/// velocity off by one from the disc of radius `velocity_error` (m/s), independently per
+/// observer, body and step, from the scenario's seed. With `margin` (the default), the planner's
+/// inputs are grown so that its cell keeps its guarantee for every error within the bounds
+/// (`vrvo_planner::SensingError`); without it, they are taken as observed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Sensing {
+    /// Bound on the position error (m), finite and non-negative; 0 by default.
+    pub position_error: f64,
+    /// Bound on the velocity error (m/s), finite and non-negative; 0 by default.
+    pub velocity_error: f64,
+    /// Whether the planners add the margin that keeps their guarantee; `true` by default.
+    pub margin: bool,
+}
+
+impl Default for Sensing {
+    /// Exact sensing, with the margin on (it is zero then).
+    fn default() -> Self {
+        Self {
+            position_error: 0.0,
+            velocity_error: 0.0,
+            margin: true,
+        }
+    }
+}
+
+impl Sensing {
+    /// Whether any error is set.
+    pub fn is_exact(&self) -> bool {
+        self.position_error == 0.0 && self.velocity_error == 0.0
     }
 }
 

@@ -582,3 +582,30 @@ fn values_are_checked_where_they_are_written() {
         "t.toml:6:8: `goal` must have finite coordinates, got [inf, 0]"
     );
 }
+
+#[test]
+fn sensing_errors_default_to_exact_and_a_negative_bound_is_an_error_at_its_place() {
+    let agent = "[[agents]]\nposition = [0, 0]\ngoal = [1, 0]\n";
+    let exact = ok(&format!("{HEAD}{agent}"));
+    assert!(exact.sensing.is_exact());
+    assert!(exact.sensing.margin);
+    let s = ok(&format!(
+        "{HEAD}[sensing]\nposition_error = 0.05\nvelocity_error = 0.1\nmargin = false\n{agent}"
+    ));
+    assert_eq!(
+        (
+            s.sensing.position_error,
+            s.sensing.velocity_error,
+            s.sensing.margin
+        ),
+        (0.05, 0.1, false)
+    );
+    let e = err(&format!("{HEAD}[sensing]\nposition_error = -0.05\n{agent}"));
+    assert!(e.starts_with("t.toml:5:18:"), "{e}");
+    assert!(
+        e.contains("`position_error` must not be negative, got -0.05 m"),
+        "{e}"
+    );
+    let e = err(&format!("{HEAD}[sensing]\nbias = 1.0\n{agent}"));
+    assert!(e.contains("unknown field `bias`"), "{e}");
+}

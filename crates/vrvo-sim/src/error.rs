@@ -38,6 +38,9 @@ pub enum SimError {
     /// A static obstacle is invalid (the message names which).
     #[error("{0}")]
     Obstacles(PlanError),
+    /// A bound of the sensing errors is invalid (the message names which).
+    #[error("sensing: {0}")]
+    Sensing(PlanError),
     /// A planner rejected its input.
     #[error("agent {agent}: {source}")]
     Plan {

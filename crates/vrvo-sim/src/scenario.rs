@@ -1,13 +1,15 @@
 //! Building a world from a validated scenario.
 
 use vrvo_geometry::Aabb;
+use vrvo_planner::SensingError;
 use vrvo_scenario::Scenario;
 
 use crate::{SimError, World, WorldConfig};
 
 impl World {
     /// The world of a scenario: its agents (in the scenario's order, ids `0..n`), obstacles,
-    /// moving obstacles, time step, goal tolerance, walls and guidance switch, planning on `threads` threads.
+    /// moving obstacles, time step, goal tolerance, walls, guidance switch and sensing errors
+    /// ([`World::set_sensing`], from the scenario's seed), planning on `threads` threads.
     pub fn from_scenario(scenario: &Scenario, threads: usize) -> Result<Self, SimError> {
         let bounds = scenario
             .bounds
@@ -27,6 +29,16 @@ impl World {
             monitor: true,
         })?;
         world.set_obstacles(scenario.obstacles.clone())?;
+        let sensing = &scenario.sensing;
+        let error = SensingError::new(sensing.position_error, sensing.velocity_error)
+            .map_err(SimError::Sensing)?;
+        world.set_sensing(
+            SensingError {
+                margin: sensing.margin,
+                ..error
+            },
+            scenario.seed,
+        );
         for m in &scenario.moving_obstacles {
             world.add_moving_obstacle(m.clone())?;
         }

@@ -42,6 +42,24 @@ fn one_and_two_threads_give_identical_positions_bit_for_bit() {
 }
 
 #[test]
+fn sensing_errors_are_the_same_for_any_thread_count_bit_for_bit() {
+    let specs = common::random_scene(7, 60, 0.6);
+    let error = vrvo_planner::SensingError::new(0.05, 0.1).unwrap();
+    for dynamics in [DynamicsKind::Single, DynamicsKind::Double] {
+        let world = |threads| {
+            let mut w = common::world(&specs, PlannerKind::Vrvo, dynamics, threads);
+            w.set_sensing(error, 3);
+            w
+        };
+        let (serial, parallel) = (trace(world(1), 120), trace(world(2), 120));
+        let exact = trace(common::world(&specs, PlannerKind::Vrvo, dynamics, 1), 120);
+        assert_ne!(serial, exact, "{dynamics}: the errors changed nothing");
+        let first = serial.iter().zip(&parallel).position(|(a, b)| a != b);
+        assert_eq!(first, None, "{dynamics}: first differing agent-step");
+    }
+}
+
+#[test]
 fn mixed_world_is_deterministic_across_thread_counts() {
     let mut specs = common::random_scene(11, 40, 0.5);
     for (k, s) in specs.iter_mut().enumerate() {

@@ -33,6 +33,7 @@ fn configs(steps: u64) -> [SuiteConfig; 4] {
         deadlock,
         steps,
         resolution: None,
+        sensing: None,
     };
     [
         config(PlannerKind::Vrvo, true),

@@ -1,7 +1,7 @@
 //! What a neighbour's state tells of it at a planning time, and the body a node plans around.
 
 use vrvo_dynamics::KinematicState;
-use vrvo_planner::{Body, Cooperation, DVec2, DynamicsKind};
+use vrvo_planner::{uncertain_growth, Body, Cooperation, DVec2, DynamicsKind};
 
 use crate::gate::RosterEntry;
 use crate::wire::StateMessage;
@@ -44,13 +44,10 @@ impl Known {
     /// uncertain: a single integrator is within `v_max · age` of where it was known (its velocity
     /// can change at once); a double integrator within `a_max · age² / 2` of its constant-velocity
     /// extrapolation, and the end of its braking segment within that plus
-    /// `(|v| + a_max · age) · age`. Its radius grows by that uncertainty `u`, so the cell's line keeps half the
-    /// gap to every position it may have; and by `2 s · 2 sin(θ / 2)`, where `s` is how far this
-    /// agent can travel in the step and `θ = asin(u / d)` the most the direction to it can turn at
-    /// distance `d`, so that no point of this agent's reachable part of the cell is beyond the
-    /// bisector of any of those positions. `spread` (m) adds to `u`: how far the neighbour's
-    /// centre, as given, may be from where it is for another reason. With `u = 0` (its motion to
-    /// now was published) it is the exact neighbour of the world.
+    /// `(|v| + a_max · age) · age`. Its radius grows by [`uncertain_growth`] of that uncertainty
+    /// `u` plus `spread` (m: how far the neighbour's centre, as given, may be from where it is
+    /// for another reason). With `u = 0` (its motion to now was published) it is the exact
+    /// neighbour of the world.
     pub(super) fn neighbour(
         &self,
         m: &StateMessage,
@@ -73,16 +70,7 @@ impl Known {
                 (p + v * self.age, 0.5 * limits.max_accel * a * a + stop)
             }
         };
-        let u = u + spread;
-        let d = centre.distance(me);
-        let turn = if u <= 0.0 {
-            0.0
-        } else if u >= d {
-            std::f64::consts::FRAC_PI_2
-        } else {
-            (u / d).asin()
-        };
-        let grown = u + 4.0 * own_travel * (0.5 * turn).sin();
+        let grown = uncertain_growth(u + spread, centre.distance(me), own_travel);
         Body::new(
             centre,
             v,

@@ -20,7 +20,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use vrvo_dynamics::Command;
 use vrvo_geometry::{EmptyCellReason, GeometryError, StaticObstacle};
-use vrvo_planner::Fallback;
+use vrvo_planner::{Fallback, SensingError};
 use vrvo_scenario::{AgentSpec, DynamicsKind, Motion, MovingObstacleSpec, PlannerKind};
 
 use crate::{Metrics, Other, SimError, SimEvent, World, WorldConfig};
@@ -68,7 +68,7 @@ impl Suite {
 
 /// Who plans in a suite's scenes, whether they resolve deadlocks, and for how long: the suites'
 /// scenes with another planner or deadlock flag, as `vrvo suite` runs them.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SuiteConfig {
     /// Every agent's planner.
     pub planner: PlannerKind,
@@ -80,6 +80,9 @@ pub struct SuiteConfig {
     /// [`DeadlockParams`] (yielding and swaps for single integrators, yielding for double
     /// integrators).
     pub resolution: Option<Resolution>,
+    /// Errors in what each agent observes of the others ([`World::set_sensing`], drawn from the
+    /// scene's seed); `None` for exact sensing.
+    pub sensing: Option<SensingError>,
 }
 
 impl SuiteConfig {
@@ -90,6 +93,7 @@ impl SuiteConfig {
             deadlock: false,
             steps: suite.steps(),
             resolution: None,
+            sensing: None,
         }
     }
 
@@ -126,6 +130,8 @@ pub struct Scene {
     pub steps: u64,
     /// Deadlock parameters other than the world's defaults, if any.
     pub deadlock_params: Option<DeadlockParams>,
+    /// Observation errors, if any ([`SuiteConfig::sensing`]).
+    pub sensing: Option<SensingError>,
 }
 
 /// A convex polygon of `sides` vertices on a circle of `radius` around `center`, at jittered
@@ -262,11 +268,13 @@ pub fn random_scene(seed: u64, suite: Suite) -> Scene {
         moving_obstacles,
         steps: suite.steps(),
         deadlock_params: None,
+        sensing: None,
     }
 }
 
 impl Scene {
-    /// The same scene with every agent's planner and deadlock flag, and the step limit, of `config`.
+    /// The same scene with every agent's planner and deadlock flag, the step limit and the
+    /// sensing errors of `config`.
     pub fn configured(mut self, config: &SuiteConfig) -> Self {
         for a in &mut self.agents {
             a.planner = config.planner;
@@ -274,6 +282,7 @@ impl Scene {
         }
         self.steps = config.steps;
         self.deadlock_params = config.deadlock_params();
+        self.sensing = config.sensing;
         self
     }
 }
@@ -388,6 +397,9 @@ impl Scene {
                 eps_p: world.config().goal_tolerance,
                 ..params
             })?;
+        }
+        if let Some(error) = self.sensing {
+            world.set_sensing(error, self.seed);
         }
         Ok(world)
     }

@@ -8,7 +8,7 @@ use glam::DVec2;
 use vrvo_deadlock::{Cause, Mode, Progress, Resolver};
 use vrvo_dynamics::{Command, KinematicState, Limits, StepMotion};
 use vrvo_geometry::Aabb;
-use vrvo_planner::{Cooperation, FallbackKind, PlanReport, Planner, StaticObstacles};
+use vrvo_planner::{Cooperation, FallbackKind, PlanReport, Planner, SensingError, StaticObstacles};
 use vrvo_scenario::{AgentSpec, MovingObstacleSpec};
 use vrvo_vo::AgentNeighbors;
 
@@ -232,6 +232,8 @@ pub struct World {
     log: metrics::Log,
     /// Deadlock resolution: created when the first agent with `deadlock = true` is added.
     deadlock: Option<Resolver>,
+    /// Observation errors of the planning agents, with the seed they are drawn from.
+    sensing: Option<(SensingError, u64)>,
 }
 
 /// What the agents move among: static obstacles (with their guidance roadmaps) and scripted
@@ -285,6 +287,7 @@ impl World {
             time: 0.0,
             log: metrics::Log::default(),
             deadlock: None,
+            sensing: None,
         })
     }
 
@@ -479,6 +482,18 @@ impl World {
         Ok(())
     }
 
+    /// Gives every planning agent bounded errors in what it observes of the bodies it plans around
+    /// ([`vrvo_planner::Surroundings::observe`]): at each step, for each observer and each of its
+    /// inputs, a position error uniform in the disc of radius `error.position` (m) and a velocity
+    /// error uniform in the disc of radius `error.velocity` (m/s), drawn from `seed`, the step,
+    /// the observer's id and the input's rank (so a run is the same for any thread count). With
+    /// `error.margin`, the planners keep their cells' guarantee for every such error. Bounds of
+    /// zero: exact sensing, as without this call. The safety monitor checks the true states.
+    pub fn set_sensing(&mut self, error: SensingError, seed: u64) {
+        let exact = error.position == 0.0 && error.velocity == 0.0;
+        self.sensing = (!exact).then_some((error, seed));
+    }
+
     /// Sets the static obstacles (convex polygons, either orientation, m).
     pub fn set_obstacles(&mut self, polygons: Vec<Vec<DVec2>>) -> Result<(), SimError> {
         self.scene.obstacles =
@@ -598,6 +613,7 @@ impl World {
             obstacles: &self.scene.obstacles,
             dt,
             keep_chosen: self.deadlock.is_some(),
+            sensing: self.sensing.as_ref().map(|(e, seed)| (e, *seed, self.step)),
             deadlock: params.unwrap_or_default(),
         };
         // Without deadlock resolution nothing changes a command between planning and moving, so

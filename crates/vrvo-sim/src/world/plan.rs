@@ -7,8 +7,8 @@ use glam::DVec2;
 use vrvo_deadlock::{yield_goal, DeadlockParams, YieldAgent};
 use vrvo_dynamics::{Command, Limits};
 use vrvo_planner::{
-    AgentState, Body, Cooperation, Indexed, MovingObstacle, Nearby, Neighbour, StaticObstacles,
-    Surroundings,
+    AgentState, Body, Cooperation, Indexed, MovingObstacle, Nearby, Neighbour, SensingError,
+    StaticObstacles, Surroundings,
 };
 use vrvo_vo::AgentKdTree;
 
@@ -182,6 +182,8 @@ pub(super) struct Frame<'a> {
     pub(super) keep_chosen: bool,
     /// Parameters of deadlock resolution (the defaults when it is off), for yielding's.
     pub(super) deadlock: DeadlockParams,
+    /// Observation errors, their seed and the step ([`super::World::set_sensing`]).
+    pub(super) sensing: Option<(&'a SensingError, u64, u64)>,
 }
 
 thread_local! {
@@ -210,6 +212,18 @@ fn plan_with(i: usize, a: &mut Agent, f: &Frame<'_>, inputs: &mut Surroundings) 
             max_radius_reach: f.index.max_radius + f.index.max_reach,
         };
         inputs.complete(&me, a.spec.neighbor_dist, around, &f.frozen.moving);
+        if let Some((error, seed, step)) = f.sensing {
+            let observer = AgentState {
+                position: a.position,
+                velocity: a.velocity,
+                radius: a.spec.radius,
+                max_speed: a.spec.max_speed,
+                max_accel: a.spec.max_accel,
+                goal: a.spec.goal,
+            };
+            let draw = |k| observation_error(error, [seed, step, a.id.0, k as u64]);
+            inputs.observe(&observer, a.spec.dynamics, f.dt, error, draw);
+        }
         if f.keep_chosen {
             a.chosen.extend_from_slice(inputs.chosen());
         }
@@ -252,6 +266,24 @@ fn plan_with(i: usize, a: &mut Agent, f: &Frame<'_>, inputs: &mut Surroundings) 
             });
         }
     }
+}
+
+/// An observation's (position, velocity) error for the key `[seed, step, observer id, input
+/// rank]`: each uniform in the disc of its bound (m, m/s), from a splitmix64 hash of the key.
+fn observation_error(bounds: &SensingError, key: [u64; 4]) -> (DVec2, DVec2) {
+    fn mix(mut z: u64) -> u64 {
+        z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    let h = key.iter().fold(0u64, |h, &k| mix(h ^ k));
+    let unit = |n: u64| (mix(h.wrapping_add(n)) >> 11) as f64 / (1u64 << 53) as f64;
+    let in_disc = |bound: f64, n: u64| {
+        let (r, a) = (bound * unit(n).sqrt(), std::f64::consts::TAU * unit(n + 1));
+        DVec2::new(r * a.cos(), r * a.sin())
+    };
+    (in_disc(bounds.position, 1), in_disc(bounds.velocity, 3))
 }
 
 /// RVO2's neighbours of agent `i`, searched first within a range just beyond the farthest of last
