@@ -273,7 +273,11 @@ fn header(opts: &ReportOptions, source: &Source, kept: &[&str]) -> String {
 /// Sections of `results.md` written by hand from the output of tests (each gives its commands and
 /// commit): the report keeps them as they are, after its own. Every other section of `results.md`
 /// is the report's.
-const KEPT_SECTIONS: [&str; 2] = ["## Deadlock resolution", "## ORCA beside RVO2: conformance"];
+const KEPT_SECTIONS: [&str; 3] = [
+    "## Deadlock resolution",
+    "## ORCA beside RVO2: conformance",
+    "## Imperfect sensing",
+];
 
 /// Sections of `performance.md` written by hand from measurements of other commands (each gives
 /// its commands): the report keeps them as they are, after its own.
