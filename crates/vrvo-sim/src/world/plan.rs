@@ -202,6 +202,15 @@ fn plan_with(i: usize, a: &mut Agent, f: &Frame<'_>, inputs: &mut Surroundings) 
     let me = f.frozen.bodies[i];
     a.plan_ns = 0;
     a.chosen.clear();
+    // Its goal is set below, once its neighbours are known (yielding reads them).
+    let mut state = AgentState {
+        position: a.position,
+        velocity: a.velocity,
+        radius: a.spec.radius,
+        max_speed: a.spec.max_speed,
+        max_accel: a.spec.max_accel,
+        goal: a.spec.goal,
+    };
     let (neighbours, moving): (&[Neighbour], &[MovingObstacle]) = if me.cooperation.is_reactive() {
         find_nearest(i, a, f);
         let around = Indexed {
@@ -213,16 +222,8 @@ fn plan_with(i: usize, a: &mut Agent, f: &Frame<'_>, inputs: &mut Surroundings) 
         };
         inputs.complete(&me, a.spec.neighbor_dist, around, &f.frozen.moving);
         if let Some((error, seed, step)) = f.sensing {
-            let observer = AgentState {
-                position: a.position,
-                velocity: a.velocity,
-                radius: a.spec.radius,
-                max_speed: a.spec.max_speed,
-                max_accel: a.spec.max_accel,
-                goal: a.spec.goal,
-            };
             let draw = |k| observation_error(error, [seed, step, a.id.0, k as u64]);
-            inputs.observe(&observer, a.spec.dynamics, f.dt, error, draw);
+            inputs.observe(&state, a.spec.dynamics, f.dt, error, draw);
         }
         if f.keep_chosen {
             a.chosen.extend_from_slice(inputs.chosen());
@@ -240,14 +241,7 @@ fn plan_with(i: usize, a: &mut Agent, f: &Frame<'_>, inputs: &mut Surroundings) 
     } else {
         a.route
     };
-    let state = AgentState {
-        position: a.position,
-        velocity: a.velocity,
-        radius: a.spec.radius,
-        max_speed: a.spec.max_speed,
-        max_accel: a.spec.max_accel,
-        goal: a.target,
-    };
+    state.goal = a.target;
     let start = Instant::now();
     let result = a
         .planner
