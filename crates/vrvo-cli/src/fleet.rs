@@ -443,7 +443,7 @@ pub fn fleet(opts: &FleetOptions, interrupt: &AtomicBool) -> Result<FleetOutcome
     };
 
     // A new session for every run: states recorded in another are refused.
-    let session = new_session();
+    let session = new_session().map_err(|e| fleet_error(format!("no session id: {e}")))?;
     let roster = scenario_roster(&scenario, &fleet_name, &session).map_err(fleet_error)?;
     let mut monitor = FleetMonitor::new(
         roster,

@@ -18,6 +18,11 @@ pub use model::{
 pub use motion::StepMotion;
 pub use region::ConvexRegion;
 
+/// The longest watchdog a base may have (s): an hour. A base whose watchdog fires (no command for
+/// that long) brakes to a stop; scenario files and fleet messages declaring a longer one are
+/// refused.
+pub const MAX_WATCHDOG_S: f64 = 3600.0;
+
 /// Numerical tolerance of this crate (m, or m/s where a speed is compared): the workspace's one
 /// tolerance, [`vrvo_geometry::EPSILON`].
 pub use vrvo_geometry::EPSILON;

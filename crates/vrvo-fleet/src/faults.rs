@@ -1,7 +1,7 @@
 //! Deterministic network faults in a receive path: loss, delay and jitter, drawn from a seeded
 //! generator, so a test or a `vrvo fleet --seed N` run can be repeated.
 
-use rand::{Rng, SeedableRng};
+use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
@@ -79,7 +79,7 @@ impl<T> FaultInjector<T> {
     /// [`MAX_HELD`] are held).
     pub fn offer(&mut self, tick: u64, message: T) {
         self.arrivals += 1;
-        if self.faults.loss > 0.0 && self.rng.random::<f64>() < self.faults.loss {
+        if self.faults.loss > 0.0 && unit_draw(&mut self.rng) < self.faults.loss {
             self.dropped += 1;
             return;
         }
@@ -88,7 +88,7 @@ impl<T> FaultInjector<T> {
             return;
         }
         let jitter = if self.faults.jitter > 0 {
-            self.rng.random_range(0..=self.faults.jitter)
+            draw_up_to(&mut self.rng, self.faults.jitter)
         } else {
             0
         };
@@ -127,6 +127,28 @@ impl<T> FaultInjector<T> {
     }
 }
 
+/// A draw in `[0, 1)` with 53 random bits: `rand`'s `random::<f64>()`, the same value from the
+/// same generator, without depending on `rand` (a robot's build has only `rand_core`).
+fn unit_draw(rng: &mut impl RngCore) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// A draw in `0..=high`: `rand`'s `random_range(0..=high)` for `u64` (a widening multiply, with
+/// one more draw when the first may be biased), the same value from the same generator.
+fn draw_up_to(rng: &mut impl RngCore, high: u64) -> u64 {
+    let range = high.wrapping_add(1);
+    if range == 0 {
+        return rng.next_u64();
+    }
+    let wide = u128::from(rng.next_u64()) * u128::from(range);
+    let (mut result, low) = ((wide >> 64) as u64, wide as u64);
+    if low > range.wrapping_neg() {
+        let next = ((u128::from(rng.next_u64()) * u128::from(range)) >> 64) as u64;
+        result += u64::from(low.checked_add(next).is_none());
+    }
+    result
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -135,6 +157,24 @@ mod tests {
         let mut out = Vec::new();
         inj.deliver(tick, |m| out.push(m));
         out
+    }
+
+    #[test]
+    fn the_draws_are_rands_draws_from_the_same_generator() {
+        use rand::Rng;
+        for seed in 0..200u64 {
+            let (mut ours, mut theirs) = (
+                ChaCha8Rng::seed_from_u64(seed),
+                ChaCha8Rng::seed_from_u64(seed),
+            );
+            for k in 0..50u64 {
+                assert_eq!(unit_draw(&mut ours), theirs.random::<f64>());
+                // Small ranges, one that needs the second draw often, and the full range.
+                for high in [k, 2, u64::MAX / 3 + k, u64::MAX] {
+                    assert_eq!(draw_up_to(&mut ours, high), theirs.random_range(0..=high));
+                }
+            }
+        }
     }
 
     #[test]

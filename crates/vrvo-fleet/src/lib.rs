@@ -2,9 +2,12 @@
 
 mod faults;
 mod gate;
+#[cfg(feature = "launcher")]
 mod monitor;
 mod node;
+#[cfg(feature = "launcher")]
 mod scenario;
+#[cfg(feature = "launcher")]
 mod scripted;
 #[cfg(feature = "zenoh")]
 pub mod security;
@@ -16,17 +19,20 @@ pub mod zenoh_net;
 
 pub use faults::{FaultError, FaultInjector, Faults, MAX_HELD};
 pub use gate::{Admitted, Gate, Plausibility, Refusal, RefusalLog, Refused, Roster, RosterEntry};
+#[cfg(feature = "launcher")]
 pub use monitor::{
     AgentStep, CheckedStep, FleetCollision, FleetMonitor, FleetOther, MonitorTotals,
 };
 pub use node::{
-    Drive, Measured, Node, NodeConfig, NodeError, NodeStats, SimulatedBody, Tick, HISTORY,
-    MAX_LATENCY_SAMPLES,
+    Drive, Measured, MovingObstacleSource, Node, NodeConfig, NodeError, NodeStats, SimulatedBody,
+    Tick, HISTORY, MAX_LATENCY_SAMPLES,
 };
+#[cfg(feature = "launcher")]
 pub use scenario::{
     agent_seed, check_fleet_scenario, scenario_goals, scenario_moving_obstacles, scenario_node,
     scenario_obstacles, scenario_roster, set_watchdog, FleetScenarioError,
 };
+#[cfg(feature = "launcher")]
 pub use scripted::ScriptedObstacles;
 pub use transport::{Inbound, MemoryBus, MemoryEndpoint, Transport, TransportError};
 pub use watchdog::{watchdog_fires, WatchdogBody};

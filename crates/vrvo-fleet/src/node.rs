@@ -3,28 +3,29 @@
 
 use std::collections::BTreeMap;
 
+use vrvo_deadlock::Mode;
 use vrvo_deadlock::{yield_goal, Progress, YieldAgent};
 use vrvo_dynamics::{KinematicState, StepMotion};
 use vrvo_planner::{
     AgentState, Body, Command, Cooperation, DVec2, DynamicsKind, MovingObstacle, PlanReport,
     Planner, StaticObstacles, Surroundings,
 };
-use vrvo_sim::Mode;
 
 use crate::faults::{FaultInjector, Faults};
 use crate::gate::{Admitted, Gate, Refused, Roster};
-use crate::scripted::ScriptedObstacles;
 use crate::watchdog::{watchdog_body, watchdog_steps};
 use crate::wire::{StateMessage, WireCooperation, WireYield, WIRE_VERSION};
 use crate::{Inbound, Transport};
 
 mod config;
 mod known;
+mod moving;
 
 pub use config::{
     Drive, Measured, NodeConfig, NodeError, NodeStats, SimulatedBody, HISTORY, MAX_LATENCY_SAMPLES,
 };
 use known::Known;
+pub use moving::MovingObstacleSource;
 
 /// A state heard from one neighbour.
 #[derive(Debug, Clone)]
@@ -69,7 +70,8 @@ pub struct Node {
     heard: BTreeMap<u32, Vec<Heard>>,
     /// The agents the fleet said are gone, with the newest state it took of each.
     gone: BTreeMap<u32, Option<StateMessage>>,
-    scripted: ScriptedObstacles,
+    /// Where it learns of the moving obstacles around it, if any.
+    moving_source: Option<Box<dyn MovingObstacleSource>>,
     moving: Vec<MovingObstacle>,
     gate: Gate,
     faults: FaultInjector<StateMessage>,
@@ -113,7 +115,6 @@ impl Node {
         config.validate()?;
         let cooperation = planner.cooperation();
         config.check_roster(&roster, cooperation)?;
-        let dt = config.dt;
         let mut node = Self {
             progress: Progress::default(),
             target: config.goal,
@@ -128,7 +129,7 @@ impl Node {
             velocity: DVec2::ZERO,
             heard: BTreeMap::new(),
             gone: BTreeMap::new(),
-            scripted: ScriptedObstacles::none(dt),
+            moving_source: None,
             moving: Vec::new(),
             surroundings: Surroundings::new(),
             report: PlanReport::default(),
@@ -202,10 +203,11 @@ impl Node {
         Ok(())
     }
 
-    /// The node with the scenario's scripted moving obstacles, which it plans around as the
-    /// world's agents do (known exactly, on the fleet clock).
-    pub fn with_moving_obstacles(mut self, scripted: ScriptedObstacles) -> Self {
-        self.scripted = scripted;
+    /// The node with the moving obstacles of `source`, which it plans around at each tick: a
+    /// scenario's script (`ScriptedObstacles`, known exactly on the fleet clock, as the world's
+    /// agents know them) or a robot's own perception.
+    pub fn with_moving_obstacles(mut self, source: impl MovingObstacleSource + 'static) -> Self {
+        self.moving_source = Some(Box::new(source));
         self
     }
 
@@ -338,8 +340,10 @@ impl Node {
         let time = tick as f64 * dt;
         self.bodies.clear();
         self.ids.clear();
-        self.scripted.seek(tick);
-        self.scripted.planner_inputs(&mut self.moving);
+        match &mut self.moving_source {
+            Some(source) => source.at_tick(tick, &mut self.moving),
+            None => self.moving.clear(),
+        }
         let own_travel = self
             .config
             .dynamics

@@ -8,6 +8,8 @@ use vrvo_planner::MovingObstacle;
 use vrvo_scenario::MovingObstacleSpec;
 use vrvo_sim::{MovingObstacleState, SimError};
 
+use crate::MovingObstacleSource;
+
 /// The moving obstacles at some step of the fleet clock.
 #[derive(Debug, Clone)]
 pub struct ScriptedObstacles {
@@ -77,5 +79,12 @@ impl ScriptedObstacles {
     /// Each obstacle's motion over the current step and its radius (m).
     pub fn motions(&self) -> impl Iterator<Item = (StepMotion, f64)> + '_ {
         self.now.iter().map(|m| (m.motion(self.dt), m.spec.radius))
+    }
+}
+
+impl MovingObstacleSource for ScriptedObstacles {
+    fn at_tick(&mut self, tick: u64, out: &mut Vec<MovingObstacle>) {
+        self.seek(tick);
+        self.planner_inputs(out);
     }
 }

@@ -14,9 +14,9 @@
 //! must be present: then every receiver refuses the other version, naming both.
 
 use serde::{Deserialize, Serialize};
+use vrvo_deadlock::Mode;
 use vrvo_dynamics::StepMotion;
 use vrvo_planner::{Cooperation, DVec2, DynamicsKind, Limits, MAX_MAGNITUDE, MIN_POSITIVE};
-use vrvo_sim::Mode;
 
 /// The version of the encoding, carried in every message as `"v"`. A receiver refuses any other.
 /// Version 2 added the run's session and the watchdog.
@@ -30,7 +30,7 @@ pub const MAX_STATE_BYTES: usize = 4096;
 pub const MAX_CONTROL_BYTES: usize = 1 << 20;
 
 /// The longest watchdog a state may declare (s): the scenario's bound.
-pub use vrvo_scenario::MAX_WATCHDOG_S;
+pub use vrvo_dynamics::MAX_WATCHDOG_S;
 
 /// Relative tolerance of the checks that compare numbers computed by the sender with the limits
 /// they must respect (speeds, accelerations, a motion's start): rounding, not slack.
@@ -333,12 +333,12 @@ pub fn check_session(session: &str) -> Result<(), &'static str> {
 }
 
 /// A new random session id for a run: 128 bits from the operating system's generator, as 32
-/// lowercase hex digits.
-pub fn new_session() -> String {
-    use rand::RngCore;
+/// lowercase hex digits; an error if the operating system has none.
+pub fn new_session() -> Result<String, rand_core::OsError> {
+    use rand_core::TryRngCore;
     let mut bytes = [0u8; 16];
-    rand::rng().fill_bytes(&mut bytes);
-    bytes.iter().map(|b| format!("{b:02x}")).collect()
+    rand_core::OsRng.try_fill_bytes(&mut bytes)?;
+    Ok(bytes.iter().map(|b| format!("{b:02x}")).collect())
 }
 
 /// The fleet's control messages, on [`control_key`], from the fleet (the monitor) to its agents,

@@ -70,8 +70,7 @@ pub(crate) fn finite(src: &Source<'_>, key: &str, v: &Spanned<f64>) -> Result<f6
     }
 }
 
-/// The longest watchdog a scenario may declare (s): an hour.
-pub const MAX_WATCHDOG_S: f64 = 3600.0;
+pub use vrvo_dynamics::MAX_WATCHDOG_S;
 
 /// A watchdog: a number of seconds in `(0, MAX_WATCHDOG_S]`.
 pub(crate) fn watchdog(
