@@ -10,12 +10,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 use vrvo_scenario::{DynamicsKind, LoadOptions, PlannerKind, Scenario, ScenarioError};
-use vrvo_sim::{Metrics, Other, SimError, SimEvent, World};
+use vrvo_sim::{one_label, Metrics, Other, SimError, SimEvent, World};
 
 use crate::trajectory::{unavailable, TrajectoryWriter};
 use crate::{
-    write_json, write_replay_html, write_svg_plot, AgentFrame, AgentInfo, Collider, Collision,
-    Event, EventKind, EventsCsvWriter, Frame, FrameKeeper, Mode, MovingObstacleFrame, OutputError,
+    write_json, write_replay_html, write_svg_plot, AgentFrame, Collider, Collision, Event,
+    EventKind, EventsCsvWriter, Frame, FrameKeeper, Mode, MovingObstacleFrame, OutputError,
     Recording, TrajectoryFormat, REPLAY_MAX_BYTES,
 };
 
@@ -135,17 +135,6 @@ pub fn sensing_error(s: &vrvo_scenario::Sensing) -> Result<vrvo_planner::Sensing
     })
 }
 
-/// The label of a choice over all agents: its name when all agree, else `mixed`.
-pub(crate) fn label<T: ToString>(values: impl Iterator<Item = T>) -> String {
-    let mut names: Vec<String> = values.map(|v| v.to_string()).collect();
-    names.sort();
-    names.dedup();
-    match names.as_slice() {
-        [one] => one.clone(),
-        _ => "mixed".into(),
-    }
-}
-
 /// Frames with more agent entries than this carry no cells in the replay (it stays small).
 pub const MAX_CELL_ENTRIES: usize = 200_000;
 
@@ -178,8 +167,8 @@ pub fn run(
         return Err(CliError::Usage(unavailable(options.format)));
     }
     let dir = options.out.clone().unwrap_or_else(|| {
-        let planner = label(scenario.agents.iter().map(|a| a.planner));
-        let dynamics = label(scenario.agents.iter().map(|a| a.dynamics));
+        let planner = one_label(scenario.agents.iter().map(|a| a.planner));
+        let dynamics = one_label(scenario.agents.iter().map(|a| a.dynamics));
         PathBuf::from("runs").join(format!("{}-{planner}-{dynamics}", scenario.name))
     });
     create_dir(&dir)?;
@@ -361,26 +350,7 @@ fn drive(
     let mut world = World::from_scenario(scenario, threads)?;
     let with_cells =
         scenario.agents.len() as u64 * (scenario.max_steps + 1) <= MAX_CELL_ENTRIES as u64;
-    let mut recording = Recording {
-        scenario: scenario.name.clone(),
-        planner: label(scenario.agents.iter().map(|a| a.planner)),
-        dynamics: label(scenario.agents.iter().map(|a| a.dynamics)),
-        dt: scenario.dt,
-        obstacles: scenario.obstacles.clone(),
-        agents: world
-            .agents()
-            .enumerate()
-            .map(|(k, a)| AgentInfo {
-                id: a.id.0 as usize,
-                radius: a.spec.radius,
-                start: a.spec.position,
-                goal: a.spec.goal,
-                colour: k,
-            })
-            .collect(),
-        frames: Vec::new(),
-        collisions: Vec::new(),
-    };
+    let mut recording = Recording::of_scenario(scenario);
     sinks.frame(frame(&world))?;
     let bar = progress(scenario.max_steps, world.agents().count(), !progress_bar);
     let mut interrupted = false;
@@ -648,7 +618,7 @@ pub fn compare(
         .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-compare", scenario.name)));
     let mut rows = Vec::new();
     for &planner in planners {
-        let dynamics = label(
+        let dynamics = one_label(
             scenario
                 .agents
                 .iter()

@@ -202,6 +202,33 @@ pub enum RecordingError {
 }
 
 impl Recording {
+    /// The recording of a run of `scenario` before its first frame: its name, the agents'
+    /// planner and dynamics ([`vrvo_sim::one_label`]), its step, obstacles and agents (id =
+    /// index, colour = index).
+    pub fn of_scenario(scenario: &vrvo_scenario::Scenario) -> Self {
+        Self {
+            scenario: scenario.name.clone(),
+            planner: vrvo_sim::one_label(scenario.agents.iter().map(|a| a.planner)),
+            dynamics: vrvo_sim::one_label(scenario.agents.iter().map(|a| a.dynamics)),
+            dt: scenario.dt,
+            obstacles: scenario.obstacles.clone(),
+            agents: scenario
+                .agents
+                .iter()
+                .enumerate()
+                .map(|(k, a)| AgentInfo {
+                    id: k,
+                    radius: a.radius,
+                    start: a.position,
+                    goal: a.goal,
+                    colour: k,
+                })
+                .collect(),
+            frames: Vec::new(),
+            collisions: Vec::new(),
+        }
+    }
+
     /// Checks that the parts fit together: agent ids are unique, every frame lists only known
     /// agents and each at most once, and collisions name known agents and static obstacles.
     /// Every writer of a recording checks this first.

@@ -1,7 +1,11 @@
 #![doc = include_str!("../README.md")]
 
+pub mod agent;
+mod clock;
 mod faults;
 mod gate;
+#[cfg(feature = "launcher")]
+pub mod launch;
 #[cfg(feature = "launcher")]
 mod monitor;
 mod node;
@@ -11,12 +15,15 @@ mod scenario;
 mod scripted;
 #[cfg(feature = "zenoh")]
 pub mod security;
+#[cfg(feature = "launcher")]
+pub mod supervisor;
 mod transport;
 pub mod watchdog;
 pub mod wire;
 #[cfg(feature = "zenoh")]
 pub mod zenoh_net;
 
+pub use clock::{unix_ns, FleetClock};
 pub use faults::{FaultError, FaultInjector, Faults, MAX_HELD};
 pub use gate::{Admitted, Gate, Plausibility, Refusal, RefusalLog, Refused, Roster, RosterEntry};
 #[cfg(feature = "launcher")]
@@ -34,7 +41,7 @@ pub use scenario::{
 };
 #[cfg(feature = "launcher")]
 pub use scripted::ScriptedObstacles;
-pub use transport::{Inbound, MemoryBus, MemoryEndpoint, Transport, TransportError};
+pub use transport::{ControlLink, Inbound, MemoryBus, MemoryEndpoint, Transport, TransportError};
 pub use watchdog::{watchdog_fires, WatchdogBody};
 pub use wire::{StateMessage, WireError, WireYield, WIRE_VERSION};
 

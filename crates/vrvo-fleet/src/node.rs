@@ -447,7 +447,10 @@ impl Node {
         self.stats.plan_ns += start.elapsed().as_nanos() as u64;
         match result {
             Ok(command) => {
-                self.stats.fallbacks += u64::from(self.report.fallback.is_some());
+                if let Some(f) = &self.report.fallback {
+                    self.stats.fallbacks += 1;
+                    *self.stats.fallbacks_by_kind.entry(f.kind()).or_default() += 1;
+                }
                 Ok(command)
             }
             Err(source) => {

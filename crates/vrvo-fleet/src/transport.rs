@@ -42,6 +42,16 @@ pub trait Transport {
     fn receive(&mut self, out: &mut Vec<Inbound>) -> Result<(), TransportError>;
 }
 
+/// A member's control channel: the fleet's [`Control`](crate::wire::Control) messages (hello,
+/// start, stop, gone, done), beside its states.
+pub trait ControlLink {
+    /// Publishes a control message: an agent's on its own key, the monitor's on the fleet's.
+    fn send_control(&mut self, control: &crate::wire::Control) -> Result<(), TransportError>;
+    /// Appends the control messages received since the last call, as they arrived (undecoded:
+    /// [`crate::Gate::admit_control`] checks them).
+    fn receive_controls(&mut self, out: &mut Vec<Inbound>);
+}
+
 /// An in-memory network between endpoints of one process: every published state goes, as encoded
 /// bytes, to every other endpoint, through that endpoint's own [`FaultInjector`] on the bus's
 /// clock ([`MemoryBus::advance`]), so messages can be dropped, delayed and reordered

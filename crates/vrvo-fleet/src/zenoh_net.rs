@@ -12,7 +12,7 @@ use crate::wire::{
     agent_control_key, agent_controls_key, control_key, state_key, states_key, Control,
     StateMessage,
 };
-use crate::{Inbound, Transport, TransportError};
+use crate::{ControlLink, Inbound, Transport, TransportError};
 
 /// Received samples a subscriber buffers before Zenoh waits for the node to take them: more than
 /// a second of states of a 1,000-agent fleet at 10 Hz.
@@ -180,5 +180,15 @@ impl Transport for ZenohNet {
     fn receive(&mut self, out: &mut Vec<Inbound>) -> Result<(), TransportError> {
         drain(&self.states, out);
         Ok(())
+    }
+}
+
+impl ControlLink for ZenohNet {
+    fn send_control(&mut self, control: &Control) -> Result<(), TransportError> {
+        ZenohNet::send_control(self, control)
+    }
+
+    fn receive_controls(&mut self, out: &mut Vec<Inbound>) {
+        ZenohNet::receive_controls(self, out);
     }
 }

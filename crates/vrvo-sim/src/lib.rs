@@ -15,7 +15,7 @@ mod world;
 pub use agent::{make_planner, orca_config, vrvo_config};
 pub use crowd::{crowd, crowd_world, CROWD_START_STEPS};
 pub use error::SimError;
-pub use metrics::Metrics;
+pub use metrics::{one_label, AgentFigures, Metrics, RunTotals};
 pub use monitor::{
     check_pair, check_static, obstacle_clearance, PairCheck, COLLISION_TOLERANCE, FAULT_SPEED,
     MONITOR_MARGIN, OBSTACLE_SAMPLES,

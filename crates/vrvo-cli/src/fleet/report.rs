@@ -7,7 +7,9 @@ use std::path::PathBuf;
 use std::process::Command;
 
 use serde::Serialize;
-use vrvo_fleet::{Faults, NodeStats};
+use vrvo_fleet::launch::FleetRun;
+use vrvo_fleet::{median_p99, Faults, MonitorTotals, NodeStats};
+use vrvo_scenario::Scenario;
 use vrvo_sim::Metrics;
 
 use super::{FleetOptions, Kill, DEFAULT_STALE_STEPS, MONITOR_GRACE_S};
@@ -138,6 +140,70 @@ pub struct FleetReport {
     pub wall_s: f64,
     /// Per agent.
     pub agents: Vec<AgentReport>,
+}
+
+impl FleetReport {
+    /// The report of `run`, a fleet run of `scenario` with `opts`, whose monitor counted
+    /// `totals` and refused `monitor_refusals` (by reason), and whose figures are `metrics`.
+    pub(super) fn new(
+        opts: &FleetOptions,
+        scenario: &Scenario,
+        run: &FleetRun,
+        totals: &MonitorTotals,
+        monitor_refusals: BTreeMap<String, u64>,
+        metrics: Metrics,
+    ) -> Self {
+        let n = scenario.agents.len();
+        let stats: Vec<&NodeStats> = run.reports.iter().flatten().collect();
+        let latencies: Vec<f64> = stats
+            .iter()
+            .flat_map(|s| s.latencies_ms.iter().copied())
+            .collect();
+        let lat = median_p99(&latencies);
+        let delivery = median_p99(&run.deliveries_ms);
+        let killed = |i: usize| run.killed.contains(&(i as u32));
+        Self {
+            scenario: scenario.name.clone(),
+            command: command_line(opts),
+            commit: commit(),
+            metrics,
+            dt: scenario.dt,
+            rate: opts.rate,
+            faults: opts.faults,
+            kills: opts.kills.clone(),
+            stale_after_s: opts.stale_steps as f64 * scenario.dt,
+            watchdog_s: opts.watchdog_s,
+            insecure: opts.insecure,
+            refusals: RefusalCounts::new(monitor_refusals, &stats),
+            monitor_grace_s: opts.monitor_grace_s,
+            survivors: n - run.killed.len(),
+            survivors_arrived: (0..n)
+                .filter(|&i| !killed(i) && totals.arrived_at[i].is_some())
+                .count(),
+            latency_samples: latencies.len(),
+            latency_median_ms: lat.map(|l| l.0),
+            latency_p99_ms: lat.map(|l| l.1),
+            delivery_median_ms: delivery.map(|l| l.0),
+            delivery_p99_ms: delivery.map(|l| l.1),
+            ticks: stats.iter().map(|s| s.ticks).sum(),
+            late_ticks: stats.iter().map(|s| s.late_ticks).sum(),
+            max_lag_ms: stats.iter().map(|s| s.max_lag_ms).fold(0.0, f64::max),
+            stale_neighbour_ticks: stats.iter().map(|s| s.stale).sum(),
+            fresh_neighbour_ticks: stats.iter().map(|s| s.fresh).sum(),
+            missing_states: totals.missing_states,
+            late_states: totals.late_states,
+            wall_s: run.wall_s,
+            agents: (0..n)
+                .map(|i| AgentReport {
+                    id: i as u32,
+                    killed: killed(i),
+                    exited_early: run.exited[i].clone().filter(|_| run.gone[i]),
+                    arrived_at_s: totals.arrived_at[i],
+                    stats: run.reports[i].as_ref().map(NodeStatsSummary::from),
+                })
+                .collect(),
+        }
+    }
 }
 
 /// Refused messages in `fleet.json`, by reason.

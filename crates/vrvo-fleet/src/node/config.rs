@@ -274,6 +274,9 @@ pub struct NodeStats {
     pub plan_errors: u64,
     /// Ticks in which the planner used a fallback.
     pub fallbacks: u64,
+    /// Of those, how many of each kind.
+    #[serde(default)]
+    pub fallbacks_by_kind: BTreeMap<vrvo_planner::FallbackKind, u64>,
     /// Ticks it braked because it had not yet heard from every agent of the fleet.
     pub waiting: u64,
     /// Total wall time in the planner (ns).

@@ -4,9 +4,9 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use vrvo_deadlock::Resolver;
 use vrvo_planner::FallbackKind;
-use vrvo_scenario::AgentSpec;
 
 use super::{Agent, AgentId, Other, SimEvent, World};
+use crate::metrics::{one_label, AgentFigures, RunTotals};
 use crate::Metrics;
 
 /// The events since they were last taken, and the run totals.
@@ -118,79 +118,44 @@ impl Log {
 }
 
 impl World {
-    /// The run's figures so far.
+    /// The run's figures so far ([`Metrics::of_run`] of its totals).
     pub fn metrics(&self) -> Metrics {
-        let n = self.agents.len();
-        let label = |f: &dyn Fn(&AgentSpec) -> String| {
-            let mut names: Vec<String> = self.agents.iter().map(|a| f(&a.spec)).collect();
-            names.dedup();
-            match names.as_slice() {
-                [one] => one.clone(),
-                [] => "none".into(),
-                _ => "mixed".into(),
-            }
-        };
-        let arrived = self.agents().filter(|a| a.arrived).count();
-        let all_arrived = arrived == n;
-        // An agent that started at its goal arrived at time 0.
-        let makespan = all_arrived.then(|| {
-            self.agents
-                .iter()
-                .map(|a| a.arrived_at.unwrap_or(0.0))
-                .fold(0.0, f64::max)
-        });
-        let total_path: f64 = self.agents.iter().map(|a| a.path_length).sum();
-        let deadlock = self
-            .deadlock
-            .as_ref()
-            .map(Resolver::counts)
-            .unwrap_or_default();
-        let ratios: Vec<f64> = self
-            .agents
-            .iter()
-            .filter(|a| a.spec.position.distance(a.spec.goal) > self.config.goal_tolerance)
-            .map(|a| a.path_length / a.spec.position.distance(a.spec.goal))
-            .collect();
-        Metrics {
+        let tally = &self.log.tally;
+        Metrics::of_run(&RunTotals {
             scenario: self.config.name.clone(),
-            planner: label(&|s| s.planner.to_string()),
-            dynamics: label(&|s| s.dynamics.to_string()),
-            agents: n,
+            planner: one_label(self.agents.iter().map(|a| a.spec.planner)),
+            dynamics: one_label(self.agents.iter().map(|a| a.spec.dynamics)),
+            agents: self
+                .agents
+                .iter()
+                .map(|a| AgentFigures {
+                    start: a.spec.position,
+                    goal: a.spec.goal,
+                    path_length_m: a.path_length,
+                    arrived: a.position.distance(a.spec.goal) <= self.config.goal_tolerance,
+                    arrived_at_s: a.arrived_at,
+                })
+                .collect(),
+            goal_tolerance: self.config.goal_tolerance,
             steps: self.step,
-            sim_time_s: self.time,
-            all_arrived,
-            arrived,
-            makespan_s: makespan,
-            collisions: self.log.tally.collisions,
-            colliding_pairs: self.log.tally.pairs.len(),
-            at_fault_collisions: self.log.tally.at_fault,
-            obstacle_collisions: self.log.tally.obstacle_collisions,
-            moving_obstacle_collisions: self.log.tally.moving_obstacle_collisions,
-            min_clearance_m: self.log.tally.min_clearance,
-            min_obstacle_clearance_m: self.log.tally.min_obstacle_clearance,
-            deadlocks_detected: deadlock.detected,
-            deadlocks_resolved: deadlock.resolved,
-            deadlocks_cleared: deadlock.cleared,
-            deadlocks_unresolved: deadlock.unresolved,
-            swaps_started: deadlock.swaps_started,
-            swaps_completed: deadlock.swaps_completed,
-            fallbacks: self.log.tally.fallbacks.values().sum(),
-            fallbacks_by_kind: self.log.tally.fallbacks.clone(),
-            mean_path_length_m: if n > 0 { total_path / n as f64 } else { 0.0 },
-            mean_speed_mps: if n > 0 && self.time > 0.0 {
-                total_path / (n as f64 * self.time)
-            } else {
-                0.0
-            },
-            path_length_ratio: (!ratios.is_empty())
-                .then(|| ratios.iter().sum::<f64>() / ratios.len() as f64),
-            us_per_agent_step: if self.log.tally.agent_steps > 0 {
-                self.log.tally.plan_ns as f64 / 1e3 / self.log.tally.agent_steps as f64
-            } else {
-                0.0
-            },
+            time_s: self.time,
+            collisions: tally.collisions,
+            colliding_pairs: tally.pairs.len(),
+            at_fault_collisions: tally.at_fault,
+            obstacle_collisions: tally.obstacle_collisions,
+            moving_obstacle_collisions: tally.moving_obstacle_collisions,
+            min_clearance_m: tally.min_clearance,
+            min_obstacle_clearance_m: tally.min_obstacle_clearance,
+            deadlocks: self
+                .deadlock
+                .as_ref()
+                .map(Resolver::counts)
+                .unwrap_or_default(),
+            fallbacks_by_kind: tally.fallbacks.clone(),
+            plan_ns: tally.plan_ns,
+            planned_agent_steps: tally.agent_steps,
             threads: self.config.threads,
             interrupted: false,
-        }
+        })
     }
 }
