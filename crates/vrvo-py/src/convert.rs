@@ -5,7 +5,7 @@ use numpy::ndarray::Array2;
 use numpy::{AllowTypeChange, IntoPyArray, PyArray2, PyArrayLike1, PyArrayLike2};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use vrvo_planner::PlanError;
+use vrvo_planner::{Command, PlanError};
 use vrvo_scenario::ScenarioError;
 use vrvo_sim::SimError;
 
@@ -109,6 +109,16 @@ pub fn rows<const COLS: usize>(
         out.push(r);
     }
     Ok(out)
+}
+
+/// A command as Python sees it: `("velocity", v)` (m/s), `("acceleration", a)` (m/s²) or
+/// `("brake", (0, 0))`.
+pub fn command_tuple(command: Command) -> (&'static str, (f64, f64)) {
+    match command {
+        Command::Velocity(v) => ("velocity", (v.x, v.y)),
+        Command::Acceleration(a) => ("acceleration", (a.x, a.y)),
+        Command::Brake => ("brake", (0.0, 0.0)),
+    }
 }
 
 /// An `(N, 2)` float64 array of points.

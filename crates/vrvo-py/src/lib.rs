@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 
+mod args;
 mod convert;
 mod planners;
 mod rvo2;

@@ -1,16 +1,151 @@
 //! `vrvo.VRvo`, `vrvo.Orca`, `vrvo.Bvc`: one agent's planner, for a simulator of your own.
+//!
+//! A call gives the bodies around the agent with what the neighbour rule needs of each (its state,
+//! its own limits and dynamics, its planner); [`vrvo_planner::Surroundings::select`] chooses the
+//! planner's neighbours and moving obstacles from them as the world does for its agents.
 
-use std::sync::Mutex;
+use std::sync::{Mutex, OnceLock};
 
 use glam::DVec2;
-use pyo3::exceptions::PyRuntimeError;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use vrvo_planner::{
-    AgentState, Command, MovingObstacle, Neighbour, PlanReport, Planner, StaticObstacles,
+    AgentState, Body, Cooperation, DynamicsKind, Limits, MovingObstacle, Neighbour, PlanReport,
+    Planner, Selection, StaticObstacles, Surroundings,
 };
-use vrvo_sim::{AgentSpec, PlannerKind};
+use vrvo_sim::{AgentSpec, PlannerKind, WorldConfig};
 
-use crate::convert::{plan_error, positive, rows, vec2};
+use crate::args::{selection, AgentArgs};
+use crate::convert::{command_tuple, plan_error, positive, rows, vec2};
+
+/// The keys of a neighbour's dict, in the order the docs give them.
+const NEIGHBOUR_KEYS: &[&str] = &[
+    "position",
+    "velocity",
+    "radius",
+    "max_speed",
+    "max_accel",
+    "dynamics",
+    "planner",
+];
+
+/// The keys of a moving obstacle's dict.
+const MOVING_KEYS: &[&str] = &["position", "velocity", "radius", "max_accel"];
+
+/// How an agent with each planner takes part in avoidance, as `vrvo_sim::make_planner`'s planners
+/// answer it (asked once per planner kind, of a planner with the default spec).
+fn cooperation_of(kind: PlannerKind) -> PyResult<Cooperation> {
+    static TABLE: OnceLock<Result<Vec<(PlannerKind, Cooperation)>, String>> = OnceLock::new();
+    let table = TABLE.get_or_init(|| {
+        PlannerKind::ALL
+            .iter()
+            .map(|&planner| {
+                let spec = AgentSpec {
+                    planner,
+                    ..AgentSpec::default()
+                };
+                vrvo_sim::make_planner(&spec, None)
+                    .map(|p| (planner, p.cooperation()))
+                    .map_err(|e| format!("planner {planner}: {e}"))
+            })
+            .collect()
+    });
+    let table = table
+        .as_ref()
+        .map_err(|e| PyRuntimeError::new_err(e.clone()))?;
+    table
+        .iter()
+        .find(|(k, _)| *k == kind)
+        .map(|&(_, c)| c)
+        .ok_or_else(|| PyRuntimeError::new_err(format!("no planner {kind}")))
+}
+
+/// The rows of `obj` (`None`: none) as dicts with exactly the keys `keys`. A row that is not a
+/// dict (the 5-column rows `[x, y, vx, vy, radius]` of old) or lacks keys is a `ValueError`
+/// naming the row and what it lacks, with `why` saying what those are for.
+fn dict_rows<'py>(
+    obj: Option<&Bound<'py, PyAny>>,
+    what: &str,
+    keys: &[&str],
+    why: &str,
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(Vec::new());
+    };
+    let mut out = Vec::new();
+    for (k, row) in obj.try_iter()?.enumerate() {
+        let row = row?;
+        let Ok(dict) = row.cast_into::<PyDict>() else {
+            return Err(PyValueError::new_err(format!(
+                "{what} row {k} is not a dict: each row must give {} ({why}); a row of numbers \
+                 such as [x, y, vx, vy, radius] lacks {}",
+                keys.join(", "),
+                keys.get(3..).unwrap_or_default().join(", ")
+            )));
+        };
+        let mut missing = Vec::new();
+        for key in keys {
+            if !dict.contains(*key)? {
+                missing.push(*key);
+            }
+        }
+        if !missing.is_empty() {
+            return Err(PyValueError::new_err(format!(
+                "{what} row {k} lacks {} ({why})",
+                missing.join(", ")
+            )));
+        }
+        for key in dict.keys() {
+            let name: String = key.str()?.extract()?;
+            if !keys.contains(&name.as_str()) {
+                return Err(PyValueError::new_err(format!(
+                    "{what} row {k}: unknown key `{name}`, expected: {}",
+                    keys.join(", ")
+                )));
+            }
+        }
+        out.push(dict);
+    }
+    Ok(out)
+}
+
+/// The value of `key` in a row of [`dict_rows`] (which checked that it is there).
+fn item<'py>(row: &Bound<'py, PyDict>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+    row.get_item(key)?
+        .ok_or_else(|| PyValueError::new_err(format!("no {key}")))
+}
+
+/// A finite pair `(x, y)` of a row, or a `ValueError` naming the row.
+fn row_vec2(row: &Bound<'_, PyDict>, key: &str, at: &str) -> PyResult<DVec2> {
+    let v = vec2(&item(row, key)?, &format!("{at}: {key}"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(PyValueError::new_err(format!("{at}: {key} is not finite")))
+    }
+}
+
+/// A finite positive number of a row, or a `ValueError` naming the row.
+fn row_positive(row: &Bound<'_, PyDict>, key: &str, at: &str) -> PyResult<f64> {
+    let value: f64 = item(row, key)?
+        .extract()
+        .map_err(|_| PyValueError::new_err(format!("{at}: {key} must be a number")))?;
+    positive(&format!("{at}: {key}"), value)
+}
+
+/// A named choice of a row (`"single"`, `"vrvo"`, ...), or a `ValueError` naming the row.
+fn row_kind<T: std::str::FromStr<Err = vrvo_planner::ParseKindError>>(
+    row: &Bound<'_, PyDict>,
+    key: &str,
+    at: &str,
+) -> PyResult<T> {
+    let word: String = item(row, key)?
+        .extract()
+        .map_err(|_| PyValueError::new_err(format!("{at}: {key} must be a string")))?;
+    word.parse()
+        .map_err(|e: vrvo_planner::ParseKindError| PyValueError::new_err(format!("{at}: {e}")))
+}
 
 /// A planner with its agent's limits, time step and static obstacles: what every call shares.
 struct Core {
@@ -18,38 +153,32 @@ struct Core {
     /// `get_mut` and never wait.
     planner: Mutex<Box<dyn Planner>>,
     spec: AgentSpec,
+    selection: Selection,
+    /// The planner's own [`Planner::cooperation`], asked once.
+    cooperation: Cooperation,
     dt: f64,
     obstacles: StaticObstacles,
     report: PlanReport,
-    neighbours: Vec<Neighbour>,
+    bodies: Vec<Body>,
     moving: Vec<MovingObstacle>,
+    inputs: Surroundings,
 }
 
 impl Core {
-    #[allow(clippy::too_many_arguments)]
+    /// A `kind` planner for an agent of `args`, steps of `dt` (s; `None`: the world's default)
+    /// and static `obstacles` (convex polygons, each a list of `(x, y)`, m).
     fn new(
         kind: PlannerKind,
-        radius: f64,
-        max_speed: f64,
-        max_accel: f64,
-        dt: f64,
-        dynamics: &str,
-        neighbor_dist: f64,
-        time_horizon: f64,
-        time_horizon_obst: f64,
+        args: &AgentArgs<'_>,
+        dt: Option<f64>,
         obstacles: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let spec = AgentSpec {
-            radius: positive("radius", radius)?,
-            max_speed: positive("max_speed", max_speed)?,
-            max_accel: positive("max_accel", max_accel)?,
-            dynamics: crate::convert::kind(dynamics)?,
-            planner: kind,
-            neighbor_dist: positive("neighbor_dist", neighbor_dist)?,
-            time_horizon,
-            time_horizon_obst,
-            ..AgentSpec::default()
-        };
+        let mut spec = args.spec(DVec2::ZERO, DVec2::ZERO, DVec2::ZERO)?;
+        spec.planner = kind;
+        positive("radius", spec.radius)?;
+        positive("max_speed", spec.max_speed)?;
+        positive("max_accel", spec.max_accel)?;
+        positive("neighbor_dist", spec.neighbor_dist)?;
         let planner = vrvo_sim::make_planner(&spec, None).map_err(plan_error)?;
         let mut polygons = Vec::new();
         if let Some(list) = obstacles.filter(|o| !o.is_none()) {
@@ -64,14 +193,67 @@ impl Core {
             }
         }
         Ok(Self {
+            cooperation: planner.cooperation(),
             planner: Mutex::new(planner),
+            selection: selection(&spec),
             spec,
-            dt: positive("dt", dt)?,
+            dt: positive("dt", dt.unwrap_or(WorldConfig::default().dt))?,
             obstacles: StaticObstacles::from_polygons(&polygons).map_err(plan_error)?,
             report: PlanReport::default(),
-            neighbours: Vec::new(),
+            bodies: Vec::new(),
             moving: Vec::new(),
+            inputs: Surroundings::new(),
         })
+    }
+
+    /// The bodies of `neighbours` ([`dict_rows`] with [`NEIGHBOUR_KEYS`]), with their reaches over
+    /// this planner's step, into `self.bodies`.
+    fn read_neighbours(&mut self, neighbours: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let why = "a neighbour's own limits and dynamics give how far it can get within the \
+                   step, and its planner whether it cooperates";
+        self.bodies.clear();
+        for (k, row) in dict_rows(neighbours, "neighbours", NEIGHBOUR_KEYS, why)?
+            .iter()
+            .enumerate()
+        {
+            let at = format!("neighbours row {k}");
+            let limits = Limits {
+                max_speed: row_positive(row, "max_speed", &at)?,
+                max_accel: row_positive(row, "max_accel", &at)?,
+            };
+            let dynamics: DynamicsKind = row_kind(row, "dynamics", &at)?;
+            let planner: PlannerKind = row_kind(row, "planner", &at)?;
+            self.bodies.push(Body::new(
+                row_vec2(row, "position", &at)?,
+                row_vec2(row, "velocity", &at)?,
+                row_positive(row, "radius", &at)?,
+                dynamics,
+                limits,
+                cooperation_of(planner)?,
+                self.dt,
+            ));
+        }
+        Ok(())
+    }
+
+    /// The moving obstacles of `moving` ([`dict_rows`] with [`MOVING_KEYS`]) into `self.moving`.
+    fn read_moving(&mut self, moving: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let why = "the planner keeps a moving obstacle's stopping distance at its own max_accel \
+                   free";
+        self.moving.clear();
+        for (k, row) in dict_rows(moving, "moving_obstacles", MOVING_KEYS, why)?
+            .iter()
+            .enumerate()
+        {
+            let at = format!("moving_obstacles row {k}");
+            self.moving.push(MovingObstacle {
+                position: row_vec2(row, "position", &at)?,
+                velocity: row_vec2(row, "velocity", &at)?,
+                radius: row_positive(row, "radius", &at)?,
+                max_accel: row_positive(row, "max_accel", &at)?,
+            });
+        }
+        Ok(())
     }
 
     fn plan(
@@ -90,28 +272,21 @@ impl Core {
             max_accel: self.spec.max_accel,
             goal: vec2(goal, "goal")?,
         };
-        let max_accel = self.spec.max_accel;
-        self.neighbours.clear();
-        self.neighbours
-            .extend(rows::<5>(neighbours, "neighbours")?.into_iter().map(
-                |[x, y, vx, vy, radius]| Neighbour {
-                    position: DVec2::new(x, y),
-                    velocity: DVec2::new(vx, vy),
-                    radius,
-                    max_accel,
-                },
-            ));
-        self.moving.clear();
-        self.moving.extend(
-            rows::<5>(moving_obstacles, "moving_obstacles")?
-                .into_iter()
-                .map(|[x, y, vx, vy, radius]| MovingObstacle {
-                    position: DVec2::new(x, y),
-                    velocity: DVec2::new(vx, vy),
-                    radius,
-                    max_accel,
-                }),
-        );
+        agent.validate().map_err(plan_error)?;
+        self.read_neighbours(neighbours)?;
+        self.read_moving(moving_obstacles)?;
+        // As the world plans an agent (`vrvo_sim`'s planning step): the neighbour rule, then the
+        // planner with what it chose.
+        let me = Body::of_agent(&agent, self.spec.dynamics, self.cooperation, self.dt);
+        let (neighbours, moving): (&[Neighbour], &[MovingObstacle]) =
+            if self.cooperation.is_reactive() {
+                self.inputs
+                    .select(&me, &self.selection, &self.bodies, &self.moving)
+                    .map_err(plan_error)?;
+                (self.inputs.neighbours(), self.inputs.moving())
+            } else {
+                (&[], &[])
+            };
         let planner = self
             .planner
             .get_mut()
@@ -119,18 +294,14 @@ impl Core {
         let command = planner
             .plan_into(
                 &agent,
-                &self.neighbours,
+                neighbours,
                 &self.obstacles,
-                &self.moving,
+                moving,
                 self.dt,
                 &mut self.report,
             )
             .map_err(plan_error)?;
-        Ok(match command {
-            Command::Velocity(v) => ("velocity", (v.x, v.y)),
-            Command::Acceleration(a) => ("acceleration", (a.x, a.y)),
-            Command::Brake => ("brake", (0.0, 0.0)),
-        })
+        Ok(command_tuple(command))
     }
 
     /// The fallback the last plan used, by the name `metrics()` counts it under, or `None`.
@@ -146,8 +317,23 @@ macro_rules! planner_class {
         /// `plan(position, velocity, goal, neighbours=None, moving_obstacles=None)` returns the
         /// command for the next step of `dt` as `(kind, (x, y))`: `("velocity", v)` (m/s),
         /// `("acceleration", a)` (m/s², double integrators) or `("brake", (0, 0))`.
-        /// `neighbours` and `moving_obstacles` are `(K, 5)` arrays of x, y, vx, vy, radius (m,
-        /// m/s), nearest first; they are taken to brake at this agent's `max_accel`.
+        ///
+        /// `neighbours`: every other agent around this one, each a dict with `position` (m),
+        /// `velocity` (m/s), `radius` (m), its own `max_speed` (m/s) and `max_accel` (m/s²),
+        /// its `dynamics` (`"single"`, `"double"`) and its `planner` (`"vrvo"`, `"orca"`,
+        /// `"bvc"`, `"none"`); `moving_obstacles`: bodies that avoid no one, each a dict with
+        /// `position`, `velocity`, `radius` and its own `max_accel`. A row that lacks one (the
+        /// old `[x, y, vx, vy, radius]` rows) is a `ValueError` naming it. The planner's inputs
+        /// are chosen from them by the world's rule (`vrvo_planner::Surroundings`): the
+        /// `max_neighbors` nearest within `neighbor_dist`, and for V-RVO and BVC every body that
+        /// could reach the agent's cell within the step, whatever the count; a body whose
+        /// planner this one does not cooperate with is a moving obstacle.
+        ///
+        /// The guarantee (two V-RVO or BVC agents planned so never collide within the step)
+        /// holds when the caller gives every body within `r + reach + max_j (r_j + reach_j)` of
+        /// the agent (radii plus how far each can get in the step, and for a double integrator
+        /// its braking distance), each body's true limits and dynamics, every state from the
+        /// same instant, and the other agents plan by the same rule. Given fewer, it is gone.
         #[pyclass(name = $python, module = "vrvo")]
         pub struct $rust {
             core: Core,
@@ -156,39 +342,43 @@ macro_rules! planner_class {
         #[pymethods]
         impl $rust {
             /// A planner for an agent of `radius` (m), `max_speed` (m/s) and `max_accel`
-            /// (m/s²), steps of `dt` (s), `dynamics` `"single"` or `"double"`; V-RVO and BVC
-            /// cells are bounded by a square of half-side `neighbor_dist` (m); ORCA's horizons
-            /// are `time_horizon` and `time_horizon_obst` (s), V-RVO's cones look
+            /// (m/s²), steps of `dt` (s), `dynamics` `"single"` or `"double"`; it selects its
+            /// neighbours as the world does, by `neighbor_dist` (m) and `max_neighbors`; V-RVO
+            /// and BVC cells are bounded by a square of half-side `neighbor_dist`; ORCA's
+            /// horizons are `time_horizon` and `time_horizon_obst` (s), V-RVO's cones look
             /// `time_horizon` ahead. `obstacles`: convex polygons, each a list of `(x, y)`.
+            /// Every parameter left out (`None`) is `vrvo_sim::AgentSpec::default()`'s, `dt`
+            /// `vrvo_sim::WorldConfig::default()`'s.
             #[new]
-            #[pyo3(signature = (radius=0.25, max_speed=2.0, max_accel=1.0, dt=0.1,
-                dynamics="single", neighbor_dist=5.0, time_horizon=2.0, time_horizon_obst=2.0,
-                obstacles=None))]
-            #[allow(clippy::too_many_arguments)]
+            #[pyo3(signature = (radius=None, max_speed=None, max_accel=None, dt=None,
+                        dynamics=None, neighbor_dist=None, max_neighbors=None, time_horizon=None,
+                        time_horizon_obst=None, obstacles=None))]
+            #[allow(clippy::too_many_arguments)] // Python's keywords; `AgentArgs` carries them.
             fn new(
-                radius: f64,
-                max_speed: f64,
-                max_accel: f64,
-                dt: f64,
-                dynamics: &str,
-                neighbor_dist: f64,
-                time_horizon: f64,
-                time_horizon_obst: f64,
+                radius: Option<f64>,
+                max_speed: Option<f64>,
+                max_accel: Option<f64>,
+                dt: Option<f64>,
+                dynamics: Option<&str>,
+                neighbor_dist: Option<f64>,
+                max_neighbors: Option<usize>,
+                time_horizon: Option<f64>,
+                time_horizon_obst: Option<f64>,
                 obstacles: Option<&Bound<'_, PyAny>>,
             ) -> PyResult<Self> {
+                let args = AgentArgs {
+                    radius,
+                    max_speed,
+                    max_accel,
+                    dynamics,
+                    neighbor_dist,
+                    max_neighbors,
+                    time_horizon,
+                    time_horizon_obst,
+                    ..AgentArgs::default()
+                };
                 Ok(Self {
-                    core: Core::new(
-                        $kind,
-                        radius,
-                        max_speed,
-                        max_accel,
-                        dt,
-                        dynamics,
-                        neighbor_dist,
-                        time_horizon,
-                        time_horizon_obst,
-                        obstacles,
-                    )?,
+                    core: Core::new($kind, &args, dt, obstacles)?,
                 })
             }
 

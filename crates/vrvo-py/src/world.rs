@@ -12,11 +12,10 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use vrvo_geometry::Aabb;
 use vrvo_scenario::Scenario;
-use vrvo_sim::{
-    AgentId, AgentSpec, DynamicsKind, Metrics, Other, PlannerKind, SimEvent, World, WorldConfig,
-};
+use vrvo_sim::{AgentId, AgentSpec, Metrics, Other, PlannerKind, SimEvent, World, WorldConfig};
 
-use crate::convert::{points_array, rows, scenario_error, sim_error, vec2};
+use crate::args::AgentArgs;
+use crate::convert::{command_tuple, points_array, rows, scenario_error, sim_error, vec2};
 
 /// A simulated world: agents with their planners and dynamics, and static obstacles.
 ///
@@ -33,68 +32,6 @@ pub struct PyWorld {
     obstacles: Vec<Vec<DVec2>>,
     /// Wall time of the last `World::step` call, measured around it in Rust (s).
     last_step_s: f64,
-}
-
-/// The parameters an agent is added with, beside its position and goal.
-struct AgentParams {
-    radius: f64,
-    max_speed: f64,
-    max_accel: f64,
-    planner: PlannerKind,
-    dynamics: DynamicsKind,
-    neighbor_dist: f64,
-    max_neighbors: usize,
-    time_horizon: f64,
-    time_horizon_obst: f64,
-    deadlock: bool,
-}
-
-impl AgentParams {
-    #[allow(clippy::too_many_arguments)]
-    fn parse(
-        radius: f64,
-        max_speed: f64,
-        max_accel: f64,
-        planner: &str,
-        dynamics: &str,
-        neighbor_dist: f64,
-        max_neighbors: usize,
-        time_horizon: f64,
-        time_horizon_obst: f64,
-        deadlock: bool,
-    ) -> PyResult<Self> {
-        Ok(Self {
-            radius,
-            max_speed,
-            max_accel,
-            planner: crate::convert::kind(planner)?,
-            dynamics: crate::convert::kind(dynamics)?,
-            neighbor_dist,
-            max_neighbors,
-            time_horizon,
-            time_horizon_obst,
-            deadlock,
-        })
-    }
-
-    fn spec(&self, position: DVec2, goal: DVec2, velocity: DVec2) -> AgentSpec {
-        AgentSpec {
-            position,
-            goal,
-            velocity,
-            radius: self.radius,
-            max_speed: self.max_speed,
-            max_accel: self.max_accel,
-            dynamics: self.dynamics,
-            planner: self.planner,
-            neighbor_dist: self.neighbor_dist,
-            max_neighbors: self.max_neighbors,
-            time_horizon: self.time_horizon,
-            time_horizon_obst: self.time_horizon_obst,
-            deadlock: self.deadlock,
-            ..AgentSpec::default()
-        }
-    }
 }
 
 impl PyWorld {
@@ -161,16 +98,19 @@ impl PyWorld {
     /// (m) of their goals, global guidance round the static obstacles (`guidance`), and optional
     /// workspace walls `bounds = ((x_min, y_min), (x_max, y_max))` (m) that clip V-RVO and BVC
     /// cells (ORCA does not see walls; give them as obstacles for ORCA).
+    ///
+    /// `dt`, `goal_tolerance`, `guidance` and `name` left out (`None`) are
+    /// `vrvo_sim::WorldConfig::default()`'s.
     #[new]
-    #[pyo3(signature = (dt=0.1, threads=0, goal_tolerance=0.05, guidance=true, bounds=None,
-        name="world".to_string()))]
+    #[pyo3(signature = (dt=None, threads=0, goal_tolerance=None, guidance=None, bounds=None,
+        name=None))]
     fn new(
-        dt: f64,
+        dt: Option<f64>,
         threads: usize,
-        goal_tolerance: f64,
-        guidance: bool,
+        goal_tolerance: Option<f64>,
+        guidance: Option<bool>,
         bounds: Option<(Bound<'_, PyAny>, Bound<'_, PyAny>)>,
-        name: String,
+        name: Option<String>,
     ) -> PyResult<Self> {
         let bounds = match bounds {
             Some((min, max)) => Some(
@@ -179,13 +119,14 @@ impl PyWorld {
             ),
             None => None,
         };
+        let d = WorldConfig::default();
         let world = World::new(WorldConfig {
-            name,
-            dt,
-            goal_tolerance,
+            name: name.unwrap_or(d.name),
+            dt: dt.unwrap_or(d.dt),
+            goal_tolerance: goal_tolerance.unwrap_or(d.goal_tolerance),
             bounds,
             threads: crate::convert::threads(threads),
-            guidance,
+            guidance: guidance.unwrap_or(d.guidance),
             monitor: true,
         })
         .map_err(sim_error)?;
@@ -209,9 +150,13 @@ impl PyWorld {
     /// 1.5 m², each going to a goal at most 8 m away, with `planner` and deadlock resolution off,
     /// planning on `threads` threads (0: one per core), already 5 steps in.
     #[staticmethod]
-    #[pyo3(signature = (n, planner="vrvo", threads=0))]
-    fn crowd(py: Python<'_>, n: usize, planner: &str, threads: usize) -> PyResult<Self> {
-        let planner: PlannerKind = crate::convert::kind(planner)?;
+    /// `planner` left out (`None`) is `vrvo_sim::PlannerKind::default()`.
+    #[pyo3(signature = (n, planner=None, threads=0))]
+    fn crowd(py: Python<'_>, n: usize, planner: Option<&str>, threads: usize) -> PyResult<Self> {
+        let planner: PlannerKind = match planner {
+            Some(word) => crate::convert::kind(word)?,
+            None => PlannerKind::default(),
+        };
         let threads = crate::convert::threads(threads);
         let world = py
             .detach(|| vrvo_sim::crowd_world(n, planner, threads))
@@ -220,28 +165,31 @@ impl PyWorld {
     }
 
     /// Adds an agent; returns its number. `position`, `goal` and `velocity` are pairs (m, m/s);
-    /// `planner` is `"vrvo"`, `"orca"`, `"bvc"` or `"none"`, `dynamics` `"single"` or `"double"`.
-    #[pyo3(signature = (position, goal, radius=0.25, max_speed=2.0, max_accel=1.0, planner="vrvo",
-        dynamics="single", velocity=None, neighbor_dist=5.0, max_neighbors=20, time_horizon=2.0,
-        time_horizon_obst=2.0, deadlock=true))]
-    #[allow(clippy::too_many_arguments)]
+    /// `planner` is `"vrvo"`, `"orca"`, `"bvc"` or `"none"`, `dynamics` `"single"` or `"double"`;
+    /// radius (m), `max_speed` (m/s), `max_accel` (m/s²), `neighbor_dist` (m), `max_neighbors`,
+    /// the horizons (s) and `deadlock` left out (`None`) are `vrvo_sim::AgentSpec::default()`'s
+    /// (velocity: at rest).
+    #[pyo3(signature = (position, goal, radius=None, max_speed=None, max_accel=None, planner=None,
+        dynamics=None, velocity=None, neighbor_dist=None, max_neighbors=None, time_horizon=None,
+        time_horizon_obst=None, deadlock=None))]
+    #[allow(clippy::too_many_arguments)] // Python's keyword arguments; `AgentArgs` carries them.
     fn add_agent(
         &mut self,
         position: &Bound<'_, PyAny>,
         goal: &Bound<'_, PyAny>,
-        radius: f64,
-        max_speed: f64,
-        max_accel: f64,
-        planner: &str,
-        dynamics: &str,
+        radius: Option<f64>,
+        max_speed: Option<f64>,
+        max_accel: Option<f64>,
+        planner: Option<&str>,
+        dynamics: Option<&str>,
         velocity: Option<&Bound<'_, PyAny>>,
-        neighbor_dist: f64,
-        max_neighbors: usize,
-        time_horizon: f64,
-        time_horizon_obst: f64,
-        deadlock: bool,
+        neighbor_dist: Option<f64>,
+        max_neighbors: Option<usize>,
+        time_horizon: Option<f64>,
+        time_horizon_obst: Option<f64>,
+        deadlock: Option<bool>,
     ) -> PyResult<usize> {
-        let params = AgentParams::parse(
+        let args = AgentArgs {
             radius,
             max_speed,
             max_accel,
@@ -252,39 +200,40 @@ impl PyWorld {
             time_horizon,
             time_horizon_obst,
             deadlock,
-        )?;
+        };
         let velocity = match velocity {
             Some(v) => vec2(v, "velocity")?,
             None => DVec2::ZERO,
         };
-        let spec = params.spec(vec2(position, "position")?, vec2(goal, "goal")?, velocity);
+        let spec = args.spec(vec2(position, "position")?, vec2(goal, "goal")?, velocity)?;
         let id = self.world()?.add_agent(spec).map_err(sim_error)?;
         self.ids.push(id);
         Ok(self.ids.len() - 1)
     }
 
-    /// Adds many agents with the same parameters: `positions` and `goals` are `(N, 2)` arrays
-    /// (m). Overlaps are checked in O(N); either all are added or none. Returns their numbers.
-    #[pyo3(signature = (positions, goals, radius=0.25, max_speed=2.0, max_accel=1.0, planner="vrvo",
-        dynamics="single", neighbor_dist=5.0, max_neighbors=20, time_horizon=2.0,
-        time_horizon_obst=2.0, deadlock=true))]
-    #[allow(clippy::too_many_arguments)]
+    /// Adds many agents with the same parameters (those of `add_agent`, the same defaults), at
+    /// rest: `positions` and `goals` are `(N, 2)` arrays (m). Overlaps are checked in O(N);
+    /// either all are added or none. Returns their numbers.
+    #[pyo3(signature = (positions, goals, radius=None, max_speed=None, max_accel=None,
+        planner=None, dynamics=None, neighbor_dist=None, max_neighbors=None, time_horizon=None,
+        time_horizon_obst=None, deadlock=None))]
+    #[allow(clippy::too_many_arguments)] // Python's keyword arguments; `AgentArgs` carries them.
     fn add_agents(
         &mut self,
         positions: &Bound<'_, PyAny>,
         goals: &Bound<'_, PyAny>,
-        radius: f64,
-        max_speed: f64,
-        max_accel: f64,
-        planner: &str,
-        dynamics: &str,
-        neighbor_dist: f64,
-        max_neighbors: usize,
-        time_horizon: f64,
-        time_horizon_obst: f64,
-        deadlock: bool,
+        radius: Option<f64>,
+        max_speed: Option<f64>,
+        max_accel: Option<f64>,
+        planner: Option<&str>,
+        dynamics: Option<&str>,
+        neighbor_dist: Option<f64>,
+        max_neighbors: Option<usize>,
+        time_horizon: Option<f64>,
+        time_horizon_obst: Option<f64>,
+        deadlock: Option<bool>,
     ) -> PyResult<Vec<usize>> {
-        let params = AgentParams::parse(
+        let args = AgentArgs {
             radius,
             max_speed,
             max_accel,
@@ -295,7 +244,7 @@ impl PyWorld {
             time_horizon,
             time_horizon_obst,
             deadlock,
-        )?;
+        };
         let positions = rows::<2>(Some(positions), "positions")?;
         let goals = rows::<2>(Some(goals), "goals")?;
         if positions.len() != goals.len() {
@@ -308,8 +257,8 @@ impl PyWorld {
         let specs = positions
             .iter()
             .zip(&goals)
-            .map(|(p, g)| params.spec(DVec2::from(*p), DVec2::from(*g), DVec2::ZERO))
-            .collect();
+            .map(|(p, g)| args.spec(DVec2::from(*p), DVec2::from(*g), DVec2::ZERO))
+            .collect::<PyResult<_>>()?;
         self.add_specs(specs)
     }
 
@@ -407,6 +356,18 @@ impl PyWorld {
             py,
             self.world_ref()?.agents().map(|a| a.spec.goal),
         ))
+    }
+
+    /// The command each agent's planner gave in the last step, as the planners' `plan` returns
+    /// it: `("velocity", v)` (m/s), `("acceleration", a)` (m/s²) or `("brake", (0, 0))`; every
+    /// agent's is `("brake", (0, 0))` before the first step, and an agent whose planner refused
+    /// its input brakes.
+    fn commands(&self) -> PyResult<Vec<(&'static str, (f64, f64))>> {
+        Ok(self
+            .world_ref()?
+            .agents()
+            .map(|a| command_tuple(a.command))
+            .collect())
     }
 
     /// Whether each agent is within the goal tolerance of its goal, an `(N,)` bool array.

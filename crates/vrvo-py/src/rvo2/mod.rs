@@ -9,272 +9,26 @@
 //! towards `goal = position + prefVelocity * timeHorizon` at a speed of at most
 //! `min(|prefVelocity|, maxSpeed)`: the preferred velocity sets the direction and the speed of the
 //! step, the horizon lets the cones look as far ahead as ORCA's do.
+//!
+//! The module's parts: [`params`] (an agent's RVO2 parameters), [`agent`] (its state and
+//! buffers), [`engine`] (ORCA or V-RVO, and one step's velocities), [`obstacles`] (the static
+//! obstacles); this file is the Python class.
+
+mod agent;
+mod engine;
+mod obstacles;
+mod params;
 
 use glam::DVec2;
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use rayon::prelude::*;
-use std::cell::RefCell;
-
-use vrvo_planner::{
-    AgentState, Body, Command, Cooperation, DynamicsKind, Indexed, Limits, Nearby, PlanReport,
-    Planner, StaticObstacles, Surroundings, VRvo,
-};
-use vrvo_sim::{AgentSpec, PlannerKind};
-use vrvo_vo::{
-    compute_new_velocity, obstacle_range_sq, AgentKdTree, AgentNeighbors, IncrementalLp, Line,
-    ObstacleNeighbor, ObstacleSet, OrcaAgent, OrcaParams,
-};
+use vrvo_vo::AgentKdTree;
 
 use crate::convert::{finite_vec2 as vec2, positive};
-
-/// An agent's RVO2 parameters (the defaults of new agents have the same fields).
-#[derive(Debug, Clone, Copy)]
-struct Params {
-    neighbor_dist: f64,
-    max_neighbors: usize,
-    time_horizon: f64,
-    time_horizon_obst: f64,
-    radius: f64,
-    max_speed: f64,
-    velocity: DVec2,
-}
-
-impl Params {
-    fn checked(self) -> PyResult<Self> {
-        positive("neighborDist", self.neighbor_dist)?;
-        positive("timeHorizon", self.time_horizon)?;
-        positive("timeHorizonObst", self.time_horizon_obst)?;
-        positive("radius", self.radius)?;
-        positive("maxSpeed", self.max_speed)?;
-        if !self.velocity.is_finite() {
-            return Err(PyValueError::new_err("velocity is not finite"));
-        }
-        Ok(self)
-    }
-}
-
-/// The acceleration bound given to V-RVO agents and their neighbours (m/s²): RVO2 has none, and a
-/// single integrator uses it only for the stopping distances it keeps from non-reactive obstacles.
-const VRVO_MAX_ACCEL: f64 = 1.0;
-
-/// One agent: its state, parameters, and the reused buffers of its velocity computation.
-struct Agent {
-    position: DVec2,
-    velocity: DVec2,
-    pref_velocity: DVec2,
-    params: Params,
-    new_velocity: DVec2,
-    /// RVO2's neighbour list of the last step (indices, nearest first).
-    nearest: AgentNeighbors,
-    /// V-RVO: every agent that could reach this one's cell within the step.
-    reach: AgentNeighbors,
-    lines: Vec<Line>,
-    lp: IncrementalLp,
-    obstacle_neighbors: Vec<ObstacleNeighbor>,
-    /// V-RVO's planner, made when first needed and again after a parameter changes.
-    planner: Option<VRvo>,
-    inputs: Surroundings,
-    report: PlanReport,
-}
-
-impl Agent {
-    fn new(position: DVec2, params: Params) -> Self {
-        Self {
-            position,
-            velocity: params.velocity,
-            pref_velocity: DVec2::ZERO,
-            params,
-            new_velocity: DVec2::ZERO,
-            nearest: AgentNeighbors::new(params.max_neighbors),
-            reach: AgentNeighbors::new(16),
-            lines: Vec::new(),
-            lp: IncrementalLp::new(),
-            obstacle_neighbors: Vec::new(),
-            planner: None,
-            inputs: Surroundings::new(),
-            report: PlanReport::default(),
-        }
-    }
-
-    /// Parameters changed: the neighbour list and the planner are made again.
-    fn set_params(&mut self, params: Params) {
-        if params.max_neighbors != self.params.max_neighbors {
-            self.nearest = AgentNeighbors::new(params.max_neighbors);
-        }
-        self.params = params;
-        self.planner = None;
-    }
-
-    /// The speed limit of this step (m/s): V-RVO goes no faster than it is asked to.
-    fn step_speed(&self, planner: PlannerKind) -> f64 {
-        let pref = self.pref_velocity.length();
-        match planner {
-            PlannerKind::Vrvo if pref > vrvo_planner::MIN_POSITIVE => {
-                pref.min(self.params.max_speed)
-            }
-            _ => self.params.max_speed,
-        }
-    }
-}
-
-/// Everything a velocity computation reads: the frozen state of the step.
-struct Frame<'a> {
-    positions: &'a [DVec2],
-    velocities: &'a [DVec2],
-    radii: &'a [f64],
-    /// Every agent as V-RVO's neighbour rule sees it (its reach: how far it can go in this step).
-    bodies: &'a [Body],
-    /// The largest radius plus reach (m).
-    max_radius_reach: f64,
-    tree: &'a AgentKdTree,
-    obstacles: &'a ObstacleSet,
-    shapes: &'a StaticObstacles,
-    dt: f64,
-}
-
-/// Why an agent's velocity could not be computed: its index and the message.
-type AgentError = (usize, String);
-
-/// The agent kd-tree as the index of [`Surroundings::complete`]: every agent within a range, by
-/// RVO2's query into a list that doubles until it holds them all.
-struct TreeNear<'a> {
-    tree: &'a AgentKdTree,
-    positions: &'a [DVec2],
-    me: usize,
-    found: RefCell<AgentNeighbors>,
-}
-
-impl Nearby for TreeNear<'_> {
-    fn for_each_near(&self, _: DVec2, range: f64, f: impl FnMut(usize)) {
-        let mut found = self.found.borrow_mut();
-        loop {
-            self.tree
-                .query(self.positions, self.me, range * range, &mut found);
-            if found.len() < found.max_neighbors() {
-                break;
-            }
-            *found = AgentNeighbors::new(2 * found.max_neighbors().max(8));
-        }
-        found.indices().for_each(f);
-    }
-}
-
-fn orca_velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentError> {
-    let p = &a.params;
-    f.tree.query(
-        f.positions,
-        i,
-        p.neighbor_dist * p.neighbor_dist,
-        &mut a.nearest,
-    );
-    let range = obstacle_range_sq(p.time_horizon_obst, p.max_speed, p.radius);
-    f.obstacles
-        .query_neighbors(a.position, range, &mut a.obstacle_neighbors);
-    let me = OrcaAgent {
-        position: a.position,
-        velocity: a.velocity,
-        radius: p.radius,
-        max_speed: p.max_speed,
-        pref_velocity: a.pref_velocity,
-    };
-    let params = OrcaParams {
-        time_horizon: p.time_horizon,
-        time_horizon_obst: p.time_horizon_obst,
-        time_step: f.dt,
-    };
-    let others = a.nearest.indices().map(|j| vrvo_vo::AgentState {
-        position: f.positions[j],
-        velocity: f.velocities[j],
-        radius: f.radii[j],
-    });
-    compute_new_velocity(
-        &me,
-        others,
-        f.obstacles,
-        &a.obstacle_neighbors,
-        &params,
-        &mut a.lines,
-        &mut a.lp,
-    )
-    .map(|s| s.velocity)
-    .map_err(|e| (i, e.to_string()))
-}
-
-fn vrvo_velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentError> {
-    let p = a.params;
-    let err = |e: vrvo_planner::PlanError| (i, e.to_string());
-    if a.planner.is_none() {
-        let spec = AgentSpec {
-            radius: p.radius,
-            max_speed: p.max_speed,
-            max_accel: VRVO_MAX_ACCEL,
-            planner: PlannerKind::Vrvo,
-            neighbor_dist: p.neighbor_dist,
-            max_neighbors: p.max_neighbors,
-            time_horizon: p.time_horizon,
-            time_horizon_obst: p.time_horizon_obst,
-            ..AgentSpec::default()
-        };
-        a.planner = Some(VRvo::new(vrvo_sim::vrvo_config(&spec, None)).map_err(err)?);
-    }
-    f.tree.query(
-        f.positions,
-        i,
-        p.neighbor_dist * p.neighbor_dist,
-        &mut a.nearest,
-    );
-    // The world's neighbour rule (`vrvo_planner::Surroundings`): the nearest by count, and every
-    // agent that could reach this one's cell within the step, whatever `maxNeighbors` says.
-    let near = TreeNear {
-        tree: f.tree,
-        positions: f.positions,
-        me: i,
-        found: RefCell::new(std::mem::take(&mut a.reach)),
-    };
-    let around = Indexed {
-        bodies: f.bodies,
-        me: Some(i),
-        nearest: &a.nearest,
-        nearby: &near,
-        max_radius_reach: f.max_radius_reach,
-    };
-    a.inputs
-        .complete(&f.bodies[i], p.neighbor_dist, around, &[]);
-    a.reach = near.found.into_inner();
-    let speed = a.step_speed(PlannerKind::Vrvo);
-    let goal = if a.pref_velocity.length() > vrvo_planner::MIN_POSITIVE {
-        a.position + a.pref_velocity * p.time_horizon
-    } else {
-        a.position
-    };
-    let state = AgentState {
-        position: a.position,
-        velocity: a.velocity,
-        radius: p.radius,
-        max_speed: speed,
-        max_accel: VRVO_MAX_ACCEL,
-        goal,
-    };
-    let Some(planner) = a.planner.as_mut() else {
-        return Ok(DVec2::ZERO);
-    };
-    let command = planner
-        .plan_into(
-            &state,
-            a.inputs.neighbours(),
-            f.shapes,
-            a.inputs.moving(),
-            f.dt,
-            &mut a.report,
-        )
-        .map_err(err)?;
-    Ok(match command {
-        Command::Velocity(v) => v.clamp_length_max(speed),
-        Command::Acceleration(u) => (a.velocity + u * f.dt).clamp_length_max(speed),
-        Command::Brake => DVec2::ZERO,
-    })
-}
+use agent::Agent;
+use engine::{compute_velocities, AgentError, Engine, Step};
+use obstacles::Obstacles;
+use params::Params;
 
 /// Python-RVO2's `PyRVOSimulator`, with its method names and argument orders.
 ///
@@ -287,16 +41,9 @@ pub struct PyRVOSimulator {
     time_step: f64,
     global_time: f64,
     defaults: Params,
-    planner: PlannerKind,
+    engine: Engine,
     agents: Vec<Agent>,
-    /// Every obstacle added, as RVO2 stores them (vertex numbers, links).
-    added: ObstacleSet,
-    /// The polygons added, as given.
-    polygons: Vec<Vec<DVec2>>,
-    /// The obstacles agents see: those added before the last `processObstacles`, as in RVO2.
-    processed: ObstacleSet,
-    /// The same as convex shapes, for V-RVO's cells.
-    shapes: StaticObstacles,
+    obstacles: Obstacles,
     tree: AgentKdTree,
     pool: Option<rayon::ThreadPool>,
 }
@@ -324,71 +71,17 @@ impl PyRVOSimulator {
         Ok(())
     }
 
-    fn vertex(&self, vertex_no: usize) -> PyResult<&vrvo_vo::ObstacleVertex> {
-        let n = self.added.len();
-        self.added.vertices().get(vertex_no).ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "obstacle vertex {vertex_no} does not exist: the simulator has {n} vertices"
-            ))
-        })
-    }
-
     /// The new velocity of every agent, from the current state (in parallel when asked).
     fn compute_velocities(&mut self) -> Result<(), AgentError> {
-        let dt = self.time_step;
-        let planner = self.planner;
-        let positions: Vec<DVec2> = self.agents.iter().map(|a| a.position).collect();
-        let velocities: Vec<DVec2> = self.agents.iter().map(|a| a.velocity).collect();
-        let radii: Vec<f64> = self.agents.iter().map(|a| a.params.radius).collect();
-        // V-RVO's bodies: single integrators at the speed of their step, all keeping to cells.
-        let bodies: Vec<Body> = self
-            .agents
-            .iter()
-            .map(|a| {
-                let limits = Limits {
-                    max_speed: a.step_speed(planner),
-                    max_accel: VRVO_MAX_ACCEL,
-                };
-                let (p, v, r) = (a.position, a.velocity, a.params.radius);
-                Body::new(p, v, r, DynamicsKind::Single, limits, Cooperation::Cell, dt)
-            })
-            .collect();
-        self.tree.build(&positions);
-        let frame = Frame {
-            positions: &positions,
-            velocities: &velocities,
-            radii: &radii,
-            bodies: &bodies,
-            max_radius_reach: bodies
-                .iter()
-                .map(|b| b.radius + b.reach)
-                .fold(0.0, f64::max),
-            tree: &self.tree,
-            obstacles: &self.processed,
-            shapes: &self.shapes,
-            dt,
+        let step = Step {
+            engine: self.engine,
+            dt: self.time_step,
+            obstacles: &self.obstacles.processed,
+            shapes: &self.obstacles.shapes,
+            tree: &mut self.tree,
+            pool: self.pool.as_ref(),
         };
-        let one = |(i, a): (usize, &mut Agent)| -> Result<(), AgentError> {
-            let v = match planner {
-                PlannerKind::Vrvo => vrvo_velocity(i, a, &frame)?,
-                _ => orca_velocity(i, a, &frame)?,
-            };
-            // ORCA checks that its input is finite, not that its arithmetic stays so: with
-            // coordinates near f64's range its products overflow.
-            if !v.is_finite() {
-                return Err((
-                    i,
-                    "the new velocity is not finite (coordinates too large?)".into(),
-                ));
-            }
-            a.new_velocity = v;
-            Ok(())
-        };
-        let agents = &mut self.agents;
-        match &self.pool {
-            Some(pool) => pool.install(|| agents.par_iter_mut().enumerate().try_for_each(one)),
-            None => agents.iter_mut().enumerate().try_for_each(one),
-        }
+        compute_velocities(&mut self.agents, step)
     }
 }
 
@@ -420,15 +113,7 @@ impl PyRVOSimulator {
         planner: &str,
         threads: usize,
     ) -> PyResult<Self> {
-        let planner = match planner {
-            "orca" => PlannerKind::Orca,
-            "vrvo" => PlannerKind::Vrvo,
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "unknown planner `{other}`, expected one of: orca, vrvo"
-                )))
-            }
-        };
+        let engine = Engine::parse(planner)?;
         let velocity = match velocity {
             Some(v) => vec2(v, "velocity")?,
             None => DVec2::ZERO,
@@ -462,12 +147,9 @@ impl PyRVOSimulator {
             time_step: positive("timeStep", timeStep)?,
             global_time: 0.0,
             defaults,
-            planner,
+            engine,
             agents: Vec::new(),
-            added: ObstacleSet::new(),
-            polygons: Vec::new(),
-            processed: ObstacleSet::new(),
-            shapes: StaticObstacles::new(),
+            obstacles: Obstacles::new(),
             tree: AgentKdTree::new(),
             pool,
         })
@@ -529,24 +211,13 @@ impl PyRVOSimulator {
         for v in vertices.try_iter()? {
             polygon.push(vec2(&v?, "obstacle vertex")?);
         }
-        let first = self
-            .added
-            .add_polygon(&polygon)
-            .map_err(|e| PyValueError::new_err(format!("obstacle: {e}")))?;
-        self.polygons.push(polygon);
-        Ok(first)
+        self.obstacles.add(polygon)
     }
 
     /// Makes the obstacles added so far visible to the agents.
     #[allow(non_snake_case)]
     fn processObstacles(&mut self) -> PyResult<()> {
-        if self.planner == PlannerKind::Vrvo {
-            // V-RVO's cells take convex polygons; RVO2's segments and concave shapes are refused.
-            self.shapes = StaticObstacles::from_polygons(&self.polygons)
-                .map_err(|e| PyValueError::new_err(format!("obstacle for V-RVO: {e}")))?;
-        }
-        self.processed = self.added.clone();
-        Ok(())
+        self.obstacles.process(self.engine)
     }
 
     /// One step of `timeStep` for every agent (the GIL is released); returns the time step.
@@ -609,13 +280,7 @@ impl PyRVOSimulator {
                 "radius must be finite and not negative, got {radius}"
             )));
         }
-        let vertices = self.processed.vertices();
-        let limit = radius.max(vrvo_geometry::EPSILON);
-        Ok(vertices.iter().all(|v| {
-            let next = vertices[v.next].point;
-            let (p, q) = vrvo_geometry::closest_points_segments(a, b, v.point, next);
-            p.distance(q) >= limit
-        }))
+        Ok(self.obstacles.visible(a, b, radius))
     }
 
     /// Sets the velocity (m/s) the agent would take without neighbours, for the next steps.
@@ -831,33 +496,30 @@ impl PyRVOSimulator {
     /// Number of obstacle vertices added.
     #[allow(non_snake_case)]
     fn getNumObstacleVertices(&self) -> usize {
-        self.added.len()
+        self.obstacles.len()
     }
 
     /// An obstacle vertex `(x, y)` (m).
     #[allow(non_snake_case)]
     fn getObstacleVertex(&self, vertex_no: usize) -> PyResult<(f64, f64)> {
-        Ok(pair(self.vertex(vertex_no)?.point))
+        Ok(pair(self.obstacles.vertex(vertex_no)?.point))
     }
 
     /// The next vertex of the same obstacle.
     #[allow(non_snake_case)]
     fn getNextObstacleVertexNo(&self, vertex_no: usize) -> PyResult<usize> {
-        Ok(self.vertex(vertex_no)?.next)
+        Ok(self.obstacles.vertex(vertex_no)?.next)
     }
 
     /// The previous vertex of the same obstacle.
     #[allow(non_snake_case)]
     fn getPrevObstacleVertexNo(&self, vertex_no: usize) -> PyResult<usize> {
-        Ok(self.vertex(vertex_no)?.prev)
+        Ok(self.obstacles.vertex(vertex_no)?.prev)
     }
 
     /// The planner the agents use: `"orca"` or `"vrvo"`.
     #[getter]
     fn planner(&self) -> &'static str {
-        match self.planner {
-            PlannerKind::Vrvo => "vrvo",
-            _ => "orca",
-        }
+        self.engine.as_str()
     }
 }

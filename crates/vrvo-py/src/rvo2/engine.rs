@@ -1,0 +1,323 @@
+//! The drop-in's two engines and one step's velocities: ORCA as RVO2 computes it, or V-RVO
+//! through the world's planner and neighbour rule, every agent from the same frozen state.
+
+use std::cell::RefCell;
+
+use glam::DVec2;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use rayon::prelude::*;
+use vrvo_planner::{
+    AgentState, Body, Command, Cooperation, DynamicsKind, Indexed, Limits, Nearby, Planner,
+    StaticObstacles, VRvo,
+};
+use vrvo_sim::{AgentSpec, PlannerKind};
+use vrvo_vo::{
+    compute_new_velocity, obstacle_range_sq, AgentKdTree, AgentNeighbors, ObstacleSet, OrcaAgent,
+    OrcaParams,
+};
+
+use super::agent::Agent;
+
+/// The acceleration bound given to V-RVO agents and their neighbours (m/s²): RVO2 has none, and a
+/// single integrator uses it only for the stopping distances it keeps from non-reactive obstacles.
+const VRVO_MAX_ACCEL: f64 = 1.0;
+
+/// What computes the drop-in's velocities: chosen once, by the planner's word.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Engine {
+    /// RVO2's own computation (`vrvo_vo::compute_new_velocity`) towards the preferred velocity.
+    Orca,
+    /// V-RVO's planner towards `position + prefVelocity * timeHorizon`.
+    VRvo,
+}
+
+impl Engine {
+    /// Every engine, in the order the error message lists them.
+    const ALL: [Engine; 2] = [Engine::Orca, Engine::VRvo];
+
+    /// The planner this engine runs: the one place the drop-in names planner kinds.
+    fn kind(self) -> PlannerKind {
+        match self {
+            Engine::Orca => PlannerKind::Orca,
+            Engine::VRvo => PlannerKind::Vrvo,
+        }
+    }
+
+    /// The engine of a planner word (`PlannerKind`'s spelling), or a `ValueError` listing the
+    /// two the drop-in has.
+    pub(super) fn parse(word: &str) -> PyResult<Self> {
+        let kind = word.parse::<PlannerKind>().ok();
+        Self::ALL
+            .into_iter()
+            .find(|e| Some(e.kind()) == kind)
+            .ok_or_else(|| {
+                let expected: Vec<&str> = Self::ALL.iter().map(|e| e.as_str()).collect();
+                PyValueError::new_err(format!(
+                    "unknown planner `{word}`, expected one of: {}",
+                    expected.join(", ")
+                ))
+            })
+    }
+
+    /// Its planner's word: `"orca"` or `"vrvo"`.
+    pub(super) fn as_str(self) -> &'static str {
+        self.kind().as_str()
+    }
+
+    /// Whether it plans in cells, which need the obstacles as convex shapes.
+    pub(super) fn uses_cells(self) -> bool {
+        self == Engine::VRvo
+    }
+
+    /// Whether an agent goes no faster than its preferred velocity in a step (else up to its
+    /// `maxSpeed`).
+    pub(super) fn caps_speed_at_preferred(self) -> bool {
+        self == Engine::VRvo
+    }
+
+    /// Agent `i`'s new velocity (m/s) from the frame.
+    fn velocity(self, i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentError> {
+        match self {
+            Engine::Orca => orca_velocity(i, a, f),
+            Engine::VRvo => vrvo_velocity(i, a, f),
+        }
+    }
+}
+
+/// Why an agent's velocity could not be computed: its index and the message.
+pub(super) type AgentError = (usize, String);
+
+/// What a step reads beside the agents: the obstacles, the kd-tree, the threads.
+pub(super) struct Step<'a> {
+    /// The engine.
+    pub(super) engine: Engine,
+    /// The time step (s).
+    pub(super) dt: f64,
+    /// The processed obstacles, as RVO2 stores them.
+    pub(super) obstacles: &'a ObstacleSet,
+    /// The same as convex shapes, for V-RVO's cells.
+    pub(super) shapes: &'a StaticObstacles,
+    /// The agent kd-tree, built again here.
+    pub(super) tree: &'a mut AgentKdTree,
+    /// The planning threads, if more than one.
+    pub(super) pool: Option<&'a rayon::ThreadPool>,
+}
+
+/// Everything a velocity computation reads: the frozen state of the step.
+struct Frame<'a> {
+    positions: &'a [DVec2],
+    velocities: &'a [DVec2],
+    radii: &'a [f64],
+    /// Every agent as V-RVO's neighbour rule sees it (its reach: how far it can go in this step).
+    bodies: &'a [Body],
+    /// The largest radius plus reach (m).
+    max_radius_reach: f64,
+    tree: &'a AgentKdTree,
+    obstacles: &'a ObstacleSet,
+    shapes: &'a StaticObstacles,
+    dt: f64,
+}
+
+/// The agent kd-tree as the index of [`vrvo_planner::Surroundings::complete`]: every agent within a range, by
+/// RVO2's query into a list that doubles until it holds them all.
+struct TreeNear<'a> {
+    tree: &'a AgentKdTree,
+    positions: &'a [DVec2],
+    me: usize,
+    found: RefCell<AgentNeighbors>,
+}
+
+impl Nearby for TreeNear<'_> {
+    fn for_each_near(&self, _: DVec2, range: f64, f: impl FnMut(usize)) {
+        let mut found = self.found.borrow_mut();
+        loop {
+            self.tree
+                .query(self.positions, self.me, range * range, &mut found);
+            if found.len() < found.max_neighbors() {
+                break;
+            }
+            *found = AgentNeighbors::new(2 * found.max_neighbors().max(8));
+        }
+        found.indices().for_each(f);
+    }
+}
+
+/// Agent `i`'s velocity by RVO2's computation towards its preferred velocity, from RVO2's neighbours.
+fn orca_velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentError> {
+    let p = &a.params;
+    f.tree.query(
+        f.positions,
+        i,
+        p.neighbor_dist * p.neighbor_dist,
+        &mut a.nearest,
+    );
+    let range = obstacle_range_sq(p.time_horizon_obst, p.max_speed, p.radius);
+    f.obstacles
+        .query_neighbors(a.position, range, &mut a.obstacle_neighbors);
+    let me = OrcaAgent {
+        position: a.position,
+        velocity: a.velocity,
+        radius: p.radius,
+        max_speed: p.max_speed,
+        pref_velocity: a.pref_velocity,
+    };
+    let params = OrcaParams {
+        time_horizon: p.time_horizon,
+        time_horizon_obst: p.time_horizon_obst,
+        time_step: f.dt,
+    };
+    let others = a.nearest.indices().map(|j| vrvo_vo::AgentState {
+        position: f.positions[j],
+        velocity: f.velocities[j],
+        radius: f.radii[j],
+    });
+    compute_new_velocity(
+        &me,
+        others,
+        f.obstacles,
+        &a.obstacle_neighbors,
+        &params,
+        &mut a.lines,
+        &mut a.lp,
+    )
+    .map(|s| s.velocity)
+    .map_err(|e| (i, e.to_string()))
+}
+
+/// Agent `i`'s velocity by V-RVO towards `position + prefVelocity * timeHorizon`, from the world's
+/// neighbour rule, at no more than its step speed.
+fn vrvo_velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentError> {
+    let p = a.params;
+    let err = |e: vrvo_planner::PlanError| (i, e.to_string());
+    if a.planner.is_none() {
+        let spec = AgentSpec {
+            radius: p.radius,
+            max_speed: p.max_speed,
+            max_accel: VRVO_MAX_ACCEL,
+            planner: Engine::VRvo.kind(),
+            neighbor_dist: p.neighbor_dist,
+            max_neighbors: p.max_neighbors,
+            time_horizon: p.time_horizon,
+            time_horizon_obst: p.time_horizon_obst,
+            ..AgentSpec::default()
+        };
+        a.planner = Some(VRvo::new(vrvo_sim::vrvo_config(&spec, None)).map_err(err)?);
+    }
+    f.tree.query(
+        f.positions,
+        i,
+        p.neighbor_dist * p.neighbor_dist,
+        &mut a.nearest,
+    );
+    // The world's neighbour rule (`vrvo_planner::Surroundings`): the nearest by count, and every
+    // agent that could reach this one's cell within the step, whatever `maxNeighbors` says.
+    let near = TreeNear {
+        tree: f.tree,
+        positions: f.positions,
+        me: i,
+        found: RefCell::new(std::mem::take(&mut a.reach)),
+    };
+    let around = Indexed {
+        bodies: f.bodies,
+        me: Some(i),
+        nearest: &a.nearest,
+        nearby: &near,
+        max_radius_reach: f.max_radius_reach,
+    };
+    a.inputs
+        .complete(&f.bodies[i], p.neighbor_dist, around, &[]);
+    a.reach = near.found.into_inner();
+    let speed = a.step_speed(Engine::VRvo);
+    let goal = if a.pref_velocity.length() > vrvo_planner::MIN_POSITIVE {
+        a.position + a.pref_velocity * p.time_horizon
+    } else {
+        a.position
+    };
+    let state = AgentState {
+        position: a.position,
+        velocity: a.velocity,
+        radius: p.radius,
+        max_speed: speed,
+        max_accel: VRVO_MAX_ACCEL,
+        goal,
+    };
+    let Some(planner) = a.planner.as_mut() else {
+        return Ok(DVec2::ZERO);
+    };
+    let command = planner
+        .plan_into(
+            &state,
+            a.inputs.neighbours(),
+            f.shapes,
+            a.inputs.moving(),
+            f.dt,
+            &mut a.report,
+        )
+        .map_err(err)?;
+    Ok(match command {
+        Command::Velocity(v) => v.clamp_length_max(speed),
+        Command::Acceleration(u) => (a.velocity + u * f.dt).clamp_length_max(speed),
+        Command::Brake => DVec2::ZERO,
+    })
+}
+
+/// The new velocity of every agent (its `new_velocity`), from the current state, in parallel
+/// when the step has a pool.
+pub(super) fn compute_velocities(agents: &mut [Agent], step: Step<'_>) -> Result<(), AgentError> {
+    let Step {
+        engine,
+        dt,
+        obstacles,
+        shapes,
+        tree,
+        pool,
+    } = step;
+    let positions: Vec<DVec2> = agents.iter().map(|a| a.position).collect();
+    let velocities: Vec<DVec2> = agents.iter().map(|a| a.velocity).collect();
+    let radii: Vec<f64> = agents.iter().map(|a| a.params.radius).collect();
+    // V-RVO's bodies: single integrators at the speed of their step, all keeping to cells.
+    let bodies: Vec<Body> = agents
+        .iter()
+        .map(|a| {
+            let limits = Limits {
+                max_speed: a.step_speed(engine),
+                max_accel: VRVO_MAX_ACCEL,
+            };
+            let (p, v, r) = (a.position, a.velocity, a.params.radius);
+            Body::new(p, v, r, DynamicsKind::Single, limits, Cooperation::Cell, dt)
+        })
+        .collect();
+    tree.build(&positions);
+    let frame = Frame {
+        positions: &positions,
+        velocities: &velocities,
+        radii: &radii,
+        bodies: &bodies,
+        max_radius_reach: bodies
+            .iter()
+            .map(|b| b.radius + b.reach)
+            .fold(0.0, f64::max),
+        tree,
+        obstacles,
+        shapes,
+        dt,
+    };
+    let one = |(i, a): (usize, &mut Agent)| -> Result<(), AgentError> {
+        let v = engine.velocity(i, a, &frame)?;
+        // ORCA checks that its input is finite, not that its arithmetic stays so: with
+        // coordinates near f64's range its products overflow.
+        if !v.is_finite() {
+            return Err((
+                i,
+                "the new velocity is not finite (coordinates too large?)".into(),
+            ));
+        }
+        a.new_velocity = v;
+        Ok(())
+    };
+    match pool {
+        Some(pool) => pool.install(|| agents.par_iter_mut().enumerate().try_for_each(one)),
+        None => agents.iter_mut().enumerate().try_for_each(one),
+    }
+}
