@@ -74,12 +74,25 @@ def test_bad_obstacle_names_the_obstacle():
         w.add_obstacle("square")
 
 
-def test_bad_neighbours_array_names_its_shape():
+def test_bad_neighbours_name_the_row_and_what_is_wrong():
     p = vrvo.VRvo()
-    with pytest.raises(ValueError, match=r"neighbours must have shape \(N, 5\), got \(1, 4\)"):
+
+    def neighbour(**change):
+        row = {"position": (1.0, 0.0), "velocity": (0.0, 0.0), "radius": 0.25, "max_speed": 2.0,
+               "max_accel": 1.0, "dynamics": "single", "planner": "vrvo"}
+        row.update(change)
+        return row
+
+    with pytest.raises(ValueError, match=r"^neighbours row 0 is not a dict: "):
         p.plan((0, 0), (0, 0), (1, 0), np.zeros((1, 4)))
-    with pytest.raises(ValueError, match=r"neighbours: row 0 is not finite"):
-        p.plan((0, 0), (0, 0), (1, 0), [[np.inf, 0, 0, 0, 0.25]])
+    with pytest.raises(ValueError, match=r"^neighbours row 1: position is not finite$"):
+        p.plan((0, 0), (0, 0), (1, 0), [neighbour(), neighbour(position=(np.inf, 0))])
+    with pytest.raises(ValueError, match=r"^neighbours row 0: max_accel must be finite and positive, got 0"):
+        p.plan((0, 0), (0, 0), (1, 0), [neighbour(max_accel=0.0)])
+    with pytest.raises(ValueError, match=r"^neighbours row 0: unknown dynamics `triple`"):
+        p.plan((0, 0), (0, 0), (1, 0), [neighbour(dynamics="triple")])
+    with pytest.raises(ValueError, match=r"^neighbours row 0: unknown key `max_acc`, expected: "):
+        p.plan((0, 0), (0, 0), (1, 0), [neighbour(max_acc=1.0)])
     with pytest.raises(ValueError, match=r"agent position is not finite"):
         p.plan((np.nan, 0), (0, 0), (1, 0))
     with pytest.raises(ValueError, match=r"radius must be finite and positive, got 0"):

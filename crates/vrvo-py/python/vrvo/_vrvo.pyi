@@ -4,7 +4,7 @@ Units: metres, seconds, m/s, m/s². Points and vectors are pairs `(x, y)`; array
 """
 
 import os
-from typing import Any, Dict, List, Literal, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Literal, Optional, Sequence, Tuple, TypedDict, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -15,6 +15,26 @@ Planner = Literal["vrvo", "orca", "bvc", "none"]
 Dynamics = Literal["single", "double"]
 CommandKind = Literal["velocity", "acceleration", "brake"]
 Fallback = Literal["all_blocked", "degenerate_cell", "no_cell", "no_safe_plan", "orca_infeasible"]
+Command = Tuple[CommandKind, Tuple[float, float]]
+
+class Neighbour(TypedDict):
+    """Another agent around the planning one, at the same instant: every key is required."""
+
+    position: Vec2  # m
+    velocity: Vec2  # m/s
+    radius: float  # m
+    max_speed: float  # its own, m/s
+    max_accel: float  # its own, m/s²
+    dynamics: Dynamics  # its own
+    planner: Planner  # its own: whether it cooperates, or is a moving obstacle to V-RVO and BVC
+
+class MovingObstacle(TypedDict):
+    """A body that avoids no one, at the same instant: every key is required."""
+
+    position: Vec2  # m
+    velocity: Vec2  # m/s
+    radius: float  # m
+    max_accel: float  # its own, m/s²: the planner keeps its stopping distance free
 
 __version__: str
 
@@ -31,17 +51,18 @@ class World:
 
     def __init__(
         self,
-        dt: float = 0.1,
+        dt: Optional[float] = None,
         threads: int = 0,
-        goal_tolerance: float = 0.05,
-        guidance: bool = True,
+        goal_tolerance: Optional[float] = None,
+        guidance: Optional[bool] = None,
         bounds: Optional[Tuple[Vec2, Vec2]] = None,
-        name: str = "world",
+        name: Optional[str] = None,
     ) -> None:
         """An empty world with time step `dt` (s), planning on `threads` threads (0: one per core;
         the results are the same for any count), agents arrived within `goal_tolerance` (m) of
         their goals, global guidance round static obstacles, and optional walls
-        `bounds = ((x_min, y_min), (x_max, y_max))` (m) that clip V-RVO and BVC cells."""
+        `bounds = ((x_min, y_min), (x_max, y_max))` (m) that clip V-RVO and BVC cells. `None`:
+        `vrvo_sim::WorldConfig::default()`'s value."""
 
     @staticmethod
     def from_scenario(path: Union[str, os.PathLike[str]], threads: int = 0) -> "World":
@@ -49,45 +70,46 @@ class World:
         `ValueError("file:line:col: message")`, an unreadable one `OSError`."""
 
     @staticmethod
-    def crowd(n: int, planner: Planner = "vrvo", threads: int = 0) -> "World":
+    def crowd(n: int, planner: Optional[Planner] = None, threads: int = 0) -> "World":
         """The Rust step benchmarks' crowd of `n` agents (see `crowd`), deadlock resolution off,
-        already 5 steps in."""
+        already 5 steps in; `planner=None`: `vrvo_sim::PlannerKind::default()`."""
 
     def add_agent(
         self,
         position: Vec2,
         goal: Vec2,
-        radius: float = 0.25,
-        max_speed: float = 2.0,
-        max_accel: float = 1.0,
-        planner: Planner = "vrvo",
-        dynamics: Dynamics = "single",
+        radius: Optional[float] = None,
+        max_speed: Optional[float] = None,
+        max_accel: Optional[float] = None,
+        planner: Optional[Planner] = None,
+        dynamics: Optional[Dynamics] = None,
         velocity: Optional[Vec2] = None,
-        neighbor_dist: float = 5.0,
-        max_neighbors: int = 20,
-        time_horizon: float = 2.0,
-        time_horizon_obst: float = 2.0,
-        deadlock: bool = True,
+        neighbor_dist: Optional[float] = None,
+        max_neighbors: Optional[int] = None,
+        time_horizon: Optional[float] = None,
+        time_horizon_obst: Optional[float] = None,
+        deadlock: Optional[bool] = None,
     ) -> int:
-        """Adds an agent (m, m/s, m/s², s); returns its number. Refused when it overlaps one."""
+        """Adds an agent (m, m/s, m/s², s); returns its number. Refused when it overlaps one.
+        Every parameter left `None` is `vrvo_sim::AgentSpec::default()`'s (velocity: at rest)."""
 
     def add_agents(
         self,
         positions: Array,
         goals: Array,
-        radius: float = 0.25,
-        max_speed: float = 2.0,
-        max_accel: float = 1.0,
-        planner: Planner = "vrvo",
-        dynamics: Dynamics = "single",
-        neighbor_dist: float = 5.0,
-        max_neighbors: int = 20,
-        time_horizon: float = 2.0,
-        time_horizon_obst: float = 2.0,
-        deadlock: bool = True,
+        radius: Optional[float] = None,
+        max_speed: Optional[float] = None,
+        max_accel: Optional[float] = None,
+        planner: Optional[Planner] = None,
+        dynamics: Optional[Dynamics] = None,
+        neighbor_dist: Optional[float] = None,
+        max_neighbors: Optional[int] = None,
+        time_horizon: Optional[float] = None,
+        time_horizon_obst: Optional[float] = None,
+        deadlock: Optional[bool] = None,
     ) -> List[int]:
-        """Adds agents at the rows of the `(N, 2)` arrays `positions` and `goals`, all or none;
-        returns their numbers."""
+        """Adds agents at rest at the rows of the `(N, 2)` arrays `positions` and `goals`, all or
+        none, with the parameters (and defaults) of `add_agent`; returns their numbers."""
 
     def add_obstacle(self, vertices: Array) -> int:
         """Adds a convex polygon obstacle (its vertices, `(K, 2)`, either orientation); returns
@@ -129,6 +151,10 @@ class World:
     def goals(self) -> npt.NDArray[np.float64]:
         """Goals (m), `(N, 2)`."""
 
+    def commands(self) -> List[Command]:
+        """The command each agent's planner gave in the last step, as `VRvo.plan` returns it;
+        `("brake", (0, 0))` before the first step and for an agent whose planner refused."""
+
     def arrived(self) -> npt.NDArray[np.bool_]:
         """Whether each agent is within the goal tolerance of its goal, `(N,)`."""
 
@@ -148,33 +174,48 @@ class World:
         "fallback"."""
 
 class _Planner:
+    """One agent's planner; its `plan` selects the neighbours by the world's rule.
+
+    The guarantee (two V-RVO or BVC agents planned so never collide within the step) holds when
+    the caller gives every body within `r + reach + max_j (r_j + reach_j)` of the agent (radii,
+    plus how far each can get within the step and for a double integrator its braking distance),
+    each body's true limits and dynamics, every state from the same instant, and the other agents
+    plan by the same rule (`vrvo_planner::Surroundings`). Given fewer, it is gone.
+    """
+
     def __init__(
         self,
-        radius: float = 0.25,
-        max_speed: float = 2.0,
-        max_accel: float = 1.0,
-        dt: float = 0.1,
-        dynamics: Dynamics = "single",
-        neighbor_dist: float = 5.0,
-        time_horizon: float = 2.0,
-        time_horizon_obst: float = 2.0,
+        radius: Optional[float] = None,
+        max_speed: Optional[float] = None,
+        max_accel: Optional[float] = None,
+        dt: Optional[float] = None,
+        dynamics: Optional[Dynamics] = None,
+        neighbor_dist: Optional[float] = None,
+        max_neighbors: Optional[int] = None,
+        time_horizon: Optional[float] = None,
+        time_horizon_obst: Optional[float] = None,
         obstacles: Optional[Sequence[Array]] = None,
     ) -> None:
         """A planner for an agent of `radius` (m), `max_speed` (m/s) and `max_accel` (m/s²), for
-        steps of `dt` (s). Cells are bounded by a square of half-side `neighbor_dist` (m);
-        `obstacles` are convex polygons, each `(K, 2)`."""
+        steps of `dt` (s). It selects neighbours by `neighbor_dist` (m) and `max_neighbors`, as
+        the world does; cells are bounded by a square of half-side `neighbor_dist`; `obstacles`
+        are convex polygons, each `(K, 2)`. `None`: `vrvo_sim::AgentSpec::default()`'s value,
+        `dt` `vrvo_sim::WorldConfig::default()`'s."""
 
     def plan(
         self,
         position: Vec2,
         velocity: Vec2,
         goal: Vec2,
-        neighbours: Optional[Array] = None,
-        moving_obstacles: Optional[Array] = None,
-    ) -> Tuple[CommandKind, Tuple[float, float]]:
+        neighbours: Optional[Sequence[Neighbour]] = None,
+        moving_obstacles: Optional[Sequence[MovingObstacle]] = None,
+    ) -> Command:
         """The command for the next step: `("velocity", v)`, `("acceleration", a)` or
-        `("brake", (0, 0))`. `neighbours` and `moving_obstacles` are `(K, 5)` arrays of x, y, vx,
-        vy, radius, nearest first."""
+        `("brake", (0, 0))`. `neighbours`: every other agent around, each with its own limits,
+        dynamics and planner; `moving_obstacles`: bodies that avoid no one. The planner's inputs
+        are the `max_neighbors` nearest within `neighbor_dist`, plus for V-RVO and BVC every body
+        that could reach the cell within the step. A row without a key (the old 5-column rows)
+        raises `ValueError` naming the row and what it lacks."""
 
     @property
     def fallback(self) -> Optional[Fallback]:

@@ -143,7 +143,8 @@ impl Nearby for TreeNear<'_> {
     }
 }
 
-/// Agent `i`'s velocity by RVO2's computation towards its preferred velocity, from RVO2's neighbours.
+/// Agent `i`'s velocity by RVO2's computation towards its preferred velocity, from RVO2's
+/// neighbours.
 fn orca_velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentError> {
     let p = &a.params;
     f.tree.query(
