@@ -153,3 +153,16 @@ def test_planners_given_the_worlds_bodies_command_what_the_world_commands():
     # The agents came close enough for their neighbours to shape the commands.
     assert interacting > 5
     assert world.metrics()["collisions"] == 0
+
+
+@pytest.mark.parametrize("cls, planner", [(vrvo.VRvo, "vrvo"), (vrvo.Orca, "orca"), (vrvo.Bvc, "bvc")])
+def test_default_planner_commands_what_a_default_world_agent_is_commanded(cls, planner):
+    # Both take their defaults from the same Rust values (AgentSpec's, WorldConfig's dt): a goal
+    # nearer than one step at full speed makes the command depend on dt and max_speed.
+    world = vrvo.World(threads=1)
+    world.add_agent((0.0, 0.0), (0.13, 0.04), planner=planner)
+    world.step()
+    command = cls().plan((0.0, 0.0), (0.0, 0.0), (0.13, 0.04))
+    assert [command] == world.commands()
+    kind, (vx, vy) = command
+    assert kind == "velocity" and (vx, vy) != (0.0, 0.0)

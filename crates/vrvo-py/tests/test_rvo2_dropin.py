@@ -273,3 +273,11 @@ def test_vrvo_agent_asked_into_an_obstacle_stops_before_it():
     # square: routing round obstacles is the preferred velocity's job, as with RVO2.
     assert sim.getAgentPosition(a)[0] == pytest.approx(-0.75, abs=1e-6)
     assert sim.getAgentVelocity(a) == pytest.approx((0.0, 0.0), abs=1e-6)
+
+
+def test_planner_getter_names_the_engine_chosen():
+    assert rvo2.PyRVOSimulator(*PARAMS).planner == "orca"
+    assert rvo2.PyRVOSimulator(*PARAMS, planner="orca").planner == "orca"
+    assert rvo2.PyRVOSimulator(*PARAMS, planner="vrvo").planner == "vrvo"
+    with pytest.raises(ValueError, match=r"^unknown planner `none`, expected one of: orca, vrvo$"):
+        rvo2.PyRVOSimulator(*PARAMS, planner="none")

@@ -119,8 +119,8 @@ struct Frame<'a> {
     dt: f64,
 }
 
-/// The agent kd-tree as the index of [`vrvo_planner::Surroundings::complete`]: every agent within a range, by
-/// RVO2's query into a list that doubles until it holds them all.
+/// The agent kd-tree as the index of [`vrvo_planner::Surroundings::complete`]: every agent within
+/// a range, by RVO2's query into a list that doubles until it holds them all.
 struct TreeNear<'a> {
     tree: &'a AgentKdTree,
     positions: &'a [DVec2],
