@@ -334,6 +334,11 @@ macro_rules! planner_class {
         /// the agent (radii plus how far each can get in the step, and for a double integrator
         /// its braking distance), each body's true limits and dynamics, every state from the
         /// same instant, and the other agents plan by the same rule. Given fewer, it is gone.
+        ///
+        /// `__init__(radius, max_speed, max_accel, dt, dynamics, neighbor_dist, max_neighbors,
+        /// time_horizon, time_horizon_obst, obstacles)`: m, m/s, m/s², s; every parameter left
+        /// out (`None`) is `vrvo_sim::AgentSpec::default()`'s, `dt` is
+        /// `vrvo_sim::WorldConfig::default()`'s, as for the world's agents.
         #[pyclass(name = $python, module = "vrvo")]
         pub struct $rust {
             core: Core,

@@ -21,6 +21,9 @@ use crate::convert::{command_tuple, points_array, rows, scenario_error, sim_erro
 ///
 /// Agents are numbered 0, 1, ... in order of addition; every array has one row per agent in
 /// that order. Lengths in m, times in s, velocities in m/s.
+///
+/// Parameters left out (`None`) take the Rust defaults, never a copy: the world's are
+/// `vrvo_sim::WorldConfig::default()`'s, an agent's `vrvo_sim::AgentSpec::default()`'s.
 #[pyclass(name = "World", module = "vrvo")]
 pub struct PyWorld {
     /// The world. `&mut self` methods reach it without locking (`Mutex::get_mut`); the mutex

@@ -47,6 +47,8 @@ class World:
 
     Agents are numbered 0, 1, ... in order of addition; every array has one row per agent in that
     order. Bad input raises `ValueError` or `TypeError` with the message `vrvo run` prints.
+    Parameters left `None` take the Rust defaults: `vrvo_sim::WorldConfig::default()`'s for the
+    world, `vrvo_sim::AgentSpec::default()`'s for agents.
     """
 
     def __init__(
