@@ -19,9 +19,12 @@ use vrvo_vo::{
 
 use super::agent::Agent;
 
-/// The acceleration bound given to V-RVO agents and their neighbours (m/s²): RVO2 has none, and a
-/// single integrator uses it only for the stopping distances it keeps from non-reactive obstacles.
-const VRVO_MAX_ACCEL: f64 = 1.0;
+/// The acceleration bound given to V-RVO agents and their neighbours (m/s²): the world's default
+/// agent's (`AgentSpec::default()`), as RVO2 has none; a single integrator uses it only for the
+/// stopping distances it keeps from non-reactive obstacles.
+fn vrvo_max_accel() -> f64 {
+    AgentSpec::default().max_accel
+}
 
 /// What computes the drop-in's velocities: chosen once, by the planner's word.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -117,6 +120,8 @@ struct Frame<'a> {
     obstacles: &'a ObstacleSet,
     shapes: &'a StaticObstacles,
     dt: f64,
+    /// [`vrvo_max_accel`] (m/s²).
+    max_accel: f64,
 }
 
 /// The agent kd-tree as the index of [`vrvo_planner::Surroundings::complete`]: every agent within
@@ -195,7 +200,7 @@ fn vrvo_velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentE
         let spec = AgentSpec {
             radius: p.radius,
             max_speed: p.max_speed,
-            max_accel: VRVO_MAX_ACCEL,
+            max_accel: f.max_accel,
             planner: Engine::VRvo.kind(),
             neighbor_dist: p.neighbor_dist,
             max_neighbors: p.max_neighbors,
@@ -240,7 +245,7 @@ fn vrvo_velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentE
         velocity: a.velocity,
         radius: p.radius,
         max_speed: speed,
-        max_accel: VRVO_MAX_ACCEL,
+        max_accel: f.max_accel,
         goal,
     };
     let Some(planner) = a.planner.as_mut() else {
@@ -274,6 +279,7 @@ pub(super) fn compute_velocities(agents: &mut [Agent], step: Step<'_>) -> Result
         tree,
         pool,
     } = step;
+    let max_accel = vrvo_max_accel();
     let positions: Vec<DVec2> = agents.iter().map(|a| a.position).collect();
     let velocities: Vec<DVec2> = agents.iter().map(|a| a.velocity).collect();
     let radii: Vec<f64> = agents.iter().map(|a| a.params.radius).collect();
@@ -283,7 +289,7 @@ pub(super) fn compute_velocities(agents: &mut [Agent], step: Step<'_>) -> Result
         .map(|a| {
             let limits = Limits {
                 max_speed: a.step_speed(engine),
-                max_accel: VRVO_MAX_ACCEL,
+                max_accel,
             };
             let (p, v, r) = (a.position, a.velocity, a.params.radius);
             Body::new(p, v, r, DynamicsKind::Single, limits, Cooperation::Cell, dt)
@@ -303,6 +309,7 @@ pub(super) fn compute_velocities(agents: &mut [Agent], step: Step<'_>) -> Result
         obstacles,
         shapes,
         dt,
+        max_accel,
     };
     let one = |(i, a): (usize, &mut Agent)| -> Result<(), AgentError> {
         let v = engine.velocity(i, a, &frame)?;
