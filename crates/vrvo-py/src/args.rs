@@ -2,7 +2,6 @@
 //! one struct built once at the Python boundary, every argument left out taken from
 //! `vrvo_sim::AgentSpec::default()`, so that Python states no default of its own.
 
-use glam::DVec2;
 use pyo3::prelude::*;
 use vrvo_planner::Selection;
 use vrvo_sim::AgentSpec;
@@ -34,15 +33,12 @@ pub struct AgentArgs<'a> {
 }
 
 impl AgentArgs<'_> {
-    /// The agent's spec at `position` with `goal` and `velocity` (m, m/s): the arguments given,
-    /// the rest `AgentSpec::default()`'s. Unknown planner or dynamics words are `ValueError`s
-    /// with the CLI's message; values are checked by whoever takes the spec.
-    pub fn spec(&self, position: DVec2, goal: DVec2, velocity: DVec2) -> PyResult<AgentSpec> {
+    /// The agent's spec: the arguments given, the rest `AgentSpec::default()`'s (its start, goal
+    /// and velocity too, for the caller to set). Unknown planner or dynamics words are
+    /// `ValueError`s with the CLI's message; values are checked by whoever takes the spec.
+    pub fn spec(&self) -> PyResult<AgentSpec> {
         let d = AgentSpec::default();
         Ok(AgentSpec {
-            position,
-            goal,
-            velocity,
             radius: self.radius.unwrap_or(d.radius),
             max_speed: self.max_speed.unwrap_or(d.max_speed),
             max_accel: self.max_accel.unwrap_or(d.max_accel),

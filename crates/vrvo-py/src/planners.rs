@@ -173,7 +173,7 @@ impl Core {
         dt: Option<f64>,
         obstacles: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let mut spec = args.spec(DVec2::ZERO, DVec2::ZERO, DVec2::ZERO)?;
+        let mut spec = args.spec()?;
         spec.planner = kind;
         positive("radius", spec.radius)?;
         positive("max_speed", spec.max_speed)?;

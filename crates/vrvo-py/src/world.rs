@@ -204,11 +204,16 @@ impl PyWorld {
             time_horizon_obst,
             deadlock,
         };
-        let velocity = match velocity {
-            Some(v) => vec2(v, "velocity")?,
-            None => DVec2::ZERO,
+        let template = args.spec()?;
+        let spec = AgentSpec {
+            velocity: match velocity {
+                Some(v) => vec2(v, "velocity")?,
+                None => DVec2::ZERO,
+            },
+            position: vec2(position, "position")?,
+            goal: vec2(goal, "goal")?,
+            ..template
         };
-        let spec = args.spec(vec2(position, "position")?, vec2(goal, "goal")?, velocity)?;
         let id = self.world()?.add_agent(spec).map_err(sim_error)?;
         self.ids.push(id);
         Ok(self.ids.len() - 1)
@@ -248,6 +253,7 @@ impl PyWorld {
             time_horizon_obst,
             deadlock,
         };
+        let template = args.spec()?;
         let positions = rows::<2>(Some(positions), "positions")?;
         let goals = rows::<2>(Some(goals), "goals")?;
         if positions.len() != goals.len() {
@@ -260,8 +266,12 @@ impl PyWorld {
         let specs = positions
             .iter()
             .zip(&goals)
-            .map(|(p, g)| args.spec(DVec2::from(*p), DVec2::from(*g), DVec2::ZERO))
-            .collect::<PyResult<_>>()?;
+            .map(|(p, g)| AgentSpec {
+                position: DVec2::from(*p),
+                goal: DVec2::from(*g),
+                ..template.clone()
+            })
+            .collect();
         self.add_specs(specs)
     }
 
