@@ -17,7 +17,7 @@ CommandKind = Literal["velocity", "acceleration", "brake"]
 Fallback = Literal["all_blocked", "degenerate_cell", "no_cell", "no_safe_plan", "orca_infeasible"]
 Command = Tuple[CommandKind, Tuple[float, float]]
 
-class Neighbour(TypedDict):
+class _Neighbour(TypedDict):
     """Another agent around the planning one, at the same instant: every key is required."""
 
     position: Vec2  # m
@@ -28,7 +28,7 @@ class Neighbour(TypedDict):
     dynamics: Dynamics  # its own
     planner: Planner  # its own: whether it cooperates, or is a moving obstacle to V-RVO and BVC
 
-class MovingObstacle(TypedDict):
+class _MovingObstacle(TypedDict):
     """A body that avoids no one, at the same instant: every key is required."""
 
     position: Vec2  # m
@@ -209,8 +209,8 @@ class _Planner:
         position: Vec2,
         velocity: Vec2,
         goal: Vec2,
-        neighbours: Optional[Sequence[Neighbour]] = None,
-        moving_obstacles: Optional[Sequence[MovingObstacle]] = None,
+        neighbours: Optional[Sequence[Union[_Neighbour, Dict[str, Any]]]] = None,
+        moving_obstacles: Optional[Sequence[Union[_MovingObstacle, Dict[str, Any]]]] = None,
     ) -> Command:
         """The command for the next step: `("velocity", v)`, `("acceleration", a)` or
         `("brake", (0, 0))`. `neighbours`: every other agent around, each with its own limits,
