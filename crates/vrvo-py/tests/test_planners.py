@@ -166,3 +166,17 @@ def test_default_planner_commands_what_a_default_world_agent_is_commanded(cls, p
     assert [command] == world.commands()
     kind, (vx, vy) = command
     assert kind == "velocity" and (vx, vy) != (0.0, 0.0)
+
+
+def test_max_neighbors_does_not_drop_a_body_that_could_reach_the_cell():
+    # Two neighbours within reach (0.25 + 0.25 m radii, 0.2 m each per step): a count of one
+    # keeps both, as the world's rule does, so the plan is the one with the full count.
+    near = body(0.7, 0.0, -1.0, 0.0)
+    also_near = body(0.3, 0.65, 0.0, -1.0)
+    start, velocity, goal = (0.0, 0.0), (1.0, 0.0), (5.0, 0.0)
+    capped = vrvo.VRvo(max_neighbors=1).plan(start, velocity, goal, [near, also_near])
+    full = vrvo.VRvo(max_neighbors=20).plan(start, velocity, goal, [near, also_near])
+    nearest_only = vrvo.VRvo(max_neighbors=20).plan(start, velocity, goal, [near])
+    assert capped == full
+    # The second neighbour matters: without it the plan differs.
+    assert full != nearest_only
