@@ -165,3 +165,13 @@ def test_last_step_time_is_measured_inside_the_python_call():
     elapsed = time.perf_counter() - t0
     assert 0.0 < w.last_step_s <= elapsed
     assert np.isnan(vrvo.World().last_step_s)
+
+
+def test_commands_are_the_planners_last_commands():
+    w = head_on()
+    assert w.commands() == [("brake", (0.0, 0.0))] * 2
+    w.step(3)
+    commands = w.commands()
+    assert [kind for kind, _ in commands] == ["velocity", "velocity"]
+    # A single integrator takes its velocity command as its velocity.
+    np.testing.assert_array_equal(np.array([v for _, v in commands]), w.velocities())
