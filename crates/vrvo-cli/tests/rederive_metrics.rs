@@ -435,3 +435,46 @@ fn double_integrator_sample_metrics_agree_and_the_others_are_bounded() {
         );
     }
 }
+
+/// A fleet's `metrics.json` is the world's computation on the run it recorded: `vrvo fleet` (one
+/// process per agent over Zenoh, the monitor checking each step) writes `trajectory.csv` as the
+/// world's writer does, and every metric re-derived from it, as for `vrvo run`, equals the
+/// monitor's. Single integrators, so the samples determine the clearances and paths exactly.
+#[test]
+fn a_fleets_metrics_are_the_worlds_computation_over_its_recorded_trajectory() {
+    let dir = tempfile::Builder::new()
+        .prefix("vrvo-rederive-fleet")
+        .tempdir()
+        .unwrap();
+    let out = dir.path().join("out");
+    let opts = vrvo_cli::fleet::FleetOptions {
+        scenario: root().join("scenarios/paper/circle-10.toml"),
+        run: RunOptions {
+            out: Some(out.clone()),
+            dynamics: Some(DynamicsKind::Single),
+            quiet: true,
+            ..Default::default()
+        },
+        faults: vrvo_fleet::Faults::none(),
+        kills: Vec::new(),
+        rate: 4.0,
+        stale_steps: vrvo_cli::fleet::DEFAULT_STALE_STEPS,
+        watchdog_s: None,
+        insecure: true,
+        monitor_grace_s: 120.0,
+        fleet: Some(format!("t-rederive-{}", std::process::id())),
+        executable: Some(PathBuf::from(env!("CARGO_BIN_EXE_vrvo"))),
+    };
+    let outcome = vrvo_cli::fleet::fleet(&opts, &AtomicBool::new(false)).unwrap();
+    // Every state reached the monitor in time: the recorded motion is the agents' own.
+    assert_eq!(outcome.report.missing_states, 0);
+    assert_eq!(outcome.report.late_states, 0);
+    let scenario = vrvo_cli::fleet::load_fleet_scenario(&opts.scenario, &opts.run, None).unwrap();
+    let frames = read_trajectory(&out.join("trajectory.csv"));
+    let m: Metrics =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    assert!(m.all_arrived && m.steps > 10, "{m:?}");
+    assert_eq!(m, outcome.report.metrics);
+    let d = derive(&frames, &scenario, DynamicsKind::Single);
+    assert_single_integrator_metrics_agree(&d, &m);
+}

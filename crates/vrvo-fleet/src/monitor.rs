@@ -18,7 +18,9 @@ use crate::wire::StateMessage;
 pub struct AgentStep {
     /// Position at the start of the step (m).
     pub position: DVec2,
-    /// Velocity at the start of the step (m/s).
+    /// Velocity at the start of the step (m/s), as the agent measured it and published it with its
+    /// state: for a single integrator the velocity of the step before (as the world's frames
+    /// have it), for a double integrator the velocity its motion starts with.
     pub velocity: DVec2,
     /// Position at the end of the step (m).
     pub end_position: DVec2,
@@ -297,6 +299,7 @@ impl FleetMonitor {
         let mut reactive = Vec::with_capacity(n);
         for (i, s) in states.into_iter().enumerate() {
             let heard = s.is_some();
+            let measured = s.as_ref().map(|m| m.velocity);
             let (motion, coop) = match s {
                 Some(m) => {
                     // Validated: a motion starts at its state and lasts at most the step.
@@ -320,7 +323,7 @@ impl FleetMonitor {
             let end = motion.end_state();
             agents.push(AgentStep {
                 position: start.position,
-                velocity: if heard { start.velocity } else { DVec2::ZERO },
+                velocity: measured.unwrap_or(DVec2::ZERO),
                 end_position: end.position,
                 end_velocity: end.velocity,
                 heard,
