@@ -10,13 +10,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 use vrvo_scenario::{DynamicsKind, LoadOptions, PlannerKind, Scenario, ScenarioError};
-use vrvo_sim::{one_label, Metrics, Other, SimError, SimEvent, World};
+use vrvo_sim::{one_label, Metrics, SimError, SimEvent, World};
 
 use crate::trajectory::{unavailable, TrajectoryWriter};
 use crate::{
-    write_json, write_replay_html, write_svg_plot, AgentFrame, Collider, Collision, Event,
-    EventKind, EventsCsvWriter, Frame, FrameKeeper, Mode, MovingObstacleFrame, OutputError,
-    Recording, TrajectoryFormat, REPLAY_MAX_BYTES,
+    write_json, write_replay_html, write_svg_plot, AgentFrame, Collision, Event, EventKind,
+    EventsCsvWriter, Frame, FrameKeeper, MovingObstacleFrame, OutputError, Recording,
+    TrajectoryFormat, REPLAY_MAX_BYTES,
 };
 
 /// Why a command failed, and so its exit code.
@@ -421,7 +421,7 @@ fn frame(world: &World) -> Frame {
                 position: a.position,
                 velocity: a.velocity,
                 cell: None,
-                mode: world.deadlock().map(|r| mode(r.mode(a.id.0))),
+                mode: world.deadlock().map(|r| r.mode(a.id.0)),
             })
             .collect(),
         moving_obstacles: world
@@ -432,22 +432,6 @@ fn frame(world: &World) -> Frame {
                 radius: m.spec.radius,
             })
             .collect(),
-    }
-}
-
-fn mode(m: vrvo_sim::Mode) -> Mode {
-    match m {
-        vrvo_sim::Mode::Default => Mode::Default,
-        vrvo_sim::Mode::Hold => Mode::Hold,
-        vrvo_sim::Mode::Deadlock => Mode::Deadlock,
-    }
-}
-
-fn collider(o: Other) -> Collider {
-    match o {
-        Other::Agent(id) => Collider::Agent(id.0 as usize),
-        Other::StaticObstacle(k) => Collider::StaticObstacle(k),
-        Other::MovingObstacle(k) => Collider::MovingObstacle(k),
     }
 }
 
@@ -468,7 +452,7 @@ fn convert_event(e: SimEvent, dt: f64) -> (Event, Option<Collision>) {
                 time,
                 kind: EventKind::Collision {
                     a: agent.0 as usize,
-                    b: collider(other),
+                    b: other,
                     clearance,
                     at_fault,
                 },
@@ -477,7 +461,7 @@ fn convert_event(e: SimEvent, dt: f64) -> (Event, Option<Collision>) {
                 step,
                 time,
                 agent: agent.0 as usize,
-                other: collider(other),
+                other,
                 position: point,
                 clearance,
             }),
@@ -495,8 +479,8 @@ fn convert_event(e: SimEvent, dt: f64) -> (Event, Option<Collision>) {
                 time: step as f64 * dt,
                 kind: EventKind::ModeChange {
                     agent: agent.0 as usize,
-                    from: mode(from),
-                    to: mode(to),
+                    from,
+                    to,
                     partner: partner.map(|p| p.0 as usize),
                 },
             },
@@ -708,24 +692,4 @@ pub fn check(paths: &[PathBuf]) -> Result<Vec<String>, CliError> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::clearance_text;
-
-    #[test]
-    fn a_clearance_within_the_collision_tolerance_prints_as_touching_not_negative() {
-        let touching = "0.0000 m (touching, within the monitor's 1e-9 m tolerance)";
-        for c in [-5.551115123125783e-17, 0.0, -1e-9, 1e-9, 3e-12] {
-            assert_eq!(clearance_text(c), touching, "{c}");
-        }
-        assert_eq!(
-            clearance_text(-2e-9),
-            "-2.0e-9 m (overlapping: a collision)"
-        );
-        assert_eq!(
-            clearance_text(-0.3725),
-            "-0.3725 m (overlapping: a collision)"
-        );
-        assert_eq!(clearance_text(4.2e-6), "4.2e-6 m");
-        assert_eq!(clearance_text(0.1017), "0.1017 m");
-    }
-}
+mod tests;

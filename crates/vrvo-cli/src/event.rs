@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 use vrvo_planner::FallbackKind;
 
-use crate::recording::{Collider, Mode};
+use crate::recording::{Mode, Other};
 
 /// Something that happened to an agent at one step.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -47,7 +47,7 @@ pub enum EventKind {
         /// The agent's id.
         a: usize,
         /// What it touched.
-        b: Collider,
+        b: Other,
         /// The clearance (m): the distance between the shapes, negative when they overlap.
         clearance: f64,
         /// Whether agent `a` is to blame: for example `false` when a moving obstacle ran into it

@@ -30,8 +30,8 @@ pub use palette::{agent_colour, COLLISION_COLOUR, OBSTACLE_COLOUR, PALETTE};
 pub use parquet::{TrajectoryParquetWriter, PARQUET_ROW_GROUP_ROWS};
 pub use plot::{write_svg_plot, write_svg_plot_within, PLOT_MAX_BYTES};
 pub use recording::{
-    AgentFrame, AgentInfo, Collider, Collision, Frame, FrameKeeper, Mode, MovingObstacleFrame,
-    Recording, RecordingError, MIN_EXTENT,
+    AgentFrame, AgentId, AgentInfo, Collision, Frame, FrameKeeper, Mode, MovingObstacleFrame,
+    Other, Recording, RecordingError, MIN_EXTENT,
 };
 pub use replay::{
     write_replay_html, write_replay_html_within, REPLAY_FLASH_SECONDS, REPLAY_MARGIN_PX,

@@ -5,11 +5,10 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use vrvo_scenario::PlannerKind;
 use vrvo_sim::safety::{
     run_suite_with, summarise, Blocker, SceneOutcome, ShortAgent, Suite, SuiteConfig, SuiteSummary,
 };
-use vrvo_sim::Resolution;
+use vrvo_sim::{cooperation_of, Cooperation, Resolution};
 
 use crate::app::CliError;
 use crate::{write_line_chart, Series};
@@ -101,9 +100,9 @@ pub fn resolution_label(suite: Suite, c: &SuiteConfig) -> &'static str {
         Resolution::Swap => "on: swap",
         Resolution::YieldAndSwap => "on: yield and swap",
     };
-    match (c.planner, c.deadlock) {
-        (PlannerKind::Vrvo | PlannerKind::Bvc, true) => how,
-        (PlannerKind::Vrvo | PlannerKind::Bvc, false) => "off",
+    match (cooperation_of(c.planner), c.deadlock) {
+        (Cooperation::Cell, true) => how,
+        (Cooperation::Cell, false) => "off",
         _ => "–",
     }
 }

@@ -338,7 +338,7 @@ fn scene() -> Recording {
         step: K as u64,
         time: K as f64 * 0.1,
         agent: 0,
-        other: Collider::StaticObstacle(0),
+        other: Other::StaticObstacle(0),
         position: DVec2::new(-3.0, 2.5),
         clearance: -0.01,
     }];

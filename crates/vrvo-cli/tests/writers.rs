@@ -198,7 +198,7 @@ fn events_csv_writes_each_kind_in_the_documented_layout() {
             time: 0.6,
             kind: EventKind::Collision {
                 a: 0,
-                b: Collider::Agent(1),
+                b: Other::Agent(AgentId(1)),
                 clearance: -0.015,
                 at_fault: true,
             },
@@ -208,7 +208,7 @@ fn events_csv_writes_each_kind_in_the_documented_layout() {
             time: 0.7,
             kind: EventKind::Collision {
                 a: 1,
-                b: Collider::StaticObstacle(2),
+                b: Other::StaticObstacle(2),
                 clearance: 0.0,
                 at_fault: true,
             },
@@ -218,7 +218,7 @@ fn events_csv_writes_each_kind_in_the_documented_layout() {
             time: 0.8,
             kind: EventKind::Collision {
                 a: 2,
-                b: Collider::MovingObstacle(0),
+                b: Other::MovingObstacle(0),
                 clearance: -1e-7,
                 at_fault: false,
             },

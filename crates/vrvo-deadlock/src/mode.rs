@@ -2,80 +2,50 @@
 
 use serde::{Deserialize, Serialize};
 
-/// The three modes of the paper's Section "Deadlock".
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
-pub enum Mode {
-    /// Moving to its goal with its planner, or arrived.
-    #[default]
-    Default,
-    /// Velocity zero, cell kept, while a swap near it runs.
-    Hold,
-    /// Detected as deadlocked (waiting for a swap), or one of the two agents of a swap.
-    Deadlock,
-}
-
-impl Mode {
-    /// A short name, for logs: `"default"`, `"hold"` or `"deadlock"`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Mode::Default => "default",
-            Mode::Hold => "hold",
-            Mode::Deadlock => "deadlock",
-        }
+vrvo_dynamics::spelled_enum! {
+    /// The three modes of the paper's Section "Deadlock", spelled `default`, `hold` and
+    /// `deadlock` in every output (trajectories, events, fleet messages).
+    Mode, "mode", default Default {
+        /// Moving to its goal with its planner, or arrived.
+        Default => "default",
+        /// Velocity zero, cell kept, while a swap near it runs.
+        Hold => "hold",
+        /// Detected as deadlocked (waiting for a swap), or one of the two agents of a swap.
+        Deadlock => "deadlock",
     }
 }
 
-impl std::fmt::Display for Mode {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-/// Why a mode changed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub enum Cause {
-    /// Stuck for `detect_steps` steps: `Default → Deadlock`.
-    Detected,
-    /// The initiator's swap starts (`Deadlock → Deadlock`, with the partner), or its partner joins
-    /// it (`Default → Deadlock` or `Deadlock → Deadlock`).
-    SwapStarted,
-    /// Held for a swap: a Voronoi neighbour of one of its two agents, or an agent that would have
-    /// come too close to it (the partner field names the initiator).
-    Held,
-    /// The swap finished: its agents and held neighbours return to `Default`.
-    SwapCompleted,
-    /// A waiting agent moved on by itself (faster than `eps_v`, or at its goal): `Deadlock → Default`.
-    Cleared,
-    /// No neighbour admitted a swap plan: `Deadlock → Default`, retried after `retry_steps`.
-    NoFeasibleSwap,
-    /// Waited `max_wait_steps` for a partner at rest or for a free claim: `Deadlock → Default`.
-    WaitedTooLong,
-    /// A waiting agent was held for another agent's swap (lower id first): `Deadlock → Hold`.
-    PreEmpted,
-    /// The swap did not finish before its time-out; the agents stopped: `→ Default`.
-    TimedOut,
-    /// The swap was stopped because a step failed its check or an agent left the world.
-    Aborted,
-    /// The agent reached `max_attempts` or `max_swaps`: it is no longer detected (`→ Default`).
-    GaveUp,
-}
-
-impl Cause {
-    /// A short name, for logs and counts.
-    pub fn name(self) -> &'static str {
-        match self {
-            Cause::Detected => "detected",
-            Cause::SwapStarted => "swap_started",
-            Cause::Held => "held",
-            Cause::SwapCompleted => "swap_completed",
-            Cause::Cleared => "cleared",
-            Cause::NoFeasibleSwap => "no_feasible_swap",
-            Cause::WaitedTooLong => "waited_too_long",
-            Cause::PreEmpted => "pre_empted",
-            Cause::TimedOut => "timed_out",
-            Cause::Aborted => "aborted",
-            Cause::GaveUp => "gave_up",
-        }
+vrvo_dynamics::spelled_enum! {
+    /// Why a mode changed.
+    Cause, "cause" {
+        /// Stuck for `detect_steps` steps: `Default → Deadlock`.
+        Detected => "detected",
+        /// The initiator's swap starts (`Deadlock → Deadlock`, with the partner), or its partner
+        /// joins it (`Default → Deadlock` or `Deadlock → Deadlock`).
+        SwapStarted => "swap_started",
+        /// Held for a swap: a Voronoi neighbour of one of its two agents, or an agent that would
+        /// have come too close to it (the partner field names the initiator).
+        Held => "held",
+        /// The swap finished: its agents and held neighbours return to `Default`.
+        SwapCompleted => "swap_completed",
+        /// A waiting agent moved on by itself (faster than `eps_v`, or at its goal):
+        /// `Deadlock → Default`.
+        Cleared => "cleared",
+        /// No neighbour admitted a swap plan: `Deadlock → Default`, retried after `retry_steps`.
+        NoFeasibleSwap => "no_feasible_swap",
+        /// Waited `max_wait_steps` for a partner at rest or for a free claim:
+        /// `Deadlock → Default`.
+        WaitedTooLong => "waited_too_long",
+        /// A waiting agent was held for another agent's swap (lower id first):
+        /// `Deadlock → Hold`.
+        PreEmpted => "pre_empted",
+        /// The swap did not finish before its time-out; the agents stopped: `→ Default`.
+        TimedOut => "timed_out",
+        /// The swap was stopped because a step failed its check or an agent left the world.
+        Aborted => "aborted",
+        /// The agent reached `max_attempts` or `max_swaps`: it is no longer detected
+        /// (`→ Default`).
+        GaveUp => "gave_up",
     }
 }
 

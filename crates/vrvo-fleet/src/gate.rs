@@ -475,7 +475,7 @@ fn roster_mismatch(entry: &RosterEntry, m: &StateMessage) -> Option<String> {
             m.dynamics, entry.dynamics
         ));
     }
-    if Cooperation::from(m.cooperation) != entry.cooperation {
+    if m.cooperation != entry.cooperation {
         return Some(format!(
             "cooperation {:?}, the fleet's is {:?}",
             m.cooperation, entry.cooperation

@@ -27,9 +27,7 @@ pub use clock::{unix_ns, FleetClock};
 pub use faults::{FaultError, FaultInjector, Faults, MAX_HELD};
 pub use gate::{Admitted, Gate, Plausibility, Refusal, RefusalLog, Refused, Roster, RosterEntry};
 #[cfg(feature = "launcher")]
-pub use monitor::{
-    AgentStep, CheckedStep, FleetCollision, FleetMonitor, FleetOther, MonitorTotals,
-};
+pub use monitor::{AgentStep, CheckedStep, FleetCollision, FleetMonitor, MonitorTotals};
 pub use node::{
     Drive, Measured, MovingObstacleSource, Node, NodeConfig, NodeError, NodeStats, SimulatedBody,
     Tick, HISTORY, MAX_LATENCY_SAMPLES,

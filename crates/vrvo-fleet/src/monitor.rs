@@ -6,7 +6,7 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use vrvo_dynamics::StepMotion;
 use vrvo_planner::{Cooperation, DVec2, StaticObstacles};
-use vrvo_sim::{check_pair, check_static, PairCheck, MONITOR_MARGIN};
+use vrvo_sim::{check_pair, check_static, AgentId, Other, PairCheck, MONITOR_MARGIN};
 
 use crate::gate::{Gate, Plausibility, RefusalLog, Refused, Roster};
 use crate::scripted::ScriptedObstacles;
@@ -32,17 +32,6 @@ pub struct AgentStep {
     pub heard: bool,
 }
 
-/// What an agent collided with.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum FleetOther {
-    /// Another agent, by id (higher than the first agent's).
-    Agent(u32),
-    /// A static obstacle, by its index in the scenario.
-    StaticObstacle(usize),
-    /// A scripted moving obstacle, by its index in the scenario.
-    MovingObstacle(usize),
-}
-
 /// A collision the monitor found.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FleetCollision {
@@ -53,7 +42,7 @@ pub struct FleetCollision {
     /// The agent.
     pub agent: u32,
     /// What it collided with.
-    pub other: FleetOther,
+    pub other: Other,
     /// Least clearance (m, negative).
     pub clearance: f64,
     /// Where (m).
@@ -308,7 +297,7 @@ impl FleetMonitor {
                         velocity: m.velocity,
                         duration: dt,
                     });
-                    let coop = Cooperation::from(m.cooperation);
+                    let coop = m.cooperation;
                     self.last[i] = Some(m);
                     (motion, coop)
                 }
@@ -347,7 +336,7 @@ impl FleetMonitor {
                         step,
                         time: step as f64 * dt + c.time,
                         agent: i as u32,
-                        other: FleetOther::Agent(j as u32),
+                        other: Other::Agent(AgentId(u64::from(j as u32))),
                         clearance: c.clearance,
                         point: c.point,
                         at_fault,
@@ -372,7 +361,7 @@ impl FleetMonitor {
                         step,
                         time: step as f64 * dt + c.time,
                         agent: i as u32,
-                        other: FleetOther::StaticObstacle(k),
+                        other: Other::StaticObstacle(k),
                         clearance: c.clearance,
                         point: c.point,
                         at_fault: reactive[i],
@@ -396,7 +385,7 @@ impl FleetMonitor {
                         step,
                         time: step as f64 * dt + c.time,
                         agent: i as u32,
-                        other: FleetOther::MovingObstacle(k),
+                        other: Other::MovingObstacle(k),
                         clearance: c.clearance,
                         point: c.point,
                         at_fault: c.towards[0] && reactive[i],
@@ -406,9 +395,9 @@ impl FleetMonitor {
         }
         for c in &collisions {
             match c.other {
-                FleetOther::Agent(_) => self.collisions += 1,
-                FleetOther::StaticObstacle(_) => self.obstacle_collisions += 1,
-                FleetOther::MovingObstacle(_) => self.moving_obstacle_collisions += 1,
+                Other::Agent(_) => self.collisions += 1,
+                Other::StaticObstacle(_) => self.obstacle_collisions += 1,
+                Other::MovingObstacle(_) => self.moving_obstacle_collisions += 1,
             }
             self.at_fault += u64::from(c.at_fault);
         }

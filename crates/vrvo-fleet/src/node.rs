@@ -14,7 +14,7 @@ use vrvo_planner::{
 use crate::faults::{FaultInjector, Faults};
 use crate::gate::{Admitted, Gate, Refused, Roster};
 use crate::watchdog::{watchdog_body, watchdog_steps};
-use crate::wire::{StateMessage, WireCooperation, WireYield, WIRE_VERSION};
+use crate::wire::{StateMessage, WireYield, WIRE_VERSION};
 use crate::{Inbound, Transport};
 
 mod config;
@@ -516,7 +516,7 @@ impl Node {
             max_speed: c.limits.max_speed,
             max_accel: c.limits.max_accel,
             dynamics: c.dynamics,
-            cooperation: WireCooperation::from(self.cooperation),
+            cooperation: self.cooperation,
             mode: Mode::Default,
             goal: c.goal,
             watchdog_s: c.watchdog_s,

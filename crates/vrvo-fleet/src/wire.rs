@@ -19,8 +19,9 @@ use vrvo_dynamics::StepMotion;
 use vrvo_planner::{Cooperation, DVec2, DynamicsKind, Limits, MAX_MAGNITUDE, MIN_POSITIVE};
 
 /// The version of the encoding, carried in every message as `"v"`. A receiver refuses any other.
-/// Version 2 added the run's session and the watchdog.
-pub const WIRE_VERSION: u32 = 2;
+/// Version 2 added the run's session and the watchdog; version 3 spells the deadlock mode in
+/// lowercase (`default`, `hold`, `deadlock`), as every other output does.
+pub const WIRE_VERSION: u32 = 3;
 
 /// The largest state message a receiver decodes (bytes): an encoded state is a few hundred bytes.
 pub const MAX_STATE_BYTES: usize = 4096;
@@ -35,38 +36,6 @@ pub use vrvo_dynamics::MAX_WATCHDOG_S;
 /// Relative tolerance of the checks that compare numbers computed by the sender with the limits
 /// they must respect (speeds, accelerations, a motion's start): rounding, not slack.
 pub const WIRE_TOLERANCE: f64 = 1e-6;
-
-/// How a body takes part in avoidance, as written on the wire (`vrvo_planner::Cooperation`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum WireCooperation {
-    /// [`Cooperation::None`].
-    None,
-    /// [`Cooperation::Cell`].
-    Cell,
-    /// [`Cooperation::Reciprocal`].
-    Reciprocal,
-}
-
-impl From<Cooperation> for WireCooperation {
-    fn from(c: Cooperation) -> Self {
-        match c {
-            Cooperation::None => Self::None,
-            Cooperation::Cell => Self::Cell,
-            Cooperation::Reciprocal => Self::Reciprocal,
-        }
-    }
-}
-
-impl From<WireCooperation> for Cooperation {
-    fn from(c: WireCooperation) -> Self {
-        match c {
-            WireCooperation::None => Self::None,
-            WireCooperation::Cell => Self::Cell,
-            WireCooperation::Reciprocal => Self::Reciprocal,
-        }
-    }
-}
 
 /// One agent's state at one planning tick, published on [`state_key`] every tick.
 ///
@@ -102,7 +71,7 @@ pub struct StateMessage {
     /// Its dynamics.
     pub dynamics: DynamicsKind,
     /// How its planner takes part in avoidance.
-    pub cooperation: WireCooperation,
+    pub cooperation: Cooperation,
     /// Its deadlock mode (the node runs no deadlock resolution: always `Default`, see the crate
     /// docs; receivers do not use it).
     pub mode: Mode,

@@ -7,9 +7,8 @@ use std::path::PathBuf;
 use vrvo_fleet::wire::state_key;
 use vrvo_fleet::{
     agent_seed, scenario_goals, scenario_moving_obstacles, scenario_node, scenario_obstacles,
-    scenario_roster, set_watchdog, Faults, FleetMonitor, FleetOther, KinematicState, MemoryBus,
-    MemoryEndpoint, MonitorTotals, Node, Plausibility, Roster, SimulatedBody, StateMessage,
-    Transport,
+    scenario_roster, set_watchdog, Faults, FleetMonitor, KinematicState, MemoryBus, MemoryEndpoint,
+    MonitorTotals, Node, Plausibility, Roster, SimulatedBody, StateMessage, Transport,
 };
 use vrvo_planner::{Command, Cooperation, DVec2, DynamicsKind};
 use vrvo_scenario::Scenario;
@@ -560,7 +559,7 @@ velocity = [-1.0, 0.0]
         }
     }
     let c = first.expect("a collision");
-    assert_eq!(c.other, FleetOther::MovingObstacle(0));
+    assert_eq!(c.other, vrvo_sim::Other::MovingObstacle(0));
     assert!(c.at_fault, "{c:?}");
     // First in contact at 1.125 s, in step 11 (from 1.1 s to 1.2 s); the time reported is that of
     // the least clearance, at the step's end.

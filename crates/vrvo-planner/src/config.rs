@@ -31,24 +31,24 @@ impl SpeedRuleKind {
     }
 }
 
-/// Which velocity an RVO cone is tested with for a boundary point `p` (the paper leaves it open).
-///
-/// The three readings are measured side by side on the paper's circles by `vrvo report`
-/// (`docs/results.md`, "Ablation: which velocity the RVO cones test"). Testing with the commanded
-/// speed lets agents creep towards nearby boundary points at low speed, which looks safe to the
-/// cones, and on the 25-agent circle they jam in a slowly turning ring; full speed in the point's
-/// direction does not.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
-pub enum ConeSpeed {
-    /// `v_max (p - p_i)/|p - p_i|`: the direction at full speed, what the agent would like to do
-    /// in that direction. The speed rule only decides how far it goes this step.
-    #[default]
-    Preferred,
-    /// The velocity the speed rule commands towards `p`.
-    Commanded,
-    /// `p - p_i` read as a velocity (1 m ↔ 1 m/s): the paper's literal superposition of velocity
-    /// space on the cell with `p_i` as origin.
-    Overlay,
+vrvo_dynamics::spelled_enum! {
+    /// Which velocity an RVO cone is tested with for a boundary point `p` (the paper leaves it open).
+    ///
+    /// The three readings are measured side by side on the paper's circles by `vrvo report`
+    /// (`docs/results.md`, "Ablation: which velocity the RVO cones test"). Testing with the commanded
+    /// speed lets agents creep towards nearby boundary points at low speed, which looks safe to the
+    /// cones, and on the 25-agent circle they jam in a slowly turning ring; full speed in the point's
+    /// direction does not.
+    ConeSpeed, "cone speed", default Preferred {
+        /// `v_max (p - p_i)/|p - p_i|`: the direction at full speed, what the agent would like to
+        /// do in that direction. The speed rule only decides how far it goes this step.
+        Preferred => "preferred",
+        /// The velocity the speed rule commands towards `p`.
+        Commanded => "commanded",
+        /// `p - p_i` read as a velocity (1 m ↔ 1 m/s): the paper's literal superposition of
+        /// velocity space on the cell with `p_i` as origin.
+        Overlay => "overlay",
+    }
 }
 
 impl ConeSpeed {

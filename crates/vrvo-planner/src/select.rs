@@ -7,22 +7,24 @@ use vrvo_vo::AgentNeighbors;
 
 use crate::{AgentState, MovingObstacle, Neighbour, PlanError};
 
-/// How a planner takes part in collision avoidance: what other planners may assume of its agent
-/// ([`crate::Planner::cooperation`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Cooperation {
-    /// It avoids no one (a scripted agent, a person, a robot running something unknown): every
-    /// planner treats it as a moving obstacle, and it is never at fault in a collision.
-    None,
-    /// It keeps to its buffered Voronoi cell every step (V-RVO, BVC). A cell is built from the
-    /// agent's cooperating neighbours and is safe only if every body that could reach it within
-    /// the step is among the bodies it was built from ([`Surroundings`] sees to that). Cell
-    /// planners cooperate only with each other: anyone else is a moving obstacle to them, given a
-    /// plain velocity obstacle and its stopping distance kept free.
-    Cell,
-    /// It takes its half of reciprocal avoidance (ORCA). It treats every body as a neighbour that
-    /// takes the other half, as RVO2 does, non-reactive ones included.
-    Reciprocal,
+vrvo_dynamics::spelled_enum! {
+    /// How a planner takes part in collision avoidance: what other planners may assume of its
+    /// agent ([`crate::Planner::cooperation`]). Spelled `none`, `cell` and `reciprocal` (in fleet
+    /// messages, for one).
+    Cooperation, "cooperation" {
+        /// It avoids no one (a scripted agent, a person, a robot running something unknown):
+        /// every planner treats it as a moving obstacle, and it is never at fault in a collision.
+        None => "none",
+        /// It keeps to its buffered Voronoi cell every step (V-RVO, BVC). A cell is built from
+        /// the agent's cooperating neighbours and is safe only if every body that could reach it
+        /// within the step is among the bodies it was built from ([`Surroundings`] sees to
+        /// that). Cell planners cooperate only with each other: anyone else is a moving obstacle
+        /// to them, given a plain velocity obstacle and its stopping distance kept free.
+        Cell => "cell",
+        /// It takes its half of reciprocal avoidance (ORCA). It treats every body as a neighbour
+        /// that takes the other half, as RVO2 does, non-reactive ones included.
+        Reciprocal => "reciprocal",
+    }
 }
 
 impl Cooperation {

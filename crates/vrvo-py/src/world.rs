@@ -472,10 +472,10 @@ impl PyWorld {
                     d.set_item("kind", "mode")?;
                     d.set_item("step", step)?;
                     d.set_item("agent", num(agent))?;
-                    d.set_item("from", from.name())?;
-                    d.set_item("to", to.name())?;
+                    d.set_item("from", from.as_str())?;
+                    d.set_item("to", to.as_str())?;
                     d.set_item("partner", partner.and_then(num))?;
-                    d.set_item("cause", cause.name())?;
+                    d.set_item("cause", cause.as_str())?;
                 }
                 SimEvent::Fallback { step, agent, kind } => {
                     d.set_item("kind", "fallback")?;

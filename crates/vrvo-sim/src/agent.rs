@@ -2,7 +2,8 @@
 
 use vrvo_geometry::{Aabb, Bounds};
 use vrvo_planner::{
-    Bvc, Orca, OrcaConfig, OrcaSolverKind, PlanError, Planner, Straight, VRvo, VRvoConfig,
+    Bvc, Cooperation, Orca, OrcaConfig, OrcaSolverKind, PlanError, Planner, Straight, VRvo,
+    VRvoConfig,
 };
 use vrvo_scenario::{AgentSpec, PlannerKind};
 
@@ -48,4 +49,32 @@ pub fn make_planner(spec: &AgentSpec, walls: Option<Aabb>) -> Result<Box<dyn Pla
         PlannerKind::Orca => Box::new(Orca::new(orca_config(spec))?),
         PlannerKind::None => Box::new(Straight),
     })
+}
+
+/// How the planner of `kind` takes part in avoidance, as [`make_planner`]'s planner reports it
+/// ([`Planner::cooperation`]): V-RVO and BVC keep to cells, ORCA is reciprocal, a non-reactive
+/// agent avoids no one.
+pub fn cooperation_of(kind: PlannerKind) -> Cooperation {
+    match kind {
+        PlannerKind::Vrvo | PlannerKind::Bvc => Cooperation::Cell,
+        PlannerKind::Orca => Cooperation::Reciprocal,
+        PlannerKind::None => Cooperation::None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_kinds_cooperation_is_what_its_planner_reports() {
+        for &kind in PlannerKind::ALL {
+            let spec = AgentSpec {
+                planner: kind,
+                ..AgentSpec::default()
+            };
+            let planner = make_planner(&spec, None).unwrap();
+            assert_eq!(cooperation_of(kind), planner.cooperation(), "{kind}");
+        }
+    }
 }

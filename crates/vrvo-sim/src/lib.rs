@@ -12,7 +12,7 @@ pub mod safety;
 mod scenario;
 mod world;
 
-pub use agent::{make_planner, orca_config, vrvo_config};
+pub use agent::{cooperation_of, make_planner, orca_config, vrvo_config};
 pub use crowd::{crowd, crowd_world, CROWD_START_STEPS};
 pub use error::SimError;
 pub use metrics::{one_label, AgentFigures, Metrics, RunTotals};
@@ -25,6 +25,7 @@ pub use world::{resolution_of, AgentId, AgentView, Other, SimEvent, World, World
 
 /// Deadlock resolution's modes, causes and parameters, re-exported from `vrvo-deadlock`.
 pub use vrvo_deadlock::{Cause, DeadlockParams, Mode, Resolution, YieldParams};
+pub use vrvo_planner::Cooperation;
 pub use vrvo_scenario::{AgentSpec, DynamicsKind, Motion, MovingObstacleSpec, PlannerKind};
 
 /// `glam`'s double-precision vector, re-exported.

@@ -3,15 +3,14 @@
 
 use std::path::Path;
 
-use vrvo_fleet::{CheckedStep, FleetOther};
+use vrvo_fleet::CheckedStep;
 use vrvo_scenario::Scenario;
 
 use crate::app::{CliError, MAX_SHOWN_COLLISIONS};
 use crate::trajectory::TrajectoryWriter;
 use crate::{
-    write_replay_html, write_svg_plot, AgentFrame, Collider, Collision, Event, EventKind,
-    EventsCsvWriter, Frame, FrameKeeper, MovingObstacleFrame, Recording, TrajectoryFormat,
-    REPLAY_MAX_BYTES,
+    write_replay_html, write_svg_plot, AgentFrame, Collision, Event, EventKind, EventsCsvWriter,
+    Frame, FrameKeeper, MovingObstacleFrame, Recording, TrajectoryFormat, REPLAY_MAX_BYTES,
 };
 
 /// The writers of a fleet run's files.
@@ -46,11 +45,7 @@ impl FleetOutputs {
         self.write_frame(c.step, agents, moving)?;
         for k in &c.collisions {
             let a = k.agent as usize;
-            let b = match k.other {
-                FleetOther::Agent(j) => Collider::Agent(j as usize),
-                FleetOther::StaticObstacle(o) => Collider::StaticObstacle(o),
-                FleetOther::MovingObstacle(o) => Collider::MovingObstacle(o),
-            };
+            let b = k.other;
             self.events.write_event(&Event {
                 step: k.step,
                 time: k.time,

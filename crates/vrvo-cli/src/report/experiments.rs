@@ -423,7 +423,7 @@ pub(super) fn cone_speeds(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
             rows.push(Row::new(
                 m,
                 Some(COLLISION_FREE),
-                Some(format!("{cone_speed:?}").to_lowercase()),
+                Some(cone_speed.to_string()),
             ));
         }
     }

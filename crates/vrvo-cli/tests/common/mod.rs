@@ -6,7 +6,8 @@ use std::process::{Child, ExitStatus};
 use std::time::{Duration, Instant};
 
 use vrvo_cli::{
-    AgentFrame, AgentInfo, Collider, Collision, DVec2, Frame, Mode, MovingObstacleFrame, Recording,
+    AgentFrame, AgentId, AgentInfo, Collision, DVec2, Frame, Mode, MovingObstacleFrame, Other,
+    Recording,
 };
 
 /// A fresh, empty directory for one test (`vrvo-cli-test-<test>-<random>` in the system's
@@ -207,7 +208,7 @@ pub fn collision(step: u64, agent: usize, other: usize, position: DVec2) -> Coll
         step,
         time: step as f64 * 0.1,
         agent,
-        other: Collider::Agent(other),
+        other: Other::Agent(AgentId(other as u64)),
         position,
         clearance: -0.02,
     }

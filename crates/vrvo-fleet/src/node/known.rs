@@ -77,7 +77,7 @@ impl Known {
             entry.radius + grown,
             entry.dynamics,
             limits,
-            Cooperation::from(m.cooperation),
+            m.cooperation,
             dt,
         )
     }

@@ -16,7 +16,7 @@ pub(crate) fn message(id: u32, step: u64) -> StateMessage {
         max_speed: 2.0,
         max_accel: 1.0,
         dynamics: DynamicsKind::Single,
-        cooperation: WireCooperation::Cell,
+        cooperation: Cooperation::Cell,
         mode: Mode::Default,
         goal: DVec2::new(3.0, 2.0),
         watchdog_s: None,

@@ -5,10 +5,9 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use glam::DVec2;
-use vrvo_deadlock::{Cause, Mode, Progress, Resolver};
+use vrvo_deadlock::{Progress, Resolver};
 use vrvo_dynamics::{Command, KinematicState, Limits, StepMotion};
-use vrvo_geometry::Aabb;
-use vrvo_planner::{Cooperation, FallbackKind, PlanReport, Planner, SensingError, StaticObstacles};
+use vrvo_planner::{Cooperation, PlanReport, Planner, SensingError, StaticObstacles};
 use vrvo_scenario::{AgentSpec, MovingObstacleSpec};
 use vrvo_vo::AgentNeighbors;
 
@@ -20,144 +19,17 @@ use crate::{Metrics, SimError};
 
 mod deadlock;
 pub use deadlock::resolution_of;
+mod checks;
 mod guidance;
-mod metrics;
-mod monitor;
 mod plan;
+mod step;
+mod tally;
+mod types;
 
-/// Settings of a world.
-#[derive(Debug, Clone, PartialEq)]
-pub struct WorldConfig {
-    /// Name of the scenario (for the metrics).
-    pub name: String,
-    /// Time step (s).
-    pub dt: f64,
-    /// An agent has arrived when its centre is within this distance of its goal (m). Default 0.05.
-    pub goal_tolerance: f64,
-    /// Workspace walls (m): V-RVO and BVC cells are clipped by them. ORCA does not see them
-    /// (RVO2 has no walls); give walls as obstacles for ORCA.
-    pub bounds: Option<Aabb>,
-    /// Planning threads (1 = in the calling thread). Results are bit-for-bit the same for any count.
-    pub threads: usize,
-    /// Global guidance around the static obstacles (`vrvo-guidance`): each planning agent plans
-    /// towards the next visible waypoint of a shortest path to its goal instead of the goal itself
-    /// (see [`World`]). Default on; it changes nothing in a world without static obstacles.
-    pub guidance: bool,
-    /// The continuous-time safety monitor (step 5 of [`World`]). Default on. Off, a step skips
-    /// it, for a caller that checks safety itself: nothing else changes (the same plans, motions
-    /// and trajectories), but nothing is checked, so the metrics count no collisions and no
-    /// clearances, and no collision events are written.
-    pub monitor: bool,
-}
-
-impl Default for WorldConfig {
-    /// The paper's step (0.1 s), 0.05 m goal tolerance, no walls, one thread, guidance and the
-    /// safety monitor on.
-    fn default() -> Self {
-        Self {
-            name: "world".into(),
-            dt: 0.1,
-            goal_tolerance: 0.05,
-            bounds: None,
-            threads: 1,
-            guidance: true,
-            monitor: true,
-        }
-    }
-}
-
-/// A stable agent identifier: ids are given in order of addition and never reused.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize,
-)]
-pub struct AgentId(pub u64);
-
-/// What an agent collided with.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub enum Other {
-    /// Another agent.
-    Agent(AgentId),
-    /// The static obstacle with this index.
-    StaticObstacle(usize),
-    /// The moving obstacle with this index.
-    MovingObstacle(usize),
-}
-
-/// Something that happened in a step, for logs and tests.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub enum SimEvent {
-    /// A collision found by the continuous-time monitor.
-    Collision {
-        /// Step number (the step during which it happened, counting from 0).
-        step: u64,
-        /// Time of the least clearance (s since the start of the run).
-        time: f64,
-        /// The agent.
-        agent: AgentId,
-        /// What it collided with.
-        other: Other,
-        /// Least clearance in the step (m, negative).
-        clearance: f64,
-        /// Where (m).
-        point: DVec2,
-        /// Whether a planning agent of the pair was moving towards the other at first contact.
-        at_fault: bool,
-    },
-    /// Deadlock resolution changed an agent's mode (see `vrvo_deadlock::ModeChange`). A swap's
-    /// start is also recorded for its initiator (`Deadlock → Deadlock`, with the partner), and an
-    /// agent that gives up as `Default → Default` with cause `GaveUp`.
-    Mode {
-        /// Step number.
-        step: u64,
-        /// The agent.
-        agent: AgentId,
-        /// Mode before.
-        from: Mode,
-        /// Mode after.
-        to: Mode,
-        /// The other agent of the swap (for a held agent: the swap's initiator), if any.
-        partner: Option<AgentId>,
-        /// Why.
-        cause: Cause,
-    },
-    /// A planner used a fallback.
-    Fallback {
-        /// Step number.
-        step: u64,
-        /// The agent.
-        agent: AgentId,
-        /// Which fallback.
-        kind: FallbackKind,
-    },
-}
-
-/// One agent as seen from outside the world.
-#[derive(Debug, Clone, Copy)]
-pub struct AgentView<'a> {
-    /// Its id.
-    pub id: AgentId,
-    /// Its description (start, goal, limits, planner).
-    pub spec: &'a AgentSpec,
-    /// Current position (m).
-    pub position: DVec2,
-    /// Current velocity (m/s).
-    pub velocity: DVec2,
-    /// Whether it is within the goal tolerance now.
-    pub arrived: bool,
-    /// What its planner reported in the last step (the cell it planned in, `p_rvo`, ...).
-    pub report: &'a PlanReport,
-    /// The command it applied in the last step.
-    pub command: Command,
-    /// The point its planner planned towards in the last step (m): its goal, or with guidance
-    /// the waypoint it was given, moved aside when it yielded to a stuck neighbour (its goal
-    /// before the first step).
-    pub target: DVec2,
-    /// Where guidance sent it in the last step (m): its goal, or the next waypoint round the
-    /// static obstacles (its goal before the first step).
-    pub route: DVec2,
-    /// Whether it is asking its neighbours for way (yielding, `vrvo_deadlock::Progress`).
-    pub requesting: bool,
-}
+#[cfg(test)]
+use step::path_length;
+use step::{for_each_with, slots};
+pub use types::{AgentId, AgentView, Other, SimEvent, WorldConfig};
 
 /// An agent inside the world: description, state, planner, reused buffers and accumulators.
 struct Agent {
@@ -178,7 +50,7 @@ struct Agent {
     plan_ns: u64,
     error: Option<SimError>,
     motion: StepMotion,
-    checks: monitor::Checks,
+    checks: checks::Checks,
     path_length: f64,
     arrived_at: Option<f64>,
     /// Global guidance, when the world has it on and static obstacles (see `guidance.rs`).
@@ -225,11 +97,11 @@ pub struct World {
     frozen: plan::Frozen,
     index: plan::Index,
     /// The step's motions, for the monitor (buffers reused from step to step).
-    motions: monitor::Motions,
+    motions: checks::Motions,
     step: u64,
     time: f64,
     /// Events since the last [`World::take_events`], and the run's totals.
-    log: metrics::Log,
+    log: tally::Log,
     /// Deadlock resolution: created when the first agent with `deadlock = true` is added.
     deadlock: Option<Resolver>,
     /// Observation errors of the planning agents, with the seed they are drawn from.
@@ -282,10 +154,10 @@ impl World {
             pool,
             frozen: plan::Frozen::default(),
             index: plan::Index::default(),
-            motions: monitor::Motions::default(),
+            motions: checks::Motions::default(),
             step: 0,
             time: 0.0,
-            log: metrics::Log::default(),
+            log: tally::Log::default(),
             deadlock: None,
             sensing: None,
         })
@@ -434,7 +306,7 @@ impl World {
                 velocity: DVec2::ZERO,
                 duration: self.config.dt,
             },
-            checks: monitor::Checks::default(),
+            checks: checks::Checks::default(),
             path_length: 0.0,
             arrived_at: None,
             guide: None,
@@ -575,192 +447,6 @@ impl World {
         }
         Ok(self.metrics())
     }
-
-    /// Advances the world by one step of `dt` (see the type docs for the order).
-    ///
-    /// With more than one thread, the whole step runs inside the pool, so that its parallel
-    /// stages hand the pool one job per step, not one per stage: rayon's queue allocates a block
-    /// per 63 jobs handed to it, and this is the step's only allocation in the steady state.
-    pub fn step(&mut self) -> Result<(), SimError> {
-        match self.pool.clone() {
-            Some(pool) => pool.install(|| self.step_stages()),
-            None => self.step_stages(),
-        }
-    }
-
-    /// [`World::step`], in the calling thread or a pool thread.
-    fn step_stages(&mut self) -> Result<(), SimError> {
-        self.ensure_guides()?;
-        let dt = self.config.dt;
-        let params = self.deadlock.as_ref().map(|r| *r.params());
-
-        // Plan, every agent from the same frozen state.
-        let frozen = &mut self.frozen;
-        let shared_pool = self.pool.clone();
-        let pool = shared_pool.as_deref();
-        frozen.refill(
-            pool,
-            &mut self.agents,
-            &self.scene.moving,
-            dt,
-            params.as_ref(),
-        );
-        let frozen = &self.frozen;
-        self.index.build(frozen, pool);
-        let frame = plan::Frame {
-            frozen,
-            index: &self.index,
-            obstacles: &self.scene.obstacles,
-            dt,
-            keep_chosen: self.deadlock.is_some(),
-            sensing: self.sensing.as_ref().map(|(e, seed)| (e, *seed, self.step)),
-            deadlock: params.unwrap_or_default(),
-        };
-        // Without deadlock resolution nothing changes a command between planning and moving, so
-        // each agent moves in the same pass as it plans (one visit of its memory, not two).
-        let resolving = self.deadlock.is_some();
-        let n = self.agents.len();
-        let moved = self.motions.slots(n);
-        let failed = AtomicBool::new(false);
-        for_each_with(pool, &mut self.agents, moved, |i, a, m| {
-            plan::plan_agent(i, a, &frame);
-            if !resolving && a.error.is_none() {
-                move_agent(a, dt, m);
-            }
-            note_error(a, &failed);
-        });
-        first_error(&mut self.agents, &failed)?;
-
-        // Deadlock resolution: after planning, before moving. Held agents brake, swapping agents
-        // take the swap's command; the monitor below checks every motion as before.
-        let scene = &mut self.scene;
-        scene.motions.clear();
-        scene
-            .motions
-            .extend(scene.moving.iter().map(|m| m.motion(dt)));
-        if resolving {
-            self.resolve_deadlocks()?;
-            let moved = self.motions.slots(n);
-            for_each_with(pool, &mut self.agents, moved, |_, a, m| {
-                move_agent(a, dt, m);
-                note_error(a, &failed);
-            });
-            first_error(&mut self.agents, &failed)?;
-        }
-
-        // Check the whole step, and advance each agent once its own checks are done (the others
-        // are checked against the frozen state and the step's motions, not against it).
-        let end_time = self.time + dt;
-        let tol = self.config.goal_tolerance;
-        let frame = monitor::Frame {
-            frozen: &self.frozen,
-            index: &self.index,
-            scene: &self.scene,
-        };
-        let then = |a: &mut Agent| advance(a, end_time, tol);
-        self.motions.check_all(
-            pool,
-            &mut self.agents,
-            self.config.monitor,
-            frame,
-            &mut self.log.step,
-            then,
-        );
-        self.log.record(self.step, self.time, &mut self.agents);
-        if let Some(p) = params {
-            deadlock::observe_progress(&mut self.agents, &self.frozen, tol, &p);
-        }
-        for (m, motion) in self.scene.moving.iter_mut().zip(&self.scene.motions) {
-            m.advance(motion, dt);
-        }
-        self.step += 1;
-        self.time = self.step as f64 * dt;
-        Ok(())
-    }
-}
-
-/// Step 4 for one agent: its exact motion over the step of `dt` (s) under its command, also
-/// written to `moved` for the monitor.
-fn move_agent(a: &mut Agent, dt: f64, moved: &mut monitor::Moved) {
-    let state = KinematicState::new(a.position, a.velocity);
-    let limits = Limits {
-        max_speed: a.spec.max_speed,
-        max_accel: a.spec.max_accel,
-    };
-    match a.spec.dynamics.motion(&state, &a.command, &limits, dt) {
-        Ok(m) => {
-            a.motion = m;
-            *moved = monitor::Moved::new(m, a.spec.radius);
-        }
-        Err(source) => {
-            a.error = Some(SimError::Dynamics {
-                agent: a.id.0,
-                source,
-            })
-        }
-    }
-}
-
-/// Step 6 for one agent: it moves to the end of its motion (arriving at `end_time` s if that is
-/// within `tol` m of its goal).
-fn advance(a: &mut Agent, end_time: f64, tol: f64) {
-    let end = a.motion.end_state();
-    a.path_length += path_length(&a.motion);
-    a.position = end.position;
-    a.velocity = end.velocity;
-    if a.arrived_at.is_none() && a.position.distance(a.spec.goal) <= tol {
-        a.arrived_at = Some(end_time);
-    }
-}
-
-/// Runs `f` on every agent with its index and its slot of `slots` (one per agent), on the pool's
-/// threads when there is one: each parallel stage of a step is one such pass.
-fn for_each_with<T: Send>(
-    pool: Option<&rayon::ThreadPool>,
-    agents: &mut [Agent],
-    slots: &mut [T],
-    f: impl Fn(usize, &mut Agent, &mut T) + Send + Sync,
-) {
-    use rayon::prelude::*;
-    match pool {
-        Some(pool) => pool.install(|| {
-            (agents, slots)
-                .into_par_iter()
-                .enumerate()
-                .for_each(|(i, (a, t))| f(i, a, t))
-        }),
-        None => agents
-            .iter_mut()
-            .zip(slots)
-            .enumerate()
-            .for_each(|(i, (a, t))| f(i, a, t)),
-    }
-}
-
-/// `v` with one slot per agent (`n`), each to be overwritten by the next pass: the buffer keeps
-/// its memory from step to step; `pad` fills the slots of agents added since the last step.
-fn slots<T: Clone>(v: &mut Vec<T>, n: usize, pad: T) -> &mut [T] {
-    v.resize(n, pad);
-    v
-}
-
-/// Notes in `failed` whether agent `a` met an error in this pass, so that the serial search of
-/// [`first_error`] runs only when one did (it would otherwise read every agent once more).
-fn note_error(a: &Agent, failed: &AtomicBool) {
-    if a.error.is_some() {
-        failed.store(true, Ordering::Relaxed);
-    }
-}
-
-/// The first error an agent met in the last stage (when `failed` says one did), taken out of it.
-fn first_error(agents: &mut [Agent], failed: &AtomicBool) -> Result<(), SimError> {
-    if !failed.load(Ordering::Relaxed) {
-        return Ok(());
-    }
-    match agents.iter_mut().find_map(|a| a.error.take()) {
-        Some(e) => Err(e),
-        None => Ok(()),
-    }
 }
 
 /// Checks the values of an agent's description.
@@ -780,101 +466,5 @@ fn check_spec(spec: &AgentSpec) -> Result<(), SimError> {
     positive("agent neighbor_dist", spec.neighbor_dist)
 }
 
-/// The length of the path of a motion (m): exact for the straight motions (constant velocity, and
-/// braking, which never turns back), from 16 chords for constant acceleration.
-fn path_length(m: &StepMotion) -> f64 {
-    match *m {
-        StepMotion::Linear {
-            velocity, duration, ..
-        } => return velocity.length() * duration,
-        StepMotion::Braking { start, .. } => return m.end_state().position.distance(start),
-        _ => {}
-    }
-    let mut prev = m.position_at(0.0);
-    m.sample_positions(16).skip(1).fold(0.0, |sum, p| {
-        let d = p.distance(prev);
-        prev = p;
-        sum + d
-    })
-}
-
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use vrvo_scenario::PlannerKind;
-
-    /// After every step of `w`, each agent's neighbours are those of a search of the world's tree
-    /// over the whole range, from the positions the step planned from.
-    fn assert_neighbours_are_rvo2s(w: &mut World, steps: usize) {
-        for step in 0..steps {
-            let positions: Vec<DVec2> = w.agents.iter().map(|a| a.position).collect();
-            w.step().unwrap();
-            for (i, a) in w.agents.iter().enumerate() {
-                let mut full = AgentNeighbors::new(a.spec.max_neighbors);
-                let range_sq = a.spec.neighbor_dist * a.spec.neighbor_dist;
-                w.index.tree().query(&positions, i, range_sq, &mut full);
-                assert_eq!(a.nearest, full, "agent {i} at step {step}");
-            }
-        }
-    }
-
-    #[test]
-    fn neighbours_searched_near_last_steps_are_rvo2s_over_the_whole_range() {
-        // A random crowd (no ties), and a square lattice at rest with every distance repeated
-        // (the ties RVO2's tree order decides), with ORCA and V-RVO.
-        for planner in [PlannerKind::Orca, PlannerKind::Vrvo] {
-            let mut w = crate::crowd_world(400, planner, 1).unwrap();
-            assert_neighbours_are_rvo2s(&mut w, 10);
-            let mut w = World::new(WorldConfig::default()).unwrap();
-            w.add_agents(
-                (0..100)
-                    .map(|k| AgentSpec {
-                        position: DVec2::new((k % 10) as f64, (k / 10) as f64),
-                        goal: DVec2::new((k % 10) as f64, (k / 10) as f64),
-                        planner,
-                        ..AgentSpec::default()
-                    })
-                    .collect(),
-            )
-            .unwrap();
-            assert_neighbours_are_rvo2s(&mut w, 3);
-        }
-    }
-
-    #[test]
-    fn path_length_is_exact_for_straight_motions_and_close_for_curved_ones() {
-        let start = DVec2::new(1.0, 2.0);
-        let linear = StepMotion::Linear {
-            start,
-            velocity: DVec2::new(3.0, 4.0),
-            duration: 0.1,
-        };
-        assert!((path_length(&linear) - 0.5).abs() < 1e-15);
-        // 2 m/s braking at 4 m/s² stops after 0.5 m, within the 1 s step.
-        let braking = StepMotion::Braking {
-            start,
-            velocity: DVec2::new(0.0, -2.0),
-            decel: 4.0,
-            duration: 1.0,
-        };
-        assert!((path_length(&braking) - 0.5).abs() < 1e-15);
-        // Accelerating across the velocity: 16 chords fall short of the arc length (Simpson's
-        // rule on 10,000 pieces) by less than 1e-3 m.
-        let curved = StepMotion::ConstantAcceleration {
-            start,
-            velocity: DVec2::new(1.0, 0.0),
-            accel: DVec2::new(0.0, 2.0),
-            duration: 1.0,
-        };
-        let n = 10_000;
-        let exact: f64 = (0..n)
-            .map(|k| {
-                let speed = |t: f64| DVec2::new(1.0, 2.0 * t).length();
-                let (t0, t1) = (k as f64 / n as f64, (k + 1) as f64 / n as f64);
-                (t1 - t0) / 6.0 * (speed(t0) + 4.0 * speed(0.5 * (t0 + t1)) + speed(t1))
-            })
-            .sum();
-        let got = path_length(&curved);
-        assert!(got <= exact && exact - got < 1e-3, "{got} against {exact}");
-    }
-}
+mod tests;

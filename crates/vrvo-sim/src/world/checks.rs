@@ -4,8 +4,8 @@ use glam::DVec2;
 use vrvo_dynamics::StepMotion;
 use vrvo_planner::{Body, StaticObstacles};
 
-use super::metrics::min_opt;
-use super::metrics::AgentTally;
+use super::tally::min_opt;
+use super::tally::AgentTally;
 use super::{for_each_with, plan::Frozen, plan::Index, Agent, AgentId, Other, Scene};
 use crate::grid::Grid;
 use crate::monitor::{check_pair, check_static, PairCheck, MONITOR_MARGIN};
