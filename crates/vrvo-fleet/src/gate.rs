@@ -309,6 +309,14 @@ impl Gate {
         m: &StateMessage,
         tick: u64,
     ) -> Result<Admitted, Refused> {
+        let entry = self.check_sender(key_id, m)?.clone();
+        self.check_clock(m, tick)?;
+        self.check_against_history(&entry, m)
+    }
+
+    /// The sender's roster entry, if the state is of this run, on its sender's key, not this
+    /// receiver's own, and of an agent of the roster as the roster has it.
+    fn check_sender(&self, key_id: Option<u32>, m: &StateMessage) -> Result<&RosterEntry, Refused> {
         let id = m.id;
         let refuse = |reason, message: String| Refused { reason, message };
         if m.session != self.roster.session {
@@ -348,6 +356,14 @@ impl Gate {
                 format!("state of agent {id}: {what}"),
             ))
         })?;
+        Ok(entry)
+    }
+
+    /// Whether the state's time is its step's, not too far ahead of `tick`, its motion within
+    /// the step.
+    fn check_clock(&self, m: &StateMessage, tick: u64) -> Result<(), Refused> {
+        let id = m.id;
+        let refuse = |reason, message: String| Refused { reason, message };
         let dt = self.roster.dt;
         let expected = m.step as f64 * dt;
         if (m.time - expected).abs() > 1e-9 * expected.max(1.0) {
@@ -380,6 +396,18 @@ impl Gate {
                 ));
             }
         }
+        Ok(())
+    }
+
+    /// Whether the state fits its sender's accepted states (not superseded, not a conflicting
+    /// second state of a step, reachable from the nearest); remembers it when it is new.
+    fn check_against_history(
+        &mut self,
+        entry: &RosterEntry,
+        m: &StateMessage,
+    ) -> Result<Admitted, Refused> {
+        let (id, dt) = (m.id, self.roster.dt);
+        let refuse = |reason, message: String| Refused { reason, message };
         let history = &self.accepted[id as usize];
         if let Some(newest) = history.back() {
             if m.step.saturating_add(HISTORY as u64) < newest.step {

@@ -280,6 +280,24 @@ impl FleetMonitor {
     /// watchdog when it is gone.
     pub fn check_next(&mut self) -> CheckedStep {
         let step = self.next;
+        let (motions, agents, reactive) = self.assemble(step);
+        let mut collisions = Vec::new();
+        self.check_agents(step, &motions, &reactive, &mut collisions);
+        self.check_static_obstacles(step, &motions, &reactive, &mut collisions);
+        let scripted = self.check_moving_obstacles(step, &motions, &reactive, &mut collisions);
+        self.add_to_totals(step, &motions, &collisions);
+        self.next += 1;
+        CheckedStep {
+            step,
+            agents,
+            collisions,
+            moving_obstacles: scripted,
+        }
+    }
+
+    /// Every agent's motion over step `step` (its published one, or the one [`Self::check_next`]
+    /// gives it without), what the step's record shows of it, and whether it was reactive.
+    fn assemble(&mut self, step: u64) -> (Vec<StepMotion>, Vec<AgentStep>, Vec<bool>) {
         let n = self.last.len();
         let dt = self.gate.roster().dt;
         let states = self.pending.remove(&step).unwrap_or_else(|| vec![None; n]);
@@ -320,8 +338,19 @@ impl FleetMonitor {
             motions.push(motion);
             reactive.push(heard && coop.is_reactive());
         }
+        (motions, agents, reactive)
+    }
+
+    /// Every pair of agents over the step: the least clearance and the collisions.
+    fn check_agents(
+        &mut self,
+        step: u64,
+        motions: &[StepMotion],
+        reactive: &[bool],
+        collisions: &mut Vec<FleetCollision>,
+    ) {
+        let (n, dt) = (motions.len(), self.gate.roster().dt);
         let radius = |i: usize| self.gate.roster().agents[i].radius;
-        let mut collisions = Vec::new();
         let mut min_clearance = self.min_clearance;
         for i in 0..n {
             for j in i + 1..n {
@@ -345,6 +374,18 @@ impl FleetMonitor {
             }
         }
         self.min_clearance = min_clearance;
+    }
+
+    /// Every agent against every static obstacle over the step.
+    fn check_static_obstacles(
+        &mut self,
+        step: u64,
+        motions: &[StepMotion],
+        reactive: &[bool],
+        collisions: &mut Vec<FleetCollision>,
+    ) {
+        let dt = self.gate.roster().dt;
+        let radius = |i: usize| self.gate.roster().agents[i].radius;
         for (i, m) in motions.iter().enumerate() {
             let (r, p) = (radius(i), m.position_at(0.0));
             for (k, o) in self.obstacles.shapes().iter().enumerate() {
@@ -369,6 +410,19 @@ impl FleetMonitor {
                 }
             }
         }
+    }
+
+    /// Every agent against every scripted moving obstacle over the step; returns their motions
+    /// and radii.
+    fn check_moving_obstacles(
+        &mut self,
+        step: u64,
+        motions: &[StepMotion],
+        reactive: &[bool],
+        collisions: &mut Vec<FleetCollision>,
+    ) -> Vec<(StepMotion, f64)> {
+        let dt = self.gate.roster().dt;
+        let radius = |i: usize| self.gate.roster().agents[i].radius;
         self.scripted.seek(step);
         let scripted: Vec<(StepMotion, f64)> = self.scripted.motions().collect();
         for (i, m) in motions.iter().enumerate() {
@@ -393,7 +447,13 @@ impl FleetMonitor {
                 }
             }
         }
-        for c in &collisions {
+        scripted
+    }
+
+    /// Adds the step's collisions, paths and arrivals to the run's totals.
+    fn add_to_totals(&mut self, step: u64, motions: &[StepMotion], collisions: &[FleetCollision]) {
+        let dt = self.gate.roster().dt;
+        for c in collisions {
             match c.other {
                 Other::Agent(_) => self.collisions += 1,
                 Other::StaticObstacle(_) => self.obstacle_collisions += 1,
@@ -412,13 +472,6 @@ impl FleetMonitor {
             if self.arrived_at[i].is_none() && arrived {
                 self.arrived_at[i] = Some(end_time);
             }
-        }
-        self.next += 1;
-        CheckedStep {
-            step,
-            agents,
-            collisions,
-            moving_obstacles: scripted,
         }
     }
 
