@@ -13,6 +13,9 @@ use clap::{Parser, Subcommand, ValueEnum};
 use vrvo_cli::app::{self, CliError, RunOptions};
 use vrvo_scenario::{DynamicsKind, PlannerKind};
 
+mod fleet_args;
+use fleet_args::{AgentArgs, FleetArgs};
+
 #[derive(Parser)]
 #[command(
     name = "vrvo",
@@ -112,137 +115,168 @@ enum Command {
         common: Common,
     },
     /// Run every experiment of the paper and write results.md, performance.md and figures/.
-    Report {
-        /// Where to write (the repository's docs/).
-        #[arg(long, default_value = "docs")]
-        out: PathBuf,
-        /// The scenario folder.
-        #[arg(long, default_value = "scenarios")]
-        scenarios: PathBuf,
-        /// A short run (under 3 minutes) with fewer steps, repeats, seeds and sizes.
-        #[arg(long)]
-        quick: bool,
-        /// No progress lines.
-        #[arg(long)]
-        quiet: bool,
-        /// The repository whose README.md and crate READMEs get the figures of the files written,
-        /// between their `<!-- vrvo report: NAME -->` markers (default: the directory that holds
-        /// --out; READMEs that are not there are skipped).
-        #[arg(long)]
-        readmes: Option<PathBuf>,
-        /// Run nothing: splice the figures of the results.md and performance.md already in --out
-        /// into the READMEs (after a change to the text around a README's blocks).
-        #[arg(long)]
-        splice_only: bool,
-    },
+    Report(ReportArgs),
     /// Run a randomised suite (`vrvo_sim::safety`) with one configuration: arrival and collisions.
-    Suite {
-        /// Which suite: single or double integrators.
-        #[arg(long, value_parser = vrvo_cli::suite::parse_suite)]
-        suite: vrvo_sim::safety::Suite,
-        /// Planners, comma-separated: one row each.
-        #[arg(long, value_delimiter = ',', default_value = "vrvo", value_parser = parse_kind::<PlannerKind>)]
-        planner: Vec<PlannerKind>,
-        /// Deadlock resolution for every agent (V-RVO and BVC only; on by default, as in `vrvo run`).
-        #[arg(long, value_enum, default_value = "on")]
-        deadlock: OnOff,
-        /// How agents with resolution on resolve deadlocks, for both dynamics (default: yield and
-        /// swap for single integrators, yield for double integrators).
-        #[arg(long, value_enum)]
-        resolution: Option<ResolutionArg>,
-        /// Seeds of the scenes, A..B (B excluded).
-        #[arg(long, default_value = "0..200", value_parser = vrvo_cli::suite::parse_seeds)]
-        seeds: std::ops::Range<u64>,
-        /// Steps each scene runs at most (0.1 s each).
-        #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u64).range(1..))]
-        steps: u64,
-        /// Threads (one scene per thread at a time; the figures do not depend on it).
-        #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..1025))]
-        threads: u64,
-        /// Draw the fraction of agents arrived against time, one line per planner (SVG).
-        #[arg(long)]
-        plot: Option<PathBuf>,
-        /// Write every agent short of its goal at the end, with its distance, speed, time since
-        /// it last got closer and what blocks it (JSON), and print a table of the blockers.
-        #[arg(long)]
-        why_short: Option<PathBuf>,
-        #[command(flatten)]
-        sensing: SensingArgs,
-    },
+    Suite(SuiteArgs),
     /// Run one agent of a scenario as a Zenoh peer (as `vrvo fleet` starts them).
-    Agent {
-        /// The fleet's name: part of every key expression (`vrvo/<fleet>/agent/<id>/state`).
-        #[arg(long)]
-        fleet: String,
-        /// The agent: its index in the scenario.
-        #[arg(long)]
-        id: u32,
-        /// The scenario file (TOML).
-        scenario: PathBuf,
-        /// Zenoh endpoints to listen on, such as tcp/127.0.0.1:7447 (vrvo fleet gives each agent
-        /// its own; without any, the agent only connects out).
-        #[arg(long)]
-        listen: Vec<String>,
-        /// Zenoh endpoints to connect to.
-        #[arg(long)]
-        connect: Vec<String>,
-        /// The run's session, 1 to 64 hex digits (vrvo fleet draws one per run): states and
-        /// control messages of another session are refused.
-        #[arg(long)]
-        session: String,
-        /// The fleet's certificates: the directory with ca.pem, agent-ID.pem and
-        /// agent-ID.key (vrvo fleet writes them to its output directory's tls/).
-        #[arg(long, value_name = "DIR")]
-        tls_dir: Option<std::path::PathBuf>,
-        /// A Zenoh configuration file (JSON5) for a real deployment: it must enable mutual TLS
-        /// and access control unless --insecure.
-        #[arg(long, value_name = "FILE")]
-        zenoh_config: Option<std::path::PathBuf>,
-        /// Seed of the receive path's faults.
-        #[arg(long, default_value_t = 0)]
-        fault_seed: u64,
-        /// Exit when standard input closes.
-        #[arg(long)]
-        watch_stdin: bool,
-        #[command(flatten)]
-        fleet_common: FleetCommon,
-    },
+    Agent(AgentArgs),
     /// Run a scenario as a fleet of processes over Zenoh on this machine, one per agent, with
     /// this process as the monitor; writes vrvo run's outputs and fleet.json.
-    Fleet {
-        /// The scenario file (TOML).
-        scenario: PathBuf,
-        /// Kill agent ID's process at step STEP (ID@STEP; repeat for more).
-        #[arg(long, value_name = "ID@STEP")]
-        kill: Vec<vrvo_cli::fleet::Kill>,
-        /// Seed of the faults (each agent's receive path draws from its own seed, derived from this).
-        #[arg(long, default_value_t = 0)]
-        fault_seed: u64,
-        /// The clock's rate: 1 is real time (a tick every dt), 4 four times faster.
-        #[arg(long, default_value_t = 1.0)]
-        rate: f64,
-        /// Output directory (default `runs/<scenario>-fleet/`).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// No summary.
-        #[arg(long)]
-        quiet: bool,
-        /// The fleet's name in the key expressions (default `vrvo-<pid>`).
-        #[arg(long)]
-        fleet: Option<String>,
-        /// The monitor checks a step without the state of an agent still running (holding it
-        /// still where it was last heard) once the clock is this many seconds of wall time past it.
-        #[arg(long, value_name = "SECONDS", default_value_t = vrvo_cli::fleet::MONITOR_GRACE_S)]
-        monitor_grace: f64,
-        #[command(flatten)]
-        fleet_common: FleetCommon,
-    },
+    Fleet(FleetArgs),
     /// Validate scenario files without running them.
     Check {
         /// The scenario files.
         #[arg(required = true)]
         scenarios: Vec<PathBuf>,
     },
+}
+
+/// The options of `vrvo report`.
+#[derive(clap::Args)]
+struct ReportArgs {
+    /// Where to write (the repository's docs/).
+    #[arg(long, default_value = "docs")]
+    out: PathBuf,
+    /// The scenario folder.
+    #[arg(long, default_value = "scenarios")]
+    scenarios: PathBuf,
+    /// A short run (under 3 minutes) with fewer steps, repeats, seeds and sizes.
+    #[arg(long)]
+    quick: bool,
+    /// No progress lines.
+    #[arg(long)]
+    quiet: bool,
+    /// The repository whose README.md and crate READMEs get the figures of the files written,
+    /// between their `<!-- vrvo report: NAME -->` markers (default: the directory that holds
+    /// --out; READMEs that are not there are skipped).
+    #[arg(long)]
+    readmes: Option<PathBuf>,
+    /// Run nothing: splice the figures of the results.md and performance.md already in --out
+    /// into the READMEs (after a change to the text around a README's blocks).
+    #[arg(long)]
+    splice_only: bool,
+}
+
+impl ReportArgs {
+    fn run(self, interrupt: &AtomicBool) -> Result<(), CliError> {
+        let ReportArgs {
+            out,
+            scenarios,
+            quick,
+            quiet,
+            readmes,
+            splice_only,
+        } = self;
+        {
+            let readmes = readmes.or_else(|| out.parent().map(Path::to_path_buf));
+            if splice_only {
+                vrvo_cli::report::splice_only(&out, readmes.as_deref()).map(|files| {
+                    if !quiet {
+                        for f in files {
+                            println!("spliced {}", f.display());
+                        }
+                    }
+                })
+            } else {
+                let opts = vrvo_cli::report::ReportOptions {
+                    out,
+                    scenarios,
+                    quick,
+                    readmes,
+                };
+                let mut log = |line: &str| {
+                    if !quiet {
+                        eprintln!("{line}");
+                    }
+                };
+                vrvo_cli::report::report(&opts, interrupt, &mut log).map(|()| {
+                    if !quiet {
+                        println!(
+                            "wrote {0}/results.md, {0}/performance.md and {0}/figures/",
+                            opts.out.display()
+                        );
+                    }
+                })
+            }
+        }
+    }
+}
+
+/// The options of `vrvo suite`.
+#[derive(clap::Args)]
+struct SuiteArgs {
+    /// Which suite: single or double integrators.
+    #[arg(long, value_parser = vrvo_cli::suite::parse_suite)]
+    suite: vrvo_sim::safety::Suite,
+    /// Planners, comma-separated: one row each.
+    #[arg(long, value_delimiter = ',', default_value = "vrvo", value_parser = parse_kind::<PlannerKind>)]
+    planner: Vec<PlannerKind>,
+    /// Deadlock resolution for every agent (V-RVO and BVC only; on by default, as in `vrvo run`).
+    #[arg(long, value_enum, default_value = "on")]
+    deadlock: OnOff,
+    /// How agents with resolution on resolve deadlocks, for both dynamics (default: yield and
+    /// swap for single integrators, yield for double integrators).
+    #[arg(long, value_enum)]
+    resolution: Option<ResolutionArg>,
+    /// Seeds of the scenes, A..B (B excluded).
+    #[arg(long, default_value = "0..200", value_parser = vrvo_cli::suite::parse_seeds)]
+    seeds: std::ops::Range<u64>,
+    /// Steps each scene runs at most (0.1 s each).
+    #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u64).range(1..))]
+    steps: u64,
+    /// Threads (one scene per thread at a time; the figures do not depend on it).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..1025))]
+    threads: u64,
+    /// Draw the fraction of agents arrived against time, one line per planner (SVG).
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Write every agent short of its goal at the end, with its distance, speed, time since
+    /// it last got closer and what blocks it (JSON), and print a table of the blockers.
+    #[arg(long)]
+    why_short: Option<PathBuf>,
+    #[command(flatten)]
+    sensing: SensingArgs,
+}
+
+impl SuiteArgs {
+    fn run(self) -> Result<(), CliError> {
+        let SuiteArgs {
+            suite,
+            planner,
+            deadlock,
+            resolution,
+            seeds,
+            steps,
+            threads,
+            plot,
+            why_short,
+            sensing,
+        } = self;
+        sensing
+            .error()
+            .map_err(CliError::Usage)
+            .and_then(|sensing| {
+                let configs = planner
+                    .into_iter()
+                    .map(|planner| vrvo_sim::safety::SuiteConfig {
+                        planner,
+                        deadlock: matches!(deadlock, OnOff::On),
+                        steps,
+                        resolution: resolution.map(Into::into),
+                        sensing,
+                    })
+                    .collect();
+                let opts = vrvo_cli::suite::SuiteOptions {
+                    suite,
+                    configs,
+                    seeds,
+                    threads: threads as usize,
+                    plot,
+                    why_short,
+                };
+                vrvo_cli::suite::suite(&opts).map(|(table, _)| print!("{table}"))
+            })
+    }
 }
 
 /// Bounded errors in what each agent observes of the others (`vrvo run`, `vrvo suite`).
@@ -279,65 +313,6 @@ impl SensingArgs {
         self.sensing()
             .map(|s| vrvo_cli::app::sensing_error(&s))
             .transpose()
-    }
-}
-
-/// The options `vrvo agent` and `vrvo fleet` share.
-#[derive(clap::Args)]
-struct FleetCommon {
-    /// Planner of every agent.
-    #[arg(long, value_parser = parse_kind::<PlannerKind>)]
-    planner: Option<PlannerKind>,
-    /// Dynamics of every agent.
-    #[arg(long, value_parser = parse_kind::<DynamicsKind>)]
-    dynamics: Option<DynamicsKind>,
-    /// Stop after this many steps.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
-    max_steps: Option<u64>,
-    /// Seed of the scenario's random generators.
-    #[arg(long)]
-    seed: Option<u64>,
-    /// Probability that an agent drops a received state, in [0, 1].
-    #[arg(long, default_value_t = 0.0)]
-    loss: f64,
-    /// Steps by which an agent delays every received state.
-    #[arg(long, default_value_t = 0)]
-    delay: u64,
-    /// Up to this many more steps of delay, drawn per message (reorders them).
-    #[arg(long, default_value_t = 0)]
-    jitter: u64,
-    /// A neighbour is stale (planned around as a non-reactive body) after this many steps
-    /// without news.
-    #[arg(long, default_value_t = vrvo_cli::fleet::DEFAULT_STALE_STEPS)]
-    stale_steps: u64,
-    /// Every agent's base watchdog (s), replacing the scenario's `watchdog_s`: a base brakes at
-    /// its limits after this long without a command, so a silent robot is bounded.
-    #[arg(long, value_name = "SECONDS")]
-    watchdog: Option<f64>,
-    /// Plain TCP links without authentication, instead of mutual TLS (every message is still
-    /// checked, but any process that reaches an endpoint can read and publish).
-    #[arg(long)]
-    insecure: bool,
-}
-
-impl FleetCommon {
-    fn run_options(&self) -> RunOptions {
-        RunOptions {
-            planner: self.planner,
-            dynamics: self.dynamics,
-            max_steps: self.max_steps,
-            seed: self.seed,
-            ..RunOptions::default()
-        }
-    }
-
-    fn faults(&self, seed: u64) -> vrvo_fleet::Faults {
-        vrvo_fleet::Faults {
-            loss: self.loss,
-            delay: self.delay,
-            jitter: self.jitter,
-            seed,
-        }
     }
 }
 
@@ -412,146 +387,10 @@ fn main() -> ExitCode {
                 }
             })
         }
-        Command::Report {
-            out,
-            scenarios,
-            quick,
-            quiet,
-            readmes,
-            splice_only,
-        } => {
-            let readmes = readmes.or_else(|| out.parent().map(Path::to_path_buf));
-            if splice_only {
-                vrvo_cli::report::splice_only(&out, readmes.as_deref()).map(|files| {
-                    if !quiet {
-                        for f in files {
-                            println!("spliced {}", f.display());
-                        }
-                    }
-                })
-            } else {
-                let opts = vrvo_cli::report::ReportOptions {
-                    out,
-                    scenarios,
-                    quick,
-                    readmes,
-                };
-                let mut log = |line: &str| {
-                    if !quiet {
-                        eprintln!("{line}");
-                    }
-                };
-                vrvo_cli::report::report(&opts, &interrupt, &mut log).map(|()| {
-                    if !quiet {
-                        println!(
-                            "wrote {0}/results.md, {0}/performance.md and {0}/figures/",
-                            opts.out.display()
-                        );
-                    }
-                })
-            }
-        }
-        Command::Suite {
-            suite,
-            planner,
-            deadlock,
-            resolution,
-            seeds,
-            steps,
-            threads,
-            plot,
-            why_short,
-            sensing,
-        } => sensing
-            .error()
-            .map_err(CliError::Usage)
-            .and_then(|sensing| {
-                let configs = planner
-                    .into_iter()
-                    .map(|planner| vrvo_sim::safety::SuiteConfig {
-                        planner,
-                        deadlock: matches!(deadlock, OnOff::On),
-                        steps,
-                        resolution: resolution.map(Into::into),
-                        sensing,
-                    })
-                    .collect();
-                let opts = vrvo_cli::suite::SuiteOptions {
-                    suite,
-                    configs,
-                    seeds,
-                    threads: threads as usize,
-                    plot,
-                    why_short,
-                };
-                vrvo_cli::suite::suite(&opts).map(|(table, _)| print!("{table}"))
-            }),
-        Command::Agent {
-            fleet,
-            id,
-            scenario,
-            listen,
-            connect,
-            session,
-            tls_dir,
-            zenoh_config,
-            fault_seed,
-            watch_stdin,
-            fleet_common,
-        } => {
-            let opts = vrvo_cli::fleet::AgentOptions {
-                fleet,
-                id,
-                scenario,
-                run: fleet_common.run_options(),
-                listen,
-                connect,
-                session,
-                watchdog_s: fleet_common.watchdog,
-                tls_dir,
-                zenoh_config,
-                insecure: fleet_common.insecure,
-                faults: fleet_common.faults(fault_seed),
-                stale_steps: fleet_common.stale_steps,
-                watch_stdin,
-            };
-            vrvo_cli::fleet::agent(&opts, &interrupt).map(|_| ())
-        }
-        Command::Fleet {
-            scenario,
-            kill,
-            fault_seed,
-            rate,
-            out,
-            quiet,
-            fleet,
-            monitor_grace,
-            fleet_common,
-        } => {
-            let opts = vrvo_cli::fleet::FleetOptions {
-                scenario,
-                run: RunOptions {
-                    out,
-                    quiet,
-                    ..fleet_common.run_options()
-                },
-                faults: fleet_common.faults(fault_seed),
-                kills: kill,
-                rate,
-                stale_steps: fleet_common.stale_steps,
-                watchdog_s: fleet_common.watchdog,
-                insecure: fleet_common.insecure,
-                monitor_grace_s: monitor_grace,
-                fleet,
-                executable: None,
-            };
-            vrvo_cli::fleet::fleet(&opts, &interrupt).map(|o| {
-                if !quiet {
-                    println!("{}", vrvo_cli::fleet::summary(&o.report));
-                    println!("outputs in {}/", o.dir.display());
-                }
-            })
-        }
+        Command::Report(args) => args.run(&interrupt),
+        Command::Suite(args) => args.run(),
+        Command::Agent(args) => args.run(&interrupt),
+        Command::Fleet(args) => args.run(&interrupt),
         Command::Check { scenarios } => app::check(&scenarios).map(|lines| {
             for l in lines {
                 println!("{l}");
