@@ -192,7 +192,11 @@ pub fn run(
     let (metrics, recording) = drive(
         &scenario,
         options.threads.unwrap_or(1),
-        !options.quiet,
+        if options.quiet {
+            Progress::Quiet
+        } else {
+            Progress::Bar
+        },
         interrupt,
         &mut sinks,
     )?;
@@ -247,6 +251,15 @@ pub(crate) fn create_dir(dir: &Path) -> Result<(), CliError> {
     })
 }
 
+/// Whether a run shows its progress.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Progress {
+    /// A bar on standard error when it is a terminal: steps, agents arrived, elapsed time, ETA.
+    Bar,
+    /// Nothing.
+    Quiet,
+}
+
 /// Everything one run produced.
 #[derive(Debug, Clone)]
 pub struct Simulated {
@@ -259,12 +272,12 @@ pub struct Simulated {
 }
 
 /// Runs a loaded scenario to its end (all arrived, or `max_steps`), recording every step in
-/// memory; a progress bar on a terminal when `progress` is set. Stops early when `interrupt`
+/// memory, showing its `progress`. Stops early when `interrupt`
 /// becomes true. ([`run`] streams its outputs instead.)
 pub fn simulate(
     scenario: &Scenario,
     threads: usize,
-    progress_bar: bool,
+    progress: Progress,
     interrupt: &AtomicBool,
 ) -> Result<Simulated, CliError> {
     let mut sinks = Sinks {
@@ -273,7 +286,7 @@ pub fn simulate(
         trajectory: None,
         events: EventSink::Memory(Vec::new()),
     };
-    let (metrics, recording) = drive(scenario, threads, progress_bar, interrupt, &mut sinks)?;
+    let (metrics, recording) = drive(scenario, threads, progress, interrupt, &mut sinks)?;
     let events = match sinks.events {
         EventSink::Memory(events) => events,
         EventSink::Csv(_) => Vec::new(),
@@ -343,7 +356,7 @@ impl Sinks {
 fn drive(
     scenario: &Scenario,
     threads: usize,
-    progress_bar: bool,
+    progress: Progress,
     interrupt: &AtomicBool,
     sinks: &mut Sinks,
 ) -> Result<(Metrics, Recording), CliError> {
@@ -352,7 +365,7 @@ fn drive(
         scenario.agents.len() as u64 * (scenario.max_steps + 1) <= MAX_CELL_ENTRIES as u64;
     let mut recording = Recording::of_scenario(scenario);
     sinks.frame(frame(&world))?;
-    let bar = progress(scenario.max_steps, world.agents().count(), !progress_bar);
+    let bar = progress_bar(scenario.max_steps, world.agents().count(), progress);
     let mut interrupted = false;
     while world.step_count() < scenario.max_steps && !world.all_arrived() {
         if interrupt.load(Ordering::SeqCst) {
@@ -394,9 +407,10 @@ fn drive(
     Ok((metrics, recording))
 }
 
-/// A progress bar on stderr when it is a terminal: steps, agents arrived, elapsed time and ETA.
-fn progress(steps: u64, agents: usize, quiet: bool) -> ProgressBar {
-    if quiet || !std::io::stderr().is_terminal() {
+/// The bar of a run of `steps` steps and `agents` agents showing its `progress`: hidden when
+/// quiet or when standard error is not a terminal.
+fn progress_bar(steps: u64, agents: usize, progress: Progress) -> ProgressBar {
+    if progress == Progress::Quiet || !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
     }
     let bar = ProgressBar::with_draw_target(Some(steps), ProgressDrawTarget::stderr());

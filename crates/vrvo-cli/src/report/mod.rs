@@ -100,7 +100,7 @@ impl Ctx<'_> {
 
     fn run(&mut self, s: &Scenario) -> Result<Simulated, CliError> {
         let t = Instant::now();
-        let r = simulate(s, 1, false, self.interrupt)?;
+        let r = simulate(s, 1, crate::app::Progress::Quiet, self.interrupt)?;
         (self.log)(&format!(
             "  {} {} {}: {}/{} arrived, {} steps, {} collisions ({:.1} s)",
             s.name,

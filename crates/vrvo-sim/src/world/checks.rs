@@ -93,40 +93,40 @@ impl Motions {
     /// what the run's totals take of it ([`AgentTally`]).
     ///
     /// `then` may change the agent's own state: the other agents' checks read the frozen state
-    /// and this step's motions, copied before the checks start. Without `check` (the world's
+    /// and this step's motions, copied before the checks start. Without a `frame` (the world's
     /// monitor is off) nothing is checked: the agents' [`Checks`] are left empty.
     pub(super) fn check_all(
         &mut self,
         pool: Option<&rayon::ThreadPool>,
         agents: &mut [Agent],
-        check: bool,
-        frame: Frame<'_>,
+        frame: Option<Frame<'_>>,
         tallies: &mut Vec<AgentTally>,
         then: impl Fn(&mut Agent) + Send + Sync,
     ) {
-        let Frame {
-            frozen,
-            index,
-            scene,
-        } = frame;
         let max_travel = self.moved.iter().map(|m| m.travel).fold(0.0, f64::max);
-        let frame = CheckFrame {
-            motions: &self.moved,
-            bodies: &frozen.bodies,
-            ids: &frozen.ids,
-            obstacle_motions: &scene.motions,
-            moving: &scene.moving,
-            grid: &index.grid,
-            obstacles: &scene.obstacles,
-            max_radius: index.max_radius,
-            max_travel,
-        };
+        let moved = &self.moved;
+        let frame = frame.map(
+            |Frame {
+                 frozen,
+                 index,
+                 scene,
+             }| CheckFrame {
+                motions: moved,
+                bodies: &frozen.bodies,
+                ids: &frozen.ids,
+                obstacle_motions: &scene.motions,
+                moving: &scene.moving,
+                grid: &index.grid,
+                obstacles: &scene.obstacles,
+                max_radius: index.max_radius,
+                max_travel,
+            },
+        );
         let tallies = super::slots(tallies, agents.len(), AgentTally::default());
         for_each_with(pool, agents, tallies, |i, a, t| {
-            if check {
-                monitor_agent(i, a, &frame);
-            } else {
-                a.checks.clear();
+            match &frame {
+                Some(frame) => monitor_agent(i, a, frame),
+                None => a.checks.clear(),
             }
             then(a);
             *t = AgentTally::of(a);

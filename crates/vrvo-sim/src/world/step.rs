@@ -80,20 +80,14 @@ impl World {
         // are checked against the frozen state and the step's motions, not against it).
         let end_time = self.time + dt;
         let tol = self.config.goal_tolerance;
-        let frame = checks::Frame {
+        let frame = self.config.monitor.then_some(checks::Frame {
             frozen: &self.frozen,
             index: &self.index,
             scene: &self.scene,
-        };
+        });
         let then = |a: &mut Agent| advance(a, end_time, tol);
-        self.motions.check_all(
-            pool,
-            &mut self.agents,
-            self.config.monitor,
-            frame,
-            &mut self.log.step,
-            then,
-        );
+        self.motions
+            .check_all(pool, &mut self.agents, frame, &mut self.log.step, then);
         self.log.record(self.step, self.time, &mut self.agents);
         if let Some(p) = params {
             deadlock::observe_progress(&mut self.agents, &self.frozen, tol, &p);
