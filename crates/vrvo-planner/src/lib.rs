@@ -21,7 +21,7 @@ pub use config::{
     VRvoConfig, GOAL_HORIZON_FACTOR, MIN_CONE_HORIZON,
 };
 pub use orca::{preferred_velocity, Orca, OrcaConfig, OrcaSolverKind};
-pub use select::{Body, Cooperation, Indexed, Nearby, Selection, Surroundings};
+pub use select::{just_beyond, Body, Cooperation, Indexed, Nearby, Selection, Surroundings};
 pub use sensing::{uncertain_growth, SensingError};
 pub use straight::Straight;
 pub use types::{

@@ -152,6 +152,13 @@ impl Default for Selection {
     }
 }
 
+/// `x` (a distance, or a squared distance) widened by a relative `1e-9` and an absolute `1e-12`
+/// (m or m²): a bound a little beyond `x`, so that a search bounded by it, or a test against it,
+/// misses nothing at `x` to within rounding.
+pub fn just_beyond(x: f64) -> f64 {
+    x * (1.0 + 1e-9) + 1e-12
+}
+
 /// Where to look for the bodies that could reach an agent: a caller's spatial index.
 pub trait Nearby {
     /// Calls `f` with the index of every body whose centre may be within `range` (m) of
@@ -286,7 +293,7 @@ impl Surroundings {
         // beyond the range (with a margin for the rounding of the reach test), no search is needed.
         let covered = || match nearest.last() {
             Some(&(farthest_sq, _)) if nearest.len() == around.nearest.max_neighbors() => {
-                let beyond = range * (1.0 + 1e-9) + 1e-12;
+                let beyond = just_beyond(range);
                 farthest_sq >= beyond * beyond
             }
             _ => false,

@@ -11,7 +11,7 @@ use vrvo_geometry::{GeometryError, StaticObstacle};
 
 use crate::check::{self, num, pt, Unit};
 use crate::error::Source;
-use crate::generate::{Job, Surroundings};
+use crate::generate::{Job, Occupied};
 use crate::raw::{RawAgent, RawBounds, RawMovingObstacle, RawObstacle, RawScenario, Xy};
 use crate::spatial::{discs_overlap, first_overlap};
 use crate::{
@@ -161,7 +161,7 @@ pub(crate) fn build(
             scenario_seed: seed,
             room: MAX_AGENTS - agents.specs.len(),
         };
-        let around = Surroundings {
+        let around = Occupied {
             agents: &agents.specs,
             obstacles: &geometry,
             moving_obstacles: &moving_obstacles,

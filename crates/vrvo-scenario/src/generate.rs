@@ -19,7 +19,7 @@ use crate::{AgentSpec, MovingObstacleSpec, ScenarioError, MAX_AGENTS};
 pub const RANDOM_ATTEMPTS: usize = 1000;
 
 /// What a generator must keep clear of: the agents placed before it and the obstacles.
-pub(crate) struct Surroundings<'a> {
+pub(crate) struct Occupied<'a> {
     pub(crate) agents: &'a [AgentSpec],
     pub(crate) obstacles: &'a [StaticObstacle],
     pub(crate) moving_obstacles: &'a [MovingObstacleSpec],
@@ -135,10 +135,7 @@ impl Job<'_> {
     }
 
     /// The starts and goals of the generator's agents (m), in order.
-    pub(crate) fn run(
-        &self,
-        around: &Surroundings<'_>,
-    ) -> Result<Vec<(DVec2, DVec2)>, ScenarioError> {
+    pub(crate) fn run(&self, around: &Occupied<'_>) -> Result<Vec<(DVec2, DVec2)>, ScenarioError> {
         let kind = self.g().kind;
         let allowed = Self::keys(kind);
         if let Some((key, at)) = self
@@ -287,7 +284,7 @@ impl Job<'_> {
     /// Uniform starts, then uniform goals, in the rectangle: each disc inside it, clear of the
     /// obstacles, and at least `min_spacing` (and the sum of radii) from every start (goal) placed
     /// before, this generator's or not.
-    fn random(&self, around: &Surroundings<'_>) -> Result<Vec<(DVec2, DVec2)>, ScenarioError> {
+    fn random(&self, around: &Occupied<'_>) -> Result<Vec<(DVec2, DVec2)>, ScenarioError> {
         let g = self.g();
         let r = self.template.radius;
         let n = self.count("count", &g.count)?;

@@ -303,7 +303,7 @@ fn find_nearest(i: usize, a: &mut Agent, f: &Frame<'_>) {
         };
         let farthest_sq = a.nearest.indices().map(distance_sq).fold(0.0, f64::max);
         // The query keeps distances strictly below its range: a little beyond the farthest.
-        (farthest_sq * (1.0 + 1e-9) + 1e-12).min(range_sq)
+        vrvo_planner::just_beyond(farthest_sq).min(range_sq)
     } else {
         range_sq
     };
