@@ -38,7 +38,6 @@ pub use agent::{agent, load_fleet_scenario, AgentOptions};
 pub use report::{
     summary, AgentReport, FleetOutcome, FleetReport, NodeStatsSummary, RefusalCounts,
 };
-pub use vrvo_fleet::agent::START_WINDOW_S;
 pub use vrvo_fleet::launch::Kill;
 
 use crate::app::{create_dir, CliError, RunOptions};
