@@ -2,6 +2,7 @@
 //! continuous-time checks that let a swap go on, pause it, or stop it.
 
 use super::*;
+use crate::exec::Leg;
 
 impl Resolver {
     /// This step of every swap, in three phases: commands, guards, continuous-time checks. Each
@@ -109,41 +110,14 @@ impl Resolver {
         let clear = |m: &StepMotion, r: f64, o: &StepMotion, ro: f64| {
             m.closest_approach(o).0 >= r + ro - EPSILON
         };
-        // Where each body goes if it brakes after this step (a swap that pauses or stops brakes
-        // its agents with `Command::Brake`, straight back along their legs).
-        let after: Vec<Capsule> = frame
-            .agents
-            .iter()
-            .zip(&motions)
-            .map(|(b, m)| {
-                let end = m.end_state();
-                Capsule {
-                    a: end.position,
-                    b: stopping_point(b.dynamics, &end, b.limits.max_accel),
-                    radius: b.radius,
-                }
-            })
-            .collect();
-        let obstacles_after: Vec<Capsule> = frame
-            .obstacles
-            .iter()
-            .map(|o| {
-                let end = o.motion.end_state();
-                Capsule::braking(&MovingDisc {
-                    center: end.position,
-                    velocity: end.velocity,
-                    radius: o.radius,
-                    max_accel: o.max_accel,
-                })
-            })
-            .collect();
+        let (after, obstacles_after) = braking_after(frame, &motions);
         for swap in &mut self.swaps {
             let Some(pair) = Self::pair_indices(frame, swap) else {
                 continue;
             };
             let Stage::Moving {
                 phase,
-                leg: Some(mut leg),
+                leg: Some(leg),
             } = swap.stage
             else {
                 if matches!(swap.stage, Stage::Paused { .. }) {
@@ -186,20 +160,7 @@ impl Resolver {
                     })
                 });
             if own_ok && others_ok {
-                leg.done += 1;
-                swap.stage = if leg.done < leg.profile.steps {
-                    Stage::Moving {
-                        phase,
-                        leg: Some(leg),
-                    }
-                } else if phase + 1 < swap.plan.waypoints.len() {
-                    Stage::Moving {
-                        phase: phase + 1,
-                        leg: None,
-                    }
-                } else {
-                    Stage::Finished
-                };
+                swap.stage = advanced(phase, leg, swap.plan.waypoints.len());
                 continue;
             }
             swap.stage = if own_ok {
@@ -215,5 +176,57 @@ impl Resolver {
             }
         }
         Ok(())
+    }
+}
+
+/// Where each body goes if it brakes after this step, from the ends of their `motions`: the
+/// agents' braking paths (a swap that pauses or stops brakes its agents with `Command::Brake`,
+/// straight back along their legs), and the moving obstacles' (`frame.obstacles`, in order).
+fn braking_after(frame: &Frame<'_, '_>, motions: &[StepMotion]) -> (Vec<Capsule>, Vec<Capsule>) {
+    let after: Vec<Capsule> = frame
+        .agents
+        .iter()
+        .zip(motions)
+        .map(|(b, m)| {
+            let end = m.end_state();
+            Capsule {
+                a: end.position,
+                b: stopping_point(b.dynamics, &end, b.limits.max_accel),
+                radius: b.radius,
+            }
+        })
+        .collect();
+    let obstacles_after: Vec<Capsule> = frame
+        .obstacles
+        .iter()
+        .map(|o| {
+            let end = o.motion.end_state();
+            Capsule::braking(&MovingDisc {
+                center: end.position,
+                velocity: end.velocity,
+                radius: o.radius,
+                max_accel: o.max_accel,
+            })
+        })
+        .collect();
+    (after, obstacles_after)
+}
+
+/// The stage after a step of `leg`, in phase `phase` of a plan of `phases` phases, that passed
+/// every check: the leg goes on, the next phase starts, or the swap is finished.
+fn advanced(phase: usize, mut leg: Leg, phases: usize) -> Stage {
+    leg.done += 1;
+    if leg.done < leg.profile.steps {
+        Stage::Moving {
+            phase,
+            leg: Some(leg),
+        }
+    } else if phase + 1 < phases {
+        Stage::Moving {
+            phase: phase + 1,
+            leg: None,
+        }
+    } else {
+        Stage::Finished
     }
 }

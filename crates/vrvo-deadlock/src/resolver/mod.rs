@@ -1,10 +1,14 @@
 //! The resolver: per-agent modes, detection, the choice of a partner, and the swaps under way.
+//!
+//! This module holds the [`Resolver`] and its swaps, and the bookkeeping of modes and events;
+//! `status` what it keeps per agent, `frame` one step's inputs, `detect` settling swaps and
+//! detecting deadlocks, `start` starting swaps, `drive` this step of every swap.
 
-use std::collections::{BTreeMap, BTreeSet, HashMap, VecDeque};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 use glam::DVec2;
 use vrvo_dynamics::{Command, StepMotion};
-use vrvo_geometry::{bvc, Bounds, Cell, ConstraintSource, Disc, MovingDisc, StaticObstacle};
+use vrvo_geometry::{bvc, Cell, ConstraintSource, Disc, MovingDisc};
 
 use crate::exec::{at_rest, enter, leg_command, stopping_point, Stage};
 use crate::geometry::{
@@ -15,11 +19,16 @@ use crate::plan::{Mover, PlanContext, SwapPlan};
 
 mod detect;
 mod drive;
+mod frame;
 mod start;
+mod status;
+
 use crate::{
     AgentInput, Cause, Counts, DeadlockError, DeadlockParams, Directive, DynamicsKind, Environment,
     Mode, ModeChange, ObstacleInput, SpeedTest, EPSILON,
 };
+use frame::{validate, Frame};
+use status::{Record, Resume, Status};
 
 /// A free agent must keep this much more than the radii from a swap's paths, or it is held (m).
 pub const GUARD_MARGIN: f64 = 0.01;
@@ -30,148 +39,6 @@ pub const WAIT_RETRY_STEPS: u64 = 5;
 
 /// Tolerance of the `touching` test that finds the Voronoi neighbours of a cell (m).
 const TOUCH_TOLERANCE: f64 = 1e-7;
-
-/// Where an agent is in deadlock resolution: its mode, and what goes with that mode alone.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Status {
-    /// `Default`, planning on its own; it may be detected once `cooldown` steps have passed.
-    Free { cooldown: u32 },
-    /// `Default` for good: it gave up and is never detected again.
-    GaveUp,
-    /// `Deadlock`, its episode open and no swap yet: `waited` steps counted against
-    /// `max_wait_steps`, the next attempt at step `next_try`.
-    Waiting { waited: u32, next_try: u64 },
-    /// `Deadlock`, one of the two agents of swap `swap`.
-    Swapping { swap: u64, resume: Resume },
-    /// `Hold` for swap `swap`.
-    Held { swap: u64, resume: Resume },
-}
-
-/// What an agent claimed by a swap returns to when the swap ends.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Resume {
-    /// [`Status::Free`] with this cooldown.
-    Free { cooldown: u32 },
-    /// [`Status::GaveUp`].
-    GaveUp,
-    /// Its own deadlock episode, open when the swap started: the swap resolves it or not.
-    Episode,
-}
-
-impl Status {
-    /// The mode it is in.
-    fn mode(self) -> Mode {
-        match self {
-            Status::Free { .. } | Status::GaveUp => Mode::Default,
-            Status::Waiting { .. } | Status::Swapping { .. } => Mode::Deadlock,
-            Status::Held { .. } => Mode::Hold,
-        }
-    }
-
-    /// Whether a swap claims it (as one of its pair, or held).
-    fn claimed(self) -> bool {
-        matches!(self, Status::Swapping { .. } | Status::Held { .. })
-    }
-
-    /// Whether it gave up, or will be when the swap that holds it lets go.
-    fn gave_up(self) -> bool {
-        matches!(
-            self,
-            Status::GaveUp
-                | Status::Held {
-                    resume: Resume::GaveUp,
-                    ..
-                }
-        )
-    }
-
-    /// Whether its own deadlock episode is open.
-    fn episode(self) -> bool {
-        matches!(
-            self,
-            Status::Waiting { .. }
-                | Status::Swapping {
-                    resume: Resume::Episode,
-                    ..
-                }
-        )
-    }
-
-    /// What it returns to when a swap that claims it now ends (its episode, if open, ended).
-    fn resume(self) -> Resume {
-        match self {
-            Status::Free { cooldown } => Resume::Free { cooldown },
-            Status::GaveUp => Resume::GaveUp,
-            Status::Waiting { .. } => Resume::Episode,
-            Status::Swapping { resume, .. } | Status::Held { resume, .. } => resume,
-        }
-    }
-}
-
-impl Resume {
-    /// The status it resumes, with any episode of its own closed.
-    fn status(self) -> Status {
-        match self {
-            Resume::Free { cooldown } => Status::Free { cooldown },
-            Resume::GaveUp => Status::GaveUp,
-            // An episode is only detected after the cooldown has run out.
-            Resume::Episode => Status::Free { cooldown: 0 },
-        }
-    }
-}
-
-/// What the resolver keeps about one agent.
-#[derive(Debug, Clone)]
-struct Record {
-    status: Status,
-    /// Consecutive stuck steps (instantaneous speed test).
-    stuck: u32,
-    /// Positions and distances to the goal of the last steps in which it was away from its goal,
-    /// at most `detect_steps + 1` (window tests).
-    trail: VecDeque<(DVec2, f64)>,
-    /// The least distance to its goal before the window, in this stretch away from it (m).
-    best_before: f64,
-    /// Episodes that ended without a swap.
-    attempts: u32,
-    /// Swaps it initiated.
-    swaps: u32,
-}
-
-impl Default for Record {
-    fn default() -> Self {
-        Self {
-            status: Status::Free { cooldown: 0 },
-            stuck: 0,
-            trail: VecDeque::new(),
-            best_before: f64::INFINITY,
-            attempts: 0,
-            swaps: 0,
-        }
-    }
-}
-
-impl Record {
-    /// Forgets how long it has been stuck.
-    fn reset(&mut self) {
-        self.stuck = 0;
-        self.trail.clear();
-        self.best_before = f64::INFINITY;
-    }
-
-    /// Adds this step to the window (or empties it when the agent is at its goal).
-    fn push(&mut self, position: DVec2, distance: f64, away: bool, len: usize) {
-        if !away {
-            self.reset();
-            return;
-        }
-        self.trail.push_back((position, distance));
-        while self.trail.len() > len {
-            if let Some((_, d)) = self.trail.pop_front() {
-                self.best_before = self.best_before.min(d);
-            }
-        }
-    }
-}
 
 /// A swap under way.
 #[derive(Debug, Clone)]
@@ -224,58 +91,6 @@ pub struct Resolver {
     counts: Counts,
 }
 
-/// Inputs of one step, with the lookups built once.
-struct Frame<'a, 'b> {
-    agents: &'a [AgentInput<'b>],
-    obstacles: &'a [ObstacleInput],
-    env: &'a Environment<'a>,
-    index: HashMap<u64, usize>,
-    /// Agent indices in increasing id order.
-    order: Vec<usize>,
-    step: u64,
-}
-
-impl Frame<'_, '_> {
-    fn stop(&self, i: usize) -> DVec2 {
-        let a = &self.agents[i];
-        stopping_point(a.dynamics, &a.state(), a.limits.max_accel)
-    }
-
-    fn capsule(&self, i: usize) -> Capsule {
-        Capsule {
-            a: self.agents[i].position,
-            b: self.stop(i),
-            radius: self.agents[i].radius,
-        }
-    }
-
-    fn bounds(&self, range: f64) -> Bounds {
-        match self.env.walls {
-            Some(w) => Bounds::Workspace(w),
-            None => Bounds::Local { half_extent: range },
-        }
-    }
-
-    fn statics_near(&self, p: DVec2, range: f64) -> Vec<StaticObstacle> {
-        self.env
-            .static_obstacles
-            .iter()
-            .filter(|o| o.distance_to_point(p) <= range)
-            .cloned()
-            .collect()
-    }
-
-    fn motion(&self, i: usize, command: &Command) -> Result<StepMotion, DeadlockError> {
-        let a = &self.agents[i];
-        a.dynamics
-            .motion(&a.state(), command, &a.limits, self.env.dt)
-            .map_err(|source| DeadlockError::Dynamics {
-                agent: a.id,
-                source,
-            })
-    }
-}
-
 /// How an attempt to start a swap ended.
 enum Attempt {
     Started,
@@ -285,80 +100,6 @@ enum Attempt {
         counted: bool,
     },
     Infeasible,
-}
-
-fn validate(
-    agents: &[AgentInput<'_>],
-    obstacles: &[ObstacleInput],
-    env: &Environment<'_>,
-) -> Result<(), DeadlockError> {
-    if !(env.dt.is_finite() && env.dt > 0.0) {
-        return Err(DeadlockError::BadParameter {
-            what: "dt",
-            value: env.dt,
-        });
-    }
-    let n = agents.len();
-    for a in agents {
-        for (what, v) in [
-            ("position", a.position),
-            ("velocity", a.velocity),
-            ("goal", a.goal),
-        ] {
-            if !v.is_finite() {
-                return Err(DeadlockError::NonFinite { what, agent: a.id });
-            }
-        }
-        if let Command::Velocity(v) | Command::Acceleration(v) = a.command {
-            if !v.is_finite() {
-                return Err(DeadlockError::NonFinite {
-                    what: "command",
-                    agent: a.id,
-                });
-            }
-        }
-        for (what, v) in [
-            ("radius", a.radius),
-            ("max_speed", a.limits.max_speed),
-            ("max_accel", a.limits.max_accel),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(DeadlockError::NotPositive {
-                    what,
-                    agent: a.id,
-                    value: v,
-                });
-            }
-        }
-        if let Some(&index) = a.neighbours.iter().find(|&&j| j >= n) {
-            return Err(DeadlockError::BadNeighbour {
-                agent: a.id,
-                index,
-                count: n,
-            });
-        }
-    }
-    for o in obstacles {
-        if !(o.position.is_finite() && o.velocity.is_finite()) {
-            return Err(DeadlockError::NonFinite {
-                what: "moving obstacle state",
-                agent: u64::MAX,
-            });
-        }
-        for (what, v) in [
-            ("moving obstacle radius", o.radius),
-            ("moving obstacle max_accel", o.max_accel),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(DeadlockError::NotPositive {
-                    what,
-                    agent: u64::MAX,
-                    value: v,
-                });
-            }
-        }
-    }
-    Ok(())
 }
 
 /// Angle between two directions (rad, in `[0, π]`); π when either is zero.
