@@ -1,7 +1,10 @@
 //! From the file as written ([`RawScenario`]) to a validated [`Scenario`].
 //!
 //! Values are checked where they are read, so each error points at its value; the scene-wide
-//! checks (bounds, obstacles, overlaps) run once every agent is placed.
+//! checks (bounds, obstacles, overlaps) run once every agent is placed; they are in
+//! `scene_checks`.
+
+mod scene_checks;
 
 use std::ops::Range;
 
@@ -13,11 +16,11 @@ use crate::check::{self, num, pt, Unit};
 use crate::error::Source;
 use crate::generate::{Job, Surroundings};
 use crate::raw::{RawAgent, RawBounds, RawMovingObstacle, RawObstacle, RawScenario, Xy};
-use crate::spatial::{discs_overlap, first_overlap};
 use crate::{
     AgentSpec, Bounds, LoadOptions, Motion, MovingObstacleSpec, Scenario, ScenarioError, Sensing,
     DEFAULT_GOAL_TOLERANCE, EPSILON, MAX_AGENTS,
 };
+use scene_checks::check_scene;
 
 /// Where an agent comes from, to name it and point at it in messages.
 enum Origin {
@@ -135,70 +138,13 @@ pub(crate) fn build(
         .map(|(i, m)| moving_obstacle(src, i, m))
         .collect::<Result<Vec<_>, _>>()?;
 
-    let mut agents = Agents {
-        specs: Vec::new(),
-        origins: Vec::new(),
-    };
-    if raw.agents.len() > MAX_AGENTS {
-        return Err(src.scene(format!(
-            "the scene has {} agents, more than the limit of {MAX_AGENTS}",
-            raw.agents.len()
-        )));
-    }
-    for (i, a) in raw.agents.iter().enumerate() {
-        let (spec, origin) = listed_agent(src, i, a.get_ref(), &template)?;
-        agents.specs.push(spec);
-        agents.origins.push(origin);
-    }
-    for (index, g) in raw.generators.iter().enumerate() {
-        let mut spec = template.clone();
-        g.get_ref().params().apply(src, &mut spec)?;
-        let job = Job {
-            src,
-            raw: g,
-            index,
-            template: &spec,
-            scenario_seed: seed,
-            room: MAX_AGENTS - agents.specs.len(),
-        };
-        let around = Surroundings {
-            agents: &agents.specs,
-            obstacles: &geometry,
-            moving_obstacles: &moving_obstacles,
-        };
-        let placed = job.run(&around)?;
-        let kind = g.get_ref().kind.as_str();
-        for (member, (position, goal)) in placed.into_iter().enumerate() {
-            agents.specs.push(AgentSpec {
-                position,
-                goal,
-                ..spec.clone()
-            });
-            agents.origins.push(Origin::Generated {
-                generator: index,
-                kind,
-                member,
-                header: g.span(),
-            });
-        }
-    }
-    if agents.specs.is_empty() {
-        return Err(src.scene("the scene has no agents: add [[agents]] or [[generators]]"));
-    }
-
-    for end in [End::Start, End::Goal] {
-        if let Some(b) = &bounds {
-            check_bounds(src, &agents, b, end)?;
-        }
-        check_obstacles(src, &agents, &geometry, end)?;
-        check_overlaps(src, &agents, end)?;
-    }
-    check_moving_obstacles(
+    let agents = place_agents(src, &raw, &template, seed, &geometry, &moving_obstacles)?;
+    check_scene(
         src,
         &raw,
-        &moving_obstacles,
         &agents,
         &geometry,
+        &moving_obstacles,
         bounds.as_ref(),
     )?;
 
@@ -220,6 +166,71 @@ pub(crate) fn build(
             .collect(),
         moving_obstacles,
     })
+}
+
+/// Every agent of the scene with its origin: the `[[agents]]` entries (on `template`), then
+/// each generator's members in turn, each generator placing its own around the agents placed
+/// before it, the static obstacles `geometry` and the `moving_obstacles`. Errors beyond
+/// [`MAX_AGENTS`] agents, and for a scene without any.
+fn place_agents(
+    src: &Source<'_>,
+    raw: &RawScenario,
+    template: &AgentSpec,
+    seed: u64,
+    geometry: &[StaticObstacle],
+    moving_obstacles: &[MovingObstacleSpec],
+) -> Result<Agents, ScenarioError> {
+    let mut agents = Agents {
+        specs: Vec::new(),
+        origins: Vec::new(),
+    };
+    if raw.agents.len() > MAX_AGENTS {
+        return Err(src.scene(format!(
+            "the scene has {} agents, more than the limit of {MAX_AGENTS}",
+            raw.agents.len()
+        )));
+    }
+    for (i, a) in raw.agents.iter().enumerate() {
+        let (spec, origin) = listed_agent(src, i, a.get_ref(), template)?;
+        agents.specs.push(spec);
+        agents.origins.push(origin);
+    }
+    for (index, g) in raw.generators.iter().enumerate() {
+        let mut spec = template.clone();
+        g.get_ref().params().apply(src, &mut spec)?;
+        let job = Job {
+            src,
+            raw: g,
+            index,
+            template: &spec,
+            scenario_seed: seed,
+            room: MAX_AGENTS - agents.specs.len(),
+        };
+        let around = Surroundings {
+            agents: &agents.specs,
+            obstacles: geometry,
+            moving_obstacles,
+        };
+        let placed = job.run(&around)?;
+        let kind = g.get_ref().kind.as_str();
+        for (member, (position, goal)) in placed.into_iter().enumerate() {
+            agents.specs.push(AgentSpec {
+                position,
+                goal,
+                ..spec.clone()
+            });
+            agents.origins.push(Origin::Generated {
+                generator: index,
+                kind,
+                member,
+                header: g.span(),
+            });
+        }
+    }
+    if agents.specs.is_empty() {
+        return Err(src.scene("the scene has no agents: add [[agents]] or [[generators]]"));
+    }
+    Ok(agents)
 }
 
 /// `[sensing]`: bounds that are finite and not negative; none (exact sensing) without the table.
@@ -442,140 +453,4 @@ fn moving_obstacle(
         max_accel,
         motion,
     })
-}
-
-fn check_bounds(
-    src: &Source<'_>,
-    agents: &Agents,
-    b: &Bounds,
-    end: End,
-) -> Result<(), ScenarioError> {
-    for (i, a) in agents.specs.iter().enumerate() {
-        let p = end.of(a);
-        if !b.contains_disc(p, a.radius) {
-            return Err(src.at(
-                end.span(&agents.origins[i]),
-                format!(
-                    "{} of {} at {} with radius {} m is not inside the bounds from {} to {}",
-                    end.word(),
-                    agents.name(i),
-                    pt(p),
-                    num(a.radius),
-                    pt(b.min),
-                    pt(b.max)
-                ),
-            ));
-        }
-    }
-    Ok(())
-}
-
-fn check_obstacles(
-    src: &Source<'_>,
-    agents: &Agents,
-    obstacles: &[StaticObstacle],
-    end: End,
-) -> Result<(), ScenarioError> {
-    for (i, a) in agents.specs.iter().enumerate() {
-        let p = end.of(a);
-        for (k, o) in obstacles.iter().enumerate() {
-            let d = o.distance_to_point(p);
-            if d < a.radius - EPSILON {
-                let how = if d <= 0.0 {
-                    format!("is inside obstacle {k}")
-                } else {
-                    format!(
-                        "is {} m from obstacle {k}, less than its radius {} m",
-                        num(d),
-                        num(a.radius)
-                    )
-                };
-                return Err(src.at(
-                    end.span(&agents.origins[i]),
-                    format!("{} of {} at {} {how}", end.word(), agents.name(i), pt(p)),
-                ));
-            }
-        }
-    }
-    Ok(())
-}
-
-fn check_overlaps(src: &Source<'_>, agents: &Agents, end: End) -> Result<(), ScenarioError> {
-    let discs: Vec<(DVec2, f64)> = agents.specs.iter().map(|a| (end.of(a), a.radius)).collect();
-    let Some((i, j)) = first_overlap(&discs) else {
-        return Ok(());
-    };
-    let (pi, pj) = (discs[i].0, discs[j].0);
-    let d = pi.distance(pj);
-    let sum = discs[i].1 + discs[j].1;
-    Err(src.at(
-        end.span(&agents.origins[j]),
-        format!(
-            "{end} of {} at {} overlaps the {end} of {} at {} by {} m \
-             (centres {} m apart, radii sum {} m)",
-            agents.name(j),
-            pt(pj),
-            agents.name(i),
-            pt(pi),
-            num(sum - d),
-            num(d),
-            num(sum),
-            end = end.word(),
-        ),
-    ))
-}
-
-fn check_moving_obstacles(
-    src: &Source<'_>,
-    raw: &RawScenario,
-    moving: &[MovingObstacleSpec],
-    agents: &Agents,
-    obstacles: &[StaticObstacle],
-    bounds: Option<&Bounds>,
-) -> Result<(), ScenarioError> {
-    for (i, (m, r)) in moving.iter().zip(&raw.moving_obstacles).enumerate() {
-        let at = r.get_ref().position.span();
-        if let Some(b) = bounds {
-            if !b.contains_disc(m.position, m.radius) {
-                return Err(src.at(
-                    at,
-                    format!(
-                        "moving obstacle {i} at {} with radius {} m is not inside the bounds \
-                         from {} to {}",
-                        pt(m.position),
-                        num(m.radius),
-                        pt(b.min),
-                        pt(b.max)
-                    ),
-                ));
-            }
-        }
-        if let Some(k) = obstacles
-            .iter()
-            .position(|o| o.distance_to_point(m.position) < m.radius - EPSILON)
-        {
-            return Err(src.at(
-                at,
-                format!(
-                    "moving obstacle {i} at {} overlaps obstacle {k}",
-                    pt(m.position)
-                ),
-            ));
-        }
-        if let Some(j) = agents
-            .specs
-            .iter()
-            .position(|a| discs_overlap(a.position, a.radius, m.position, m.radius))
-        {
-            return Err(src.at(
-                at,
-                format!(
-                    "moving obstacle {i} at {} overlaps the start of {}",
-                    pt(m.position),
-                    agents.name(j)
-                ),
-            ));
-        }
-    }
-    Ok(())
 }
