@@ -5,6 +5,7 @@ use std::io::Write;
 use std::path::Path;
 
 use glam::DVec2;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -194,6 +195,11 @@ fn svg_text(recording: &Recording, agents_every: usize) -> Result<String, String
 
 type DrawResult<E> = Result<(), DrawingAreaErrorKind<E>>;
 
+/// The chart the trajectories are drawn on: metres on both axes.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The whole plot on `root`: the title, the axes, the obstacles, the agents and the collisions,
+/// in that order (each drawn over the ones before).
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     recording: &Recording,
@@ -202,6 +208,49 @@ fn draw<DB: DrawingBackend>(
 ) -> DrawResult<DB::ErrorType> {
     root.fill(&WHITE)?;
     let (title_area, chart_area) = root.split_vertically(TITLE_PX);
+    draw_title(&title_area, recording, agents_every)?;
+
+    let mut chart = ChartBuilder::on(&chart_area)
+        .margin(MARGIN_PX)
+        .x_label_area_size(X_LABEL_PX)
+        .y_label_area_size(Y_LABEL_PX)
+        .build_cartesian_2d(layout.x.0..layout.x.1, layout.y.0..layout.y.1)?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .light_line_style(RGBColor(235, 235, 235))
+        .bold_line_style(RGBColor(215, 215, 215))
+        .draw()?;
+
+    draw_obstacles(&mut chart, recording)?;
+    draw_agents(&mut chart, recording, layout)?;
+    let [r, g, b] = COLLISION_COLOUR;
+    let red = RGBColor(r, g, b);
+    chart.draw_series(
+        recording
+            .collisions
+            .iter()
+            .filter_map(|c| point(c.position))
+            .map(|p| Circle::new(p, COLLISION_MARK_PX, red.filled())),
+    )?;
+    Ok(())
+}
+
+/// A position as a chart point, or none when it is not finite.
+fn point(p: DVec2) -> Option<(f64, f64)> {
+    p.is_finite().then_some((p.x, p.y))
+}
+
+/// The title, centred in `title_area`: scenario, planner and dynamics, with the notes on thinned
+/// frames and on showing every `agents_every`-th agent.
+fn draw_title<DB: DrawingBackend>(
+    title_area: &DrawingArea<DB, Shift>,
+    recording: &Recording,
+    agents_every: usize,
+) -> DrawResult<DB::ErrorType> {
     let mut title = format!(
         "{} \u{2014} planner {}, dynamics {}",
         recording.scenario, recording.planner, recording.dynamics
@@ -225,23 +274,15 @@ fn draw<DB: DrawingBackend>(
             .color(&BLACK)
             .pos(Pos::new(HPos::Center, VPos::Top)),
     ))?;
+    Ok(())
+}
 
-    let mut chart = ChartBuilder::on(&chart_area)
-        .margin(MARGIN_PX)
-        .x_label_area_size(X_LABEL_PX)
-        .y_label_area_size(Y_LABEL_PX)
-        .build_cartesian_2d(layout.x.0..layout.x.1, layout.y.0..layout.y.1)?;
-    chart
-        .configure_mesh()
-        .x_desc("x (m)")
-        .y_desc("y (m)")
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .light_line_style(RGBColor(235, 235, 235))
-        .bold_line_style(RGBColor(215, 215, 215))
-        .draw()?;
-
-    let point = |p: DVec2| p.is_finite().then_some((p.x, p.y));
+/// The static obstacles, filled, and the moving obstacles' tracks: one per index in the frames'
+/// lists.
+fn draw_obstacles<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    recording: &Recording,
+) -> DrawResult<DB::ErrorType> {
     let [r, g, b] = OBSTACLE_COLOUR;
     let obstacle_fill = RGBColor(r, g, b);
     for polygon in &recording.obstacles {
@@ -268,7 +309,16 @@ fn draw<DB: DrawingBackend>(
     for track in tracks {
         chart.draw_series(LineSeries::new(track, RGBColor(190, 190, 190)))?;
     }
+    Ok(())
+}
 
+/// Each agent's path, start circle and goal cross in its colour, then every agent's disc where it
+/// was last seen (last, so that no line hides where an agent ended up); radii to `layout`'s scale.
+fn draw_agents<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    recording: &Recording,
+    layout: &Layout,
+) -> DrawResult<DB::ErrorType> {
     let infos = recording.agents_by_id();
     let paths = agent_paths(recording);
     for agent in &recording.agents {
@@ -307,15 +357,6 @@ fn draw<DB: DrawingBackend>(
             RGBColor(r, g, b).filled(),
         )))?;
     }
-    let [r, g, b] = COLLISION_COLOUR;
-    let red = RGBColor(r, g, b);
-    chart.draw_series(
-        recording
-            .collisions
-            .iter()
-            .filter_map(|c| point(c.position))
-            .map(|p| Circle::new(p, COLLISION_MARK_PX, red.filled())),
-    )?;
     Ok(())
 }
 

@@ -6,10 +6,20 @@
 //! read from their tables and sentences, so a README says what the docs say, and a test can
 //! recompute every block from the committed docs and compare it with the committed READMEs. The
 //! prose around the figures is in `text/readme-*.md`.
+//!
+//! This module holds the markers, the blocks and their splicing into the READMEs; `doc` reads
+//! the docs' sections, tables and figures, `prose` wraps and fills the text.
+
+mod doc;
+mod prose;
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+
+use doc::{number_after, thousands, Doc, Table};
+pub use prose::WIDTH;
+use prose::{fill, wrap};
 
 /// What opens a block: this, the block's name, then [`OPEN_END`].
 pub const OPEN: &str = "<!-- vrvo report: ";
@@ -157,216 +167,6 @@ pub fn splice_readmes(
     Ok(written)
 }
 
-/// A Markdown table: its header cells and its rows of cells, trimmed.
-struct Table {
-    header: Vec<String>,
-    rows: Vec<Vec<String>>,
-}
-
-fn cells(line: &str) -> Vec<String> {
-    line.trim()
-        .trim_matches('|')
-        .split('|')
-        .map(|c| c.trim().to_owned())
-        .collect()
-}
-
-impl Table {
-    /// The index of the column headed `name`.
-    fn column(&self, name: &str) -> Option<usize> {
-        self.header.iter().position(|h| h == name)
-    }
-
-    /// The first row whose cells in the named columns are the given ones.
-    fn row(&self, key: &[(&str, &str)]) -> Option<&[String]> {
-        let key: Vec<(usize, &str)> = key
-            .iter()
-            .map(|(c, v)| self.column(c).map(|k| (k, *v)))
-            .collect::<Option<_>>()?;
-        self.rows
-            .iter()
-            .find(|r| {
-                key.iter()
-                    .all(|(k, v)| r.get(*k).map(String::as_str) == Some(v))
-            })
-            .map(Vec::as_slice)
-    }
-
-    /// The cell in column `name` of the row with `key`.
-    fn cell(&self, key: &[(&str, &str)], name: &str) -> Option<&str> {
-        let k = self.column(name)?;
-        self.row(key)?.get(k).map(String::as_str)
-    }
-}
-
-/// A Markdown document: its sections (by `## ` heading) and their tables.
-struct Doc<'a> {
-    text: &'a str,
-}
-
-impl<'a> Doc<'a> {
-    fn new(text: &'a str) -> Self {
-        Self { text }
-    }
-
-    /// The section headed `## {heading}`, up to the next `## ` heading.
-    fn section(&self, heading: &str) -> Option<&'a str> {
-        let start = self
-            .text
-            .match_indices(&format!("## {heading}\n"))
-            .find(|(k, _)| *k == 0 || self.text.as_bytes()[k - 1] == b'\n')?
-            .0;
-        let body = &self.text[start..];
-        let end = body[3..].find("\n## ").map_or(body.len(), |k| k + 4);
-        Some(&body[..end])
-    }
-
-    /// Every table of the document, in order.
-    fn tables(&self) -> Vec<Table> {
-        tables(self.text)
-    }
-
-    /// The first table of section `heading` whose header begins with the cells `columns`.
-    fn table(&self, heading: &str, columns: &[&str]) -> Option<Table> {
-        tables(self.section(heading)?).into_iter().find(|t| {
-            t.header.len() >= columns.len() && t.header.iter().zip(columns).all(|(h, c)| h == c)
-        })
-    }
-}
-
-fn tables(text: &str) -> Vec<Table> {
-    let mut out = Vec::new();
-    let lines: Vec<&str> = text.lines().collect();
-    let mut k = 0;
-    while k + 1 < lines.len() {
-        let is_row = |l: &str| l.trim_start().starts_with('|');
-        if is_row(lines[k]) && lines[k + 1].trim_start().starts_with("|---") {
-            let header = cells(lines[k]);
-            let mut rows = Vec::new();
-            k += 2;
-            while k < lines.len() && is_row(lines[k]) {
-                rows.push(cells(lines[k]));
-                k += 1;
-            }
-            out.push(Table { header, rows });
-        } else {
-            k += 1;
-        }
-    }
-    out
-}
-
-/// The number that follows `prefix` in `text` (digits, `.`, `,`), as written.
-fn number_after<'a>(text: &'a str, prefix: &str) -> Option<&'a str> {
-    let start = text.find(prefix)? + prefix.len();
-    let rest = &text[start..];
-    let end = rest
-        .find(|c: char| !(c.is_ascii_digit() || c == '.' || c == ','))
-        .unwrap_or(rest.len());
-    let n = rest[..end].trim_end_matches(['.', ',']);
-    (!n.is_empty()).then_some(n)
-}
-
-/// `n` with thousands separated by commas: `52991` → `52,991`.
-fn thousands(n: &str) -> String {
-    let digits: Vec<char> = n.chars().collect();
-    let mut out = String::new();
-    for (k, c) in digits.iter().enumerate() {
-        if k > 0 && (digits.len() - k).is_multiple_of(3) {
-            out.push(',');
-        }
-        out.push(*c);
-    }
-    out
-}
-
-/// The width the READMEs' prose is wrapped at (characters).
-pub const WIDTH: usize = 100;
-
-/// Words that [`wrap`] keeps on the line of the number before them.
-const UNITS: [&str; 6] = ["%", "s", "ms", "µs", "m", "steps"];
-
-/// `text` with each paragraph and each list item (`- `) wrapped at `width` characters, list
-/// items continued with two spaces; tables and code are not wrapped. Ends with a newline.
-fn wrap(text: &str, width: usize) -> String {
-    let mut out = String::new();
-    // Paragraphs and items: their lines joined, then refilled.
-    let flush = |para: &mut Vec<&str>, out: &mut String| {
-        if para.is_empty() {
-            return;
-        }
-        let joined = para.iter().map(|l| l.trim()).collect::<Vec<_>>().join(" ");
-        let (first, rest, words) = match joined.strip_prefix("- ") {
-            Some(item) => ("- ", "  ", item.to_owned()),
-            None => ("", "", joined),
-        };
-        // A unit stays on the line of its number: `97.9 %`, `40 s`.
-        let mut tokens: Vec<String> = Vec::new();
-        for word in words.split_whitespace() {
-            let unit = UNITS.contains(&word.trim_end_matches([',', ';', '.', ')']));
-            match tokens.last_mut() {
-                Some(last) if unit => {
-                    last.push(' ');
-                    last.push_str(word);
-                }
-                _ => tokens.push(word.to_owned()),
-            }
-        }
-        let mut line = first.to_owned();
-        let mut empty = true;
-        for word in &tokens {
-            if !empty && line.chars().count() + 1 + word.chars().count() > width {
-                out.push_str(line.trim_end());
-                out.push('\n');
-                line = rest.to_owned();
-                empty = true;
-            }
-            if !empty {
-                line.push(' ');
-            }
-            line.push_str(word);
-            empty = false;
-        }
-        out.push_str(&line);
-        out.push('\n');
-        para.clear();
-    };
-    let mut para: Vec<&str> = Vec::new();
-    let mut code = false;
-    for l in text.lines() {
-        if l.starts_with("```") {
-            flush(&mut para, &mut out);
-            code = !code;
-            out.push_str(l);
-            out.push('\n');
-        } else if code || l.starts_with('|') {
-            flush(&mut para, &mut out);
-            out.push_str(l);
-            out.push('\n');
-        } else if l.trim().is_empty() {
-            flush(&mut para, &mut out);
-            out.push('\n');
-        } else {
-            if l.starts_with("- ") {
-                flush(&mut para, &mut out);
-            }
-            para.push(l);
-        }
-    }
-    flush(&mut para, &mut out);
-    out
-}
-
-/// `text` with every `{name}` of `values` replaced, a missing value by [`NOT_MEASURED`].
-fn fill(text: &str, values: &[(&str, Option<String>)]) -> String {
-    let mut out = text.to_owned();
-    for (name, value) in values {
-        let value = value.clone().unwrap_or_else(|| NOT_MEASURED.to_owned());
-        out = out.replace(&format!("{{{name}}}"), &value);
-    }
-    out
-}
-
 /// The Liveness table's row of `planner` (and `resolution`, when given) in `dynamics` at `steps`.
 struct Liveness {
     table: Option<Table>,
@@ -473,7 +273,20 @@ fn seconds(steps: Option<u64>) -> Option<String> {
 
 /// README.md's Results bullets.
 fn results_block(results: &Doc<'_>, performance: &Doc<'_>) -> String {
-    // The claims: every table with a *paper* and a *reproduced* column.
+    let mut values = claim_values(results);
+    values.extend(safety_values(results));
+    values.extend(liveness_values(results));
+    values.extend(performance_values(performance));
+    let text = fill(text!("readme-results"), &values);
+    wrap(&text, WIDTH)
+}
+
+/// A block's figures by name, for [`fill`].
+type Values = Vec<(&'static str, Option<String>)>;
+
+/// The claims: every table of `results` with a *paper* and a *reproduced* column. The values
+/// `held`, `checked`, `missed` (counts) and `missed_list` (the claims not reproduced).
+fn claim_values(results: &Doc<'_>) -> Values {
     let (mut checked, mut missed) = (0, Vec::new());
     for t in results.tables() {
         let (Some(paper), Some(held)) = (t.column("paper"), t.column("reproduced")) else {
@@ -507,6 +320,24 @@ fn results_block(results: &Doc<'_>, performance: &Doc<'_>) -> String {
         }
     }
     let held = checked - missed.len();
+    vec![
+        ("held", Some(held.to_string())),
+        ("checked", Some(checked.to_string())),
+        ("missed", Some(missed.len().to_string())),
+        (
+            "missed_list",
+            Some(if missed.is_empty() {
+                "none".into()
+            } else {
+                missed.join("; ")
+            }),
+        ),
+    ]
+}
+
+/// The Safety table's figures: the scenes of each suite (`si_scenes`, `di_scenes`), and the agent
+/// collisions and at-fault collisions of both suites together (`collisions`, `at_fault`).
+fn safety_values(results: &Doc<'_>) -> Values {
     let safety = results.table("Safety", &["suite", "scenes"]);
     let safety_cell = |suite: &str, column: &str| {
         safety
@@ -525,6 +356,17 @@ fn results_block(results: &Doc<'_>, performance: &Doc<'_>) -> String {
             .ok()?;
         Some(thousands(&(a + b).to_string()))
     };
+    vec![
+        ("si_scenes", safety_cell("single integrator", "scenes")),
+        ("di_scenes", safety_cell("double integrator", "scenes")),
+        ("collisions", sum("agent collisions")),
+        ("at_fault", sum("at fault")),
+    ]
+}
+
+/// The Liveness table's figures: its seeds and step limits (`short_s`, `long_s`, in seconds),
+/// and V-RVO's (`v_…`) and ORCA's (`o_…`) arrivals, scenes where all arrived and collisions.
+fn liveness_values(results: &Doc<'_>) -> Values {
     let l = Liveness::new(results);
     let (short, long, seeds) = liveness_steps(&l);
     let (s, g) = (short.unwrap_or(0), long.unwrap_or(0));
@@ -541,6 +383,32 @@ fn results_block(results: &Doc<'_>, performance: &Doc<'_>) -> String {
         }
         Some(thousands(&total.to_string()))
     };
+    vec![
+        ("seeds", seeds),
+        ("short_s", seconds(short)),
+        ("long_s", seconds(long)),
+        ("v_si", l.percent("vrvo", "single", true, s)),
+        ("v_si_all", l.all_arrived("vrvo", "single", true, s)),
+        ("v_di", l.percent("vrvo", "double", true, s)),
+        ("v_di_all", l.all_arrived("vrvo", "double", true, s)),
+        ("v_si_long", l.percent("vrvo", "single", true, g)),
+        ("v_di_long", l.percent("vrvo", "double", true, g)),
+        ("v_coll", vrvo_collisions()),
+        ("o_si", l.percent("orca", "single", true, s)),
+        ("o_si_all", l.all_arrived("orca", "single", true, s)),
+        ("o_di", l.percent("orca", "double", true, s)),
+        ("o_di_all", l.all_arrived("orca", "double", true, s)),
+        ("o_si_coll", l.collisions("orca", "single", true, s)),
+        ("o_di_coll", l.collisions("orca", "double", true, s)),
+        ("o_si_long", l.percent("orca", "single", true, g)),
+        ("o_di_long", l.percent("orca", "double", true, g)),
+    ]
+}
+
+/// `performance.md`'s figures: the 70-agent scaling row (`vrvo_us`, `orca_us`, `ratio`), the
+/// large crowds' step time and growth (`step_ms`, `growth`), and criterion's whole-run (ms) and
+/// velocity (µs) benchmarks of dodgy_2d, vrvo's ORCA and V-RVO.
+fn performance_values(performance: &Doc<'_>) -> Values {
     let scaling = performance.table(
         "The paper's scalability experiment: 5 to 70 agents",
         &["agents"],
@@ -564,68 +432,29 @@ fn results_block(results: &Doc<'_>, performance: &Doc<'_>) -> String {
             .and_then(|us| us.parse::<f64>().ok())
             .map(|us| format!("{:.2}", us / 1e3))
     };
-    let text = fill(
-        text!("readme-results"),
-        &[
-            ("held", Some(held.to_string())),
-            ("checked", Some(checked.to_string())),
-            ("missed", Some(missed.len().to_string())),
-            (
-                "missed_list",
-                Some(if missed.is_empty() {
-                    "none".into()
-                } else {
-                    missed.join("; ")
-                }),
-            ),
-            ("si_scenes", safety_cell("single integrator", "scenes")),
-            ("di_scenes", safety_cell("double integrator", "scenes")),
-            ("collisions", sum("agent collisions")),
-            ("at_fault", sum("at fault")),
-            ("seeds", seeds),
-            ("short_s", seconds(short)),
-            ("long_s", seconds(long)),
-            ("v_si", l.percent("vrvo", "single", true, s)),
-            ("v_si_all", l.all_arrived("vrvo", "single", true, s)),
-            ("v_di", l.percent("vrvo", "double", true, s)),
-            ("v_di_all", l.all_arrived("vrvo", "double", true, s)),
-            ("v_si_long", l.percent("vrvo", "single", true, g)),
-            ("v_di_long", l.percent("vrvo", "double", true, g)),
-            ("v_coll", vrvo_collisions()),
-            ("o_si", l.percent("orca", "single", true, s)),
-            ("o_si_all", l.all_arrived("orca", "single", true, s)),
-            ("o_di", l.percent("orca", "double", true, s)),
-            ("o_di_all", l.all_arrived("orca", "double", true, s)),
-            ("o_si_coll", l.collisions("orca", "single", true, s)),
-            ("o_di_coll", l.collisions("orca", "double", true, s)),
-            ("o_si_long", l.percent("orca", "single", true, g)),
-            ("o_di_long", l.percent("orca", "double", true, g)),
-            ("vrvo_us", scaling_cell("V-RVO (µs)")),
-            ("orca_us", scaling_cell("ORCA (µs)")),
-            ("ratio", scaling_cell("V-RVO / ORCA")),
-            (
-                "step_ms",
-                crowd
-                    .and_then(|c| {
-                        number_after(c, "A V-RVO step of 10,000 agents on 2 threads takes ")
-                    })
-                    .map(str::to_owned),
-            ),
-            (
-                "growth",
-                crowd
-                    .and_then(|c| number_after(c, "cost per agent at 100,000 agents is "))
-                    .map(str::to_owned),
-            ),
-            ("dodgy_run", ms("run/dodgy_2d/circle25x100")),
-            ("orca_run", ms("run/vrvo_orca_loop/circle25x100")),
-            ("vrvo_run", ms("run/vrvo_vrvo_loop/circle25x100")),
-            ("dodgy_v", bench("velocity/dodgy_2d/20")),
-            ("orca_v", bench("velocity/vrvo_orca/20")),
-            ("vrvo_v", bench("velocity/vrvo_vrvo/20")),
-        ],
-    );
-    wrap(&text, WIDTH)
+    vec![
+        ("vrvo_us", scaling_cell("V-RVO (µs)")),
+        ("orca_us", scaling_cell("ORCA (µs)")),
+        ("ratio", scaling_cell("V-RVO / ORCA")),
+        (
+            "step_ms",
+            crowd
+                .and_then(|c| number_after(c, "A V-RVO step of 10,000 agents on 2 threads takes "))
+                .map(str::to_owned),
+        ),
+        (
+            "growth",
+            crowd
+                .and_then(|c| number_after(c, "cost per agent at 100,000 agents is "))
+                .map(str::to_owned),
+        ),
+        ("dodgy_run", ms("run/dodgy_2d/circle25x100")),
+        ("orca_run", ms("run/vrvo_orca_loop/circle25x100")),
+        ("vrvo_run", ms("run/vrvo_vrvo_loop/circle25x100")),
+        ("dodgy_v", bench("velocity/dodgy_2d/20")),
+        ("orca_v", bench("velocity/vrvo_orca/20")),
+        ("vrvo_v", bench("velocity/vrvo_vrvo/20")),
+    ]
 }
 
 /// vrvo-deadlock's table: agents arrived with V-RVO's defaults, without resolution, and ORCA's.
@@ -693,87 +522,4 @@ fn vo_speed_block(performance: &Doc<'_>) -> String {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn blocks() -> BTreeMap<&'static str, String> {
-        BTreeMap::from([("a", "new\n".to_owned())])
-    }
-
-    #[test]
-    fn splice_replaces_the_content_between_markers_and_keeps_the_rest() {
-        let text = "intro\n<!-- vrvo report: a -->\nold\nlines\n<!-- /vrvo report -->\noutro\n";
-        let out = splice(text, &blocks(), Path::new("R.md")).unwrap_or_default();
-        assert_eq!(
-            out,
-            "intro\n<!-- vrvo report: a -->\nnew\n<!-- /vrvo report -->\noutro\n"
-        );
-        // Splicing again changes nothing.
-        assert_eq!(splice(&out, &blocks(), Path::new("R.md")).ok(), Some(out));
-    }
-
-    #[test]
-    fn splice_names_the_line_of_a_bad_marker() {
-        for (text, line, message) in [
-            ("x\n<!-- vrvo report: a -->\nold\n", 2, "not closed"),
-            ("<!-- /vrvo report -->\n", 1, "without its opening"),
-            (
-                "<!-- vrvo report: b -->\n<!-- /vrvo report -->\n",
-                1,
-                "no block `b`",
-            ),
-            (
-                "<!-- vrvo report: a -->\n<!-- vrvo report: a -->\n",
-                2,
-                "inside the block",
-            ),
-        ] {
-            let e = splice(text, &blocks(), Path::new("R.md"))
-                .err()
-                .map(|e| e.to_string());
-            let e = e.unwrap_or_default();
-            assert!(
-                e.starts_with(&format!("R.md:{line}: ")) && e.contains(message),
-                "{e}"
-            );
-        }
-    }
-
-    #[test]
-    fn tables_are_read_by_column_name() {
-        let doc = Doc::new("# T\n\n## S\n\ntext\n\n| a | b |\n|---|---|\n| 1 | x |\n| 2 | y |\n\n## U\n\n| a | b |\n|---|---|\n| 1 | z |\n");
-        let t = doc.table("S", &["a"]);
-        assert_eq!(
-            t.as_ref().and_then(|t| t.cell(&[("a", "2")], "b")),
-            Some("y")
-        );
-        let u = doc.table("U", &["a"]);
-        assert_eq!(
-            u.as_ref().and_then(|t| t.cell(&[("a", "1")], "b")),
-            Some("z")
-        );
-        assert!(doc.table("V", &["a"]).is_none());
-    }
-
-    #[test]
-    fn wrap_refills_paragraphs_and_items_and_leaves_tables() {
-        let text = "one two\nthree four five\n- six seven\n  eight nine\n\n| a | b |\n";
-        assert_eq!(
-            wrap(text, 10),
-            "one two\nthree four\nfive\n- six\n  seven\n  eight\n  nine\n\n| a | b |\n"
-        );
-        // A unit is not wrapped away from its number.
-        assert_eq!(wrap("aaaaa 99.5 %, b", 8), "aaaaa\n99.5 %,\nb\n");
-    }
-
-    #[test]
-    fn numbers_are_read_after_their_words_and_grouped_by_thousands() {
-        assert_eq!(number_after("takes 42.4 ms.", "takes "), Some("42.4"));
-        assert_eq!(number_after("is 1.12× its", "is "), Some("1.12"));
-        assert_eq!(number_after("ends 7.", "ends "), Some("7"));
-        assert_eq!(number_after("none", "takes "), None);
-        assert_eq!(thousands("52991"), "52,991");
-        assert_eq!(thousands("1000"), "1,000");
-        assert_eq!(thousands("999"), "999");
-    }
-}
+mod tests;
