@@ -78,11 +78,7 @@ pub fn parse_seeds(s: &str) -> Result<Range<u64>, String> {
 /// # Errors
 /// A message naming the accepted values.
 pub fn parse_suite(s: &str) -> Result<Suite, String> {
-    match s {
-        "single" => Ok(Suite::SingleIntegrator),
-        "double" => Ok(Suite::DoubleIntegrator),
-        _ => Err(format!("suite `{s}`: expected single or double")),
-    }
+    s.parse::<Suite>().map_err(|e| e.to_string())
 }
 
 /// The table's header: the columns of [`row`].
@@ -114,7 +110,7 @@ pub fn row(opts: &SuiteOptions, c: &SuiteConfig, summary: &SuiteSummary) -> Stri
     } else {
         100.0 * summary.arrived as f64 / summary.agents as f64
     };
-    let dynamics = dynamics_name(opts.suite);
+    let dynamics = opts.suite.as_str();
     let resolution = resolution_label(opts.suite, c);
     format!(
         "| {} | {dynamics} | {resolution} | {} | {}..{} | {percent:.1} % ({} / {}) | {} / {} | {} | {} | {} |\n",
@@ -205,20 +201,12 @@ pub fn write_arrival_plot(
 ) -> Result<(), CliError> {
     let title = format!(
         "Agents arrived, {}-integrator suite, seeds {}..{}",
-        dynamics_name(suite),
+        suite.as_str(),
         seeds.start,
         seeds.end
     );
     write_line_chart(path, &title, "time (s)", "agents arrived (%)", series)?;
     Ok(())
-}
-
-/// `single` or `double`: the suite's dynamics as the table and the command line spell it.
-pub fn dynamics_name(suite: Suite) -> &'static str {
-    match suite {
-        Suite::SingleIntegrator => "single",
-        Suite::DoubleIntegrator => "double",
-    }
 }
 
 /// Runs the suite once per configuration and returns the table (header and one row each) and the

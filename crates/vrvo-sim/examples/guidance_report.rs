@@ -84,10 +84,7 @@ fn suites(seeds: std::ops::Range<u64>, which: &[Suite]) -> Result<(), SimError> 
     println!("|---|---|---|---|---|---|---|---|");
     let mut notes = Vec::new();
     for &suite in which {
-        let name = match suite {
-            Suite::SingleIntegrator => "single",
-            Suite::DoubleIntegrator => "double",
-        };
+        let name = suite.as_str();
         let runs: Vec<(Scene, SceneOutcome, (SceneOutcome, usize, usize))> = seeds
             .clone()
             .into_par_iter()
@@ -221,11 +218,14 @@ fn main() -> ExitCode {
                     }
                 }
             }
-            "--suite" => match args.next().as_deref() {
-                Some("single") => which = vec![Suite::SingleIntegrator],
-                Some("double") => which = vec![Suite::DoubleIntegrator],
-                _ => {
-                    eprintln!("--suite needs single or double");
+            "--suite" => match args.next().map(|s| s.parse::<Suite>()) {
+                Some(Ok(suite)) => which = vec![suite],
+                Some(Err(e)) => {
+                    eprintln!("--suite: {e}");
+                    return ExitCode::from(2);
+                }
+                None => {
+                    eprintln!("--suite needs {}", Suite::SPELLINGS.join(" or "));
                     return ExitCode::from(2);
                 }
             },

@@ -14,8 +14,7 @@ use vrvo_sim::safety::{ShortAgent, Suite, SuiteConfig, PROGRESS, REACH};
 use super::Ctx;
 use crate::app::CliError;
 use crate::suite::{
-    dynamics_name, resolution_label, row, run_configs, write_arrival_plot, SuiteOptions, SuiteRun,
-    HEADER,
+    resolution_label, row, run_configs, write_arrival_plot, SuiteOptions, SuiteRun, HEADER,
 };
 
 /// Scenes of each suite: seeds `0..SEEDS`.
@@ -98,14 +97,14 @@ pub(super) fn liveness(ctx: &mut Ctx<'_>) -> Result<String, CliError> {
         let _ = writeln!(
             plots,
             "![agents arrived against time, {}-integrator suite](figures/{})",
-            dynamics_name(suite),
+            suite.as_str(),
             figure(suite)
         );
         if let Some(defaults) = vrvo.iter().find(|r| r.config.deadlock) {
             let agents: Vec<&ShortAgent> = defaults.short.iter().collect();
             let label = format!(
                 "V-RVO with its defaults, {}-integrator suite, {} steps",
-                dynamics_name(suite),
+                suite.as_str(),
                 defaults.config.steps
             );
             blockers.push_str(&crate::suite::why_short(&label, &agents));

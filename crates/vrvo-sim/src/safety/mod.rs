@@ -43,14 +43,15 @@ pub use summary::{summarise, SuiteSummary};
 /// uses the same 1e-9 m for collisions ([`crate::COLLISION_TOLERANCE`]).
 pub const CELL_TOLERANCE: f64 = 1e-9;
 
-/// Which suite a scene belongs to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Suite {
-    /// Single integrators, static obstacles in half of the scenes.
-    SingleIntegrator,
-    /// Double integrators in the default braking-segment cells, static obstacles in half of the
-    /// scenes and moving obstacles at up to 1 m/s in three of four.
-    DoubleIntegrator,
+vrvo_dynamics::spelled_enum! {
+    /// Which suite a scene belongs to, spelled `single` and `double` (`vrvo suite`, the tables).
+    Suite, "suite" {
+        /// Single integrators, static obstacles in half of the scenes.
+        SingleIntegrator => "single",
+        /// Double integrators in the default braking-segment cells, static obstacles in half of
+        /// the scenes and moving obstacles at up to 1 m/s in three of four.
+        DoubleIntegrator => "double",
+    }
 }
 
 impl Suite {
