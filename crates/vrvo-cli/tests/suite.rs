@@ -135,7 +135,7 @@ fn suite_rejects_bad_seeds_and_suites_with_exit_code_2() {
         ),
         (
             vec!["suite", "--suite", "triple"],
-            "expected single or double",
+            "unknown suite `triple`, expected one of: single, double",
         ),
     ] {
         let out = vrvo(&args);
