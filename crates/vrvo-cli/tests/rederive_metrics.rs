@@ -16,7 +16,7 @@
 //! `min_obstacle_clearance_m` (the CSV has agents only), `fallbacks`, `fallbacks_by_kind`,
 //! `deadlocks_detected`, `swaps_completed` (planner internals: see `events.csv`), and
 //! `us_per_agent_step`, `threads`, `interrupted`, `planner`, `dynamics`, `scenario`.
-#![allow(clippy::unwrap_used, clippy::expect_used)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::too_many_lines)]
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};

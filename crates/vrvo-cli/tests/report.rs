@@ -1,7 +1,7 @@
 //! `vrvo report --quick` writes both documents, the figures and the READMEs' figures, and every
 //! table row has numbers; the committed READMEs' figures are the report's splice of the committed
 //! docs.
-#![allow(clippy::unwrap_used, clippy::expect_used)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::too_many_lines)]
 
 mod common;
 

@@ -230,6 +230,7 @@ fn linear_program3(
 }
 
 #[cfg(test)]
+#[allow(clippy::too_many_lines)]
 mod tests {
     use super::*;
 
