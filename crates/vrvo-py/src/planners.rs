@@ -4,7 +4,7 @@
 //! its own limits and dynamics, its planner); [`vrvo_planner::Surroundings::select`] chooses the
 //! planner's neighbours and moving obstacles from them as the world does for its agents.
 
-use std::sync::{Mutex, OnceLock};
+use std::sync::Mutex;
 
 use glam::DVec2;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -32,34 +32,6 @@ const NEIGHBOUR_KEYS: &[&str] = &[
 
 /// The keys of a moving obstacle's dict.
 const MOVING_KEYS: &[&str] = &["position", "velocity", "radius", "max_accel"];
-
-/// How an agent with each planner takes part in avoidance, as `vrvo_sim::make_planner`'s planners
-/// answer it (asked once per planner kind, of a planner with the default spec).
-fn cooperation_of(kind: PlannerKind) -> PyResult<Cooperation> {
-    static TABLE: OnceLock<Result<Vec<(PlannerKind, Cooperation)>, String>> = OnceLock::new();
-    let table = TABLE.get_or_init(|| {
-        PlannerKind::ALL
-            .iter()
-            .map(|&planner| {
-                let spec = AgentSpec {
-                    planner,
-                    ..AgentSpec::default()
-                };
-                vrvo_sim::make_planner(&spec, None)
-                    .map(|p| (planner, p.cooperation()))
-                    .map_err(|e| format!("planner {planner}: {e}"))
-            })
-            .collect()
-    });
-    let table = table
-        .as_ref()
-        .map_err(|e| PyRuntimeError::new_err(e.clone()))?;
-    table
-        .iter()
-        .find(|(k, _)| *k == kind)
-        .map(|&(_, c)| c)
-        .ok_or_else(|| PyRuntimeError::new_err(format!("no planner {kind}")))
-}
 
 /// The rows of `obj` (`None`: none) as dicts with exactly the keys `keys`. A row that is not a
 /// dict (the 5-column rows `[x, y, vx, vy, radius]` of old) or lacks keys is a `ValueError`
@@ -229,7 +201,7 @@ impl Core {
                 row_positive(row, "radius", &at)?,
                 dynamics,
                 limits,
-                cooperation_of(planner)?,
+                vrvo_sim::cooperation_of(planner),
                 self.dt,
             ));
         }
