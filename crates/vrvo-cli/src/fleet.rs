@@ -108,6 +108,27 @@ pub struct FleetOptions {
     pub executable: Option<PathBuf>,
 }
 
+impl FleetOptions {
+    /// `vrvo fleet`'s defaults for `scenario`: no faults or kills, real time, neighbours stale
+    /// after [`DEFAULT_STALE_STEPS`], the scenario's watchdogs, mutual TLS, a grace of
+    /// [`MONITOR_GRACE_S`], a fleet named after this process and this executable as the agents'.
+    pub fn new(scenario: PathBuf) -> Self {
+        Self {
+            scenario,
+            run: RunOptions::default(),
+            faults: Faults::none(),
+            kills: Vec::new(),
+            rate: 1.0,
+            stale_steps: DEFAULT_STALE_STEPS,
+            watchdog_s: None,
+            insecure: false,
+            monitor_grace_s: MONITOR_GRACE_S,
+            fleet: None,
+            executable: None,
+        }
+    }
+}
+
 /// Runs a scenario as a fleet on this machine: one `vrvo agent` process per agent and this
 /// process as the monitor ([`vrvo_fleet::launch`]). Writes `trajectory.csv`, `events.csv`,
 /// `metrics.json`, `plot.svg`, `replay.html` (as `vrvo run`) and `fleet.json` ([`FleetReport`])

@@ -320,21 +320,16 @@ fn a_fleet_whose_agent_exits_before_the_start_starts_its_agents_again() {
     std::fs::set_permissions(&exe, permissions).unwrap();
     let out = dir.join("out");
     let opts = vrvo_cli::fleet::FleetOptions {
-        scenario: scenario("head-on-4-pairs.toml"),
         run: vrvo_cli::app::RunOptions {
             out: Some(out.clone()),
             quiet: true,
             ..Default::default()
         },
-        faults: vrvo_fleet::Faults::none(),
-        kills: Vec::new(),
         rate: 4.0,
-        stale_steps: vrvo_cli::fleet::DEFAULT_STALE_STEPS,
-        watchdog_s: None,
-        insecure: false,
         monitor_grace_s: 120.0,
         fleet: Some(unique("t-retry")),
         executable: Some(exe),
+        ..vrvo_cli::fleet::FleetOptions::new(scenario("head-on-4-pairs.toml"))
     };
     let outcome = vrvo_cli::fleet::fleet(&opts, &std::sync::atomic::AtomicBool::new(false))
         .expect("the second attempt starts");

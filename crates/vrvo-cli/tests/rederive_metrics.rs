@@ -448,22 +448,18 @@ fn a_fleets_metrics_are_the_worlds_computation_over_its_recorded_trajectory() {
         .unwrap();
     let out = dir.path().join("out");
     let opts = vrvo_cli::fleet::FleetOptions {
-        scenario: root().join("scenarios/paper/circle-10.toml"),
         run: RunOptions {
             out: Some(out.clone()),
             dynamics: Some(DynamicsKind::Single),
             quiet: true,
             ..Default::default()
         },
-        faults: vrvo_fleet::Faults::none(),
-        kills: Vec::new(),
         rate: 4.0,
-        stale_steps: vrvo_cli::fleet::DEFAULT_STALE_STEPS,
-        watchdog_s: None,
         insecure: true,
         monitor_grace_s: 120.0,
         fleet: Some(format!("t-rederive-{}", std::process::id())),
         executable: Some(PathBuf::from(env!("CARGO_BIN_EXE_vrvo"))),
+        ..vrvo_cli::fleet::FleetOptions::new(root().join("scenarios/paper/circle-10.toml"))
     };
     let outcome = vrvo_cli::fleet::fleet(&opts, &AtomicBool::new(false)).unwrap();
     // Every state reached the monitor in time: the recorded motion is the agents' own.
