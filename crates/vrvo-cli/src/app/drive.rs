@@ -35,7 +35,7 @@ pub struct Simulated {
 
 /// Runs a loaded scenario to its end (all arrived, or `max_steps`), recording every step in
 /// memory, showing its `progress`. Stops early when `interrupt`
-/// becomes true. ([`run`] streams its outputs instead.)
+/// becomes true. ([`run`](super::run) streams its outputs instead.)
 pub fn simulate(
     scenario: &Scenario,
     threads: usize,

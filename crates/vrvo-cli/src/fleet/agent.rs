@@ -73,7 +73,7 @@ pub fn load_fleet_scenario(
 
 /// Runs one agent of a scenario as a Zenoh peer until the fleet stops it, the scenario's
 /// `max_steps` have passed, `interrupt` is set, or (with `watch_stdin`) its standard input
-/// closes. It publishes its figures ([`Control::Done`]) as it exits.
+/// closes. It publishes its figures ([`Control::Done`](vrvo_fleet::wire::Control::Done)) as it exits.
 pub fn agent(opts: &AgentOptions, interrupt: &AtomicBool) -> Result<NodeStats, CliError> {
     let scenario = load_fleet_scenario(&opts.scenario, &opts.run, opts.watchdog_s)?;
     vrvo_fleet::wire::check_fleet_name(&opts.fleet).map_err(CliError::Usage)?;

@@ -23,9 +23,9 @@ use super::{Cell, ConstraintSource, MovingDisc};
 /// apart. If every agent keeps its next step and its next braking segment inside this cell, the
 /// next cells again contain the braking segments: full braking stays collision-free forever
 /// (recursive feasibility), and an obstacle can only reach an agent once it stands still (passive
-/// safety). With zero velocities and no moving obstacles this is exactly [`bvc`].
+/// safety). With zero velocities and no moving obstacles this is exactly [`bvc`](crate::bvc).
 ///
-/// Errors as [`bvc`] (and for a negative or non-finite `obstacle_horizon`), and
+/// Errors as [`bvc`](crate::bvc) (and for a negative or non-finite `obstacle_horizon`), and
 /// [`GeometryError::EmptyCell`] when a braking path already comes closer than that allows (the
 /// reason names the neighbour or obstacle): the guarantee was lost before this step, and the agent
 /// should brake.
@@ -50,7 +50,7 @@ pub fn braking_cell(
     Ok(cell)
 }
 
-/// [`braking_cell`], written into `out` (see [`bvc_into`]). On an error `out` holds no valid cell.
+/// [`braking_cell`], written into `out` (see [`bvc_into`](crate::bvc_into)). On an error `out` holds no valid cell.
 pub fn braking_cell_into(
     agent: &MovingDisc,
     neighbours: &[MovingDisc],

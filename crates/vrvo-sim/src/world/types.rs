@@ -23,9 +23,9 @@ pub struct WorldConfig {
     pub threads: usize,
     /// Global guidance around the static obstacles (`vrvo-guidance`): each planning agent plans
     /// towards the next visible waypoint of a shortest path to its goal instead of the goal itself
-    /// (see [`World`]). Default on; it changes nothing in a world without static obstacles.
+    /// (see [`World`](super::World)). Default on; it changes nothing in a world without static obstacles.
     pub guidance: bool,
-    /// The continuous-time safety monitor (step 5 of [`World`]). Default on. Off, a step skips
+    /// The continuous-time safety monitor (step 5 of [`World`](super::World)). Default on. Off, a step skips
     /// it, for a caller that checks safety itself: nothing else changes (the same plans, motions
     /// and trajectories), but nothing is checked, so the metrics count no collisions and no
     /// clearances, and no collision events are written.
