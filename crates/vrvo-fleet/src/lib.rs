@@ -46,6 +46,12 @@ pub use wire::{StateMessage, WireError, WireYield, WIRE_VERSION};
 /// The state and in-step motion types of `vrvo-dynamics`, re-exported for [`Drive`]rs.
 pub use vrvo_dynamics::{KinematicState, StepMotion};
 
+/// The sum of counts that came from the network (agents' reports), saturating at `u64::MAX`: a
+/// hostile report of huge counts cannot make the sum overflow.
+pub fn saturating_total(counts: impl IntoIterator<Item = u64>) -> u64 {
+    counts.into_iter().fold(0, u64::saturating_add)
+}
+
 /// The median and the 99th percentile of `samples` (nearest rank), or `None` when empty.
 pub fn median_p99(samples: &[f64]) -> Option<(f64, f64)> {
     if samples.is_empty() {
@@ -58,4 +64,13 @@ pub fn median_p99(samples: &[f64]) -> Option<(f64, f64)> {
     s.sort_by(f64::total_cmp);
     let rank = |q: f64| s[((q * s.len() as f64).ceil() as usize).clamp(1, s.len()) - 1];
     Some((rank(0.5), rank(0.99)))
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn reported_counts_sum_without_overflow() {
+        assert_eq!(super::saturating_total([1, 2, 3]), 6);
+        assert_eq!(super::saturating_total([u64::MAX, u64::MAX, 1]), u64::MAX);
+    }
 }

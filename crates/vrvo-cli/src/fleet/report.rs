@@ -8,7 +8,7 @@ use std::process::Command;
 
 use serde::Serialize;
 use vrvo_fleet::launch::FleetRun;
-use vrvo_fleet::{median_p99, Faults, MonitorTotals, NodeStats};
+use vrvo_fleet::{median_p99, saturating_total, Faults, MonitorTotals, NodeStats};
 use vrvo_scenario::Scenario;
 use vrvo_sim::Metrics;
 
@@ -185,11 +185,11 @@ impl FleetReport {
             latency_p99_ms: lat.map(|l| l.1),
             delivery_median_ms: delivery.map(|l| l.0),
             delivery_p99_ms: delivery.map(|l| l.1),
-            ticks: stats.iter().map(|s| s.ticks).sum(),
-            late_ticks: stats.iter().map(|s| s.late_ticks).sum(),
+            ticks: saturating_total(stats.iter().map(|s| s.ticks)),
+            late_ticks: saturating_total(stats.iter().map(|s| s.late_ticks)),
             max_lag_ms: stats.iter().map(|s| s.max_lag_ms).fold(0.0, f64::max),
-            stale_neighbour_ticks: stats.iter().map(|s| s.stale).sum(),
-            fresh_neighbour_ticks: stats.iter().map(|s| s.fresh).sum(),
+            stale_neighbour_ticks: saturating_total(stats.iter().map(|s| s.stale)),
+            fresh_neighbour_ticks: saturating_total(stats.iter().map(|s| s.fresh)),
             missing_states: totals.missing_states,
             late_states: totals.late_states,
             wall_s: run.wall_s,
@@ -222,10 +222,11 @@ impl RefusalCounts {
         let mut summed = BTreeMap::new();
         for s in agents {
             for (k, n) in &s.refusals {
-                *summed.entry(k.clone()).or_insert(0) += n;
+                let total: &mut u64 = summed.entry(k.clone()).or_insert(0);
+                *total = total.saturating_add(*n);
             }
         }
-        let total = monitor.values().chain(summed.values()).sum();
+        let total = saturating_total(monitor.values().chain(summed.values()).copied());
         Self {
             total,
             monitor,

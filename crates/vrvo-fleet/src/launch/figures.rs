@@ -4,7 +4,7 @@ use vrvo_scenario::Scenario;
 use vrvo_sim::{one_label, AgentFigures, Metrics, RunTotals};
 
 use super::FleetRun;
-use crate::MonitorTotals;
+use crate::{saturating_total, MonitorTotals};
 
 impl FleetRun {
     /// The run's figures ([`Metrics::of_run`], as the world's): arrivals, clearances, collisions
@@ -21,7 +21,8 @@ impl FleetRun {
         let mut fallbacks_by_kind = std::collections::BTreeMap::new();
         for s in stats() {
             for (kind, count) in &s.fallbacks_by_kind {
-                *fallbacks_by_kind.entry(*kind).or_insert(0) += count;
+                let total: &mut u64 = fallbacks_by_kind.entry(*kind).or_insert(0);
+                *total = total.saturating_add(*count);
             }
         }
         Metrics::of_run(&RunTotals {
@@ -55,7 +56,7 @@ impl FleetRun {
             deadlocks: Default::default(),
             fallbacks_by_kind,
             plan_ns: stats().map(|s| u128::from(s.plan_ns)).sum(),
-            planned_agent_steps: stats().map(|s| s.ticks).sum(),
+            planned_agent_steps: saturating_total(stats().map(|s| s.ticks)),
             threads: 1,
             interrupted: self.interrupted,
         })
