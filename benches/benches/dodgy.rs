@@ -270,6 +270,7 @@ fn vrvo_run(starts: &[(DVec2, DVec2)]) -> Vec<DVec2> {
                 max_accel: 1.0,
             }));
             let me = vrvo_planner::AgentState {
+                heading: 0.0,
                 position: pos[i],
                 velocity: vel[i],
                 radius: 0.25,

@@ -190,7 +190,7 @@ fn derive(frames: &[Vec<Sample>], scenario: &Scenario, dynamics: DynamicsKind) -
             .iter()
             .zip(next)
             .map(|(a, b)| match dynamics {
-                DynamicsKind::Single => b.velocity.length() * dt,
+                DynamicsKind::Single | DynamicsKind::DifferentialDrive => b.velocity.length() * dt,
                 DynamicsKind::Double => a.velocity.length().max(b.velocity.length()) * dt,
             })
             .collect();

@@ -13,7 +13,7 @@ pub(crate) const REST_SPEED: f64 = 1e-9;
 
 /// Whether an agent is at rest for a swap: a single integrator always is (it stops at once).
 pub(crate) fn at_rest(dynamics: DynamicsKind, velocity: DVec2) -> bool {
-    dynamics == DynamicsKind::Single || velocity.length() <= REST_SPEED
+    dynamics != DynamicsKind::Double || velocity.length() <= REST_SPEED
 }
 
 /// Where an agent stops when it brakes now (m).
@@ -23,7 +23,7 @@ pub(crate) fn stopping_point(
     max_accel: f64,
 ) -> DVec2 {
     match dynamics {
-        DynamicsKind::Single => state.position,
+        DynamicsKind::Single | DynamicsKind::DifferentialDrive => state.position,
         DynamicsKind::Double => MovingDisc {
             center: state.position,
             velocity: state.velocity,
@@ -97,6 +97,8 @@ pub(crate) fn leg_command(
                 Command::Acceleration(-accel)
             }
         }
+        // Never swapped ([`crate::DeadlockParams::resolution`]): a leg needs sideways motion.
+        DynamicsKind::DifferentialDrive => Command::Brake,
     }
 }
 

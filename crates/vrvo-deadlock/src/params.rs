@@ -173,18 +173,30 @@ impl Default for DeadlockParams {
 }
 
 impl DeadlockParams {
-    /// The resolution of agents with `dynamics`.
+    /// The resolution of agents with `dynamics`. Differential drives take the single
+    /// integrators' without its swaps (a swap's legs are straight lines followed exactly, which a
+    /// robot that must turn first cannot do): yielding only.
     pub fn resolution(&self, dynamics: crate::DynamicsKind) -> Resolution {
         match dynamics {
             crate::DynamicsKind::Single => self.single_integrator_resolution,
             crate::DynamicsKind::Double => self.double_integrator_resolution,
+            crate::DynamicsKind::DifferentialDrive => {
+                if self.single_integrator_resolution.yields() {
+                    Resolution::Yield
+                } else {
+                    Resolution::Off
+                }
+            }
         }
     }
 
-    /// The yielding parameters of agents with `dynamics`.
+    /// The yielding parameters of agents with `dynamics` (a differential drive's are the single
+    /// integrators').
     pub fn yielding(&self, dynamics: crate::DynamicsKind) -> YieldParams {
         match dynamics {
-            crate::DynamicsKind::Single => self.single_integrator_yielding,
+            crate::DynamicsKind::Single | crate::DynamicsKind::DifferentialDrive => {
+                self.single_integrator_yielding
+            }
             crate::DynamicsKind::Double => self.double_integrator_yielding,
         }
     }

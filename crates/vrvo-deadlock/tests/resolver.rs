@@ -73,7 +73,7 @@ impl Loop {
             Some(v) => Command::Velocity(v[self.step as usize % v.len()]),
             None => match self.dynamics {
                 DynamicsKind::Single => Command::Velocity(DVec2::ZERO),
-                DynamicsKind::Double => Command::Brake,
+                DynamicsKind::Double | DynamicsKind::DifferentialDrive => Command::Brake,
             },
         }
     }

@@ -4,8 +4,8 @@
 use thiserror::Error;
 
 use crate::{
-    stopping_distance, Command, DoubleIntegrator, Dynamics, DynamicsError, KinematicState, Limits,
-    SingleIntegrator, StepMotion,
+    stopping_distance, Command, DifferentialDrive, DoubleIntegrator, Dynamics, DynamicsError,
+    KinematicState, Limits, SingleIntegrator, StepMotion,
 };
 
 /// A word that names none of the values of a choice, from `FromStr`.
@@ -104,6 +104,9 @@ spelled_enum! {
         Single => "single",
         /// Double integrator: the command is the acceleration (m/s²), bounded by `max_accel`.
         Double => "double",
+        /// Differential drive: a unicycle that moves only along its heading and turns; the command
+        /// is a linear and an angular speed ([`Command::Unicycle`]), changed at once.
+        DifferentialDrive => "differential-drive",
     }
 }
 
@@ -119,6 +122,7 @@ impl DynamicsKind {
         match self {
             DynamicsKind::Single => SingleIntegrator.motion(state, command, limits, dt),
             DynamicsKind::Double => DoubleIntegrator.motion(state, command, limits, dt),
+            DynamicsKind::DifferentialDrive => DifferentialDrive.motion(state, command, limits, dt),
         }
     }
 
@@ -126,12 +130,15 @@ impl DynamicsKind {
     /// for a double integrator its braking distance after it (m): `(reach, travel)`, where
     /// `travel` bounds the distance covered within the step alone.
     ///
-    /// A single integrator goes at most `max_speed · dt` and stops at once. A double integrator
+    /// A single integrator and a differential drive go at most `max_speed · dt` (the length of
+    /// any arc at that speed) and stop at once. A double integrator
     /// speeds up to at most `min(speed + max_accel · dt, max(max_speed, speed))`, covers at most
     /// that speed times `dt`, then needs [`stopping_distance`] to stop.
     pub fn reach(self, speed: f64, limits: &Limits, dt: f64) -> (f64, f64) {
         match self {
-            DynamicsKind::Single => (limits.max_speed * dt, limits.max_speed * dt),
+            DynamicsKind::Single | DynamicsKind::DifferentialDrive => {
+                (limits.max_speed * dt, limits.max_speed * dt)
+            }
             DynamicsKind::Double => {
                 let top = (speed + limits.max_accel * dt).min(limits.max_speed.max(speed));
                 let travel = top * dt;

@@ -1,11 +1,16 @@
 #![doc = include_str!("../README.md")]
 
+mod approach;
+mod arc;
 mod braking;
 mod kind;
 mod model;
 mod motion;
 mod region;
+mod unicycle;
 
+pub use approach::APPROACH_TOLERANCE;
+pub use arc::wrap_angle;
 pub use braking::{
     intermediate_velocity, plan_stop_at, plan_stop_in, plan_with_rollout, step_then_brake,
     step_then_brake_stays_in, stopping_distance, stopping_point, track_velocity, BrakingPlan,
@@ -17,6 +22,9 @@ pub use model::{
 };
 pub use motion::StepMotion;
 pub use region::ConvexRegion;
+pub use unicycle::{
+    arc_scale_within, follow, heading_unit, DifferentialDrive, Turning, DEFAULT_MAX_ANGULAR_SPEED,
+};
 
 /// The longest watchdog a base may have (s): an hour. A base whose watchdog fires (no command for
 /// that long) brakes to a stop; scenario files and fleet messages declaring a longer one are

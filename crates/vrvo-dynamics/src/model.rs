@@ -6,19 +6,42 @@ use thiserror::Error;
 
 use crate::StepMotion;
 
-/// Position (m) and velocity (m/s) of an agent.
+/// Position (m), velocity (m/s) and heading (rad) of an agent.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct KinematicState {
     /// Position (m).
     pub position: DVec2,
     /// Velocity (m/s).
     pub velocity: DVec2,
+    /// Heading (rad, counter-clockwise from +x, in `(-π, π]`). A differential drive's own state:
+    /// it moves only along it. For the holonomic models it is the direction of the velocity (0 at
+    /// rest), which nothing of theirs reads.
+    #[serde(default)]
+    pub heading: f64,
 }
 
 impl KinematicState {
-    /// A state at `position` (m) with `velocity` (m/s).
+    /// A state at `position` (m) with `velocity` (m/s), heading along the velocity (0 at rest).
     pub fn new(position: DVec2, velocity: DVec2) -> Self {
-        Self { position, velocity }
+        let heading = if velocity == DVec2::ZERO {
+            0.0
+        } else {
+            velocity.y.atan2(velocity.x)
+        };
+        Self {
+            position,
+            velocity,
+            heading,
+        }
+    }
+
+    /// A state at `position` (m) with `velocity` (m/s) and `heading` (rad).
+    pub fn with_heading(position: DVec2, velocity: DVec2, heading: f64) -> Self {
+        Self {
+            position,
+            velocity,
+            heading,
+        }
     }
 }
 
@@ -55,9 +78,31 @@ pub enum Command {
     Velocity(DVec2),
     /// Accelerate with this constant acceleration (m/s²) over the step; double integrators only.
     Acceleration(DVec2),
-    /// Stop: a single integrator stops at once; a double integrator decelerates at `max_accel`
-    /// against its velocity until it stops, then holds, within the step.
+    /// Stop: a single integrator and a differential drive stop at once; a double integrator
+    /// decelerates at `max_accel` against its velocity until it stops, then holds, within the step.
     Brake,
+    /// Drive at `speed` (m/s, along the heading; negative reverses) while turning at
+    /// `angular_speed` (rad/s, counter-clockwise positive) for the whole step: a differential
+    /// drive's command. `|speed|` is clamped to `max_speed`; the turning limit is the planner's to
+    /// keep ([`crate::Turning`]).
+    Unicycle {
+        /// Linear speed (m/s).
+        speed: f64,
+        /// Angular speed (rad/s).
+        angular_speed: f64,
+    },
+}
+
+impl Command {
+    /// The command's kind, as errors name it: `velocity`, `acceleration`, `brake`, `unicycle`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Command::Velocity(_) => "velocity",
+            Command::Acceleration(_) => "acceleration",
+            Command::Brake => "brake",
+            Command::Unicycle { .. } => "unicycle",
+        }
+    }
 }
 
 /// Why a step could not be computed.
@@ -115,7 +160,7 @@ pub trait Dynamics: Send + Sync + std::fmt::Debug {
     }
 }
 
-fn check_inputs(
+pub(crate) fn check_inputs(
     state: &KinematicState,
     command: &Command,
     limits: &Limits,
@@ -137,8 +182,17 @@ fn check_inputs(
     if !state.velocity.is_finite() {
         return Err(DynamicsError::NonFinite { what: "velocity" });
     }
-    match command {
+    if !state.heading.is_finite() {
+        return Err(DynamicsError::NonFinite { what: "heading" });
+    }
+    match *command {
         Command::Velocity(v) | Command::Acceleration(v) if !v.is_finite() => {
+            Err(DynamicsError::NonFinite { what: "command" })
+        }
+        Command::Unicycle {
+            speed,
+            angular_speed,
+        } if !(speed.is_finite() && angular_speed.is_finite()) => {
             Err(DynamicsError::NonFinite { what: "command" })
         }
         _ => Ok(()),
@@ -165,10 +219,10 @@ impl Dynamics for SingleIntegrator {
         let velocity = match *command {
             Command::Velocity(u) => clamp_length(u, limits.max_speed),
             Command::Brake => DVec2::ZERO,
-            Command::Acceleration(_) => {
+            Command::Acceleration(_) | Command::Unicycle { .. } => {
                 return Err(DynamicsError::UnsupportedCommand {
                     model: self.name(),
-                    command: "acceleration",
+                    command: command.kind(),
                 })
             }
         };
@@ -237,6 +291,12 @@ impl Dynamics for DoubleIntegrator {
                 })
             }
             Command::Acceleration(u) => u,
+            Command::Unicycle { .. } => {
+                return Err(DynamicsError::UnsupportedCommand {
+                    model: self.name(),
+                    command: command.kind(),
+                })
+            }
             Command::Velocity(target) => {
                 (clamp_length(target, limits.max_speed) - state.velocity) / dt
             }

@@ -4,6 +4,7 @@ use glam::DVec2;
 use serde::{Deserialize, Serialize};
 use vrvo_geometry::{ConvexPolygon, HalfPlane};
 
+use crate::arc::Arc;
 use crate::{KinematicState, EPSILON};
 
 /// How an agent moves during one step of `duration` seconds. Positions in m, velocities in m/s,
@@ -43,14 +44,29 @@ pub enum StepMotion {
         /// Step length.
         duration: f64,
     },
+    /// A unicycle's step at constant linear and angular speed: an arc of radius
+    /// `|speed / angular_speed|`, a segment when `angular_speed` is 0, a turn in place when `speed`
+    /// is 0. `p(t) = start + speed t sinc(ω t / 2) u(heading + ω t / 2)` with `u(φ) = (cos φ, sin φ)`.
+    Arc {
+        /// Position at the start of the step.
+        start: DVec2,
+        /// Heading at the start of the step (rad, counter-clockwise from +x).
+        heading: f64,
+        /// Linear speed along the heading (m/s); negative when reversing.
+        speed: f64,
+        /// Angular speed (rad/s), counter-clockwise positive.
+        angular_speed: f64,
+        /// Step length.
+        duration: f64,
+    },
 }
 
 /// A piece of motion with `p(t) = c0 + c1 t + c2 t²` for `t` in `[t0, t1]` (absolute step time).
 #[derive(Debug, Clone, Copy)]
-struct Piece {
-    t0: f64,
-    t1: f64,
-    c: [DVec2; 3],
+pub(crate) struct Piece {
+    pub(crate) t0: f64,
+    pub(crate) t1: f64,
+    pub(crate) c: [DVec2; 3],
 }
 
 impl StepMotion {
@@ -59,19 +75,52 @@ impl StepMotion {
         match *self {
             StepMotion::Linear { duration, .. }
             | StepMotion::ConstantAcceleration { duration, .. }
-            | StepMotion::Braking { duration, .. } => duration,
+            | StepMotion::Braking { duration, .. }
+            | StepMotion::Arc { duration, .. } => duration,
+        }
+    }
+
+    /// The unicycle arc, if this is one.
+    pub(crate) fn arc(&self) -> Option<Arc> {
+        match *self {
+            StepMotion::Arc {
+                start,
+                heading,
+                speed,
+                angular_speed,
+                duration,
+            } => Some(Arc {
+                start,
+                heading,
+                speed,
+                angular_speed,
+                duration,
+            }),
+            _ => None,
+        }
+    }
+
+    /// The heading at `t` (rad, in `(-π, π]`): an arc's, otherwise the direction of the velocity,
+    /// 0 at rest.
+    pub fn heading_at(&self, t: f64) -> f64 {
+        match self.arc() {
+            Some(a) => crate::arc::wrap_angle(a.heading_at(t.clamp(0.0, a.duration))),
+            None => KinematicState::new(DVec2::ZERO, self.velocity_at(t)).heading,
         }
     }
 
     /// The state at the start of the step.
     pub fn start_state(&self) -> KinematicState {
-        KinematicState::new(self.position_at(0.0), self.velocity_at(0.0))
+        self.state_at(0.0)
     }
 
     /// The state at the end of the step.
     pub fn end_state(&self) -> KinematicState {
-        let t = self.duration();
-        KinematicState::new(self.position_at(t), self.velocity_at(t))
+        self.state_at(self.duration())
+    }
+
+    fn state_at(&self, t: f64) -> KinematicState {
+        KinematicState::with_heading(self.position_at(t), self.velocity_at(t), self.heading_at(t))
     }
 
     /// Position at time `t` (clamped to `[0, duration]`).
@@ -100,6 +149,7 @@ impl StepMotion {
                 let t = t.min(speed / decel);
                 start + velocity * t - 0.5 * decel * (velocity / speed) * t * t
             }
+            StepMotion::Arc { .. } => self.arc().map_or(DVec2::ZERO, |a| a.position_at(t)),
         }
     }
 
@@ -121,11 +171,12 @@ impl StepMotion {
                     velocity * (1.0 - decel * t / speed)
                 }
             }
+            StepMotion::Arc { .. } => self.arc().map_or(DVec2::ZERO, |a| a.velocity_at(t)),
         }
     }
 
     /// The motion as at most two polynomial pieces.
-    fn pieces(&self) -> ([Piece; 2], usize) {
+    pub(crate) fn pieces(&self) -> ([Piece; 2], usize) {
         let d = self.duration();
         let hold = |t0: f64, p: DVec2| Piece {
             t0,
@@ -186,6 +237,15 @@ impl StepMotion {
                     ([moving, hold(d, start)], 1)
                 }
             }
+            // Not polynomial: the methods above treat arcs on their own before asking for pieces,
+            // and the closest approach takes local quadratics (`local_quadratic`). This is the one
+            // at mid-step, so the function stays total.
+            StepMotion::Arc { start, .. } => {
+                let c = self.arc().map_or([start, DVec2::ZERO, DVec2::ZERO], |a| {
+                    a.taylor(0.5 * d, 0.5 * d).0
+                });
+                ([Piece { t0: 0.0, t1: d, c }, hold(d, start)], 1)
+            }
         }
     }
 
@@ -197,8 +257,23 @@ impl StepMotion {
         if polygon.is_empty() {
             return false;
         }
-        let (pieces, n) = self.pieces();
         let degenerate = polygon.is_degenerate();
+        if let Some(a) = self.arc() {
+            return if degenerate {
+                // Its positions at the ends and where it is extreme along either axis.
+                [DVec2::X, DVec2::Y]
+                    .iter()
+                    .flat_map(|&axis| a.stationary_times(axis).collect::<Vec<_>>())
+                    .chain([0.0, a.duration])
+                    .all(|t| polygon.contains(a.position_at(t), tolerance))
+            } else {
+                polygon.edges().all(|e| {
+                    let n = e.outward_normal();
+                    n == DVec2::ZERO || a.max_along(n) <= n.dot(e.start) + tolerance
+                })
+            };
+        }
+        let (pieces, n) = self.pieces();
         for piece in &pieces[..n] {
             let mut instants = [piece.t0, piece.t1, f64::NAN, f64::NAN];
             if degenerate {
@@ -237,8 +312,13 @@ impl StepMotion {
     /// The largest signed distance (m) from the boundary of `plane` over the whole motion: positive
     /// when the motion leaves the half-plane somewhere. Exact (a quadratic per piece).
     pub fn max_signed_distance(&self, plane: &HalfPlane) -> f64 {
-        let (pieces, n) = self.pieces();
         let normal = plane.normal();
+        if let Some(a) = self.arc() {
+            // The signed distance is `normal · x` less a constant.
+            let offset = normal.dot(a.start) - plane.signed_distance(a.start);
+            return a.max_along(normal) - offset;
+        }
+        let (pieces, n) = self.pieces();
         pieces[..n]
             .iter()
             .flat_map(|p| [p.t0, p.t1, vertex_time(p, normal)].map(|t| (p, t)))
@@ -254,6 +334,11 @@ impl StepMotion {
         planes: impl IntoIterator<Item = &'a HalfPlane>,
         tolerance: f64,
     ) -> bool {
+        if self.arc().is_some() {
+            return planes
+                .into_iter()
+                .all(|h| self.max_signed_distance(h) <= tolerance);
+        }
         // What `max_signed_distance(h) <= tolerance` decides, plane by plane, with the piece ends
         // (which do not depend on the plane) evaluated once: every instant of a finite time is
         // within the tolerance, or its distance is NaN, which the maximum ignores.
@@ -270,54 +355,6 @@ impl StepMotion {
                 within(start) && within(end) && (t.is_nan() || within((t, eval(p, t))))
             })
         })
-    }
-
-    /// The closest approach of two motions of the same step: `(distance, time)`, centre to centre
-    /// (m, s). Exact up to rounding: on each polynomial piece the squared distance is a quartic in
-    /// `t`, minimised at the piece ends or at a real root of its cubic derivative.
-    pub fn closest_approach(&self, other: &StepMotion) -> (f64, f64) {
-        let (pa, na) = self.pieces();
-        let (pb, nb) = other.pieces();
-        let end = self.duration().min(other.duration());
-        let mut cuts = [0.0, end, end, end, end];
-        let mut k = 1;
-        for p in pa[..na].iter().chain(&pb[..nb]) {
-            if p.t0 > 0.0 && p.t0 < end {
-                cuts[k] = p.t0;
-                k += 1;
-            }
-        }
-        cuts[k] = end;
-        let cuts = &mut cuts[..=k];
-        cuts.sort_by(f64::total_cmp);
-        let mut best = (f64::INFINITY, 0.0);
-        for w in cuts.windows(2) {
-            let (t0, t1) = (w[0], w[1]);
-            let mid = 0.5 * (t0 + t1);
-            let a = piece_at(&pa[..na], mid);
-            let b = piece_at(&pb[..nb], mid);
-            let r = [a.c[0] - b.c[0], a.c[1] - b.c[1], a.c[2] - b.c[2]];
-            let dist2 = |t: f64| (r[0] + r[1] * t + r[2] * t * t).length_squared();
-            // d/dt |r|² / 2 = r · r' = c0 + c1 t + c2 t² + c3 t³.
-            let cubic = [
-                r[0].dot(r[1]),
-                r[1].dot(r[1]) + 2.0 * r[0].dot(r[2]),
-                3.0 * r[1].dot(r[2]),
-                2.0 * r[2].dot(r[2]),
-            ];
-            let mut consider = |t: f64| {
-                let d2 = dist2(t);
-                if d2 < best.0 {
-                    best = (d2, t);
-                }
-            };
-            consider(t0);
-            consider(t1);
-            for t in cubic_roots_in(cubic, t0, t1).into_iter().flatten() {
-                consider(t);
-            }
-        }
-        (best.0.sqrt(), best.1)
     }
 
     /// `n + 1` positions evenly spaced in time over the step, start and end included.
@@ -346,7 +383,7 @@ fn vertex_time(p: &Piece, n: DVec2) -> f64 {
     }
 }
 
-fn piece_at(pieces: &[Piece], t: f64) -> Piece {
+pub(crate) fn piece_at(pieces: &[Piece], t: f64) -> Piece {
     pieces
         .iter()
         .copied()
@@ -356,7 +393,7 @@ fn piece_at(pieces: &[Piece], t: f64) -> Piece {
 
 /// The real roots in `(lo, hi)` of `c0 + c1 t + c2 t² + c3 t³`: the interval is split at the
 /// cubic's critical points into monotone parts, and each part with a sign change is bisected.
-fn cubic_roots_in(c: [f64; 4], lo: f64, hi: f64) -> [Option<f64>; 3] {
+pub(crate) fn cubic_roots_in(c: [f64; 4], lo: f64, hi: f64) -> [Option<f64>; 3] {
     let f = |t: f64| c[0] + t * (c[1] + t * (c[2] + t * c[3]));
     // Critical points: c1 + 2 c2 t + 3 c3 t² = 0.
     let mut cuts = [lo, hi, hi, hi];

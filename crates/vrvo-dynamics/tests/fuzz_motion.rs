@@ -1,11 +1,12 @@
-//! Both dynamics models on arbitrary states, commands, limits and time steps (10,000 cases, or
+//! The three dynamics models on arbitrary states, commands, limits and time steps (10,000 cases, or
 //! `PROPTEST_CASES`): no panic; non-finite or non-positive input is an error; an accepted step has a
 //! finite end state within the limits.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use proptest::prelude::*;
 use vrvo_dynamics::{
-    Command, DoubleIntegrator, Dynamics, DynamicsError, KinematicState, Limits, SingleIntegrator,
+    Command, DifferentialDrive, DoubleIntegrator, Dynamics, DynamicsError, KinematicState, Limits,
+    SingleIntegrator,
 };
 
 fn config() -> ProptestConfig {
@@ -42,6 +43,12 @@ fn command() -> impl Strategy<Value = Command> {
         vec2().prop_map(Command::Velocity),
         vec2().prop_map(Command::Acceleration),
         Just(Command::Brake),
+        (number(-3.0, 3.0), number(-4.0, 4.0)).prop_map(|(speed, angular_speed)| {
+            Command::Unicycle {
+                speed,
+                angular_speed,
+            }
+        }),
     ]
 }
 
@@ -67,19 +74,22 @@ proptest! {
         command in command(),
         limits in limits(),
         dt in number(0.01, 0.5),
-        double in any::<bool>(),
+        model in 0..3u8,
+        heading in number(-4.0, 4.0),
     ) {
-        let state = KinematicState::new(position, velocity);
-        let result = if double {
-            DoubleIntegrator.motion(&state, &command, &limits, dt)
-        } else {
-            SingleIntegrator.motion(&state, &command, &limits, dt)
+        let state = KinematicState::with_heading(position, velocity, heading);
+        let result = match model {
+            0 => SingleIntegrator.motion(&state, &command, &limits, dt),
+            1 => DoubleIntegrator.motion(&state, &command, &limits, dt),
+            _ => DifferentialDrive.motion(&state, &command, &limits, dt),
         };
         let command_finite = match command {
             Command::Velocity(v) | Command::Acceleration(v) => v.is_finite(),
             Command::Brake => true,
+            Command::Unicycle { speed, angular_speed } => speed.is_finite() && angular_speed.is_finite(),
         };
         let inputs_valid = position.is_finite()
+            && heading.is_finite()
             && velocity.is_finite()
             && command_finite
             && valid(limits.max_speed)
@@ -98,7 +108,7 @@ proptest! {
             Ok(m) => {
                 if plausible {
                     let end = m.end_state();
-                    prop_assert!(end.position.is_finite() && end.velocity.is_finite(), "{m:?}");
+                    prop_assert!(end.position.is_finite() && end.velocity.is_finite() && end.heading.is_finite(), "{m:?}");
                     prop_assert!(end.velocity.length() <= limits.max_speed * (1.0 + 1e-12) + 1e-12, "{m:?}");
                 }
             }

@@ -36,8 +36,21 @@ pub enum FleetScenarioError {
 }
 
 /// Checks that `scenario` can run as a fleet: its walls, static and moving obstacles are ones the
-/// world takes.
+/// world takes, and no agent is a differential drive (the wire's state has no heading yet, so a
+/// fleet could not say which way its robots face).
 pub fn check_fleet_scenario(scenario: &Scenario) -> Result<(), FleetScenarioError> {
+    if let Some(i) = scenario
+        .agents
+        .iter()
+        .position(|a| a.dynamics == vrvo_dynamics::DynamicsKind::DifferentialDrive)
+    {
+        return Err(FleetScenarioError::Scene {
+            scenario: scenario.name.clone(),
+            what: format!(
+                "agent {i} is a differential drive, which fleets do not run yet (their states carry no heading); run it with `vrvo run`"
+            ),
+        });
+    }
     walls(scenario)?;
     scenario_obstacles(scenario)?;
     scenario_moving_obstacles(scenario)?;

@@ -92,6 +92,12 @@ fn feed(
         Ok(Command::Velocity(v)) | Ok(Command::Acceleration(v)) => {
             prop_assert!(v.is_finite(), "command {v:?}");
         }
+        Ok(Command::Unicycle {
+            speed,
+            angular_speed,
+        }) => {
+            prop_assert!(speed.is_finite() && angular_speed.is_finite());
+        }
         Ok(Command::Brake) | Err(_) => {}
     }
     monitor.mark_gone(4);

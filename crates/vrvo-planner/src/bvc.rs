@@ -3,6 +3,7 @@
 use vrvo_dynamics::{plan_with_rollout, KinematicState, Limits};
 use vrvo_geometry::{bvc_into, Disc};
 
+use crate::drive_in_cell;
 use crate::types::{record_cell, start_call};
 use crate::work::with_work;
 use crate::{
@@ -91,16 +92,20 @@ impl Planner for Bvc {
         let (target, plan) = target;
         report.target = Some(target);
         report.goal_in_cell = target == agent.goal;
+        let velocity = || -> Result<glam::DVec2, PlanError> {
+            let d = target - agent.position;
+            let dist = d.length();
+            if dist <= EPSILON {
+                return Ok(glam::DVec2::ZERO);
+            }
+            let rule = config.speed_rule.rule(agent.max_speed, dt)?;
+            Ok(d * (rule.speed(dist) / dist).min(1.0 / dt))
+        };
         let command = match config.dynamics {
-            DynamicsKind::Single => {
-                let d = target - agent.position;
-                let dist = d.length();
-                if dist <= EPSILON {
-                    Command::Velocity(glam::DVec2::ZERO)
-                } else {
-                    let rule = config.speed_rule.rule(agent.max_speed, dt)?;
-                    Command::Velocity(d * (rule.speed(dist) / dist).min(1.0 / dt))
-                }
+            DynamicsKind::Single => Command::Velocity(velocity()?),
+            DynamicsKind::DifferentialDrive => {
+                let cell = &report.cell;
+                drive_in_cell(agent, velocity()?, &config.turning, dt, cell)
             }
             DynamicsKind::Double => match plan.flatten() {
                 Some(plan) => {

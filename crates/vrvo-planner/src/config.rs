@@ -1,7 +1,7 @@
 //! Options shared by the planners.
 
 use serde::{Deserialize, Serialize};
-use vrvo_dynamics::DynamicsKind;
+use vrvo_dynamics::{DynamicsKind, Turning};
 use vrvo_geometry::Bounds;
 use vrvo_vo::SpeedRule;
 
@@ -191,8 +191,10 @@ pub enum BlockedFallback {
 /// Parameters of [`crate::VRvo`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VRvoConfig {
-    /// Single or double integrator.
+    /// Single or double integrator, or differential drive.
     pub dynamics: DynamicsKind,
+    /// A differential drive's turning and reverse limits (unused by the integrators).
+    pub turning: Turning,
     /// Horizon of the RVO cones, `tau` (s).
     pub time_horizon: f64,
     /// Speed rule towards a boundary point.
@@ -230,6 +232,7 @@ impl Default for VRvoConfig {
     fn default() -> Self {
         Self {
             dynamics: DynamicsKind::Single,
+            turning: Turning::default(),
             time_horizon: 2.0,
             speed_rule: SpeedRuleKind::Fast,
             cone_speed: ConeSpeed::Preferred,

@@ -3,6 +3,7 @@
 mod arcs;
 mod bvc;
 mod config;
+mod drive;
 mod orca;
 mod select;
 mod sensing;
@@ -20,7 +21,8 @@ pub use config::{
     BlockedFallback, ConeHorizon, ConeSpeed, DiCell, DiControl, SpeedRuleKind, TargetRule,
     VRvoConfig, GOAL_HORIZON_FACTOR, MIN_CONE_HORIZON,
 };
-pub use orca::{preferred_velocity, Orca, OrcaConfig, OrcaSolverKind};
+pub use drive::drive_in_cell;
+pub use orca::{preferred_velocity, Orca, OrcaConfig, OrcaSolverKind, DEFAULT_TRACKING_ERROR};
 pub use select::{just_beyond, Body, Cooperation, Indexed, Nearby, Selection, Surroundings};
 pub use sensing::{uncertain_growth, SensingError};
 pub use straight::Straight;
@@ -29,7 +31,7 @@ pub use types::{
     PlanReport, StaticObstacles,
 };
 pub use vrvo::{VRvo, AIM_INSIDE};
-pub use vrvo_dynamics::{Command, DynamicsKind, Limits, ParseKindError};
+pub use vrvo_dynamics::{wrap_angle, Command, DynamicsKind, Limits, ParseKindError, Turning};
 
 /// `glam`'s double-precision vector, re-exported so that a robot need not depend on the same
 /// glam.

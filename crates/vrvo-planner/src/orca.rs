@@ -1,16 +1,21 @@
 //! ORCA, the baseline: RVO2's velocity computation from `vrvo-vo`.
 
 use glam::DVec2;
+use vrvo_dynamics::{follow, Turning};
 #[cfg(feature = "clarabel")]
 use vrvo_vo::ClarabelSolver;
 use vrvo_vo::{compute_new_velocity, obstacle_range_sq, OrcaAgent, OrcaParams, VelocitySolver};
 
+use crate::drive::tracking_error;
 use crate::types::start_call;
 use crate::work::with_work;
 use crate::{
     AgentState, Command, Cooperation, DynamicsKind, Fallback, MovingObstacle, Neighbour, PlanError,
     PlanReport, Planner, StaticObstacles,
 };
+
+/// The default [`OrcaConfig::tracking_error`] (m).
+pub const DEFAULT_TRACKING_ERROR: f64 = 0.05;
 
 /// Which solver ORCA's velocity program goes to.
 #[derive(
@@ -37,6 +42,12 @@ pub struct OrcaConfig {
     pub time_horizon_obst: f64,
     /// The solver.
     pub solver: OrcaSolverKind,
+    /// A differential drive's turning and reverse limits (unused by the integrators).
+    pub turning: Turning,
+    /// A differential drive's tracking error `E` (m), NH-ORCA's: every radius is grown by it, and
+    /// when following ORCA's velocity would stray from it by more within the step, the velocity is
+    /// solved for again within the speed `E / dt`, which every heading can track within `E`.
+    pub tracking_error: f64,
 }
 
 impl Default for OrcaConfig {
@@ -47,6 +58,8 @@ impl Default for OrcaConfig {
             time_horizon: 2.0,
             time_horizon_obst: 2.0,
             solver: OrcaSolverKind::Incremental,
+            turning: Turning::default(),
+            tracking_error: DEFAULT_TRACKING_ERROR,
         }
     }
 }
@@ -112,23 +125,27 @@ pub fn preferred_velocity(position: DVec2, goal: DVec2, max_speed: f64, dt: f64)
     }
 }
 
-impl Planner for Orca {
-    fn plan_into(
+impl Orca {
+    /// ORCA's velocity for an agent of radius `radius` and speed bound `max_speed`, every
+    /// neighbour's radius grown by `grow` (m).
+    #[allow(clippy::too_many_arguments)]
+    fn solve(
         &mut self,
         agent: &AgentState,
+        radius: f64,
+        max_speed: f64,
+        grow: f64,
         neighbours: &[Neighbour],
         obstacles: &StaticObstacles,
         moving: &[MovingObstacle],
         dt: f64,
-        report: &mut PlanReport,
-    ) -> Result<Command, PlanError> {
-        start_call(report, agent, neighbours, moving, dt)?;
+    ) -> Result<vrvo_vo::Solution, PlanError> {
         let me = OrcaAgent {
             position: agent.position,
             velocity: agent.velocity,
-            radius: agent.radius,
-            max_speed: agent.max_speed,
-            pref_velocity: preferred_velocity(agent.position, agent.goal, agent.max_speed, dt),
+            radius,
+            max_speed,
+            pref_velocity: preferred_velocity(agent.position, agent.goal, max_speed, dt),
         };
         let params = OrcaParams {
             time_horizon: self.config.time_horizon,
@@ -136,10 +153,10 @@ impl Planner for Orca {
             time_step: dt,
         };
         let set = obstacles.orca_set();
-        let range = obstacle_range_sq(params.time_horizon_obst, agent.max_speed, agent.radius);
+        let range = obstacle_range_sq(params.time_horizon_obst, max_speed, radius);
         let others = neighbours
             .iter()
-            .map(|n| (n.position, n.velocity, n.radius))
+            .map(|n| (n.position, n.velocity, n.radius + grow))
             .chain(moving.iter().map(|m| (m.position, m.velocity, m.radius)))
             .map(|(position, velocity, radius)| vrvo_vo::AgentState {
                 position,
@@ -148,7 +165,7 @@ impl Planner for Orca {
             });
         #[cfg(feature = "clarabel")]
         let clarabel = self.clarabel.as_deref_mut();
-        let solution = with_work(|work| {
+        Ok(with_work(|work| {
             set.query_neighbors(agent.position, range, &mut work.obstacle_neighbors);
             #[cfg(feature = "clarabel")]
             let solver: &mut dyn VelocitySolver = match clarabel {
@@ -166,7 +183,43 @@ impl Planner for Orca {
                 &mut work.lines,
                 solver,
             )
-        })?;
+        })?)
+    }
+}
+
+impl Planner for Orca {
+    fn plan_into(
+        &mut self,
+        agent: &AgentState,
+        neighbours: &[Neighbour],
+        obstacles: &StaticObstacles,
+        moving: &[MovingObstacle],
+        dt: f64,
+        report: &mut PlanReport,
+    ) -> Result<Command, PlanError> {
+        start_call(report, agent, neighbours, moving, dt)?;
+        let drive = self.config.dynamics == DynamicsKind::DifferentialDrive;
+        // NH-ORCA: every robot's radius grown by the tracking error it keeps within.
+        let e = if drive {
+            self.config.tracking_error
+        } else {
+            0.0
+        };
+        let (radius, top) = (agent.radius + e, agent.max_speed);
+        let mut solution = self.solve(agent, radius, top, e, neighbours, obstacles, moving, dt)?;
+        let mut unicycle = (0.0, 0.0);
+        if drive {
+            let turning = self.config.turning;
+            unicycle = follow(agent.heading, solution.velocity, &turning, dt);
+            let (v, w) = unicycle;
+            if tracking_error(agent, solution.velocity, v, w, dt) > e {
+                // Not trackable within `e`: the velocities every heading can track within it
+                // over the step, the disc of radius e / dt (a turn in place strays by |v| dt).
+                let slow = top.min(e / dt);
+                solution = self.solve(agent, radius, slow, e, neighbours, obstacles, moving, dt)?;
+                unicycle = follow(agent.heading, solution.velocity, &turning, dt);
+            }
+        }
         report.target = Some(agent.position + solution.velocity * dt);
         if !solution.feasible {
             report.fallback = Some(Fallback::OrcaInfeasible);
@@ -176,6 +229,10 @@ impl Planner for Orca {
             DynamicsKind::Double => Command::Acceleration(
                 ((solution.velocity - agent.velocity) / dt).clamp_length_max(agent.max_accel),
             ),
+            DynamicsKind::DifferentialDrive => Command::Unicycle {
+                speed: unicycle.0,
+                angular_speed: unicycle.1,
+            },
         })
     }
 

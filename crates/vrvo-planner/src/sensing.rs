@@ -62,8 +62,9 @@ impl SensingError {
         let (ep, ev) = (self.position, self.velocity);
         let braking = (2.0 * observed_velocity.length() + ev) * ev / (2.0 * max_accel);
         match (dynamics, obstacle_horizon) {
-            (DynamicsKind::Single, None) => ep,
-            (DynamicsKind::Double, None) | (DynamicsKind::Single, Some(_)) => ep + braking,
+            (DynamicsKind::Single | DynamicsKind::DifferentialDrive, None) => ep,
+            (DynamicsKind::Double, None)
+            | (DynamicsKind::Single | DynamicsKind::DifferentialDrive, Some(_)) => ep + braking,
             (DynamicsKind::Double, Some(t)) => ep + braking.max(ev * t),
         }
     }
@@ -193,6 +194,7 @@ mod tests {
     #[test]
     fn observed_inputs_move_within_the_bounds_and_grow_by_the_margin() {
         let agent = AgentState {
+            heading: 0.0,
             position: DVec2::ZERO,
             velocity: DVec2::ZERO,
             radius: 0.25,

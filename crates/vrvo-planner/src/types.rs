@@ -24,6 +24,10 @@ pub struct AgentState {
     pub max_accel: f64,
     /// Goal position (m).
     pub goal: DVec2,
+    /// Heading (rad, counter-clockwise from +x): a differential drive moves only along it. The
+    /// holonomic planners ignore it.
+    #[serde(default)]
+    pub heading: f64,
 }
 
 impl AgentState {
@@ -37,6 +41,7 @@ impl AgentState {
             max_speed: limits.max_speed,
             max_accel: limits.max_accel,
             goal,
+            heading: 0.0,
         }
     }
 
@@ -61,6 +66,11 @@ impl AgentState {
             if !v.is_finite() {
                 return Err(PlanError::NonFinite { what });
             }
+        }
+        if !self.heading.is_finite() {
+            return Err(PlanError::NonFinite {
+                what: "agent heading",
+            });
         }
         for (what, v) in [
             ("agent radius", self.radius),

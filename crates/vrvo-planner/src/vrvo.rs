@@ -9,6 +9,7 @@ use vrvo_geometry::{babvc_into, braking_cell_into, bvc_into, Cell, Disc, Geometr
 use vrvo_vo::{RvoCone, SpeedRule};
 
 use crate::arcs::{free_arcs, free_arcs_by_direction, nearest_free_point, select_p_rvo};
+use crate::drive_in_cell;
 use crate::types::{record_cell, start_call};
 use crate::work::{with_work, Work};
 use crate::{
@@ -341,6 +342,13 @@ impl Planner for VRvo {
                     (None, _) => Command::Brake,
                     (Some(q), DynamicsKind::Single) => Command::Velocity(
                         single_integrator_velocity(agent.position, q, &rule, cell, dt),
+                    ),
+                    (Some(q), DynamicsKind::DifferentialDrive) => drive_in_cell(
+                        agent,
+                        single_integrator_velocity(agent.position, q, &rule, cell, dt),
+                        &config.turning,
+                        dt,
+                        &cell.polygon,
                     ),
                     (Some(q), DynamicsKind::Double) => {
                         match double_integrator_accel(config, agent, cell, q, &rule, dt, report) {

@@ -17,6 +17,7 @@ static ALLOCATOR: CountingAllocator = CountingAllocator;
 /// An agent in a crowd: 20 neighbours on two rings, moving.
 fn crowd() -> (AgentState, Vec<Neighbour>) {
     let agent = AgentState {
+        heading: 0.0,
         position: DVec2::ZERO,
         velocity: DVec2::new(1.0, 0.2),
         radius: 0.25,

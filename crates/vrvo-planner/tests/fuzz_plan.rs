@@ -144,6 +144,7 @@ fn plausible_input() -> impl Strategy<Value = Input> {
     )
         .prop_map(
             |(position, velocity, radius, max_speed, max_accel, goal)| AgentState {
+                heading: 0.0,
                 position,
                 velocity,
                 radius,
@@ -340,6 +341,10 @@ fn planners(input: &Input) -> Vec<Variant> {
         dynamics: DynamicsKind::Double,
         ..base
     };
+    let dd = VRvoConfig {
+        dynamics: DynamicsKind::DifferentialDrive,
+        ..base
+    };
     let vrvo = |name: &str, c: VRvoConfig| {
         (
             name.to_owned(),
@@ -360,6 +365,7 @@ fn planners(input: &Input) -> Vec<Variant> {
                 time_horizon: input.horizon,
                 time_horizon_obst: input.horizon,
                 solver,
+                ..OrcaConfig::default()
             })
             .map(|p| Box::new(p) as Box<dyn Planner>),
         )
@@ -399,6 +405,13 @@ fn planners(input: &Input) -> Vec<Variant> {
         ),
         bvc("bvc-si", si),
         bvc("bvc-di", di),
+        vrvo("vrvo-dd", dd),
+        bvc("bvc-dd", dd),
+        orca(
+            "orca-dd",
+            DynamicsKind::DifferentialDrive,
+            OrcaSolverKind::Incremental,
+        ),
         orca("orca-si", DynamicsKind::Single, OrcaSolverKind::Incremental),
         orca("orca-di", DynamicsKind::Double, OrcaSolverKind::Incremental),
         orca(
@@ -407,6 +420,38 @@ fn planners(input: &Input) -> Vec<Variant> {
             OrcaSolverKind::Clarabel,
         ),
     ]
+}
+
+/// The differential drive's guarantee: the whole arc of the step is in the cell.
+fn check_arc_in_cell(
+    name: &str,
+    a: &AgentState,
+    command: Command,
+    report: &vrvo_planner::PlanReport,
+    dt: f64,
+) -> Result<(), TestCaseError> {
+    if let (
+        true,
+        Command::Unicycle {
+            speed,
+            angular_speed,
+        },
+    ) = (name == "vrvo-dd" || name == "bvc-dd", command)
+    {
+        let arc = vrvo_dynamics::StepMotion::Arc {
+            start: a.position,
+            heading: a.heading,
+            speed,
+            angular_speed,
+            duration: dt,
+        };
+        prop_assert!(
+            report.cell.is_empty() || arc.stays_in(&report.cell, 1e-9),
+            "{name}: arc {arc:?} leaves the cell {:?}",
+            report.cell
+        );
+    }
+    Ok(())
 }
 
 /// The checks for one planner's answer.
@@ -441,6 +486,13 @@ fn check_answer(
     match *command {
         Command::Velocity(v) => prop_assert!(v.is_finite(), "{name}: velocity {v:?}"),
         Command::Acceleration(u) => prop_assert!(u.is_finite(), "{name}: acceleration {u:?}"),
+        Command::Unicycle {
+            speed,
+            angular_speed,
+        } => prop_assert!(
+            speed.is_finite() && angular_speed.is_finite(),
+            "{name}: unicycle {speed} {angular_speed}"
+        ),
         Command::Brake => {}
     }
     // RVO2's 3-D fallback (ORCA's program infeasible) can exceed the speed limit by rounding in
@@ -472,8 +524,23 @@ fn check_answer(
                 u.length(),
                 a.max_accel
             ),
+            Command::Unicycle {
+                speed,
+                angular_speed,
+            } => {
+                prop_assert!(
+                    speed.abs() <= a.max_speed * (1.0 + 1e-9),
+                    "{name}: speed {speed}"
+                );
+                let turn = vrvo_planner::Turning::default().max_angular_speed;
+                prop_assert!(
+                    angular_speed.abs() <= turn * (1.0 + 1e-12),
+                    "{name}: turn {angular_speed}"
+                );
+            }
             Command::Brake => {}
         }
+        check_arc_in_cell(name, a, *command, report, input.dt)?;
         // The single-integrator guarantee: the next position is in the cell planned in.
         if let (true, Command::Velocity(v)) = (name.starts_with("vrvo-si"), *command) {
             let next = a.position + v * input.dt;

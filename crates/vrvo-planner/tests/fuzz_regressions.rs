@@ -10,6 +10,7 @@ use vrvo_planner::{
 
 fn still_agent() -> AgentState {
     AgentState {
+        heading: 0.0,
         position: DVec2::ZERO,
         velocity: DVec2::ZERO,
         radius: 0.25,
@@ -22,6 +23,10 @@ fn still_agent() -> AgentState {
 fn finite(c: Command) -> bool {
     match c {
         Command::Velocity(v) | Command::Acceleration(v) => v.is_finite(),
+        Command::Unicycle {
+            speed,
+            angular_speed,
+        } => speed.is_finite() && angular_speed.is_finite(),
         Command::Brake => true,
     }
 }
@@ -126,6 +131,7 @@ fn finite_but_huge_inputs_are_refused_with_out_of_range_not_planned_into_nan() {
 fn clarabel_orca_solves_a_touching_scene_that_hits_its_iteration_limit() {
     use vrvo_planner::{MovingObstacle, OrcaSolverKind};
     let agent = AgentState {
+        heading: 0.0,
         position: DVec2::new(4.576233878622262, 3.8475939379364847),
         velocity: DVec2::new(0.0, 5.145227630769714),
         radius: 0.40265016789893227,
@@ -182,6 +188,7 @@ fn clarabel_orca_solves_a_touching_scene_that_hits_its_iteration_limit() {
 fn orca_infeasible_fallback_stays_within_max_speed() {
     use vrvo_planner::{Fallback, MovingObstacle};
     let agent = AgentState {
+        heading: 0.0,
         position: DVec2::new(-0.07244048437458166, 2.7384249749296514),
         velocity: DVec2::new(2.149721221736635, -7.659388407628053),
         radius: 0.22036435272805704,

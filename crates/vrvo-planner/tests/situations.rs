@@ -1,9 +1,8 @@
 //! The paper's per-agent claims, pinned on hand-built situations.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use vrvo_dynamics::{
-    Command, DoubleIntegrator, Dynamics, KinematicState, Limits, SingleIntegrator,
-};
+use vrvo_dynamics::{Command, KinematicState, Limits};
+
 use vrvo_geometry::{bvc, Bounds, DVec2, Disc};
 use vrvo_planner::{
     AgentState, BlockedFallback, Bvc, DiCell, DynamicsKind, Fallback, MovingObstacle, Neighbour,
@@ -14,6 +13,7 @@ const DT: f64 = 0.1;
 
 fn agent(x: f64, y: f64, gx: f64, gy: f64) -> AgentState {
     AgentState {
+        heading: 0.0,
         position: DVec2::new(x, y),
         velocity: DVec2::ZERO,
         radius: 0.25,
@@ -45,14 +45,14 @@ fn limits(a: &AgentState) -> Limits {
 }
 
 fn step(a: &mut AgentState, cmd: &Command, dynamics: DynamicsKind) {
-    let s = KinematicState::new(a.position, a.velocity);
-    let next = match dynamics {
-        DynamicsKind::Single => SingleIntegrator.step(&s, cmd, &limits(a), DT),
-        DynamicsKind::Double => DoubleIntegrator.step(&s, cmd, &limits(a), DT),
-    }
-    .unwrap();
+    let s = KinematicState::with_heading(a.position, a.velocity, a.heading);
+    let next = dynamics
+        .motion(&s, cmd, &limits(a), DT)
+        .unwrap()
+        .end_state();
     a.position = next.position;
     a.velocity = next.velocity;
+    a.heading = next.heading;
 }
 
 #[test]

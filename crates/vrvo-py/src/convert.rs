@@ -111,13 +111,17 @@ pub fn rows<const COLS: usize>(
     Ok(out)
 }
 
-/// A command as Python sees it: `("velocity", v)` (m/s), `("acceleration", a)` (m/s²) or
-/// `("brake", (0, 0))`.
+/// A command as Python sees it: `("velocity", v)` (m/s), `("acceleration", a)` (m/s²),
+/// `("brake", (0, 0))` or `("unicycle", (speed, angular_speed))` (m/s, rad/s).
 pub fn command_tuple(command: Command) -> (&'static str, (f64, f64)) {
+    let kind = command.kind();
     match command {
-        Command::Velocity(v) => ("velocity", (v.x, v.y)),
-        Command::Acceleration(a) => ("acceleration", (a.x, a.y)),
-        Command::Brake => ("brake", (0.0, 0.0)),
+        Command::Velocity(v) | Command::Acceleration(v) => (kind, (v.x, v.y)),
+        Command::Brake => (kind, (0.0, 0.0)),
+        Command::Unicycle {
+            speed,
+            angular_speed,
+        } => (kind, (speed, angular_speed)),
     }
 }
 

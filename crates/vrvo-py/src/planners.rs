@@ -237,6 +237,7 @@ impl Core {
         moving_obstacles: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<(&'static str, (f64, f64))> {
         let agent = AgentState {
+            heading: 0.0,
             position: vec2(position, "position")?,
             velocity: vec2(velocity, "velocity")?,
             radius: self.spec.radius,

@@ -20,6 +20,8 @@ pub(crate) enum Unit {
     MPerS2,
     /// Seconds.
     S,
+    /// Radians per second.
+    RadPerS,
 }
 
 impl Unit {
@@ -29,6 +31,7 @@ impl Unit {
             Self::MPerS => "m/s",
             Self::MPerS2 => "m/s²",
             Self::S => "s",
+            Self::RadPerS => "rad/s",
         }
     }
 }

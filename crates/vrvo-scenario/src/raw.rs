@@ -94,6 +94,9 @@ macro_rules! with_agent_params {
             pub(crate) target_rule: Option<TargetRule>,
             pub(crate) cone_horizon: Option<ConeHorizon>,
             pub(crate) watchdog_s: Option<Spanned<f64>>,
+            pub(crate) max_angular_speed: Option<Spanned<f64>>,
+            pub(crate) max_reverse_speed: Option<Spanned<f64>>,
+            pub(crate) tracking_error: Option<Spanned<f64>>,
         }
 
         impl $name {
@@ -118,6 +121,9 @@ macro_rules! with_agent_params {
                     target_rule: self.target_rule,
                     cone_horizon: self.cone_horizon,
                     watchdog_s: self.watchdog_s.clone(),
+                    max_angular_speed: self.max_angular_speed.clone(),
+                    max_reverse_speed: self.max_reverse_speed.clone(),
+                    tracking_error: self.tracking_error.clone(),
                 }
             }
         }
@@ -179,6 +185,21 @@ impl RawParams {
             Unit::S,
             &mut spec.braking_horizon,
         )?;
+        positive(
+            "max_angular_speed",
+            &self.max_angular_speed,
+            Unit::RadPerS,
+            &mut spec.max_angular_speed,
+        )?;
+        positive(
+            "tracking_error",
+            &self.tracking_error,
+            Unit::M,
+            &mut spec.tracking_error,
+        )?;
+        if let Some(v) = &self.max_reverse_speed {
+            spec.max_reverse_speed = check::non_negative(src, "max_reverse_speed", v, Unit::MPerS)?;
+        }
         if let Some(v) = &self.max_neighbors {
             spec.max_neighbors = check::count(src, "max_neighbors", v, 0)?;
         }
@@ -264,6 +285,7 @@ with_agent_params! {
         position: Spanned<Xy>,
         goal: Spanned<Xy>,
         velocity: Option<Spanned<Xy>>,
+        heading: Option<Spanned<f64>>,
     }
 }
 

@@ -158,8 +158,20 @@ pub struct AgentSpec {
     pub max_speed: f64,
     /// Acceleration bound (m/s²), positive; binds double integrators and the braking distances.
     pub max_accel: f64,
-    /// Single or double integrator.
+    /// Single or double integrator, or differential drive.
     pub dynamics: DynamicsKind,
+    /// A differential drive's initial heading (rad, counter-clockwise from +x); `None`: facing its
+    /// goal (+x when the goal is its start). The integrators ignore it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub heading: Option<f64>,
+    /// A differential drive's largest angular speed (rad/s), positive.
+    pub max_angular_speed: f64,
+    /// A differential drive's largest reverse speed (m/s), from 0 (never reverses) to
+    /// `max_speed`.
+    pub max_reverse_speed: f64,
+    /// A differential drive's tracking error under ORCA (m), NH-ORCA's `E`: ORCA grows every
+    /// radius by it (`vrvo_planner::OrcaConfig::tracking_error`).
+    pub tracking_error: f64,
     /// Collision-avoidance method.
     pub planner: PlannerKind,
     /// Neighbours are the agents whose centres are within this distance (m), positive.
@@ -207,6 +219,10 @@ impl Default for AgentSpec {
             max_speed: 2.0,
             max_accel: 1.0,
             dynamics: DynamicsKind::Single,
+            heading: None,
+            max_angular_speed: vrvo_dynamics::DEFAULT_MAX_ANGULAR_SPEED,
+            max_reverse_speed: 0.0,
+            tracking_error: vrvo_planner::DEFAULT_TRACKING_ERROR,
             planner: PlannerKind::Vrvo,
             neighbor_dist: 5.0,
             max_neighbors: 20,

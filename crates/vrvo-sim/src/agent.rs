@@ -1,9 +1,10 @@
 //! How an agent's description becomes a planner: the one place that reads `PlannerKind`.
 
+use vrvo_dynamics::DynamicsKind;
 use vrvo_geometry::{Aabb, Bounds};
 use vrvo_planner::{
-    Bvc, Cooperation, Orca, OrcaConfig, OrcaSolverKind, PlanError, Planner, Straight, VRvo,
-    VRvoConfig,
+    Bvc, Cooperation, Orca, OrcaConfig, OrcaSolverKind, PlanError, Planner, Straight, Turning,
+    VRvo, VRvoConfig,
 };
 use vrvo_scenario::{AgentSpec, PlannerKind};
 
@@ -12,6 +13,7 @@ use vrvo_scenario::{AgentSpec, PlannerKind};
 pub fn vrvo_config(spec: &AgentSpec, walls: Option<Aabb>) -> VRvoConfig {
     VRvoConfig {
         dynamics: spec.dynamics,
+        turning: turning(spec),
         time_horizon: spec.time_horizon,
         speed_rule: spec.speed_rule,
         right_preference: spec.right_preference,
@@ -38,6 +40,16 @@ pub fn orca_config(spec: &AgentSpec) -> OrcaConfig {
         time_horizon: spec.time_horizon,
         time_horizon_obst: spec.time_horizon_obst,
         solver: OrcaSolverKind::Incremental,
+        turning: turning(spec),
+        tracking_error: spec.tracking_error,
+    }
+}
+
+/// A differential drive's turning limits, from its description.
+pub fn turning(spec: &AgentSpec) -> Turning {
+    Turning {
+        max_angular_speed: spec.max_angular_speed,
+        max_reverse_speed: spec.max_reverse_speed,
     }
 }
 
@@ -47,7 +59,9 @@ pub fn make_planner(spec: &AgentSpec, walls: Option<Aabb>) -> Result<Box<dyn Pla
         PlannerKind::Vrvo => Box::new(VRvo::new(vrvo_config(spec, walls))?),
         PlannerKind::Bvc => Box::new(Bvc::new(vrvo_config(spec, walls))?),
         PlannerKind::Orca => Box::new(Orca::new(orca_config(spec))?),
-        PlannerKind::None => Box::new(Straight),
+        PlannerKind::None => Box::new(Straight {
+            turning: (spec.dynamics == DynamicsKind::DifferentialDrive).then(|| turning(spec)),
+        }),
     })
 }
 

@@ -83,8 +83,35 @@ pub fn check_pair(a: &StepMotion, ra: f64, b: &StepMotion, rb: f64) -> PairCheck
 
 /// The least clearance (m) of a disc of radius `r` moving along `m` from a static obstacle, and
 /// the position of the disc then. Exact for straight motions (linear and braking: a segment against
-/// a convex polygon); sampled at [`OBSTACLE_SAMPLES`] instants for constant acceleration.
+/// a convex polygon); sampled at [`OBSTACLE_SAMPLES`] instants for constant acceleration. For an
+/// arc, a lower bound within `|v| |ω| h² / 8` of the true clearance (`h = dt / OBSTACLE_SAMPLES`,
+/// under 1e-5 m at 2 m/s and π rad/s over 0.1 s): each of its [`OBSTACLE_SAMPLES`] chords against
+/// the polygon, less the most the arc strays from a chord (its sagitta), so no contact is missed.
 pub fn obstacle_clearance(m: &StepMotion, r: f64, o: &StaticObstacle) -> (f64, DVec2) {
+    if let StepMotion::Arc {
+        speed,
+        angular_speed,
+        duration,
+        ..
+    } = *m
+    {
+        let h = duration / OBSTACLE_SAMPLES as f64;
+        let sagitta = speed.abs() * angular_speed.abs() * h * h / 8.0;
+        let points: Vec<DVec2> = m.sample_positions(OBSTACLE_SAMPLES).collect();
+        return points
+            .windows(2)
+            .map(|w| match o.closest_to_segment(w[0], w[1]) {
+                Some((p, c)) => (p.distance(c) - r - sagitta, p),
+                None => (-r, o.closest_point(w[1]).0),
+            })
+            .fold((f64::INFINITY, DVec2::ZERO), |best, x| {
+                if x.0 < best.0 {
+                    x
+                } else {
+                    best
+                }
+            });
+    }
     match m {
         StepMotion::ConstantAcceleration { .. } => m
             .sample_positions(OBSTACLE_SAMPLES)

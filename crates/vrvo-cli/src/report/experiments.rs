@@ -76,7 +76,8 @@ const MINIMUM_COLUMN: &str = "physical minimum (s), makespan / minimum";
 
 /// The least time (s) in which every agent of `s` could reach its goal alone: straight, at top
 /// speed, and for double integrators from rest to rest accelerating and braking at `max_accel`
-/// (`d / v + v / a`, or `2 sqrt(d / a)` when it never reaches top speed). The longest of them.
+/// (`d / v + v / a`, or `2 sqrt(d / a)` when it never reaches top speed), for differential drives
+/// after turning in place to face it. The longest of them.
 fn physical_minimum(s: &Scenario) -> f64 {
     s.agents
         .iter()
@@ -86,6 +87,14 @@ fn physical_minimum(s: &Scenario) -> f64 {
                 DynamicsKind::Single => d / v,
                 DynamicsKind::Double if d >= v * v / acc => d / v + v / acc,
                 DynamicsKind::Double => 2.0 * (d / acc).sqrt(),
+                // Turning to face the goal first, when it starts facing elsewhere.
+                DynamicsKind::DifferentialDrive => {
+                    let to = a.goal - a.position;
+                    let turn = a.heading.map_or(0.0, |h| {
+                        vrvo_planner::wrap_angle(to.y.atan2(to.x) - h).abs()
+                    });
+                    d / v + turn / a.max_angular_speed
+                }
             }
         })
         .fold(0.0, f64::max)

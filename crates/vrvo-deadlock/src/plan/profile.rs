@@ -36,7 +36,7 @@ pub(crate) fn leg_profile(
     }
     let (v, a) = (limits.max_speed, limits.max_accel);
     match dynamics {
-        DynamicsKind::Single => {
+        DynamicsKind::Single | DynamicsKind::DifferentialDrive => {
             let mut n = (length / (v * dt)).ceil().max(1.0);
             if length / (n * dt) > v {
                 n += 1.0;

@@ -64,7 +64,7 @@ impl Resolver {
             // waits in `Deadlock` mode): by the speed itself (the paper's test), or by the mean
             // speed over the window.
             let test = match a.dynamics {
-                DynamicsKind::Single => p.single_integrator_test,
+                DynamicsKind::Single | DynamicsKind::DifferentialDrive => p.single_integrator_test,
                 DynamicsKind::Double => p.double_integrator_test,
             };
             let (detected, still) = match test {

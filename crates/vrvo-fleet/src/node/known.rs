@@ -60,7 +60,9 @@ impl Known {
         let limits = entry.limits;
         let (p, v, a) = (self.state.position, self.state.velocity, self.age);
         let (centre, u) = match entry.dynamics {
-            DynamicsKind::Single => (p, limits.max_speed * a.abs()),
+            DynamicsKind::Single | DynamicsKind::DifferentialDrive => {
+                (p, limits.max_speed * a.abs())
+            }
             // Its velocity too is uncertain, by `a_max · age`, and its braking segment (the cell's
             // input) ends where that velocity stops it: `v |v| / (2 a_max)` moves by at most
             // `(|v| + a_max · age) · age` when `v` moves by `a_max · age`.

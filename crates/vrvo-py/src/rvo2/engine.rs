@@ -241,6 +241,7 @@ fn vrvo_velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentE
         a.position
     };
     let state = AgentState {
+        heading: 0.0,
         position: a.position,
         velocity: a.velocity,
         radius: p.radius,
@@ -264,7 +265,8 @@ fn vrvo_velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentE
     Ok(match command {
         Command::Velocity(v) => v.clamp_length_max(speed),
         Command::Acceleration(u) => (a.velocity + u * f.dt).clamp_length_max(speed),
-        Command::Brake => DVec2::ZERO,
+        // The drop-in's agents are single or double integrators (RVO2's API has no heading).
+        Command::Brake | Command::Unicycle { .. } => DVec2::ZERO,
     })
 }
 

@@ -37,6 +37,8 @@ struct Agent {
     spec: AgentSpec,
     position: DVec2,
     velocity: DVec2,
+    /// Heading (rad): a differential drive's own; the others' direction of motion, kept at rest.
+    heading: f64,
     planner: Box<dyn Planner>,
     /// The planner's [`Planner::cooperation`], asked once.
     cooperation: Cooperation,
@@ -62,6 +64,16 @@ struct Agent {
     target: DVec2,
     /// Progress along the route, for yielding (`vrvo_deadlock::Progress`).
     progress: Progress,
+}
+
+/// An agent's heading at the start (rad): the one its description gives, else along its initial
+/// velocity, else facing its goal (+x when it starts on it).
+fn initial_heading(spec: &AgentSpec) -> f64 {
+    let towards = |d: DVec2| (d != DVec2::ZERO).then(|| d.y.atan2(d.x));
+    spec.heading
+        .or_else(|| towards(spec.velocity))
+        .or_else(|| towards(spec.goal - spec.position))
+        .map_or(0.0, vrvo_dynamics::wrap_angle)
 }
 
 /// A simulated world: agents with their planners and dynamics, static and moving obstacles.
@@ -293,6 +305,7 @@ impl World {
             id,
             position: spec.position,
             velocity: spec.velocity,
+            heading: initial_heading(&spec),
             nearest: AgentNeighbors::new(spec.max_neighbors),
             cooperation: planner.cooperation(),
             planner,
@@ -389,6 +402,7 @@ impl World {
             spec: &a.spec,
             position: a.position,
             velocity: a.velocity,
+            heading: a.heading,
             arrived: a.position.distance(a.spec.goal) <= tol,
             report: &a.report,
             command: a.command,

@@ -104,7 +104,7 @@ impl World {
 /// Step 4 for one agent: its exact motion over the step of `dt` (s) under its command, also
 /// written to `moved` for the monitor.
 fn move_agent(a: &mut Agent, dt: f64, moved: &mut checks::Moved) {
-    let state = KinematicState::new(a.position, a.velocity);
+    let state = KinematicState::with_heading(a.position, a.velocity, a.heading);
     let limits = Limits {
         max_speed: a.spec.max_speed,
         max_accel: a.spec.max_accel,
@@ -130,6 +130,11 @@ fn advance(a: &mut Agent, end_time: f64, tol: f64) {
     a.path_length += path_length(&a.motion);
     a.position = end.position;
     a.velocity = end.velocity;
+    if a.spec.dynamics == vrvo_dynamics::DynamicsKind::DifferentialDrive
+        || end.velocity != DVec2::ZERO
+    {
+        a.heading = end.heading;
+    }
     if a.arrived_at.is_none() && a.position.distance(a.spec.goal) <= tol {
         a.arrived_at = Some(end_time);
     }
@@ -193,6 +198,9 @@ pub(super) fn path_length(m: &StepMotion) -> f64 {
             velocity, duration, ..
         } => return velocity.length() * duration,
         StepMotion::Braking { start, .. } => return m.end_state().position.distance(start),
+        StepMotion::Arc {
+            speed, duration, ..
+        } => return speed.abs() * duration,
         _ => {}
     }
     let mut prev = m.position_at(0.0);

@@ -139,6 +139,9 @@ pub struct AgentView<'a> {
     pub position: DVec2,
     /// Current velocity (m/s).
     pub velocity: DVec2,
+    /// Current heading (rad, in `(-π, π]`): a differential drive's own; for the integrators the
+    /// direction they last moved in.
+    pub heading: f64,
     /// Whether it is within the goal tolerance now.
     pub arrived: bool,
     /// What its planner reported in the last step (the cell it planned in, `p_rvo`, ...).

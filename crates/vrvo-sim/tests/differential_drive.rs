@@ -1,0 +1,79 @@
+//! Differential drives (`dynamics = "differential-drive"`): V-RVO and BVC keep every arc of every
+//! step inside the cell, so the paper's circles are collision-free as the continuous-time monitor
+//! measures them on the true arcs; robots whose goals are behind them turn in place and arrive.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use vrvo_scenario::{DynamicsKind, PlannerKind, Scenario};
+use vrvo_sim::{Metrics, World};
+
+fn circle(n: usize, planner: PlannerKind) -> Metrics {
+    let path = format!(
+        "{}/../../scenarios/paper/circle-{n}.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let mut s = Scenario::load(&path).unwrap();
+    s.set_planner(planner);
+    s.set_dynamics(DynamicsKind::DifferentialDrive);
+    let mut w = World::from_scenario(&s, 1).unwrap();
+    w.run(s.max_steps).unwrap()
+}
+
+#[test]
+fn vrvo_differential_drives_cross_the_paper_circles_without_a_collision() {
+    // Measured: N = 4, 10, 25 all home (2.6 s, 4.6 s, 100.1 s); N = 70: 32 of 70 home within the
+    // file's 2,000 steps (docs: crates/vrvo-planner/README.md, "Differential drives").
+    for n in [4, 10, 25, 70] {
+        let m = circle(n, PlannerKind::Vrvo);
+        assert_eq!(m.collisions, 0, "N = {n}: {m:?}");
+        assert_eq!(m.obstacle_collisions, 0, "N = {n}");
+        if n <= 25 {
+            assert!(m.all_arrived, "N = {n}: {} of {n} home", m.arrived);
+        }
+    }
+}
+
+#[test]
+fn bvc_differential_drives_never_collide_on_the_paper_circles() {
+    for n in [4, 10, 25] {
+        let m = circle(n, PlannerKind::Bvc);
+        assert_eq!(m.collisions, 0, "N = {n}: {m:?}");
+    }
+}
+
+#[test]
+fn robots_whose_goals_are_behind_them_turn_in_place_and_arrive() {
+    let s = Scenario::from_toml_str(
+        r#"
+name = "behind"
+dt = 0.1
+max_steps = 400
+[defaults]
+dynamics = "differential-drive"
+max_angular_speed = 2.84
+max_speed = 0.22
+radius = 0.105
+[[agents]]
+position = [0.0, 0.0]
+goal = [3.0, 0.0]
+heading = 3.0
+[[agents]]
+position = [3.0, 1.0]
+goal = [0.0, 1.0]
+heading = 0.0
+"#,
+        "behind.toml",
+    )
+    .unwrap();
+    assert_eq!(s.agents[0].heading, Some(3.0));
+    let mut w = World::from_scenario(&s, 1).unwrap();
+    w.step().unwrap();
+    for a in w.agents() {
+        // The first step turns in place: no motion, the heading moved by 0.284 rad.
+        assert_eq!(a.position, a.spec.position, "agent {}", a.id.0);
+        let turned = vrvo_planner::wrap_angle(a.heading - a.spec.heading.unwrap()).abs();
+        assert!((turned - 0.284).abs() < 1e-9, "turned {turned}");
+    }
+    let m = w.run(400).unwrap();
+    assert!(m.all_arrived, "{m:?}");
+    assert_eq!(m.collisions, 0);
+}
