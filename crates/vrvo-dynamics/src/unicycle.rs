@@ -5,7 +5,7 @@ use glam::DVec2;
 use serde::{Deserialize, Serialize};
 use vrvo_geometry::ConvexPolygon;
 
-use crate::arc::{unit, wrap_angle, Arc};
+use crate::arc::{wrap_angle, Arc};
 use crate::model::check_inputs;
 use crate::{Command, Dynamics, DynamicsError, KinematicState, Limits, StepMotion};
 
@@ -168,11 +168,6 @@ pub fn arc_scale_within(
         }
     }
     s
-}
-
-/// The unit vector of `heading` (rad).
-pub fn heading_unit(heading: f64) -> DVec2 {
-    unit(heading)
 }
 
 #[cfg(test)]
