@@ -100,12 +100,16 @@ impl Dynamics for DifferentialDrive {
 }
 
 /// The unicycle command that follows the holonomic velocity `desired` (m/s) from `heading` (rad)
-/// over a step of `dt` s: turn towards it (backwards when reversing is allowed and it is behind),
-/// as fast as `turning` allows but no further than its direction, and drive at `|desired|` times
-/// the cosine of the heading error left at the end of the step, not below 0: a robot whose
-/// desired direction is behind it turns in place first. `(speed, angular_speed)` (m/s, rad/s);
-/// the speed is at most `|desired|`, so within whatever bounds `desired`.
-pub fn follow(heading: f64, desired: DVec2, turning: &Turning, dt: f64) -> (f64, f64) {
+/// over a step of `dt` s, towards a point `reach` m away along it (the target; `f64::INFINITY`
+/// for none): turn towards it (backwards when reversing is allowed and it is behind), as fast as
+/// `turning` allows but no further than its direction, and drive at `|desired|` times the cosine
+/// of the heading error left at the end of the step, not below 0 (a robot whose desired direction
+/// is behind it turns in place first), and at most `ω_max reach / (2 |sin α|)` for a start error
+/// `α`: the speed whose tightest turn still meets the target (the circle through it tangent to
+/// the heading has radius `reach / (2 |sin α|)`), so that a robot does not orbit its goal.
+/// `(speed, angular_speed)` (m/s, rad/s); the speed is at most `|desired|`, so within whatever
+/// bounds `desired`.
+pub fn follow(heading: f64, desired: DVec2, reach: f64, turning: &Turning, dt: f64) -> (f64, f64) {
     let want = desired.length();
     if want == 0.0 {
         return (0.0, 0.0);
@@ -124,7 +128,16 @@ pub fn follow(heading: f64, desired: DVec2, turning: &Turning, dt: f64) -> (f64,
     let turn = turning.max_angular_speed * dt;
     let omega = error.clamp(-turn, turn) / dt;
     let left = error - omega * dt;
-    (sign * (want * left.cos().max(0.0)).min(top), omega)
+    let sin = error.sin().abs();
+    let meets = if sin > 0.0 {
+        turning.max_angular_speed * reach / (2.0 * sin)
+    } else {
+        f64::INFINITY
+    };
+    (
+        sign * (want * left.cos().max(0.0)).min(top).min(meets),
+        omega,
+    )
 }
 
 /// The largest factor `s` in `[0, 1]` such that the arc of `(s · speed, angular_speed)` from
@@ -214,14 +227,39 @@ mod tests {
     #[test]
     fn a_robot_whose_goal_is_behind_it_turns_in_place_first() {
         let t = Turning::default();
-        let (v, w) = follow(0.0, DVec2::new(-1.0, 0.01), &t, 0.1);
+        let (v, w) = follow(0.0, DVec2::new(-1.0, 0.01), f64::INFINITY, &t, 0.1);
         assert_eq!(v, 0.0);
         assert!((w - PI).abs() < 1e-12);
-        let (v, w) = follow(0.0, DVec2::new(1.0, 0.0), &t, 0.1);
+        let (v, w) = follow(0.0, DVec2::new(1.0, 0.0), f64::INFINITY, &t, 0.1);
         assert_eq!((v, w), (1.0, 0.0));
         let back = Turning::new(PI, 0.3).unwrap();
-        let (v, w) = follow(0.0, DVec2::new(-1.0, 0.0), &back, 0.1);
+        let (v, w) = follow(0.0, DVec2::new(-1.0, 0.0), f64::INFINITY, &back, 0.1);
         assert_eq!((v, w), (-0.3, 0.0));
+    }
+
+    #[test]
+    fn a_robot_beside_its_goal_slows_to_a_turn_that_meets_it_instead_of_orbiting() {
+        // The goal 0.1 m to the left: the tightest turn at speed v has radius v / π, and the
+        // circle through the goal tangent to the heading has radius 0.05 m.
+        let t = Turning::default();
+        let (v, _) = follow(0.0, DVec2::new(0.0, 1.0), 0.1, &t, 0.1);
+        assert!(v <= PI * 0.05 + 1e-12, "{v}");
+        // Driving at that speed and turning at most π rad/s, the robot reaches the goal.
+        let mut s = KinematicState::with_heading(DVec2::ZERO, DVec2::ZERO, 0.0);
+        let goal = DVec2::new(0.0, 0.1);
+        for _ in 0..100 {
+            let d = goal - s.position;
+            let (v, w) = follow(s.heading, d / 0.1, d.length(), &t, 0.1);
+            let c = Command::Unicycle {
+                speed: v,
+                angular_speed: w,
+            };
+            s = DifferentialDrive
+                .motion(&s, &c, &limits(), 0.1)
+                .unwrap()
+                .end_state();
+        }
+        assert!(s.position.distance(goal) < 1e-3, "{:?}", s.position);
     }
 
     #[test]

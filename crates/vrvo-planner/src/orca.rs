@@ -210,14 +210,15 @@ impl Planner for Orca {
         let mut unicycle = (0.0, 0.0);
         if drive {
             let turning = self.config.turning;
-            unicycle = follow(agent.heading, solution.velocity, &turning, dt);
+            let reach = agent.goal.distance(agent.position);
+            unicycle = follow(agent.heading, solution.velocity, reach, &turning, dt);
             let (v, w) = unicycle;
             if tracking_error(agent, solution.velocity, v, w, dt) > e {
                 // Not trackable within `e`: the velocities every heading can track within it
                 // over the step, the disc of radius e / dt (a turn in place strays by |v| dt).
                 let slow = top.min(e / dt);
                 solution = self.solve(agent, radius, slow, e, neighbours, obstacles, moving, dt)?;
-                unicycle = follow(agent.heading, solution.velocity, &turning, dt);
+                unicycle = follow(agent.heading, solution.velocity, reach, &turning, dt);
             }
         }
         report.target = Some(agent.position + solution.velocity * dt);

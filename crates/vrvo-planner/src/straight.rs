@@ -34,7 +34,9 @@ impl Planner for Straight {
         Ok(match &self.turning {
             None => Command::Velocity(v),
             Some(turning) => {
-                let (speed, angular_speed) = vrvo_dynamics::follow(agent.heading, v, turning, dt);
+                let reach = agent.goal.distance(agent.position);
+                let (speed, angular_speed) =
+                    vrvo_dynamics::follow(agent.heading, v, reach, turning, dt);
                 Command::Unicycle {
                     speed,
                     angular_speed,

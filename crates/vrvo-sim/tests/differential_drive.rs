@@ -6,9 +6,9 @@
 use vrvo_scenario::{DynamicsKind, PlannerKind, Scenario};
 use vrvo_sim::{Metrics, World};
 
-fn circle(n: usize, planner: PlannerKind) -> Metrics {
+fn paper(name: &str, planner: PlannerKind) -> Metrics {
     let path = format!(
-        "{}/../../scenarios/paper/circle-{n}.toml",
+        "{}/../../scenarios/paper/{name}.toml",
         env!("CARGO_MANIFEST_DIR")
     );
     let mut s = Scenario::load(&path).unwrap();
@@ -20,22 +20,34 @@ fn circle(n: usize, planner: PlannerKind) -> Metrics {
 
 #[test]
 fn vrvo_differential_drives_cross_the_paper_circles_without_a_collision() {
-    // Measured: N = 4, 10, 25 all home (2.6 s, 4.6 s, 100.1 s); N = 70: 32 of 70 home within the
-    // file's 2,000 steps (docs: crates/vrvo-planner/README.md, "Differential drives").
+    // Measured: every agent home in 2.6, 4.9, 16.5 and 30.0 s (single integrators: 2.4, 4.4,
+    // 10.3, 18.5 s).
     for n in [4, 10, 25, 70] {
-        let m = circle(n, PlannerKind::Vrvo);
+        let m = paper(&format!("circle-{n}"), PlannerKind::Vrvo);
         assert_eq!(m.collisions, 0, "N = {n}: {m:?}");
         assert_eq!(m.obstacle_collisions, 0, "N = {n}");
-        if n <= 25 {
-            assert!(m.all_arrived, "N = {n}: {} of {n} home", m.arrived);
-        }
+        assert!(m.all_arrived, "N = {n}: {} of {n} home", m.arrived);
+    }
+}
+
+#[test]
+fn vrvo_differential_drives_get_through_the_formations_home_without_a_collision() {
+    for name in [
+        "formation-16",
+        "formation-16-reversed",
+        "head-on-4-pairs",
+        "three-agents",
+    ] {
+        let m = paper(name, PlannerKind::Vrvo);
+        assert_eq!(m.collisions, 0, "{name}: {m:?}");
+        assert!(m.all_arrived, "{name}: {} of {} home", m.arrived, m.agents);
     }
 }
 
 #[test]
 fn bvc_differential_drives_never_collide_on_the_paper_circles() {
     for n in [4, 10, 25] {
-        let m = circle(n, PlannerKind::Bvc);
+        let m = paper(&format!("circle-{n}"), PlannerKind::Bvc);
         assert_eq!(m.collisions, 0, "N = {n}: {m:?}");
     }
 }
