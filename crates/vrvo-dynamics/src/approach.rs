@@ -37,7 +37,8 @@ impl StepMotion {
         let cuts = &mut cuts[..=k];
         cuts.sort_by(f64::total_cmp);
         if self.arc().is_some() || other.arc().is_some() {
-            return self.approach_by_bounds(other, cuts);
+            let (d, t) = self.approach_by_bounds(other, cuts);
+            return (d.max(0.0), t);
         }
         let mut best = (f64::INFINITY, 0.0);
         for w in cuts.windows(2) {
@@ -69,36 +70,73 @@ impl StepMotion {
     }
 
     fn approach_by_bounds(&self, other: &StepMotion, cuts: &[f64]) -> (f64, f64) {
-        let mut best = (f64::INFINITY, 0.0);
-        let mut unrefined = f64::INFINITY;
-        let mut stack: Vec<(f64, f64)> = cuts.windows(2).map(|w| (w[0], w[1])).collect();
-        let mut examined = 0;
-        while let Some((t0, t1)) = stack.pop() {
-            examined += 1;
+        minimise_by_bounds(cuts, |t0, t1| {
             let (a, ea) = self.local_quadratic(t0, t1);
             let (b, eb) = other.local_quadratic(t0, t1);
             let r = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
             let (d2, t) = quadratic_min(r, t0, t1);
             let lower = d2.sqrt() - ea - eb;
-            let d = self.position_at(t).distance(other.position_at(t));
-            if d < best.0 {
-                best = (d, t);
-            }
-            if lower >= best.0 - APPROACH_TOLERANCE {
-                continue;
-            }
-            let mid = 0.5 * (t0 + t1);
-            if examined >= MAX_INTERVALS || mid <= t0 || mid >= t1 {
-                unrefined = unrefined.min(lower);
-                continue;
-            }
-            stack.push((t0, mid));
-            stack.push((mid, t1));
+            (lower, self.position_at(t).distance(other.position_at(t)), t)
+        })
+    }
+}
+
+/// The least value of a function of time over the intervals between consecutive `cuts` (s), by a
+/// best-first branch and bound: `bound(t0, t1)` gives a lower bound of the function on
+/// `[t0, t1]`, a value it takes there and a label of that value (for the closest approach, its
+/// instant). The interval of least lower bound is split in halves until that bound is within
+/// [`APPROACH_TOLERANCE`] of the least value found; after `MAX_INTERVALS` intervals, the least
+/// lower bound left is the answer (never above the true least value). Returns the least value
+/// and its label.
+pub fn minimise_by_bounds<T: Copy>(
+    cuts: &[f64],
+    mut bound: impl FnMut(f64, f64) -> (f64, f64, T),
+) -> (f64, T) {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    /// An interval ordered by its lower bound.
+    struct Open(f64, f64, f64);
+    impl PartialEq for Open {
+        fn eq(&self, o: &Self) -> bool {
+            self.0.total_cmp(&o.0).is_eq()
         }
-        if unrefined < best.0 {
-            best.0 = unrefined.max(0.0);
+    }
+    impl Eq for Open {}
+    impl PartialOrd for Open {
+        fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+            Some(self.cmp(o))
         }
-        best
+    }
+    impl Ord for Open {
+        fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+            self.0.total_cmp(&o.0)
+        }
+    }
+    // The least value found and its label, and the intervals still open.
+    let mut best: Option<(f64, T)> = None;
+    let mut open = BinaryHeap::new();
+    let mut pending: Vec<(f64, f64)> = cuts.windows(2).map(|w| (w[0], w[1])).collect();
+    let mut examined = 0;
+    loop {
+        for (t0, t1) in pending.drain(..) {
+            examined += 1;
+            let (lower, value, label) = bound(t0, t1);
+            if best.is_none_or(|(b, _)| value < b) {
+                best = Some((value, label));
+            }
+            open.push(Reverse(Open(lower, t0, t1)));
+        }
+        let (Some(Reverse(Open(lower, t0, t1))), Some((value, label))) = (open.pop(), best) else {
+            return best.unwrap_or((f64::INFINITY, bound(0.0, 0.0).2));
+        };
+        if lower >= value - APPROACH_TOLERANCE {
+            return (value, label);
+        }
+        let mid = 0.5 * (t0 + t1);
+        if examined >= MAX_INTERVALS || mid <= t0 || mid >= t1 {
+            return (lower, label);
+        }
+        pending.extend([(t0, mid), (mid, t1)]);
     }
 }
 

@@ -9,7 +9,7 @@ mod motion;
 mod region;
 mod unicycle;
 
-pub use approach::APPROACH_TOLERANCE;
+pub use approach::{minimise_by_bounds, APPROACH_TOLERANCE};
 pub use arc::wrap_angle;
 pub use braking::{
     intermediate_velocity, plan_stop_at, plan_stop_in, plan_with_rollout, step_then_brake,

@@ -105,7 +105,7 @@ impl Planner for Bvc {
             DynamicsKind::Single => Command::Velocity(velocity()?),
             DynamicsKind::DifferentialDrive => {
                 let cell = &report.cell;
-                drive_in_cell(agent, velocity()?, target, &config.turning, dt, cell)
+                drive_in_cell(agent, velocity()?, &config.turning, dt, cell)
             }
             DynamicsKind::Double => match plan.flatten() {
                 Some(plan) => {

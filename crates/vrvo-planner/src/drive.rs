@@ -7,19 +7,22 @@ use vrvo_geometry::ConvexPolygon;
 
 use crate::AgentState;
 
-/// The unicycle command that follows `desired` (m/s) from the agent's heading towards `target`
-/// (m; [`vrvo_dynamics::follow`]) with its speed scaled down until the whole arc of the step stays in
+/// The unicycle command that follows `desired` (m/s) from the agent's heading
+/// ([`vrvo_dynamics::follow`], its speed capped so that its tightest turn meets its goal) with its
+/// speed scaled down until the whole arc of the step stays in
 /// `cell` ([`vrvo_dynamics::arc_scale_within`], exact): the cell's guarantee, on the true arc.
 /// The turn is kept: a turn in place never leaves the cell.
 pub fn drive_in_cell(
     agent: &AgentState,
     desired: DVec2,
-    target: DVec2,
     turning: &Turning,
     dt: f64,
     cell: &ConvexPolygon,
 ) -> Command {
-    let reach = target.distance(agent.position);
+    // The goal, not the step's target: a target on a small cell's boundary is near, and capping
+    // by it slowed robots in crowds (96.1 % home on the suite's seeds 0..50 at 1500 steps, 98.2 %
+    // by the goal).
+    let reach = agent.goal.distance(agent.position);
     let (speed, angular_speed) = follow(agent.heading, desired, reach, turning, dt);
     let s = arc_scale_within(
         agent.position,

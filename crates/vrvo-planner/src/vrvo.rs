@@ -346,7 +346,6 @@ impl Planner for VRvo {
                     (Some(q), DynamicsKind::DifferentialDrive) => drive_in_cell(
                         agent,
                         single_integrator_velocity(agent.position, q, &rule, cell, dt),
-                        q,
                         &config.turning,
                         dt,
                         &cell.polygon,

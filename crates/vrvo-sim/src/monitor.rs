@@ -84,9 +84,10 @@ pub fn check_pair(a: &StepMotion, ra: f64, b: &StepMotion, rb: f64) -> PairCheck
 /// The least clearance (m) of a disc of radius `r` moving along `m` from a static obstacle, and
 /// the position of the disc then. Exact for straight motions (linear and braking: a segment against
 /// a convex polygon); sampled at [`OBSTACLE_SAMPLES`] instants for constant acceleration. For an
-/// arc, a lower bound within `|v| |ω| h² / 8` of the true clearance (`h = dt / OBSTACLE_SAMPLES`,
-/// under 1e-5 m at 2 m/s and π rad/s over 0.1 s): each of its [`OBSTACLE_SAMPLES`] chords against
-/// the polygon, less the most the arc strays from a chord (its sagitta), so no contact is missed.
+/// arc, within [`vrvo_dynamics::APPROACH_TOLERANCE`] and never above the true clearance: a branch
+/// and bound over the step, each interval bounded below by its chord's distance to the polygon
+/// less the most the arc strays from that chord (its sagitta, `|v| |ω| h² / 8` over `h` s), and
+/// above by the distance at its ends.
 pub fn obstacle_clearance(m: &StepMotion, r: f64, o: &StaticObstacle) -> (f64, DVec2) {
     if let StepMotion::Arc {
         speed,
@@ -95,22 +96,7 @@ pub fn obstacle_clearance(m: &StepMotion, r: f64, o: &StaticObstacle) -> (f64, D
         ..
     } = *m
     {
-        let h = duration / OBSTACLE_SAMPLES as f64;
-        let sagitta = speed.abs() * angular_speed.abs() * h * h / 8.0;
-        let points: Vec<DVec2> = m.sample_positions(OBSTACLE_SAMPLES).collect();
-        return points
-            .windows(2)
-            .map(|w| match o.closest_to_segment(w[0], w[1]) {
-                Some((p, c)) => (p.distance(c) - r - sagitta, p),
-                None => (-r, o.closest_point(w[1]).0),
-            })
-            .fold((f64::INFINITY, DVec2::ZERO), |best, x| {
-                if x.0 < best.0 {
-                    x
-                } else {
-                    best
-                }
-            });
+        return arc_obstacle_clearance(m, speed.abs() * angular_speed.abs(), duration, r, o);
     }
     match m {
         StepMotion::ConstantAcceleration { .. } => m
@@ -132,6 +118,29 @@ pub fn obstacle_clearance(m: &StepMotion, r: f64, o: &StaticObstacle) -> (f64, D
             }
         }
     }
+}
+
+/// [`obstacle_clearance`] of an arc whose curvature-speed product `|v| |ω|` is `bend` (m/s²).
+fn arc_obstacle_clearance(
+    m: &StepMotion,
+    bend: f64,
+    duration: f64,
+    r: f64,
+    o: &StaticObstacle,
+) -> (f64, DVec2) {
+    let n = OBSTACLE_SAMPLES;
+    let cuts: Vec<f64> = (0..=n).map(|k| duration * k as f64 / n as f64).collect();
+    let (d, p) = vrvo_dynamics::minimise_by_bounds(&cuts, |t0, t1| {
+        let (a, b) = (m.position_at(t0), m.position_at(t1));
+        let chord = o
+            .closest_to_segment(a, b)
+            .map_or(0.0, |(p, c)| p.distance(c));
+        let h = t1 - t0;
+        let (da, db) = (o.distance_to_point(a), o.distance_to_point(b));
+        let (value, at) = if db < da { (db, b) } else { (da, a) };
+        (chord - bend * h * h / 8.0, value, at)
+    });
+    (d.max(0.0) - r, p)
 }
 
 /// Checks a disc of radius `r` moving along `m` against a static obstacle, as the world's monitor

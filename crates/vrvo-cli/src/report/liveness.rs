@@ -47,6 +47,7 @@ fn figure(suite: Suite) -> &'static str {
     match suite {
         Suite::SingleIntegrator => "liveness-arrival-si.svg",
         Suite::DoubleIntegrator => "liveness-arrival-di.svg",
+        Suite::DifferentialDrive => "liveness-arrival-dd.svg",
     }
 }
 

@@ -44,13 +44,17 @@ pub use summary::{summarise, SuiteSummary};
 pub const CELL_TOLERANCE: f64 = 1e-9;
 
 vrvo_dynamics::spelled_enum! {
-    /// Which suite a scene belongs to, spelled `single` and `double` (`vrvo suite`, the tables).
+    /// Which suite a scene belongs to, spelled `single`, `double` and `differential-drive`
+    /// (`vrvo suite`, the tables).
     Suite, "suite" {
         /// Single integrators, static obstacles in half of the scenes.
         SingleIntegrator => "single",
         /// Double integrators in the default braking-segment cells, static obstacles in half of
         /// the scenes and moving obstacles at up to 1 m/s in three of four.
         DoubleIntegrator => "double",
+        /// Kinematic differential drives facing random headings, static obstacles in half of
+        /// the scenes (the single integrators' scenes).
+        DifferentialDrive => "differential-drive",
     }
 }
 
@@ -60,14 +64,14 @@ impl Suite {
         match self {
             Suite::SingleIntegrator => DynamicsKind::Single,
             Suite::DoubleIntegrator => DynamicsKind::Double,
+            Suite::DifferentialDrive => DynamicsKind::DifferentialDrive,
         }
     }
 
     /// The steps a scene of this suite runs at most (0.1 s each).
     pub fn steps(self) -> u64 {
         match self {
-            Suite::SingleIntegrator => 400,
-            Suite::DoubleIntegrator => 400,
+            Suite::SingleIntegrator | Suite::DoubleIntegrator | Suite::DifferentialDrive => 400,
         }
     }
 }

@@ -2,7 +2,7 @@
 //! [`AtFault`] collisions with their evidence), and [`run_world`], which measures it.
 
 use glam::DVec2;
-use vrvo_dynamics::Command;
+use vrvo_dynamics::{Command, StepMotion};
 use vrvo_geometry::{EmptyCellReason, GeometryError, StaticObstacle};
 use vrvo_planner::Fallback;
 
@@ -177,13 +177,28 @@ impl SceneOutcome {
                 continue;
             }
             self.cell_checks += 1;
-            let excess = if cell.contains(a.position, 0.0) {
+            // A differential drive's whole arc must be in the cell (exactly: `stays_in`); how far
+            // it strays is measured at 64 instants. The integrators' cells are convex and their
+            // steps end where they are furthest, so their new positions say it.
+            let arc = matches!(a.motion, StepMotion::Arc { .. });
+            let excess = if arc {
+                a.motion
+                    .sample_positions(64)
+                    .filter(|&p| !cell.contains(p, 0.0))
+                    .map(|p| cell.boundary_distance(p))
+                    .fold(0.0, f64::max)
+            } else if cell.contains(a.position, 0.0) {
                 0.0
             } else {
                 cell.boundary_distance(a.position)
             };
             self.worst_cell_excess = self.worst_cell_excess.max(excess);
-            if !cell.contains(a.position, CELL_TOLERANCE) {
+            let inside = if arc {
+                a.motion.stays_in(cell, CELL_TOLERANCE)
+            } else {
+                cell.contains(a.position, CELL_TOLERANCE)
+            };
+            if !inside {
                 self.cell_violations.push(CellViolation {
                     step,
                     agent: k,

@@ -66,6 +66,13 @@ pub fn random_scene(seed: u64, suite: Suite) -> Scene {
             })
         })
         .collect();
+    let mut agents = agents;
+    if suite == Suite::DifferentialDrive {
+        // Drawn last, so its scenes are the single integrators' of the same seed, facing anywhere.
+        for a in &mut agents {
+            a.heading = Some(rng.random_range(-std::f64::consts::PI..std::f64::consts::PI));
+        }
+    }
     let mut moving_obstacles = Vec::new();
     if suite == Suite::DoubleIntegrator && rng.random_bool(0.75) {
         moving_obstacles = random_moving_obstacles(&mut rng, half, &agents);

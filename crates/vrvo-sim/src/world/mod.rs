@@ -403,6 +403,7 @@ impl World {
             position: a.position,
             velocity: a.velocity,
             heading: a.heading,
+            motion: a.motion,
             arrived: a.position.distance(a.spec.goal) <= tol,
             report: &a.report,
             command: a.command,

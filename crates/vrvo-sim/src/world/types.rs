@@ -2,7 +2,7 @@
 
 use glam::DVec2;
 use vrvo_deadlock::{Cause, Mode};
-use vrvo_dynamics::Command;
+use vrvo_dynamics::{Command, StepMotion};
 use vrvo_geometry::Aabb;
 use vrvo_planner::{FallbackKind, PlanReport};
 use vrvo_scenario::AgentSpec;
@@ -142,6 +142,8 @@ pub struct AgentView<'a> {
     /// Current heading (rad, in `(-π, π]`): a differential drive's own; for the integrators the
     /// direction they last moved in.
     pub heading: f64,
+    /// Its exact motion over the last step (m, s): for a differential drive, the arc.
+    pub motion: StepMotion,
     /// Whether it is within the goal tolerance now.
     pub arrived: bool,
     /// What its planner reported in the last step (the cell it planned in, `p_rvo`, ...).

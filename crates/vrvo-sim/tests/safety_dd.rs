@@ -1,0 +1,60 @@
+//! The differential-drive guarantees of V-RVO, measured over the seeded random dense scenes of
+//! the differential-drive suite (`vrvo_sim::safety`, `Suite::DifferentialDrive`: the single
+//! integrators' scenes, each robot facing a random heading): no collision with another agent or
+//! a static obstacle (the world's continuous-time monitor checks every pair over every whole arc),
+//! and no arc of any step that leaves the cell the planner reported, within `CELL_TOLERANCE`
+//! (checked exactly over the arc, `StepMotion::stays_in`), but for robots holding still in a
+//! degenerate cell as in `tests/safety_si.rs`.
+//!
+//! The default run takes 60 scenes; 500 are `#[ignore]`d
+//! (`cargo test --release -p vrvo-sim --test safety_dd -- --ignored`; `.ci/run` runs them in its
+//! profile `ci`).
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use vrvo_sim::safety::{run_suite, summarise, Suite};
+
+fn assert_differential_drive_guarantees(scenes: u64) {
+    let outcomes = run_suite(Suite::DifferentialDrive, 0..scenes, 2).unwrap();
+    for o in &outcomes {
+        let m = &o.metrics;
+        assert_eq!(m.collisions, 0, "seed {}: {:?}", o.seed, o.collisions);
+        assert_eq!(
+            m.obstacle_collisions, 0,
+            "seed {}: {:?}",
+            o.seed, o.collisions
+        );
+        for v in &o.cell_violations {
+            assert!(
+                v.held_still_in_a_degenerate_cell(),
+                "seed {}: an arc left its cell: {v:?}",
+                o.seed
+            );
+        }
+        assert_eq!(o.cell_less_steps, 0, "seed {}", o.seed);
+    }
+    let s = summarise(&outcomes);
+    assert_eq!(s.scenes as u64, scenes);
+    println!(
+        "V-RVO differential drive: {} scenes, {} agents, {} agent-steps, all arrived in {}; \
+         collisions {}, cell violations {}, worst excess {:e} m, min clearance {:?} m",
+        s.scenes,
+        s.agents,
+        s.agent_steps,
+        s.all_arrived,
+        s.collisions,
+        s.cell_violations,
+        s.worst_cell_excess,
+        s.min_clearance,
+    );
+}
+
+#[test]
+fn vrvo_differential_drives_never_collide_and_no_arc_leaves_its_cell_on_60_random_scenes() {
+    assert_differential_drive_guarantees(60);
+}
+
+#[test]
+#[ignore = "500 scenes, a minute in release: cargo test --release -p vrvo-sim --test safety_dd -- --ignored"]
+fn vrvo_differential_drives_never_collide_and_no_arc_leaves_its_cell_on_500_random_scenes() {
+    assert_differential_drive_guarantees(500);
+}
