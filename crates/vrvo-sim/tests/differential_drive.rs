@@ -7,13 +7,17 @@ use vrvo_scenario::{DynamicsKind, PlannerKind, Scenario};
 use vrvo_sim::{Metrics, World};
 
 fn paper(name: &str, planner: PlannerKind) -> Metrics {
-    let path = format!(
-        "{}/../../scenarios/paper/{name}.toml",
-        env!("CARGO_MANIFEST_DIR")
-    );
+    run(&format!("paper/{name}"), planner, true)
+}
+
+/// `scenarios/{name}.toml` with `planner`, every agent a differential drive when `all_drive`.
+fn run(name: &str, planner: PlannerKind, all_drive: bool) -> Metrics {
+    let path = format!("{}/../../scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
     let mut s = Scenario::load(&path).unwrap();
     s.set_planner(planner);
-    s.set_dynamics(DynamicsKind::DifferentialDrive);
+    if all_drive {
+        s.set_dynamics(DynamicsKind::DifferentialDrive);
+    }
     let mut w = World::from_scenario(&s, 1).unwrap();
     w.run(s.max_steps).unwrap()
 }
@@ -49,6 +53,17 @@ fn bvc_differential_drives_never_collide_on_the_paper_circles() {
     for n in [4, 10, 25] {
         let m = paper(&format!("circle-{n}"), PlannerKind::Bvc);
         assert_eq!(m.collisions, 0, "N = {n}: {m:?}");
+    }
+}
+
+#[test]
+fn turtlebots_with_their_published_limits_swap_across_a_circle_and_turn_back_to_goals_behind_them()
+{
+    for name in ["turtlebot3-burger-circle-12", "goals-behind-8"] {
+        let m = run(&format!("robots/{name}"), PlannerKind::Vrvo, false);
+        assert_eq!(m.dynamics, "differential-drive");
+        assert_eq!(m.collisions, 0, "{name}: {m:?}");
+        assert!(m.all_arrived, "{name}: {} of {} home", m.arrived, m.agents);
     }
 }
 
