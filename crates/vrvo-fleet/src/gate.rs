@@ -46,7 +46,7 @@ pub struct RosterEntry {
     pub cooperation: Cooperation,
     /// Its base's watchdog (s), if declared.
     pub watchdog_s: Option<f64>,
-    /// Where it starts, at step 0 (m, m/s).
+    /// Where it starts, at step 0 (m, m/s, rad).
     pub start: KinematicState,
 }
 
@@ -139,6 +139,7 @@ struct Accepted {
     step: u64,
     position: DVec2,
     velocity: DVec2,
+    heading: f64,
     has_motion: bool,
 }
 
@@ -424,13 +425,16 @@ impl Gate {
             step: m.step,
             position: m.position,
             velocity: m.velocity,
+            heading: m.heading,
             has_motion: m.motion.is_some(),
         };
         let at = history.partition_point(|a| a.step < m.step);
         if let Some(same) = history.get(at).filter(|a| a.step == m.step) {
             let scale = same.position.length().max(1.0);
+            let turned = vrvo_dynamics::wrap_angle(same.heading - m.heading).abs();
             let equal = same.position.distance(m.position) <= WIRE_TOLERANCE * scale
-                && same.velocity.distance(m.velocity) <= WIRE_TOLERANCE * scale;
+                && same.velocity.distance(m.velocity) <= WIRE_TOLERANCE * scale
+                && turned <= WIRE_TOLERANCE * same.heading.abs().max(1.0);
             if !equal {
                 return Err(refuse(
                     Refusal::Conflict,
@@ -458,6 +462,7 @@ impl Gate {
                     step: 0,
                     position: entry.start.position,
                     velocity: entry.start.velocity,
+                    heading: entry.start.heading,
                     has_motion: false,
                 },
                 self.tolerance.start_tolerance_m,
@@ -529,7 +534,9 @@ fn roster_mismatch(entry: &RosterEntry, m: &StateMessage) -> Option<String> {
 /// `slack` m of tolerance on positions (and `slack` m/s on a double integrator's velocity):
 /// a single integrator moves at most `v_max · span`; a double integrator's velocity changes by at
 /// most `a_max · span` and its position is within `a_max · span² / 2` of constant velocity (in
-/// both directions of time), and within `v_max · span` too.
+/// both directions of time), and within `v_max · span` too; a differential drive moves at most
+/// `v_max · span` (the length of its arcs), along its heading (`slack` m/s of its velocity across
+/// it).
 fn unreachable(
     entry: &RosterEntry,
     from: &Accepted,
@@ -547,6 +554,14 @@ fn unreachable(
         return Some(format!(
             "{moved} m from its last position in {span} s, more than {bound} m"
         ));
+    }
+    if entry.dynamics == DynamicsKind::DifferentialDrive {
+        let across = to.velocity.dot(DVec2::from_angle(to.heading).perp()).abs();
+        if across > slack {
+            return Some(format!(
+                "its velocity has {across} m/s across its heading, more than {slack} m/s"
+            ));
+        }
     }
     if entry.dynamics == DynamicsKind::Double {
         let dv = from.velocity.distance(to.velocity);

@@ -10,7 +10,7 @@ use vrvo_sim::{check_pair, check_static, AgentId, Other, PairCheck, MONITOR_MARG
 
 use crate::gate::{Gate, Plausibility, RefusalLog, Refused, Roster};
 use crate::scripted::ScriptedObstacles;
-use crate::watchdog::WatchdogBody;
+use crate::watchdog::{held_still, WatchdogBody};
 use crate::wire::StateMessage;
 
 /// One agent in one checked step.
@@ -26,6 +26,12 @@ pub struct AgentStep {
     pub end_position: DVec2,
     /// Velocity at the end of the step (m/s).
     pub end_velocity: DVec2,
+    /// Heading at the start of the step (rad, in `(-π, π]`, counter-clockwise from +x): a
+    /// differential drive's, from its arc; a holonomic agent's, the direction of its velocity
+    /// over the step (0 at rest) (`StepMotion::heading_at`).
+    pub heading: f64,
+    /// Heading at the end of the step (rad, as `heading`).
+    pub end_heading: f64,
     /// Whether its state of this step was heard; if not (it crashed, or it was late), it is held
     /// still at its last known position, or driven by its base's watchdog if it is gone and has
     /// one, and counted as non-reactive.
@@ -239,21 +245,25 @@ impl FleetMonitor {
 
     /// The motion of agent `i` over step `step` when its state of the step was not heard.
     fn unheard_motion(&mut self, i: usize, step: u64) -> StepMotion {
-        let dt = self.gate.roster().dt;
+        let roster = self.gate.roster();
+        let (dt, entry) = (roster.dt, &roster.agents[i]);
+        // Where it was last known: the end of its last published motion, else its last state,
+        // else its start.
+        let known = self.last[i].as_ref().map_or(entry.start, |m| {
+            m.motion.map_or(
+                vrvo_dynamics::KinematicState::with_heading(m.position, m.velocity, m.heading),
+                |mo| mo.end_state(),
+            )
+        });
         if self.gone[i] {
             if self.ghosts[i].is_none() {
-                let entry = &self.gate.roster().agents[i];
                 if let (Some(w), Some(m)) = (entry.watchdog_s, &self.last[i]) {
-                    let end = m.motion.map_or(
-                        vrvo_dynamics::KinematicState::new(m.position, m.velocity),
-                        |mo| mo.end_state(),
-                    );
                     self.ghosts[i] = Some(WatchdogBody::new(
                         entry.dynamics,
                         entry.limits,
                         dt,
                         m.step,
-                        end,
+                        known,
                         m.motion.as_ref(),
                         w,
                     ));
@@ -263,16 +273,7 @@ impl FleetMonitor {
                 return ghost.step(step);
             }
         }
-        let p = self.last[i]
-            .as_ref()
-            .map_or(self.gate.roster().agents[i].start.position, |m| {
-                m.motion.map_or(m.position, |mo| mo.end_state().position)
-            });
-        StepMotion::Linear {
-            start: p,
-            velocity: DVec2::ZERO,
-            duration: dt,
-        }
+        held_still(entry.dynamics, &known, dt)
     }
 
     /// Checks the next step with what it has: an agent without a state of this step is held
@@ -333,6 +334,8 @@ impl FleetMonitor {
                 velocity: measured.unwrap_or(DVec2::ZERO),
                 end_position: end.position,
                 end_velocity: end.velocity,
+                heading: start.heading,
+                end_heading: end.heading,
                 heard,
             });
             motions.push(motion);

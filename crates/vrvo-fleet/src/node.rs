@@ -64,6 +64,9 @@ pub struct Node {
     obstacles: StaticObstacles,
     position: DVec2,
     velocity: DVec2,
+    /// Its heading (rad): a differential drive's own, a holonomic agent's the direction of its
+    /// velocity.
+    heading: f64,
     /// Each neighbour's newest states, oldest first, at most [`HISTORY`].
     heard: BTreeMap<u32, Vec<Heard>>,
     /// The agents the fleet said are gone, with the newest state it took of each.
@@ -125,6 +128,7 @@ impl Node {
             obstacles,
             position: DVec2::ZERO,
             velocity: DVec2::ZERO,
+            heading: 0.0,
             heard: BTreeMap::new(),
             gone: BTreeMap::new(),
             moving_source: None,
@@ -136,7 +140,7 @@ impl Node {
             inbox: Vec::new(),
             stats: NodeStats::default(),
         };
-        node.set_measured(start.position, start.velocity)?;
+        node.set_measured(&start)?;
         Ok(node)
     }
 
@@ -145,9 +149,9 @@ impl Node {
         &self.config
     }
 
-    /// Its own state now (m, m/s).
+    /// Its own state now (m, m/s, rad).
     pub fn state(&self) -> KinematicState {
-        KinematicState::new(self.position, self.velocity)
+        KinematicState::with_heading(self.position, self.velocity, self.heading)
     }
 
     /// What its planner reported in the last tick.
@@ -181,24 +185,22 @@ impl Node {
         self.heard.get(&id).and_then(|h| h.last()).map(|h| &h.state)
     }
 
-    /// Sets its own state from the body's measurement (m, m/s).
-    pub fn set_measured(&mut self, position: DVec2, velocity: DVec2) -> Result<(), NodeError> {
+    /// Sets its own state from the body's measurement (m, m/s, rad).
+    pub fn set_measured(&mut self, state: &KinematicState) -> Result<(), NodeError> {
         let id = self.config.id;
-        if !position.is_finite() {
-            return Err(NodeError::Measured {
-                id,
-                what: "position",
-            });
-        }
-        if !velocity.is_finite() {
-            return Err(NodeError::Measured {
-                id,
-                what: "velocity",
-            });
-        }
-        self.position = position;
-        self.velocity = velocity;
-        Ok(())
+        let what = if !state.position.is_finite() {
+            "position"
+        } else if !state.velocity.is_finite() {
+            "velocity"
+        } else if !state.heading.is_finite() {
+            "heading"
+        } else {
+            self.position = state.position;
+            self.velocity = state.velocity;
+            self.heading = state.heading;
+            return Ok(());
+        };
+        Err(NodeError::Measured { id, what })
     }
 
     /// The node with the moving obstacles of `source`, which it plans around at each tick: a
@@ -343,6 +345,7 @@ impl Node {
             sent_unix_ns: now_unix_ns,
             position: self.position,
             velocity: self.velocity,
+            heading: self.heading,
             radius: c.radius,
             max_speed: c.limits.max_speed,
             max_accel: c.limits.max_accel,
@@ -390,7 +393,7 @@ impl Node {
                 message,
             })?;
         transport.publish(&self.message(tick, now_unix_ns, measured.motion))?;
-        self.set_measured(measured.position, measured.velocity)?;
+        self.set_measured(&measured.state())?;
         if let Some(params) = &self.config.yielding {
             let goal = self.config.goal;
             let (distance, arrived) = (self.position.distance(goal), self.arrived());

@@ -1,9 +1,9 @@
 //! A fleet from a scenario file: one node per agent, with the world's planner for it.
 
-use vrvo_dynamics::KinematicState;
+use vrvo_dynamics::{DynamicsKind, KinematicState};
 use vrvo_geometry::Aabb;
 use vrvo_planner::{Cooperation, DVec2, Selection, StaticObstacles};
-use vrvo_scenario::Scenario;
+use vrvo_scenario::{AgentSpec, Scenario};
 use vrvo_sim::{DeadlockParams, YieldParams};
 
 use crate::gate::{Plausibility, Roster, RosterEntry};
@@ -36,20 +36,20 @@ pub enum FleetScenarioError {
 }
 
 /// Checks that `scenario` can run as a fleet: its walls, static and moving obstacles are ones the
-/// world takes, and no agent is a differential drive (the wire's state has no heading yet, so a
-/// fleet could not say which way its robots face).
+/// world takes, and every differential drive starts at rest or moving along its heading (a state
+/// moving across its heading is one no receiver takes).
 pub fn check_fleet_scenario(scenario: &Scenario) -> Result<(), FleetScenarioError> {
-    if let Some(i) = scenario
-        .agents
-        .iter()
-        .position(|a| a.dynamics == vrvo_dynamics::DynamicsKind::DifferentialDrive)
-    {
-        return Err(FleetScenarioError::Scene {
-            scenario: scenario.name.clone(),
-            what: format!(
-                "agent {i} is a differential drive, which fleets do not run yet (their states carry no heading); run it with `vrvo run`"
-            ),
-        });
+    for (i, spec) in scenario.agents.iter().enumerate() {
+        let s = start_state(spec);
+        let across = s.velocity.dot(DVec2::from_angle(s.heading).perp()).abs();
+        if spec.dynamics == DynamicsKind::DifferentialDrive && across > 1e-9 {
+            return Err(FleetScenarioError::Scene {
+                scenario: scenario.name.clone(),
+                what: format!(
+                    "agent {i} is a differential drive whose initial velocity is not along its heading"
+                ),
+            });
+        }
     }
     walls(scenario)?;
     scenario_obstacles(scenario)?;
@@ -110,7 +110,7 @@ pub fn scenario_roster(
                 dynamics: spec.dynamics,
                 cooperation: planner.cooperation(),
                 watchdog_s: spec.watchdog_s,
-                start: KinematicState::new(spec.position, spec.velocity),
+                start: start_state(spec),
             })
         })
         .collect::<Result<Vec<_>, FleetScenarioError>>()?;
@@ -176,7 +176,7 @@ pub fn scenario_node(
         plausibility: Plausibility::default(),
         yielding: yielding(spec, planner.cooperation()),
     };
-    let start = KinematicState::new(spec.position, spec.velocity);
+    let start = start_state(spec);
     let node = Node::new(config, roster, planner, obstacles, start, faults)?
         .with_moving_obstacles(scenario_moving_obstacles(scenario)?);
     let body = SimulatedBody {
@@ -190,11 +190,24 @@ pub fn scenario_node(
 /// parameters ([`vrvo_sim::resolution_of`]), or `None`. Swaps need one resolver for every agent in
 /// the same step, which a fleet of processes does not have: a node whose resolution swaps only
 /// yields (with `yield-and-swap`) or resolves nothing (with `swap`).
-fn yielding(spec: &vrvo_scenario::AgentSpec, cooperation: Cooperation) -> Option<YieldParams> {
+fn yielding(spec: &AgentSpec, cooperation: Cooperation) -> Option<YieldParams> {
     let params = DeadlockParams::default();
     vrvo_sim::resolution_of(spec, cooperation, Some(&params))
         .yields()
         .then(|| params.yielding(spec.dynamics))
+}
+
+/// Where the agent of `spec` starts (m, m/s, rad), as the world starts it: its heading the one
+/// its description gives, else along its initial velocity, else facing its goal (+x when it
+/// starts on it).
+fn start_state(spec: &AgentSpec) -> KinematicState {
+    let towards = |d: DVec2| (d != DVec2::ZERO).then(|| d.y.atan2(d.x));
+    let heading = spec
+        .heading
+        .or_else(|| towards(spec.velocity))
+        .or_else(|| towards(spec.goal - spec.position))
+        .map_or(0.0, vrvo_dynamics::wrap_angle);
+    KinematicState::with_heading(spec.position, spec.velocity, heading)
 }
 
 /// The static obstacles of `scenario`, as the planners and the monitor take them.

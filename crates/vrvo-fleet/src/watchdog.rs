@@ -4,8 +4,8 @@
 //!
 //! The base checks its watchdog once a tick: a command given at fleet time `t` is followed until
 //! the first tick at least `watchdog_s` later ([`watchdog_fires`]), and from that tick on the
-//! base brakes (`Command::Brake`: a single integrator stops at once, a double integrator
-//! decelerates at `max_accel` until it stops) and stays at rest.
+//! base brakes (`Command::Brake`: a single integrator and a differential drive stop at once, a
+//! double integrator decelerates at `max_accel` until it stops) and stays at rest.
 
 use vrvo_dynamics::{Command, KinematicState, StepMotion};
 use vrvo_planner::{DVec2, DynamicsKind, Limits};
@@ -23,15 +23,52 @@ pub fn watchdog_steps(watchdog_s: f64, dt: f64) -> u64 {
     ((watchdog_s / dt) - 1e-9).ceil().max(1.0) as u64
 }
 
-/// The command a base keeps following after `motion`: the velocity of a constant-velocity step,
-/// the acceleration of a constant-acceleration step, braking after a braking step, and the
-/// velocity `velocity` when the motion is not known.
-pub fn last_command(motion: Option<&StepMotion>, velocity: DVec2) -> Command {
+/// The command a base of `dynamics` keeps following after `motion`, which ended at `end`: the
+/// velocity of a constant-velocity step, the acceleration of a constant-acceleration step,
+/// braking after a braking step, the linear and angular speeds of an arc (`Command::Unicycle`).
+/// When the motion is not known: a differential drive's speed along its heading at `end`, not
+/// turning; a holonomic base's velocity at `end`.
+pub fn last_command(
+    dynamics: DynamicsKind,
+    motion: Option<&StepMotion>,
+    end: &KinematicState,
+) -> Command {
     match motion {
         Some(StepMotion::Linear { velocity, .. }) => Command::Velocity(*velocity),
         Some(StepMotion::ConstantAcceleration { accel, .. }) => Command::Acceleration(*accel),
         Some(StepMotion::Braking { .. }) => Command::Brake,
-        _ => Command::Velocity(velocity),
+        Some(&StepMotion::Arc {
+            speed,
+            angular_speed,
+            ..
+        }) => Command::Unicycle {
+            speed,
+            angular_speed,
+        },
+        _ if dynamics == DynamicsKind::DifferentialDrive => Command::Unicycle {
+            speed: end.velocity.dot(DVec2::from_angle(end.heading)),
+            angular_speed: 0.0,
+        },
+        _ => Command::Velocity(end.velocity),
+    }
+}
+
+/// A body of `dynamics` held still at `state` over a step of `dt` s: a turn in place at no
+/// angular speed for a differential drive (it keeps its heading), no velocity otherwise.
+pub(crate) fn held_still(dynamics: DynamicsKind, state: &KinematicState, dt: f64) -> StepMotion {
+    match dynamics {
+        DynamicsKind::DifferentialDrive => StepMotion::Arc {
+            start: state.position,
+            heading: state.heading,
+            speed: 0.0,
+            angular_speed: 0.0,
+            duration: dt,
+        },
+        _ => StepMotion::Linear {
+            start: state.position,
+            velocity: DVec2::ZERO,
+            duration: dt,
+        },
     }
 }
 
@@ -65,7 +102,7 @@ impl WatchdogBody {
             limits,
             dt,
             state: end,
-            command: last_command(motion, end.velocity),
+            command: last_command(dynamics, motion, &end),
             brakes_from: step + watchdog_steps(watchdog_s, dt),
         }
     }
@@ -81,11 +118,7 @@ impl WatchdogBody {
         let motion = self
             .dynamics
             .motion(&self.state, &command, &self.limits, self.dt)
-            .unwrap_or(StepMotion::Linear {
-                start: self.state.position,
-                velocity: DVec2::ZERO,
-                duration: self.dt,
-            });
+            .unwrap_or_else(|_| held_still(self.dynamics, &self.state, self.dt));
         self.state = motion.end_state();
         motion
     }
@@ -109,7 +142,7 @@ pub fn watchdog_projection(
     tick: u64,
     dt: f64,
 ) -> StepMotion {
-    let start = KinematicState::new(m.position, m.velocity);
+    let start = KinematicState::with_heading(m.position, m.velocity, m.heading);
     // A state with its motion is known to the end of its step; one without, at its start.
     let (end, first) = match &m.motion {
         Some(mo) => (mo.end_state(), m.step.saturating_add(1)),
@@ -137,7 +170,8 @@ pub fn watchdog_projection(
 
 /// A neighbour the fleet said is gone, last heard at `m`, as a node plans around it at step `tick`:
 /// a non-reactive body where its base's watchdog takes it ([`watchdog_projection`]), with its
-/// radius grown by how far its motion over the step strays from constant velocity (braking).
+/// radius grown by how far its motion over the step strays from constant velocity (braking, or
+/// an arc).
 /// Once its watchdog has fired and it stands still it stays there: a static disc, whose
 /// acceleration bound is then the least the planner accepts ([`vrvo_planner::MIN_POSITIVE`],
 /// 1e-6 m/s²: it needs a positive one) rather than its base's: with its base's, a double
@@ -152,7 +186,7 @@ pub(crate) fn watchdog_body(
 ) -> vrvo_planner::Body {
     let mo = watchdog_projection(m, entry.dynamics, entry.limits, watchdog_s, tick, dt);
     let (p, v) = (mo.position_at(0.0), mo.velocity_at(0.0));
-    let stray = mo.end_state().position.distance(p + v * mo.duration());
+    let stray = stray(&mo);
     let mut body = vrvo_planner::Body::new(
         p,
         v,
@@ -167,6 +201,26 @@ pub(crate) fn watchdog_body(
         body.max_accel = vrvo_planner::MIN_POSITIVE;
     }
     body
+}
+
+/// How far `mo` strays from constant velocity from its start (m), at most, over its step. A
+/// braking or constant-acceleration step strays the most at its end (it only ever moves away
+/// from the line). An arc at speed `s` and angular speed `ω` strays by
+/// `|s ∫₀ᵗ (u(θ + ω τ) − u(θ)) dτ| ≤ |s| ∫₀ᵗ min(2, |ω| τ) dτ`, at most
+/// `|s| min(2 t, |ω| t² / 2)` at `t`: increasing in `t`, so its value at the end bounds the step.
+fn stray(mo: &StepMotion) -> f64 {
+    let d = mo.duration();
+    match *mo {
+        StepMotion::Arc {
+            speed,
+            angular_speed,
+            ..
+        } => speed.abs() * (2.0 * d).min(0.5 * angular_speed.abs() * d * d),
+        _ => {
+            let (p, v) = (mo.position_at(0.0), mo.velocity_at(0.0));
+            mo.end_state().position.distance(p + v * d)
+        }
+    }
 }
 
 #[cfg(test)]

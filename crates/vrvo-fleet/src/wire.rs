@@ -20,8 +20,9 @@ use vrvo_planner::{Cooperation, DVec2, DynamicsKind, Limits, MAX_MAGNITUDE, MIN_
 
 /// The version of the encoding, carried in every message as `"v"`. A receiver refuses any other.
 /// Version 2 added the run's session and the watchdog; version 3 spells the deadlock mode in
-/// lowercase (`default`, `hold`, `deadlock`), as every other output does.
-pub const WIRE_VERSION: u32 = 3;
+/// lowercase (`default`, `hold`, `deadlock`), as every other output does; version 4 adds the
+/// state's `heading` (rad, required) and differential drives' arcs (`StepMotion::Arc`).
+pub const WIRE_VERSION: u32 = 4;
 
 /// The largest state message a receiver decodes (bytes): an encoded state is a few hundred bytes.
 pub const MAX_STATE_BYTES: usize = 4096;
@@ -62,6 +63,10 @@ pub struct StateMessage {
     pub position: DVec2,
     /// Velocity (m/s).
     pub velocity: DVec2,
+    /// Heading (rad, counter-clockwise from +x; any finite angle up to 1e6 rad in magnitude,
+    /// taken modulo a turn): a differential drive moves only along it. A holonomic agent's is the
+    /// direction of its velocity (0 at rest), which no receiver reads.
+    pub heading: f64,
     /// Radius (m).
     pub radius: f64,
     /// Speed bound (m/s).
@@ -127,8 +132,9 @@ impl StateMessage {
     /// Checks everything a receiver can check of the message alone: the version, the session's
     /// form, every number finite and within the planners' accepted ranges (lengths and speeds
     /// within `vrvo_planner::MAX_MAGNITUDE`, radius and limits at least `MIN_POSITIVE`), the
-    /// velocity within the speed bound, the watchdog positive and at most [`MAX_WATCHDOG_S`], and
-    /// the motion finite, of positive duration, starting at this state and within its limits.
+    /// velocity within the speed bound, the heading finite (at most 1e6 rad in magnitude), the
+    /// watchdog positive and at most [`MAX_WATCHDOG_S`], and the motion finite, of positive
+    /// duration, of its dynamics' kind, starting at this state and within its limits.
     pub fn validate(&self) -> Result<(), WireError> {
         if self.v != WIRE_VERSION {
             return Err(WireError::Version(self.v));
@@ -161,6 +167,9 @@ impl StateMessage {
         if !within(self.velocity.length(), self.max_speed) {
             return Err(field(id, "velocity", "faster than its max_speed"));
         }
+        if !(self.heading.is_finite() && self.heading.abs() <= MAX_MAGNITUDE) {
+            return Err(field(id, "heading", "not a finite angle within 1e6 rad"));
+        }
         if !(self.time.is_finite() && self.time >= 0.0 && self.time <= MAX_MAGNITUDE * 1e3) {
             return Err(field(
                 id,
@@ -179,77 +188,6 @@ impl StateMessage {
         }
         if let Some(m) = &self.motion {
             self.validate_motion(m)?;
-        }
-        Ok(())
-    }
-
-    /// The motion: finite, of positive duration (at most 1e6 s; the receiver checks it against
-    /// its step), starting at this state, within the speed and acceleration bounds.
-    fn validate_motion(&self, m: &StepMotion) -> Result<(), WireError> {
-        let id = self.id;
-        let bad = |why| field(id, "motion", why);
-        let d = m.duration();
-        if !(d.is_finite() && d > 0.0 && d <= MAX_MAGNITUDE) {
-            return Err(bad(
-                "of a duration that is not a positive number of seconds",
-            ));
-        }
-        let (p0, v0, accel) = match *m {
-            StepMotion::Linear {
-                start, velocity, ..
-            } => (start, velocity, 0.0),
-            StepMotion::ConstantAcceleration {
-                start,
-                velocity,
-                accel,
-                ..
-            } => {
-                if !accel.is_finite() {
-                    return Err(bad("not finite"));
-                }
-                (start, velocity, accel.length())
-            }
-            StepMotion::Braking {
-                start,
-                velocity,
-                decel,
-                ..
-            } => {
-                if !(decel.is_finite() && decel > 0.0) {
-                    return Err(bad("braking at a deceleration that is not positive"));
-                }
-                (start, velocity, decel)
-            }
-            // A kind this build does not know cannot come from the wire (serde refuses it).
-            _ => return Err(bad("of an unknown kind")),
-        };
-        if !(p0.is_finite() && v0.is_finite()) {
-            return Err(bad("not finite"));
-        }
-        let scale = self.position.length().max(1.0);
-        if p0.distance(self.position) > WIRE_TOLERANCE * scale {
-            return Err(bad("not starting at the state's position"));
-        }
-        // A single integrator's velocity is its command, which changes at once; a double
-        // integrator's is continuous.
-        if self.dynamics == DynamicsKind::Double && !within(v0.distance(self.velocity), 0.0) {
-            return Err(bad("not starting at the state's velocity"));
-        }
-        if !within(v0.length(), self.max_speed) {
-            return Err(bad("faster than its max_speed"));
-        }
-        if !within(accel, self.max_accel) {
-            return Err(bad("accelerating beyond its max_accel"));
-        }
-        let end = m.end_state();
-        if !(end.position.is_finite() && end.velocity.is_finite()) {
-            return Err(bad("not finite"));
-        }
-        if !within(end.velocity.length(), self.max_speed) {
-            return Err(bad("ending faster than its max_speed"));
-        }
-        if end.position.length() > MAX_MAGNITUDE {
-            return Err(bad("ending beyond 1e6 m"));
         }
         Ok(())
     }
@@ -538,5 +476,6 @@ pub fn key_agent(fleet: &str, key: &str) -> Option<u32> {
     id.parse().ok()
 }
 
+mod motion;
 #[cfg(test)]
 mod tests;

@@ -190,6 +190,9 @@ pub struct Measured {
     pub position: DVec2,
     /// Velocity (m/s).
     pub velocity: DVec2,
+    /// Heading (rad, counter-clockwise from +x): a differential drive's, which it moves along; a
+    /// holonomic body's is the direction of its velocity (0 at rest), which its planner ignores.
+    pub heading: f64,
     /// The motion over the step just commanded, when the drive knows it (a simulated body does);
     /// published for the monitor.
     pub motion: Option<StepMotion>,
@@ -207,7 +210,15 @@ pub trait Drive {
     ) -> Result<Measured, String>;
 }
 
-/// A simulated body: the exact motion of its dynamics (`vrvo_dynamics::DynamicsKind::motion`).
+impl Measured {
+    /// The measured state (m, m/s, rad).
+    pub fn state(&self) -> KinematicState {
+        KinematicState::with_heading(self.position, self.velocity, self.heading)
+    }
+}
+
+/// A simulated body: the exact motion of its dynamics (`vrvo_dynamics::DynamicsKind::motion`,
+/// which turns a differential drive from the heading of the state it is given).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimulatedBody {
     /// Its dynamics.
@@ -231,6 +242,7 @@ impl Drive for SimulatedBody {
         Ok(Measured {
             position: end.position,
             velocity: end.velocity,
+            heading: end.heading,
             motion: Some(motion),
         })
     }

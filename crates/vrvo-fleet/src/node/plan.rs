@@ -22,7 +22,7 @@ impl Node {
         }
         self.neighbour_bodies(tick);
         let mut agent = AgentState {
-            heading: 0.0,
+            heading: self.heading,
             position: self.position,
             velocity: self.velocity,
             radius: self.config.radius,
