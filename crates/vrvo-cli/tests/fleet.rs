@@ -350,3 +350,26 @@ fn a_fleet_whose_agent_exits_before_the_start_starts_its_agents_again() {
     assert_eq!(outcome.report.metrics.collisions, 0);
     assert_eq!(outcome.report.survivors_arrived, 8);
 }
+
+/// Differential drives as processes over Zenoh: the heading on the wire, the arcs checked by the
+/// monitor, every robot home.
+#[test]
+fn four_differential_drives_as_processes_all_arrive_without_collisions() {
+    let out = common::fresh_dir("fleet-differential");
+    let fleet = unique("t-differential");
+    let path = scenario("circle-4.toml");
+    let args = [
+        path.to_str().unwrap(),
+        "--dynamics",
+        "differential-drive",
+        "--insecure",
+    ];
+    let mut child = start(&fleet, &out, &args);
+    let status = wait(&mut child);
+    assert!(status.success(), "{status}: {}", stderr(&mut child));
+    let r = report(&out);
+    assert_eq!(r["metrics"]["collisions"], 0, "{r:#}");
+    assert_eq!(r["metrics"]["arrived"], 4, "{r:#}");
+    assert_eq!(r["refusals"]["total"], 0, "{r:#}");
+    assert!(all_gone(&fleet).is_empty());
+}

@@ -13,8 +13,9 @@
 //!   [`Plausibility::future_s`], a motion longer than `dt`;
 //! - a state that the sender could not have reached from its last accepted one within its limits
 //!   ([`Plausibility::reach_tolerance_m`] of slack), or from its start in the roster for its
-//!   first ([`Plausibility::start_tolerance_m`]);
-//! - a second, different state of a step already accepted; a state older than the sender's newest
+//!   first ([`Plausibility::start_tolerance_m`]), or, for a differential drive, moving across its
+//!   heading (by more than the same slack, in m/s);
+//! - a second, different state of a step already accepted (in position, velocity or heading); a state older than the sender's newest
 //!   accepted by more than [`HISTORY`] steps (late or replayed: nothing would use it).
 //!
 //! It counts refusals by reason and keeps the first of each reason, for the caller to log. Its

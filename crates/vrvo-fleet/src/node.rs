@@ -185,7 +185,8 @@ impl Node {
         self.heard.get(&id).and_then(|h| h.last()).map(|h| &h.state)
     }
 
-    /// Sets its own state from the body's measurement (m, m/s, rad).
+    /// Sets its own state from the body's measurement (m, m/s, rad; the heading taken modulo a
+    /// turn, into `(-π, π]`).
     pub fn set_measured(&mut self, state: &KinematicState) -> Result<(), NodeError> {
         let id = self.config.id;
         let what = if !state.position.is_finite() {
@@ -197,7 +198,7 @@ impl Node {
         } else {
             self.position = state.position;
             self.velocity = state.velocity;
-            self.heading = state.heading;
+            self.heading = vrvo_dynamics::wrap_angle(state.heading);
             return Ok(());
         };
         Err(NodeError::Measured { id, what })

@@ -225,6 +225,8 @@ fn stray(mo: &StepMotion) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    use std::f64::consts::FRAC_PI_2;
+
     use super::*;
 
     #[test]
@@ -296,5 +298,81 @@ mod tests {
         // Within the reach a neighbour allows it from the end of its last step to the watchdog.
         let (reach, _) = DynamicsKind::Double.reach(end.velocity.length(), &limits, 0.4);
         assert!(rest.position.distance(end.position) <= reach + 1e-9);
+    }
+
+    #[test]
+    fn a_killed_differential_drive_keeps_its_arc_until_the_watchdog_then_stops_facing_its_last_heading(
+    ) {
+        let limits = Limits::new(2.0, 1.0).unwrap();
+        let start = KinematicState::with_heading(DVec2::ZERO, DVec2::ZERO, 0.0);
+        let turn = Command::Unicycle {
+            speed: 1.0,
+            angular_speed: 1.0,
+        };
+        let dd = DynamicsKind::DifferentialDrive;
+        let motion = dd.motion(&start, &turn, &limits, 0.1).unwrap();
+        let mut body =
+            WatchdogBody::new(dd, limits, 0.1, 0, motion.end_state(), Some(&motion), 0.5);
+        // Steps 1-4 keep the arc: 0.5 s in all on the unit circle about (0, 1).
+        for s in 1..5 {
+            body.step(s);
+        }
+        let on = body.state();
+        assert!((on.heading - 0.5).abs() < 1e-9, "{on:?}");
+        assert!(
+            on.position
+                .distance(DVec2::new(0.5f64.sin(), 1.0 - 0.5f64.cos()))
+                < 1e-9
+        );
+        for s in 5..20 {
+            body.step(s);
+        }
+        let rest = body.state();
+        assert_eq!(rest.velocity, DVec2::ZERO);
+        assert_eq!((rest.position, rest.heading), (on.position, on.heading));
+    }
+
+    #[test]
+    fn a_differential_drive_whose_motion_is_unknown_keeps_its_speed_along_its_heading() {
+        let end = KinematicState::with_heading(DVec2::ZERO, DVec2::new(0.0, -0.5), -FRAC_PI_2);
+        let kept = last_command(DynamicsKind::DifferentialDrive, None, &end);
+        let Command::Unicycle {
+            speed,
+            angular_speed,
+        } = kept
+        else {
+            panic!("{kept:?}");
+        };
+        assert!(
+            (speed - 0.5).abs() < 1e-12 && angular_speed == 0.0,
+            "{kept:?}"
+        );
+        assert_eq!(
+            last_command(DynamicsKind::Single, None, &end),
+            Command::Velocity(end.velocity)
+        );
+    }
+
+    #[test]
+    fn an_arc_strays_from_constant_velocity_by_at_most_its_bound() {
+        for (speed, angular_speed) in [(1.0, 0.5), (-2.0, 3.0), (1.5, -40.0), (0.7, 1e6)] {
+            let arc = StepMotion::Arc {
+                start: DVec2::new(1.0, -2.0),
+                heading: 0.3,
+                speed,
+                angular_speed,
+                duration: 0.1,
+            };
+            let (p, v) = (arc.position_at(0.0), arc.velocity_at(0.0));
+            let bound = stray(&arc);
+            for k in 0..=1000 {
+                let t = 1e-4 * f64::from(k);
+                let off = arc.position_at(t).distance(p + v * t);
+                assert!(
+                    off <= bound + 1e-12,
+                    "{speed} {angular_speed} at {t}: {off} > {bound}"
+                );
+            }
+        }
     }
 }

@@ -18,7 +18,7 @@ use vrvo_fleet::{
     FleetMonitor, Inbound, MemoryBus, MonitorTotals, Node, Plausibility, Refusal, StateMessage,
     Transport, WIRE_VERSION,
 };
-use vrvo_planner::DVec2;
+use vrvo_planner::{DVec2, DynamicsKind};
 use vrvo_scenario::Scenario;
 
 const FLEET: &str = "hostile";
@@ -42,14 +42,31 @@ struct Outcome {
 /// Runs the circle of ten over a fault-free bus; every tick, after the agents, `attack` gets the
 /// tick and the real states published in it and returns what the hostile endpoint publishes
 /// (key, payload).
-fn run(mut attack: impl FnMut(u64, &[StateMessage]) -> Vec<(String, Vec<u8>)>) -> Outcome {
-    let s = circle();
-    let roster = scenario_roster(&s, FLEET, SESSION).expect("roster");
+fn run(attack: impl FnMut(u64, &[StateMessage]) -> Vec<(String, Vec<u8>)>) -> Outcome {
+    run_on(&circle(), attack)
+}
+
+/// [`run`] on the circle of ten as `dynamics`.
+fn run_as(
+    dynamics: DynamicsKind,
+    attack: impl FnMut(u64, &[StateMessage]) -> Vec<(String, Vec<u8>)>,
+) -> Outcome {
+    let mut s = circle();
+    s.set_dynamics(dynamics);
+    run_on(&s, attack)
+}
+
+/// [`run`] on `s`.
+fn run_on(
+    s: &Scenario,
+    mut attack: impl FnMut(u64, &[StateMessage]) -> Vec<(String, Vec<u8>)>,
+) -> Outcome {
+    let roster = scenario_roster(s, FLEET, SESSION).expect("roster");
     let bus = MemoryBus::new();
     let mut agents: Vec<(Node, _, _)> = (0..s.agents.len() as u32)
         .map(|id| {
             let (node, body) =
-                scenario_node(&s, roster.clone(), id, 3.0 * s.dt, Faults::none()).expect("node");
+                scenario_node(s, roster.clone(), id, 3.0 * s.dt, Faults::none()).expect("node");
             let link = Faults {
                 seed: agent_seed(0, id),
                 ..Faults::none()
@@ -61,9 +78,9 @@ fn run(mut attack: impl FnMut(u64, &[StateMessage]) -> Vec<(String, Vec<u8>)>) -
     let mut hostile = bus.endpoint(FLEET, Faults::none()).expect("no faults");
     let mut monitor = FleetMonitor::new(
         roster,
-        scenario_goals(&s),
+        scenario_goals(s),
         s.goal_tolerance,
-        scenario_obstacles(&s).expect("obstacles"),
+        scenario_obstacles(s).expect("obstacles"),
         Plausibility::default(),
     );
     let (mut heard, mut overheard) = (Vec::new(), Vec::<Inbound>::new());
@@ -328,4 +345,49 @@ fn control_messages_out_of_place_are_refused() {
     assert_eq!(counts.get("session"), Some(&1), "{counts:?}");
     assert_eq!(counts.get("control"), Some(&1), "{counts:?}");
     assert_eq!(node.stats().refused, 3);
+}
+
+/// A differential drive's heading that is not a finite number has no JSON number: the state is
+/// undecodable. One beyond 1e6 rad is out of range.
+#[test]
+fn a_differential_drives_state_with_a_non_finite_or_huge_heading_is_refused() {
+    for (what, heading, reason) in [
+        ("NaN", f64::NAN, Refusal::Undecodable),
+        ("infinite", f64::INFINITY, Refusal::Undecodable),
+        ("1e300 rad", 1e300, Refusal::Field),
+    ] {
+        let o = run_as(DynamicsKind::DifferentialDrive, |_, real| {
+            forged(real, |m| m.heading = heading)
+        });
+        assert_refused_for(&o, reason, what);
+    }
+}
+
+#[test]
+fn a_differential_drives_arc_off_its_states_pose_or_a_segment_in_its_place_is_refused() {
+    let cases: [(&str, fn(&mut StateMessage)); 3] = [
+        ("an arc turned half a radian", |m| {
+            if let Some(StepMotion::Arc { heading, .. }) = &mut m.motion {
+                *heading += 0.5;
+            }
+        }),
+        ("an arc starting 5 cm aside", |m| {
+            if let Some(StepMotion::Arc { start, .. }) = &mut m.motion {
+                start.y += 0.05;
+            }
+        }),
+        ("a segment", |m| {
+            m.motion = Some(StepMotion::Linear {
+                start: m.position,
+                velocity: m.velocity,
+                duration: 0.1,
+            })
+        }),
+    ];
+    for (what, edit) in cases {
+        let o = run_as(DynamicsKind::DifferentialDrive, |_, real| {
+            forged(real, edit)
+        });
+        assert_refused_for(&o, Refusal::Field, what);
+    }
 }

@@ -571,3 +571,85 @@ velocity = [-1.0, 0.0]
     );
     assert_eq!(t.collisions, 0, "no agent pair: {t:?}");
 }
+
+#[test]
+fn differential_drives_of_the_circle_of_ten_all_arrive_over_a_perfect_bus_with_none_at_fault() {
+    let s = scenario("circle-10.toml", DynamicsKind::DifferentialDrive);
+    let t = run(&s, Faults::none(), 2000, None);
+    assert_eq!(arrived(&t), 10, "{t:?}");
+    assert_eq!(t.collisions, 0, "{t:?}");
+    assert_eq!(t.at_fault_collisions, 0, "{t:?}");
+    assert_eq!(t.missing_states, 0);
+}
+
+#[test]
+fn differential_drives_are_never_at_fault_with_a_fifth_lost_and_a_tick_of_delay() {
+    let s = scenario("circle-10.toml", DynamicsKind::DifferentialDrive);
+    let t = run(&s, lossy(13), 2000, None);
+    assert_eq!(t.at_fault_collisions, 0, "{t:?}");
+}
+
+/// The monitor records each differential drive's heading along its arcs: from its start (facing
+/// its goal, as the world starts it) through every step, each step starting where the last
+/// turned it.
+#[test]
+fn the_monitor_records_each_differential_drives_heading_step_by_step() {
+    let s = scenario("circle-4.toml", DynamicsKind::DifferentialDrive);
+    let bus = MemoryBus::new();
+    let mut agents: Vec<(Node, MemoryEndpoint, SimulatedBody)> = (0..s.agents.len() as u32)
+        .map(|id| {
+            let (node, body) =
+                scenario_node(&s, roster(&s), id, 3.0 * s.dt, Faults::none()).expect("node");
+            (
+                node,
+                bus.endpoint(FLEET, Faults::none()).expect("faults"),
+                body,
+            )
+        })
+        .collect();
+    let mut watch = bus.endpoint(FLEET, Faults::none()).expect("no faults");
+    let mut monitor = FleetMonitor::new(
+        roster(&s),
+        scenario_goals(&s),
+        s.goal_tolerance,
+        scenario_obstacles(&s).expect("obstacles"),
+        Plausibility::default(),
+    );
+    let (mut heard, mut steps) = (Vec::new(), Vec::new());
+    for tick in 0..40 {
+        for (node, link, body) in &mut agents {
+            node.step(tick, 0, link, body).expect("tick");
+        }
+        watch.receive(&mut heard).expect("receive");
+        for m in heard.drain(..) {
+            monitor.receive(&m.key, &m.payload, tick);
+        }
+        while monitor.ready() {
+            steps.push(monitor.check_next());
+        }
+        bus.advance();
+    }
+    assert!(steps.len() > 30, "{} steps checked", steps.len());
+    for (a, spec) in steps[0].agents.iter().zip(&s.agents) {
+        let d = spec.goal - spec.position;
+        let facing = d.y.atan2(d.x);
+        assert!(
+            vrvo_dynamics::wrap_angle(a.heading - facing).abs() < 1e-9,
+            "{a:?}"
+        );
+    }
+    for w in steps.windows(2) {
+        for (a, b) in w[0].agents.iter().zip(&w[1].agents) {
+            assert!(vrvo_dynamics::wrap_angle(b.heading - a.end_heading).abs() < 1e-9);
+        }
+    }
+    // They turn to avoid each other at the centre: the headings are the arcs', not the starts'.
+    let turned = steps
+        .iter()
+        .flat_map(|c| &c.agents)
+        .zip(steps[0].agents.iter().cycle());
+    let most = turned
+        .map(|(a, first)| vrvo_dynamics::wrap_angle(a.end_heading - first.heading).abs())
+        .fold(0.0, f64::max);
+    assert!(most > 0.1, "no agent turned by more than {most} rad");
+}

@@ -12,6 +12,7 @@ pub(crate) fn message(id: u32, step: u64) -> StateMessage {
         sent_unix_ns: 0,
         position: DVec2::new(1.0, 2.0),
         velocity: DVec2::new(0.5, 0.0),
+        heading: 0.0,
         radius: 0.25,
         max_speed: 2.0,
         max_accel: 1.0,
@@ -180,4 +181,103 @@ fn fleet_names_with_key_expression_characters_are_refused() {
     for bad in ["", "a/b", "a*", "x y", "$z"] {
         assert!(check_fleet_name(bad).is_err(), "{bad:?}");
     }
+}
+
+/// A differential drive's state of `message`, at heading `heading`, with the arc it drives at
+/// 0.5 m/s turning at 1 rad/s over 0.1 s.
+fn differential(heading: f64) -> StateMessage {
+    let mut m = message(3, 7);
+    m.dynamics = DynamicsKind::DifferentialDrive;
+    m.heading = heading;
+    m.velocity = 0.5 * DVec2::from_angle(heading);
+    m.motion = Some(StepMotion::Arc {
+        start: m.position,
+        heading,
+        speed: 0.5,
+        angular_speed: 1.0,
+        duration: 0.1,
+    });
+    m
+}
+
+fn refused_field(m: &StateMessage) -> Option<&'static str> {
+    match m.validate() {
+        Err(WireError::Field { field, .. }) => Some(field),
+        _ => None,
+    }
+}
+
+#[test]
+fn a_differential_drives_state_round_trips_with_its_heading_and_arc() {
+    let m = differential(2.5);
+    assert_eq!(StateMessage::decode(&m.encode()), Ok(m));
+}
+
+#[test]
+fn a_state_without_a_heading_is_undecodable() {
+    let m = message(3, 7);
+    let mut json: serde_json::Value = serde_json::from_slice(&m.encode()).unwrap();
+    json.as_object_mut().unwrap().remove("heading");
+    let bytes = serde_json::to_vec(&json).unwrap();
+    assert!(matches!(
+        StateMessage::decode(&bytes),
+        Err(WireError::Json(_))
+    ));
+}
+
+#[test]
+fn a_non_finite_or_huge_heading_is_refused_and_does_not_encode_as_a_number() {
+    for heading in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e7] {
+        let mut m = differential(0.0);
+        m.heading = heading;
+        assert_eq!(refused_field(&m), Some("heading"), "{heading}");
+        assert!(StateMessage::decode(&m.encode()).is_err(), "{heading}");
+    }
+}
+
+#[test]
+fn an_arc_off_the_states_pose_or_of_the_wrong_kind_is_refused() {
+    let arc = |m: &mut StateMessage, edit: &dyn Fn(&mut f64, &mut DVec2, &mut f64, &mut f64)| {
+        if let Some(StepMotion::Arc {
+            heading,
+            start,
+            speed,
+            angular_speed,
+            ..
+        }) = &mut m.motion
+        {
+            edit(heading, start, speed, angular_speed);
+        }
+    };
+    let cases: [(&str, &dyn Fn(&mut StateMessage)); 8] = [
+        ("turned", &|m| arc(m, &|h, _, _, _| *h += 0.1)),
+        ("moved", &|m| arc(m, &|_, p, _, _| p.x += 0.01)),
+        ("too fast", &|m| arc(m, &|_, _, s, _| *s = -2.5)),
+        ("NaN speed", &|m| arc(m, &|_, _, s, _| *s = f64::NAN)),
+        ("NaN turn", &|m| arc(m, &|_, _, _, w| *w = f64::NAN)),
+        ("spinning", &|m| arc(m, &|_, _, _, w| *w = 1e7)),
+        ("an arc of a single integrator", &|m| {
+            m.dynamics = DynamicsKind::Single
+        }),
+        ("a segment of a differential drive", &|m| {
+            m.motion = Some(StepMotion::Linear {
+                start: m.position,
+                velocity: m.velocity,
+                duration: 0.1,
+            })
+        }),
+    ];
+    for (what, edit) in cases {
+        let mut m = differential(3.0);
+        assert_eq!(m.validate(), Ok(()), "{what}: unedited");
+        edit(&mut m);
+        assert_eq!(refused_field(&m), Some("motion"), "{what}");
+    }
+}
+
+#[test]
+fn an_arcs_heading_is_compared_modulo_a_turn() {
+    let mut m = differential(3.1);
+    m.heading = 3.1 - 2.0 * std::f64::consts::PI;
+    assert_eq!(m.validate(), Ok(()));
 }
