@@ -365,7 +365,8 @@ fn a_differential_drives_state_with_a_non_finite_or_huge_heading_is_refused() {
 
 #[test]
 fn a_differential_drives_arc_off_its_states_pose_or_a_segment_in_its_place_is_refused() {
-    let cases: [(&str, fn(&mut StateMessage)); 3] = [
+    type Edit = fn(&mut StateMessage);
+    let cases: [(&str, Edit); 3] = [
         ("an arc turned half a radian", |m| {
             if let Some(StepMotion::Arc { heading, .. }) = &mut m.motion {
                 *heading += 0.5;

@@ -249,7 +249,8 @@ fn an_arc_off_the_states_pose_or_of_the_wrong_kind_is_refused() {
             edit(heading, start, speed, angular_speed);
         }
     };
-    let cases: [(&str, &dyn Fn(&mut StateMessage)); 8] = [
+    type Edit<'a> = &'a dyn Fn(&mut StateMessage);
+    let cases: [(&str, Edit); 8] = [
         ("turned", &|m| arc(m, &|h, _, _, _| *h += 0.1)),
         ("moved", &|m| arc(m, &|_, p, _, _| p.x += 0.01)),
         ("too fast", &|m| arc(m, &|_, _, s, _| *s = -2.5)),
