@@ -4,7 +4,7 @@
 //! that state (ORCA's velocities) the braking-segment cell is empty and V-RVO DI only brakes,
 //! which would time an early exit. V-RVO (single integrator; double
 //! integrator with braking-segment cells and with the paper's cells), ORCA (incremental LP and
-//! clarabel) and BVC, all in one run so that their ratios hold on a noisy machine. Each call is
+//! clarabel) and BVC, and the three for a differential drive facing the way it moves, all in one run so that their ratios hold on a noisy machine. Each call is
 //! `Planner::plan_into` with one reused report, as the simulator calls it.
 //!
 //! Run: `cargo bench -p vrvo-benches --bench planner` (add `-- --quick` for a short run).
@@ -63,6 +63,24 @@ fn planners() -> Vec<(&'static str, Box<dyn Planner>)> {
             orca(DynamicsKind::Single, OrcaSolverKind::Clarabel),
         ),
         ("bvc_si", Box::new(Bvc::new(VRvoConfig::default()).unwrap())),
+        (
+            "vrvo_dd",
+            vrvo(DynamicsKind::DifferentialDrive, DiCell::BrakingSegments),
+        ),
+        (
+            "orca_dd_incremental",
+            orca(DynamicsKind::DifferentialDrive, OrcaSolverKind::Incremental),
+        ),
+        (
+            "bvc_dd",
+            Box::new(
+                Bvc::new(VRvoConfig {
+                    dynamics: DynamicsKind::DifferentialDrive,
+                    ..VRvoConfig::default()
+                })
+                .unwrap(),
+            ),
+        ),
     ]
 }
 
@@ -70,7 +88,9 @@ fn plan(c: &mut Criterion) {
     let obstacles = StaticObstacles::new();
     let mut group = c.benchmark_group("plan");
     for k in [5, 10, 20] {
-        let (agent, neighbours) = planner_input(25, 16, k);
+        let (mut agent, neighbours) = planner_input(25, 16, k);
+        // A differential drive faces the way it moves; the integrators ignore the heading.
+        agent.heading = agent.velocity.y.atan2(agent.velocity.x);
         assert_eq!(neighbours.len(), k);
         for (name, mut planner) in planners() {
             let (_, report) = planner
