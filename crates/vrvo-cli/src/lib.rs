@@ -25,7 +25,7 @@ use serde::Serialize;
 pub use chart::{write_line_chart, Series};
 pub use error::OutputError;
 pub use event::{Event, EventKind};
-pub use palette::{agent_colour, COLLISION_COLOUR, OBSTACLE_COLOUR, PALETTE};
+pub use palette::{agent_colour, heading_colour, COLLISION_COLOUR, OBSTACLE_COLOUR, PALETTE};
 #[cfg(feature = "parquet")]
 pub use parquet::{TrajectoryParquetWriter, PARQUET_ROW_GROUP_ROWS};
 pub use plot::{write_svg_plot, write_svg_plot_within, PLOT_MAX_BYTES};

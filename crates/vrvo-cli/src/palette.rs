@@ -30,6 +30,24 @@ pub fn agent_colour(colour: usize) -> [u8; 3] {
     PALETTE[colour % PALETTE.len()]
 }
 
+/// The colour (sRGB) of the heading mark drawn on the disc of an agent with colour index `colour`:
+/// black on the light colours of [`PALETTE`], white on the dark ones (Rec. 709 luminance of the
+/// sRGB bytes above or below half), so the mark shows on every disc.
+///
+/// ```
+/// use vrvo_cli::heading_colour;
+/// assert_eq!(heading_colour(0), [0xFF, 0xFF, 0xFF]); // on blue
+/// assert_eq!(heading_colour(6), [0x00, 0x00, 0x00]); // on yellow
+/// ```
+pub fn heading_colour(colour: usize) -> [u8; 3] {
+    let [r, g, b] = agent_colour(colour).map(f64::from);
+    if 0.2126 * r + 0.7152 * g + 0.0722 * b > 127.5 {
+        [0x00, 0x00, 0x00]
+    } else {
+        [0xFF, 0xFF, 0xFF]
+    }
+}
+
 /// A colour as CSS and SVG write it, `#RRGGBB`.
 pub(crate) fn hex(colour: [u8; 3]) -> String {
     let [r, g, b] = colour;
@@ -57,6 +75,15 @@ mod tests {
                 assert_ne!(a, b);
             }
         }
+    }
+
+    #[test]
+    fn heading_marks_differ_from_their_disc_in_every_palette_colour() {
+        for colour in 0..PALETTE.len() {
+            assert_ne!(heading_colour(colour), agent_colour(colour), "colour {colour}");
+        }
+        assert_eq!(heading_colour(7), [0xFF, 0xFF, 0xFF], "white on black");
+        assert_eq!(heading_colour(1), [0x00, 0x00, 0x00], "black on orange");
     }
 
     #[test]

@@ -16,7 +16,7 @@ use crate::recording::Frame;
 use crate::tables::TRAJECTORY_HEADER;
 
 /// Rows per row group of [`TrajectoryParquetWriter`]: the rows it buffers before writing them
-/// (56 bytes a row, about 7 MB), so the memory it holds does not grow with the run. A group of
+/// (64 bytes a row, about 8 MB), so the memory it holds does not grow with the run. A group of
 /// 2^20 rows added 61 MB to the peak of a 2,000-agent run (`docs/performance.md`).
 pub const PARQUET_ROW_GROUP_ROWS: usize = 1 << 17;
 
@@ -24,9 +24,9 @@ pub const PARQUET_ROW_GROUP_ROWS: usize = 1 << 17;
 /// writes the CSV: one [`write_frame`](Self::write_frame) per frame, then
 /// [`finish`](Self::finish), which renames the temporary file into place.
 ///
-/// The columns are those of the CSV, `step, time, agent, x, y, vx, vy`, one row per agent per
-/// frame in the same order: `step` and `agent` unsigned 64-bit integers, `time` (s), `x`, `y` (m),
-/// `vx`, `vy` (m/s) doubles, exact (the CSV rounds the time to 4 decimals). Rows go out in row
+/// The columns are those of the CSV, `step, time, agent, x, y, vx, vy, heading`, one row per agent
+/// per frame in the same order: `step` and `agent` unsigned 64-bit integers, `time` (s), `x`, `y`
+/// (m), `vx`, `vy` (m/s), `heading` (rad) doubles, exact (the CSV rounds the time to 4 decimals). Rows go out in row
 /// groups of [`PARQUET_ROW_GROUP_ROWS`], Snappy-compressed.
 pub struct TrajectoryParquetWriter {
     writer: SerializedFileWriter<AtomicFile>,
@@ -44,6 +44,7 @@ struct Columns {
     y: Vec<f64>,
     vx: Vec<f64>,
     vy: Vec<f64>,
+    heading: Vec<f64>,
 }
 
 impl Columns {
@@ -56,10 +57,11 @@ impl Columns {
             y,
             vx,
             vy,
+            heading,
         } = self;
         step.clear();
         agent.clear();
-        for v in [time, x, y, vx, vy] {
+        for v in [time, x, y, vx, vy, heading] {
             v.clear();
         }
     }
@@ -67,7 +69,7 @@ impl Columns {
 
 /// The file's schema: the CSV's header as columns.
 fn schema() -> Result<Type, ParquetError> {
-    let [step, time, agent, x, y, vx, vy] = TRAJECTORY_HEADER;
+    let [step, time, agent, x, y, vx, vy, heading] = TRAJECTORY_HEADER;
     let unsigned = |name: &str| {
         Type::primitive_type_builder(name, PhysicalType::INT64)
             .with_repetition(Repetition::REQUIRED)
@@ -87,6 +89,7 @@ fn schema() -> Result<Type, ParquetError> {
         double(y)?,
         double(vx)?,
         double(vy)?,
+        double(heading)?,
     ];
     Type::group_type_builder("trajectory")
         .with_fields(fields.into_iter().map(Arc::new).collect())
@@ -135,6 +138,7 @@ impl TrajectoryParquetWriter {
             c.y.push(state.position.y);
             c.vx.push(state.velocity.x);
             c.vy.push(state.velocity.y);
+            c.heading.push(state.heading);
             if c.step.len() >= PARQUET_ROW_GROUP_ROWS {
                 self.write_row_group()?;
             }
@@ -153,7 +157,7 @@ impl TrajectoryParquetWriter {
             write_column::<Int64Type>(&mut group, &c.step)?;
             write_column::<DoubleType>(&mut group, &c.time)?;
             write_column::<Int64Type>(&mut group, &c.agent)?;
-            for doubles in [&c.x, &c.y, &c.vx, &c.vy] {
+            for doubles in [&c.x, &c.y, &c.vx, &c.vy, &c.heading] {
                 write_column::<DoubleType>(&mut group, doubles)?;
             }
             group.close().map(|_| ())

@@ -12,7 +12,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::atomic::write_atomically;
 use crate::error::{Failure, OutputError};
-use crate::palette::{agent_colour, COLLISION_COLOUR, OBSTACLE_COLOUR};
+use crate::palette::{agent_colour, heading_colour, COLLISION_COLOUR, OBSTACLE_COLOUR};
 use crate::recording::{agent_note, thinning_note, Recording};
 
 /// The default size cap (bytes) of a plot: up to it the plot is drawn from every frame, beyond it
@@ -102,7 +102,8 @@ impl Layout {
 /// The plot shows, in metres on both axes at the same scale: the static obstacles filled grey,
 /// each agent's path as a line in its colour ([`crate::agent_colour`]; one line per stretch of
 /// frames in which the agent is present), its start as a circle outline of its radius, its goal
-/// as a cross, its last recorded position as a disc of its radius, the moving obstacles' paths in
+/// as a cross, its last recorded position as a disc of its radius with its heading there as a line
+/// from the centre to the disc's edge ([`crate::heading_colour`]), the moving obstacles' paths in
 /// light grey, and each collision as a red dot ([`crate::COLLISION_COLOUR`]). The title names the
 /// scenario, the planner and the dynamics. Non-finite positions are left out.
 ///
@@ -345,8 +346,8 @@ fn draw_agents<DB: DrawingBackend>(
             )))?;
         }
     }
-    // The discs last, so that no line hides where an agent ended up.
-    for (id, position) in last_positions(recording) {
+    // The discs last, so that no line hides where an agent ended up, each with its heading.
+    for (id, position, heading) in last_positions(recording) {
         let Some(agent) = infos.get(&id) else {
             continue;
         };
@@ -356,6 +357,14 @@ fn draw_agents<DB: DrawingBackend>(
             layout.pixels(agent.radius),
             RGBColor(r, g, b).filled(),
         )))?;
+        let edge = DVec2::from(position) + agent.radius * DVec2::from_angle(heading);
+        if let Some(edge) = point(edge) {
+            let [r, g, b] = heading_colour(agent.colour);
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![position, edge],
+                RGBColor(r, g, b).stroke_width(2),
+            )))?;
+        }
     }
     Ok(())
 }
@@ -383,18 +392,22 @@ fn agent_paths(recording: &Recording) -> HashMap<usize, Vec<Vec<(f64, f64)>>> {
     paths
 }
 
-/// Each agent's last finite recorded position (m), in the order of [`Recording::agents`].
-fn last_positions(recording: &Recording) -> Vec<(usize, (f64, f64))> {
-    let mut last: HashMap<usize, (f64, f64)> = HashMap::new();
+/// Each agent's last finite recorded position (m) and its heading there (rad), in the order of
+/// [`Recording::agents`].
+fn last_positions(recording: &Recording) -> Vec<(usize, (f64, f64), f64)> {
+    let mut last: HashMap<usize, ((f64, f64), f64)> = HashMap::new();
     for state in recording.frames.iter().flat_map(|f| &f.agents) {
         if state.position.is_finite() {
-            last.insert(state.id, (state.position.x, state.position.y));
+            last.insert(
+                state.id,
+                ((state.position.x, state.position.y), state.heading),
+            );
         }
     }
     recording
         .agents
         .iter()
-        .filter_map(|a| last.get(&a.id).map(|&p| (a.id, p)))
+        .filter_map(|a| last.get(&a.id).map(|&(p, h)| (a.id, p, h)))
         .collect()
 }
 

@@ -75,6 +75,11 @@ pub struct AgentFrame {
     pub position: DVec2,
     /// The agent's velocity (m/s).
     pub velocity: DVec2,
+    /// The agent's heading (rad, in `(-π, π]`, counter-clockwise from +x): a differential drive's
+    /// own, for the integrators the direction they last moved in ([`vrvo_sim::AgentView::heading`]).
+    /// Recordings written before headings read back with 0.
+    #[serde(default)]
+    pub heading: f64,
     /// The cell (buffered Voronoi cell, a convex polygon with vertices in m) the planner used at
     /// this step, if it used one and the run recorded it.
     #[serde(default, skip_serializing_if = "Option::is_none")]

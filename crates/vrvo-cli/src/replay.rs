@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use crate::atomic::write_atomically;
 use crate::error::{Failure, OutputError};
-use crate::palette::{hex, COLLISION_COLOUR, OBSTACLE_COLOUR, PALETTE};
+use crate::palette::{hex, heading_colour, COLLISION_COLOUR, OBSTACLE_COLOUR, PALETTE};
 use crate::recording::{
     agent_note, json_len, thinning_note, AgentInfo, Collision, Frame, Recording,
 };
@@ -43,6 +43,7 @@ struct ReplayData<'a> {
     recording: RecordingView<'a>,
     view: View,
     palette: Vec<String>,
+    heading_palette: Vec<String>,
     collision_colour: String,
     obstacle_colour: String,
     constants: Constants,
@@ -75,8 +76,10 @@ struct Constants {
 /// the agents' cells when the recording has them (`#cells`) and the current time; below it a canvas
 /// (`#canvas`) filling the rest of the window. The canvas shows the static obstacles, the goals as
 /// crosses, the moving obstacles, the agents as discs of their radius in their colours with their
-/// last [`REPLAY_TRAIL_FRAMES`] positions as a trail, an outline for the `hold` (dashed) and
-/// `deadlock` modes, and a red flash for [`REPLAY_FLASH_SECONDS`] after each collision. It plays
+/// last [`REPLAY_TRAIL_FRAMES`] positions as a trail, each agent's heading
+/// ([`AgentFrame::heading`](crate::AgentFrame::heading)) as a 2 px line from its centre to its
+/// disc's edge ([`crate::heading_colour`]), an outline for the `hold` (dashed) and `deadlock`
+/// modes, and a red flash for [`REPLAY_FLASH_SECONDS`] after each collision. It plays
 /// when opened; the space bar toggles playing.
 ///
 /// World to screen: with the canvas `W` × `H` CSS px (the window's inner width, and its inner
@@ -90,7 +93,8 @@ struct Constants {
 /// `speed=S` (one of the selector's values) and `canvas=WxH` (a canvas of `W` × `H` CSS px whatever
 /// the window's size, for screenshots), and the hash `#test`, with which the page writes its
 /// state as JSON into the hidden `<pre id="status">`: `frame`, `frames`, `playing`, `cells`,
-/// `speed`, `canvas` (`[left, top, W, H]`), `dpr`, `scale`, `centre` and `errors`. Script errors are
+/// `speed`, `canvas` (`[left, top, W, H]`), `dpr`, `scale`, `centre`, `heading_marks` (how many
+/// heading lines the shown frame has) and `errors`. Script errors are
 /// recorded in `errors` (and the status written) with or without `#test`.
 ///
 /// The page is at most [`REPLAY_MAX_BYTES`] long; see [`write_replay_html_within`].
@@ -283,6 +287,7 @@ fn write_page(
         recording: view,
         view: View { min, max },
         palette: PALETTE.iter().map(|&c| hex(c)).collect(),
+        heading_palette: (0..PALETTE.len()).map(|c| hex(heading_colour(c))).collect(),
         collision_colour: hex(COLLISION_COLOUR),
         obstacle_colour: hex(OBSTACLE_COLOUR),
         constants: Constants {

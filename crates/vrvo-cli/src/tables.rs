@@ -9,7 +9,9 @@ use crate::event::{Event, EventKind};
 use crate::recording::{Frame, Recording};
 
 /// The header of the trajectory CSV.
-pub const TRAJECTORY_HEADER: [&str; 7] = ["step", "time", "agent", "x", "y", "vx", "vy"];
+pub const TRAJECTORY_HEADER: [&str; 8] = [
+    "step", "time", "agent", "x", "y", "vx", "vy", "heading",
+];
 
 /// The header of the events CSV.
 pub const EVENTS_HEADER: [&str; 6] = ["step", "time", "kind", "agent", "other", "detail"];
@@ -78,11 +80,12 @@ fn push_time(out: &mut Vec<u8>, t: f64) {
 
 /// Writes the trajectories of a recording as CSV, atomically (see [`crate::write_json`]).
 ///
-/// The header is `step,time,agent,x,y,vx,vy`; then one row per agent per frame, frames in order
-/// and within a frame the agents in the frame's order: the step, the time (s) with 4 decimals, the
-/// agent's id, its position (m) and its velocity (m/s), numbers as [`format_number`] writes them.
-/// This is the layout of RVO2's reference trajectories. An agent absent from a frame has no row for
-/// it. [`TrajectoryCsvWriter`] writes the same file a frame at a time.
+/// The header is `step,time,agent,x,y,vx,vy,heading`; then one row per agent per frame, frames in
+/// order and within a frame the agents in the frame's order: the step, the time (s) with 4
+/// decimals, the agent's id, its position (m), its velocity (m/s) and its heading (rad, in
+/// `(-π, π]`, [`AgentFrame::heading`](crate::AgentFrame::heading)), numbers as [`format_number`]
+/// writes them. The first seven columns are the layout of RVO2's reference trajectories. An agent
+/// absent from a frame has no row for it. [`TrajectoryCsvWriter`] writes the same file a frame at a time.
 ///
 /// # Errors
 /// [`OutputError::InvalidRecording`] if [`Recording::validate`] fails, otherwise an I/O error.
@@ -156,6 +159,7 @@ impl TrajectoryCsvWriter {
                 state.position.y,
                 state.velocity.x,
                 state.velocity.y,
+                state.heading,
             ] {
                 row.push(b',');
                 push_number(row, x);

@@ -125,7 +125,7 @@ fn run_writes_every_output_with_the_documented_layout() {
     assert_eq!(m["interrupted"], false);
     let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
     assert!(
-        csv.starts_with("step,time,agent,x,y,vx,vy\n0,0.0000,0,2,0,0,0\n"),
+        csv.starts_with("step,time,agent,x,y,vx,vy,heading\n0,0.0000,0,2,0,0,0,3.141592653589793\n"),
         "{}",
         &csv[..80]
     );
@@ -495,7 +495,10 @@ fn record_every_writes_every_nth_step_and_the_last_with_the_full_rows() {
     for (step, rows) in &thin_rows {
         assert_eq!(rows, &full_rows[step], "step {step}");
     }
-    assert_eq!(thin_csv.lines().next(), Some("step,time,agent,x,y,vx,vy"));
+    assert_eq!(
+        thin_csv.lines().next(),
+        Some("step,time,agent,x,y,vx,vy,heading")
+    );
     // The other outputs are the same as without the flag.
     for file in ["events.csv", "plot.svg", "replay.html"] {
         assert_eq!(

@@ -30,7 +30,7 @@ fn vrvo(args: &[&str]) {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
-/// The rows of a trajectory.parquet as the CSV writes them (`step,time,agent,x,y,vx,vy`).
+/// The rows of a trajectory.parquet as the CSV writes them (`step,time,agent,x,y,vx,vy,heading`).
 fn parquet_rows_as_csv(path: &Path) -> Vec<String> {
     let reader = SerializedFileReader::new(std::fs::File::open(path).unwrap()).unwrap();
     let names: Vec<String> = reader
@@ -51,7 +51,7 @@ fn parquet_rows_as_csv(path: &Path) -> Vec<String> {
                 format_time(row.get_double(1).unwrap()),
                 row.get_ulong(2).unwrap().to_string(),
             ];
-            fields.extend((3..7).map(|k| format_number(row.get_double(k).unwrap())));
+            fields.extend((3..8).map(|k| format_number(row.get_double(k).unwrap())));
             fields.join(",")
         })
         .collect()
@@ -60,7 +60,7 @@ fn parquet_rows_as_csv(path: &Path) -> Vec<String> {
 fn csv_rows(path: &Path) -> Vec<String> {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("step,time,agent,x,y,vx,vy"));
+    assert_eq!(lines.next(), Some("step,time,agent,x,y,vx,vy,heading"));
     lines.map(str::to_owned).collect()
 }
 

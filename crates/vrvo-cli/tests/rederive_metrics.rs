@@ -39,6 +39,8 @@ struct Sample {
     agent: usize,
     position: DVec2,
     velocity: DVec2,
+    /// rad
+    heading: f64,
 }
 
 /// Reads `trajectory.csv` into frames (by step), each the agents in the file's order.
@@ -46,7 +48,7 @@ fn read_trajectory(path: &Path) -> Vec<Vec<Sample>> {
     let mut reader = csv::Reader::from_path(path).unwrap();
     assert_eq!(
         reader.headers().unwrap(),
-        vec!["step", "time", "agent", "x", "y", "vx", "vy"]
+        vec!["step", "time", "agent", "x", "y", "vx", "vy", "heading"]
     );
     let mut frames: BTreeMap<u64, Vec<Sample>> = BTreeMap::new();
     for record in reader.records() {
@@ -58,7 +60,10 @@ fn read_trajectory(path: &Path) -> Vec<Vec<Sample>> {
             agent: r[2].parse().unwrap(),
             position: DVec2::new(f(3), f(4)),
             velocity: DVec2::new(f(5), f(6)),
+            heading: f(7),
         };
+        let pi = std::f64::consts::PI;
+        assert!(s.heading > -pi && s.heading <= pi, "{s:?}");
         frames.entry(s.step).or_default().push(s);
     }
     let frames: Vec<Vec<Sample>> = frames.into_values().collect();
@@ -299,6 +304,25 @@ fn run_and_read(
     (scenario, frames, metrics)
 }
 
+/// The difference `b - a` of two angles (rad), wrapped into `(-π, π]`.
+fn turn(a: f64, b: f64) -> f64 {
+    vrvo_planner::wrap_angle(b - a)
+}
+
+/// Every moving agent's heading is the direction of its velocity: the direction an integrator
+/// last moved in, a (forward-only) differential drive's own.
+fn assert_headings_follow_the_velocities(frames: &[Vec<Sample>]) -> usize {
+    let mut moving = 0;
+    for s in frames.iter().flatten() {
+        if s.velocity.length() > 1e-9 {
+            let direction = s.velocity.y.atan2(s.velocity.x);
+            assert!(turn(direction, s.heading).abs() < 1e-9, "{s:?}");
+            moving += 1;
+        }
+    }
+    moving
+}
+
 fn close(a: f64, b: f64, tolerance: f64) -> bool {
     (a - b).abs() <= tolerance
 }
@@ -366,6 +390,38 @@ fn vrvo_single_integrator_metrics_are_rederived_from_the_trajectory_csv() {
     let d = derive(&frames, &scenario, DynamicsKind::Single);
     assert!(m.all_arrived && m.steps > 10);
     assert_single_integrator_metrics_agree(&d, &m);
+    assert!(assert_headings_follow_the_velocities(&frames) > 100);
+}
+
+/// A differential drive's step is an arc, whose chord bisects the turn: from two consecutive rows
+/// the heading column gives the direction the agent moved in, and the velocity column lies along
+/// the heading.
+#[test]
+fn differential_drive_headings_in_the_trajectory_csv_give_each_steps_arc() {
+    let (_, frames, m) = run_and_read(
+        "vrvo-dd-circle-10",
+        "scenarios/paper/circle-10.toml",
+        PlannerKind::Vrvo,
+        DynamicsKind::DifferentialDrive,
+    );
+    assert!(m.all_arrived && m.collisions == 0, "{m:?}");
+    assert!(assert_headings_follow_the_velocities(&frames) > 100);
+    let (mut chords, mut turning) = (0, 0);
+    for pair in frames.windows(2) {
+        for (a, b) in pair[0].iter().zip(&pair[1]) {
+            assert_eq!(a.agent, b.agent);
+            let moved = b.position - a.position;
+            let half_turn = turn(a.heading, b.heading) / 2.0;
+            if moved.length() > 1e-6 {
+                let chord = moved.y.atan2(moved.x);
+                let bisector = a.heading + half_turn;
+                assert!(turn(bisector, chord).abs() < 1e-6, "{a:?} -> {b:?}");
+                chords += 1;
+            }
+            turning += usize::from(half_turn.abs() > 1e-3);
+        }
+    }
+    assert!(chords > 100 && turning > 10, "{chords} chords, {turning} turns");
 }
 
 /// RVO2's ORCA collides on the 70-agent circle: collisions, colliding pairs and the at-fault count

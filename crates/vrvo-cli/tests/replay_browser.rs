@@ -297,8 +297,9 @@ const K: usize = 12;
 
 /// Three agents of radius 0.5 m on straight lines over 21 frames, far apart at frame K: agent 0
 /// (blue) from (-4, -2) going east at 0.5 m/s, agent 1 (orange) from (4, -2) going west at
-/// 0.5 m/s, agent 2 (green) from (0, 3) going south at 1 m/s; a static obstacle; a collision at
-/// frame K at (-3, 2.5), away from everything.
+/// 0.5 m/s facing east (reversing), agent 2 (green) from (0, 3) going south at 1 m/s, the others
+/// facing where they go; a static obstacle; a collision at frame K at (-3, 2.5), away from
+/// everything.
 fn scene() -> Recording {
     let starts = [
         DVec2::new(-4.0, -2.0),
@@ -322,7 +323,11 @@ fn scene() -> Recording {
                 step: k as u64,
                 time: t,
                 agents: (0..3)
-                    .map(|i| at(i, starts[i] + velocities[i] * t, velocities[i]))
+                    .map(|i| AgentFrame {
+                        // Agent 1 reverses: it faces east while it moves west.
+                        heading: if i == 1 { 0.0 } else { velocities[i].to_angle() },
+                        ..at(i, starts[i] + velocities[i] * t, velocities[i])
+                    })
                     .collect(),
                 moving_obstacles: vec![],
             }
@@ -412,21 +417,31 @@ fn replay_at_frame_k_draws_each_agent_in_its_colour_where_the_transform_puts_it(
         radius_px > 10.0,
         "discs large enough to sample: {radius_px} px"
     );
+    assert_eq!(run.status["heading_marks"], 3);
     for state in &recording.frames[K].agents {
         let colour = agent_colour(recording.agents[state.id].colour);
         let (x, y) = transform.screen(state.position);
-        // The centre and points well inside the disc, off the trail through its centre.
-        for (dx, dy) in [
-            (0.0, 0.0),
-            (0.0, 0.6),
-            (0.0, -0.6),
-            (-0.6, 0.4),
-            (0.6, -0.4),
-        ] {
+        // Points well inside the disc, off its heading line and off the trail through its centre
+        // (turned from the heading by these angles, on screen, where y is down).
+        for turn in [0.5, 0.8, 1.2, 1.5] {
+            let angle = state.heading + turn * std::f64::consts::PI;
+            let (dx, dy) = (0.6 * angle.cos(), -0.6 * angle.sin());
             let p = run.pixel(x + dx * radius_px, y + dy * radius_px);
             assert!(
                 close(p, colour),
-                "agent {} at ({x:.1}, {y:.1}) + ({dx}, {dy}) r: {p:?}, expected {colour:?}",
+                "agent {} at ({x:.1}, {y:.1}) + ({dx:.2}, {dy:.2}) r: {p:?}, expected {colour:?}",
+                state.id
+            );
+        }
+        // The heading: a line from the centre to the edge, in the colour that shows on the disc
+        // (for agent 1, against its motion).
+        let mark = heading_colour(recording.agents[state.id].colour);
+        for along in [0.3, 0.8] {
+            let (dx, dy) = (along * state.heading.cos(), -along * state.heading.sin());
+            let p = run.pixel(x + dx * radius_px, y + dy * radius_px);
+            assert!(
+                close(p, mark),
+                "agent {}'s heading at {along} r: {p:?}, expected {mark:?}",
                 state.id
             );
         }

@@ -31,11 +31,11 @@ fn trajectory_csv_has_one_row_per_agent_per_frame_in_the_reference_layout() {
 
     let text = fs::read_to_string(&path).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("step,time,agent,x,y,vx,vy"));
-    assert_eq!(lines.next(), Some("0,0.0000,0,-4,0,1,0"));
-    assert_eq!(lines.next(), Some("0,0.0000,1,4,1,-1,0"));
-    assert_eq!(lines.next(), Some("0,0.0000,2,0,-3,0,0.5"));
-    assert_eq!(lines.next(), Some("1,0.1000,0,-3.9,0,1,0"));
+    assert_eq!(lines.next(), Some("step,time,agent,x,y,vx,vy,heading"));
+    assert_eq!(lines.next(), Some("0,0.0000,0,-4,0,1,0,0"));
+    assert_eq!(lines.next(), Some("0,0.0000,1,4,1,-1,0,3.141592653589793"));
+    assert_eq!(lines.next(), Some("0,0.0000,2,0,-3,0,0.5,1.5707963267948966"));
+    assert_eq!(lines.next(), Some("1,0.1000,0,-3.9,0,1,0,0"));
 
     let (_, rows) = read_csv(&path);
     assert_eq!(rows.len(), 5 * 3);
@@ -51,7 +51,8 @@ fn trajectory_csv_has_one_row_per_agent_per_frame_in_the_reference_layout() {
                 state.position.x,
                 state.position.y,
                 state.velocity.x,
-                state.velocity.y
+                state.velocity.y,
+                state.heading
             ]
         );
     }
@@ -91,7 +92,7 @@ fn trajectory_csv_of_an_empty_recording_is_the_header_alone() {
     write_trajectory_csv(&path, &empty_recording()).unwrap();
     assert_eq!(
         fs::read_to_string(&path).unwrap(),
-        "step,time,agent,x,y,vx,vy\n"
+        "step,time,agent,x,y,vx,vy,heading\n"
     );
 }
 

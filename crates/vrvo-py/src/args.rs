@@ -17,8 +17,12 @@ pub struct AgentArgs<'a> {
     pub max_accel: Option<f64>,
     /// `"vrvo"`, `"orca"`, `"bvc"` or `"none"`.
     pub planner: Option<&'a str>,
-    /// `"single"` or `"double"`.
+    /// `"single"`, `"double"` or `"differential-drive"`.
     pub dynamics: Option<&'a str>,
+    /// A differential drive's largest angular speed (rad/s).
+    pub max_angular_speed: Option<f64>,
+    /// A differential drive's largest reverse speed (m/s).
+    pub max_reverse_speed: Option<f64>,
     /// RVO2's neighbour distance (m); also the half-side of the square bounding V-RVO and BVC
     /// cells.
     pub neighbor_dist: Option<f64>,
@@ -46,6 +50,8 @@ impl AgentArgs<'_> {
                 Some(word) => crate::convert::kind(word)?,
                 None => d.dynamics,
             },
+            max_angular_speed: self.max_angular_speed.unwrap_or(d.max_angular_speed),
+            max_reverse_speed: self.max_reverse_speed.unwrap_or(d.max_reverse_speed),
             planner: match self.planner {
                 Some(word) => crate::convert::kind(word)?,
                 None => d.planner,

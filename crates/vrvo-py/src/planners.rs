@@ -12,7 +12,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use vrvo_planner::{
     AgentState, Body, Cooperation, DynamicsKind, Limits, MovingObstacle, Neighbour, PlanReport,
-    Planner, Selection, StaticObstacles, Surroundings,
+    Planner, Selection, StaticObstacles, Surroundings, Turning,
 };
 use vrvo_sim::{AgentSpec, PlannerKind, WorldConfig};
 
@@ -151,6 +151,16 @@ impl Core {
         positive("max_speed", spec.max_speed)?;
         positive("max_accel", spec.max_accel)?;
         positive("neighbor_dist", spec.neighbor_dist)?;
+        if spec.dynamics == DynamicsKind::DifferentialDrive {
+            Turning::new(spec.max_angular_speed, spec.max_reverse_speed)
+                .map_err(|e| PyValueError::new_err(e.to_string()))?;
+            if spec.max_reverse_speed > spec.max_speed {
+                return Err(PyValueError::new_err(format!(
+                    "max_reverse_speed {} m/s is more than max_speed {} m/s",
+                    spec.max_reverse_speed, spec.max_speed
+                )));
+            }
+        }
         let planner = vrvo_sim::make_planner(&spec, None).map_err(plan_error)?;
         let mut polygons = Vec::new();
         if let Some(list) = obstacles.filter(|o| !o.is_none()) {
@@ -228,16 +238,29 @@ impl Core {
         Ok(())
     }
 
+    /// The agent's heading (rad): `heading`, which a differential drive must give and the
+    /// integrators may leave out (they ignore it).
+    fn heading(&self, heading: Option<f64>) -> PyResult<f64> {
+        match heading {
+            Some(h) => Ok(h),
+            None if self.spec.dynamics == DynamicsKind::DifferentialDrive => Err(
+                PyValueError::new_err("a differential drive's plan needs its heading (rad)"),
+            ),
+            None => Ok(0.0),
+        }
+    }
+
     fn plan(
         &mut self,
         position: &Bound<'_, PyAny>,
         velocity: &Bound<'_, PyAny>,
         goal: &Bound<'_, PyAny>,
+        heading: Option<f64>,
         neighbours: Option<&Bound<'_, PyAny>>,
         moving_obstacles: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<(&'static str, (f64, f64))> {
         let agent = AgentState {
-            heading: 0.0,
+            heading: self.heading(heading)?,
             position: vec2(position, "position")?,
             velocity: vec2(velocity, "velocity")?,
             radius: self.spec.radius,
@@ -287,13 +310,16 @@ macro_rules! planner_class {
     ($rust:ident, $python:literal, $kind:expr, $doc:literal) => {
         #[doc = $doc]
         ///
-        /// `plan(position, velocity, goal, neighbours=None, moving_obstacles=None)` returns the
-        /// command for the next step of `dt` as `(kind, (x, y))`: `("velocity", v)` (m/s),
-        /// `("acceleration", a)` (m/s², double integrators) or `("brake", (0, 0))`.
+        /// `plan(position, velocity, goal, neighbours=None, moving_obstacles=None, heading=None)`
+        /// returns the command for the next step of `dt` as `(kind, (x, y))`: `("velocity", v)`
+        /// (m/s), `("acceleration", a)` (m/s², double integrators), `("unicycle", (speed,
+        /// angular_speed))` (m/s, rad/s counter-clockwise; differential drives) or `("brake",
+        /// (0, 0))`. `heading` (rad, counter-clockwise from +x) is the agent's own, which a
+        /// differential drive must give; the integrators ignore it.
         ///
         /// `neighbours`: every other agent around this one, each a dict with `position` (m),
         /// `velocity` (m/s), `radius` (m), its own `max_speed` (m/s) and `max_accel` (m/s²),
-        /// its `dynamics` (`"single"`, `"double"`) and its `planner` (`"vrvo"`, `"orca"`,
+        /// its `dynamics` (`"single"`, `"double"`, `"differential-drive"`) and its `planner` (`"vrvo"`, `"orca"`,
         /// `"bvc"`, `"none"`); `moving_obstacles`: bodies that avoid no one, each a dict with
         /// `position`, `velocity`, `radius` and its own `max_accel`. A row that lacks one (the
         /// old `[x, y, vx, vy, radius]` rows) is a `ValueError` naming it. The planner's inputs
@@ -309,7 +335,8 @@ macro_rules! planner_class {
         /// same instant, and the other agents plan by the same rule. Given fewer, it is gone.
         ///
         /// `__init__(radius, max_speed, max_accel, dt, dynamics, neighbor_dist, max_neighbors,
-        /// time_horizon, time_horizon_obst, obstacles)`: m, m/s, m/s², s; every parameter left
+        /// time_horizon, time_horizon_obst, obstacles, max_angular_speed, max_reverse_speed)`:
+        /// m, m/s, m/s², s, rad/s, m/s; every parameter left
         /// out (`None`) is `vrvo_sim::AgentSpec::default()`'s, `dt` is
         /// `vrvo_sim::WorldConfig::default()`'s, as for the world's agents.
         #[pyclass(name = $python, module = "vrvo")]
@@ -320,7 +347,9 @@ macro_rules! planner_class {
         #[pymethods]
         impl $rust {
             /// A planner for an agent of `radius` (m), `max_speed` (m/s) and `max_accel`
-            /// (m/s²), steps of `dt` (s), `dynamics` `"single"` or `"double"`; it selects its
+            /// (m/s²), steps of `dt` (s), `dynamics` `"single"`, `"double"` or
+            /// `"differential-drive"` (turning at most `max_angular_speed`, rad/s, and reversing
+            /// at most `max_reverse_speed`, m/s, at most `max_speed`); it selects its
             /// neighbours as the world does, by `neighbor_dist` (m) and `max_neighbors`; V-RVO
             /// and BVC cells are bounded by a square of half-side `neighbor_dist`; ORCA's
             /// horizons are `time_horizon` and `time_horizon_obst` (s), V-RVO's cones look
@@ -330,7 +359,8 @@ macro_rules! planner_class {
             #[new]
             #[pyo3(signature = (radius=None, max_speed=None, max_accel=None, dt=None,
                         dynamics=None, neighbor_dist=None, max_neighbors=None, time_horizon=None,
-                        time_horizon_obst=None, obstacles=None))]
+                        time_horizon_obst=None, obstacles=None, max_angular_speed=None,
+                        max_reverse_speed=None))]
             #[allow(clippy::too_many_arguments)] // Python's keywords; `AgentArgs` carries them.
             fn new(
                 radius: Option<f64>,
@@ -343,12 +373,16 @@ macro_rules! planner_class {
                 time_horizon: Option<f64>,
                 time_horizon_obst: Option<f64>,
                 obstacles: Option<&Bound<'_, PyAny>>,
+                max_angular_speed: Option<f64>,
+                max_reverse_speed: Option<f64>,
             ) -> PyResult<Self> {
                 let args = AgentArgs {
                     radius,
                     max_speed,
                     max_accel,
                     dynamics,
+                    max_angular_speed,
+                    max_reverse_speed,
                     neighbor_dist,
                     max_neighbors,
                     time_horizon,
@@ -361,7 +395,8 @@ macro_rules! planner_class {
             }
 
             /// The command for the next step (see the class docs).
-            #[pyo3(signature = (position, velocity, goal, neighbours=None, moving_obstacles=None))]
+            #[pyo3(signature = (position, velocity, goal, neighbours=None, moving_obstacles=None,
+                        heading=None))]
             fn plan(
                 &mut self,
                 position: &Bound<'_, PyAny>,
@@ -369,9 +404,10 @@ macro_rules! planner_class {
                 goal: &Bound<'_, PyAny>,
                 neighbours: Option<&Bound<'_, PyAny>>,
                 moving_obstacles: Option<&Bound<'_, PyAny>>,
+                heading: Option<f64>,
             ) -> PyResult<(&'static str, (f64, f64))> {
                 self.core
-                    .plan(position, velocity, goal, neighbours, moving_obstacles)
+                    .plan(position, velocity, goal, heading, neighbours, moving_obstacles)
             }
 
             /// The fallback the last `plan` used (`"all_blocked"`, `"degenerate_cell"`,

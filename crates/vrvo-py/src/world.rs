@@ -168,7 +168,8 @@ impl PyWorld {
     }
 
     /// Adds an agent; returns its number. `position`, `goal` and `velocity` are pairs (m, m/s);
-    /// `planner` is `"vrvo"`, `"orca"`, `"bvc"` or `"none"`, `dynamics` `"single"` or `"double"`;
+    /// `planner` is `"vrvo"`, `"orca"`, `"bvc"` or `"none"`, `dynamics` `"single"`, `"double"` or
+    /// `"differential-drive"` (facing its goal, with the default turning limits);
     /// radius (m), `max_speed` (m/s), `max_accel` (m/s²), `neighbor_dist` (m), `max_neighbors`,
     /// the horizons (s) and `deadlock` left out (`None`) are `vrvo_sim::AgentSpec::default()`'s
     /// (velocity: at rest).
@@ -203,6 +204,7 @@ impl PyWorld {
             time_horizon,
             time_horizon_obst,
             deadlock,
+            ..AgentArgs::default()
         };
         let template = args.spec()?;
         let spec = AgentSpec {
@@ -252,6 +254,7 @@ impl PyWorld {
             time_horizon,
             time_horizon_obst,
             deadlock,
+            ..AgentArgs::default()
         };
         let template = args.spec()?;
         let positions = rows::<2>(Some(positions), "positions")?;
@@ -361,6 +364,13 @@ impl PyWorld {
             py,
             self.world_ref()?.agents().map(|a| a.velocity),
         ))
+    }
+
+    /// Headings (rad, in `(-π, π]`, counter-clockwise from +x), an `(N,)` float64 array: a
+    /// differential drive's own, for the integrators the direction they last moved in.
+    fn headings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let headings: Vec<f64> = self.world_ref()?.agents().map(|a| a.heading).collect();
+        Ok(PyArray1::from_vec(py, headings))
     }
 
     /// Goals (m), an `(N, 2)` float64 array.

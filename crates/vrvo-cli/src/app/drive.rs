@@ -199,6 +199,7 @@ fn frame(world: &World) -> Frame {
                 id: a.id.0 as usize,
                 position: a.position,
                 velocity: a.velocity,
+                heading: a.heading,
                 cell: None,
                 mode: world.deadlock().map(|r| r.mode(a.id.0)),
             })

@@ -106,6 +106,8 @@ impl FleetOutputs {
                     id,
                     position,
                     velocity,
+                    // The fleet's wire has no heading yet: the direction of the published velocity.
+                    heading: velocity.y.atan2(velocity.x),
                     cell: None,
                     mode: None,
                 })

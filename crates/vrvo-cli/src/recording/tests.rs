@@ -17,6 +17,7 @@ fn state(id: usize, x: f64) -> AgentFrame {
         id,
         position: DVec2::new(x, 0.0),
         velocity: DVec2::ZERO,
+        heading: 0.0,
         cell: None,
         mode: None,
     }

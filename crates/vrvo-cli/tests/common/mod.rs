@@ -110,6 +110,7 @@ pub fn at(id: usize, position: DVec2, velocity: DVec2) -> AgentFrame {
         id,
         position,
         velocity,
+        heading: velocity.y.atan2(velocity.x),
         cell: None,
         mode: None,
     }

@@ -12,8 +12,8 @@ import numpy.typing as npt
 Vec2 = Union[Tuple[float, float], Sequence[float], npt.NDArray[np.floating[Any]]]
 Array = npt.ArrayLike
 Planner = Literal["vrvo", "orca", "bvc", "none"]
-Dynamics = Literal["single", "double"]
-CommandKind = Literal["velocity", "acceleration", "brake"]
+Dynamics = Literal["single", "double", "differential-drive"]
+CommandKind = Literal["velocity", "acceleration", "unicycle", "brake"]
 Fallback = Literal["all_blocked", "degenerate_cell", "no_cell", "no_safe_plan", "orca_infeasible"]
 Command = Tuple[CommandKind, Tuple[float, float]]
 
@@ -150,6 +150,10 @@ class World:
     def velocities(self) -> npt.NDArray[np.float64]:
         """Velocities (m/s), `(N, 2)`."""
 
+    def headings(self) -> npt.NDArray[np.float64]:
+        """Headings (rad, in `(-π, π]`, counter-clockwise from +x), `(N,)`: a differential
+        drive's own, for the integrators the direction they last moved in."""
+
     def goals(self) -> npt.NDArray[np.float64]:
         """Goals (m), `(N, 2)`."""
 
@@ -197,9 +201,12 @@ class _Planner:
         time_horizon: Optional[float] = None,
         time_horizon_obst: Optional[float] = None,
         obstacles: Optional[Sequence[Array]] = None,
+        max_angular_speed: Optional[float] = None,
+        max_reverse_speed: Optional[float] = None,
     ) -> None:
         """A planner for an agent of `radius` (m), `max_speed` (m/s) and `max_accel` (m/s²), for
-        steps of `dt` (s). It selects neighbours by `neighbor_dist` (m) and `max_neighbors`, as
+        steps of `dt` (s); a `"differential-drive"` one turns at most `max_angular_speed` (rad/s)
+        and reverses at most `max_reverse_speed` (m/s, at most `max_speed`). It selects neighbours by `neighbor_dist` (m) and `max_neighbors`, as
         the world does; cells are bounded by a square of half-side `neighbor_dist`; `obstacles`
         are convex polygons, each `(K, 2)`. `None`: `vrvo_sim::AgentSpec::default()`'s value,
         `dt` `vrvo_sim::WorldConfig::default()`'s."""
@@ -211,9 +218,12 @@ class _Planner:
         goal: Vec2,
         neighbours: Optional[Sequence[Union[_Neighbour, Dict[str, Any]]]] = None,
         moving_obstacles: Optional[Sequence[Union[_MovingObstacle, Dict[str, Any]]]] = None,
+        heading: Optional[float] = None,
     ) -> Command:
-        """The command for the next step: `("velocity", v)`, `("acceleration", a)` or
-        `("brake", (0, 0))`. `neighbours`: every other agent around, each with its own limits,
+        """The command for the next step: `("velocity", v)`, `("acceleration", a)`,
+        `("unicycle", (speed, angular_speed))` (m/s, rad/s; differential drives) or
+        `("brake", (0, 0))`. `heading` (rad): the agent's own, required of a differential drive,
+        ignored by the integrators. `neighbours`: every other agent around, each with its own limits,
         dynamics and planner; `moving_obstacles`: bodies that avoid no one. The planner's inputs
         are the `max_neighbors` nearest within `neighbor_dist`, plus for V-RVO and BVC every body
         that could reach the cell within the step. A row without a key (the old 5-column rows)
