@@ -4,6 +4,9 @@
 //! (`vrvo run SCENARIO [--planner P] --no-replay --no-plot`). A change that moves any agent by
 //! one bit fails here; one that means to change behaviour writes a new file and says why.
 //!
+//! `trajectory.csv` gained a last column, `heading`, after that commit: it is hashed without it
+//! ([`without_heading`]), so the hashes still pin the columns 9499bbf wrote.
+//!
 //! History: the hashes were those of 41f0f23, the state before the on-board API was refactored
 //! (issue 17, which changed no behaviour), until issue 34 changed V-RVO's behaviour on purpose:
 //! cones up to half the way to the goal, double integrators tracking the single integrator's
@@ -50,7 +53,10 @@ fn shipped_scenarios_write_the_same_trajectories_and_events_as_before_the_refact
         }
         for check in checks {
             let [_, _, file, hash] = fields(check);
-            let bytes = std::fs::read(dir.join(file)).unwrap();
+            let mut bytes = std::fs::read(dir.join(file)).unwrap();
+            if file == "trajectory.csv" {
+                bytes = without_heading(&bytes);
+            }
             let got = format!("{:x}", Sha256::digest(&bytes));
             assert_eq!(
                 got, hash,
@@ -61,6 +67,19 @@ fn shipped_scenarios_write_the_same_trajectories_and_events_as_before_the_refact
     }
     // Every shipped scenario of paper/, crowd/ and guidance/, four ways each.
     assert_eq!(runs, 4 * 16);
+}
+
+/// A `trajectory.csv` without its last column (`heading`): each line cut at its last comma.
+fn without_heading(csv: &[u8]) -> Vec<u8> {
+    let text = std::str::from_utf8(csv).unwrap();
+    let mut out = String::with_capacity(text.len());
+    for line in text.lines() {
+        let (kept, last) = line.rsplit_once(',').unwrap();
+        assert!(last == "heading" || last.parse::<f64>().is_ok(), "{line}");
+        out.push_str(kept);
+        out.push('\n');
+    }
+    out.into_bytes()
 }
 
 fn fields(line: &str) -> [&str; 4] {

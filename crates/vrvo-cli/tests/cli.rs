@@ -727,10 +727,10 @@ fn trajectory_example_in_the_readme_has_the_layout_of_a_real_run() {
     assert_eq!(code(&o), 0);
     let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
     assert_eq!(example.lines().next(), csv.lines().next(), "the header");
-    // Every row of both reads as step, time with 4 decimals, agent id and four numbers.
+    // Every row of both reads as step, time with 4 decimals, agent id and five numbers.
     for line in example.lines().skip(1).chain(csv.lines().skip(1).take(50)) {
         let f: Vec<&str> = line.split(',').collect();
-        assert_eq!(f.len(), 7, "{line}");
+        assert_eq!(f.len(), 8, "{line}");
         f[0].parse::<u64>().unwrap();
         assert_eq!(
             f[1].split_once('.').map(|(_, d)| d.len()),

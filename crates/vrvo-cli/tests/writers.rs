@@ -104,7 +104,7 @@ fn trajectory_csv_writes_non_finite_numbers_as_words() {
     recording.frames[0].agents[0].position = DVec2::new(f64::NAN, f64::INFINITY);
     write_trajectory_csv(&path, &recording).unwrap();
     let text = fs::read_to_string(&path).unwrap();
-    assert_eq!(text.lines().nth(1), Some("0,0.0000,0,NaN,inf,1,0"));
+    assert_eq!(text.lines().nth(1), Some("0,0.0000,0,NaN,inf,1,0,0"));
 }
 
 #[test]
@@ -715,7 +715,7 @@ fn replay_of_too_many_agents_for_its_cap_shows_every_jth_agent_and_says_so() {
     let dir = fresh_dir("replay-agents-cap");
     let recording = crowd(3000, 3);
     let full = replay_within(&dir, &recording, usize::MAX);
-    let cap = full.len() / 4;
+    let cap = full.len() / 5;
     let page = replay_within(&dir, &recording, cap);
     assert!(page.len() <= cap, "{} > {cap}", page.len());
     assert_eq!(replay_steps(&page), vec![0, 2], "first and last frames");

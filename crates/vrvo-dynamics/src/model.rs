@@ -26,7 +26,8 @@ impl KinematicState {
         let heading = if velocity == DVec2::ZERO {
             0.0
         } else {
-            velocity.y.atan2(velocity.x)
+            // `atan2` gives -π for a velocity along -x with a negative zero (or tiny) y.
+            crate::wrap_angle(velocity.y.atan2(velocity.x))
         };
         Self {
             position,
@@ -313,6 +314,14 @@ impl Dynamics for DoubleIntegrator {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_state_moving_along_minus_x_heads_at_plus_pi() {
+        for y in [-0.0, -1.4e-17, 0.0] {
+            let s = KinematicState::new(DVec2::ZERO, DVec2::new(-0.4, y));
+            assert_eq!(s.heading, std::f64::consts::PI, "vy = {y:e}");
+        }
+    }
 
     #[test]
     fn huge_finite_commands_are_clamped_along_their_direction() {
