@@ -33,8 +33,9 @@ const NOTE_SLOT: &str = "__VRVO_NOTE__";
 /// frames are thinned evenly (see [`write_replay_html_within`]).
 ///
 /// 20 MiB (20,971,520 bytes): the largest replay of a shipped scenario
-/// (`scenarios/crowd/random-swap-200.toml`, 200 agents for 1,200 steps, 20,706,167 bytes) keeps
-/// every frame.
+/// (`scenarios/crowd/random-swap-200.toml`, 200 agents for 1,200 steps, 20,706,167 bytes) kept
+/// every frame when this was chosen; with the headings in the frames (issue 30) and today's
+/// planner, it runs 250 steps into 7,082,130 bytes, about 140 bytes per agent per frame.
 pub const REPLAY_MAX_BYTES: usize = 20 * 1024 * 1024;
 
 /// What the page's script reads.
@@ -109,7 +110,7 @@ pub fn write_replay_html(path: impl AsRef<Path>, recording: &Recording) -> Resul
 /// they fit, otherwise with every k-th frame and the last (the smallest k that fits, see
 /// [`Recording::thinned`]). A page whose frames are [`Recording::step_spacing`] × k > 1 steps apart
 /// says so in its control bar (`<span id="thinned">every 12th step shown</span>`). When even the
-/// first and last frames do not fit (about 100 bytes per agent per frame, so with some hundred
+/// first and last frames do not fit (about 140 bytes per agent per frame, so with some hundred
 /// thousand agents), the page shows every j-th agent and every agent in a collision
 /// ([`Recording::with_every_nth_agent`]) and says that too ("every 12th step shown; every 2nd
 /// agent shown"). A page of one agent can still be longer than `max_bytes`: it is written as it is.

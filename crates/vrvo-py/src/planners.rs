@@ -319,10 +319,10 @@ macro_rules! planner_class {
         ///
         /// `neighbours`: every other agent around this one, each a dict with `position` (m),
         /// `velocity` (m/s), `radius` (m), its own `max_speed` (m/s) and `max_accel` (m/s²),
-        /// its `dynamics` (`"single"`, `"double"`, `"differential-drive"`) and its `planner` (`"vrvo"`, `"orca"`,
-        /// `"bvc"`, `"none"`); `moving_obstacles`: bodies that avoid no one, each a dict with
-        /// `position`, `velocity`, `radius` and its own `max_accel`. A row that lacks one (the
-        /// old `[x, y, vx, vy, radius]` rows) is a `ValueError` naming it. The planner's inputs
+        /// its `dynamics` (`"single"`, `"double"`, `"differential-drive"`) and its `planner`
+        /// (`"vrvo"`, `"orca"`, `"bvc"`, `"none"`); `moving_obstacles`: bodies that avoid no one,
+        /// each a dict with `position`, `velocity`, `radius` and its own `max_accel`. A row that
+        /// lacks one (the old `[x, y, vx, vy, radius]` rows) is a `ValueError` naming it. The planner's inputs
         /// are chosen from them by the world's rule (`vrvo_planner::Surroundings`): the
         /// `max_neighbors` nearest within `neighbor_dist`, and for V-RVO and BVC every body that
         /// could reach the agent's cell within the step, whatever the count; a body whose

@@ -37,7 +37,8 @@ def test_overlapping_agent_is_refused_with_the_clis_message():
         ({"radius": -1.0}, "simulation: agent radius must be finite and positive, got -1"),
         ({"max_speed": 0.0}, "simulation: agent max_speed must be finite and positive, got 0"),
         ({"planner": "rvo"}, "unknown planner `rvo`, expected one of: vrvo, orca, bvc, none"),
-        ({"dynamics": "triple"}, "unknown dynamics `triple`, expected one of: single, double"),
+        ({"dynamics": "triple"},
+         "unknown dynamics `triple`, expected one of: single, double, differential-drive"),
         ({"goal": (np.nan, 0.0)}, "simulation: agent goal is not finite"),
     ],
 )
