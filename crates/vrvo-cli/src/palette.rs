@@ -80,7 +80,11 @@ mod tests {
     #[test]
     fn heading_marks_differ_from_their_disc_in_every_palette_colour() {
         for colour in 0..PALETTE.len() {
-            assert_ne!(heading_colour(colour), agent_colour(colour), "colour {colour}");
+            assert_ne!(
+                heading_colour(colour),
+                agent_colour(colour),
+                "colour {colour}"
+            );
         }
         assert_eq!(heading_colour(7), [0xFF, 0xFF, 0xFF], "white on black");
         assert_eq!(heading_colour(1), [0x00, 0x00, 0x00], "black on orange");

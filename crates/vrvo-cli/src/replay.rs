@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use crate::atomic::write_atomically;
 use crate::error::{Failure, OutputError};
-use crate::palette::{hex, heading_colour, COLLISION_COLOUR, OBSTACLE_COLOUR, PALETTE};
+use crate::palette::{heading_colour, hex, COLLISION_COLOUR, OBSTACLE_COLOUR, PALETTE};
 use crate::recording::{
     agent_note, json_len, thinning_note, AgentInfo, Collision, Frame, Recording,
 };

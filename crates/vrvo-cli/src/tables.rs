@@ -9,9 +9,7 @@ use crate::event::{Event, EventKind};
 use crate::recording::{Frame, Recording};
 
 /// The header of the trajectory CSV.
-pub const TRAJECTORY_HEADER: [&str; 8] = [
-    "step", "time", "agent", "x", "y", "vx", "vy", "heading",
-];
+pub const TRAJECTORY_HEADER: [&str; 8] = ["step", "time", "agent", "x", "y", "vx", "vy", "heading"];
 
 /// The header of the events CSV.
 pub const EVENTS_HEADER: [&str; 6] = ["step", "time", "kind", "agent", "other", "detail"];

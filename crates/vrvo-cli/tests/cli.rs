@@ -125,7 +125,9 @@ fn run_writes_every_output_with_the_documented_layout() {
     assert_eq!(m["interrupted"], false);
     let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
     assert!(
-        csv.starts_with("step,time,agent,x,y,vx,vy,heading\n0,0.0000,0,2,0,0,0,3.141592653589793\n"),
+        csv.starts_with(
+            "step,time,agent,x,y,vx,vy,heading\n0,0.0000,0,2,0,0,0,3.141592653589793\n"
+        ),
         "{}",
         &csv[..80]
     );

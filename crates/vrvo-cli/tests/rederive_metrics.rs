@@ -421,7 +421,10 @@ fn differential_drive_headings_in_the_trajectory_csv_give_each_steps_arc() {
             turning += usize::from(half_turn.abs() > 1e-3);
         }
     }
-    assert!(chords > 100 && turning > 10, "{chords} chords, {turning} turns");
+    assert!(
+        chords > 100 && turning > 10,
+        "{chords} chords, {turning} turns"
+    );
 }
 
 /// RVO2's ORCA collides on the 70-agent circle: collisions, colliding pairs and the at-fault count

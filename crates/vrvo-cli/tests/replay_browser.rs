@@ -325,7 +325,11 @@ fn scene() -> Recording {
                 agents: (0..3)
                     .map(|i| AgentFrame {
                         // Agent 1 reverses: it faces east while it moves west.
-                        heading: if i == 1 { 0.0 } else { velocities[i].to_angle() },
+                        heading: if i == 1 {
+                            0.0
+                        } else {
+                            velocities[i].to_angle()
+                        },
                         ..at(i, starts[i] + velocities[i] * t, velocities[i])
                     })
                     .collect(),

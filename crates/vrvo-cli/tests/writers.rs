@@ -34,7 +34,10 @@ fn trajectory_csv_has_one_row_per_agent_per_frame_in_the_reference_layout() {
     assert_eq!(lines.next(), Some("step,time,agent,x,y,vx,vy,heading"));
     assert_eq!(lines.next(), Some("0,0.0000,0,-4,0,1,0,0"));
     assert_eq!(lines.next(), Some("0,0.0000,1,4,1,-1,0,3.141592653589793"));
-    assert_eq!(lines.next(), Some("0,0.0000,2,0,-3,0,0.5,1.5707963267948966"));
+    assert_eq!(
+        lines.next(),
+        Some("0,0.0000,2,0,-3,0,0.5,1.5707963267948966")
+    );
     assert_eq!(lines.next(), Some("1,0.1000,0,-3.9,0,1,0,0"));
 
     let (_, rows) = read_csv(&path);
