@@ -125,7 +125,9 @@ fn run_writes_every_output_with_the_documented_layout() {
     assert_eq!(m["interrupted"], false);
     let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
     assert!(
-        csv.starts_with("step,time,agent,x,y,vx,vy\n0,0.0000,0,2,0,0,0\n"),
+        csv.starts_with(
+            "step,time,agent,x,y,vx,vy,heading\n0,0.0000,0,2,0,0,0,3.141592653589793\n"
+        ),
         "{}",
         &csv[..80]
     );
@@ -495,7 +497,10 @@ fn record_every_writes_every_nth_step_and_the_last_with_the_full_rows() {
     for (step, rows) in &thin_rows {
         assert_eq!(rows, &full_rows[step], "step {step}");
     }
-    assert_eq!(thin_csv.lines().next(), Some("step,time,agent,x,y,vx,vy"));
+    assert_eq!(
+        thin_csv.lines().next(),
+        Some("step,time,agent,x,y,vx,vy,heading")
+    );
     // The other outputs are the same as without the flag.
     for file in ["events.csv", "plot.svg", "replay.html"] {
         assert_eq!(
@@ -724,10 +729,10 @@ fn trajectory_example_in_the_readme_has_the_layout_of_a_real_run() {
     assert_eq!(code(&o), 0);
     let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
     assert_eq!(example.lines().next(), csv.lines().next(), "the header");
-    // Every row of both reads as step, time with 4 decimals, agent id and four numbers.
+    // Every row of both reads as step, time with 4 decimals, agent id and five numbers.
     for line in example.lines().skip(1).chain(csv.lines().skip(1).take(50)) {
         let f: Vec<&str> = line.split(',').collect();
-        assert_eq!(f.len(), 7, "{line}");
+        assert_eq!(f.len(), 8, "{line}");
         f[0].parse::<u64>().unwrap();
         assert_eq!(
             f[1].split_once('.').map(|(_, d)| d.len()),

@@ -37,7 +37,7 @@ impl FleetOutputs {
 
     /// Writes one checked step: its frame (the state at its start) and its collisions.
     pub(super) fn record_step(&mut self, c: &CheckedStep) -> Result<(), CliError> {
-        let agents = c.agents.iter().map(|a| (a.position, a.velocity));
+        let agents = c.agents.iter().map(|a| (a.position, a.velocity, a.heading));
         let moving = c
             .moving_obstacles
             .iter()
@@ -74,7 +74,10 @@ impl FleetOutputs {
     /// writes the plot and the replay.
     pub(super) fn finish(mut self, dir: &Path, last: Option<&CheckedStep>) -> Result<(), CliError> {
         if let Some(c) = last {
-            let agents = c.agents.iter().map(|a| (a.end_position, a.end_velocity));
+            let agents = c
+                .agents
+                .iter()
+                .map(|a| (a.end_position, a.end_velocity, a.end_heading));
             let moving = c
                 .moving_obstacles
                 .iter()
@@ -89,12 +92,12 @@ impl FleetOutputs {
         Ok(())
     }
 
-    /// Writes the frame at the start of `step`: each agent's position and velocity, by id, and
-    /// each moving obstacle's position and radius (m, m/s).
+    /// Writes the frame at the start of `step`: each agent's position, velocity and heading, by
+    /// id, and each moving obstacle's position and radius (m, m/s, rad).
     fn write_frame(
         &mut self,
         step: u64,
-        agents: impl Iterator<Item = (glam::DVec2, glam::DVec2)>,
+        agents: impl Iterator<Item = (glam::DVec2, glam::DVec2, f64)>,
         moving: impl Iterator<Item = (glam::DVec2, f64)>,
     ) -> Result<(), CliError> {
         let frame = Frame {
@@ -102,10 +105,11 @@ impl FleetOutputs {
             time: step as f64 * self.dt,
             agents: agents
                 .enumerate()
-                .map(|(id, (position, velocity))| AgentFrame {
+                .map(|(id, (position, velocity, heading))| AgentFrame {
                     id,
                     position,
                     velocity,
+                    heading,
                     cell: None,
                     mode: None,
                 })
