@@ -38,6 +38,7 @@ pub enum OutputError {
     },
     /// The Parquet encoder failed (cargo feature `parquet`; in practice an I/O error).
     #[cfg(feature = "parquet")]
+    #[cfg_attr(docsrs, doc(cfg(feature = "parquet")))]
     #[error("{}: {source}", path.display())]
     Parquet {
         /// The file that was being written.

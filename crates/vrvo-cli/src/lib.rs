@@ -1,4 +1,5 @@
 #![doc = include_str!("../README.md")]
+#![cfg_attr(docsrs, feature(doc_cfg))]
 
 pub mod app;
 mod atomic;
@@ -27,6 +28,7 @@ pub use error::OutputError;
 pub use event::{Event, EventKind};
 pub use palette::{agent_colour, COLLISION_COLOUR, OBSTACLE_COLOUR, PALETTE};
 #[cfg(feature = "parquet")]
+#[cfg_attr(docsrs, doc(cfg(feature = "parquet")))]
 pub use parquet::{TrajectoryParquetWriter, PARQUET_ROW_GROUP_ROWS};
 pub use plot::{write_svg_plot, write_svg_plot_within, PLOT_MAX_BYTES};
 pub use recording::{

@@ -1,10 +1,12 @@
 #![doc = include_str!("../README.md")]
+#![cfg_attr(docsrs, feature(doc_cfg))]
 
 pub mod agent;
 mod clock;
 mod faults;
 mod gate;
 #[cfg(feature = "launcher")]
+#[cfg_attr(docsrs, doc(cfg(feature = "launcher")))]
 pub mod launch;
 #[cfg(feature = "launcher")]
 mod monitor;
@@ -14,30 +16,36 @@ mod scenario;
 #[cfg(feature = "launcher")]
 mod scripted;
 #[cfg(feature = "zenoh")]
+#[cfg_attr(docsrs, doc(cfg(feature = "zenoh")))]
 pub mod security;
 #[cfg(feature = "launcher")]
+#[cfg_attr(docsrs, doc(cfg(feature = "launcher")))]
 pub mod supervisor;
 mod transport;
 pub mod watchdog;
 pub mod wire;
 #[cfg(feature = "zenoh")]
+#[cfg_attr(docsrs, doc(cfg(feature = "zenoh")))]
 pub mod zenoh_net;
 
 pub use clock::{unix_ns, FleetClock};
 pub use faults::{FaultError, FaultInjector, Faults, MAX_HELD};
 pub use gate::{Admitted, Gate, Plausibility, Refusal, RefusalLog, Refused, Roster, RosterEntry};
 #[cfg(feature = "launcher")]
+#[cfg_attr(docsrs, doc(cfg(feature = "launcher")))]
 pub use monitor::{AgentStep, CheckedStep, FleetCollision, FleetMonitor, MonitorTotals};
 pub use node::{
     Drive, Measured, MovingObstacleSource, Node, NodeConfig, NodeError, NodeStats, SimulatedBody,
     Tick, HISTORY, MAX_LATENCY_SAMPLES,
 };
 #[cfg(feature = "launcher")]
+#[cfg_attr(docsrs, doc(cfg(feature = "launcher")))]
 pub use scenario::{
     agent_seed, check_fleet_scenario, scenario_goals, scenario_moving_obstacles, scenario_node,
     scenario_obstacles, scenario_roster, set_watchdog, FleetScenarioError,
 };
 #[cfg(feature = "launcher")]
+#[cfg_attr(docsrs, doc(cfg(feature = "launcher")))]
 pub use scripted::ScriptedObstacles;
 pub use transport::{ControlLink, Inbound, MemoryBus, MemoryEndpoint, Transport, TransportError};
 pub use watchdog::{watchdog_fires, WatchdogBody};

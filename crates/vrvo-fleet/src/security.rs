@@ -25,6 +25,7 @@ use std::path::{Path, PathBuf};
 #[cfg(feature = "launcher")]
 mod credentials;
 #[cfg(feature = "launcher")]
+#[cfg_attr(docsrs, doc(cfg(feature = "launcher")))]
 pub use credentials::{FleetCredentials, SecurityError};
 
 use serde_json::{json, Value};

@@ -1,4 +1,5 @@
 #![doc = include_str!("../README.md")]
+#![cfg_attr(docsrs, feature(doc_cfg))]
 
 mod agent;
 mod crowd;
@@ -8,6 +9,7 @@ mod metrics;
 mod monitor;
 mod moving;
 #[cfg(feature = "safety")]
+#[cfg_attr(docsrs, doc(cfg(feature = "safety")))]
 pub mod safety;
 mod scenario;
 mod world;

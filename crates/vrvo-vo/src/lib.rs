@@ -1,4 +1,5 @@
 #![doc = include_str!("../README.md")]
+#![cfg_attr(docsrs, feature(doc_cfg))]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 #[cfg(feature = "clarabel")]
@@ -14,6 +15,7 @@ mod solver;
 mod vecmath;
 
 #[cfg(feature = "clarabel")]
+#[cfg_attr(docsrs, doc(cfg(feature = "clarabel")))]
 pub use clarabel_solver::ClarabelSolver;
 pub use cone::{
     blocked_sectors_union, diamond_angle, diamond_direction, merge_intervals, wrap_diamond,
