@@ -273,15 +273,17 @@ fn header(opts: &ReportOptions, source: &Source, kept: &[&str]) -> String {
 /// Sections of `results.md` written by hand from the output of tests (each gives its commands and
 /// commit): the report keeps them as they are, after its own. Every other section of `results.md`
 /// is the report's.
-const KEPT_SECTIONS: [&str; 3] = [
+const KEPT_SECTIONS: [&str; 4] = [
     "## Deadlock resolution",
     "## ORCA beside RVO2: conformance",
     "## Imperfect sensing",
+    "## Differential drives",
 ];
 
 /// Sections of `performance.md` written by hand from measurements of other commands (each gives
 /// its commands): the report keeps them as they are, after its own.
-const KEPT_PERFORMANCE_SECTIONS: [&str; 4] = [
+const KEPT_PERFORMANCE_SECTIONS: [&str; 5] = [
+    "## Differential drives",
     "## Beside RVO2",
     "## Outputs and memory",
     "## Python binding",
