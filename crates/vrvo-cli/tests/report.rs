@@ -87,7 +87,7 @@ fn quick_report_writes_results_performance_and_figures_with_numbers_in_every_row
         ));
     }
     // The header names the sections it keeps as written by hand.
-    assert!(results.contains("The exceptions are the sections \"Deadlock resolution\", \"ORCA beside RVO2: conformance\", \"Imperfect sensing\", written by hand"));
+    assert!(results.contains("The exceptions are the sections \"Deadlock resolution\", \"ORCA beside RVO2: conformance\", \"Imperfect sensing\", \"Differential drives\", written by hand"));
     // The liveness suites ran: V-RVO with its defaults and without resolution, ORCA and BVC, at
     // both step limits, on three seeds of each suite; one arrival plot per suite.
     for dynamics in ["single", "double"] {
