@@ -20,7 +20,7 @@ pub(crate) struct AgentArgs {
     id: u32,
     /// The scenario file (TOML).
     scenario: PathBuf,
-    /// Zenoh endpoints to listen on, such as tcp/127.0.0.1:7447 (vrvo fleet gives each agent
+    /// Zenoh endpoints to listen on, such as quic/127.0.0.1:7447 (vrvo fleet gives each agent
     /// its own; without any, the agent only connects out).
     #[arg(long)]
     listen: Vec<String>,

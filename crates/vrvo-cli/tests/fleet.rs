@@ -102,7 +102,7 @@ fn four_head_on_pairs_as_eight_processes_arrive_without_collisions() {
     let m = &r["metrics"];
     assert_eq!(m["collisions"], 0, "{r:#}");
     assert_eq!(m["arrived"], 8, "{r:#}");
-    assert_eq!(r["survivors_arrived"], 8);
+    assert_eq!(r["survivors_arrived"], 8, "{r:#}");
     assert!(r["latency_samples"].as_u64().unwrap() > 0);
     for file in [
         "trajectory.csv",
@@ -347,8 +347,9 @@ fn a_fleet_whose_agent_exits_before_the_start_starts_its_agents_again() {
     let outcome = vrvo_cli::fleet::fleet(&opts, &std::sync::atomic::AtomicBool::new(false))
         .expect("the second attempt starts");
     assert!(marker.is_dir(), "no agent exited");
-    assert_eq!(outcome.report.metrics.collisions, 0);
-    assert_eq!(outcome.report.survivors_arrived, 8);
+    let r = serde_json::to_value(&outcome.report).unwrap();
+    assert_eq!(outcome.report.metrics.collisions, 0, "{r:#}");
+    assert_eq!(outcome.report.survivors_arrived, 8, "{r:#}");
 }
 
 /// Differential drives as processes over Zenoh: the heading on the wire, the arcs checked by the

@@ -46,9 +46,9 @@ fn value_of(args: &[String], flag: &str) -> String {
     args[i + 1].clone()
 }
 
-/// Runs the head-on pairs as a fleet (plain TCP with `insecure`, else mutual TLS) while a local
-/// process sends it hostile messages on agent 0's endpoint (over plain TCP: it has no
-/// certificate); returns `fleet.json` once the fleet has ended normally.
+/// Runs the head-on pairs as a fleet (plain TCP with `insecure`, else mutual TLS over QUIC) while
+/// a local process sends it hostile messages on agent 0's endpoint (without the fleet's
+/// certificates); returns `fleet.json` once the fleet has ended normally.
 fn attacked_fleet(insecure: bool) -> Value {
     let path =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper/head-on-4-pairs.toml");
@@ -84,8 +84,8 @@ fn attacked_fleet(insecure: bool) -> Value {
     );
     let args = args.unwrap();
     let (listen, session) = (value_of(&args, "--listen"), value_of(&args, "--session"));
-    // Without a certificate, the most it can do is plain TCP to the port.
-    let listen = listen.replacen("tls/", "tcp/", 1);
+    // Without the fleet's certificates it connects to the endpoint as it is (`quic/` by default,
+    // with no credentials, or `tcp/` with `--insecure`).
 
     // Agent 3's state at its start, as the scenario gives it, in this run's session.
     let s = Scenario::load(&path).unwrap();

@@ -184,11 +184,17 @@ pub fn base_config(listen: &[String], connect: &[String]) -> Result<zenoh::Confi
     Ok(c)
 }
 
-/// Checks that every endpoint is a TLS one (`tls/...`).
+/// Checks that every endpoint is a TLS one: QUIC (`quic/...`, TLS 1.3 inside, the launcher's
+/// choice) or TLS over TCP (`tls/...`, whose link in Zenoh 1.10 reads and writes one TLS stream
+/// from two tasks at once, eclipse-zenoh/zenoh#2557, and can crash the process).
 pub fn check_tls_endpoints(endpoints: &[String]) -> Result<(), TransportError> {
-    match endpoints.iter().find(|e| !e.starts_with("tls/")) {
+    match endpoints
+        .iter()
+        .find(|e| !(e.starts_with("quic/") || e.starts_with("tls/")))
+    {
         Some(e) => Err(setup(format!(
-            "endpoint {e} is not TLS (tls/HOST:PORT); plain TCP needs --insecure"
+            "endpoint {e} is not TLS (quic/HOST:PORT or tls/HOST:PORT); plain TCP needs \
+             --insecure"
         ))),
         None => Ok(()),
     }

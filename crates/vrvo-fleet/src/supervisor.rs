@@ -1,7 +1,7 @@
 //! The launcher's process supervision: the agents' processes of a fleet run on one machine, and
 //! the loopback ports and endpoints they listen on.
 
-use std::net::TcpListener;
+use std::net::{TcpListener, UdpSocket};
 use std::process::{Child, Command};
 use std::time::{Duration, Instant};
 
@@ -86,21 +86,38 @@ impl Drop for Children {
     }
 }
 
-/// `count` free TCP ports on the loopback interface (bound together, then released: another
-/// process may take one before it is used, which the launcher's retries cover).
+/// `count` loopback ports free for both TCP and UDP (bound together, then released: another
+/// process may take one before it is used, which the launcher's retries cover). Both, so that a
+/// port serves a QUIC endpoint (UDP) as well as a TCP one.
 pub fn free_ports(count: usize) -> std::io::Result<Vec<u16>> {
-    let listeners = (0..count)
-        .map(|_| TcpListener::bind("127.0.0.1:0"))
-        .collect::<Result<Vec<_>, _>>()?;
-    listeners
-        .iter()
-        .map(|l| l.local_addr().map(|a| a.port()))
-        .collect()
+    let mut held = Vec::with_capacity(count);
+    // A TCP port whose UDP twin is taken is skipped (kept bound meanwhile, so it is not drawn
+    // again); a bounded number of draws, as every port could be taken.
+    for _ in 0..count.saturating_mul(16).max(16) {
+        if held.len() == count {
+            break;
+        }
+        let tcp = TcpListener::bind("127.0.0.1:0")?;
+        let port = tcp.local_addr()?.port();
+        if let Ok(udp) = UdpSocket::bind(("127.0.0.1", port)) {
+            held.push((port, tcp, udp));
+        }
+    }
+    if held.len() < count {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::AddrInUse,
+            format!("found {} of {count} ports free for TCP and UDP", held.len()),
+        ));
+    }
+    Ok(held.into_iter().map(|(port, _, _)| port).collect())
 }
 
-/// A loopback endpoint on `port`: TLS, or plain TCP.
-pub fn loopback_endpoint(tls: bool, port: u16) -> String {
-    let scheme = if tls { "tls" } else { "tcp" };
+/// A loopback endpoint on `port`: mutual TLS over QUIC when `secure`, else plain TCP. QUIC, not
+/// TLS over TCP: Zenoh's TLS link reads and writes one TLS stream from two tasks at once
+/// (eclipse-zenoh/zenoh#2557), which crashed agents of our fleets (SIGILL, about one 8-agent
+/// run in eight); its QUIC link keeps the two directions apart.
+pub fn loopback_endpoint(secure: bool, port: u16) -> String {
+    let scheme = if secure { "quic" } else { "tcp" };
     format!("{scheme}/127.0.0.1:{port}")
 }
 
@@ -113,7 +130,7 @@ mod tests {
         let ports = free_ports(3).unwrap();
         assert_eq!(ports.len(), 3);
         assert!(ports[0] != ports[1] && ports[1] != ports[2] && ports[0] != ports[2]);
-        assert_eq!(loopback_endpoint(true, 7447), "tls/127.0.0.1:7447");
+        assert_eq!(loopback_endpoint(true, 7447), "quic/127.0.0.1:7447");
         assert_eq!(loopback_endpoint(false, 7447), "tcp/127.0.0.1:7447");
     }
 

@@ -1,26 +1,18 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 #![cfg(feature = "zenoh")]
-//! Mutual TLS and access control between real Zenoh sessions on loopback: a member with the
-//! fleet's certificate is heard, a process without one is not, and agent 2's certificate cannot
-//! publish on agent 3's key.
+//! Mutual TLS and access control between real Zenoh sessions on loopback, over QUIC (the
+//! launcher's links) and over TLS on TCP: a member with the fleet's certificate is heard, a
+//! process without one is not, and agent 2's certificate cannot publish on agent 3's key.
 
-use std::net::TcpListener;
 use std::time::{Duration, Instant};
 
 use vrvo_fleet::security::{tls_peer_config, FleetCredentials, Member};
+use vrvo_fleet::supervisor::free_ports;
 use vrvo_fleet::wire::state_key;
 use vrvo_fleet::zenoh_net::{peer_config, Role, ZenohNet};
 use vrvo_fleet::{Inbound, Transport};
 
 const FLEET: &str = "tls";
-
-fn free_port() -> u16 {
-    TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
-}
 
 /// What `listener` hears within `limit`, while `send` publishes every 50 ms.
 fn heard(listener: &mut ZenohNet, limit: Duration, mut send: impl FnMut()) -> Vec<Inbound> {
@@ -35,11 +27,21 @@ fn heard(listener: &mut ZenohNet, limit: Duration, mut send: impl FnMut()) -> Ve
 }
 
 #[test]
-fn only_members_with_their_own_keys_are_heard() {
-    let dir = std::env::temp_dir().join(format!("vrvo-tls-{}", std::process::id()));
+fn over_quic_only_members_with_their_own_keys_are_heard() {
+    only_members_with_their_own_keys_are_heard("quic");
+}
+
+#[test]
+fn over_tls_on_tcp_only_members_with_their_own_keys_are_heard() {
+    only_members_with_their_own_keys_are_heard("tls");
+}
+
+/// A monitor on a `scheme` endpoint (`quic` or `tls`) and members connecting to it.
+fn only_members_with_their_own_keys_are_heard(scheme: &str) {
+    let dir = std::env::temp_dir().join(format!("vrvo-{scheme}-{}", std::process::id()));
     let creds = FleetCredentials::generate(&dir, FLEET, 4, &[]).unwrap();
-    let port = free_port();
-    let endpoint = format!("tls/127.0.0.1:{port}");
+    let port = free_ports(1).unwrap()[0];
+    let endpoint = format!("{scheme}/127.0.0.1:{port}");
     let monitor_config = tls_peer_config(
         FLEET,
         4,
@@ -92,18 +94,24 @@ fn only_members_with_their_own_keys_are_heard() {
     );
     let _ = two.close();
 
-    // Plain TCP to the TLS endpoint: no session, nothing heard.
-    let plain = ZenohNet::open(
-        FLEET,
-        Role::Agent(3),
-        peer_config(&[], &[format!("tcp/127.0.0.1:{port}")]).unwrap(),
-    )
-    .unwrap();
-    let got = heard(&mut monitor, Duration::from_secs(3), || {
-        let _ = plain.put_raw(&state_key(FLEET, 3), b"plain".to_vec());
-    });
-    assert!(got.is_empty(), "heard without TLS: {got:?}");
-    let _ = plain.close();
+    // Without the fleet's credentials, on the same endpoint and over plain TCP to its port: no
+    // session, nothing heard.
+    for intruder in [endpoint.clone(), format!("tcp/127.0.0.1:{port}")] {
+        let plain = ZenohNet::open(
+            FLEET,
+            Role::Agent(3),
+            peer_config(&[], std::slice::from_ref(&intruder)).unwrap(),
+        )
+        .unwrap();
+        let got = heard(&mut monitor, Duration::from_secs(3), || {
+            let _ = plain.put_raw(&state_key(FLEET, 3), b"plain".to_vec());
+        });
+        assert!(
+            got.is_empty(),
+            "heard over {intruder} without the credentials: {got:?}"
+        );
+        let _ = plain.close();
+    }
     let _ = monitor.close();
     let _ = std::fs::remove_dir_all(&dir);
 }
