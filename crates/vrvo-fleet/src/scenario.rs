@@ -197,17 +197,10 @@ fn yielding(spec: &AgentSpec, cooperation: Cooperation) -> Option<YieldParams> {
         .then(|| params.yielding(spec.dynamics))
 }
 
-/// Where the agent of `spec` starts (m, m/s, rad), as the world starts it: its heading the one
-/// its description gives, else along its initial velocity, else facing its goal (+x when it
-/// starts on it).
+/// Where the agent of `spec` starts (m, m/s, rad), as the world starts it
+/// ([`AgentSpec::initial_heading`]).
 fn start_state(spec: &AgentSpec) -> KinematicState {
-    let towards = |d: DVec2| (d != DVec2::ZERO).then(|| d.y.atan2(d.x));
-    let heading = spec
-        .heading
-        .or_else(|| towards(spec.velocity))
-        .or_else(|| towards(spec.goal - spec.position))
-        .map_or(0.0, vrvo_dynamics::wrap_angle);
-    KinematicState::with_heading(spec.position, spec.velocity, heading)
+    KinematicState::with_heading(spec.position, spec.velocity, spec.initial_heading())
 }
 
 /// The static obstacles of `scenario`, as the planners and the monitor take them.

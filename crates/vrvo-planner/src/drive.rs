@@ -19,11 +19,7 @@ pub fn drive_in_cell(
     dt: f64,
     cell: &ConvexPolygon,
 ) -> Command {
-    // The goal, not the step's target: a target on a small cell's boundary is near, and capping
-    // by it slowed robots in crowds (96.1 % home on the suite's seeds 0..50 at 1500 steps, 98.2 %
-    // by the goal).
-    let reach = agent.goal.distance(agent.position);
-    let (speed, angular_speed) = follow(agent.heading, desired, reach, turning, dt);
+    let (speed, angular_speed) = follow_to_goal(agent, desired, turning, dt);
     let s = arc_scale_within(
         agent.position,
         agent.heading,
@@ -36,6 +32,20 @@ pub fn drive_in_cell(
         speed: speed * s,
         angular_speed,
     }
+}
+
+/// [`vrvo_dynamics::follow`] of `desired` (m/s) from the agent's heading, its speed capped so that
+/// its tightest turn meets the agent's goal: `(speed, angular_speed)` (m/s, rad/s). The goal, not
+/// the step's target: a target on a small cell's boundary is near, and capping by it slowed
+/// robots in crowds (96.1 % home on the suite's seeds 0..50 at 1500 steps, 98.2 % by the goal).
+pub(crate) fn follow_to_goal(
+    agent: &AgentState,
+    desired: DVec2,
+    turning: &Turning,
+    dt: f64,
+) -> (f64, f64) {
+    let reach = agent.goal.distance(agent.position);
+    follow(agent.heading, desired, reach, turning, dt)
 }
 
 /// The largest distance (m) over the step between the holonomic motion `p + desired t` and the

@@ -1,12 +1,12 @@
 //! ORCA, the baseline: RVO2's velocity computation from `vrvo-vo`.
 
 use glam::DVec2;
-use vrvo_dynamics::{follow, Turning};
+use vrvo_dynamics::Turning;
 #[cfg(feature = "clarabel")]
 use vrvo_vo::ClarabelSolver;
 use vrvo_vo::{compute_new_velocity, obstacle_range_sq, OrcaAgent, OrcaParams, VelocitySolver};
 
-use crate::drive::tracking_error;
+use crate::drive::{follow_to_goal, tracking_error};
 use crate::types::start_call;
 use crate::work::with_work;
 use crate::{
@@ -210,15 +210,14 @@ impl Planner for Orca {
         let mut unicycle = (0.0, 0.0);
         if drive {
             let turning = self.config.turning;
-            let reach = agent.goal.distance(agent.position);
-            unicycle = follow(agent.heading, solution.velocity, reach, &turning, dt);
+            unicycle = follow_to_goal(agent, solution.velocity, &turning, dt);
             let (v, w) = unicycle;
             if tracking_error(agent, solution.velocity, v, w, dt) > e {
                 // Not trackable within `e`: the velocities every heading can track within it
                 // over the step, the disc of radius e / dt (a turn in place strays by |v| dt).
                 let slow = top.min(e / dt);
                 solution = self.solve(agent, radius, slow, e, neighbours, obstacles, moving, dt)?;
-                unicycle = follow(agent.heading, solution.velocity, reach, &turning, dt);
+                unicycle = follow_to_goal(agent, solution.velocity, &turning, dt);
             }
         }
         report.target = Some(agent.position + solution.velocity * dt);

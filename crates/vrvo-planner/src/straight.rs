@@ -34,9 +34,7 @@ impl Planner for Straight {
         Ok(match &self.turning {
             None => Command::Velocity(v),
             Some(turning) => {
-                let reach = agent.goal.distance(agent.position);
-                let (speed, angular_speed) =
-                    vrvo_dynamics::follow(agent.heading, v, reach, turning, dt);
+                let (speed, angular_speed) = crate::drive::follow_to_goal(agent, v, turning, dt);
                 Command::Unicycle {
                     speed,
                     angular_speed,

@@ -333,20 +333,6 @@ fn listed_agent(
     if let Some(h) = &a.heading {
         spec.heading = Some(check::finite(src, "heading", h)?);
     }
-    if spec.max_reverse_speed > spec.max_speed {
-        let at = a
-            .max_reverse_speed
-            .as_ref()
-            .map_or(a.position.span(), |v| v.span());
-        return Err(src.at(
-            at,
-            format!(
-                "max_reverse_speed of agent {i} is {} m/s, more than its max_speed {} m/s",
-                num(spec.max_reverse_speed),
-                num(spec.max_speed)
-            ),
-        ));
-    }
     let origin = Origin::Listed {
         position: a.position.span(),
         goal: a.goal.span(),

@@ -160,8 +160,9 @@ pub struct AgentSpec {
     pub max_accel: f64,
     /// Single or double integrator, or differential drive.
     pub dynamics: DynamicsKind,
-    /// A differential drive's initial heading (rad, counter-clockwise from +x); `None`: facing its
-    /// goal (+x when the goal is its start). The integrators ignore it.
+    /// A differential drive's initial heading (rad, counter-clockwise from +x); `None`: along its
+    /// initial velocity, else facing its goal ([`AgentSpec::initial_heading`]). The integrators
+    /// ignore it.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub heading: Option<f64>,
     /// A differential drive's largest angular speed (rad/s), positive.
@@ -207,6 +208,19 @@ pub struct AgentSpec {
     /// no watchdog.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub watchdog_s: Option<f64>,
+}
+
+impl AgentSpec {
+    /// The heading the agent starts with (rad, in `(-π, π]`), as the world and the fleet start it:
+    /// [`AgentSpec::heading`] when given, else along its initial velocity, else facing its goal,
+    /// else +x (0) when it starts on its goal.
+    pub fn initial_heading(&self) -> f64 {
+        let towards = |d: DVec2| (d != DVec2::ZERO).then(|| d.y.atan2(d.x));
+        self.heading
+            .or_else(|| towards(self.velocity))
+            .or_else(|| towards(self.goal - self.position))
+            .map_or(0.0, vrvo_dynamics::wrap_angle)
+    }
 }
 
 impl Default for AgentSpec {

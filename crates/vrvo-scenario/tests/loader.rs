@@ -609,3 +609,24 @@ fn sensing_errors_default_to_exact_and_a_negative_bound_is_an_error_at_its_place
     let e = err(&format!("{HEAD}[sensing]\nbias = 1.0\n{agent}"));
     assert!(e.contains("unknown field `bias`"), "{e}");
 }
+
+#[test]
+fn a_reverse_speed_above_the_speed_is_refused_for_listed_and_generated_agents_alike() {
+    let listed = err(&format!(
+        "{HEAD}[[agents]]\nposition = [0, 0]\ngoal = [1, 0]\ndynamics = \"differential-drive\"\nmax_speed = 0.5\nmax_reverse_speed = 0.6\n"
+    ));
+    assert_eq!(
+        listed,
+        "t.toml:9:21: max_reverse_speed of agent 0 is 0.6 m/s, more than its max_speed 0.5 m/s"
+    );
+    // From `[defaults]`, for the members of a generator: named by generator and member, at its
+    // header.
+    let generated = err(&format!(
+        "{HEAD}[defaults]\ndynamics = \"differential-drive\"\nmax_speed = 0.5\nmax_reverse_speed = 0.6\n[[generators]]\nkind = \"line\"\ncount = 2\nstart = [0, 0]\nend = [4, 0]\ngoal_offset = [0, 2]\n"
+    ));
+    assert_eq!(
+        generated,
+        "t.toml:8:1: max_reverse_speed of agent 0 (line generator 0, member 0) is 0.6 m/s, more \
+         than its max_speed 0.5 m/s"
+    );
+}

@@ -11,27 +11,14 @@
 //! profile `ci`).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+
+use common::{assert_safety_guarantees, CellRule};
 use vrvo_sim::safety::{run_suite, summarise, Suite};
 
 fn assert_differential_drive_guarantees(scenes: u64) {
     let outcomes = run_suite(Suite::DifferentialDrive, 0..scenes, 2).unwrap();
-    for o in &outcomes {
-        let m = &o.metrics;
-        assert_eq!(m.collisions, 0, "seed {}: {:?}", o.seed, o.collisions);
-        assert_eq!(
-            m.obstacle_collisions, 0,
-            "seed {}: {:?}",
-            o.seed, o.collisions
-        );
-        for v in &o.cell_violations {
-            assert!(
-                v.held_still_in_a_degenerate_cell(),
-                "seed {}: an arc left its cell: {v:?}",
-                o.seed
-            );
-        }
-        assert_eq!(o.cell_less_steps, 0, "seed {}", o.seed);
-    }
+    assert_safety_guarantees(&outcomes, CellRule::EveryStepInItsCell);
     let s = summarise(&outcomes);
     assert_eq!(s.scenes as u64, scenes);
     println!(

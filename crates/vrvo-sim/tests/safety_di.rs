@@ -17,31 +17,14 @@
 //! profile `ci`).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+
+use common::{assert_safety_guarantees, CellRule};
 use vrvo_sim::safety::{run_suite, summarise, Suite};
 
 fn assert_double_integrator_guarantees(scenes: u64) {
     let outcomes = run_suite(Suite::DoubleIntegrator, 0..scenes, 2).unwrap();
-    for o in &outcomes {
-        let m = &o.metrics;
-        assert_eq!(m.collisions, 0, "seed {}: {:?}", o.seed, o.collisions);
-        assert_eq!(
-            m.obstacle_collisions, 0,
-            "seed {}: {:?}",
-            o.seed, o.collisions
-        );
-        assert_eq!(
-            m.at_fault_collisions, 0,
-            "seed {}: {:?}",
-            o.seed, o.at_fault
-        );
-        assert!(
-            o.cell_violations.is_empty(),
-            "seed {}: {} agent-steps left their cell, first {:?}",
-            o.seed,
-            o.cell_violations.len(),
-            o.cell_violations[0]
-        );
-    }
+    assert_safety_guarantees(&outcomes, CellRule::NoStepOutOfItsCell);
     let s = summarise(&outcomes);
     assert_eq!(s.scenes as u64, scenes);
     assert!(s.scenes_with_obstacles.0 > 0 && s.scenes_with_obstacles.1 > 0);

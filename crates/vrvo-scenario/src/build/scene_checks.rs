@@ -1,20 +1,21 @@
-//! The scene-wide checks of a scenario, once every agent is placed: agents inside the bounds,
-//! clear of the static obstacles and of one another, at their starts and at their goals; moving
-//! obstacles clear of all of them ([`check_scene`]).
+//! The scene-wide checks of a scenario, once every agent is placed: each agent's limits agree,
+//! whether it was listed or generated; agents inside the bounds, clear of the static obstacles and
+//! of one another, at their starts and at their goals; moving obstacles clear of all of them
+//! ([`check_scene`]).
 
 use glam::DVec2;
 use vrvo_geometry::StaticObstacle;
 
-use super::{Agents, End};
+use super::{Agents, End, Origin};
 use crate::check::{num, pt};
 use crate::error::Source;
 use crate::raw::RawScenario;
 use crate::spatial::{discs_overlap, first_overlap};
 use crate::{Bounds, MovingObstacleSpec, ScenarioError, EPSILON};
 
-/// The scene-wide checks, once every agent is placed: the agents' starts, then their goals,
-/// inside `bounds`, clear of the static obstacles `geometry` and of one another; then the moving
-/// obstacles against all of them.
+/// The scene-wide checks, once every agent is placed: every agent's reverse speed within its
+/// speed; the agents' starts, then their goals, inside `bounds`, clear of the static obstacles
+/// `geometry` and of one another; then the moving obstacles against all of them.
 pub(super) fn check_scene(
     src: &Source<'_>,
     raw: &RawScenario,
@@ -23,6 +24,7 @@ pub(super) fn check_scene(
     moving_obstacles: &[MovingObstacleSpec],
     bounds: Option<&Bounds>,
 ) -> Result<(), ScenarioError> {
+    check_reverse_speeds(src, raw, agents)?;
     for end in [End::Start, End::Goal] {
         if let Some(b) = bounds {
             check_bounds(src, agents, b, end)?;
@@ -31,6 +33,40 @@ pub(super) fn check_scene(
         check_overlaps(src, agents, end)?;
     }
     check_moving_obstacles(src, raw, moving_obstacles, agents, geometry, bounds)
+}
+
+/// A differential drive reverses no faster than it drives: its `max_reverse_speed` at most its
+/// `max_speed`, whichever table set them (the agent's entry, `[defaults]` or a generator). The
+/// message points at the agent's own `max_reverse_speed` when it has one, else at its start.
+fn check_reverse_speeds(
+    src: &Source<'_>,
+    raw: &RawScenario,
+    agents: &Agents,
+) -> Result<(), ScenarioError> {
+    for (i, a) in agents.specs.iter().enumerate() {
+        if a.max_reverse_speed <= a.max_speed {
+            continue;
+        }
+        let origin = &agents.origins[i];
+        let key = match origin {
+            Origin::Listed { .. } => raw
+                .agents
+                .get(i)
+                .and_then(|r| r.get_ref().max_reverse_speed.as_ref())
+                .map(|v| v.span()),
+            Origin::Generated { .. } => None,
+        };
+        return Err(src.at(
+            key.unwrap_or_else(|| origin.start_span()),
+            format!(
+                "max_reverse_speed of {} is {} m/s, more than its max_speed {} m/s",
+                agents.name(i),
+                num(a.max_reverse_speed),
+                num(a.max_speed)
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn check_bounds(

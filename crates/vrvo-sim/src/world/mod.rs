@@ -66,16 +66,6 @@ struct Agent {
     progress: Progress,
 }
 
-/// An agent's heading at the start (rad): the one its description gives, else along its initial
-/// velocity, else facing its goal (+x when it starts on it).
-fn initial_heading(spec: &AgentSpec) -> f64 {
-    let towards = |d: DVec2| (d != DVec2::ZERO).then(|| d.y.atan2(d.x));
-    spec.heading
-        .or_else(|| towards(spec.velocity))
-        .or_else(|| towards(spec.goal - spec.position))
-        .map_or(0.0, vrvo_dynamics::wrap_angle)
-}
-
 /// A simulated world: agents with their planners and dynamics, static and moving obstacles.
 ///
 /// One [`World::step`]:
@@ -305,7 +295,7 @@ impl World {
             id,
             position: spec.position,
             velocity: spec.velocity,
-            heading: initial_heading(&spec),
+            heading: spec.initial_heading(),
             nearest: AgentNeighbors::new(spec.max_neighbors),
             cooperation: planner.cooperation(),
             planner,

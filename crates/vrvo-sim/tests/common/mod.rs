@@ -65,3 +65,55 @@ pub fn world(
     }
     w
 }
+
+/// Which agent-steps of a safety suite must lie in the cell their planner reported.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CellRule {
+    /// Every step has a cell (without a collision none can be empty), and none leaves it but an
+    /// agent holding still in a degenerate one, whose point the polygon places up to 2.3e-9 m
+    /// beside it (`tests/safety_si.rs`): single integrators and differential drives.
+    EveryStepInItsCell,
+    /// No step leaves its cell; a step may have none (the agent brakes when its braking room is
+    /// lost): double integrators.
+    NoStepOutOfItsCell,
+}
+
+/// Asserts, scene by scene, what every safety suite pins: no collision between agents or with a
+/// static obstacle, none at fault with anyone (moving obstacles included), and the cells of
+/// `rule`; each failure names its seed.
+pub fn assert_safety_guarantees(outcomes: &[vrvo_sim::safety::SceneOutcome], rule: CellRule) {
+    for o in outcomes {
+        let m = &o.metrics;
+        assert_eq!(m.collisions, 0, "seed {}: {:?}", o.seed, o.collisions);
+        assert_eq!(
+            m.obstacle_collisions, 0,
+            "seed {}: {:?}",
+            o.seed, o.collisions
+        );
+        assert_eq!(
+            m.at_fault_collisions, 0,
+            "seed {}: {:?}",
+            o.seed, o.at_fault
+        );
+        match rule {
+            CellRule::EveryStepInItsCell => {
+                for v in &o.cell_violations {
+                    assert!(
+                        v.held_still_in_a_degenerate_cell(),
+                        "seed {}: a step left its cell: {v:?}",
+                        o.seed
+                    );
+                }
+                assert_eq!(o.cell_less_steps, 0, "seed {}", o.seed);
+                assert_eq!(o.cell_checks, o.agent_steps, "seed {}", o.seed);
+            }
+            CellRule::NoStepOutOfItsCell => assert!(
+                o.cell_violations.is_empty(),
+                "seed {}: {} agent-steps left their cell, first {:?}",
+                o.seed,
+                o.cell_violations.len(),
+                o.cell_violations[0]
+            ),
+        }
+    }
+}
