@@ -8,6 +8,7 @@ mod grid;
 mod metrics;
 mod monitor;
 mod moving;
+pub mod rvo2;
 #[cfg(feature = "safety")]
 #[cfg_attr(docsrs, doc(cfg(feature = "safety")))]
 pub mod safety;

@@ -1,98 +1,57 @@
 //! `vrvo.rvo2.PyRVOSimulator`: Python-RVO2's simulator, method for method, over our planners.
 //!
-//! One `doStep` is RVO2's: neighbours from the agent kd-tree (`vrvo_vo::AgentKdTree`, RVO2's
-//! order and ties), a new velocity for every agent from the current state, then for all agents
-//! `velocity = new velocity; position += velocity dt`. With `planner="orca"` the velocity is RVO2's
-//! own computation (`vrvo_vo::compute_new_velocity`, conformant to RVO2 within
-//! `vrvo_vo::CONFORMANCE_TOLERANCE`) towards the preferred velocity as set, unchanged. With
-//! `planner="vrvo"` each agent plans with V-RVO (the world's defaults for single integrators)
-//! towards `goal = position + prefVelocity * timeHorizon` at a speed of at most
-//! `min(|prefVelocity|, maxSpeed)`: the preferred velocity sets the direction and the speed of the
-//! step, the horizon lets the cones look as far ahead as ORCA's do.
-//!
-//! The module's parts: [`params`] (an agent's RVO2 parameters), [`agent`] (its state and
-//! buffers), [`engine`] (ORCA or V-RVO, and one step's velocities), [`obstacles`] (the static
-//! obstacles); this file is the Python class.
-
-mod agent;
-mod engine;
-mod obstacles;
-mod params;
+//! The engine is `vrvo_sim::rvo2::Simulator`, which the C and C++ API (crates/vrvo-c) shares:
+//! one `doStep` is RVO2's (neighbours from the agent kd-tree, a new velocity for every agent
+//! from the current state, then all move). With `planner="orca"` the velocity is RVO2's own
+//! computation towards the preferred velocity; with `planner="vrvo"` or `"bvc"` each agent plans
+//! with that planner towards `goal = position + prefVelocity * timeHorizon` at a speed of at most
+//! `min(|prefVelocity|, maxSpeed)`. This file turns Python values into that simulator's and its
+//! errors into Python's (`RuntimeError` for threads that cannot start, `ValueError` otherwise).
 
 use glam::DVec2;
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use vrvo_vo::AgentKdTree;
+use vrvo_sim::rvo2::{AgentParams, Engine, Rvo2Error, Simulator};
 
-use crate::convert::{finite_vec2 as vec2, positive};
-use agent::Agent;
-use engine::{compute_velocities, AgentError, Engine, Step};
-use obstacles::Obstacles;
-use params::Params;
+use crate::convert::finite_vec2 as vec2;
 
 /// Python-RVO2's `PyRVOSimulator`, with its method names and argument orders.
 ///
 /// `PyRVOSimulator(timeStep, neighborDist, maxNeighbors, timeHorizon, timeHorizonObst, radius,
 /// maxSpeed, velocity=(0, 0), *, planner="orca", threads=1)`: the defaults of new agents, as in
-/// RVO2; `planner` is `"orca"` (RVO2's velocities) or `"vrvo"`; `threads` plans on that many
-/// threads (0: one per core), with the same results for any count. Units: m, s, m/s.
+/// RVO2; `planner` is `"orca"` (RVO2's velocities), `"vrvo"` or `"bvc"`, for every agent unless
+/// `setAgentPlanner` says otherwise; `threads` plans on that many threads (0: one per core), with
+/// the same results for any count. Units: m, s, m/s.
 #[pyclass(name = "PyRVOSimulator", module = "vrvo.rvo2")]
 pub struct PyRVOSimulator {
-    time_step: f64,
-    global_time: f64,
-    defaults: Params,
-    engine: Engine,
-    agents: Vec<Agent>,
-    obstacles: Obstacles,
-    tree: AgentKdTree,
-    pool: Option<rayon::ThreadPool>,
+    sim: Simulator,
 }
 
-impl PyRVOSimulator {
-    fn agent(&self, agent_no: usize) -> PyResult<&Agent> {
-        let n = self.agents.len();
-        self.agents
-            .get(agent_no)
-            .ok_or_else(|| no_agent(agent_no, n))
-    }
-
-    fn agent_mut(&mut self, agent_no: usize) -> PyResult<&mut Agent> {
-        let n = self.agents.len();
-        self.agents
-            .get_mut(agent_no)
-            .ok_or_else(|| no_agent(agent_no, n))
-    }
-
-    fn set_param(&mut self, agent_no: usize, f: impl FnOnce(&mut Params)) -> PyResult<()> {
-        let agent = self.agent_mut(agent_no)?;
-        let mut params = agent.params;
-        f(&mut params);
-        agent.set_params(params.checked()?);
-        Ok(())
-    }
-
-    /// The new velocity of every agent, from the current state (in parallel when asked).
-    fn compute_velocities(&mut self) -> Result<(), AgentError> {
-        let step = Step {
-            engine: self.engine,
-            dt: self.time_step,
-            obstacles: &self.obstacles.processed,
-            shapes: &self.obstacles.shapes,
-            tree: &mut self.tree,
-            pool: self.pool.as_ref(),
-        };
-        compute_velocities(&mut self.agents, step)
+/// The simulator's error as Python's: `RuntimeError` for threads, `ValueError` for the rest.
+fn py_err(e: Rvo2Error) -> PyErr {
+    match e {
+        Rvo2Error::Threads { .. } => PyRuntimeError::new_err(e.to_string()),
+        _ => PyValueError::new_err(e.to_string()),
     }
 }
 
-fn no_agent(agent_no: usize, n: usize) -> PyErr {
-    PyValueError::new_err(format!(
-        "agent {agent_no} does not exist: the simulator has {n} agents"
-    ))
+/// An optional `(x, y)`; `(0, 0)` when not given.
+fn optional_vec2(v: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<DVec2> {
+    v.map_or(Ok(DVec2::ZERO), |v| vec2(v, what))
 }
 
 fn pair(v: DVec2) -> (f64, f64) {
     (v.x, v.y)
+}
+
+impl PyRVOSimulator {
+    fn params(&self, agent_no: usize) -> PyResult<AgentParams> {
+        self.sim.agent_params(agent_no).map_err(py_err)
+    }
+
+    fn set_param(&mut self, agent_no: usize, f: impl FnOnce(&mut AgentParams)) -> PyResult<()> {
+        self.sim.update_agent_params(agent_no, f).map_err(py_err)
+    }
 }
 
 #[pymethods]
@@ -113,46 +72,21 @@ impl PyRVOSimulator {
         planner: &str,
         threads: usize,
     ) -> PyResult<Self> {
-        let engine = Engine::parse(planner)?;
-        let velocity = match velocity {
-            Some(v) => vec2(v, "velocity")?,
-            None => DVec2::ZERO,
-        };
-        let defaults = Params {
+        let engine = Engine::parse(planner).map_err(py_err)?;
+        let defaults = AgentParams {
             neighbor_dist: neighborDist,
             max_neighbors: maxNeighbors,
             time_horizon: timeHorizon,
             time_horizon_obst: timeHorizonObst,
             radius,
             max_speed: maxSpeed,
-            velocity,
-        }
-        .checked()?;
-        let threads = crate::convert::threads(threads);
-        let pool = if threads > 1 {
-            Some(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .map_err(|e| {
-                        PyRuntimeError::new_err(format!(
-                            "cannot start {threads} planning threads: {e}"
-                        ))
-                    })?,
-            )
-        } else {
-            None
+            velocity: optional_vec2(velocity, "velocity")?,
         };
-        Ok(Self {
-            time_step: positive("timeStep", timeStep)?,
-            global_time: 0.0,
-            defaults,
-            engine,
-            agents: Vec::new(),
-            obstacles: Obstacles::new(),
-            tree: AgentKdTree::new(),
-            pool,
-        })
+        let mut sim = Simulator::with_defaults(timeStep, defaults).map_err(py_err)?;
+        sim.set_default_planner(engine);
+        sim.set_threads(crate::convert::threads(threads))
+            .map_err(py_err)?;
+        Ok(Self { sim })
     }
 
     /// Adds an agent at `pos` with the defaults, or with every parameter given; returns its number.
@@ -171,35 +105,37 @@ impl PyRVOSimulator {
         velocity: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<usize> {
         let position = vec2(pos, "pos")?;
-        let params =
-            match (
-                neighborDist,
-                maxNeighbors,
-                timeHorizon,
-                timeHorizonObst,
-                radius,
-                maxSpeed,
-                velocity,
-            ) {
-                (None, None, None, None, None, None, None) => self.defaults,
-                (Some(nd), Some(mn), Some(th), Some(tho), Some(r), Some(ms), Some(v)) => Params {
-                    neighbor_dist: nd,
-                    max_neighbors: mn,
-                    time_horizon: th,
-                    time_horizon_obst: tho,
-                    radius: r,
-                    max_speed: ms,
-                    velocity: vec2(v, "velocity")?,
+        let given = (
+            neighborDist,
+            maxNeighbors,
+            timeHorizon,
+            timeHorizonObst,
+            radius,
+            maxSpeed,
+            velocity,
+        );
+        let added =
+            match given {
+                (None, None, None, None, None, None, None) => self.sim.add_agent(position),
+                (Some(nd), Some(mn), Some(th), Some(tho), Some(r), Some(ms), Some(v)) => {
+                    let params = AgentParams {
+                        neighbor_dist: nd,
+                        max_neighbors: mn,
+                        time_horizon: th,
+                        time_horizon_obst: tho,
+                        radius: r,
+                        max_speed: ms,
+                        velocity: vec2(v, "velocity")?,
+                    };
+                    self.sim.add_agent_with(position, params)
                 }
-                .checked()?,
                 _ => return Err(PyTypeError::new_err(
                     "addAgent takes the position alone (the defaults are used) or the position \
                      and all of neighborDist, maxNeighbors, timeHorizon, timeHorizonObst, radius, \
                      maxSpeed and velocity",
                 )),
             };
-        self.agents.push(Agent::new(position, params));
-        Ok(self.agents.len() - 1)
+        added.map_err(py_err)
     }
 
     /// Adds a polygonal obstacle (vertices `(x, y)` in m, counter-clockwise; two vertices make a
@@ -211,27 +147,19 @@ impl PyRVOSimulator {
         for v in vertices.try_iter()? {
             polygon.push(vec2(&v?, "obstacle vertex")?);
         }
-        self.obstacles.add(polygon)
+        self.sim.add_obstacle(&polygon).map_err(py_err)
     }
 
     /// Makes the obstacles added so far visible to the agents.
     #[allow(non_snake_case)]
     fn processObstacles(&mut self) -> PyResult<()> {
-        self.obstacles.process(self.engine)
+        self.sim.process_obstacles().map_err(py_err)
     }
 
     /// One step of `timeStep` for every agent (the GIL is released); returns the time step.
     #[allow(non_snake_case)]
     fn doStep(&mut self, py: Python<'_>) -> PyResult<f64> {
-        py.detach(|| self.compute_velocities())
-            .map_err(|(i, e)| PyValueError::new_err(format!("agent {i}: {e}")))?;
-        let dt = self.time_step;
-        for a in &mut self.agents {
-            a.velocity = a.new_velocity;
-            a.position += a.velocity * dt;
-        }
-        self.global_time += dt;
-        Ok(dt)
+        py.detach(|| self.sim.do_step()).map_err(py_err)
     }
 
     /// Sets the parameters of agents added from now on with the position alone.
@@ -248,20 +176,16 @@ impl PyRVOSimulator {
         maxSpeed: f64,
         velocity: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        self.defaults = Params {
+        let defaults = AgentParams {
             neighbor_dist: neighborDist,
             max_neighbors: maxNeighbors,
             time_horizon: timeHorizon,
             time_horizon_obst: timeHorizonObst,
             radius,
             max_speed: maxSpeed,
-            velocity: match velocity {
-                Some(v) => vec2(v, "velocity")?,
-                None => DVec2::ZERO,
-            },
-        }
-        .checked()?;
-        Ok(())
+            velocity: optional_vec2(velocity, "velocity")?,
+        };
+        self.sim.set_agent_defaults(defaults).map_err(py_err)
     }
 
     /// Whether the segment from `point1` to `point2` keeps at least `radius` (m) from every
@@ -275,12 +199,7 @@ impl PyRVOSimulator {
         radius: f64,
     ) -> PyResult<bool> {
         let (a, b) = (vec2(point1, "point1")?, vec2(point2, "point2")?);
-        if !(radius.is_finite() && radius >= 0.0) {
-            return Err(PyValueError::new_err(format!(
-                "radius must be finite and not negative, got {radius}"
-            )));
-        }
-        Ok(self.obstacles.visible(a, b, radius))
+        self.sim.query_visibility(a, b, radius).map_err(py_err)
     }
 
     /// Sets the velocity (m/s) the agent would take without neighbours, for the next steps.
@@ -291,24 +210,23 @@ impl PyRVOSimulator {
         velocity: &Bound<'_, PyAny>,
     ) -> PyResult<()> {
         let v = vec2(velocity, "velocity")?;
-        self.agent_mut(agent_no)?.pref_velocity = v;
-        Ok(())
+        self.sim
+            .set_agent_pref_velocity(agent_no, v)
+            .map_err(py_err)
     }
 
     /// Moves the agent to `position` (m).
     #[allow(non_snake_case)]
     fn setAgentPosition(&mut self, agent_no: usize, position: &Bound<'_, PyAny>) -> PyResult<()> {
         let p = vec2(position, "position")?;
-        self.agent_mut(agent_no)?.position = p;
-        Ok(())
+        self.sim.set_agent_position(agent_no, p).map_err(py_err)
     }
 
     /// Sets the agent's current velocity (m/s).
     #[allow(non_snake_case)]
     fn setAgentVelocity(&mut self, agent_no: usize, velocity: &Bound<'_, PyAny>) -> PyResult<()> {
         let v = vec2(velocity, "velocity")?;
-        self.agent_mut(agent_no)?.velocity = v;
-        Ok(())
+        self.sim.set_agent_velocity(agent_no, v).map_err(py_err)
     }
 
     /// Sets the agent's radius (m).
@@ -347,126 +265,126 @@ impl PyRVOSimulator {
         self.set_param(agent_no, |p| p.time_horizon_obst = time_horizon_obst)
     }
 
+    /// Sets the agent's planner: `"orca"`, `"vrvo"` or `"bvc"` (V-RVO and BVC need convex
+    /// obstacles).
+    #[allow(non_snake_case)]
+    fn setAgentPlanner(&mut self, agent_no: usize, planner: &str) -> PyResult<()> {
+        let engine = Engine::parse(planner).map_err(py_err)?;
+        self.sim.set_agent_planner(agent_no, engine).map_err(py_err)
+    }
+
+    /// The agent's planner: `"orca"`, `"vrvo"` or `"bvc"`.
+    #[allow(non_snake_case)]
+    fn getAgentPlanner(&self, agent_no: usize) -> PyResult<&'static str> {
+        Ok(self.sim.agent_planner(agent_no).map_err(py_err)?.as_str())
+    }
+
     /// Sets the time step (s) of the next steps.
     #[allow(non_snake_case)]
     fn setTimeStep(&mut self, time_step: f64) -> PyResult<()> {
-        self.time_step = positive("timeStep", time_step)?;
-        Ok(())
+        self.sim.set_time_step(time_step).map_err(py_err)
     }
 
     /// The agent's position `(x, y)` (m).
     #[allow(non_snake_case)]
     fn getAgentPosition(&self, agent_no: usize) -> PyResult<(f64, f64)> {
-        Ok(pair(self.agent(agent_no)?.position))
+        self.sim.agent_position(agent_no).map(pair).map_err(py_err)
     }
 
     /// The agent's velocity `(x, y)` (m/s): the one applied in the last step.
     #[allow(non_snake_case)]
     fn getAgentVelocity(&self, agent_no: usize) -> PyResult<(f64, f64)> {
-        Ok(pair(self.agent(agent_no)?.velocity))
+        self.sim.agent_velocity(agent_no).map(pair).map_err(py_err)
     }
 
     /// The agent's preferred velocity `(x, y)` (m/s).
     #[allow(non_snake_case)]
     fn getAgentPrefVelocity(&self, agent_no: usize) -> PyResult<(f64, f64)> {
-        Ok(pair(self.agent(agent_no)?.pref_velocity))
+        self.sim
+            .agent_pref_velocity(agent_no)
+            .map(pair)
+            .map_err(py_err)
     }
 
     /// The agent's radius (m).
     #[allow(non_snake_case)]
     fn getAgentRadius(&self, agent_no: usize) -> PyResult<f64> {
-        Ok(self.agent(agent_no)?.params.radius)
+        Ok(self.params(agent_no)?.radius)
     }
 
     /// The agent's largest speed (m/s).
     #[allow(non_snake_case)]
     fn getAgentMaxSpeed(&self, agent_no: usize) -> PyResult<f64> {
-        Ok(self.agent(agent_no)?.params.max_speed)
+        Ok(self.params(agent_no)?.max_speed)
     }
 
     /// How many agent neighbours the agent takes into account.
     #[allow(non_snake_case)]
     fn getAgentMaxNeighbors(&self, agent_no: usize) -> PyResult<usize> {
-        Ok(self.agent(agent_no)?.params.max_neighbors)
+        Ok(self.params(agent_no)?.max_neighbors)
     }
 
     /// The distance (m) within which agents are the agent's neighbours.
     #[allow(non_snake_case)]
     fn getAgentNeighborDist(&self, agent_no: usize) -> PyResult<f64> {
-        Ok(self.agent(agent_no)?.params.neighbor_dist)
+        Ok(self.params(agent_no)?.neighbor_dist)
     }
 
     /// The horizon (s) against agents.
     #[allow(non_snake_case)]
     fn getAgentTimeHorizon(&self, agent_no: usize) -> PyResult<f64> {
-        Ok(self.agent(agent_no)?.params.time_horizon)
+        Ok(self.params(agent_no)?.time_horizon)
     }
 
     /// The horizon (s) against obstacles.
     #[allow(non_snake_case)]
     fn getAgentTimeHorizonObst(&self, agent_no: usize) -> PyResult<f64> {
-        Ok(self.agent(agent_no)?.params.time_horizon_obst)
+        Ok(self.params(agent_no)?.time_horizon_obst)
     }
 
     /// How many agent neighbours the agent had in the last step (RVO2's list, nearest first).
     #[allow(non_snake_case)]
     fn getAgentNumAgentNeighbors(&self, agent_no: usize) -> PyResult<usize> {
-        Ok(self.agent(agent_no)?.nearest.len())
+        self.sim.agent_num_agent_neighbors(agent_no).map_err(py_err)
     }
 
     /// The number of the agent's `neighbor_no`-th agent neighbour in the last step.
     #[allow(non_snake_case)]
     fn getAgentAgentNeighbor(&self, agent_no: usize, neighbor_no: usize) -> PyResult<usize> {
-        let agent = self.agent(agent_no)?;
-        agent.nearest.indices().nth(neighbor_no).ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "agent {agent_no} had {} agent neighbours, not {}",
-                agent.nearest.len(),
-                neighbor_no + 1
-            ))
-        })
+        self.sim
+            .agent_agent_neighbor(agent_no, neighbor_no)
+            .map_err(py_err)
     }
 
     /// How many obstacle edges the agent considered in the last step (ORCA).
     #[allow(non_snake_case)]
     fn getAgentNumObstacleNeighbors(&self, agent_no: usize) -> PyResult<usize> {
-        Ok(self.agent(agent_no)?.obstacle_neighbors.len())
+        self.sim
+            .agent_num_obstacle_neighbors(agent_no)
+            .map_err(py_err)
     }
 
     /// The first vertex of the agent's `neighbor_no`-th obstacle edge in the last step (ORCA).
     #[allow(non_snake_case)]
     fn getAgentObstacleNeighbor(&self, agent_no: usize, neighbor_no: usize) -> PyResult<usize> {
-        let agent = self.agent(agent_no)?;
-        agent
-            .obstacle_neighbors
-            .get(neighbor_no)
-            .map(|o| o.vertex)
-            .ok_or_else(|| {
-                PyValueError::new_err(format!(
-                    "agent {agent_no} had {} obstacle neighbours, not {}",
-                    agent.obstacle_neighbors.len(),
-                    neighbor_no + 1
-                ))
-            })
+        self.sim
+            .agent_obstacle_neighbor(agent_no, neighbor_no)
+            .map_err(py_err)
     }
 
     /// How many ORCA lines the agent's last velocity was computed with (ORCA).
     #[allow(non_snake_case)]
     fn getAgentNumORCALines(&self, agent_no: usize) -> PyResult<usize> {
-        Ok(self.agent(agent_no)?.lines.len())
+        self.sim.agent_num_orca_lines(agent_no).map_err(py_err)
     }
 
     /// An ORCA line of the last step as `(point.x, point.y, direction.x, direction.y)` (m/s).
     #[allow(non_snake_case)]
     fn getAgentORCALine(&self, agent_no: usize, line_no: usize) -> PyResult<(f64, f64, f64, f64)> {
-        let agent = self.agent(agent_no)?;
-        let line = agent.lines.get(line_no).ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "agent {agent_no} had {} ORCA lines, not {}",
-                agent.lines.len(),
-                line_no + 1
-            ))
-        })?;
+        let line = self
+            .sim
+            .agent_orca_line(agent_no, line_no)
+            .map_err(py_err)?;
         Ok((
             line.point.x,
             line.point.y,
@@ -478,48 +396,51 @@ impl PyRVOSimulator {
     /// Simulated time (s).
     #[allow(non_snake_case)]
     fn getGlobalTime(&self) -> f64 {
-        self.global_time
+        self.sim.global_time()
     }
 
     /// The time step (s).
     #[allow(non_snake_case)]
     fn getTimeStep(&self) -> f64 {
-        self.time_step
+        self.sim.time_step()
     }
 
     /// Number of agents.
     #[allow(non_snake_case)]
     fn getNumAgents(&self) -> usize {
-        self.agents.len()
+        self.sim.num_agents()
     }
 
     /// Number of obstacle vertices added.
     #[allow(non_snake_case)]
     fn getNumObstacleVertices(&self) -> usize {
-        self.obstacles.len()
+        self.sim.num_obstacle_vertices()
     }
 
     /// An obstacle vertex `(x, y)` (m).
     #[allow(non_snake_case)]
     fn getObstacleVertex(&self, vertex_no: usize) -> PyResult<(f64, f64)> {
-        Ok(pair(self.obstacles.vertex(vertex_no)?.point))
+        self.sim
+            .obstacle_vertex(vertex_no)
+            .map(pair)
+            .map_err(py_err)
     }
 
     /// The next vertex of the same obstacle.
     #[allow(non_snake_case)]
     fn getNextObstacleVertexNo(&self, vertex_no: usize) -> PyResult<usize> {
-        Ok(self.obstacles.vertex(vertex_no)?.next)
+        self.sim.next_obstacle_vertex_no(vertex_no).map_err(py_err)
     }
 
     /// The previous vertex of the same obstacle.
     #[allow(non_snake_case)]
     fn getPrevObstacleVertexNo(&self, vertex_no: usize) -> PyResult<usize> {
-        Ok(self.obstacles.vertex(vertex_no)?.prev)
+        self.sim.prev_obstacle_vertex_no(vertex_no).map_err(py_err)
     }
 
-    /// The planner the agents use: `"orca"` or `"vrvo"`.
+    /// The planner of agents added from now on: `"orca"`, `"vrvo"` or `"bvc"`.
     #[getter]
     fn planner(&self) -> &'static str {
-        self.engine.as_str()
+        self.sim.default_planner().as_str()
     }
 }

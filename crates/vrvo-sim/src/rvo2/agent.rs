@@ -1,12 +1,12 @@
-//! One agent of the drop-in: its state, its parameters and the reused buffers of its velocity
-//! computation, whichever engine computes it.
+//! One agent of the simulator: its state, its parameters, its planner and the reused buffers of
+//! its velocity computation.
 
 use glam::DVec2;
-use vrvo_planner::{PlanReport, Surroundings, VRvo};
+use vrvo_planner::{PlanReport, Planner, Surroundings};
 use vrvo_vo::{AgentNeighbors, IncrementalLp, Line, ObstacleNeighbor};
 
 use super::engine::Engine;
-use super::params::Params;
+use super::params::AgentParams;
 
 /// One agent: its state, parameters, and the reused buffers of its velocity computation.
 pub(super) struct Agent {
@@ -16,32 +16,36 @@ pub(super) struct Agent {
     pub(super) velocity: DVec2,
     /// Preferred velocity (m/s), as set.
     pub(super) pref_velocity: DVec2,
-    pub(super) params: Params,
+    pub(super) params: AgentParams,
+    /// What computes its velocity.
+    pub(super) engine: Engine,
     /// The velocity computed for the step under way (m/s).
     pub(super) new_velocity: DVec2,
     /// RVO2's neighbour list of the last step (indices, nearest first).
     pub(super) nearest: AgentNeighbors,
-    /// V-RVO: every agent that could reach this one's cell within the step.
+    /// V-RVO and BVC: every agent that could reach this one's cell within the step.
     pub(super) reach: AgentNeighbors,
     /// ORCA's lines of the last step.
     pub(super) lines: Vec<Line>,
     pub(super) lp: IncrementalLp,
     /// ORCA's obstacle edges of the last step.
     pub(super) obstacle_neighbors: Vec<ObstacleNeighbor>,
-    /// V-RVO's planner, made when first needed and again after a parameter changes.
-    pub(super) planner: Option<VRvo>,
+    /// The cell planner (V-RVO or BVC), made when first needed and again after a parameter or
+    /// the engine changes.
+    pub(super) planner: Option<Box<dyn Planner>>,
     pub(super) inputs: Surroundings,
     pub(super) report: PlanReport,
 }
 
 impl Agent {
-    /// An agent at `position` (m) with `params`, at their velocity.
-    pub(super) fn new(position: DVec2, params: Params) -> Self {
+    /// An agent at `position` (m) with `params`, at their velocity, planned by `engine`.
+    pub(super) fn new(position: DVec2, params: AgentParams, engine: Engine) -> Self {
         Self {
             position,
             velocity: params.velocity,
             pref_velocity: DVec2::ZERO,
             params,
+            engine,
             new_velocity: DVec2::ZERO,
             nearest: AgentNeighbors::new(params.max_neighbors),
             reach: AgentNeighbors::new(16),
@@ -55,7 +59,7 @@ impl Agent {
     }
 
     /// Parameters changed: the neighbour list and the planner are made again.
-    pub(super) fn set_params(&mut self, params: Params) {
+    pub(super) fn set_params(&mut self, params: AgentParams) {
         if params.max_neighbors != self.params.max_neighbors {
             self.nearest = AgentNeighbors::new(params.max_neighbors);
         }
@@ -63,11 +67,22 @@ impl Agent {
         self.planner = None;
     }
 
-    /// The speed limit of this step (m/s): V-RVO goes no faster than it is asked to, ORCA up to
-    /// `maxSpeed`.
-    pub(super) fn step_speed(&self, engine: Engine) -> f64 {
+    /// The engine changed: the planner is made again and the last step's ORCA lines and obstacle
+    /// neighbours, which the new engine would not have computed, are forgotten.
+    pub(super) fn set_engine(&mut self, engine: Engine) {
+        if engine != self.engine {
+            self.engine = engine;
+            self.planner = None;
+            self.lines.clear();
+            self.obstacle_neighbors.clear();
+        }
+    }
+
+    /// The speed limit of this step (m/s): V-RVO and BVC go no faster than they are asked to,
+    /// ORCA up to `maxSpeed`.
+    pub(super) fn step_speed(&self) -> f64 {
         let pref = self.pref_velocity.length();
-        if engine.caps_speed_at_preferred() && pref > vrvo_planner::MIN_POSITIVE {
+        if self.engine.caps_speed_at_preferred() && pref > vrvo_planner::MIN_POSITIVE {
             pref.min(self.params.max_speed)
         } else {
             self.params.max_speed

@@ -1,90 +1,78 @@
-//! The drop-in's two engines and one step's velocities: ORCA as RVO2 computes it, or V-RVO
-//! through the world's planner and neighbour rule, every agent from the same frozen state.
+//! The simulator's engines and one step's velocities: ORCA as RVO2 computes it, or V-RVO or BVC
+//! through the world's planners and neighbour rule, every agent from the same frozen state.
 
 use std::cell::RefCell;
 
 use glam::DVec2;
-use pyo3::exceptions::PyValueError;
-use pyo3::prelude::*;
 use rayon::prelude::*;
 use vrvo_planner::{
-    AgentState, Body, Command, Cooperation, DynamicsKind, Indexed, Limits, Nearby, Planner,
+    AgentState, Body, Bvc, Command, DynamicsKind, Indexed, Limits, Nearby, PlanError, Planner,
     StaticObstacles, VRvo,
 };
-use vrvo_sim::{AgentSpec, PlannerKind};
+use vrvo_scenario::{AgentSpec, PlannerKind};
 use vrvo_vo::{
     compute_new_velocity, obstacle_range_sq, AgentKdTree, AgentNeighbors, ObstacleSet, OrcaAgent,
     OrcaParams,
 };
 
 use super::agent::Agent;
+use super::error::Rvo2Error;
 
-/// The acceleration bound given to V-RVO agents and their neighbours (m/s²): the world's default
-/// agent's (`AgentSpec::default()`), as RVO2 has none; a single integrator uses it only for the
-/// stopping distances it keeps from non-reactive obstacles.
-fn vrvo_max_accel() -> f64 {
+/// The acceleration bound given to V-RVO and BVC agents and their neighbours (m/s²): the world's
+/// default agent's (`AgentSpec::default()`), as RVO2 has none; a single integrator uses it only
+/// for the stopping distances it keeps from non-reactive obstacles.
+fn cell_max_accel() -> f64 {
     AgentSpec::default().max_accel
 }
 
-/// What computes the drop-in's velocities: chosen once, by the planner's word.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) enum Engine {
+/// What computes an agent's velocity.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Engine {
     /// RVO2's own computation (`vrvo_vo::compute_new_velocity`) towards the preferred velocity.
+    #[default]
     Orca,
     /// V-RVO's planner towards `position + prefVelocity * timeHorizon`.
-    VRvo,
+    Vrvo,
+    /// BVC's planner (the cell without the cones) towards the same goal as V-RVO.
+    Bvc,
 }
 
 impl Engine {
     /// Every engine, in the order the error message lists them.
-    const ALL: [Engine; 2] = [Engine::Orca, Engine::VRvo];
+    pub const ALL: [Engine; 3] = [Engine::Orca, Engine::Vrvo, Engine::Bvc];
 
-    /// The planner this engine runs: the one place the drop-in names planner kinds.
-    fn kind(self) -> PlannerKind {
+    /// The planner this engine runs: the one place the simulator names planner kinds.
+    pub fn kind(self) -> PlannerKind {
         match self {
             Engine::Orca => PlannerKind::Orca,
-            Engine::VRvo => PlannerKind::Vrvo,
+            Engine::Vrvo => PlannerKind::Vrvo,
+            Engine::Bvc => PlannerKind::Bvc,
         }
     }
 
-    /// The engine of a planner word (`PlannerKind`'s spelling), or a `ValueError` listing the
-    /// two the drop-in has.
-    pub(super) fn parse(word: &str) -> PyResult<Self> {
+    /// The engine of a planner word (`PlannerKind`'s spelling: `orca`, `vrvo`, `bvc`).
+    pub fn parse(word: &str) -> Result<Self, Rvo2Error> {
         let kind = word.parse::<PlannerKind>().ok();
         Self::ALL
             .into_iter()
             .find(|e| Some(e.kind()) == kind)
-            .ok_or_else(|| {
-                let expected: Vec<&str> = Self::ALL.iter().map(|e| e.as_str()).collect();
-                PyValueError::new_err(format!(
-                    "unknown planner `{word}`, expected one of: {}",
-                    expected.join(", ")
-                ))
-            })
+            .ok_or_else(|| Rvo2Error::UnknownPlanner(word.to_owned()))
     }
 
-    /// Its planner's word: `"orca"` or `"vrvo"`.
-    pub(super) fn as_str(self) -> &'static str {
+    /// Its planner's word: `"orca"`, `"vrvo"` or `"bvc"`.
+    pub fn as_str(self) -> &'static str {
         self.kind().as_str()
     }
 
     /// Whether it plans in cells, which need the obstacles as convex shapes.
-    pub(super) fn uses_cells(self) -> bool {
-        self == Engine::VRvo
+    pub fn uses_cells(self) -> bool {
+        self != Engine::Orca
     }
 
     /// Whether an agent goes no faster than its preferred velocity in a step (else up to its
     /// `maxSpeed`).
     pub(super) fn caps_speed_at_preferred(self) -> bool {
-        self == Engine::VRvo
-    }
-
-    /// Agent `i`'s new velocity (m/s) from the frame.
-    fn velocity(self, i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentError> {
-        match self {
-            Engine::Orca => orca_velocity(i, a, f),
-            Engine::VRvo => vrvo_velocity(i, a, f),
-        }
+        self.uses_cells()
     }
 }
 
@@ -93,14 +81,12 @@ pub(super) type AgentError = (usize, String);
 
 /// What a step reads beside the agents: the obstacles, the kd-tree, the threads.
 pub(super) struct Step<'a> {
-    /// The engine.
-    pub(super) engine: Engine,
     /// The time step (s).
     pub(super) dt: f64,
     /// The processed obstacles, as RVO2 stores them.
     pub(super) obstacles: &'a ObstacleSet,
-    /// The same as convex shapes, for V-RVO's cells.
-    pub(super) shapes: &'a StaticObstacles,
+    /// The same as convex shapes, for the cells; `Err` with the reason they could not be made.
+    pub(super) shapes: Result<&'a StaticObstacles, &'a str>,
     /// The agent kd-tree, built again here.
     pub(super) tree: &'a mut AgentKdTree,
     /// The planning threads, if more than one.
@@ -112,15 +98,15 @@ struct Frame<'a> {
     positions: &'a [DVec2],
     velocities: &'a [DVec2],
     radii: &'a [f64],
-    /// Every agent as V-RVO's neighbour rule sees it (its reach: how far it can go in this step).
+    /// Every agent as the cells' neighbour rule sees it (its reach: how far it can go in this step).
     bodies: &'a [Body],
     /// The largest radius plus reach (m).
     max_radius_reach: f64,
     tree: &'a AgentKdTree,
     obstacles: &'a ObstacleSet,
-    shapes: &'a StaticObstacles,
+    shapes: Result<&'a StaticObstacles, &'a str>,
     dt: f64,
-    /// [`vrvo_max_accel`] (m/s²).
+    /// [`cell_max_accel`] (m/s²).
     max_accel: f64,
 }
 
@@ -191,25 +177,38 @@ fn orca_velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentE
     .map_err(|e| (i, e.to_string()))
 }
 
-/// Agent `i`'s velocity by V-RVO towards `position + prefVelocity * timeHorizon`, from the world's
-/// neighbour rule, at no more than its step speed.
-fn vrvo_velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentError> {
-    let p = a.params;
-    let err = |e: vrvo_planner::PlanError| (i, e.to_string());
+/// Makes agent `i`'s cell planner from its parameters when it has none.
+fn ensure_cell_planner(a: &mut Agent, max_accel: f64) -> Result<(), PlanError> {
     if a.planner.is_none() {
+        let p = a.params;
         let spec = AgentSpec {
             radius: p.radius,
             max_speed: p.max_speed,
-            max_accel: f.max_accel,
-            planner: Engine::VRvo.kind(),
+            max_accel,
+            planner: a.engine.kind(),
             neighbor_dist: p.neighbor_dist,
             max_neighbors: p.max_neighbors,
             time_horizon: p.time_horizon,
             time_horizon_obst: p.time_horizon_obst,
             ..AgentSpec::default()
         };
-        a.planner = Some(VRvo::new(vrvo_sim::vrvo_config(&spec, None)).map_err(err)?);
+        let config = crate::vrvo_config(&spec, None);
+        let planner: Box<dyn Planner> = match a.engine {
+            Engine::Bvc => Box::new(Bvc::new(config)?),
+            Engine::Vrvo | Engine::Orca => Box::new(VRvo::new(config)?),
+        };
+        a.planner = Some(planner);
     }
+    Ok(())
+}
+
+/// Agent `i`'s velocity by its cell planner (V-RVO or BVC) towards `position + prefVelocity *
+/// timeHorizon`, from the world's neighbour rule, at no more than its step speed.
+fn cell_velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentError> {
+    let p = a.params;
+    let shapes = f
+        .shapes
+        .map_err(|e| (i, format!("obstacle for V-RVO: {e}")))?;
     f.tree.query(
         f.positions,
         i,
@@ -234,7 +233,7 @@ fn vrvo_velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentE
     a.inputs
         .complete(&f.bodies[i], p.neighbor_dist, around, &[]);
     a.reach = near.found.into_inner();
-    let speed = a.step_speed(Engine::VRvo);
+    let speed = a.step_speed();
     let goal = if a.pref_velocity.length() > vrvo_planner::MIN_POSITIVE {
         a.position + a.pref_velocity * p.time_horizon
     } else {
@@ -249,52 +248,65 @@ fn vrvo_velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentE
         max_accel: f.max_accel,
         goal,
     };
-    let Some(planner) = a.planner.as_mut() else {
-        return Ok(DVec2::ZERO);
+    let velocity = a.velocity;
+    let (inputs, report) = (&a.inputs, &mut a.report);
+    let planner = match a.planner.as_deref_mut() {
+        Some(planner) => planner,
+        None => return Err((i, "no cell planner".into())),
     };
     let command = planner
         .plan_into(
             &state,
-            a.inputs.neighbours(),
-            f.shapes,
-            a.inputs.moving(),
+            inputs.neighbours(),
+            shapes,
+            inputs.moving(),
             f.dt,
-            &mut a.report,
+            report,
         )
-        .map_err(err)?;
+        .map_err(|e| (i, e.to_string()))?;
     Ok(match command {
         Command::Velocity(v) => v.clamp_length_max(speed),
-        Command::Acceleration(u) => (a.velocity + u * f.dt).clamp_length_max(speed),
-        // The drop-in's agents are single or double integrators (RVO2's API has no heading).
+        Command::Acceleration(u) => (velocity + u * f.dt).clamp_length_max(speed),
+        // The simulator's agents are single integrators (RVO2's API has no heading).
         Command::Brake | Command::Unicycle { .. } => DVec2::ZERO,
     })
+}
+
+/// Agent `i`'s new velocity (m/s) from the frame, by its engine.
+fn velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentError> {
+    if a.engine == Engine::Orca {
+        return orca_velocity(i, a, f);
+    }
+    ensure_cell_planner(a, f.max_accel).map_err(|e| (i, e.to_string()))?;
+    cell_velocity(i, a, f)
 }
 
 /// The new velocity of every agent (its `new_velocity`), from the current state, in parallel
 /// when the step has a pool.
 pub(super) fn compute_velocities(agents: &mut [Agent], step: Step<'_>) -> Result<(), AgentError> {
     let Step {
-        engine,
         dt,
         obstacles,
         shapes,
         tree,
         pool,
     } = step;
-    let max_accel = vrvo_max_accel();
+    let max_accel = cell_max_accel();
     let positions: Vec<DVec2> = agents.iter().map(|a| a.position).collect();
     let velocities: Vec<DVec2> = agents.iter().map(|a| a.velocity).collect();
     let radii: Vec<f64> = agents.iter().map(|a| a.params.radius).collect();
-    // V-RVO's bodies: single integrators at the speed of their step, all keeping to cells.
+    // The cells' bodies: single integrators at the speed of their step, each taking part in
+    // avoidance as its planner does (cells, or reciprocal for ORCA).
     let bodies: Vec<Body> = agents
         .iter()
         .map(|a| {
             let limits = Limits {
-                max_speed: a.step_speed(engine),
+                max_speed: a.step_speed(),
                 max_accel,
             };
             let (p, v, r) = (a.position, a.velocity, a.params.radius);
-            Body::new(p, v, r, DynamicsKind::Single, limits, Cooperation::Cell, dt)
+            let cooperation = crate::cooperation_of(a.engine.kind());
+            Body::new(p, v, r, DynamicsKind::Single, limits, cooperation, dt)
         })
         .collect();
     tree.build(&positions);
@@ -314,7 +326,7 @@ pub(super) fn compute_velocities(agents: &mut [Agent], step: Step<'_>) -> Result
         max_accel,
     };
     let one = |(i, a): (usize, &mut Agent)| -> Result<(), AgentError> {
-        let v = engine.velocity(i, a, &frame)?;
+        let v = velocity(i, a, &frame)?;
         // ORCA checks that its input is finite, not that its arithmetic stays so: with
         // coordinates near f64's range its products overflow.
         if !v.is_finite() {

@@ -1,0 +1,228 @@
+#![allow(clippy::unwrap_used, clippy::too_many_lines)]
+
+use super::*;
+
+fn params() -> AgentParams {
+    AgentParams {
+        neighbor_dist: 5.0,
+        max_neighbors: 10,
+        time_horizon: 2.0,
+        time_horizon_obst: 2.0,
+        radius: 0.25,
+        max_speed: 2.0,
+        velocity: DVec2::ZERO,
+    }
+}
+
+/// `n` agents on a circle of radius 3 m, each heading for its antipode at 1 m/s, the agents
+/// with odd numbers planned by `odd` and the others by `even`.
+fn circle(n: usize, even: Engine, odd: Engine) -> (Simulator, Vec<DVec2>) {
+    let mut sim = Simulator::with_defaults(0.1, params()).unwrap();
+    let mut goals = Vec::new();
+    for i in 0..n {
+        let angle = i as f64 * std::f64::consts::TAU / n as f64;
+        let p = 3.0 * DVec2::from_angle(angle);
+        let a = sim.add_agent(p).unwrap();
+        sim.set_agent_planner(a, if i % 2 == 1 { odd } else { even })
+            .unwrap();
+        goals.push(-p);
+    }
+    (sim, goals)
+}
+
+/// Steps the circle `steps` times towards the goals; returns the least gap between two discs (m).
+fn run(sim: &mut Simulator, goals: &[DVec2], steps: usize) -> f64 {
+    let mut least = f64::INFINITY;
+    for _ in 0..steps {
+        for (i, g) in goals.iter().enumerate() {
+            let to_goal = *g - sim.agent_position(i).unwrap();
+            let pref = if to_goal.length() > 1.0 {
+                to_goal.normalize()
+            } else {
+                to_goal
+            };
+            sim.set_agent_pref_velocity(i, pref).unwrap();
+        }
+        sim.do_step().unwrap();
+        for i in 0..goals.len() {
+            for j in i + 1..goals.len() {
+                let d = sim
+                    .agent_position(i)
+                    .unwrap()
+                    .distance(sim.agent_position(j).unwrap());
+                least = least.min(d - 0.5);
+            }
+        }
+    }
+    least
+}
+
+#[test]
+fn every_engine_crosses_the_circle_without_overlap() {
+    let mixes = [
+        (Engine::Orca, Engine::Orca),
+        (Engine::Vrvo, Engine::Vrvo),
+        (Engine::Bvc, Engine::Bvc),
+    ];
+    for (even, odd) in mixes {
+        let (mut sim, goals) = circle(12, even, odd);
+        let least = run(&mut sim, &goals, 150);
+        // ORCA keeps its discs apart up to its linear program's slack (RVO2 allows the same).
+        assert!(least > -1e-6, "{even:?}/{odd:?}: least gap {least} m");
+        let moved = goals
+            .iter()
+            .enumerate()
+            .map(|(i, g)| (-*g).distance(sim.agent_position(i).unwrap()))
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            moved > 1.0,
+            "{even:?}/{odd:?}: an agent moved only {moved} m"
+        );
+    }
+}
+
+#[test]
+fn a_mix_of_orca_and_vrvo_agents_crosses_the_circle() {
+    // No guarantee of clearance in a mix (module docs): this pins that it plans and moves.
+    let (mut sim, goals) = circle(12, Engine::Orca, Engine::Vrvo);
+    run(&mut sim, &goals, 150);
+    for (i, g) in goals.iter().enumerate() {
+        let travelled = (-*g).distance(sim.agent_position(i).unwrap());
+        assert!(travelled > 1.0, "agent {i} moved only {travelled} m");
+    }
+}
+
+#[test]
+fn cell_agents_go_no_faster_than_their_preferred_velocity() {
+    let mut sim = Simulator::with_defaults(0.1, params()).unwrap();
+    sim.set_default_planner(Engine::Vrvo);
+    let a = sim.add_agent(DVec2::ZERO).unwrap();
+    sim.set_agent_pref_velocity(a, DVec2::new(0.5, 0.0))
+        .unwrap();
+    for _ in 0..10 {
+        sim.do_step().unwrap();
+        assert!(sim.agent_velocity(a).unwrap().length() <= 0.5 + 1e-12);
+    }
+    assert!(sim.agent_position(a).unwrap().x > 0.2);
+}
+
+#[test]
+fn any_thread_count_gives_the_same_trajectories() {
+    for engine in Engine::ALL {
+        let (mut one, goals) = circle(16, engine, engine);
+        let (mut two, _) = circle(16, engine, engine);
+        two.set_threads(2).unwrap();
+        run(&mut one, &goals, 30);
+        run(&mut two, &goals, 30);
+        for i in 0..goals.len() {
+            assert_eq!(
+                one.agent_position(i).unwrap(),
+                two.agent_position(i).unwrap()
+            );
+        }
+    }
+}
+
+#[test]
+fn numbers_that_name_nothing_are_refused_with_a_message() {
+    let mut sim = Simulator::with_defaults(0.1, params()).unwrap();
+    let e = sim.agent_position(0).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "agent 0 does not exist: the simulator has 0 agents"
+    );
+    sim.add_agent(DVec2::ZERO).unwrap();
+    let e = sim.agent_agent_neighbor(0, 2).unwrap_err();
+    assert_eq!(e.to_string(), "agent 0 had 0 agent neighbours, not 3");
+    let e = sim.agent_orca_line(0, 0).unwrap_err();
+    assert_eq!(e.to_string(), "agent 0 had 0 ORCA lines, not 1");
+    let e = sim.obstacle_vertex(4).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "obstacle vertex 4 does not exist: the simulator has 0 vertices"
+    );
+    assert!(matches!(
+        sim.set_agent_planner(7, Engine::Vrvo),
+        Err(Rvo2Error::NoAgent { agent: 7, count: 1 })
+    ));
+}
+
+#[test]
+fn a_simulator_made_without_parameters_refuses_what_it_lacks() {
+    let mut sim = Simulator::new();
+    assert_eq!(sim.add_agent(DVec2::ZERO), Err(Rvo2Error::NoDefaults));
+    sim.add_agent_with(DVec2::ZERO, params()).unwrap();
+    let e = sim.do_step().unwrap_err();
+    assert_eq!(e.to_string(), "timeStep must be finite and positive, got 0");
+    assert_eq!(sim.global_time(), 0.0);
+}
+
+#[test]
+fn bad_parameters_are_refused_and_change_nothing() {
+    let mut sim = Simulator::with_defaults(0.1, params()).unwrap();
+    let a = sim.add_agent(DVec2::ZERO).unwrap();
+    let e = sim.update_agent_params(a, |p| p.radius = -1.0).unwrap_err();
+    assert_eq!(e.to_string(), "radius must be finite and positive, got -1");
+    assert_eq!(sim.agent_params(a).unwrap(), params());
+    let e = sim
+        .set_agent_pref_velocity(a, DVec2::new(f64::NAN, 0.0))
+        .unwrap_err();
+    assert_eq!(e.to_string(), "prefVelocity is not finite");
+    let e = sim
+        .query_visibility(DVec2::ZERO, DVec2::X, -1.0)
+        .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "radius must be finite and not negative, got -1"
+    );
+    assert!(sim.add_obstacle(&[DVec2::ZERO]).is_err());
+}
+
+#[test]
+fn a_concave_obstacle_is_for_orca_only() {
+    let mut sim = Simulator::with_defaults(0.1, params()).unwrap();
+    let a = sim.add_agent(DVec2::new(-3.0, 0.0)).unwrap();
+    let l_shape = [
+        DVec2::new(0.0, 0.0),
+        DVec2::new(2.0, 0.0),
+        DVec2::new(2.0, 1.0),
+        DVec2::new(1.0, 1.0),
+        DVec2::new(1.0, 2.0),
+        DVec2::new(0.0, 2.0),
+    ];
+    sim.add_obstacle(&l_shape).unwrap();
+    sim.process_obstacles().unwrap();
+    let e = sim.set_agent_planner(a, Engine::Vrvo).unwrap_err();
+    assert!(matches!(e, Rvo2Error::CellObstacle(_)), "{e}");
+    assert_eq!(sim.agent_planner(a).unwrap(), Engine::Orca);
+    sim.set_agent_pref_velocity(a, DVec2::X).unwrap();
+    sim.do_step().unwrap();
+    assert!(sim.agent_num_obstacle_neighbors(a).unwrap() > 0);
+    sim.set_default_planner(Engine::Bvc);
+    assert!(matches!(
+        sim.process_obstacles(),
+        Err(Rvo2Error::CellObstacle(_))
+    ));
+}
+
+#[test]
+fn visibility_is_blocked_by_processed_obstacles_only() {
+    let mut sim = Simulator::with_defaults(0.1, params()).unwrap();
+    let square = [
+        DVec2::new(-1.0, -1.0),
+        DVec2::new(1.0, -1.0),
+        DVec2::new(1.0, 1.0),
+        DVec2::new(-1.0, 1.0),
+    ];
+    let first = sim.add_obstacle(&square).unwrap();
+    let (a, b) = (DVec2::new(-5.0, 0.0), DVec2::new(5.0, 0.0));
+    assert!(sim.query_visibility(a, b, 0.0).unwrap());
+    sim.process_obstacles().unwrap();
+    assert!(!sim.query_visibility(a, b, 0.0).unwrap());
+    let above = (DVec2::new(-5.0, 1.5), DVec2::new(5.0, 1.5));
+    assert!(sim.query_visibility(above.0, above.1, 0.4).unwrap());
+    assert!(!sim.query_visibility(above.0, above.1, 0.6).unwrap());
+    assert_eq!(sim.num_obstacle_vertices(), 4);
+    assert_eq!(sim.next_obstacle_vertex_no(first).unwrap(), first + 1);
+    assert_eq!(sim.prev_obstacle_vertex_no(first).unwrap(), first + 3);
+}
