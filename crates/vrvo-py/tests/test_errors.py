@@ -103,8 +103,8 @@ def test_bad_neighbours_name_the_row_and_what_is_wrong():
 def test_drop_in_refuses_bad_input():
     with pytest.raises(ValueError, match=r"timeStep must be finite and positive, got 0"):
         rvo2.PyRVOSimulator(0.0, 1.5, 5, 1.5, 2, 0.4, 2)
-    with pytest.raises(ValueError, match=r"unknown planner `bvc`, expected one of: orca, vrvo"):
-        rvo2.PyRVOSimulator(0.1, 1.5, 5, 1.5, 2, 0.4, 2, planner="bvc")
+    with pytest.raises(ValueError, match=r"unknown planner `none`, expected one of: orca, vrvo, bvc"):
+        rvo2.PyRVOSimulator(0.1, 1.5, 5, 1.5, 2, 0.4, 2, planner="none")
     sim = rvo2.PyRVOSimulator(0.1, 1.5, 5, 1.5, 2, 0.4, 2)
     with pytest.raises(ValueError, match=r"agent 0 does not exist: the simulator has 0 agents"):
         sim.getAgentPosition(0)

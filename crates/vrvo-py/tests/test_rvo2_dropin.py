@@ -279,5 +279,24 @@ def test_planner_getter_names_the_engine_chosen():
     assert rvo2.PyRVOSimulator(*PARAMS).planner == "orca"
     assert rvo2.PyRVOSimulator(*PARAMS, planner="orca").planner == "orca"
     assert rvo2.PyRVOSimulator(*PARAMS, planner="vrvo").planner == "vrvo"
-    with pytest.raises(ValueError, match=r"^unknown planner `none`, expected one of: orca, vrvo$"):
+    assert rvo2.PyRVOSimulator(*PARAMS, planner="bvc").planner == "bvc"
+    with pytest.raises(ValueError, match=r"^unknown planner `none`, expected one of: orca, vrvo, bvc$"):
         rvo2.PyRVOSimulator(*PARAMS, planner="none")
+
+
+def test_an_agents_own_planner_replaces_the_simulators_default():
+    sim = rvo2.PyRVOSimulator(*PARAMS)
+    a = sim.addAgent((0.0, 0.0))
+    b = sim.addAgent((5.0, 0.0))
+    sim.setAgentPlanner(b, "vrvo")
+    assert (sim.getAgentPlanner(a), sim.getAgentPlanner(b)) == ("orca", "vrvo")
+    for agent in (a, b):
+        sim.setAgentPrefVelocity(agent, (0.5, 0.0))
+    sim.doStep()
+    # V-RVO plans from the world's neighbour rule, not ORCA's lines: it leaves none.
+    assert sim.getAgentNumORCALines(b) == 0
+    assert sim.getAgentPosition(b)[0] > 5.0
+    with pytest.raises(ValueError, match=r"^unknown planner `rvo`, expected one of: orca, vrvo, bvc$"):
+        sim.setAgentPlanner(a, "rvo")
+    with pytest.raises(ValueError, match=r"^agent 2 does not exist: the simulator has 2 agents$"):
+        sim.getAgentPlanner(2)

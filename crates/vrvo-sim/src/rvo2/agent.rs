@@ -2,11 +2,30 @@
 //! its velocity computation.
 
 use glam::DVec2;
-use vrvo_planner::{PlanReport, Planner, Surroundings};
+use vrvo_planner::{Bvc, PlanReport, Planner, Surroundings, VRvo};
 use vrvo_vo::{AgentNeighbors, IncrementalLp, Line, ObstacleNeighbor};
 
 use super::engine::Engine;
 use super::params::AgentParams;
+
+/// A cell planner, by value (a boxed `dyn Planner` would not be `Sync`, which Python's class
+/// needs).
+pub(super) enum CellPlanner {
+    /// V-RVO.
+    Vrvo(VRvo),
+    /// BVC.
+    Bvc(Bvc),
+}
+
+impl CellPlanner {
+    /// The planner, to plan with.
+    pub(super) fn planner(&mut self) -> &mut dyn Planner {
+        match self {
+            CellPlanner::Vrvo(p) => p,
+            CellPlanner::Bvc(p) => p,
+        }
+    }
+}
 
 /// One agent: its state, parameters, and the reused buffers of its velocity computation.
 pub(super) struct Agent {
@@ -32,7 +51,7 @@ pub(super) struct Agent {
     pub(super) obstacle_neighbors: Vec<ObstacleNeighbor>,
     /// The cell planner (V-RVO or BVC), made when first needed and again after a parameter or
     /// the engine changes.
-    pub(super) planner: Option<Box<dyn Planner>>,
+    pub(super) planner: Option<CellPlanner>,
     pub(super) inputs: Surroundings,
     pub(super) report: PlanReport,
 }

@@ -6,7 +6,7 @@ use std::cell::RefCell;
 use glam::DVec2;
 use rayon::prelude::*;
 use vrvo_planner::{
-    AgentState, Body, Bvc, Command, DynamicsKind, Indexed, Limits, Nearby, PlanError, Planner,
+    AgentState, Body, Bvc, Command, DynamicsKind, Indexed, Limits, Nearby, PlanError,
     StaticObstacles, VRvo,
 };
 use vrvo_scenario::{AgentSpec, PlannerKind};
@@ -15,7 +15,7 @@ use vrvo_vo::{
     OrcaParams,
 };
 
-use super::agent::Agent;
+use super::agent::{Agent, CellPlanner};
 use super::error::Rvo2Error;
 
 /// The acceleration bound given to V-RVO and BVC agents and their neighbours (m/s²): the world's
@@ -193,9 +193,9 @@ fn ensure_cell_planner(a: &mut Agent, max_accel: f64) -> Result<(), PlanError> {
             ..AgentSpec::default()
         };
         let config = crate::vrvo_config(&spec, None);
-        let planner: Box<dyn Planner> = match a.engine {
-            Engine::Bvc => Box::new(Bvc::new(config)?),
-            Engine::Vrvo | Engine::Orca => Box::new(VRvo::new(config)?),
+        let planner = match a.engine {
+            Engine::Bvc => CellPlanner::Bvc(Bvc::new(config)?),
+            Engine::Vrvo | Engine::Orca => CellPlanner::Vrvo(VRvo::new(config)?),
         };
         a.planner = Some(planner);
     }
@@ -250,8 +250,8 @@ fn cell_velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentE
     };
     let velocity = a.velocity;
     let (inputs, report) = (&a.inputs, &mut a.report);
-    let planner = match a.planner.as_deref_mut() {
-        Some(planner) => planner,
+    let planner = match a.planner.as_mut() {
+        Some(planner) => planner.planner(),
         None => return Err((i, "no cell planner".into())),
     };
     let command = planner
