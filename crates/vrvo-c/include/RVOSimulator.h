@@ -9,16 +9,21 @@
  * std::runtime_error with the library's message, where RVO2's behaviour is undefined.
  *
  * Beyond RVO2: setAgentPlanner / getAgentPlanner, setDefaultPlanner / getDefaultPlanner
- * (RVO::ORCA, the default, RVO::VRVO or RVO::BVC) and setNumThreads.
+ * (RVO::ORCA, the default, RVO::VRVO or RVO::BVC) and setNumThreads; and the environment
+ * variable VRVO_PLANNER (orca, vrvo or bvc), read by the constructors, sets the default planner
+ * of an unchanged RVO2 program.
  */
 #ifndef VRVO_RVO_RVO_SIMULATOR_H
 #define VRVO_RVO_RVO_SIMULATOR_H
 
 #include <cstddef>
+#include <cstdlib>
+#include <cstring>
 #include <deque>
 #include <limits>
 #include <new>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "Vector2.h"
@@ -58,6 +63,7 @@ public:
         if (sim_ == NULL) {
             throw std::bad_alloc();
         }
+        plannerFromEnvironment();
     }
 
     /* A time step (s) and the defaults of agents added with their position alone. */
@@ -69,6 +75,7 @@ public:
         const VrvoAgentParams defaults = params(neighborDist, maxNeighbors, timeHorizon,
                                                 timeHorizonObst, radius, maxSpeed, velocity);
         check(vrvo_simulator_new_with_defaults(timeStep, &defaults, &sim_));
+        plannerFromEnvironment();
     }
 
     ~RVOSimulator() { vrvo_simulator_free(sim_); }
@@ -356,6 +363,28 @@ public:
 
 private:
     RVOSimulator(const RVOSimulator &);
+
+    /* VRVO_PLANNER=orca|vrvo|bvc in the environment sets the default planner, so that an
+     * unchanged RVO2 program can run with V-RVO or BVC; another value throws. */
+    void plannerFromEnvironment()
+    {
+        const char *word = std::getenv("VRVO_PLANNER");
+        if (word == NULL || word[0] == '\0') {
+            return;
+        }
+        const char *names[3] = {"orca", "vrvo", "bvc"};
+        const Planner planners[3] = {ORCA, VRVO, BVC};
+        for (int i = 0; i < 3; ++i) {
+            if (std::strcmp(word, names[i]) == 0) {
+                setDefaultPlanner(planners[i]);
+                return;
+            }
+        }
+        vrvo_simulator_free(sim_);
+        sim_ = NULL;
+        throw std::invalid_argument(std::string("VRVO_PLANNER=") + word +
+                                    ": expected orca, vrvo or bvc");
+    }
     RVOSimulator &operator=(const RVOSimulator &);
 
     static VrvoVector2 c(const Vector2 &v)
