@@ -127,3 +127,44 @@ pub(crate) fn guard(body: impl FnOnce() -> Result<(), Failure>) -> VrvoStatus {
 pub extern "C" fn vrvo_last_error_message() -> *const c_char {
     catch_unwind(|| LAST_ERROR.with(|last| last.borrow().as_ptr())).unwrap_or(c"".as_ptr())
 }
+
+#[cfg(test)]
+mod tests {
+    use std::ffi::CStr;
+
+    use super::*;
+
+    fn last() -> String {
+        // SAFETY: the library's message is NUL-terminated and never null.
+        let message = unsafe { CStr::from_ptr(vrvo_last_error_message()) };
+        message.to_string_lossy().into_owned()
+    }
+
+    #[test]
+    fn a_panic_is_caught_and_reported_as_a_status_with_its_message() {
+        let status = guard(|| panic!("boom"));
+        assert_eq!(status, VrvoStatus::Panic);
+        assert_eq!(last(), "internal error (a panic, caught): boom");
+        assert_eq!(guard(|| Ok(())), VrvoStatus::Ok);
+        assert_eq!(last(), "");
+    }
+
+    #[test]
+    fn a_message_with_a_nul_byte_loses_only_that_byte() {
+        let status = guard(|| Err(Failure::invalid("a\0b".to_owned())));
+        assert_eq!(status, VrvoStatus::InvalidArgument);
+        assert_eq!(last(), "ab");
+    }
+
+    #[test]
+    fn each_thread_has_its_own_message() {
+        guard(|| Err(Failure::null("here")));
+        std::thread::spawn(|| {
+            assert_eq!(last(), "");
+            guard(|| Err(Failure::null("there")));
+        })
+        .join()
+        .unwrap_or_default();
+        assert_eq!(last(), "here is a null pointer");
+    }
+}
