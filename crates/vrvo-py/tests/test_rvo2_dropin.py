@@ -300,3 +300,21 @@ def test_an_agents_own_planner_replaces_the_simulators_default():
         sim.setAgentPlanner(a, "rvo")
     with pytest.raises(ValueError, match=r"^agent 2 does not exist: the simulator has 2 agents$"):
         sim.getAgentPlanner(2)
+
+
+def test_the_module_default_planner_serves_simulators_made_without_planner():
+    assert rvo2.default_planner() == "orca"
+    try:
+        rvo2.set_default_planner("vrvo")
+        assert rvo2.default_planner() == "vrvo"
+        # Positional arguments only, as CrowdNav makes its simulators.
+        sim = rvo2.PyRVOSimulator(*PARAMS)
+        assert sim.planner == "vrvo"
+        assert sim.getAgentPlanner(sim.addAgent((0.0, 0.0))) == "vrvo"
+        assert rvo2.PyRVOSimulator(*PARAMS, planner="orca").planner == "orca"
+        with pytest.raises(ValueError, match=r"^unknown planner `rvo`, expected one of: orca, vrvo, bvc$"):
+            rvo2.set_default_planner("rvo")
+        assert rvo2.default_planner() == "vrvo"
+    finally:
+        rvo2.set_default_planner("orca")
+    assert rvo2.PyRVOSimulator(*PARAMS).planner == "orca"

@@ -242,6 +242,11 @@ class Orca(_Planner):
 class Bvc(_Planner):
     """The pure buffered Voronoi cell: the point of the cell closest to the goal."""
 
+def set_default_planner(planner: Literal["orca", "vrvo", "bvc"]) -> None:
+    """The planner of `PyRVOSimulator`s made from now on without `planner=` ("orca" until set)."""
+
+def default_planner() -> Literal["orca", "vrvo", "bvc"]: ...
+
 class PyRVOSimulator:
     """Python-RVO2's simulator: its method names and argument orders.
 
@@ -262,7 +267,7 @@ class PyRVOSimulator:
         maxSpeed: float,
         velocity: Optional[Vec2] = None,
         *,
-        planner: Literal["orca", "vrvo", "bvc"] = "orca",
+        planner: Optional[Literal["orca", "vrvo", "bvc"]] = None,
         threads: int = 1,
     ) -> None: ...
     @property

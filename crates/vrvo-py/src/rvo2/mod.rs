@@ -8,6 +8,8 @@
 //! `min(|prefVelocity|, maxSpeed)`. This file turns Python values into that simulator's and its
 //! errors into Python's (`RuntimeError` for threads that cannot start, `ValueError` otherwise).
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+
 use glam::DVec2;
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -18,13 +20,39 @@ use crate::convert::finite_vec2 as vec2;
 /// Python-RVO2's `PyRVOSimulator`, with its method names and argument orders.
 ///
 /// `PyRVOSimulator(timeStep, neighborDist, maxNeighbors, timeHorizon, timeHorizonObst, radius,
-/// maxSpeed, velocity=(0, 0), *, planner="orca", threads=1)`: the defaults of new agents, as in
+/// maxSpeed, velocity=(0, 0), *, planner=None, threads=1)`: the defaults of new agents, as in
 /// RVO2; `planner` is `"orca"` (RVO2's velocities), `"vrvo"` or `"bvc"`, for every agent unless
-/// `setAgentPlanner` says otherwise; `threads` plans on that many threads (0: one per core), with
+/// `setAgentPlanner` says otherwise, and without it the module's default (`set_default_planner`,
+/// `"orca"` until set); `threads` plans on that many threads (0: one per core), with
 /// the same results for any count. Units: m, s, m/s.
 #[pyclass(name = "PyRVOSimulator", module = "vrvo.rvo2")]
 pub struct PyRVOSimulator {
     sim: Simulator,
+}
+
+/// The module's default planner: an index into `Engine::ALL` (0, ORCA, until set).
+static DEFAULT_ENGINE: AtomicUsize = AtomicUsize::new(0);
+
+fn default_engine() -> Engine {
+    let i = DEFAULT_ENGINE.load(Ordering::Relaxed);
+    Engine::ALL.get(i).copied().unwrap_or_default()
+}
+
+/// `vrvo.rvo2.set_default_planner(planner)`: the planner (`"orca"`, `"vrvo"` or `"bvc"`) of
+/// simulators made from now on without `planner=`, so that a script that makes its simulators
+/// with positional arguments only can switch without a change.
+#[pyfunction]
+pub fn set_default_planner(planner: &str) -> PyResult<()> {
+    let engine = Engine::parse(planner).map_err(py_err)?;
+    let i = Engine::ALL.iter().position(|e| *e == engine).unwrap_or(0);
+    DEFAULT_ENGINE.store(i, Ordering::Relaxed);
+    Ok(())
+}
+
+/// `vrvo.rvo2.default_planner()`: the planner of simulators made without `planner=`.
+#[pyfunction]
+pub fn default_planner() -> &'static str {
+    default_engine().as_str()
 }
 
 /// The simulator's error as Python's: `RuntimeError` for threads, `ValueError` for the rest.
@@ -58,7 +86,7 @@ impl PyRVOSimulator {
 impl PyRVOSimulator {
     #[new]
     #[pyo3(signature = (timeStep, neighborDist, maxNeighbors, timeHorizon, timeHorizonObst, radius,
-        maxSpeed, velocity=None, *, planner="orca", threads=1))]
+        maxSpeed, velocity=None, *, planner=None, threads=1))]
     #[allow(non_snake_case, clippy::too_many_arguments)]
     fn new(
         timeStep: f64,
@@ -69,10 +97,13 @@ impl PyRVOSimulator {
         radius: f64,
         maxSpeed: f64,
         velocity: Option<&Bound<'_, PyAny>>,
-        planner: &str,
+        planner: Option<&str>,
         threads: usize,
     ) -> PyResult<Self> {
-        let engine = Engine::parse(planner).map_err(py_err)?;
+        let engine = match planner {
+            Some(word) => Engine::parse(word).map_err(py_err)?,
+            None => default_engine(),
+        };
         let defaults = AgentParams {
             neighbor_dist: neighborDist,
             max_neighbors: maxNeighbors,
