@@ -242,11 +242,17 @@ class Orca(_Planner):
 class Bvc(_Planner):
     """The pure buffered Voronoi cell: the point of the cell closest to the goal."""
 
+def set_default_planner(planner: Literal["orca", "vrvo", "bvc"]) -> None:
+    """The planner of `PyRVOSimulator`s made from now on without `planner=` ("orca" until set)."""
+
+def default_planner() -> Literal["orca", "vrvo", "bvc"]: ...
+
 class PyRVOSimulator:
     """Python-RVO2's simulator: its method names and argument orders.
 
-    `planner="orca"` gives RVO2's velocities; `planner="vrvo"` plans with V-RVO towards
-    `position + prefVelocity * timeHorizon` at no more than `|prefVelocity|`. Agent and vertex
+    `planner="orca"` gives RVO2's velocities; `planner="vrvo"` (or `"bvc"`) plans with V-RVO
+    (BVC) towards `position + prefVelocity * timeHorizon` at no more than `|prefVelocity|`, for
+    every agent added unless `setAgentPlanner` chooses its own. Agent and vertex
     numbers that do not exist raise `ValueError`.
     """
 
@@ -261,11 +267,11 @@ class PyRVOSimulator:
         maxSpeed: float,
         velocity: Optional[Vec2] = None,
         *,
-        planner: Literal["orca", "vrvo"] = "orca",
+        planner: Optional[Literal["orca", "vrvo", "bvc"]] = None,
         threads: int = 1,
     ) -> None: ...
     @property
-    def planner(self) -> Literal["orca", "vrvo"]: ...
+    def planner(self) -> Literal["orca", "vrvo", "bvc"]: ...
     def addAgent(
         self,
         pos: Vec2,
@@ -304,6 +310,8 @@ class PyRVOSimulator:
     def setAgentNeighborDist(self, agent_no: int, neighbor_dist: float) -> None: ...
     def setAgentTimeHorizon(self, agent_no: int, time_horizon: float) -> None: ...
     def setAgentTimeHorizonObst(self, agent_no: int, time_horizon_obst: float) -> None: ...
+    def setAgentPlanner(self, agent_no: int, planner: Literal["orca", "vrvo", "bvc"]) -> None: ...
+    def getAgentPlanner(self, agent_no: int) -> Literal["orca", "vrvo", "bvc"]: ...
     def setTimeStep(self, time_step: float) -> None: ...
     def getAgentPosition(self, agent_no: int) -> Tuple[float, float]: ...
     def getAgentVelocity(self, agent_no: int) -> Tuple[float, float]: ...
