@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use glam::DVec2;
 use numpy::{PyArray1, PyArray2};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyIndexError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use vrvo_geometry::Aabb;
@@ -72,6 +72,16 @@ impl PyWorld {
         self.world
             .lock()
             .map_err(|_| PyRuntimeError::new_err("the world was left inconsistent by a panic"))
+    }
+
+    /// The world's id of agent number `agent`.
+    fn id_of(&self, agent: usize) -> PyResult<AgentId> {
+        self.ids.get(agent).copied().ok_or_else(|| {
+            PyIndexError::new_err(format!(
+                "agent {agent} out of range: the world has {} agents",
+                self.ids.len()
+            ))
+        })
     }
 
     fn add_specs(&mut self, specs: Vec<AgentSpec>) -> PyResult<Vec<usize>> {
@@ -422,6 +432,30 @@ impl PyWorld {
             world.set_goal(id, DVec2::from(*g)).map_err(sim_error)?;
         }
         Ok(())
+    }
+
+    /// Removes agent number `agent`: every later agent's number goes down by one, so the arrays
+    /// keep one row per agent in order (`vrvo_sim::World::remove_agent`: the per-agent figures
+    /// then cover the agents present; collisions so far stay counted). `IndexError` for a number
+    /// out of range.
+    fn remove_agent(&mut self, agent: usize) -> PyResult<()> {
+        let id = self.id_of(agent)?;
+        self.world()?.remove_agent(id).map_err(sim_error)?;
+        self.ids.remove(agent);
+        Ok(())
+    }
+
+    /// Gives agent number `agent` the planner `planner` (`"vrvo"`, `"orca"`, `"bvc"` or
+    /// `"none"`) from the next step on, with its other parameters (`vrvo_sim::World::set_planner`).
+    /// `"none"` declares it non-cooperating: it drives straight to its goal and avoids no one,
+    /// and V-RVO and BVC agents plan around it as a moving obstacle, keeping clear of wherever it
+    /// can be until they stand still, so they are never at fault if it runs into them. ORCA
+    /// agents, as in RVO2, still take only half of the avoidance. `IndexError` for a number out
+    /// of range, `ValueError` for an unknown planner.
+    fn set_planner(&mut self, agent: usize, planner: &str) -> PyResult<()> {
+        let id = self.id_of(agent)?;
+        let kind = crate::convert::kind(planner)?;
+        self.world()?.set_planner(id, kind).map_err(sim_error)
     }
 
     /// The figures of the run so far, as a dict with the keys of `metrics.json`.

@@ -175,3 +175,37 @@ def test_commands_are_the_planners_last_commands():
     assert [kind for kind, _ in commands] == ["velocity", "velocity"]
     # A single integrator takes its velocity command as its velocity.
     np.testing.assert_array_equal(np.array([v for _, v in commands]), w.velocities())
+
+
+def test_remove_agent_renumbers_the_later_agents_and_refuses_a_number_out_of_range():
+    w = vrvo.World(dt=0.1, threads=1)
+    for y in (0.0, 2.0, 4.0):
+        w.add_agent((-3.0, y), (3.0, y))
+    w.step(3)
+    last = w.positions()[2].copy()
+    w.remove_agent(1)
+    assert len(w) == 2
+    np.testing.assert_array_equal(w.positions()[1], last)
+    with pytest.raises(IndexError, match="agent 2 out of range"):
+        w.remove_agent(2)
+    assert w.run(500)["all_arrived"]
+
+
+def test_an_agent_set_to_none_drives_through_vrvo_agents_who_are_never_at_fault():
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        w = vrvo.World(dt=0.1, threads=1)
+        angles = np.sort(rng.uniform(0.0, 2.0 * np.pi, 8))
+        for a in angles:
+            p = 4.0 * np.array([np.cos(a), np.sin(a)])
+            if all(np.linalg.norm(p - q) > 0.6 for q in w.positions()):
+                w.add_agent(tuple(p), tuple(-p))
+        w.step(2)
+        w.set_planner(0, "none")
+        m = w.run(1500)
+        assert m["at_fault_collisions"] == 0, m
+        assert w.arrived()[0]
+    with pytest.raises(ValueError):
+        w.set_planner(0, "rvo3")
+    with pytest.raises(IndexError):
+        w.set_planner(len(w), "orca")

@@ -217,3 +217,37 @@ fn monitor_off_moves_agents_alike_and_checks_nothing() {
         (off.arrived, off.mean_path_length_m)
     );
 }
+
+/// A V-RVO circle in which one agent stops cooperating at step 3 and drives straight through
+/// the others to its goal: whichever agent it is, it runs into some that stand still, none of the
+/// V-RVO agents is ever at fault (they plan around it as a moving obstacle from then on), and it
+/// gets home.
+#[test]
+fn an_agent_declared_non_cooperating_mid_run_is_avoided_and_never_run_into() {
+    let n = 10;
+    for intruder in 0..n {
+        let mut w = World::new(WorldConfig::default()).unwrap();
+        let ids: Vec<AgentId> = (0..n)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / n as f64;
+                let p = DVec2::from_angle(a) * 4.0;
+                w.add_agent(agent(p.x, p.y, -p.x, -p.y)).unwrap()
+            })
+            .collect();
+        for _ in 0..3 {
+            w.step().unwrap();
+        }
+        w.set_planner(ids[intruder], PlannerKind::None).unwrap();
+        let m = w.run(1500).unwrap();
+        assert_eq!(m.at_fault_collisions, 0, "intruder {intruder}: {m:?}");
+        // It avoids no one: it runs into agents that stand still in its way, never the reverse.
+        assert!(m.collisions > 0, "intruder {intruder} met no one: {m:?}");
+        let home = w.agents().find(|v| v.id == ids[intruder]).unwrap();
+        assert!(home.arrived, "intruder {intruder} did not arrive");
+    }
+    let mut w = World::new(WorldConfig::default()).unwrap();
+    assert!(matches!(
+        w.set_planner(AgentId(7), PlannerKind::Orca),
+        Err(SimError::UnknownAgent(7))
+    ));
+}

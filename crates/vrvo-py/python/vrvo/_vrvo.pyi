@@ -169,6 +169,18 @@ class World:
         and deadlock records; their routes and arrival times start afresh. Refused, changing
         nothing, when a goal is not finite."""
 
+    def remove_agent(self, agent: int) -> None:
+        """Removes agent number `agent`; every later agent's number goes down by one. The
+        per-agent figures then cover the agents present; collisions so far stay counted.
+        `IndexError` for a number out of range."""
+
+    def set_planner(self, agent: int, planner: Planner) -> None:
+        """Agent number `agent` plans with `planner` from the next step on. `"none"` declares it
+        non-cooperating: it drives straight to its goal, and V-RVO and BVC agents plan around it
+        as a moving obstacle, so they are never at fault if it runs into them (ORCA agents, as in
+        RVO2, still take only half). `IndexError` for a number out of range, `ValueError` for an
+        unknown planner."""
+
     def metrics(self) -> Dict[str, Any]:
         """The run's figures, with the keys of `metrics.json`."""
 

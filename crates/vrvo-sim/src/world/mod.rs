@@ -8,7 +8,7 @@ use glam::DVec2;
 use vrvo_deadlock::{Progress, Resolver};
 use vrvo_dynamics::{Command, KinematicState, Limits, StepMotion};
 use vrvo_planner::{Cooperation, PlanReport, Planner, SensingError, StaticObstacles};
-use vrvo_scenario::{AgentSpec, MovingObstacleSpec};
+use vrvo_scenario::{AgentSpec, MovingObstacleSpec, PlannerKind};
 use vrvo_vo::AgentNeighbors;
 
 use crate::agent::make_planner;
@@ -330,6 +330,36 @@ impl World {
             .position(|a| a.id == id)
             .ok_or(SimError::UnknownAgent(id.0))?;
         self.agents.remove(k);
+        Ok(())
+    }
+
+    /// Gives agent `id` the planner of `kind` from its next step on, with the parameters of its
+    /// description; its state, goal, path length and records stay. [`PlannerKind::None`] declares
+    /// it **non-cooperating**: it drives straight to its goal and avoids no one, and every other
+    /// agent plans around it as a moving obstacle, V-RVO and BVC agents with the passive-safety
+    /// rule (they keep clear of wherever it can be until they stand still); ORCA agents, as in
+    /// RVO2, still take only their half ([`vrvo_planner::Cooperation::Reciprocal`]), so among
+    /// ORCA agents a non-cooperating one is not safe to be near. It leaves deadlock resolution.
+    /// Errors for an unknown id, or when the planner cannot be made from the description.
+    pub fn set_planner(&mut self, id: AgentId, kind: PlannerKind) -> Result<(), SimError> {
+        let k = self
+            .agents
+            .iter()
+            .position(|a| a.id == id)
+            .ok_or(SimError::UnknownAgent(id.0))?;
+        let spec = AgentSpec {
+            planner: kind,
+            ..self.agents[k].spec.clone()
+        };
+        let planner = make_planner(&spec, self.config.bounds).map_err(|source| SimError::Plan {
+            agent: id.0,
+            source,
+        })?;
+        self.ensure_resolver(&spec)?;
+        let a = &mut self.agents[k];
+        a.cooperation = planner.cooperation();
+        a.planner = planner;
+        a.spec = spec;
         Ok(())
     }
 
