@@ -12,7 +12,10 @@
 //! cones up to half the way to the goal, double integrators tracking the single integrator's
 //! velocity, yielding by default and aiming at guidance's waypoints, progress measured along
 //! guidance's route. ORCA's runs, and BVC's but on the bottleneck (guided agents that yield), hash
-//! as they did at 41f0f23.
+//! as they did at 41f0f23. Issue 30's walls changed one run on purpose: a disc that ends a step
+//! on a wall by rounding (beyond it by 1e-16 m) now gets its cell (`vrvo_geometry::Bounds`,
+//! within `EPSILON`) instead of holding still for good; `crowd/random-swap-200` with BVC is the
+//! only run whose hashes moved (now 200 of 200 home in 444 steps, no collision).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::Path;

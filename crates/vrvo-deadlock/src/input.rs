@@ -20,8 +20,14 @@ pub struct AgentInput<'a> {
     pub radius: f64,
     /// Speed (m/s) and acceleration (m/s²) bounds; swaps keep within them.
     pub limits: Limits,
-    /// Single or double integrator.
+    /// Single or double integrator, or differential drive.
     pub dynamics: DynamicsKind,
+    /// Heading (rad): a differential drive's own (it moves only along it; a swap turns it in
+    /// place to face each leg first). The integrators' is ignored.
+    pub heading: f64,
+    /// A differential drive's largest angular speed (rad/s), positive; the integrators' is
+    /// ignored.
+    pub max_angular_speed: f64,
     /// Whether it takes part in deadlock resolution: only agents with deadlock resolution on that
     /// run V-RVO or BVC. Others (ORCA, non-reactive agents) are never chosen for a swap and never
     /// held; they are obstacles to the swaps.
@@ -37,7 +43,7 @@ pub struct AgentInput<'a> {
 
 impl AgentInput<'_> {
     pub(crate) fn state(&self) -> KinematicState {
-        KinematicState::new(self.position, self.velocity)
+        KinematicState::with_heading(self.position, self.velocity, self.heading)
     }
 }
 

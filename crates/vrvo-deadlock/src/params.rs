@@ -174,19 +174,15 @@ impl Default for DeadlockParams {
 
 impl DeadlockParams {
     /// The resolution of agents with `dynamics`. Differential drives take the single
-    /// integrators' without its swaps (a swap's legs are straight lines followed exactly, which a
-    /// robot that must turn first cannot do): yielding only.
+    /// integrators': a swap's legs are straight lines, which a differential drive follows
+    /// exactly once it faces them, so at the start of each phase its robots turn in place first
+    /// (the phase's steps wait for them; a turn in place does not move the disc).
     pub fn resolution(&self, dynamics: crate::DynamicsKind) -> Resolution {
         match dynamics {
-            crate::DynamicsKind::Single => self.single_integrator_resolution,
-            crate::DynamicsKind::Double => self.double_integrator_resolution,
-            crate::DynamicsKind::DifferentialDrive => {
-                if self.single_integrator_resolution.yields() {
-                    Resolution::Yield
-                } else {
-                    Resolution::Off
-                }
+            crate::DynamicsKind::Single | crate::DynamicsKind::DifferentialDrive => {
+                self.single_integrator_resolution
             }
+            crate::DynamicsKind::Double => self.double_integrator_resolution,
         }
     }
 

@@ -76,6 +76,8 @@ pub(crate) struct Mover {
     pub radius: f64,
     pub limits: Limits,
     pub dynamics: DynamicsKind,
+    /// A differential drive's largest angular speed (rad/s).
+    pub max_angular_speed: f64,
 }
 
 #[cfg(test)]

@@ -60,7 +60,8 @@ impl Aabb {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Bounds {
     /// The workspace walls. The agent's whole disc must stay inside, so the cell is clipped by the
-    /// box shrunk by the agent's radius; an agent whose disc is not inside is an error.
+    /// box shrunk by the agent's radius; an agent whose disc is not inside, by more than
+    /// [`EPSILON`](crate::EPSILON) (a step that ends on the wall by rounding), is an error.
     Workspace(Aabb),
     /// No walls: a square of half-side `half_extent` (m) around the agent's position. Use a value at
     /// least the neighbour sensing radius so that the box never cuts closer than a neighbour would.
@@ -76,7 +77,10 @@ impl Bounds {
         match *self {
             Bounds::Workspace(b) => b
                 .shrunk(radius)
-                .filter(|inner| inner.contains(position))
+                .filter(|inner| {
+                    let e = DVec2::splat(crate::EPSILON);
+                    position.cmpge(inner.min - e).all() && position.cmple(inner.max + e).all()
+                })
                 .ok_or(GeometryError::OutsideBounds {
                     position: position.to_array(),
                     radius,
@@ -106,9 +110,13 @@ mod tests {
     }
 
     #[test]
-    fn workspace_bounds_reject_agent_whose_disc_sticks_out() {
+    fn workspace_bounds_reject_agent_whose_disc_sticks_out_beyond_rounding() {
         let b = Bounds::Workspace(Aabb::new(DVec2::ZERO, DVec2::splat(10.0)).unwrap());
         assert!(b.clip_box(DVec2::new(0.25, 5.0), 0.25).is_ok());
+        // A step that ends on the wall lands a rounding error beyond it (seen: 1e-16 m, which
+        // held a robot still for good before): touching.
+        assert!(b.clip_box(DVec2::new(0.25 - 1e-12, 5.0), 0.25).is_ok());
+        assert!(b.clip_box(DVec2::new(0.25 - 2e-9, 5.0), 0.25).is_err());
         assert!(matches!(
             b.clip_box(DVec2::new(0.2, 5.0), 0.25),
             Err(GeometryError::OutsideBounds { .. })

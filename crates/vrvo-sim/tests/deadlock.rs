@@ -311,6 +311,22 @@ fn formation_16_reversed_with_resolution_all_arrive_without_collision_single_and
 /// gaps of 0.1 m, and 0.05 m to the walls); five more agents stand at their goals elsewhere; agent
 /// 9 starts at (-3.5, 0.1) and must get to (1.5, 0) behind the row. Ten agents, as in the figure.
 fn fig4(dynamics: DynamicsKind, deadlock: bool, row: PlannerKind) -> World {
+    let mut w = fig4_with(dynamics, deadlock, row, paper);
+    if deadlock {
+        w.set_deadlock_params(swaps(0.05)).unwrap();
+    }
+    w
+}
+
+/// The paper's Fig. 4 with every agent's description passed through `readings`: four agents in
+/// a row closing a corridor between walls, five standing beyond it and on either side, and agent
+/// 9 whose goal is beyond the row.
+fn fig4_with(
+    dynamics: DynamicsKind,
+    deadlock: bool,
+    row: PlannerKind,
+    readings: fn(AgentSpec) -> AgentSpec,
+) -> World {
     let walls = Aabb::new(DVec2::new(-5.0, -1.2), DVec2::new(5.0, 1.2)).unwrap();
     let mut w = World::new(WorldConfig {
         bounds: Some(walls),
@@ -326,7 +342,7 @@ fn fig4(dynamics: DynamicsKind, deadlock: bool, row: PlannerKind) -> World {
         (-2.0, -0.8),
     ];
     let spec = |p: DVec2, goal: DVec2, planner: PlannerKind| {
-        paper(AgentSpec {
+        readings(AgentSpec {
             position: p,
             goal,
             dynamics,
@@ -349,9 +365,6 @@ fn fig4(dynamics: DynamicsKind, deadlock: bool, row: PlannerKind) -> World {
         PlannerKind::Vrvo,
     ))
     .unwrap();
-    if deadlock {
-        w.set_deadlock_params(swaps(0.05)).unwrap();
-    }
     w
 }
 
@@ -675,4 +688,28 @@ fn with_the_defaults_every_agent_of_the_formations_and_fig4_arrives() {
         "Fig. 4 SI with the defaults: all arrived in {} steps",
         m.steps
     );
+}
+
+/// Differential drives swap as single integrators do: at the start of each phase of the swap,
+/// each robot of the pair turns in place to face its leg (the phase waits for it), then drives
+/// the straight leg. In Fig. 4, with the defaults (yielding and swaps, the nearest free point),
+/// the blocked robot gets through the row by a swap and every robot arrives, without a
+/// collision on the true arcs. (With the paper's readings it stops in a corner of the corridor
+/// where no swap is feasible.) Before the walls tolerated a rounding error, the two row robots
+/// beside the walls ended their steps 1e-16 m beyond them and held still for good.
+#[test]
+fn fig4_differential_drives_get_through_the_row_by_a_swap_and_all_arrive() {
+    let mut w = fig4_with(
+        DynamicsKind::DifferentialDrive,
+        true,
+        PlannerKind::Vrvo,
+        |a| a,
+    );
+    let (m, changes, _) = run(&mut w, 3000);
+    assert!(m.all_arrived, "{m:?}");
+    assert_eq!((m.collisions, m.obstacle_collisions), (0, 0), "{m:?}");
+    assert!(m.swaps_completed >= 1, "{m:?}");
+    assert!(changes
+        .iter()
+        .any(|c| c.agent == 9 && c.cause == Cause::SwapStarted));
 }

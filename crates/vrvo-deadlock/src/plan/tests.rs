@@ -14,6 +14,7 @@ fn mover(dynamics: DynamicsKind) -> Mover {
         radius: 0.25,
         limits: limits(),
         dynamics,
+        max_angular_speed: std::f64::consts::PI,
     }
 }
 

@@ -38,15 +38,37 @@ impl Resolver {
                 }
                 _ => {}
             }
-            let cmd = match swap.stage {
+            let cmd = match &mut swap.stage {
                 Stage::Moving {
                     phase,
                     leg: Some(leg),
-                } => match swap.plan.waypoints.get(phase) {
-                    Some(to) => [
-                        leg_command(&swap.movers[0], &states[0], &leg, to[0], dt, 0),
-                        leg_command(&swap.movers[1], &states[1], &leg, to[1], dt, 1),
-                    ],
+                } => match swap.plan.waypoints.get(*phase) {
+                    Some(to) => {
+                        // At a phase's start, a differential drive not facing its leg turns in
+                        // place while the other waits, and the step does not count.
+                        let turns = [0, 1].map(|w| {
+                            let m = &swap.movers[w];
+                            (m.dynamics == DynamicsKind::DifferentialDrive && leg.done == 0)
+                                .then(|| {
+                                    facing_turn(
+                                        states[w].heading,
+                                        to[w] - states[w].position,
+                                        m.max_angular_speed,
+                                        dt,
+                                    )
+                                })
+                                .flatten()
+                        });
+                        leg.turning = turns.iter().any(Option::is_some);
+                        if leg.turning {
+                            turns.map(|t| t.unwrap_or(Command::Brake))
+                        } else {
+                            [
+                                leg_command(&swap.movers[0], &states[0], leg, to[0], dt, 0),
+                                leg_command(&swap.movers[1], &states[1], leg, to[1], dt, 1),
+                            ]
+                        }
+                    }
                     None => [Command::Brake, Command::Brake],
                 },
                 Stage::Settling => [Command::Brake, Command::Brake],
@@ -215,6 +237,13 @@ fn braking_after(frame: &Frame<'_, '_>, motions: &[StepMotion]) -> (Vec<Capsule>
 /// The stage after a step of `leg`, in phase `phase` of a plan of `phases` phases, that passed
 /// every check: the leg goes on, the next phase starts, or the swap is finished.
 fn advanced(phase: usize, mut leg: Leg, phases: usize) -> Stage {
+    if leg.turning {
+        leg.turning = false;
+        return Stage::Moving {
+            phase,
+            leg: Some(leg),
+        };
+    }
     leg.done += 1;
     if leg.done < leg.profile.steps {
         Stage::Moving {

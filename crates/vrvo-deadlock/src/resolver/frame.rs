@@ -9,7 +9,7 @@ use vrvo_geometry::{Bounds, StaticObstacle};
 
 use crate::exec::stopping_point;
 use crate::geometry::Capsule;
-use crate::{AgentInput, DeadlockError, Environment, ObstacleInput};
+use crate::{AgentInput, DeadlockError, DynamicsKind, Environment, ObstacleInput};
 
 /// Inputs of one step, with the lookups built once.
 pub(super) struct Frame<'a, 'b> {
@@ -86,6 +86,21 @@ pub(super) fn validate(
         ] {
             if !v.is_finite() {
                 return Err(DeadlockError::NonFinite { what, agent: a.id });
+            }
+        }
+        if a.dynamics == DynamicsKind::DifferentialDrive {
+            if !a.heading.is_finite() {
+                return Err(DeadlockError::NonFinite {
+                    what: "heading",
+                    agent: a.id,
+                });
+            }
+            if !(a.max_angular_speed.is_finite() && a.max_angular_speed > 0.0) {
+                return Err(DeadlockError::NotPositive {
+                    what: "max_angular_speed",
+                    agent: a.id,
+                    value: a.max_angular_speed,
+                });
             }
         }
         if let Command::Velocity(v) | Command::Acceleration(v) = a.command {

@@ -10,7 +10,7 @@ use glam::DVec2;
 use vrvo_dynamics::{Command, StepMotion};
 use vrvo_geometry::{bvc, Cell, ConstraintSource, Disc, MovingDisc};
 
-use crate::exec::{at_rest, enter, leg_command, stopping_point, Stage};
+use crate::exec::{at_rest, enter, facing_turn, leg_command, stopping_point, Stage};
 use crate::geometry::{
     motion_in_union, motion_segment_distance_lower, point_segment_distance, segment_distance,
     segment_in_union, Capsule,

@@ -75,6 +75,7 @@ impl Resolver {
             radius: a.radius,
             limits: a.limits,
             dynamics: a.dynamics,
+            max_angular_speed: a.max_angular_speed,
         }
     }
 

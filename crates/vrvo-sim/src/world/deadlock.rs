@@ -66,6 +66,8 @@ impl World {
                     max_accel: a.spec.max_accel,
                 },
                 dynamics: a.spec.dynamics,
+                heading: a.heading,
+                max_angular_speed: a.spec.max_angular_speed,
                 takes_part: resolves_by(a, Some(&params)).swaps(),
                 cell: &a.report.cell,
                 neighbours: &neighbours[span.clone()],
