@@ -9,7 +9,9 @@
  * std::runtime_error with the library's message, where RVO2's behaviour is undefined.
  *
  * Beyond RVO2: setAgentPlanner / getAgentPlanner, setDefaultPlanner / getDefaultPlanner
- * (RVO::ORCA, the default, RVO::VRVO or RVO::BVC) and setNumThreads; and the environment
+ * (RVO::ORCA, the default, RVO::VRVO or RVO::BVC), setNumThreads, removeAgent,
+ * setAgentCooperating / isAgentCooperating and setAgentAvoidanceShare /
+ * getAgentAvoidanceShare (vrvo.h says what they do); and the environment
  * variable VRVO_PLANNER (orca, vrvo or bvc), read by the constructors, sets the default planner
  * of an unchanged RVO2 program.
  */
@@ -360,6 +362,38 @@ public:
     }
 
     void setNumThreads(std::size_t threads) { check(vrvo_simulator_set_threads(sim_, threads)); }
+
+    /* Removes the agent; the agents after it move down by one, those before keep their numbers.
+     * An agent number that names nothing throws. */
+    void removeAgent(std::size_t agentNo) { check(vrvo_simulator_remove_agent(sim_, agentNo)); }
+
+    /* false: the agent moves at its preferred velocity and avoids no one; V-RVO and BVC agents
+     * plan around it as a moving obstacle, ORCA agents take the whole avoidance against it. */
+    void setAgentCooperating(std::size_t agentNo, bool cooperating)
+    {
+        check(vrvo_simulator_set_agent_cooperating(sim_, agentNo, cooperating ? 1 : 0));
+    }
+
+    bool isAgentCooperating(std::size_t agentNo) const
+    {
+        bool out = true;
+        check(vrvo_simulator_agent_cooperating(sim_, agentNo, &out));
+        return out;
+    }
+
+    /* The agent's share, in (0, 1], of each pair's avoidance with ORCA (0.5, RVO2's, by
+     * default); V-RVO and BVC do not use it. */
+    void setAgentAvoidanceShare(std::size_t agentNo, float share)
+    {
+        check(vrvo_simulator_set_agent_avoidance_share(sim_, agentNo, share));
+    }
+
+    float getAgentAvoidanceShare(std::size_t agentNo) const
+    {
+        double out = 0.0;
+        check(vrvo_simulator_agent_avoidance_share(sim_, agentNo, &out));
+        return static_cast<float>(out);
+    }
 
 private:
     RVOSimulator(const RVOSimulator &);

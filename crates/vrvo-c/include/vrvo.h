@@ -307,6 +307,54 @@ enum VrvoStatus vrvo_simulator_agent_orca_line(const struct VrvoSimulator *sim,
                                                size_t index,
                                                struct VrvoLine *out);
 
+// Removes the agent. The agents after it move down by one (agent `agent_no + 1` becomes
+// `agent_no`, and so on; their order is kept); the numbers before it do not change. Every
+// agent's list of agent neighbours of the last step is empty until the next step. An
+// out-of-range number returns `VRVO_STATUS_NO_AGENT` and changes nothing.
+//
+// # Safety
+// `sim` is null or a live handle.
+enum VrvoStatus vrvo_simulator_remove_agent(struct VrvoSimulator *sim, size_t agent_no);
+
+// Declares whether the agent avoids collisions (`cooperating`: 0 for no, any other value for
+// yes; agents are added cooperating). A non-cooperating agent moves at its preferred velocity
+// (at most its maximum speed) and avoids no one, obstacles included; V-RVO and BVC agents plan
+// around it as around a moving obstacle at its current velocity, ORCA agents take the whole
+// velocity change against it (a share of 1 instead of 1/2).
+//
+// # Safety
+// `sim` is null or a live handle.
+enum VrvoStatus vrvo_simulator_set_agent_cooperating(struct VrvoSimulator *sim,
+                                                     size_t agent_no,
+                                                     int32_t cooperating);
+
+// Whether the agent avoids collisions, written to `*out`.
+//
+// # Safety
+// `sim` is null or a live handle; `out` is null or valid for a write.
+enum VrvoStatus vrvo_simulator_agent_cooperating(const struct VrvoSimulator *sim,
+                                                 size_t agent_no,
+                                                 bool *out);
+
+// Sets the agent's share, in (0, 1], of each pair's avoidance when it plans with ORCA (RVO2's
+// 0.5 by default). ORCA's guarantee for a pair holds when the two shares add up to at least 1.
+// V-RVO and BVC do not use it (their cells keep their guarantee only as built). Outside (0, 1]:
+// `VRVO_STATUS_INVALID_ARGUMENT`, nothing changes.
+//
+// # Safety
+// `sim` is null or a live handle.
+enum VrvoStatus vrvo_simulator_set_agent_avoidance_share(struct VrvoSimulator *sim,
+                                                         size_t agent_no,
+                                                         double share);
+
+// The agent's share of the avoidance as an ORCA agent, written to `*out`.
+//
+// # Safety
+// `sim` is null or a live handle; `out` is null or valid for a write.
+enum VrvoStatus vrvo_simulator_agent_avoidance_share(const struct VrvoSimulator *sim,
+                                                     size_t agent_no,
+                                                     double *out);
+
 // A new simulator, as RVO2's `RVOSimulator()`: no agents, no defaults (set them before adding
 // an agent with its position alone), a time step of 0 (set it before stepping), ORCA for new
 // agents, one thread. Free it with `vrvo_simulator_free`. Null only after an internal error

@@ -68,6 +68,7 @@ impl From<Rvo2Error> for Failure {
             Rvo2Error::NotPositive { .. }
             | Rvo2Error::Negative { .. }
             | Rvo2Error::NonFinite { .. }
+            | Rvo2Error::NotAShare { .. }
             | Rvo2Error::UnknownPlanner(_) => VrvoStatus::InvalidArgument,
             Rvo2Error::NoAgent { .. } => VrvoStatus::NoAgent,
             Rvo2Error::NoVertex { .. } => VrvoStatus::NoVertex,

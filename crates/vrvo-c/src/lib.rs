@@ -5,11 +5,13 @@
 mod agents;
 mod error;
 mod neighbours;
+mod roles;
 mod simulator;
 
 pub use agents::*;
 pub use error::{vrvo_last_error_message, VrvoStatus};
 pub use neighbours::*;
+pub use roles::*;
 pub use simulator::*;
 
 use vrvo_sim::rvo2::{AgentParams, Engine, Simulator};

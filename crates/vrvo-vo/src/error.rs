@@ -30,6 +30,14 @@ pub enum VoError {
         /// The value passed.
         value: f64,
     },
+    /// A share (of the avoidance) was above 1.
+    #[error("{name} must be <= 1, got {value}")]
+    AboveOne {
+        /// Which parameter.
+        name: &'static str,
+        /// The value passed.
+        value: f64,
+    },
     /// An obstacle polygon had fewer than two vertices.
     #[error("an obstacle needs at least 2 vertices, got {0}")]
     TooFewVertices(usize),
@@ -77,6 +85,16 @@ pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64, VoError> {
         Ok(value)
     } else {
         Err(VoError::NotPositive { name, value })
+    }
+}
+
+/// Checks that `value` is in (0, 1].
+pub(crate) fn share(name: &'static str, value: f64) -> Result<f64, VoError> {
+    positive(name, value)?;
+    if value <= 1.0 {
+        Ok(value)
+    } else {
+        Err(VoError::AboveOne { name, value })
     }
 }
 

@@ -27,8 +27,8 @@ pub use lp::IncrementalLp;
 pub use neighbors::{AgentKdTree, AgentNeighbors, MAX_LEAF_SIZE};
 pub use obstacle::{obstacle_range_sq, ObstacleNeighbor, ObstacleSet, ObstacleVertex};
 pub use orca::{
-    agent_orca_line, compute_new_velocity, obstacle_orca_lines, AgentState, OrcaAgent, OrcaParams,
-    RESPONSIBILITY,
+    agent_orca_line, agent_orca_line_shared, compute_new_velocity, compute_new_velocity_shared,
+    obstacle_orca_lines, AgentState, OrcaAgent, OrcaParams, RESPONSIBILITY,
 };
 pub use solver::{Solution, VelocitySolver};
 

@@ -101,6 +101,34 @@ pub fn agent_orca_line(
     time_horizon: f64,
     time_step: f64,
 ) -> Line {
+    agent_orca_line_shared(agent, other, time_horizon, time_step, RESPONSIBILITY)
+}
+
+/// [`agent_orca_line`] with `agent` taking the share `responsibility` of the velocity change `u`
+/// (RVO2: 1/2): the line passes through `v_i + responsibility * u`. A share of 1 is the whole
+/// change, for a neighbour that does not avoid (the other agent then has none to take); ORCA's
+/// guarantee for a pair holds when the two shares add up to at least 1. The share is used as
+/// given ([`compute_new_velocity_shared`] checks it is in (0, 1]).
+///
+/// ```
+/// use glam::DVec2;
+/// use vrvo_vo::{agent_orca_line, agent_orca_line_shared, AgentState, RESPONSIBILITY};
+/// let me = AgentState { position: DVec2::ZERO, velocity: DVec2::new(1.0, 0.0), radius: 0.25 };
+/// let other = AgentState { position: DVec2::new(2.0, 0.0), velocity: DVec2::new(-1.0, 0.0), radius: 0.25 };
+/// let half = agent_orca_line_shared(&me, &other, 2.0, 0.1, RESPONSIBILITY);
+/// assert_eq!(half, agent_orca_line(&me, &other, 2.0, 0.1));
+/// let whole = agent_orca_line_shared(&me, &other, 2.0, 0.1, 1.0);
+/// // The same direction, twice as far from the current velocity.
+/// assert_eq!(whole.direction, half.direction);
+/// assert!(((whole.point - me.velocity) - 2.0 * (half.point - me.velocity)).length() < 1e-12);
+/// ```
+pub fn agent_orca_line_shared(
+    agent: &AgentState,
+    other: &AgentState,
+    time_horizon: f64,
+    time_step: f64,
+    responsibility: f64,
+) -> Line {
     let inv_time_horizon = 1.0 / time_horizon;
     let relative_position = other.position - agent.position;
     let relative_velocity = agent.velocity - other.velocity;
@@ -164,7 +192,7 @@ pub fn agent_orca_line(
     }
 
     Line {
-        point: agent.velocity + RESPONSIBILITY * u,
+        point: agent.velocity + responsibility * u,
         direction,
     }
 }
@@ -210,6 +238,35 @@ where
     I: IntoIterator<Item = AgentState>,
     S: VelocitySolver + ?Sized,
 {
+    let shared = neighbors.into_iter().map(|n| (n, RESPONSIBILITY));
+    compute_new_velocity_shared(
+        agent,
+        shared,
+        obstacles,
+        obstacle_neighbors,
+        params,
+        lines,
+        solver,
+    )
+}
+
+/// [`compute_new_velocity`] with each agent neighbour given with the share of the avoidance this
+/// agent takes against it (RVO2: [`RESPONSIBILITY`] for all; 1 against a neighbour that does not
+/// avoid): the line of a neighbour is [`agent_orca_line_shared`]'s. Errors as
+/// [`compute_new_velocity`], and on a share that is not in (0, 1].
+pub fn compute_new_velocity_shared<I, S>(
+    agent: &OrcaAgent,
+    neighbors: I,
+    obstacles: &ObstacleSet,
+    obstacle_neighbors: &[ObstacleNeighbor],
+    params: &OrcaParams,
+    lines: &mut Vec<Line>,
+    solver: &mut S,
+) -> Result<Solution, VoError>
+where
+    I: IntoIterator<Item = (AgentState, f64)>,
+    S: VelocitySolver + ?Sized,
+{
     params.validate()?;
     finite_vec("agent position", agent.position)?;
     finite_vec("agent velocity", agent.velocity)?;
@@ -228,15 +285,17 @@ where
     )?;
     let num_obstacle_lines = lines.len();
 
-    for other in neighbors {
+    for (other, share) in neighbors {
         finite_vec("neighbour position", other.position)?;
         finite_vec("neighbour velocity", other.velocity)?;
         non_negative("neighbour radius", other.radius)?;
-        lines.push(agent_orca_line(
+        crate::error::share("responsibility", share)?;
+        lines.push(agent_orca_line_shared(
             &me,
             &other,
             params.time_horizon,
             params.time_step,
+            share,
         ));
     }
 

@@ -310,6 +310,47 @@ impl PyRVOSimulator {
         Ok(self.sim.agent_planner(agent_no).map_err(py_err)?.as_str())
     }
 
+    /// Removes the agent: the agents after it move down by one (their order is kept), those
+    /// before keep their numbers; every agent's agent-neighbour list of the last step is empty
+    /// until the next step. `ValueError` for a number that names no agent.
+    #[allow(non_snake_case)]
+    fn removeAgent(&mut self, agent_no: usize) -> PyResult<()> {
+        self.sim.remove_agent(agent_no).map_err(py_err)
+    }
+
+    /// Declares whether the agent avoids collisions (agents are added cooperating). `False`: it
+    /// moves at its preferred velocity (at most `maxSpeed`) and avoids no one; V-RVO and BVC
+    /// agents plan around it as around a moving obstacle at its current velocity, ORCA agents
+    /// take the whole velocity change against it (a share of 1 instead of 1/2).
+    #[allow(non_snake_case)]
+    fn setAgentCooperating(&mut self, agent_no: usize, cooperating: bool) -> PyResult<()> {
+        self.sim
+            .set_agent_cooperating(agent_no, cooperating)
+            .map_err(py_err)
+    }
+
+    /// Whether the agent avoids collisions.
+    #[allow(non_snake_case)]
+    fn isAgentCooperating(&self, agent_no: usize) -> PyResult<bool> {
+        self.sim.agent_cooperating(agent_no).map_err(py_err)
+    }
+
+    /// Sets the agent's share, in (0, 1], of each pair's avoidance with ORCA (RVO2's 0.5 by
+    /// default); ORCA's guarantee for a pair holds when the two shares add up to at least 1.
+    /// V-RVO and BVC do not use it.
+    #[allow(non_snake_case)]
+    fn setAgentAvoidanceShare(&mut self, agent_no: usize, share: f64) -> PyResult<()> {
+        self.sim
+            .set_agent_avoidance_share(agent_no, share)
+            .map_err(py_err)
+    }
+
+    /// The agent's share of each pair's avoidance with ORCA.
+    #[allow(non_snake_case)]
+    fn getAgentAvoidanceShare(&self, agent_no: usize) -> PyResult<f64> {
+        self.sim.agent_avoidance_share(agent_no).map_err(py_err)
+    }
+
     /// Sets the time step (s) of the next steps.
     #[allow(non_snake_case)]
     fn setTimeStep(&mut self, time_step: f64) -> PyResult<()> {

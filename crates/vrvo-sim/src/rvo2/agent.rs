@@ -38,6 +38,12 @@ pub(super) struct Agent {
     pub(super) params: AgentParams,
     /// What computes its velocity.
     pub(super) engine: Engine,
+    /// Whether it avoids collisions (`false`: it moves at its preferred velocity and the others
+    /// plan around it, [`super::Simulator::set_agent_cooperating`]).
+    pub(super) cooperating: bool,
+    /// The share of a pair's avoidance this agent takes as an ORCA agent, in (0, 1]
+    /// ([`super::Simulator::set_agent_avoidance_share`]).
+    pub(super) share: f64,
     /// The velocity computed for the step under way (m/s).
     pub(super) new_velocity: DVec2,
     /// RVO2's neighbour list of the last step (indices, nearest first).
@@ -65,6 +71,8 @@ impl Agent {
             pref_velocity: DVec2::ZERO,
             params,
             engine,
+            cooperating: true,
+            share: vrvo_vo::RESPONSIBILITY,
             new_velocity: DVec2::ZERO,
             nearest: AgentNeighbors::new(params.max_neighbors),
             reach: AgentNeighbors::new(16),
@@ -95,6 +103,11 @@ impl Agent {
             self.lines.clear();
             self.obstacle_neighbors.clear();
         }
+    }
+
+    /// The velocity of a non-cooperating agent (m/s): its preferred velocity, at most `maxSpeed`.
+    pub(super) fn passive_velocity(&self) -> DVec2 {
+        self.pref_velocity.clamp_length_max(self.params.max_speed)
     }
 
     /// The speed limit of this step (m/s): V-RVO and BVC go no faster than they are asked to,

@@ -6,13 +6,13 @@ use std::cell::RefCell;
 use glam::DVec2;
 use rayon::prelude::*;
 use vrvo_planner::{
-    AgentState, Body, Bvc, Command, DynamicsKind, Indexed, Limits, Nearby, PlanError,
+    AgentState, Body, Bvc, Command, Cooperation, DynamicsKind, Indexed, Limits, Nearby, PlanError,
     StaticObstacles, VRvo,
 };
 use vrvo_scenario::{AgentSpec, PlannerKind};
 use vrvo_vo::{
-    compute_new_velocity, obstacle_range_sq, AgentKdTree, AgentNeighbors, ObstacleSet, OrcaAgent,
-    OrcaParams,
+    compute_new_velocity_shared, obstacle_range_sq, AgentKdTree, AgentNeighbors, ObstacleSet,
+    OrcaAgent, OrcaParams,
 };
 
 use super::agent::{Agent, CellPlanner};
@@ -98,6 +98,8 @@ struct Frame<'a> {
     positions: &'a [DVec2],
     velocities: &'a [DVec2],
     radii: &'a [f64],
+    /// Whether each agent avoids collisions ([`Agent::cooperating`]).
+    cooperating: &'a [bool],
     /// Every agent as the cells' neighbour rule sees it (its reach: how far it can go in this step).
     bodies: &'a [Body],
     /// The largest radius plus reach (m).
@@ -159,12 +161,17 @@ fn orca_velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentE
         time_horizon_obst: p.time_horizon_obst,
         time_step: f.dt,
     };
-    let others = a.nearest.indices().map(|j| vrvo_vo::AgentState {
-        position: f.positions[j],
-        velocity: f.velocities[j],
-        radius: f.radii[j],
+    // Against a neighbour that does not avoid, this agent takes the whole change (a share of 1,
+    // as it would against a moving obstacle); against the others, its own share (RVO2: 1/2).
+    let others = a.nearest.indices().map(|j| {
+        let state = vrvo_vo::AgentState {
+            position: f.positions[j],
+            velocity: f.velocities[j],
+            radius: f.radii[j],
+        };
+        (state, if f.cooperating[j] { a.share } else { 1.0 })
     });
-    compute_new_velocity(
+    compute_new_velocity_shared(
         &me,
         others,
         f.obstacles,
@@ -274,6 +281,13 @@ fn cell_velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentE
 
 /// Agent `i`'s new velocity (m/s) from the frame, by its engine.
 fn velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentError> {
+    if !a.cooperating {
+        // It avoids no one: no neighbours, no lines, its preferred velocity.
+        a.nearest.clear();
+        a.lines.clear();
+        a.obstacle_neighbors.clear();
+        return Ok(a.passive_velocity());
+    }
     if a.engine == Engine::Orca {
         return orca_velocity(i, a, f);
     }
@@ -295,8 +309,10 @@ pub(super) fn compute_velocities(agents: &mut [Agent], step: Step<'_>) -> Result
     let positions: Vec<DVec2> = agents.iter().map(|a| a.position).collect();
     let velocities: Vec<DVec2> = agents.iter().map(|a| a.velocity).collect();
     let radii: Vec<f64> = agents.iter().map(|a| a.params.radius).collect();
+    let cooperating: Vec<bool> = agents.iter().map(|a| a.cooperating).collect();
     // The cells' bodies: single integrators at the speed of their step, each taking part in
-    // avoidance as its planner does (cells, or reciprocal for ORCA).
+    // avoidance as its planner does (cells, or reciprocal for ORCA), or not at all (a
+    // non-cooperating agent, which the cells then see as a moving obstacle at its velocity).
     let bodies: Vec<Body> = agents
         .iter()
         .map(|a| {
@@ -305,7 +321,11 @@ pub(super) fn compute_velocities(agents: &mut [Agent], step: Step<'_>) -> Result
                 max_accel,
             };
             let (p, v, r) = (a.position, a.velocity, a.params.radius);
-            let cooperation = crate::cooperation_of(a.engine.kind());
+            let cooperation = if a.cooperating {
+                crate::cooperation_of(a.engine.kind())
+            } else {
+                Cooperation::None
+            };
             Body::new(p, v, r, DynamicsKind::Single, limits, cooperation, dt)
         })
         .collect();
@@ -314,6 +334,7 @@ pub(super) fn compute_velocities(agents: &mut [Agent], step: Step<'_>) -> Result
         positions: &positions,
         velocities: &velocities,
         radii: &radii,
+        cooperating: &cooperating,
         bodies: &bodies,
         max_radius_reach: bodies
             .iter()

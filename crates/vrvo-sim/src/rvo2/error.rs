@@ -30,6 +30,14 @@ pub enum Rvo2Error {
         /// Which point or vector.
         what: &'static str,
     },
+    /// A share that is not in (0, 1] (`avoidanceShare`).
+    #[error("{what} must be in (0, 1], got {value}")]
+    NotAShare {
+        /// The name of the parameter.
+        what: &'static str,
+        /// The value given.
+        value: f64,
+    },
     /// No agent has this number.
     #[error("agent {agent} does not exist: the simulator has {count} agents")]
     NoAgent {

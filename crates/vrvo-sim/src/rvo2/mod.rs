@@ -53,6 +53,7 @@ mod error;
 mod obstacles;
 mod params;
 mod query;
+mod roles;
 
 use glam::DVec2;
 use vrvo_vo::AgentKdTree;

@@ -226,3 +226,179 @@ fn visibility_is_blocked_by_processed_obstacles_only() {
     assert_eq!(sim.next_obstacle_vertex_no(first).unwrap(), first + 1);
     assert_eq!(sim.prev_obstacle_vertex_no(first).unwrap(), first + 3);
 }
+
+/// Two agents head-on on the x axis, 4 m apart, at 1 m/s towards each other, both planned by
+/// `engine`; agent 1 is a little off the axis so that the way round is decided.
+fn head_on(engine: Engine) -> Simulator {
+    let mut sim = Simulator::with_defaults(0.1, params()).unwrap();
+    sim.set_default_planner(engine);
+    let a = sim.add_agent(DVec2::new(0.0, 0.0)).unwrap();
+    let b = sim.add_agent(DVec2::new(4.0, 0.05)).unwrap();
+    for (i, v) in [(a, DVec2::X), (b, -DVec2::X)] {
+        sim.set_agent_velocity(i, v).unwrap();
+        sim.set_agent_pref_velocity(i, v).unwrap();
+    }
+    sim
+}
+
+#[test]
+fn a_non_cooperating_agent_moves_at_its_preferred_velocity_through_the_others() {
+    for engine in Engine::ALL {
+        let mut sim = head_on(engine);
+        sim.set_agent_cooperating(1, false).unwrap();
+        assert!(!sim.agent_cooperating(1).unwrap() && sim.agent_cooperating(0).unwrap());
+        for step in 1..=40 {
+            sim.do_step().unwrap();
+            let expected = DVec2::new(4.0 - 0.1 * step as f64, 0.05);
+            let p = sim.agent_position(1).unwrap();
+            assert!(
+                (p - expected).length() < 1e-12,
+                "{engine:?} step {step}: {p}"
+            );
+            assert_eq!(sim.agent_num_agent_neighbors(1).unwrap(), 0);
+        }
+    }
+}
+
+/// One step of `sim`, checked by the world's continuous monitor (`crate::check_pair`) for agent
+/// 0 against agent 1: the least clearance over the step (m) and whether agent 0 was at fault
+/// (moving towards the other at the first contact of a collision).
+fn checked_step(sim: &mut Simulator) -> (f64, bool) {
+    let start: Vec<DVec2> = (0..2).map(|i| sim.agent_position(i).unwrap()).collect();
+    let dt = sim.do_step().unwrap();
+    let motion = |i: usize| vrvo_dynamics::StepMotion::Linear {
+        start: start[i],
+        velocity: sim.agent_velocity(i).unwrap(),
+        duration: dt,
+    };
+    let check = crate::check_pair(&motion(0), 0.25, &motion(1), 0.25);
+    (check.clearance, check.is_collision() && check.towards[0])
+}
+
+#[test]
+fn no_engine_runs_into_a_non_cooperating_agent_head_on() {
+    for engine in Engine::ALL {
+        let mut sim = head_on(engine);
+        sim.set_agent_cooperating(1, false).unwrap();
+        let mut least = f64::INFINITY;
+        for step in 0..60 {
+            let (clearance, at_fault) = checked_step(&mut sim);
+            assert!(
+                !at_fault,
+                "{engine:?} ran into it at step {step}: {clearance} m"
+            );
+            least = least.min(clearance);
+        }
+        assert!(
+            sim.agent_position(0).unwrap().y.abs() > 0.1,
+            "{engine:?} stepped aside"
+        );
+        // ORCA, taking the whole avoidance, keeps clear. V-RVO's passive safety promises less:
+        // here it stops 0.42 m off the other's line and the other, avoiding no one, runs into it
+        // at rest (an overlap of 8 cm, not at V-RVO's fault).
+        if engine == Engine::Orca {
+            assert!(
+                least >= -crate::COLLISION_TOLERANCE,
+                "ORCA overlapped by {}",
+                -least
+            );
+        }
+    }
+}
+
+#[test]
+fn orca_takes_the_whole_avoidance_against_a_non_cooperating_neighbour() {
+    let offset = |cooperating: bool, share: Option<f64>| {
+        let mut sim = head_on(Engine::Orca);
+        sim.set_agent_cooperating(1, cooperating).unwrap();
+        if let Some(share) = share {
+            sim.set_agent_avoidance_share(0, share).unwrap();
+        }
+        sim.do_step().unwrap();
+        let line = sim.agent_orca_line(0, 0).unwrap();
+        (line.point - DVec2::X, line.direction)
+    };
+    let (half, direction) = offset(true, None);
+    let (whole, same_direction) = offset(false, None);
+    assert!(
+        half.length() > 1e-3,
+        "the head-on line asks for a change: {half}"
+    );
+    assert!(
+        (whole - 2.0 * half).length() < 1e-12,
+        "{whole} vs 2 x {half}"
+    );
+    assert_eq!(direction, same_direction);
+    // A share of 1 against a cooperating neighbour gives the same line; the share does not apply
+    // against a non-cooperating one, where it is always 1.
+    assert!((offset(true, Some(1.0)).0 - whole).length() < 1e-12);
+    assert!((offset(false, Some(0.2)).0 - whole).length() < 1e-12);
+    assert!((offset(true, Some(0.2)).0 - 0.4 * half).length() < 1e-12);
+}
+
+#[test]
+fn an_avoidance_share_outside_zero_to_one_is_refused_and_changes_nothing() {
+    let mut sim = head_on(Engine::Orca);
+    assert_eq!(
+        sim.agent_avoidance_share(0).unwrap(),
+        vrvo_vo::RESPONSIBILITY
+    );
+    for bad in [0.0, -0.5, 1.5, f64::NAN, f64::INFINITY] {
+        let e = sim.set_agent_avoidance_share(0, bad).unwrap_err();
+        assert!(
+            e.to_string().contains("avoidanceShare must be in (0, 1]"),
+            "{e}"
+        );
+        assert_eq!(
+            sim.agent_avoidance_share(0).unwrap(),
+            vrvo_vo::RESPONSIBILITY
+        );
+    }
+    sim.set_agent_avoidance_share(0, 1.0).unwrap();
+    assert_eq!(sim.agent_avoidance_share(0).unwrap(), 1.0);
+    assert!(matches!(
+        sim.set_agent_avoidance_share(2, 0.5),
+        Err(Rvo2Error::NoAgent { agent: 2, count: 2 })
+    ));
+    assert!(sim.set_agent_cooperating(2, false).is_err());
+    assert!(sim.agent_cooperating(2).is_err());
+}
+
+#[test]
+fn removing_an_agent_moves_the_later_ones_down_by_one() {
+    let mut sim = Simulator::with_defaults(0.1, params()).unwrap();
+    for i in 0..4 {
+        sim.add_agent(DVec2::new(i as f64, 0.0)).unwrap();
+    }
+    sim.set_agent_cooperating(3, false).unwrap();
+    sim.do_step().unwrap();
+    assert!(sim.agent_num_agent_neighbors(0).unwrap() > 0);
+    sim.remove_agent(1).unwrap();
+    assert_eq!(sim.num_agents(), 3);
+    let xs: Vec<f64> = (0..3).map(|i| sim.agent_position(i).unwrap().x).collect();
+    assert_eq!(xs, [0.0, 2.0, 3.0]);
+    // The agent that was 3 keeps its role under its new number.
+    assert!(!sim.agent_cooperating(2).unwrap());
+    // The last step's neighbour numbers would be stale: the lists are empty until the next step.
+    for i in 0..3 {
+        assert_eq!(sim.agent_num_agent_neighbors(i).unwrap(), 0);
+    }
+    sim.do_step().unwrap();
+    assert_eq!(sim.agent_agent_neighbor(0, 0).unwrap(), 1);
+}
+
+#[test]
+fn removing_a_number_that_names_no_agent_is_refused_and_changes_nothing() {
+    let mut sim = Simulator::with_defaults(0.1, params()).unwrap();
+    assert_eq!(
+        sim.remove_agent(0).unwrap_err(),
+        Rvo2Error::NoAgent { agent: 0, count: 0 }
+    );
+    sim.add_agent(DVec2::ZERO).unwrap();
+    let e = sim.remove_agent(usize::MAX).unwrap_err();
+    assert!(e.to_string().contains("does not exist"), "{e}");
+    assert_eq!(sim.num_agents(), 1);
+    sim.remove_agent(0).unwrap();
+    assert_eq!(sim.num_agents(), 0);
+    assert_eq!(sim.do_step().unwrap(), 0.1);
+}
