@@ -136,6 +136,10 @@ def run_crossings(planner, robot_cooperates=False):
 
 
 def test_vrvo_agents_never_run_into_a_non_cooperating_agent_in_simulators_rebuilt_every_step():
+    """Issue 31's done-when. Measured on the commit that added it: 1,015 pair-steps of overlap
+    in 99 of the 100 seeds, none at fault of a V-RVO agent (each one at rest: its cell empty
+    within the robot's stopping distance, it holds and the robot, which never brakes, runs into
+    it; least gap -0.599 m). The README of crates/vrvo-py says more."""
     collisions, at_fault, least, close_seeds = run_crossings("vrvo")
     measured = (
         f"{len(SEEDS)} seeds x {STEPS} steps: {collisions} collisions, {at_fault} at fault of a "

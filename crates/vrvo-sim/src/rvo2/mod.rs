@@ -17,6 +17,12 @@
 //! theirs keep to cells (the module's tests found an overlap of 7.8 mm in a 12-agent circle of
 //! alternating ORCA and V-RVO agents, radius 0.25 m); one engine for all is safe as it is alone.
 //!
+//! Beyond RVO2's API: [`Simulator::set_agent_cooperating`] (an agent that avoids no one, which
+//! the cells see as a moving obstacle and ORCA avoids with a share of 1),
+//! [`Simulator::remove_agent`] (later numbers move down by one) and
+//! [`Simulator::set_agent_avoidance_share`] (ORCA's share of each pair's avoidance; the cells do
+//! not use it).
+//!
 //! Units: m, s, m/s. Every operation checks its input and returns an [`Rvo2Error`] rather than
 //! panicking; a refused operation changes nothing.
 //!
