@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstring>
 #include <iostream>
+#include <limits>
 #include <stdexcept>
 
 #include <RVO.h>
@@ -64,6 +65,19 @@ int main(int argc, char **argv)
         refused = std::strstr(e.what(), "avoidanceShare must be in (0, 1]") != NULL;
     }
     expect(refused, "a share above 1 is refused");
+
+    expect(sim.getAgentMaxAcceleration(0) == std::numeric_limits<float>::infinity(),
+           "no acceleration bound by default");
+    sim.setAgentMaxAcceleration(0, 2.0f);
+    expect(sim.getAgentMaxAcceleration(0) == 2.0f, "the acceleration bound reads back");
+    refused = false;
+    try {
+        sim.setAgentMaxAcceleration(0, 0.0f);
+    } catch (const std::runtime_error &e) {
+        refused = std::strstr(e.what(), "maxAcceleration must be finite and positive") != NULL;
+    }
+    expect(refused, "an acceleration bound of 0 is refused");
+    sim.setAgentMaxAcceleration(0, std::numeric_limits<float>::infinity());
 
     const RVO::Vector2 second = sim.getAgentPosition(1);
     sim.removeAgent(0);

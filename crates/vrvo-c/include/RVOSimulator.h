@@ -10,8 +10,9 @@
  *
  * Beyond RVO2: setAgentPlanner / getAgentPlanner, setDefaultPlanner / getDefaultPlanner
  * (RVO::ORCA, the default, RVO::VRVO or RVO::BVC), setNumThreads, removeAgent,
- * setAgentCooperating / isAgentCooperating and setAgentAvoidanceShare /
- * getAgentAvoidanceShare (vrvo.h says what they do); and the environment
+ * setAgentCooperating / isAgentCooperating, setAgentAvoidanceShare /
+ * getAgentAvoidanceShare and setAgentMaxAcceleration / getAgentMaxAcceleration (vrvo.h says
+ * what they do); and the environment
  * variable VRVO_PLANNER (orca, vrvo or bvc), read by the constructors, sets the default planner
  * of an unchanged RVO2 program.
  */
@@ -392,6 +393,20 @@ public:
     {
         double out = 0.0;
         check(vrvo_simulator_agent_avoidance_share(sim_, agentNo, &out));
+        return static_cast<float>(out);
+    }
+
+    /* Bounds a V-RVO or BVC agent's acceleration (m/s^2; infinity, the default, for none): it
+     * then plans as a double integrator with the braking-aware cell. ORCA does not use it. */
+    void setAgentMaxAcceleration(std::size_t agentNo, float maxAcceleration)
+    {
+        check(vrvo_simulator_set_agent_max_acceleration(sim_, agentNo, maxAcceleration));
+    }
+
+    float getAgentMaxAcceleration(std::size_t agentNo) const
+    {
+        double out = 0.0;
+        check(vrvo_simulator_agent_max_acceleration(sim_, agentNo, &out));
         return static_cast<float>(out);
     }
 

@@ -355,6 +355,27 @@ enum VrvoStatus vrvo_simulator_agent_avoidance_share(const struct VrvoSimulator 
                                                      size_t agent_no,
                                                      double *out);
 
+// Bounds the agent's acceleration to `max_acceleration` (m/s², positive), or removes the bound
+// (`INFINITY`, as agents are added). With a bound a V-RVO or BVC agent plans as a double
+// integrator with the braking-aware cell (the bounded-acceleration planner): its velocity
+// changes by at most `max_acceleration * time_step` a step, and its motion is integrated
+// exactly. ORCA and non-cooperating agents do not use it. Zero, negative or NaN:
+// `VRVO_STATUS_INVALID_ARGUMENT`, nothing changes.
+//
+// # Safety
+// `sim` is null or a live handle.
+enum VrvoStatus vrvo_simulator_set_agent_max_acceleration(struct VrvoSimulator *sim,
+                                                          size_t agent_no,
+                                                          double max_acceleration);
+
+// The agent's acceleration bound (m/s²; `INFINITY` for none), written to `*out`.
+//
+// # Safety
+// `sim` is null or a live handle; `out` is null or valid for a write.
+enum VrvoStatus vrvo_simulator_agent_max_acceleration(const struct VrvoSimulator *sim,
+                                                      size_t agent_no,
+                                                      double *out);
+
 // A new simulator, as RVO2's `RVOSimulator()`: no agents, no defaults (set them before adding
 // an agent with its position alone), a time step of 0 (set it before stepping), ORCA for new
 // agents, one thread. Free it with `vrvo_simulator_free`. Null only after an internal error

@@ -1,6 +1,6 @@
-//! What RVO2's API has no word for: removing an agent, an agent that does not cooperate, and an
-//! ORCA agent's share of the avoidance (`vrvo_sim::rvo2::Simulator`'s operations of the same
-//! names).
+//! What RVO2's API has no word for: removing an agent, an agent that does not cooperate, an ORCA
+//! agent's share of the avoidance and a bound on a V-RVO or BVC agent's acceleration
+//! (`vrvo_sim::rvo2::Simulator`'s operations of the same names).
 
 use crate::error::{guard, VrvoStatus};
 use crate::{sim_mut, sim_ref, write, VrvoSimulator};
@@ -82,4 +82,41 @@ pub unsafe extern "C" fn vrvo_simulator_agent_avoidance_share(
 ) -> VrvoStatus {
     // SAFETY: the caller's contract.
     guard(|| unsafe { write(out, sim_ref(sim)?.agent_avoidance_share(agent_no)?) })
+}
+
+/// Bounds the agent's acceleration to `max_acceleration` (m/s², positive), or removes the bound
+/// (`INFINITY`, as agents are added). With a bound a V-RVO or BVC agent plans as a double
+/// integrator with the braking-aware cell (the bounded-acceleration planner): its velocity
+/// changes by at most `max_acceleration * time_step` a step, and its motion is integrated
+/// exactly. ORCA and non-cooperating agents do not use it. Zero, negative or NaN:
+/// `VRVO_STATUS_INVALID_ARGUMENT`, nothing changes.
+///
+/// # Safety
+/// `sim` is null or a live handle.
+#[no_mangle]
+pub unsafe extern "C" fn vrvo_simulator_set_agent_max_acceleration(
+    sim: *mut VrvoSimulator,
+    agent_no: usize,
+    max_acceleration: f64,
+) -> VrvoStatus {
+    let bound = (max_acceleration != f64::INFINITY).then_some(max_acceleration);
+    // SAFETY: the caller's contract.
+    guard(|| Ok(unsafe { sim_mut(sim) }?.set_agent_max_acceleration(agent_no, bound)?))
+}
+
+/// The agent's acceleration bound (m/s²; `INFINITY` for none), written to `*out`.
+///
+/// # Safety
+/// `sim` is null or a live handle; `out` is null or valid for a write.
+#[no_mangle]
+pub unsafe extern "C" fn vrvo_simulator_agent_max_acceleration(
+    sim: *const VrvoSimulator,
+    agent_no: usize,
+    out: *mut f64,
+) -> VrvoStatus {
+    // SAFETY: the caller's contract.
+    guard(|| unsafe {
+        let bound = sim_ref(sim)?.agent_max_acceleration(agent_no)?;
+        write(out, bound.unwrap_or(f64::INFINITY))
+    })
 }

@@ -7,42 +7,16 @@ use std::ptr;
 
 use vrvo_c::*;
 
+mod common;
+use common::{message, params, simulator};
+
 /// A setter of an agent's vector (position, velocity, preferred velocity).
 type SetVector = unsafe extern "C" fn(*mut VrvoSimulator, usize, VrvoVector2) -> VrvoStatus;
 /// Its getter.
 type GetVector = unsafe extern "C" fn(*const VrvoSimulator, usize, *mut VrvoVector2) -> VrvoStatus;
 
-fn params() -> VrvoAgentParams {
-    VrvoAgentParams {
-        neighbor_dist: 5.0,
-        max_neighbors: 10,
-        time_horizon: 2.0,
-        time_horizon_obst: 2.0,
-        radius: 0.5,
-        max_speed: 2.0,
-        velocity: VrvoVector2::default(),
-    }
-}
-
 fn v(x: f64, y: f64) -> VrvoVector2 {
     VrvoVector2 { x, y }
-}
-
-fn message() -> String {
-    // SAFETY: the library's message is a NUL-terminated string, never null.
-    unsafe { CStr::from_ptr(vrvo_last_error_message()) }
-        .to_str()
-        .unwrap()
-        .to_owned()
-}
-
-/// A simulator with the defaults of `params()` and a time step of 0.1 s.
-fn simulator() -> *mut VrvoSimulator {
-    let mut sim = ptr::null_mut();
-    // SAFETY: valid pointers.
-    let status = unsafe { vrvo_simulator_new_with_defaults(0.1, &params(), &mut sim) };
-    assert_eq!(status, VrvoStatus::Ok);
-    sim
 }
 
 #[test]

@@ -1,38 +1,19 @@
-//! Removal, cooperation and the avoidance share through the C API: statuses and messages for
+//! Removal, cooperation, the avoidance share and the acceleration bound through the C API: statuses and messages for
 //! numbers that name nothing and values out of range, never a crash.
 #![allow(unsafe_code, clippy::unwrap_used)]
 
-use std::ffi::CStr;
 use std::ptr;
 
 use vrvo_c::*;
 
-fn message() -> String {
-    // SAFETY: the library's message is a NUL-terminated string, never null.
-    unsafe { CStr::from_ptr(vrvo_last_error_message()) }
-        .to_str()
-        .unwrap()
-        .to_owned()
-}
+mod common;
+use common::message;
 
 /// A simulator (time step 0.1 s, radius 0.5 m) with agents at x = 0, 1, ..., `n - 1` m.
 fn simulator(n: usize) -> *mut VrvoSimulator {
-    let params = VrvoAgentParams {
-        neighbor_dist: 5.0,
-        max_neighbors: 10,
-        time_horizon: 2.0,
-        time_horizon_obst: 2.0,
-        radius: 0.5,
-        max_speed: 2.0,
-        velocity: VrvoVector2::default(),
-    };
-    let mut sim = ptr::null_mut();
-    // SAFETY: valid pointers.
+    let sim = common::simulator();
+    // SAFETY: a live handle and valid outputs.
     unsafe {
-        assert_eq!(
-            vrvo_simulator_new_with_defaults(0.1, &params, &mut sim),
-            VrvoStatus::Ok
-        );
         for i in 0..n {
             let mut agent = 0;
             let at = VrvoVector2 {
@@ -148,6 +129,50 @@ fn an_avoidance_share_outside_zero_to_one_is_refused_with_a_message() {
         assert_eq!(share, 0.25);
         assert_eq!(
             vrvo_simulator_set_agent_avoidance_share(sim, 1, 0.25),
+            VrvoStatus::NoAgent
+        );
+        vrvo_simulator_free(sim);
+    }
+}
+
+#[test]
+fn an_acceleration_bound_reads_back_and_one_not_positive_is_refused_with_a_message() {
+    // SAFETY: a live handle and valid outputs.
+    unsafe {
+        let sim = simulator(1);
+        let mut bound = 0.0;
+        assert_eq!(
+            vrvo_simulator_agent_max_acceleration(sim, 0, &mut bound),
+            VrvoStatus::Ok
+        );
+        assert_eq!(bound, f64::INFINITY, "no bound by default");
+        assert_eq!(
+            vrvo_simulator_set_agent_max_acceleration(sim, 0, 1.5),
+            VrvoStatus::Ok
+        );
+        for bad in [0.0, -2.0, f64::NAN] {
+            assert_eq!(
+                vrvo_simulator_set_agent_max_acceleration(sim, 0, bad),
+                VrvoStatus::InvalidArgument
+            );
+            assert!(message().starts_with("maxAcceleration must be finite and positive"));
+        }
+        assert_eq!(
+            vrvo_simulator_agent_max_acceleration(sim, 0, &mut bound),
+            VrvoStatus::Ok
+        );
+        assert_eq!(bound, 1.5, "a refusal changes nothing");
+        assert_eq!(
+            vrvo_simulator_set_agent_max_acceleration(sim, 0, f64::INFINITY),
+            VrvoStatus::Ok
+        );
+        assert_eq!(
+            vrvo_simulator_agent_max_acceleration(sim, 0, &mut bound),
+            VrvoStatus::Ok
+        );
+        assert_eq!(bound, f64::INFINITY, "the bound is removed");
+        assert_eq!(
+            vrvo_simulator_set_agent_max_acceleration(sim, 1, 1.0),
             VrvoStatus::NoAgent
         );
         vrvo_simulator_free(sim);

@@ -22,13 +22,16 @@ pub use config::{
     VRvoConfig, GOAL_HORIZON_FACTOR, MIN_CONE_HORIZON,
 };
 pub use drive::drive_in_cell;
-pub use orca::{preferred_velocity, Orca, OrcaConfig, OrcaSolverKind, DEFAULT_TRACKING_ERROR};
+pub use orca::{
+    preferred_velocity, Orca, OrcaConfig, OrcaSolverKind, DEFAULT_AVOIDANCE_SHARE,
+    DEFAULT_TRACKING_ERROR,
+};
 pub use select::{just_beyond, Body, Cooperation, Indexed, Nearby, Selection, Surroundings};
 pub use sensing::{uncertain_growth, SensingError};
 pub use straight::Straight;
 pub use types::{
-    AgentState, Fallback, FallbackKind, FreeArc, FreeArcs, MovingObstacle, Neighbour, PlanError,
-    PlanReport, StaticObstacles,
+    check_share, AgentState, Fallback, FallbackKind, FreeArc, FreeArcs, MovingObstacle, Neighbour,
+    PlanError, PlanReport, StaticObstacles,
 };
 pub use vrvo::{VRvo, AIM_INSIDE};
 pub use vrvo_dynamics::{wrap_angle, Command, DynamicsKind, Limits, ParseKindError, Turning};

@@ -4,7 +4,9 @@ use glam::DVec2;
 use vrvo_dynamics::Turning;
 #[cfg(feature = "clarabel")]
 use vrvo_vo::ClarabelSolver;
-use vrvo_vo::{compute_new_velocity, obstacle_range_sq, OrcaAgent, OrcaParams, VelocitySolver};
+use vrvo_vo::{
+    compute_new_velocity_shared, obstacle_range_sq, OrcaAgent, OrcaParams, VelocitySolver,
+};
 
 use crate::drive::{follow_to_goal, tracking_error};
 use crate::types::start_call;
@@ -16,6 +18,9 @@ use crate::{
 
 /// The default [`OrcaConfig::tracking_error`] (m).
 pub const DEFAULT_TRACKING_ERROR: f64 = 0.05;
+
+/// The default [`OrcaConfig::avoidance_share`]: RVO2's half.
+pub const DEFAULT_AVOIDANCE_SHARE: f64 = vrvo_vo::RESPONSIBILITY;
 
 /// Which solver ORCA's velocity program goes to.
 #[derive(
@@ -48,6 +53,17 @@ pub struct OrcaConfig {
     /// when following ORCA's velocity would stray from it by more within the step, the velocity is
     /// solved for again within the speed `E / dt`, which every heading can track within `E`.
     pub tracking_error: f64,
+    /// This agent's share, in `(0, 1]`, of each pair's avoidance (RVO2's 1/2): its line against
+    /// each neighbour and moving obstacle passes through `v + share * u` instead of `v + u / 2`.
+    /// ORCA's guarantee for a pair holds when the two shares add up to at least 1 (0.2 against
+    /// 0.8: the first gives way less, a priority). Like RVO2, ORCA does not know who cooperates:
+    /// against a moving obstacle that avoids no one, only a share of 1 keeps the guarantee.
+    #[serde(default = "default_avoidance_share")]
+    pub avoidance_share: f64,
+}
+
+fn default_avoidance_share() -> f64 {
+    DEFAULT_AVOIDANCE_SHARE
 }
 
 impl Default for OrcaConfig {
@@ -60,6 +76,7 @@ impl Default for OrcaConfig {
             solver: OrcaSolverKind::Incremental,
             turning: Turning::default(),
             tracking_error: DEFAULT_TRACKING_ERROR,
+            avoidance_share: DEFAULT_AVOIDANCE_SHARE,
         }
     }
 }
@@ -93,6 +110,7 @@ impl Orca {
             }
             crate::types::check_range(what, v)?;
         }
+        crate::types::check_share("avoidance_share", config.avoidance_share)?;
         if config.solver == OrcaSolverKind::Clarabel && !cfg!(feature = "clarabel") {
             return Err(PlanError::FeatureDisabled {
                 what: "the ORCA solver `clarabel`",
@@ -158,10 +176,13 @@ impl Orca {
             .iter()
             .map(|n| (n.position, n.velocity, n.radius + grow))
             .chain(moving.iter().map(|m| (m.position, m.velocity, m.radius)))
-            .map(|(position, velocity, radius)| vrvo_vo::AgentState {
-                position,
-                velocity,
-                radius,
+            .map(|(position, velocity, radius)| {
+                let state = vrvo_vo::AgentState {
+                    position,
+                    velocity,
+                    radius,
+                };
+                (state, self.config.avoidance_share)
             });
         #[cfg(feature = "clarabel")]
         let clarabel = self.clarabel.as_deref_mut();
@@ -174,7 +195,7 @@ impl Orca {
             };
             #[cfg(not(feature = "clarabel"))]
             let solver: &mut dyn VelocitySolver = &mut work.lp;
-            compute_new_velocity(
+            compute_new_velocity_shared(
                 &me,
                 others,
                 set,

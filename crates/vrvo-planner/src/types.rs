@@ -402,6 +402,23 @@ pub enum PlanError {
         /// The largest value accepted.
         max: f64,
     },
+    /// A share of the avoidance outside `(0, 1]` ([`crate::OrcaConfig::avoidance_share`]).
+    #[error("{what} must be in (0, 1], got {value}")]
+    NotAShare {
+        /// Which parameter.
+        what: &'static str,
+        /// The value given.
+        value: f64,
+    },
+}
+
+/// `share`, or [`PlanError::NotAShare`] naming `what` when it is not in `(0, 1]`.
+pub fn check_share(what: &'static str, share: f64) -> Result<f64, PlanError> {
+    if share > 0.0 && share <= 1.0 {
+        Ok(share)
+    } else {
+        Err(PlanError::NotAShare { what, value: share })
+    }
 }
 
 /// Checks that a finite vector's coordinates are within [`MAX_MAGNITUDE`].

@@ -458,6 +458,18 @@ impl PyWorld {
         self.world()?.set_planner(id, kind).map_err(sim_error)
     }
 
+    /// Sets agent `agent`'s share, in (0, 1], of each pair's avoidance when it plans with ORCA
+    /// (RVO2's 0.5 by default; the scenario key `avoidance_share`): 0.2 against 0.8 makes it give
+    /// way less, and ORCA's guarantee for a pair holds while the two add up to at least 1. V-RVO
+    /// and BVC do not use it. `IndexError` for a number out of range, `ValueError` for a share
+    /// outside (0, 1].
+    fn set_avoidance_share(&mut self, agent: usize, share: f64) -> PyResult<()> {
+        let id = self.id_of(agent)?;
+        self.world()?
+            .set_avoidance_share(id, share)
+            .map_err(sim_error)
+    }
+
     /// The figures of the run so far, as a dict with the keys of `metrics.json`.
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let metrics = self.world_ref()?.metrics();

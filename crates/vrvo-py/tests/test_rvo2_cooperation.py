@@ -1,5 +1,6 @@
-"""vrvo.rvo2: non-cooperating agents, removal and the avoidance share; and the drop-in's promise
-for a simulator rebuilt every step (as CrowdNav builds them) with one agent that does not avoid."""
+"""vrvo.rvo2: non-cooperating agents, removal, the avoidance share and the acceleration bound;
+and the drop-in's promise for a simulator rebuilt every step (as CrowdNav builds them) with one
+agent that does not avoid."""
 
 import math
 import random
@@ -194,3 +195,40 @@ def test_the_avoidance_share_reads_back_and_is_refused_outside_zero_to_one():
     assert sim.getAgentAvoidanceShare(a) == 0.8
     with pytest.raises(ValueError, match="does not exist"):
         sim.setAgentCooperating(1, False)
+
+
+def test_a_bounded_acceleration_bounds_each_velocity_change_in_simulators_rebuilt_every_step():
+    accel = 2.0
+    positions, goals, velocities = crossing(7)
+    positions, goals, velocities = positions[:HUMANS], goals[:HUMANS], velocities[:HUMANS]
+    start = list(positions)
+    for _ in range(STEPS):
+        sim = rvo2.PyRVOSimulator(*PARAMS, planner="vrvo")
+        for i, (p, v, g) in enumerate(zip(positions, velocities, goals)):
+            sim.addAgent(p, 10.0, 10, 5.0, 5.0, RADIUS, SPEED, v)
+            assert sim.getAgentMaxAcceleration(i) == math.inf
+            sim.setAgentMaxAcceleration(i, accel)
+            sim.setAgentPrefVelocity(i, preferred(p, g))
+        sim.doStep()
+        new = [sim.getAgentVelocity(i) for i in range(HUMANS)]
+        for v, w in zip(velocities, new):
+            assert math.dist(v, w) <= accel * DT + 1e-12
+        positions = [sim.getAgentPosition(i) for i in range(HUMANS)]
+        velocities = new
+    for p, s, g in zip(positions, start, goals):
+        assert math.dist(p, g) < math.dist(s, g) - 1.0, "each human went some way to its goal"
+
+
+def test_an_acceleration_bound_reads_back_and_is_refused_unless_positive():
+    sim = rvo2.PyRVOSimulator(*PARAMS, planner="vrvo")
+    a = sim.addAgent((0.0, 0.0))
+    sim.setAgentMaxAcceleration(a, 1.5)
+    assert sim.getAgentMaxAcceleration(a) == 1.5
+    for bad in (0.0, -1.0, math.nan):
+        with pytest.raises(ValueError, match="maxAcceleration must be finite and positive"):
+            sim.setAgentMaxAcceleration(a, bad)
+    assert sim.getAgentMaxAcceleration(a) == 1.5
+    sim.setAgentMaxAcceleration(a, math.inf)
+    assert sim.getAgentMaxAcceleration(a) == math.inf
+    with pytest.raises(ValueError, match="does not exist"):
+        sim.setAgentMaxAcceleration(1, 1.0)

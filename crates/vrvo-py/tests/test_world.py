@@ -209,3 +209,26 @@ def test_an_agent_set_to_none_drives_through_vrvo_agents_who_are_never_at_fault(
         w.set_planner(0, "rvo3")
     with pytest.raises(IndexError):
         w.set_planner(len(w), "orca")
+
+
+def test_an_orca_agent_with_the_smaller_avoidance_share_gives_way_less():
+    def offsets(share):
+        w = vrvo.World(dt=0.1, threads=1)
+        w.add_agent((-4.0, 0.05), (4.0, 0.05), planner="orca")
+        w.add_agent((4.0, -0.05), (-4.0, -0.05), planner="orca")
+        w.set_avoidance_share(0, share)
+        w.set_avoidance_share(1, 1.0 - share)
+        largest = np.zeros(2)
+        for _ in range(200):
+            w.step()
+            largest = np.maximum(largest, np.abs(w.positions()[:, 1] - [0.05, -0.05]))
+        return largest, w.metrics()
+
+    (a, b), m = offsets(0.2)
+    assert a < 0.5 * b and m["collisions"] == 0 and m["all_arrived"], (a, b, m)
+    w = vrvo.World(dt=0.1, threads=1)
+    w.add_agent((0.0, 0.0), (1.0, 0.0))
+    with pytest.raises(ValueError, match=r"avoidance_share must be in \(0, 1\]"):
+        w.set_avoidance_share(0, 1.5)
+    with pytest.raises(IndexError):
+        w.set_avoidance_share(1, 0.5)

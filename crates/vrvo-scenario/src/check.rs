@@ -153,6 +153,19 @@ pub(crate) fn angle_penalty(
     }
 }
 
+/// A share in `(0, 1]`.
+pub(crate) fn share(src: &Source<'_>, key: &str, v: &Spanned<f64>) -> Result<f64, ScenarioError> {
+    let x = finite(src, key, v)?;
+    if x > 0.0 && x <= 1.0 {
+        Ok(x)
+    } else {
+        Err(src.at(
+            v.span(),
+            format!("`{key}` must be in (0, 1], got {}", num(x)),
+        ))
+    }
+}
+
 /// An integer of at least `min`, as a count.
 pub(crate) fn count(
     src: &Source<'_>,

@@ -97,6 +97,7 @@ macro_rules! with_agent_params {
             pub(crate) max_angular_speed: Option<Spanned<f64>>,
             pub(crate) max_reverse_speed: Option<Spanned<f64>>,
             pub(crate) tracking_error: Option<Spanned<f64>>,
+            pub(crate) avoidance_share: Option<Spanned<f64>>,
         }
 
         impl $name {
@@ -124,6 +125,7 @@ macro_rules! with_agent_params {
                     max_angular_speed: self.max_angular_speed.clone(),
                     max_reverse_speed: self.max_reverse_speed.clone(),
                     tracking_error: self.tracking_error.clone(),
+                    avoidance_share: self.avoidance_share.clone(),
                 }
             }
         }
@@ -197,6 +199,9 @@ impl RawParams {
             Unit::M,
             &mut spec.tracking_error,
         )?;
+        if let Some(v) = &self.avoidance_share {
+            spec.avoidance_share = check::share(src, "avoidance_share", v)?;
+        }
         if let Some(v) = &self.max_reverse_speed {
             spec.max_reverse_speed = check::non_negative(src, "max_reverse_speed", v, Unit::MPerS)?;
         }

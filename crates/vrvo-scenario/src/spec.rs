@@ -173,6 +173,9 @@ pub struct AgentSpec {
     /// A differential drive's tracking error under ORCA (m), NH-ORCA's `E`: ORCA grows every
     /// radius by it (`vrvo_planner::OrcaConfig::tracking_error`).
     pub tracking_error: f64,
+    /// An ORCA agent's share, in `(0, 1]`, of each pair's avoidance (RVO2's 1/2 by default;
+    /// `vrvo_planner::OrcaConfig::avoidance_share`). V-RVO and BVC do not use it.
+    pub avoidance_share: f64,
     /// Collision-avoidance method.
     pub planner: PlannerKind,
     /// Neighbours are the agents whose centres are within this distance (m), positive.
@@ -237,6 +240,7 @@ impl Default for AgentSpec {
             max_angular_speed: vrvo_dynamics::DEFAULT_MAX_ANGULAR_SPEED,
             max_reverse_speed: 0.0,
             tracking_error: vrvo_planner::DEFAULT_TRACKING_ERROR,
+            avoidance_share: vrvo_planner::DEFAULT_AVOIDANCE_SHARE,
             planner: PlannerKind::Vrvo,
             neighbor_dist: 5.0,
             max_neighbors: 20,

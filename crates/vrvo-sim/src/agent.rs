@@ -42,6 +42,7 @@ pub fn orca_config(spec: &AgentSpec) -> OrcaConfig {
         solver: OrcaSolverKind::Incremental,
         turning: turning(spec),
         tracking_error: spec.tracking_error,
+        avoidance_share: spec.avoidance_share,
     }
 }
 

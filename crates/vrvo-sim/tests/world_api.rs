@@ -251,3 +251,60 @@ fn an_agent_declared_non_cooperating_mid_run_is_avoided_and_never_run_into() {
         Err(SimError::UnknownAgent(7))
     ));
 }
+
+/// Two ORCA agents head on, 0.1 m off the line: the largest sideways offset (m) of each over the
+/// run, with agent 0's avoidance share `share` (agent 1 takes `1 - share`); and the metrics.
+fn head_on_offsets(share: f64) -> ([f64; 2], vrvo_sim::Metrics) {
+    let mut w = World::new(WorldConfig::default()).unwrap();
+    let orca = |x: f64, y: f64, gx: f64| AgentSpec {
+        planner: PlannerKind::Orca,
+        ..agent(x, y, gx, y)
+    };
+    let a = w.add_agent(orca(-4.0, 0.05, 4.0)).unwrap();
+    let b = w.add_agent(orca(4.0, -0.05, -4.0)).unwrap();
+    w.set_avoidance_share(a, share).unwrap();
+    w.set_avoidance_share(b, 1.0 - share).unwrap();
+    let mut offsets = [0.0_f64; 2];
+    for _ in 0..200 {
+        w.step().unwrap();
+        for v in w.agents() {
+            let k = usize::from(v.id == b);
+            let start = if k == 0 { 0.05 } else { -0.05 };
+            offsets[k] = offsets[k].max((v.position.y - start).abs());
+        }
+    }
+    (offsets, w.metrics())
+}
+
+#[test]
+fn an_orca_agent_with_the_smaller_avoidance_share_gives_way_less() {
+    let ([even_a, even_b], _) = head_on_offsets(0.5);
+    assert!(
+        (even_a - even_b).abs() < 1e-9,
+        "equal shares: {even_a} and {even_b} m"
+    );
+    let ([a, b], m) = head_on_offsets(0.2);
+    assert!(
+        a < 0.5 * b,
+        "a share of 0.2 against 0.8 moved aside {a} m against {b} m"
+    );
+    assert!(m.all_arrived && m.collisions == 0, "{m:?}");
+}
+
+#[test]
+fn an_avoidance_share_outside_zero_to_one_is_refused_and_changes_nothing() {
+    let mut w = World::new(WorldConfig::default()).unwrap();
+    let a = w.add_agent(agent(0.0, 0.0, 1.0, 0.0)).unwrap();
+    for bad in [0.0, -0.5, 1.5, f64::NAN] {
+        let e = w.set_avoidance_share(a, bad).unwrap_err();
+        assert!(
+            e.to_string().contains("avoidance_share must be in (0, 1]"),
+            "{e}"
+        );
+    }
+    assert_eq!(w.agents().next().unwrap().spec.avoidance_share, 0.5);
+    assert!(matches!(
+        w.set_avoidance_share(AgentId(3), 0.5),
+        Err(SimError::UnknownAgent(3))
+    ));
+}

@@ -351,6 +351,25 @@ impl PyRVOSimulator {
         self.sim.agent_avoidance_share(agent_no).map_err(py_err)
     }
 
+    /// Bounds the agent's acceleration (m/s², positive; `math.inf`, as agents are added, for no
+    /// bound). With a bound a V-RVO or BVC agent plans as a double integrator with the
+    /// braking-aware cell: its velocity changes by at most `maxAcceleration * timeStep` a step.
+    /// ORCA and non-cooperating agents do not use it. `ValueError` for zero, a negative or NaN.
+    #[allow(non_snake_case)]
+    fn setAgentMaxAcceleration(&mut self, agent_no: usize, max_acceleration: f64) -> PyResult<()> {
+        let bound = (max_acceleration != f64::INFINITY).then_some(max_acceleration);
+        self.sim
+            .set_agent_max_acceleration(agent_no, bound)
+            .map_err(py_err)
+    }
+
+    /// The agent's acceleration bound (m/s²; `math.inf` for none).
+    #[allow(non_snake_case)]
+    fn getAgentMaxAcceleration(&self, agent_no: usize) -> PyResult<f64> {
+        let bound = self.sim.agent_max_acceleration(agent_no).map_err(py_err)?;
+        Ok(bound.unwrap_or(f64::INFINITY))
+    }
+
     /// Sets the time step (s) of the next steps.
     #[allow(non_snake_case)]
     fn setTimeStep(&mut self, time_step: f64) -> PyResult<()> {

@@ -2,6 +2,7 @@
 //! its velocity computation.
 
 use glam::DVec2;
+use vrvo_dynamics::{DynamicsKind, StepMotion};
 use vrvo_planner::{Bvc, PlanReport, Planner, Surroundings, VRvo};
 use vrvo_vo::{AgentNeighbors, IncrementalLp, Line, ObstacleNeighbor};
 
@@ -44,8 +45,15 @@ pub(super) struct Agent {
     /// The share of a pair's avoidance this agent takes as an ORCA agent, in (0, 1]
     /// ([`super::Simulator::set_agent_avoidance_share`]).
     pub(super) share: f64,
+    /// The bound on its acceleration (m/s²) as a V-RVO or BVC agent, if any
+    /// ([`super::Simulator::set_agent_max_acceleration`]): with one it is a double integrator.
+    pub(super) max_accel: Option<f64>,
     /// The velocity computed for the step under way (m/s).
     pub(super) new_velocity: DVec2,
+    /// A double integrator's motion over the step under way, then over the last step (its end is
+    /// the new state); `None` for a single integrator, which moves by RVO2's
+    /// `position += velocity * dt`.
+    pub(super) new_motion: Option<StepMotion>,
     /// RVO2's neighbour list of the last step (indices, nearest first).
     pub(super) nearest: AgentNeighbors,
     /// V-RVO and BVC: every agent that could reach this one's cell within the step.
@@ -73,7 +81,9 @@ impl Agent {
             engine,
             cooperating: true,
             share: vrvo_vo::RESPONSIBILITY,
+            max_accel: None,
             new_velocity: DVec2::ZERO,
+            new_motion: None,
             nearest: AgentNeighbors::new(params.max_neighbors),
             reach: AgentNeighbors::new(16),
             lines: Vec::new(),
@@ -102,6 +112,16 @@ impl Agent {
             self.planner = None;
             self.lines.clear();
             self.obstacle_neighbors.clear();
+        }
+    }
+
+    /// Its dynamics: a double integrator when it plans in cells with an acceleration bound, else
+    /// a single integrator (RVO2's agents; ORCA does not use the bound).
+    pub(super) fn dynamics(&self) -> DynamicsKind {
+        if self.cooperating && self.engine.uses_cells() && self.max_accel.is_some() {
+            DynamicsKind::Double
+        } else {
+            DynamicsKind::Single
         }
     }
 

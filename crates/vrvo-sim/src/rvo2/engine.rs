@@ -5,6 +5,7 @@ use std::cell::RefCell;
 
 use glam::DVec2;
 use rayon::prelude::*;
+use vrvo_dynamics::{DoubleIntegrator, Dynamics, KinematicState};
 use vrvo_planner::{
     AgentState, Body, Bvc, Command, Cooperation, DynamicsKind, Indexed, Limits, Nearby, PlanError,
     StaticObstacles, VRvo,
@@ -18,11 +19,12 @@ use vrvo_vo::{
 use super::agent::{Agent, CellPlanner};
 use super::error::Rvo2Error;
 
-/// The acceleration bound given to V-RVO and BVC agents and their neighbours (m/s²): the world's
-/// default agent's (`AgentSpec::default()`), as RVO2 has none; a single integrator uses it only
-/// for the stopping distances it keeps from non-reactive obstacles.
-fn cell_max_accel() -> f64 {
-    AgentSpec::default().max_accel
+/// The acceleration bound of agent `a` as the cells see it (m/s²): its own
+/// ([`super::Simulator::set_agent_max_acceleration`]), or else the world's default agent's
+/// (`AgentSpec::default()`), as RVO2 has none; a single integrator uses it only for the stopping
+/// distances it keeps from non-reactive obstacles.
+fn cell_max_accel(a: &Agent) -> f64 {
+    a.max_accel.unwrap_or(AgentSpec::default().max_accel)
 }
 
 /// What computes an agent's velocity.
@@ -108,8 +110,6 @@ struct Frame<'a> {
     obstacles: &'a ObstacleSet,
     shapes: Result<&'a StaticObstacles, &'a str>,
     dt: f64,
-    /// [`cell_max_accel`] (m/s²).
-    max_accel: f64,
 }
 
 /// The agent kd-tree as the index of [`vrvo_planner::Surroundings::complete`]: every agent within
@@ -185,13 +185,14 @@ fn orca_velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentE
 }
 
 /// Makes agent `i`'s cell planner from its parameters when it has none.
-fn ensure_cell_planner(a: &mut Agent, max_accel: f64) -> Result<(), PlanError> {
+fn ensure_cell_planner(a: &mut Agent) -> Result<(), PlanError> {
     if a.planner.is_none() {
         let p = a.params;
         let spec = AgentSpec {
+            dynamics: a.dynamics(),
             radius: p.radius,
             max_speed: p.max_speed,
-            max_accel,
+            max_accel: cell_max_accel(a),
             planner: a.engine.kind(),
             neighbor_dist: p.neighbor_dist,
             max_neighbors: p.max_neighbors,
@@ -210,7 +211,8 @@ fn ensure_cell_planner(a: &mut Agent, max_accel: f64) -> Result<(), PlanError> {
 }
 
 /// Agent `i`'s velocity by its cell planner (V-RVO or BVC) towards `position + prefVelocity *
-/// timeHorizon`, from the world's neighbour rule, at no more than its step speed.
+/// timeHorizon`, from the world's neighbour rule, at no more than its step speed. A double
+/// integrator's motion over the step is kept in `new_motion`.
 fn cell_velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentError> {
     let p = a.params;
     let shapes = f
@@ -246,16 +248,20 @@ fn cell_velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentE
     } else {
         a.position
     };
+    let limits = Limits {
+        max_speed: speed,
+        max_accel: cell_max_accel(a),
+    };
     let state = AgentState {
         heading: 0.0,
         position: a.position,
         velocity: a.velocity,
         radius: p.radius,
-        max_speed: speed,
-        max_accel: f.max_accel,
+        max_speed: limits.max_speed,
+        max_accel: limits.max_accel,
         goal,
     };
-    let velocity = a.velocity;
+    let dynamics = a.dynamics();
     let (inputs, report) = (&a.inputs, &mut a.report);
     let planner = match a.planner.as_mut() {
         Some(planner) => planner.planner(),
@@ -271,16 +277,27 @@ fn cell_velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentE
             report,
         )
         .map_err(|e| (i, e.to_string()))?;
+    if dynamics == DynamicsKind::Double {
+        // Integrated exactly, as the braking-aware cell assumes (not by RVO2's Euler step).
+        let start = KinematicState::new(state.position, state.velocity);
+        let motion = DoubleIntegrator
+            .motion(&start, &command, &limits, f.dt)
+            .map_err(|e| (i, e.to_string()))?;
+        let velocity = motion.end_state().velocity;
+        a.new_motion = Some(motion);
+        return Ok(velocity);
+    }
     Ok(match command {
         Command::Velocity(v) => v.clamp_length_max(speed),
-        Command::Acceleration(u) => (velocity + u * f.dt).clamp_length_max(speed),
-        // The simulator's agents are single integrators (RVO2's API has no heading).
+        Command::Acceleration(u) => (state.velocity + u * f.dt).clamp_length_max(speed),
+        // RVO2's agents have no heading.
         Command::Brake | Command::Unicycle { .. } => DVec2::ZERO,
     })
 }
 
 /// Agent `i`'s new velocity (m/s) from the frame, by its engine.
 fn velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentError> {
+    a.new_motion = None;
     if !a.cooperating {
         // It avoids no one: no neighbours, no lines, its preferred velocity.
         a.nearest.clear();
@@ -291,7 +308,7 @@ fn velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentError>
     if a.engine == Engine::Orca {
         return orca_velocity(i, a, f);
     }
-    ensure_cell_planner(a, f.max_accel).map_err(|e| (i, e.to_string()))?;
+    ensure_cell_planner(a).map_err(|e| (i, e.to_string()))?;
     cell_velocity(i, a, f)
 }
 
@@ -305,12 +322,11 @@ pub(super) fn compute_velocities(agents: &mut [Agent], step: Step<'_>) -> Result
         tree,
         pool,
     } = step;
-    let max_accel = cell_max_accel();
     let positions: Vec<DVec2> = agents.iter().map(|a| a.position).collect();
     let velocities: Vec<DVec2> = agents.iter().map(|a| a.velocity).collect();
     let radii: Vec<f64> = agents.iter().map(|a| a.params.radius).collect();
     let cooperating: Vec<bool> = agents.iter().map(|a| a.cooperating).collect();
-    // The cells' bodies: single integrators at the speed of their step, each taking part in
+    // The cells' bodies: single or double integrators at the speed of their step, each taking part in
     // avoidance as its planner does (cells, or reciprocal for ORCA), or not at all (a
     // non-cooperating agent, which the cells then see as a moving obstacle at its velocity).
     let bodies: Vec<Body> = agents
@@ -318,7 +334,7 @@ pub(super) fn compute_velocities(agents: &mut [Agent], step: Step<'_>) -> Result
         .map(|a| {
             let limits = Limits {
                 max_speed: a.step_speed(),
-                max_accel,
+                max_accel: cell_max_accel(a),
             };
             let (p, v, r) = (a.position, a.velocity, a.params.radius);
             let cooperation = if a.cooperating {
@@ -326,7 +342,7 @@ pub(super) fn compute_velocities(agents: &mut [Agent], step: Step<'_>) -> Result
             } else {
                 Cooperation::None
             };
-            Body::new(p, v, r, DynamicsKind::Single, limits, cooperation, dt)
+            Body::new(p, v, r, a.dynamics(), limits, cooperation, dt)
         })
         .collect();
     tree.build(&positions);
@@ -344,7 +360,6 @@ pub(super) fn compute_velocities(agents: &mut [Agent], step: Step<'_>) -> Result
         obstacles,
         shapes,
         dt,
-        max_accel,
     };
     let one = |(i, a): (usize, &mut Agent)| -> Result<(), AgentError> {
         let v = velocity(i, a, &frame)?;

@@ -21,7 +21,9 @@
 //! the cells see as a moving obstacle and ORCA avoids with a share of 1),
 //! [`Simulator::remove_agent`] (later numbers move down by one) and
 //! [`Simulator::set_agent_avoidance_share`] (ORCA's share of each pair's avoidance; the cells do
-//! not use it).
+//! not use it) and [`Simulator::set_agent_max_acceleration`] (V-RVO or BVC for a double
+//! integrator: the bounded-acceleration planner, whose velocity changes by at most the bound
+//! times the step).
 //!
 //! Units: m, s, m/s. Every operation checks its input and returns an [`Rvo2Error`] rather than
 //! panicking; a refused operation changes nothing.
@@ -223,8 +225,16 @@ impl Simulator {
         compute_velocities(&mut self.agents, step)
             .map_err(|(agent, message)| Rvo2Error::Agent { agent, message })?;
         for a in &mut self.agents {
-            a.velocity = a.new_velocity;
-            a.position += a.velocity * dt;
+            match a.new_motion {
+                Some(motion) => {
+                    let end = motion.end_state();
+                    (a.position, a.velocity) = (end.position, end.velocity);
+                }
+                None => {
+                    a.velocity = a.new_velocity;
+                    a.position += a.velocity * dt;
+                }
+            }
         }
         self.global_time += dt;
         Ok(dt)

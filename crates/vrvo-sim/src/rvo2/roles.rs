@@ -1,7 +1,7 @@
-//! What RVO2's API has no word for: removing an agent, an agent that does not cooperate, and an
-//! ORCA agent's share of the avoidance.
+//! What RVO2's API has no word for: removing an agent, an agent that does not cooperate, an
+//! ORCA agent's share of the avoidance, and a bound on a V-RVO or BVC agent's acceleration.
 
-use super::error::Rvo2Error;
+use super::error::{positive, Rvo2Error};
 use super::Simulator;
 
 impl Simulator {
@@ -69,5 +69,39 @@ impl Simulator {
     /// ([`Simulator::set_agent_avoidance_share`]).
     pub fn agent_avoidance_share(&self, agent_no: usize) -> Result<f64, Rvo2Error> {
         Ok(self.agent(agent_no)?.share)
+    }
+
+    /// Bounds agent `agent_no`'s acceleration to `max_accel` (m/s², finite and positive), or
+    /// removes the bound (`None`, as agents are added).
+    ///
+    /// With a bound, a V-RVO or BVC agent is a double integrator: it plans with the
+    /// braking-aware cell of V-RVO for double integrators (the bounded-acceleration planner), its
+    /// velocity changes by at most `max_accel * timeStep` in a step, and its motion over the step
+    /// is integrated exactly (`position += velocity dt + accel dt² / 2`) rather than by RVO2's
+    /// `position += newVelocity dt`. Its cell keeps the disc and its braking distance free, so a
+    /// collision needs another agent to break its own cell. Without a bound (RVO2's agents) the
+    /// velocity may change at once to anything up to `maxSpeed`. ORCA agents and non-cooperating
+    /// agents do not use the bound (ORCA's lines assume the new velocity is reached at once).
+    /// Refused, and nothing changes, for a bound that is not finite and positive.
+    pub fn set_agent_max_acceleration(
+        &mut self,
+        agent_no: usize,
+        max_accel: Option<f64>,
+    ) -> Result<(), Rvo2Error> {
+        if let Some(a) = max_accel {
+            positive("maxAcceleration", a)?;
+        }
+        let agent = self.agent_mut(agent_no)?;
+        if agent.max_accel != max_accel {
+            agent.max_accel = max_accel;
+            agent.planner = None;
+        }
+        Ok(())
+    }
+
+    /// Agent `agent_no`'s acceleration bound (m/s²), if it has one
+    /// ([`Simulator::set_agent_max_acceleration`]).
+    pub fn agent_max_acceleration(&self, agent_no: usize) -> Result<Option<f64>, Rvo2Error> {
+        Ok(self.agent(agent_no)?.max_accel)
     }
 }

@@ -1,6 +1,7 @@
 #![allow(clippy::unwrap_used, clippy::too_many_lines)]
 
 use super::*;
+use vrvo_dynamics::StepMotion;
 
 fn params() -> AgentParams {
     AgentParams {
@@ -401,4 +402,104 @@ fn removing_a_number_that_names_no_agent_is_refused_and_changes_nothing() {
     sim.remove_agent(0).unwrap();
     assert_eq!(sim.num_agents(), 0);
     assert_eq!(sim.do_step().unwrap(), 0.1);
+}
+
+/// Agent `i`'s motion over the last step: its double integrator's, or RVO2's straight line.
+fn last_motion(sim: &Simulator, i: usize) -> StepMotion {
+    let a = &sim.agents[i];
+    a.new_motion.unwrap_or(StepMotion::Linear {
+        start: a.position - a.velocity * sim.time_step,
+        velocity: a.velocity,
+        duration: sim.time_step,
+    })
+}
+
+#[test]
+fn a_bounded_acceleration_bounds_the_velocity_change_and_keeps_the_discs_apart_between_steps() {
+    let accel = 1.0;
+    for engine in [Engine::Vrvo, Engine::Bvc] {
+        let (mut sim, goals) = circle(10, engine, engine);
+        for i in 0..goals.len() {
+            sim.set_agent_max_acceleration(i, Some(accel)).unwrap();
+        }
+        let mut least = f64::INFINITY;
+        for _ in 0..400 {
+            let before: Vec<DVec2> = (0..goals.len())
+                .map(|i| sim.agent_velocity(i).unwrap())
+                .collect();
+            for (i, g) in goals.iter().enumerate() {
+                let to_goal = *g - sim.agent_position(i).unwrap();
+                sim.set_agent_pref_velocity(i, to_goal.clamp_length_max(1.0))
+                    .unwrap();
+            }
+            sim.do_step().unwrap();
+            for (i, v) in before.iter().enumerate() {
+                let change = sim.agent_velocity(i).unwrap().distance(*v);
+                assert!(
+                    change <= accel * 0.1 + 1e-12,
+                    "{engine:?}: agent {i}'s velocity changed by {change} m/s in a step"
+                );
+            }
+            let motions: Vec<StepMotion> = (0..goals.len()).map(|i| last_motion(&sim, i)).collect();
+            assert!(motions.iter().all(|m| matches!(
+                m,
+                StepMotion::ConstantAcceleration { .. } | StepMotion::Braking { .. }
+            )));
+            for i in 0..motions.len() {
+                for j in i + 1..motions.len() {
+                    least = least.min(motions[i].closest_approach(&motions[j]).0 - 0.5);
+                }
+            }
+        }
+        assert!(
+            least > -1e-9,
+            "{engine:?}: least gap over the steps {least} m"
+        );
+        if engine == Engine::Vrvo {
+            for (i, g) in goals.iter().enumerate() {
+                let off = g.distance(sim.agent_position(i).unwrap());
+                assert!(
+                    off < 0.05,
+                    "{engine:?}: agent {i} ended {off} m from its goal"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn orca_agents_do_not_use_an_acceleration_bound() {
+    let (mut bounded, goals) = circle(6, Engine::Orca, Engine::Orca);
+    let (mut free, _) = circle(6, Engine::Orca, Engine::Orca);
+    for i in 0..goals.len() {
+        bounded.set_agent_max_acceleration(i, Some(0.5)).unwrap();
+    }
+    run(&mut bounded, &goals, 40);
+    run(&mut free, &goals, 40);
+    for i in 0..goals.len() {
+        assert_eq!(
+            bounded.agent_position(i).unwrap(),
+            free.agent_position(i).unwrap()
+        );
+    }
+    assert_eq!(bounded.agent_max_acceleration(0).unwrap(), Some(0.5));
+}
+
+#[test]
+fn an_acceleration_bound_that_is_not_finite_and_positive_is_refused_and_changes_nothing() {
+    let (mut sim, _) = circle(2, Engine::Vrvo, Engine::Vrvo);
+    sim.set_agent_max_acceleration(1, Some(2.0)).unwrap();
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let e = sim.set_agent_max_acceleration(1, Some(bad)).unwrap_err();
+        assert!(e
+            .to_string()
+            .starts_with("maxAcceleration must be finite and positive"));
+        assert_eq!(sim.agent_max_acceleration(1).unwrap(), Some(2.0));
+    }
+    assert!(matches!(
+        sim.set_agent_max_acceleration(5, Some(1.0)),
+        Err(Rvo2Error::NoAgent { agent: 5, count: 2 })
+    ));
+    sim.set_agent_max_acceleration(1, None).unwrap();
+    assert_eq!(sim.agent_max_acceleration(1).unwrap(), None);
 }

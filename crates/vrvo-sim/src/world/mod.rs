@@ -342,15 +342,35 @@ impl World {
     /// ORCA agents a non-cooperating one is not safe to be near. It leaves deadlock resolution.
     /// Errors for an unknown id, or when the planner cannot be made from the description.
     pub fn set_planner(&mut self, id: AgentId, kind: PlannerKind) -> Result<(), SimError> {
+        self.respec(id, |spec| spec.planner = kind)
+    }
+
+    /// Sets agent `id`'s share, in `(0, 1]`, of each pair's avoidance when it plans with ORCA
+    /// (RVO2's 1/2 by default; the scenario key `avoidance_share`) from its next step on: its line
+    /// against each neighbour passes through `v + share * u` instead of `v + u / 2`
+    /// (`vrvo_planner::OrcaConfig::avoidance_share`). ORCA's guarantee for a pair holds when the
+    /// two shares add up to at least 1: 0.2 against 0.8 makes the first give way less, a
+    /// priority. V-RVO and BVC do not use it: their cells are split at the midpoint of each gap,
+    /// which one side alone cannot move without losing the guarantee. Errors for an unknown id
+    /// or a share outside `(0, 1]`; nothing changes then.
+    pub fn set_avoidance_share(&mut self, id: AgentId, share: f64) -> Result<(), SimError> {
+        vrvo_planner::check_share("avoidance_share", share).map_err(|source| SimError::Plan {
+            agent: id.0,
+            source,
+        })?;
+        self.respec(id, |spec| spec.avoidance_share = share)
+    }
+
+    /// Changes agent `id`'s description by `change` and gives it the planner made from it; on an
+    /// error nothing changes.
+    fn respec(&mut self, id: AgentId, change: impl FnOnce(&mut AgentSpec)) -> Result<(), SimError> {
         let k = self
             .agents
             .iter()
             .position(|a| a.id == id)
             .ok_or(SimError::UnknownAgent(id.0))?;
-        let spec = AgentSpec {
-            planner: kind,
-            ..self.agents[k].spec.clone()
-        };
+        let mut spec = self.agents[k].spec.clone();
+        change(&mut spec);
         let planner = make_planner(&spec, self.config.bounds).map_err(|source| SimError::Plan {
             agent: id.0,
             source,
