@@ -36,8 +36,18 @@ pub fn format_number(x: f64) -> String {
 /// Appends [`format_number`]'s text of `x` to `out`, without allocating. `ryu` prints the same
 /// shortest digits as Rust's `{:?}`, in the same layout but for one range: from 1e-5 to 1e-4 it
 /// writes a plain decimal (`0.00001234`) where Rust writes an exponent (`1.234e-5`), so there the
-/// digits are moved into Rust's layout.
+/// digits are moved into Rust's layout. And when `x` lies exactly halfway between two shortest
+/// decimals (`183559106226137.125`: `...137.12` and `...137.13` both read back), `ryu` takes the
+/// even one and Rust the upper, so where such a tie can happen ([`may_tie`]) Rust writes it.
 pub(crate) fn push_number(out: &mut Vec<u8>, x: f64) {
+    if may_tie(x) {
+        // Writing into a Vec cannot fail.
+        let _ = write!(out, "{x:?}");
+        if out.ends_with(b".0") {
+            out.truncate(out.len() - 2);
+        }
+        return;
+    }
     let mut buffer = ryu::Buffer::new();
     let text = buffer.format(x).as_bytes();
     if (1e-5..1e-4).contains(&x.abs()) {
@@ -63,6 +73,38 @@ pub(crate) fn push_number(out: &mut Vec<u8>, x: f64) {
     } else {
         out.extend_from_slice(text.strip_suffix(b".0").unwrap_or(text));
     }
+}
+
+/// Whether `x` may lie exactly halfway between two shortest decimals that read back as it. A tie
+/// needs `x`'s exact decimal expansion to have one digit more than the shortest, so at most 18
+/// significant digits: with `x = m 2^e` (`m` odd), an integer of 2^53 or more (`e > 0`, the
+/// integers below are written exactly), or for `e < 0` an expansion `m 5^-e / 10^-e` of at most
+/// 18 digits. Typical coordinates have about 50 and never take this path.
+fn may_tie(x: f64) -> bool {
+    if !x.is_finite() || x == 0.0 {
+        return false;
+    }
+    let bits = x.to_bits();
+    let field = ((bits >> 52) & 0x7ff) as i64;
+    let fraction = bits & ((1 << 52) - 1);
+    let (mut m, mut e) = if field == 0 {
+        (fraction, -1074)
+    } else {
+        (fraction | (1 << 52), field - 1075)
+    };
+    let zeros = m.trailing_zeros();
+    m >>= zeros;
+    e += i64::from(zeros);
+    if e >= 0 {
+        return x.abs() >= 9_007_199_254_740_992.0;
+    }
+    // Digits of m 5^-e, at least -e log10(5): more than 18 from -e = 28 on, whatever m.
+    if e < -27 {
+        return false;
+    }
+    // Estimated with a margin of one for rounding.
+    let digits = (m as f64).log10() + (-e) as f64 * 5.0_f64.log10();
+    digits < 19.0
 }
 
 /// Formats a time (s) as the CSV files do: with 4 decimals, as RVO2's reference data.
@@ -341,6 +383,9 @@ mod tests {
             9.999999999999998e15,
             1e15,
             123456789012345.6,
+            183559106226137.125,
+            9007199254740993.0 * 2.0,
+            0.125,
             5e-324,
             f64::MAX,
             f64::MIN_POSITIVE,
@@ -358,6 +403,15 @@ mod tests {
         #[test]
         fn fast_numbers_match_rust_formatting_for_any_bits(bits in any::<u64>()) {
             let x = f64::from_bits(bits);
+            prop_assert_eq!(format_number(x), debug_text(x));
+        }
+
+        #[test]
+        fn fast_numbers_match_rust_formatting_where_halfway_ties_can_happen(
+            m in (1_u64 << 52)..(1_u64 << 53),
+            e in -12_i32..12,
+        ) {
+            let x = m as f64 * 2.0_f64.powi(e);
             prop_assert_eq!(format_number(x), debug_text(x));
         }
 
