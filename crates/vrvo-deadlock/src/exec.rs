@@ -1,7 +1,7 @@
 //! Carrying out a swap plan step by step: the commands of each phase, pausing and stopping.
 
 use glam::DVec2;
-use vrvo_dynamics::{wrap_angle, Command, KinematicState};
+use vrvo_dynamics::{turn_rate, wrap_angle, Command, KinematicState};
 use vrvo_geometry::MovingDisc;
 
 use crate::plan::{phase_profile, Mover, Profile, SwapPlan, MIN_LEG};
@@ -61,12 +61,9 @@ pub(crate) fn facing_turn(
         return None;
     }
     let error = wrap_angle(leg.y.atan2(leg.x) - heading);
-    (error.abs() > FACING).then(|| {
-        let turn = max_angular_speed * dt;
-        Command::Unicycle {
-            speed: 0.0,
-            angular_speed: error.clamp(-turn, turn) / dt,
-        }
+    (error.abs() > FACING).then(|| Command::Unicycle {
+        speed: 0.0,
+        angular_speed: turn_rate(error, max_angular_speed, dt),
     })
 }
 

@@ -23,7 +23,7 @@ pub use model::{
 pub use motion::StepMotion;
 pub use region::ConvexRegion;
 pub use unicycle::{
-    arc_scale_within, follow, DifferentialDrive, Turning, DEFAULT_MAX_ANGULAR_SPEED,
+    arc_scale_within, follow, turn_rate, DifferentialDrive, Turning, DEFAULT_MAX_ANGULAR_SPEED,
 };
 
 /// The longest watchdog a base may have (s): an hour. A base whose watchdog fires (no command for

@@ -99,6 +99,14 @@ impl Dynamics for DifferentialDrive {
     }
 }
 
+/// The angular speed (rad/s) that turns a differential drive by `error` (rad) over a step of `dt`
+/// s, or towards it as far as `max_angular_speed` (rad/s) allows: the one turning rule of
+/// [`follow`] and of a turn in place (`vrvo-deadlock`'s swaps).
+pub fn turn_rate(error: f64, max_angular_speed: f64, dt: f64) -> f64 {
+    let turn = max_angular_speed * dt;
+    error.clamp(-turn, turn) / dt
+}
+
 /// The unicycle command that follows the holonomic velocity `desired` (m/s) from `heading` (rad)
 /// over a step of `dt` s, towards a point `reach` m away along it (the target; `f64::INFINITY`
 /// for none): turn towards it (backwards when reversing is allowed and it is behind), as fast as
@@ -125,8 +133,7 @@ pub fn follow(heading: f64, desired: DVec2, reach: f64, turning: &Turning, dt: f
     } else {
         (ahead, 1.0, f64::INFINITY)
     };
-    let turn = turning.max_angular_speed * dt;
-    let omega = error.clamp(-turn, turn) / dt;
+    let omega = turn_rate(error, turning.max_angular_speed, dt);
     let left = error - omega * dt;
     let sin = error.sin().abs();
     let meets = if sin > 0.0 {
