@@ -326,8 +326,8 @@ pub(super) fn compute_velocities(agents: &mut [Agent], step: Step<'_>) -> Result
     let velocities: Vec<DVec2> = agents.iter().map(|a| a.velocity).collect();
     let radii: Vec<f64> = agents.iter().map(|a| a.params.radius).collect();
     let cooperating: Vec<bool> = agents.iter().map(|a| a.cooperating).collect();
-    // The cells' bodies: single or double integrators at the speed of their step, each taking part in
-    // avoidance as its planner does (cells, or reciprocal for ORCA), or not at all (a
+    // The cells' bodies: single or double integrators at the speed of their step, each taking
+    // part in avoidance as its planner does (cells, or reciprocal for ORCA), or not at all (a
     // non-cooperating agent, which the cells then see as a moving obstacle at its velocity).
     let bodies: Vec<Body> = agents
         .iter()
