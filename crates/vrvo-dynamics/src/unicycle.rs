@@ -150,7 +150,11 @@ pub fn follow(heading: f64, desired: DVec2, reach: f64, turning: &Turning, dt: f
 /// The largest factor `s` in `[0, 1]` such that the arc of `(s · speed, angular_speed)` from
 /// `position` and `heading` over `dt` s stays in the convex `cell` (its outward half-planes, each
 /// checked over the whole arc: `x(t)` is linear in the speed, so each edge bounds `s` exactly).
-/// 0 when the position itself is outside an edge or the cell is empty; 1 when `speed` is 0.
+/// 0 when the cell is empty, or when the position itself is outside an edge and the arc would go
+/// further out or the position is more than [`EPSILON`](vrvo_geometry::EPSILON) outside it; 1 when
+/// `speed` is 0. A position outside an edge by rounding (a robot stopped on its cell's boundary,
+/// which the next step's cell puts a few 1e-16 m beyond it) may leave along an arc that never
+/// goes further out: it gets no closer to what the edge keeps it from.
 pub fn arc_scale_within(
     position: DVec2,
     heading: f64,
@@ -179,12 +183,14 @@ pub fn arc_scale_within(
             continue;
         }
         let slack = n.dot(e.start - position);
-        if slack < 0.0 {
-            return 0.0;
-        }
         let reach = arc.max_along(n);
         if reach > 0.0 {
+            if slack <= 0.0 {
+                return 0.0;
+            }
             s = s.min(slack / reach);
+        } else if slack < -vrvo_geometry::EPSILON {
+            return 0.0;
         }
     }
     s
@@ -267,6 +273,22 @@ mod tests {
                 .end_state();
         }
         assert!(s.position.distance(goal) < 1e-3, "{:?}", s.position);
+    }
+
+    #[test]
+    fn a_robot_outside_an_edge_by_rounding_may_leave_inwards_only() {
+        // The box [-1, 1]²; the robot 2e-16 m beyond its right edge (by rounding).
+        let cell = ConvexPolygon::from_aabb(&Aabb::around(DVec2::ZERO, 1.0).unwrap());
+        let p = DVec2::new(1.0 + 2e-16, 0.0);
+        // Heading back in, straight or along an arc that never goes further out: the full step.
+        assert_eq!(arc_scale_within(p, PI, 0.5, 0.0, 0.1, &cell), 1.0);
+        assert_eq!(arc_scale_within(p, 0.75 * PI, 0.5, 1.0, 0.1, &cell), 1.0);
+        // Along the edge or outwards, even a little: nothing.
+        assert_eq!(arc_scale_within(p, 0.5 * PI, 0.5, -1.0, 0.1, &cell), 0.0);
+        assert_eq!(arc_scale_within(p, 0.0, 0.5, 0.0, 0.1, &cell), 0.0);
+        // Beyond rounding (1e-6 m out): nothing, whichever way.
+        let out = DVec2::new(1.0 + 1e-6, 0.0);
+        assert_eq!(arc_scale_within(out, PI, 0.5, 0.0, 0.1, &cell), 0.0);
     }
 
     #[test]
