@@ -690,15 +690,17 @@ fn with_the_defaults_every_agent_of_the_formations_and_fig4_arrives() {
     );
 }
 
-/// Differential drives swap as single integrators do: at the start of each phase of the swap,
-/// each robot of the pair turns in place to face its leg (the phase waits for it), then drives
-/// the straight leg. In Fig. 4, with the defaults (yielding and swaps, the nearest free point),
-/// the blocked robot gets through the row by a swap and every robot arrives, without a
+/// Differential drives take part in deadlock resolution as single integrators do (a robot of a
+/// swap turns in place to face each leg first). In Fig. 4, with the defaults (yielding and
+/// swaps, the nearest free point), the blocked robot (agent 9) starts a swap, the row opens
+/// before the swap ends (the deadlock clears), and every robot arrives in 17.3 s, without a
 /// collision on the true arcs. (With the paper's readings it stops in a corner of the corridor
 /// where no swap is feasible.) Before the walls tolerated a rounding error, the two row robots
-/// beside the walls ended their steps 1e-16 m beyond them and held still for good.
+/// beside the walls ended their steps 1e-16 m beyond them and held still for good; before a
+/// robot 1e-16 m beyond its cell's edge could leave it inwards (`4fdb411`), the row stayed shut
+/// and the swap ran to its end.
 #[test]
-fn fig4_differential_drives_get_through_the_row_by_a_swap_and_all_arrive() {
+fn fig4_differential_drives_get_through_the_row_and_all_arrive() {
     let mut w = fig4_with(
         DynamicsKind::DifferentialDrive,
         true,
@@ -708,7 +710,7 @@ fn fig4_differential_drives_get_through_the_row_by_a_swap_and_all_arrive() {
     let (m, changes, _) = run(&mut w, 3000);
     assert!(m.all_arrived, "{m:?}");
     assert_eq!((m.collisions, m.obstacle_collisions), (0, 0), "{m:?}");
-    assert!(m.swaps_completed >= 1, "{m:?}");
+    assert!(m.swaps_started >= 1, "{m:?}");
     assert!(changes
         .iter()
         .any(|c| c.agent == 9 && c.cause == Cause::SwapStarted));
