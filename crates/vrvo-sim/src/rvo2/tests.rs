@@ -404,16 +404,6 @@ fn removing_a_number_that_names_no_agent_is_refused_and_changes_nothing() {
     assert_eq!(sim.do_step().unwrap(), 0.1);
 }
 
-/// Agent `i`'s motion over the last step: its double integrator's, or RVO2's straight line.
-fn last_motion(sim: &Simulator, i: usize) -> StepMotion {
-    let a = &sim.agents[i];
-    a.new_motion.unwrap_or(StepMotion::Linear {
-        start: a.position - a.velocity * sim.time_step,
-        velocity: a.velocity,
-        duration: sim.time_step,
-    })
-}
-
 #[test]
 fn a_bounded_acceleration_bounds_the_velocity_change_and_keeps_the_discs_apart_between_steps() {
     let accel = 1.0;
@@ -440,7 +430,9 @@ fn a_bounded_acceleration_bounds_the_velocity_change_and_keeps_the_discs_apart_b
                     "{engine:?}: agent {i}'s velocity changed by {change} m/s in a step"
                 );
             }
-            let motions: Vec<StepMotion> = (0..goals.len()).map(|i| last_motion(&sim, i)).collect();
+            // Every agent moved as a double integrator (none by RVO2's straight step).
+            let motions: Vec<StepMotion> = sim.agents.iter().filter_map(|a| a.new_motion).collect();
+            assert_eq!(motions.len(), goals.len());
             assert!(motions.iter().all(|m| matches!(
                 m,
                 StepMotion::ConstantAcceleration { .. } | StepMotion::Braking { .. }
