@@ -18,10 +18,19 @@ use crate::{
 /// paper's rule, from `config.speed_rule`). Double integrator: the braking-aware plan towards it,
 /// with the rollout check, else brake. Uses `dynamics`, `speed_rule`, `braking_horizon`, `bounds`
 /// and `obstacle_range` of the [`VRvoConfig`].
+///
+/// The cell is buffered by the radius plus [`BVC_MARGIN`]: BVC stops on the cell's boundary, and
+/// the cell's polygon may stand up to [`EPSILON`] outside its exact half-planes (the clip keeps
+/// vertices within `EPSILON` of a line), so two agents on their exact buffers would overlap by up
+/// to `2 EPSILON`; with the margin their clearance is at least 0.
 #[derive(Debug, Clone)]
 pub struct Bvc {
     config: VRvoConfig,
 }
+
+/// How much more than its radius BVC buffers an agent's cell by (m): `2 EPSILON`
+/// ([`Bvc`]'s docs say why).
+pub const BVC_MARGIN: f64 = 2.0 * EPSILON;
 
 impl Bvc {
     /// A planner with `config` (checked).
@@ -56,7 +65,7 @@ impl Planner for Bvc {
                 config.obstacle_range,
                 &mut work.near_obstacles,
             );
-            let me = Disc::new(agent.position, agent.radius);
+            let me = Disc::new(agent.position, agent.radius + BVC_MARGIN);
             let built = bvc_into(
                 &me,
                 &work.discs,

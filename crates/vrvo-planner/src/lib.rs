@@ -16,7 +16,7 @@ pub use arcs::{
     angular_cost, free_arcs, free_arcs_by_direction, nearest_free_point, select_p_rvo, ANGLE_TIE,
     MIN_TARGET_DISTANCE,
 };
-pub use bvc::Bvc;
+pub use bvc::{Bvc, BVC_MARGIN};
 pub use config::{
     BlockedFallback, ConeHorizon, ConeSpeed, DiCell, DiControl, SpeedRuleKind, TargetRule,
     VRvoConfig, GOAL_HORIZON_FACTOR, MIN_CONE_HORIZON,
