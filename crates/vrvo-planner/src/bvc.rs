@@ -22,7 +22,8 @@ use crate::{
 /// The cell is buffered by the radius plus [`BVC_MARGIN`]: BVC stops on the cell's boundary, and
 /// the cell's polygon may stand up to [`EPSILON`] outside its exact half-planes (the clip keeps
 /// vertices within `EPSILON` of a line), so two agents on their exact buffers would overlap by up
-/// to `2 EPSILON`; with the margin their clearance is at least 0.
+/// to `2 EPSILON`; with the margin (each agent gives up `EPSILON` of its half of the gap to a
+/// neighbour, the whole margin to a static obstacle) their clearance is at least 0.
 #[derive(Debug, Clone)]
 pub struct Bvc {
     config: VRvoConfig,

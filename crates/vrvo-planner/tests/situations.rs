@@ -6,7 +6,7 @@ use vrvo_dynamics::{Command, KinematicState, Limits};
 use vrvo_geometry::{bvc, Bounds, DVec2, Disc};
 use vrvo_planner::{
     AgentState, BlockedFallback, Bvc, DiCell, DynamicsKind, Fallback, MovingObstacle, Neighbour,
-    Orca, OrcaConfig, PlanError, Planner, StaticObstacles, VRvo, VRvoConfig,
+    Orca, OrcaConfig, PlanError, Planner, StaticObstacles, VRvo, VRvoConfig, BVC_MARGIN,
 };
 
 const DT: f64 = 0.1;
@@ -328,12 +328,15 @@ fn orca_head_on_pair_swerves_right_and_double_integrator_tracks_with_bounded_acc
 }
 
 #[test]
-fn bvc_heads_for_the_cell_point_nearest_the_goal() {
+fn bvc_heads_for_the_cell_point_nearest_the_goal_inside_the_margin() {
     let a = agent(0.0, 0.0, 5.0, 0.0);
     let nbs = [neighbour(1.0, 0.0, 0.0, 0.0)];
     let mut p = Bvc::new(VRvoConfig::default()).unwrap();
     let (cmd, report) = p.plan(&a, &nbs, &StaticObstacles::new(), &[], DT).unwrap();
-    assert_eq!(report.target.map(|t| t.x), Some(0.25));
+    // Half the free gap 1 - 0.25 - (0.25 + margin): the neighbour does the same on its side, so
+    // the two cells stand the whole margin apart.
+    let x = report.target.map(|t| t.x).unwrap();
+    assert!((x - (0.25 - BVC_MARGIN / 2.0)).abs() <= 1e-15, "{x}");
     assert_eq!(cmd, Command::Velocity(DVec2::new(2.0, 0.0)));
 }
 
