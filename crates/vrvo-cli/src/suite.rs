@@ -188,6 +188,16 @@ pub fn run_configs(opts: &SuiteOptions) -> Result<Vec<SuiteRun>, CliError> {
         .collect()
 }
 
+/// The suite's name in titles and prose: `single-integrator`, `double-integrator` or
+/// `differential-drive`.
+pub fn suite_title(suite: Suite) -> &'static str {
+    match suite {
+        Suite::SingleIntegrator => "single-integrator",
+        Suite::DoubleIntegrator => "double-integrator",
+        Suite::DifferentialDrive => "differential-drive",
+    }
+}
+
 /// Draws `series` (agents arrived against time) as the arrival plot of `suite` on `seeds`, an SVG
 /// file at `path`.
 ///
@@ -200,8 +210,8 @@ pub fn write_arrival_plot(
     series: &[Series],
 ) -> Result<(), CliError> {
     let title = format!(
-        "Agents arrived, {}-integrator suite, seeds {}..{}",
-        suite.as_str(),
+        "Agents arrived, {} suite, seeds {}..{}",
+        suite_title(suite),
         seeds.start,
         seeds.end
     );

@@ -59,13 +59,13 @@ fn quick_report_writes_results_performance_and_figures_with_numbers_in_every_row
     assert!(!performance.contains("stale"));
     // Progress: each experiment is named with its place and how many remain.
     let log = String::from_utf8_lossy(&o.stderr);
-    for k in 1..=13 {
+    for k in 1..=14 {
         let line = log
             .lines()
-            .find(|l| l.starts_with(&format!("[{k}/13] ")))
-            .unwrap_or_else(|| panic!("no progress line [{k}/13] in\n{log}"));
+            .find(|l| l.starts_with(&format!("[{k}/14] ")))
+            .unwrap_or_else(|| panic!("no progress line [{k}/14] in\n{log}"));
         assert!(
-            line.ends_with(&format!("({} more after it)", 13 - k)),
+            line.ends_with(&format!("({} more after it)", 14 - k)),
             "{line}"
         );
     }
@@ -75,7 +75,11 @@ fn quick_report_writes_results_performance_and_figures_with_numbers_in_every_row
         results.contains("(`tests/safety_known_failures.rs`).\n\n| suite | scenes |"),
         "no blank line between the Safety paragraph and its table"
     );
-    for suite in ["single integrator", "double integrator"] {
+    for suite in [
+        "single integrator",
+        "double integrator",
+        "differential drive",
+    ] {
         assert!(
             results.contains(&format!("| {suite} | 10 | ")),
             "no safety row for {suite}"
@@ -87,10 +91,10 @@ fn quick_report_writes_results_performance_and_figures_with_numbers_in_every_row
         ));
     }
     // The header names the sections it keeps as written by hand.
-    assert!(results.contains("The exceptions are the sections \"Deadlock resolution\", \"ORCA beside RVO2: conformance\", \"Imperfect sensing\", \"Differential drives\", written by hand"));
+    assert!(results.contains("The exceptions are the sections \"Deadlock resolution\", \"ORCA beside RVO2: conformance\", \"Imperfect sensing\", written by hand"));
     // The liveness suites ran: V-RVO with its defaults and without resolution, ORCA and BVC, at
     // both step limits, on three seeds of each suite; one arrival plot per suite.
-    for dynamics in ["single", "double"] {
+    for dynamics in ["single", "double", "differential-drive"] {
         for steps in [400, 1500] {
             for (planner, resolution) in [
                 ("vrvo", None),
@@ -116,6 +120,16 @@ fn quick_report_writes_results_performance_and_figures_with_numbers_in_every_row
     }
     assert!(results.contains("V-RVO with its defaults, single-integrator suite, 1500 steps: "));
     assert!(results.contains("V-RVO with its defaults, double-integrator suite, 1500 steps: "));
+    assert!(results.contains("V-RVO with its defaults, differential-drive suite, 1500 steps: "));
+    // The differential drives' scenes ran with the three planners.
+    for planner in ["vrvo", "orca", "bvc"] {
+        assert!(
+            results.contains(&format!(
+                "| goals-behind-8 | {planner} | differential-drive | "
+            )),
+            "no differential-drive row for {planner}"
+        );
+    }
     // The README's block is the splice of the docs just written, and nothing else changed.
     let spliced = std::fs::read_to_string(repo.join("README.md")).unwrap();
     let blocks = readme_blocks(&results, &performance);

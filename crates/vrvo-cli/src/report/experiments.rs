@@ -499,3 +499,44 @@ mod tests {
         assert!((physical_minimum(&s) - 2.0).abs() < 1e-9);
     }
 }
+
+/// The paper's circles and formations with differential drives (issue 30; not in the paper), and
+/// the two robot scenes of `scenarios/robots/`, which are differential drives already.
+pub(super) fn differential_drives(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
+    ctx.begin("differential drives");
+    let dd = DynamicsKind::DifferentialDrive;
+    let scenes = [
+        "paper/circle-4",
+        "paper/circle-10",
+        "paper/circle-25",
+        "paper/circle-70",
+        "paper/formation-16",
+        "paper/formation-16-reversed",
+        "robots/turtlebot3-burger-circle-12",
+        "robots/goals-behind-8",
+    ];
+    let mut rows = Vec::new();
+    let mut figures = Vec::new();
+    for file in scenes {
+        let mut base = ctx.scenario(&format!("{file}.toml"))?;
+        ctx.max_steps(&mut base, 300)?;
+        for planner in PLANNERS {
+            let scene = with(&base, planner, dd);
+            let r = ctx.run(&scene)?;
+            let name = file.rsplit('/').next().unwrap_or(file);
+            if planner == PlannerKind::Vrvo && matches!(name, "circle-25" | "goals-behind-8") {
+                figures.push(ctx.figure(&r, &format!("{name}-vrvo-{dd}"))?);
+            }
+            let extra = against_minimum(&scene, &r.metrics);
+            rows.push(Row::new(r.metrics, None, Some(extra)));
+        }
+    }
+    Ok(Experiment {
+        title: "Differential drives (beyond the paper: its future work)".into(),
+        paper: text!("differential-drives").into(),
+        extra_column: Some(MINIMUM_COLUMN),
+        rows,
+        notes: Vec::new(),
+        figures,
+    })
+}

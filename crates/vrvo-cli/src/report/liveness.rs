@@ -1,5 +1,5 @@
-//! The Liveness section of `results.md`: `vrvo suite` on both randomised suites of
-//! `vrvo_sim::safety`, V-RVO with its defaults and with deadlock resolution off, ORCA and BVC, at
+//! The Liveness section of `results.md`: `vrvo suite` on the three randomised suites of
+//! `vrvo_sim::safety` (single integrators, double integrators, differential drives), V-RVO with its defaults and with deadlock resolution off, ORCA and BVC, at
 //! two step limits; the arrival plots of V-RVO; and what blocks the agents V-RVO leaves short.
 //!
 //! Every row, plot and table is what `vrvo suite` computes for the same configuration
@@ -14,13 +14,20 @@ use vrvo_sim::safety::{ShortAgent, Suite, SuiteConfig, PROGRESS, REACH};
 use super::Ctx;
 use crate::app::CliError;
 use crate::suite::{
-    resolution_label, row, run_configs, write_arrival_plot, SuiteOptions, SuiteRun, HEADER,
+    resolution_label, row, run_configs, suite_title, write_arrival_plot, SuiteOptions, SuiteRun,
+    HEADER,
 };
 
 /// Scenes of each suite: seeds `0..SEEDS`.
 pub const SEEDS: u64 = 500;
 /// Scenes of each suite in a quick report: seeds `0..QUICK_SEEDS`.
 pub const QUICK_SEEDS: u64 = 3;
+/// The suites, in the table's order.
+const SUITES: [Suite; 3] = [
+    Suite::SingleIntegrator,
+    Suite::DoubleIntegrator,
+    Suite::DifferentialDrive,
+];
 /// The two step limits (0.1 s each): the suites' own and a long one.
 pub const STEPS: [u64; 2] = [400, 1500];
 
@@ -51,7 +58,7 @@ fn figure(suite: Suite) -> &'static str {
     }
 }
 
-/// Runs both suites with every configuration on every core (the figures do not depend on the
+/// Runs the three suites with every configuration on every core (the figures do not depend on the
 /// thread count), draws the arrival plots and returns the section, from its `## Liveness` heading.
 pub(super) fn liveness(ctx: &mut Ctx<'_>) -> Result<String, CliError> {
     let seeds = if ctx.opts.quick { QUICK_SEEDS } else { SEEDS };
@@ -60,7 +67,7 @@ pub(super) fn liveness(ctx: &mut Ctx<'_>) -> Result<String, CliError> {
     let mut table = HEADER.to_string();
     let mut plots = String::new();
     let mut blockers = String::new();
-    for suite in [Suite::SingleIntegrator, Suite::DoubleIntegrator] {
+    for suite in SUITES {
         let mut long_runs: Vec<SuiteRun> = Vec::new();
         for steps in STEPS {
             let opts = SuiteOptions {
@@ -97,15 +104,15 @@ pub(super) fn liveness(ctx: &mut Ctx<'_>) -> Result<String, CliError> {
         )?;
         let _ = writeln!(
             plots,
-            "![agents arrived against time, {}-integrator suite](figures/{})",
-            suite.as_str(),
+            "![agents arrived against time, {} suite](figures/{})",
+            suite_title(suite),
             figure(suite)
         );
         if let Some(defaults) = vrvo.iter().find(|r| r.config.deadlock) {
             let agents: Vec<&ShortAgent> = defaults.short.iter().collect();
             let label = format!(
-                "V-RVO with its defaults, {}-integrator suite, {} steps",
-                suite.as_str(),
+                "V-RVO with its defaults, {} suite, {} steps",
+                suite_title(suite),
                 defaults.config.steps
             );
             blockers.push_str(&crate::suite::why_short(&label, &agents));
@@ -121,6 +128,7 @@ pub(super) fn liveness(ctx: &mut Ctx<'_>) -> Result<String, CliError> {
             .replace("{long_s}", &seconds(STEPS[1]))
             .replace("{si}", resolution(Suite::SingleIntegrator))
             .replace("{di}", resolution(Suite::DoubleIntegrator))
+            .replace("{dd}", resolution(Suite::DifferentialDrive))
             .replace("{reach}", &REACH.to_string())
             .replace("{progress}", &PROGRESS.to_string())
     };

@@ -41,8 +41,8 @@ pub use performance::{circle_radius, crowd, crowd_world};
 
 use criterion::criterion_section;
 use experiments::{
-    circle_70, circles, cone_speeds, di_cells, formation, head_on, jittered_circle, speed_rules,
-    three_agents,
+    circle_70, circles, cone_speeds, di_cells, differential_drives, formation, head_on,
+    jittered_circle, speed_rules, three_agents,
 };
 use markdown::{performance_md, results_md};
 use performance::{crowd_scaling, scalability};
@@ -72,9 +72,9 @@ struct Ctx<'a> {
     begun: usize,
 }
 
-/// The experiments of a report, each one call of [`Ctx::begin`]: the nine of results.md's tables,
+/// The experiments of a report, each one call of [`Ctx::begin`]: the ten of results.md's tables,
 /// its safety suites, its liveness suites, the scalability runs and the large-crowd runs.
-const EXPERIMENTS: usize = 13;
+const EXPERIMENTS: usize = 14;
 
 impl Ctx<'_> {
     /// Logs the start of the next experiment: `[3/11] four head-on pairs (8 more after it)`.
@@ -151,6 +151,7 @@ pub fn report(
         speed_rules(&mut ctx)?,
         cone_speeds(&mut ctx)?,
         di_cells(&mut ctx)?,
+        differential_drives(&mut ctx)?,
     ];
     let safety = safety::safety(&mut ctx)?;
     let liveness = liveness::liveness(&mut ctx)?;
@@ -273,11 +274,10 @@ fn header(opts: &ReportOptions, source: &Source, kept: &[&str]) -> String {
 /// Sections of `results.md` written by hand from the output of tests (each gives its commands and
 /// commit): the report keeps them as they are, after its own. Every other section of `results.md`
 /// is the report's.
-const KEPT_SECTIONS: [&str; 4] = [
+const KEPT_SECTIONS: [&str; 3] = [
     "## Deadlock resolution",
     "## ORCA beside RVO2: conformance",
     "## Imperfect sensing",
-    "## Differential drives",
 ];
 
 /// Sections of `performance.md` written by hand from measurements of other commands (each gives

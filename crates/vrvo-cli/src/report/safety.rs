@@ -1,5 +1,6 @@
-//! The Safety section of `results.md`: the randomised safety suites of `vrvo_sim::safety` (V-RVO,
-//! single and double integrators), every agent-step checked for collisions and cell violations.
+//! The Safety section of `results.md`: the randomised safety suites of `vrvo_sim::safety` (V-RVO;
+//! single integrators, double integrators and differential drives), every agent-step checked for
+//! collisions and cell violations.
 
 use std::fmt::Write as _;
 use std::time::Instant;
@@ -8,20 +9,25 @@ use vrvo_sim::safety::{run_suite, summarise, Suite, SuiteSummary, CELL_TOLERANCE
 
 use super::Ctx;
 use crate::app::CliError;
+use crate::suite::suite_title;
 
 /// Scenes of each suite: seeds `0..SCENES` (`0..QUICK_SCENES` with `--quick`).
 const SCENES: u64 = 1000;
 /// Scenes of each suite in a quick report.
 const QUICK_SCENES: u64 = 10;
 
-/// Runs both suites on every core (the figures do not depend on the thread count) and returns the
+/// Runs the three suites on every core (the figures do not depend on the thread count) and returns the
 /// section, from its `## Safety` heading.
 pub(super) fn safety(ctx: &mut Ctx<'_>) -> Result<String, CliError> {
     let scenes = if ctx.opts.quick { QUICK_SCENES } else { SCENES };
     ctx.begin(&format!("safety suites, {scenes} scenes each"));
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut summaries = Vec::new();
-    for suite in [Suite::SingleIntegrator, Suite::DoubleIntegrator] {
+    for suite in [
+        Suite::SingleIntegrator,
+        Suite::DoubleIntegrator,
+        Suite::DifferentialDrive,
+    ] {
         let start = Instant::now();
         let outcomes = run_suite(suite, 0..scenes, threads)?;
         (ctx.log)(&format!(
@@ -29,13 +35,21 @@ pub(super) fn safety(ctx: &mut Ctx<'_>) -> Result<String, CliError> {
             outcomes.len(),
             start.elapsed().as_secs_f64()
         ));
-        summaries.push(summarise(&outcomes));
+        // The rows' names: `single integrator`, `double integrator`, `differential drive`.
+        summaries.push((suite_title(suite).replace('-', " "), summarise(&outcomes)));
     }
-    Ok(section(scenes, &summaries[0], &summaries[1]))
+    Ok(section(scenes, &summaries))
 }
 
 /// A clearance (m): four decimals, or two significant digits when it is within 1 mm of zero (the
 /// sign of a rounding-level overlap stays visible).
+/// `name` with its first letter upper case.
+fn capitalised(name: &str) -> String {
+    let mut c = name.chars();
+    c.next()
+        .map_or_else(String::new, |f| f.to_uppercase().chain(c).collect())
+}
+
 fn metres(x: Option<f64>) -> String {
     match x {
         None => "-".into(),
@@ -54,7 +68,8 @@ fn seeds(s: &[u64]) -> String {
     }
 }
 
-fn section(scenes: u64, si: &SuiteSummary, di: &SuiteSummary) -> String {
+/// The section, from the suites' names and summaries.
+fn section(scenes: u64, suites: &[(String, SuiteSummary)]) -> String {
     let mut t = String::from("## Safety\n\n");
     // The paragraph, then a blank line before the table.
     let _ = writeln!(
@@ -68,7 +83,7 @@ fn section(scenes: u64, si: &SuiteSummary, di: &SuiteSummary) -> String {
         "| suite | scenes | all arrived | agents | scenes with obstacles (static / moving) | agent-steps | agent collisions | at fault | static-obstacle collisions | moving-obstacle collisions (at fault) | min agent clearance (m) | min obstacle clearance (m) | cell checks | cell violations (holding still in a degenerate cell) | worst excess (m) |\n\
          |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
-    for (name, s) in [("single integrator", si), ("double integrator", di)] {
+    for (name, s) in suites {
         let _ = writeln!(
             t,
             "| {name} | {} | {} | {} | {} / {} | {} | {} | {} | {} | {} ({}) | {} | {} | {} | {} ({}) | {:.1e} |",
@@ -92,7 +107,7 @@ fn section(scenes: u64, si: &SuiteSummary, di: &SuiteSummary) -> String {
         );
     }
     t.push('\n');
-    for (name, s) in [("Single integrator", si), ("Double integrator", di)] {
+    for (name, s) in suites {
         let fallbacks: Vec<String> = s
             .fallbacks
             .iter()
@@ -109,9 +124,10 @@ fn section(scenes: u64, si: &SuiteSummary, di: &SuiteSummary) -> String {
         };
         let _ = writeln!(
             t,
-            "- {name}: {braking}Seeds with an at-fault collision: {}; with any collision: {}; \
+            "- {}: {braking}Seeds with an at-fault collision: {}; with any collision: {}; \
              with a cell violation: {}. Agent-steps without a cell (the agent braked): {}. \
              Fallback agent-steps: {}.",
+            capitalised(name),
             seeds(&s.at_fault_seeds),
             seeds(&s.collision_seeds),
             seeds(&s.cell_violation_seeds),
