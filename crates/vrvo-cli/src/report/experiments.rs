@@ -477,29 +477,6 @@ pub(super) fn di_cells(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
     })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn circle_25s_physical_minimum_is_5_s_for_single_and_7_s_for_double_integrators() {
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../scenarios/paper/circle-25.toml"
-        );
-        let mut s = Scenario::load(path).unwrap_or_else(|e| panic!("{e}"));
-        // 10 m across at 2 m/s; with 1 m/s², 2 s to top speed and 2 s to stop, 4 m of the 10.
-        assert!((physical_minimum(&s) - 5.0).abs() < 1e-9);
-        s.set_dynamics(DynamicsKind::Double);
-        assert!((physical_minimum(&s) - 7.0).abs() < 1e-9);
-        // Shorter than the 4 m it takes to reach top speed and stop: 2 sqrt(d / a).
-        for a in &mut s.agents {
-            a.goal = a.position + (a.goal - a.position).normalize() * 1.0;
-        }
-        assert!((physical_minimum(&s) - 2.0).abs() < 1e-9);
-    }
-}
-
 /// The paper's circles and formations with differential drives (issue 30; not in the paper), and
 /// the two robot scenes of `scenarios/robots/`, which are differential drives already.
 pub(super) fn differential_drives(ctx: &mut Ctx<'_>) -> Result<Experiment, CliError> {
@@ -539,4 +516,27 @@ pub(super) fn differential_drives(ctx: &mut Ctx<'_>) -> Result<Experiment, CliEr
         notes: Vec::new(),
         figures,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn circle_25s_physical_minimum_is_5_s_for_single_and_7_s_for_double_integrators() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../scenarios/paper/circle-25.toml"
+        );
+        let mut s = Scenario::load(path).unwrap_or_else(|e| panic!("{e}"));
+        // 10 m across at 2 m/s; with 1 m/s², 2 s to top speed and 2 s to stop, 4 m of the 10.
+        assert!((physical_minimum(&s) - 5.0).abs() < 1e-9);
+        s.set_dynamics(DynamicsKind::Double);
+        assert!((physical_minimum(&s) - 7.0).abs() < 1e-9);
+        // Shorter than the 4 m it takes to reach top speed and stop: 2 sqrt(d / a).
+        for a in &mut s.agents {
+            a.goal = a.position + (a.goal - a.position).normalize() * 1.0;
+        }
+        assert!((physical_minimum(&s) - 2.0).abs() < 1e-9);
+    }
 }
