@@ -271,6 +271,7 @@ fn vrvo_run(starts: &[(DVec2, DVec2)]) -> Vec<DVec2> {
             }));
             let me = vrvo_planner::AgentState {
                 heading: 0.0,
+                angular_speed: 0.0,
                 position: pos[i],
                 velocity: vel[i],
                 radius: 0.25,

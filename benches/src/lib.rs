@@ -69,6 +69,7 @@ pub fn planner_input(
     let angle = std::f64::consts::TAU * i as f64 / n as f64;
     let agent = vrvo_planner::AgentState {
         heading: 0.0,
+        angular_speed: 0.0,
         position: pos[i],
         velocity: vel[i],
         radius: 0.25,

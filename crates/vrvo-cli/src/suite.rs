@@ -188,13 +188,14 @@ pub fn run_configs(opts: &SuiteOptions) -> Result<Vec<SuiteRun>, CliError> {
         .collect()
 }
 
-/// The suite's name in titles and prose: `single-integrator`, `double-integrator` or
-/// `differential-drive`.
+/// The suite's name in titles and prose: `single-integrator`, `double-integrator`,
+/// `differential-drive` or `accelerated-drive`.
 pub fn suite_title(suite: Suite) -> &'static str {
     match suite {
         Suite::SingleIntegrator => "single-integrator",
         Suite::DoubleIntegrator => "double-integrator",
         Suite::DifferentialDrive => "differential-drive",
+        Suite::AcceleratedDrive => "accelerated-drive",
     }
 }
 

@@ -79,6 +79,7 @@ fn quick_report_writes_results_performance_and_figures_with_numbers_in_every_row
         "single integrator",
         "double integrator",
         "differential drive",
+        "accelerated drive",
     ] {
         assert!(
             results.contains(&format!("| {suite} | 10 | ")),
@@ -94,7 +95,12 @@ fn quick_report_writes_results_performance_and_figures_with_numbers_in_every_row
     assert!(results.contains("The exceptions are the sections \"Deadlock resolution\", \"ORCA beside RVO2: conformance\", \"Imperfect sensing\", written by hand"));
     // The liveness suites ran: V-RVO with its defaults and without resolution, ORCA and BVC, at
     // both step limits, on three seeds of each suite; one arrival plot per suite.
-    for dynamics in ["single", "double", "differential-drive"] {
+    for dynamics in [
+        "single",
+        "double",
+        "differential-drive",
+        "accelerated-drive",
+    ] {
         for steps in [400, 1500] {
             for (planner, resolution) in [
                 ("vrvo", None),
@@ -121,6 +127,7 @@ fn quick_report_writes_results_performance_and_figures_with_numbers_in_every_row
     assert!(results.contains("V-RVO with its defaults, single-integrator suite, 1500 steps: "));
     assert!(results.contains("V-RVO with its defaults, double-integrator suite, 1500 steps: "));
     assert!(results.contains("V-RVO with its defaults, differential-drive suite, 1500 steps: "));
+    assert!(results.contains("V-RVO with its defaults, accelerated-drive suite, 1500 steps: "));
     // The differential drives' scenes ran with the three planners.
     for planner in ["vrvo", "orca", "bvc"] {
         assert!(

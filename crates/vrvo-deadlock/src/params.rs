@@ -30,6 +30,17 @@ impl Resolution {
     pub fn swaps(self) -> bool {
         matches!(self, Resolution::Swap | Resolution::YieldAndSwap)
     }
+
+    /// This resolution for agents that cannot swap (acceleration-limited differential drives: a
+    /// swap's legs change speed at once): [`Resolution::Swap`] becomes [`Resolution::Off`],
+    /// [`Resolution::YieldAndSwap`] becomes [`Resolution::Yield`].
+    pub fn without_swaps(self) -> Self {
+        match self {
+            Resolution::Swap => Resolution::Off,
+            Resolution::YieldAndSwap => Resolution::Yield,
+            r => r,
+        }
+    }
 }
 
 /// How detection tests that an agent is not getting anywhere (Algorithm 2, line 1:

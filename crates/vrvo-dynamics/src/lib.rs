@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 
+mod accelerated;
 mod approach;
 mod arc;
 mod braking;
@@ -9,6 +10,7 @@ mod motion;
 mod region;
 mod unicycle;
 
+pub use accelerated::{braking_room, AcceleratedDrive, DriveAcceleration};
 pub use approach::{minimise_by_bounds, APPROACH_TOLERANCE};
 pub use arc::wrap_angle;
 pub use braking::{

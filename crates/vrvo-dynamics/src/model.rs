@@ -18,6 +18,11 @@ pub struct KinematicState {
     /// rest), which nothing of theirs reads.
     #[serde(default)]
     pub heading: f64,
+    /// Angular speed (rad/s, counter-clockwise positive) held over the last step: an
+    /// acceleration-limited differential drive's own state ([`crate::AcceleratedDrive`]), from
+    /// which its next angular speed may change by a bounded amount. 0 for every other model.
+    #[serde(default)]
+    pub angular_speed: f64,
 }
 
 impl KinematicState {
@@ -33,15 +38,25 @@ impl KinematicState {
             position,
             velocity,
             heading,
+            angular_speed: 0.0,
         }
     }
 
-    /// A state at `position` (m) with `velocity` (m/s) and `heading` (rad).
+    /// A state at `position` (m) with `velocity` (m/s) and `heading` (rad), not turning.
     pub fn with_heading(position: DVec2, velocity: DVec2, heading: f64) -> Self {
         Self {
             position,
             velocity,
             heading,
+            angular_speed: 0.0,
+        }
+    }
+
+    /// This state turning at `angular_speed` (rad/s).
+    pub fn with_angular_speed(self, angular_speed: f64) -> Self {
+        Self {
+            angular_speed,
+            ..self
         }
     }
 }

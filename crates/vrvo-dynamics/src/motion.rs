@@ -120,7 +120,9 @@ impl StepMotion {
     }
 
     fn state_at(&self, t: f64) -> KinematicState {
+        let turning = self.arc().map_or(0.0, |a| a.angular_speed);
         KinematicState::with_heading(self.position_at(t), self.velocity_at(t), self.heading_at(t))
+            .with_angular_speed(turning)
     }
 
     /// Position at time `t` (clamped to `[0, duration]`).

@@ -19,6 +19,11 @@ pub struct Turning {
     pub max_angular_speed: f64,
     /// Largest reverse speed (m/s), from 0 (never reverses, the default) to `max_speed`.
     pub max_reverse_speed: f64,
+    /// How fast its speeds may change, for a base with acceleration limits
+    /// ([`crate::AcceleratedDrive`]); `None` (the default) for a kinematic base, whose speeds
+    /// change at once.
+    #[serde(default)]
+    pub acceleration: Option<crate::DriveAcceleration>,
 }
 
 impl Default for Turning {
@@ -26,6 +31,7 @@ impl Default for Turning {
         Self {
             max_angular_speed: DEFAULT_MAX_ANGULAR_SPEED,
             max_reverse_speed: 0.0,
+            acceleration: None,
         }
     }
 }
@@ -49,7 +55,16 @@ impl Turning {
         Ok(Self {
             max_angular_speed,
             max_reverse_speed,
+            acceleration: None,
         })
+    }
+
+    /// These limits for a base whose speeds change within `acceleration`.
+    pub fn with_acceleration(self, acceleration: crate::DriveAcceleration) -> Self {
+        Self {
+            acceleration: Some(acceleration),
+            ..self
+        }
     }
 }
 

@@ -36,8 +36,9 @@ pub enum FleetScenarioError {
 }
 
 /// Checks that `scenario` can run as a fleet: its walls, static and moving obstacles are ones the
-/// world takes, and every differential drive starts at rest or moving along its heading (a state
-/// moving across its heading is one no receiver takes).
+/// world takes, every differential drive starts at rest or moving along its heading (a state
+/// moving across its heading is one no receiver takes), and none has acceleration limits (the
+/// fleet's nodes drive kinematic bases only).
 pub fn check_fleet_scenario(scenario: &Scenario) -> Result<(), FleetScenarioError> {
     for (i, spec) in scenario.agents.iter().enumerate() {
         let s = start_state(spec);
@@ -47,6 +48,15 @@ pub fn check_fleet_scenario(scenario: &Scenario) -> Result<(), FleetScenarioErro
                 scenario: scenario.name.clone(),
                 what: format!(
                     "agent {i} is a differential drive whose initial velocity is not along its heading"
+                ),
+            });
+        }
+        if spec.drive_acceleration().is_some() {
+            return Err(FleetScenarioError::Scene {
+                scenario: scenario.name.clone(),
+                what: format!(
+                    "agent {i} is an acceleration-limited differential drive (max_angular_accel), \
+                     which the fleet's nodes do not drive yet"
                 ),
             });
         }

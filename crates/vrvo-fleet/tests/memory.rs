@@ -653,3 +653,17 @@ fn the_monitor_records_each_differential_drives_heading_step_by_step() {
         .fold(0.0, f64::max);
     assert!(most > 0.1, "no agent turned by more than {most} rad");
 }
+
+#[test]
+fn a_fleet_refuses_acceleration_limited_drives_naming_the_agent() {
+    let mut s = scenario("circle-4.toml", DynamicsKind::DifferentialDrive);
+    assert!(vrvo_fleet::check_fleet_scenario(&s).is_ok());
+    s.agents[2].max_angular_accel = Some(3.0);
+    let e = vrvo_fleet::check_fleet_scenario(&s)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("agent 2 is an acceleration-limited differential drive"),
+        "{e}"
+    );
+}

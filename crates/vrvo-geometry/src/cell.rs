@@ -16,7 +16,7 @@ use crate::error::{check_accel, check_finite, check_radius};
 use crate::{ConvexPolygon, GeometryError, HalfPlane};
 
 pub use braking::{braking_cell, braking_cell_into};
-pub use voronoi::{babvc, babvc_into, bvc, bvc_into};
+pub use voronoi::{babvc, babvc_into, braking_disc_cell_into, bvc, bvc_into};
 
 /// A disc: an agent or neighbour as the cell construction sees it (centre in m, radius in m).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -10,8 +10,8 @@ mod segment;
 
 pub use bounds::{Aabb, Bounds};
 pub use cell::{
-    babvc, babvc_into, braking_cell, braking_cell_into, bvc, bvc_into, Cell, Constraint,
-    ConstraintSource, Constraints, Disc, MovingDisc,
+    babvc, babvc_into, braking_cell, braking_cell_into, braking_disc_cell_into, bvc, bvc_into,
+    Cell, Constraint, ConstraintSource, Constraints, Disc, MovingDisc,
 };
 pub use error::{EmptyCellReason, GeometryError};
 pub use half_plane::HalfPlane;

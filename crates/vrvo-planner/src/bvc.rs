@@ -1,8 +1,9 @@
 //! The pure buffered-Voronoi-cell controller of Zhou et al. (2017), as an ablation.
 
 use vrvo_dynamics::{plan_with_rollout, KinematicState, Limits};
-use vrvo_geometry::{bvc_into, Disc};
+use vrvo_geometry::{braking_disc_cell_into, bvc_into, Disc};
 
+use crate::drive::braking_disc;
 use crate::drive_in_cell;
 use crate::types::{record_cell, start_call};
 use crate::work::with_work;
@@ -66,14 +67,31 @@ impl Planner for Bvc {
                 config.obstacle_range,
                 &mut work.near_obstacles,
             );
-            let me = Disc::new(agent.position, agent.radius + BVC_MARGIN);
-            let built = bvc_into(
-                &me,
-                &work.discs,
-                &work.near_obstacles,
-                &config.bounds,
-                &mut work.cell,
-            );
+            let built = match config.accelerated_drive() {
+                Some(acceleration) => {
+                    work.movers.clear();
+                    work.movers
+                        .extend(neighbours.iter().map(Neighbour::moving_disc));
+                    work.obstacle_movers.clear();
+                    work.obstacle_movers
+                        .extend(moving.iter().map(MovingObstacle::moving_disc));
+                    braking_disc_cell_into(
+                        &braking_disc(agent, agent.radius + BVC_MARGIN, acceleration),
+                        &work.movers,
+                        &work.near_obstacles,
+                        &work.obstacle_movers,
+                        &config.bounds,
+                        &mut work.cell,
+                    )
+                }
+                None => bvc_into(
+                    &Disc::new(agent.position, agent.radius + BVC_MARGIN),
+                    &work.discs,
+                    &work.near_obstacles,
+                    &config.bounds,
+                    &mut work.cell,
+                ),
+            };
             if !record_cell(built, &work.cell, report) {
                 return None;
             }
@@ -115,7 +133,13 @@ impl Planner for Bvc {
             DynamicsKind::Single => Command::Velocity(velocity()?),
             DynamicsKind::DifferentialDrive => {
                 let cell = &report.cell;
-                drive_in_cell(agent, velocity()?, &config.turning, dt, cell)
+                match drive_in_cell(agent, velocity()?, &config.turning, dt, cell) {
+                    Some(command) => command,
+                    None => {
+                        report.fallback = Some(Fallback::NoSafePlan);
+                        Command::Brake
+                    }
+                }
             }
             DynamicsKind::Double => match plan.flatten() {
                 Some(plan) => {

@@ -250,6 +250,15 @@ impl Default for VRvoConfig {
 }
 
 impl VRvoConfig {
+    /// The acceleration limits of a differential drive that has them (`dynamics` a differential
+    /// drive and `turning.acceleration` given), whose cell keeps every body's braking disc
+    /// ([`vrvo_geometry::braking_disc_cell_into`]); `None` otherwise.
+    pub fn accelerated_drive(&self) -> Option<vrvo_dynamics::DriveAcceleration> {
+        self.turning
+            .acceleration
+            .filter(|_| self.dynamics == DynamicsKind::DifferentialDrive)
+    }
+
     /// Checks the numeric parameters: horizons and the obstacle range finite and positive, the
     /// right preference finite and non-negative, the bounds finite and positive; horizons, range
     /// and local bounds in the range from [`crate::MIN_POSITIVE`] to [`crate::MAX_MAGNITUDE`],
@@ -264,6 +273,17 @@ impl VRvoConfig {
                 return Err(PlanError::BadParameter { what, value: v });
             }
             crate::types::check_range(what, v)?;
+        }
+        if let Some(a) = self.turning.acceleration {
+            for (what, v) in [
+                ("turning max_accel", a.linear),
+                ("turning max_angular_accel", a.angular),
+            ] {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(PlanError::BadParameter { what, value: v });
+                }
+                crate::types::check_range(what, v)?;
+            }
         }
         if !(self.right_preference.is_finite() && self.right_preference >= 0.0) {
             return Err(PlanError::BadParameter {

@@ -195,6 +195,7 @@ mod tests {
     fn observed_inputs_move_within_the_bounds_and_grow_by_the_margin() {
         let agent = AgentState {
             heading: 0.0,
+            angular_speed: 0.0,
             position: DVec2::ZERO,
             velocity: DVec2::ZERO,
             radius: 0.25,

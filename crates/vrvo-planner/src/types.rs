@@ -28,6 +28,11 @@ pub struct AgentState {
     /// holonomic planners ignore it.
     #[serde(default)]
     pub heading: f64,
+    /// Angular speed (rad/s, counter-clockwise positive) held over the last step: where an
+    /// acceleration-limited differential drive's next angular speed may change from
+    /// ([`vrvo_dynamics::DriveAcceleration`]). The others ignore it; 0 when unknown.
+    #[serde(default)]
+    pub angular_speed: f64,
 }
 
 impl AgentState {
@@ -42,6 +47,7 @@ impl AgentState {
             max_accel: limits.max_accel,
             goal,
             heading: 0.0,
+            angular_speed: 0.0,
         }
     }
 
@@ -67,10 +73,13 @@ impl AgentState {
                 return Err(PlanError::NonFinite { what });
             }
         }
-        if !self.heading.is_finite() {
-            return Err(PlanError::NonFinite {
-                what: "agent heading",
-            });
+        for (what, v) in [
+            ("agent heading", self.heading),
+            ("agent angular speed", self.angular_speed),
+        ] {
+            if !v.is_finite() {
+                return Err(PlanError::NonFinite { what });
+            }
         }
         for (what, v) in [
             ("agent radius", self.radius),

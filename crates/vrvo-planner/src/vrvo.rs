@@ -5,10 +5,13 @@ use vrvo_dynamics::{
     intermediate_velocity, plan_with_rollout, step_then_brake_stays_in, track_velocity,
     KinematicState, Limits,
 };
-use vrvo_geometry::{babvc_into, braking_cell_into, bvc_into, Cell, Disc, GeometryError};
+use vrvo_geometry::{
+    babvc_into, braking_cell_into, braking_disc_cell_into, bvc_into, Cell, Disc, GeometryError,
+};
 use vrvo_vo::{RvoCone, SpeedRule};
 
 use crate::arcs::{free_arcs, free_arcs_by_direction, nearest_free_point, select_p_rvo};
+use crate::drive::braking_disc;
 use crate::drive_in_cell;
 use crate::types::{record_cell, start_call};
 use crate::work::{with_work, Work};
@@ -94,6 +97,19 @@ impl Work {
                 &self.near_obstacles,
                 &self.obstacle_movers,
                 horizon,
+                bounds,
+                &mut self.cell,
+            );
+        }
+        if let Some(acceleration) = config.accelerated_drive() {
+            self.movers.clear();
+            self.movers
+                .extend(neighbours.iter().map(Neighbour::moving_disc));
+            return braking_disc_cell_into(
+                &braking_disc(agent, agent.radius, acceleration),
+                &self.movers,
+                &self.near_obstacles,
+                &self.obstacle_movers,
                 bounds,
                 &mut self.cell,
             );
@@ -343,13 +359,17 @@ impl Planner for VRvo {
                     (Some(q), DynamicsKind::Single) => Command::Velocity(
                         single_integrator_velocity(agent.position, q, &rule, cell, dt),
                     ),
-                    (Some(q), DynamicsKind::DifferentialDrive) => drive_in_cell(
-                        agent,
-                        single_integrator_velocity(agent.position, q, &rule, cell, dt),
-                        &config.turning,
-                        dt,
-                        &cell.polygon,
-                    ),
+                    (Some(q), DynamicsKind::DifferentialDrive) => {
+                        let velocity =
+                            single_integrator_velocity(agent.position, q, &rule, cell, dt);
+                        match drive_in_cell(agent, velocity, &config.turning, dt, &cell.polygon) {
+                            Some(command) => command,
+                            None => {
+                                report.fallback.get_or_insert(Fallback::NoSafePlan);
+                                Command::Brake
+                            }
+                        }
+                    }
                     (Some(q), DynamicsKind::Double) => {
                         match double_integrator_accel(config, agent, cell, q, &rule, dt, report) {
                             Some(u) => Command::Acceleration(u),

@@ -18,6 +18,7 @@ static ALLOCATOR: CountingAllocator = CountingAllocator;
 fn crowd() -> (AgentState, Vec<Neighbour>) {
     let agent = AgentState {
         heading: 0.0,
+        angular_speed: 0.0,
         position: DVec2::ZERO,
         velocity: DVec2::new(1.0, 0.2),
         radius: 0.25,

@@ -145,6 +145,7 @@ fn plausible_input() -> impl Strategy<Value = Input> {
         .prop_map(
             |(position, velocity, radius, max_speed, max_accel, goal)| AgentState {
                 heading: 0.0,
+                angular_speed: 0.0,
                 position,
                 velocity,
                 radius,

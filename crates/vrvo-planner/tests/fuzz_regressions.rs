@@ -11,6 +11,7 @@ use vrvo_planner::{
 fn still_agent() -> AgentState {
     AgentState {
         heading: 0.0,
+        angular_speed: 0.0,
         position: DVec2::ZERO,
         velocity: DVec2::ZERO,
         radius: 0.25,
@@ -132,6 +133,7 @@ fn clarabel_orca_solves_a_touching_scene_that_hits_its_iteration_limit() {
     use vrvo_planner::{MovingObstacle, OrcaSolverKind};
     let agent = AgentState {
         heading: 0.0,
+        angular_speed: 0.0,
         position: DVec2::new(4.576233878622262, 3.8475939379364847),
         velocity: DVec2::new(0.0, 5.145227630769714),
         radius: 0.40265016789893227,
@@ -189,6 +191,7 @@ fn orca_infeasible_fallback_stays_within_max_speed() {
     use vrvo_planner::{Fallback, MovingObstacle};
     let agent = AgentState {
         heading: 0.0,
+        angular_speed: 0.0,
         position: DVec2::new(-0.07244048437458166, 2.7384249749296514),
         velocity: DVec2::new(2.149721221736635, -7.659388407628053),
         radius: 0.22036435272805704,

@@ -45,6 +45,7 @@ fn scene() -> impl Strategy<Value = (AgentState, Vec<Neighbour>)> {
         .prop_map(|((vx, vy, gx, gy, r), raw)| {
             let a = AgentState {
                 heading: 0.0,
+                angular_speed: 0.0,
                 position: DVec2::ZERO,
                 velocity: DVec2::new(vx, vy).clamp_length_max(1.9),
                 radius: r,

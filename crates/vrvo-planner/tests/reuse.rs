@@ -11,6 +11,7 @@ use vrvo_planner::{
 fn agent(x: f64, goal: DVec2) -> AgentState {
     AgentState {
         heading: 0.0,
+        angular_speed: 0.0,
         position: DVec2::new(x, 0.0),
         velocity: DVec2::new(1.0, 0.0),
         radius: 0.25,

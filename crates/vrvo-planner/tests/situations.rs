@@ -14,6 +14,7 @@ const DT: f64 = 0.1;
 fn agent(x: f64, y: f64, gx: f64, gy: f64) -> AgentState {
     AgentState {
         heading: 0.0,
+        angular_speed: 0.0,
         position: DVec2::new(x, y),
         velocity: DVec2::ZERO,
         radius: 0.25,

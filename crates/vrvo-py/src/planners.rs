@@ -261,6 +261,7 @@ impl Core {
     ) -> PyResult<(&'static str, (f64, f64))> {
         let agent = AgentState {
             heading: self.heading(heading)?,
+            angular_speed: 0.0,
             position: vec2(position, "position")?,
             velocity: vec2(velocity, "velocity")?,
             radius: self.spec.radius,

@@ -22,6 +22,8 @@ pub(crate) enum Unit {
     S,
     /// Radians per second.
     RadPerS,
+    /// Radians per second squared.
+    RadPerS2,
 }
 
 impl Unit {
@@ -32,6 +34,7 @@ impl Unit {
             Self::MPerS2 => "m/s²",
             Self::S => "s",
             Self::RadPerS => "rad/s",
+            Self::RadPerS2 => "rad/s²",
         }
     }
 }

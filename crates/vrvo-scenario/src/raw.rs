@@ -96,6 +96,7 @@ macro_rules! with_agent_params {
             pub(crate) watchdog_s: Option<Spanned<f64>>,
             pub(crate) max_angular_speed: Option<Spanned<f64>>,
             pub(crate) max_reverse_speed: Option<Spanned<f64>>,
+            pub(crate) max_angular_accel: Option<Spanned<f64>>,
             pub(crate) tracking_error: Option<Spanned<f64>>,
             pub(crate) avoidance_share: Option<Spanned<f64>>,
         }
@@ -124,6 +125,7 @@ macro_rules! with_agent_params {
                     watchdog_s: self.watchdog_s.clone(),
                     max_angular_speed: self.max_angular_speed.clone(),
                     max_reverse_speed: self.max_reverse_speed.clone(),
+                    max_angular_accel: self.max_angular_accel.clone(),
                     tracking_error: self.tracking_error.clone(),
                     avoidance_share: self.avoidance_share.clone(),
                 }
@@ -201,6 +203,10 @@ impl RawParams {
         )?;
         if let Some(v) = &self.avoidance_share {
             spec.avoidance_share = check::share(src, "avoidance_share", v)?;
+        }
+        let rad_per_s2 = |v| check::positive(src, "max_angular_accel", v, Unit::RadPerS2);
+        if let Some(v) = &self.max_angular_accel {
+            spec.max_angular_accel = Some(rad_per_s2(v)?);
         }
         if let Some(v) = &self.max_reverse_speed {
             spec.max_reverse_speed = check::non_negative(src, "max_reverse_speed", v, Unit::MPerS)?;

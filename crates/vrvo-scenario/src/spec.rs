@@ -170,6 +170,13 @@ pub struct AgentSpec {
     /// A differential drive's largest reverse speed (m/s), from 0 (never reverses) to
     /// `max_speed`.
     pub max_reverse_speed: f64,
+    /// A differential drive's largest angular acceleration (rad/s²), positive; `None` (the
+    /// default) for a kinematic base, whose speeds change at once. Given, the drive is
+    /// acceleration-limited ([`AgentSpec::drive_acceleration`]): its angular speed changes by at
+    /// most this times the step from one step to the next, its linear speed by at most
+    /// `max_accel` times the step. The integrators ignore it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_angular_accel: Option<f64>,
     /// A differential drive's tracking error under ORCA (m), NH-ORCA's `E`: ORCA grows every
     /// radius by it (`vrvo_planner::OrcaConfig::tracking_error`).
     pub tracking_error: f64,
@@ -214,6 +221,19 @@ pub struct AgentSpec {
 }
 
 impl AgentSpec {
+    /// A differential drive's acceleration limits: `max_accel` (m/s²) and
+    /// [`AgentSpec::max_angular_accel`] (rad/s²) when the latter is given and the agent is a
+    /// differential drive, else `None` (a kinematic base, or an integrator).
+    pub fn drive_acceleration(&self) -> Option<vrvo_dynamics::DriveAcceleration> {
+        let angular = self.max_angular_accel?;
+        (self.dynamics == DynamicsKind::DifferentialDrive).then_some(
+            vrvo_dynamics::DriveAcceleration {
+                linear: self.max_accel,
+                angular,
+            },
+        )
+    }
+
     /// The heading the agent starts with (rad, in `(-π, π]`), as the world and the fleet start it:
     /// [`AgentSpec::heading`] when given, else along its initial velocity, else facing its goal,
     /// else +x (0) when it starts on its goal.
@@ -239,6 +259,7 @@ impl Default for AgentSpec {
             heading: None,
             max_angular_speed: vrvo_dynamics::DEFAULT_MAX_ANGULAR_SPEED,
             max_reverse_speed: 0.0,
+            max_angular_accel: None,
             tracking_error: vrvo_planner::DEFAULT_TRACKING_ERROR,
             avoidance_share: vrvo_planner::DEFAULT_AVOIDANCE_SHARE,
             planner: PlannerKind::Vrvo,

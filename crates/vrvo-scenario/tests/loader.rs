@@ -630,3 +630,14 @@ fn a_reverse_speed_above_the_speed_is_refused_for_listed_and_generated_agents_al
          than its max_speed 0.5 m/s"
     );
 }
+
+#[test]
+fn max_angular_accel_from_the_defaults_makes_every_drive_acceleration_limited_with_its_max_accel() {
+    let s = ok(&format!(
+        "{HEAD}[defaults]\ndynamics = \"differential-drive\"\nmax_angular_accel = 3.0\n[[agents]]\nposition = [0, 0]\ngoal = [1, 0]\nmax_accel = 0.5\n[[agents]]\nposition = [2, 0]\ngoal = [3, 0]\ndynamics = \"single\"\n"
+    ));
+    let a = s.agents[0].drive_acceleration().unwrap();
+    assert_eq!((a.linear, a.angular), (0.5, 3.0));
+    // An integrator has no drive to limit.
+    assert_eq!(s.agents[1].drive_acceleration(), None);
+}

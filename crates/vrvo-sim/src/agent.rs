@@ -51,6 +51,7 @@ pub fn turning(spec: &AgentSpec) -> Turning {
     Turning {
         max_angular_speed: spec.max_angular_speed,
         max_reverse_speed: spec.max_reverse_speed,
+        acceleration: spec.drive_acceleration(),
     }
 }
 

@@ -104,3 +104,73 @@ heading = 0.0
     assert!(m.all_arrived, "{m:?}");
     assert_eq!(m.collisions, 0);
 }
+
+/// The paper's circle of `n` with every robot an acceleration-limited drive (the paper's 1 m/s²,
+/// 2π rad/s²) under `planner`, run step by step: every step's speeds within the limits of the
+/// last step's (the world's motion is the drive's), and the metrics at the end.
+fn accelerated_circle(n: usize, planner: PlannerKind) -> Metrics {
+    use vrvo_dynamics::StepMotion;
+    let path = format!(
+        "{}/../../scenarios/paper/circle-{n}.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let mut s = Scenario::load(&path).unwrap();
+    s.set_planner(planner);
+    s.set_dynamics(DynamicsKind::DifferentialDrive);
+    let angular = 2.0 * std::f64::consts::PI;
+    for a in &mut s.agents {
+        a.max_angular_accel = Some(angular);
+    }
+    let mut w = World::from_scenario(&s, 1).unwrap();
+    let dt = w.config().dt;
+    let mut last: Vec<(f64, f64)> = vec![(0.0, 0.0); n];
+    for _ in 0..s.max_steps {
+        w.step().unwrap();
+        for (k, a) in w.agents().enumerate() {
+            let StepMotion::Arc {
+                speed,
+                angular_speed,
+                ..
+            } = a.motion
+            else {
+                panic!("{:?}", a.motion)
+            };
+            let (v, omega) = last[k];
+            assert!(
+                (speed - v).abs() <= a.spec.max_accel * dt + 1e-12,
+                "{k}: {v} -> {speed}"
+            );
+            assert!(
+                (angular_speed - omega).abs() <= angular * dt + 1e-12,
+                "{k}: {omega} -> {angular_speed}"
+            );
+            last[k] = (speed, angular_speed);
+        }
+        if w.all_arrived() {
+            break;
+        }
+    }
+    w.metrics()
+}
+
+#[test]
+fn acceleration_limited_drives_keep_their_speed_changes_within_the_limits_never_collide_and_get_home_with_vrvo(
+) {
+    for planner in [PlannerKind::Vrvo, PlannerKind::Bvc] {
+        for n in [4, 10, 25] {
+            let m = accelerated_circle(n, planner);
+            println!(
+                "{planner} circle-{n}: {} of {n} home, makespan {:?} s",
+                m.arrived, m.makespan_s
+            );
+            assert_eq!(m.collisions, 0, "{planner} N = {n}: {m:?}");
+            assert_eq!(m.at_fault_collisions, 0, "{planner} N = {n}");
+            assert_eq!(m.obstacle_collisions, 0, "{planner} N = {n}");
+            // Measured: V-RVO's robots all home in 6.0, 11.8 and 60.1 s; BVC's, yielding only,
+            // none within the scenarios' steps.
+            if planner == PlannerKind::Vrvo {
+                assert!(m.all_arrived, "N = {n}: {} of {n} home", m.arrived);
+            }
+        }
+    }
+}

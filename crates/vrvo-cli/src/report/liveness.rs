@@ -1,5 +1,6 @@
-//! The Liveness section of `results.md`: `vrvo suite` on the three randomised suites of
-//! `vrvo_sim::safety` (single integrators, double integrators, differential drives), V-RVO with its defaults and with deadlock resolution off, ORCA and BVC, at
+//! The Liveness section of `results.md`: `vrvo suite` on the four randomised suites of
+//! `vrvo_sim::safety` (single integrators, double integrators, differential drives without and
+//! with acceleration limits), V-RVO with its defaults and with deadlock resolution off, ORCA and BVC, at
 //! two step limits; the arrival plots of V-RVO; and what blocks the agents V-RVO leaves short.
 //!
 //! Every row, plot and table is what `vrvo suite` computes for the same configuration
@@ -23,10 +24,11 @@ pub const SEEDS: u64 = 500;
 /// Scenes of each suite in a quick report: seeds `0..QUICK_SEEDS`.
 pub const QUICK_SEEDS: u64 = 3;
 /// The suites, in the table's order.
-const SUITES: [Suite; 3] = [
+const SUITES: [Suite; 4] = [
     Suite::SingleIntegrator,
     Suite::DoubleIntegrator,
     Suite::DifferentialDrive,
+    Suite::AcceleratedDrive,
 ];
 /// The two step limits (0.1 s each): the suites' own and a long one.
 pub const STEPS: [u64; 2] = [400, 1500];
@@ -55,10 +57,11 @@ fn figure(suite: Suite) -> &'static str {
         Suite::SingleIntegrator => "liveness-arrival-si.svg",
         Suite::DoubleIntegrator => "liveness-arrival-di.svg",
         Suite::DifferentialDrive => "liveness-arrival-dd.svg",
+        Suite::AcceleratedDrive => "liveness-arrival-ad.svg",
     }
 }
 
-/// Runs the three suites with every configuration on every core (the figures do not depend on the
+/// Runs the four suites with every configuration on every core (the figures do not depend on the
 /// thread count), draws the arrival plots and returns the section, from its `## Liveness` heading.
 pub(super) fn liveness(ctx: &mut Ctx<'_>) -> Result<String, CliError> {
     let seeds = if ctx.opts.quick { QUICK_SEEDS } else { SEEDS };
@@ -129,6 +132,11 @@ pub(super) fn liveness(ctx: &mut Ctx<'_>) -> Result<String, CliError> {
             .replace("{si}", resolution(Suite::SingleIntegrator))
             .replace("{di}", resolution(Suite::DoubleIntegrator))
             .replace("{dd}", resolution(Suite::DifferentialDrive))
+            .replace("{ad}", resolution(Suite::AcceleratedDrive))
+            .replace(
+                "{ad_angular}",
+                &format!("{:.2}", vrvo_sim::safety::ACCELERATED_DRIVE_ANGULAR_ACCEL),
+            )
             .replace("{reach}", &REACH.to_string())
             .replace("{progress}", &PROGRESS.to_string())
     };

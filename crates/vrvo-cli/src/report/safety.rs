@@ -1,6 +1,6 @@
 //! The Safety section of `results.md`: the randomised safety suites of `vrvo_sim::safety` (V-RVO;
-//! single integrators, double integrators and differential drives), every agent-step checked for
-//! collisions and cell violations.
+//! single integrators, double integrators, differential drives without and with acceleration
+//! limits), every agent-step checked for collisions and cell violations.
 
 use std::fmt::Write as _;
 use std::time::Instant;
@@ -16,7 +16,7 @@ const SCENES: u64 = 1000;
 /// Scenes of each suite in a quick report.
 const QUICK_SCENES: u64 = 10;
 
-/// Runs the three suites on every core (the figures do not depend on the thread count) and returns the
+/// Runs the four suites on every core (the figures do not depend on the thread count) and returns the
 /// section, from its `## Safety` heading.
 pub(super) fn safety(ctx: &mut Ctx<'_>) -> Result<String, CliError> {
     let scenes = if ctx.opts.quick { QUICK_SCENES } else { SCENES };
@@ -27,6 +27,7 @@ pub(super) fn safety(ctx: &mut Ctx<'_>) -> Result<String, CliError> {
         Suite::SingleIntegrator,
         Suite::DoubleIntegrator,
         Suite::DifferentialDrive,
+        Suite::AcceleratedDrive,
     ] {
         let start = Instant::now();
         let outcomes = run_suite(suite, 0..scenes, threads)?;
@@ -35,7 +36,8 @@ pub(super) fn safety(ctx: &mut Ctx<'_>) -> Result<String, CliError> {
             outcomes.len(),
             start.elapsed().as_secs_f64()
         ));
-        // The rows' names: `single integrator`, `double integrator`, `differential drive`.
+        // The rows' names: `single integrator`, `double integrator`, `differential drive`,
+        // `accelerated drive`.
         summaries.push((suite_title(suite).replace('-', " "), summarise(&outcomes)));
     }
     Ok(section(scenes, &summaries))

@@ -23,6 +23,7 @@ impl Node {
         self.neighbour_bodies(tick);
         let mut agent = AgentState {
             heading: self.heading,
+            angular_speed: 0.0,
             position: self.position,
             velocity: self.velocity,
             radius: self.config.radius,

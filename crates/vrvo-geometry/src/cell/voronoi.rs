@@ -84,6 +84,17 @@ pub fn babvc_into(
     let mut b = Builder::start(out, agent.center, agent.radius, bounds)?;
     push_neighbours(&mut b, agent, neighbours)?;
     push_static(&mut b, agent, obstacles)?;
+    push_moving(&mut b, agent, moving)?;
+    b.finish()
+}
+
+/// Adds one half-plane per moving obstacle: the agent's half of the gap, less the obstacle's
+/// stopping distance ([`babvc`]).
+fn push_moving(
+    b: &mut Builder<'_>,
+    agent: &Disc,
+    moving: &[MovingDisc],
+) -> Result<(), GeometryError> {
     for (k, o) in moving.iter().enumerate() {
         o.validate(|| format!("moving obstacle {k}"))?;
         let too_close =
@@ -101,5 +112,67 @@ pub fn babvc_into(
             ConstraintSource::MovingObstacle(k),
         );
     }
+    Ok(())
+}
+
+/// The buffered Voronoi cell of an agent whose braking region is a disc: each body `k` may still
+/// cover up to its stopping distance `L_k = |v_k|² / (2 a_k)` ([`MovingDisc::stopping_distance`])
+/// in any direction before it stands still (an acceleration-limited differential drive, which
+/// turns while it brakes). Into `out`.
+///
+/// Per neighbour `j`, with normal `n` from `p_i` to `p_j` and the gap
+/// `g = |p_j - p_i| - R_i - R_j - L_i - L_j` between the two grown discs, the boundary is at
+/// `n · (p - p_i) <= L_i + g / 2`: each agent gets half the gap beyond both braking discs, so the
+/// agent's own braking disc (radius `L_i` around `p_i`) is in its cell and the cells of two agents
+/// are `R_i + R_j` apart. An agent that keeps its step and its next braking disc in this cell keeps
+/// that true at the next step (recursive feasibility), so braking stays collision-free. Static
+/// obstacles and moving obstacles as in [`babvc`] (the whole gap to a static obstacle is the
+/// agent's; a moving obstacle's half-plane moved by its stopping distance). With zero velocities
+/// this is exactly [`bvc`] (and [`babvc`] with moving obstacles).
+///
+/// Errors as [`babvc`], and [`GeometryError::EmptyCell`] with
+/// [`EmptyCellReason::BrakingPathsTooClose`] when two braking discs already come closer than the
+/// radii (`g < -EPSILON`): the guarantee was lost before this step, and the agent should brake.
+pub fn braking_disc_cell_into(
+    agent: &MovingDisc,
+    neighbours: &[MovingDisc],
+    obstacles: &[StaticObstacle],
+    moving: &[MovingDisc],
+    bounds: &Bounds,
+    out: &mut Cell,
+) -> Result<(), GeometryError> {
+    agent.validate(|| "agent".into())?;
+    let me = Disc::new(agent.center, agent.radius);
+    let reach = agent.stopping_distance();
+    let mut b = Builder::start(out, agent.center, agent.radius, bounds)?;
+    for (k, nb) in neighbours.iter().enumerate() {
+        nb.validate(|| format!("neighbour {k}"))?;
+        let d = nb.center - agent.center;
+        let dist = d.length();
+        if dist == 0.0 {
+            return Err(GeometryError::CoincidentAgents { neighbour: k });
+        }
+        if dist < agent.radius + nb.radius - EPSILON {
+            return Err(GeometryError::Overlap {
+                neighbour: k,
+                distance: dist,
+                min_distance: agent.radius + nb.radius,
+            });
+        }
+        let gap = dist - agent.radius - nb.radius - reach - nb.stopping_distance();
+        if gap < -EPSILON {
+            return Err(GeometryError::EmptyCell(
+                EmptyCellReason::BrakingPathsTooClose { neighbour: k },
+            ));
+        }
+        b.push(
+            d / dist,
+            agent.center,
+            reach + 0.5 * gap.max(0.0),
+            ConstraintSource::Neighbour(k),
+        );
+    }
+    push_static(&mut b, &me, obstacles)?;
+    push_moving(&mut b, &me, moving)?;
     b.finish()
 }

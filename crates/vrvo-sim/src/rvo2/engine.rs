@@ -254,6 +254,7 @@ fn cell_velocity(i: usize, a: &mut Agent, f: &Frame<'_>) -> Result<DVec2, AgentE
     };
     let state = AgentState {
         heading: 0.0,
+        angular_speed: 0.0,
         position: a.position,
         velocity: a.velocity,
         radius: p.radius,

@@ -44,8 +44,8 @@ pub use summary::{summarise, SuiteSummary};
 pub const CELL_TOLERANCE: f64 = 1e-9;
 
 vrvo_dynamics::spelled_enum! {
-    /// Which suite a scene belongs to, spelled `single`, `double` and `differential-drive`
-    /// (`vrvo suite`, the tables).
+    /// Which suite a scene belongs to, spelled `single`, `double`, `differential-drive` and
+    /// `accelerated-drive` (`vrvo suite`, the tables).
     Suite, "suite" {
         /// Single integrators, static obstacles in half of the scenes.
         SingleIntegrator => "single",
@@ -55,8 +55,15 @@ vrvo_dynamics::spelled_enum! {
         /// Kinematic differential drives facing random headings, static obstacles in half of
         /// the scenes (the single integrators' scenes).
         DifferentialDrive => "differential-drive",
+        /// The differential drives' scenes, each robot with acceleration limits: `max_accel`
+        /// (1 m/s², the default) and [`ACCELERATED_DRIVE_ANGULAR_ACCEL`].
+        AcceleratedDrive => "accelerated-drive",
     }
 }
+
+/// The angular acceleration limit (rad/s²) of the robots of [`Suite::AcceleratedDrive`]: from
+/// rest to the default turning speed of π rad/s in half a second.
+pub const ACCELERATED_DRIVE_ANGULAR_ACCEL: f64 = 2.0 * std::f64::consts::PI;
 
 impl Suite {
     /// The dynamics of this suite's agents.
@@ -64,14 +71,17 @@ impl Suite {
         match self {
             Suite::SingleIntegrator => DynamicsKind::Single,
             Suite::DoubleIntegrator => DynamicsKind::Double,
-            Suite::DifferentialDrive => DynamicsKind::DifferentialDrive,
+            Suite::DifferentialDrive | Suite::AcceleratedDrive => DynamicsKind::DifferentialDrive,
         }
     }
 
     /// The steps a scene of this suite runs at most (0.1 s each).
     pub fn steps(self) -> u64 {
         match self {
-            Suite::SingleIntegrator | Suite::DoubleIntegrator | Suite::DifferentialDrive => 400,
+            Suite::SingleIntegrator
+            | Suite::DoubleIntegrator
+            | Suite::DifferentialDrive
+            | Suite::AcceleratedDrive => 400,
         }
     }
 }
@@ -109,9 +119,15 @@ impl SuiteConfig {
 
     /// How an agent of `suite` with the flag on resolves deadlocks under this configuration.
     pub fn resolution_in(&self, suite: Suite) -> Resolution {
-        self.deadlock_params()
+        let r = self
+            .deadlock_params()
             .unwrap_or_default()
-            .resolution(suite.dynamics())
+            .resolution(suite.dynamics());
+        if suite == Suite::AcceleratedDrive {
+            r.without_swaps()
+        } else {
+            r
+        }
     }
 
     /// The deadlock parameters of the configuration (the world's defaults when `resolution` is

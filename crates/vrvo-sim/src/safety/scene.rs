@@ -67,10 +67,13 @@ pub fn random_scene(seed: u64, suite: Suite) -> Scene {
         })
         .collect();
     let mut agents = agents;
-    if suite == Suite::DifferentialDrive {
+    if matches!(suite, Suite::DifferentialDrive | Suite::AcceleratedDrive) {
         // Drawn last, so its scenes are the single integrators' of the same seed, facing anywhere.
         for a in &mut agents {
             a.heading = Some(rng.random_range(-std::f64::consts::PI..std::f64::consts::PI));
+            if suite == Suite::AcceleratedDrive {
+                a.max_angular_accel = Some(super::ACCELERATED_DRIVE_ANGULAR_ACCEL);
+            }
         }
     }
     let mut moving_obstacles = Vec::new();

@@ -121,7 +121,8 @@ pub(super) fn resolves_by(a: &Agent, params: Option<&DeadlockParams>) -> Resolut
 
 /// How an agent of `spec` whose planner cooperates as `cooperation` resolves deadlocks under
 /// `params` (`None`: resolution off for everyone): with its `deadlock` flag set and a cell
-/// planner (V-RVO, BVC), the resolution `params` give its dynamics; else none. The world's rule,
+/// planner (V-RVO, BVC), the resolution `params` give its dynamics, without swaps for an
+/// acceleration-limited differential drive (a swap's legs change speed at once); else none. The world's rule,
 /// for the fleet's nodes too.
 pub fn resolution_of(
     spec: &AgentSpec,
@@ -129,7 +130,14 @@ pub fn resolution_of(
     params: Option<&DeadlockParams>,
 ) -> Resolution {
     match params {
-        Some(p) if spec.deadlock && cooperation == Cooperation::Cell => p.resolution(spec.dynamics),
+        Some(p) if spec.deadlock && cooperation == Cooperation::Cell => {
+            let r = p.resolution(spec.dynamics);
+            if spec.drive_acceleration().is_some() {
+                r.without_swaps()
+            } else {
+                r
+            }
+        }
         _ => Resolution::Off,
     }
 }

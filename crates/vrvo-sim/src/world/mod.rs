@@ -39,6 +39,8 @@ struct Agent {
     velocity: DVec2,
     /// Heading (rad): a differential drive's own; the others' direction of motion, kept at rest.
     heading: f64,
+    /// Angular speed (rad/s) of the last step: a differential drive's; 0 for the others.
+    angular_speed: f64,
     planner: Box<dyn Planner>,
     /// The planner's [`Planner::cooperation`], asked once.
     cooperation: Cooperation,
@@ -296,6 +298,7 @@ impl World {
             position: spec.position,
             velocity: spec.velocity,
             heading: spec.initial_heading(),
+            angular_speed: 0.0,
             nearest: AgentNeighbors::new(spec.max_neighbors),
             cooperation: planner.cooperation(),
             planner,

@@ -211,6 +211,7 @@ fn plan_with(i: usize, a: &mut Agent, f: &Frame<'_>, inputs: &mut Surroundings) 
         max_accel: a.spec.max_accel,
         goal: a.spec.goal,
         heading: a.heading,
+        angular_speed: a.angular_speed,
     };
     let (neighbours, moving): (&[Neighbour], &[MovingObstacle]) = if me.cooperation.is_reactive() {
         find_nearest(i, a, f);

@@ -2,6 +2,7 @@
 //! share.
 
 use super::*;
+use vrvo_dynamics::{AcceleratedDrive, Dynamics as _};
 
 impl World {
     /// Advances the world by one step of `dt` (see the type docs for the order).
@@ -104,12 +105,19 @@ impl World {
 /// Step 4 for one agent: its exact motion over the step of `dt` (s) under its command, also
 /// written to `moved` for the monitor.
 fn move_agent(a: &mut Agent, dt: f64, moved: &mut checks::Moved) {
-    let state = KinematicState::with_heading(a.position, a.velocity, a.heading);
+    let state = KinematicState::with_heading(a.position, a.velocity, a.heading)
+        .with_angular_speed(a.angular_speed);
     let limits = Limits {
         max_speed: a.spec.max_speed,
         max_accel: a.spec.max_accel,
     };
-    match a.spec.dynamics.motion(&state, &a.command, &limits, dt) {
+    let motion = match a.spec.drive_acceleration() {
+        Some(acceleration) => {
+            AcceleratedDrive { acceleration }.motion(&state, &a.command, &limits, dt)
+        }
+        None => a.spec.dynamics.motion(&state, &a.command, &limits, dt),
+    };
+    match motion {
         Ok(m) => {
             a.motion = m;
             *moved = checks::Moved::new(m, a.spec.radius);
@@ -130,6 +138,7 @@ fn advance(a: &mut Agent, end_time: f64, tol: f64) {
     a.path_length += path_length(&a.motion);
     a.position = end.position;
     a.velocity = end.velocity;
+    a.angular_speed = end.angular_speed;
     if a.spec.dynamics == vrvo_dynamics::DynamicsKind::DifferentialDrive
         || end.velocity != DVec2::ZERO
     {
